@@ -1,0 +1,164 @@
+//! Configuration: TOML parsed into raw structs ([`raw`]), then validated into
+//! typed values ([`Config`]). Every problem is a [`ConfigError`] whose one-line
+//! message names the key and the value at fault; nothing runs before the whole
+//! file has been validated.
+
+pub mod raw;
+mod validate;
+
+use crate::control::Strategy;
+use crate::model::UnicycleParams;
+use crate::plant::Disturbance;
+use nalgebra::{SMatrix, Vector4};
+use std::path::Path;
+
+/// Why a configuration was refused.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    /// The file could not be read.
+    #[error("cannot read {path}: {source}")]
+    Read {
+        /// The file.
+        path: String,
+        /// What the OS said.
+        source: std::io::Error,
+    },
+    /// The file is not valid TOML, or a key is unknown, missing or of the
+    /// wrong type.
+    #[error("{location}: {message}")]
+    Parse {
+        /// `file:line:column`, and the key path where known.
+        location: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A value is out of range or inconsistent with another.
+    #[error("{key} = {value}: {reason}")]
+    Invalid {
+        /// The dotted key, e.g. `ocp.horizon`.
+        key: String,
+        /// The offending value as written.
+        value: String,
+        /// Why it is refused.
+        reason: String,
+    },
+}
+
+/// Which plant is simulated.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PlantKind {
+    /// Eq. 22: the double integrator plus the disturbance.
+    DoubleIntegrator,
+    /// The full unicycle through the feedback linearization.
+    Unicycle {
+        /// M, J, L_a.
+        params: UnicycleParams,
+        /// The initial heading θ(0) in radians.
+        theta0: f64,
+    },
+}
+
+/// The simulated plant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlantSpec {
+    /// Its kind.
+    pub kind: PlantKind,
+    /// x(0) in output coordinates (pₓ, ṗₓ, p_y, ṗ_y).
+    pub initial_state: Vector4<f64>,
+    /// RK4 steps per fast-loop tick.
+    pub substeps: u32,
+}
+
+/// How the terminal weight P is chosen.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TerminalKind {
+    /// Chen & Allgöwer's Lyapunov equation with margin κ.
+    ChenAllgower {
+        /// κ.
+        kappa: f64,
+    },
+    /// The CARE solution (κ = 0).
+    Care,
+}
+
+/// The optimal control problem.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OcpSpec {
+    /// T in seconds.
+    pub horizon: f64,
+    /// Δ in seconds.
+    pub step: f64,
+    /// N = T/Δ.
+    pub steps: usize,
+    /// Q.
+    pub q: SMatrix<f64, 4, 4>,
+    /// R.
+    pub r: SMatrix<f64, 2, 2>,
+    /// How P was chosen.
+    pub terminal: TerminalKind,
+    /// P.
+    pub p: SMatrix<f64, 4, 4>,
+    /// The LQR gain K (u = −Kx): the terminal law of the fallback.
+    pub lqr_gain: SMatrix<f64, 2, 4>,
+}
+
+/// The controller's timing and strategy.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ControlSpec {
+    /// The strategy.
+    pub strategy: Strategy,
+    /// h in seconds.
+    pub sampling_period: f64,
+    /// The fast-loop period in seconds.
+    pub tick: f64,
+    /// Δ / tick.
+    pub ticks_per_step: u64,
+    /// h / tick.
+    pub ticks_per_interval: u64,
+    /// Consecutive deadline misses before the terminal law takes over (0: none).
+    pub max_consecutive_misses: u32,
+}
+
+/// The virtual-time run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SimulationSpec {
+    /// Seconds to simulate.
+    pub duration: f64,
+    /// duration / tick.
+    pub duration_ticks: u64,
+    /// Extra ticks of plan delay (deadline tests).
+    pub plan_delay_ticks: u64,
+}
+
+/// A validated configuration.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Config {
+    /// The plant.
+    pub plant: PlantSpec,
+    /// The disturbance g.
+    pub disturbance: Disturbance,
+    /// The OCP.
+    pub ocp: OcpSpec,
+    /// The controller.
+    pub control: ControlSpec,
+    /// The simulation.
+    pub simulation: SimulationSpec,
+}
+
+impl Config {
+    /// Reads, parses and validates the file at `path`.
+    pub fn load(path: &Path, overrides: &raw::Overrides) -> Result<Self, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Self::parse(&text, &path.display().to_string(), overrides)
+    }
+
+    /// Parses and validates TOML `text`; `origin` names it in messages.
+    pub fn parse(text: &str, origin: &str, overrides: &raw::Overrides) -> Result<Self, ConfigError> {
+        let mut raw = raw::parse(text, origin)?;
+        overrides.apply(&mut raw);
+        validate::validate(&raw)
+    }
+}

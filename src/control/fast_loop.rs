@@ -1,0 +1,131 @@
+//! The fast control-loop component: adopt, correct, apply.
+//!
+//! Everything it touches is preallocated: plans arrive as boxes that it swaps
+//! with its own and hands back, so dropping (freeing) happens wherever the
+//! caller chooses — in the daemon, off the fast thread.
+
+use super::law::{self, LoopConfig, LoopState, Mode};
+use super::Plan;
+use nalgebra::SVector;
+
+/// Counters of the fast loop, plain integers so that updating them is free.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LoopStats {
+    /// Ticks run.
+    pub cycles: u64,
+    /// Interval boundaries at which the due plan had not arrived.
+    pub deadline_misses: u64,
+    /// The current run of consecutive misses.
+    pub consecutive_misses: u32,
+    /// The longest run of consecutive misses.
+    pub max_consecutive_misses: u32,
+    /// Plans adopted after their start tick.
+    pub late_adoptions: u64,
+    /// Times the terminal law took over.
+    pub fallbacks: u64,
+    /// Plans rejected as invalid (non-finite) and plan inputs that were not finite.
+    pub solver_failures: u64,
+    /// The largest |δx₀| = |x_actual − x_predicted| seen at adoption.
+    pub pred_error_max: f64,
+}
+
+/// The fast loop: holds the current plan and at most one pending plan.
+#[derive(Debug)]
+pub struct FastLoop<const NX: usize, const NU: usize> {
+    cfg: LoopConfig<NX, NU>,
+    state: LoopState<NX>,
+    plan: Box<Plan<NX, NU>>,
+    pending: Option<Box<Plan<NX, NU>>>,
+    stats: LoopStats,
+}
+
+impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
+    /// A fast loop with an empty plan buffer of the configured size.
+    pub fn new(cfg: LoopConfig<NX, NU>, dt: f64) -> Self {
+        Self {
+            plan: Box::new(Plan::new(cfg.steps, dt)),
+            cfg,
+            state: LoopState::initial(),
+            pending: None,
+            stats: LoopStats::default(),
+        }
+    }
+
+    /// Offers a newly published plan; it is adopted at the first tick at or
+    /// after its start. Returns the pending plan it displaces, if any.
+    pub fn offer(&mut self, plan: Box<Plan<NX, NU>>) -> Option<Box<Plan<NX, NU>>> {
+        self.pending.replace(plan)
+    }
+
+    /// One tick: adopt a due plan, count a deadline miss at an interval
+    /// boundary without its plan, and return the input for the measured `x`,
+    /// together with a plan buffer that is no longer needed.
+    pub fn tick(
+        &mut self,
+        tick: u64,
+        x: &SVector<f64, NX>,
+    ) -> (SVector<f64, NU>, Option<Box<Plan<NX, NU>>>) {
+        self.stats.cycles += 1;
+        let before = self.state.mode;
+        let mut retired = None;
+        if self.pending.as_ref().is_some_and(|p| p.start_tick <= tick) {
+            let mut plan = self.pending.take().expect("checked above");
+            if plan.is_valid() {
+                if tick > plan.start_tick {
+                    self.stats.late_adoptions += 1;
+                }
+                std::mem::swap(&mut self.plan, &mut plan);
+                let err = law::adopt(&self.cfg, &mut self.state, &self.plan, tick, x);
+                self.stats.pred_error_max = self.stats.pred_error_max.max(err);
+            } else {
+                self.stats.solver_failures += 1;
+            }
+            retired = Some(plan);
+        }
+        self.count_deadline(tick);
+        let mut u = law::input(&self.cfg, &mut self.state, &self.plan, tick, x);
+        if !u.iter().all(|v| v.is_finite()) {
+            self.stats.solver_failures += 1;
+            self.state.mode = Mode::Fallback;
+            u = -(self.cfg.fallback_gain * x);
+        }
+        if self.state.mode == Mode::Fallback && before != Mode::Fallback {
+            self.stats.fallbacks += 1;
+        }
+        (u, retired)
+    }
+
+    fn count_deadline(&mut self, tick: u64) {
+        if tick < self.cfg.first_due_tick || tick % self.cfg.ticks_per_interval != 0 {
+            return;
+        }
+        let on_time = self.state.mode == Mode::Plan && self.state.plan_start == tick;
+        let s = &mut self.stats;
+        if on_time {
+            s.consecutive_misses = 0;
+            return;
+        }
+        s.deadline_misses += 1;
+        s.consecutive_misses += 1;
+        s.max_consecutive_misses = s.max_consecutive_misses.max(s.consecutive_misses);
+        let limit = self.cfg.max_consecutive_misses;
+        if limit > 0 && s.consecutive_misses >= limit && self.state.mode != Mode::Fallback {
+            self.state.mode = Mode::Fallback;
+        }
+    }
+
+    /// The loop's current state (what the optimizer needs for its prediction).
+    pub fn state(&self) -> LoopState<NX> {
+        self.state
+    }
+
+    /// The counters so far.
+    pub fn stats(&self) -> &LoopStats {
+        &self.stats
+    }
+
+    /// The fixed configuration.
+    pub fn config(&self) -> &LoopConfig<NX, NU> {
+        &self.cfg
+    }
+}

@@ -1,0 +1,151 @@
+//! The fast loop's input law as a pure function of its state and plan.
+//!
+//! It is shared by the [`super::FastLoop`] and by the optimizer's prediction,
+//! which replays the same law against the nominal model: what is predicted is
+//! exactly what the fast loop will apply if the model is right.
+
+use super::Plan;
+use crate::ne::correction::{self, Correction};
+use nalgebra::{SMatrix, SVector};
+
+/// Fixed parameters of the fast loop, known at start-up.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LoopConfig<const NX: usize, const NU: usize> {
+    /// How the precomputed input is corrected.
+    pub correction: Correction,
+    /// Fast-loop ticks per OCP grid step Δ.
+    pub ticks_per_step: u64,
+    /// Fast-loop ticks per sampling period h.
+    pub ticks_per_interval: u64,
+    /// Grid steps N in a plan's horizon.
+    pub steps: usize,
+    /// The first interval boundary (tick) at which a plan is due; earlier ones
+    /// are not deadline misses (nothing is solved before t₁ under prediction).
+    pub first_due_tick: u64,
+    /// Consecutive deadline misses tolerated before the terminal law takes
+    /// over; 0 disables the limit (the fallback then starts only when the
+    /// held plan's horizon runs out).
+    pub max_consecutive_misses: u32,
+    /// The terminal law's gain: u = −K_f x.
+    pub fallback_gain: SMatrix<f64, NU, NX>,
+}
+
+/// What the fast loop is doing.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    /// Before the first plan: u = 0 (Algorithm 1, step a).
+    Zero,
+    /// Following a plan.
+    Plan,
+    /// The terminal law u = −K_f x.
+    Fallback,
+}
+
+/// The fast loop's small, copyable state (the plan itself is held apart).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LoopState<const NX: usize> {
+    /// Current mode.
+    pub mode: Mode,
+    /// Sequence number of the plan followed in `Mode::Plan`.
+    pub plan_seq: u64,
+    /// Start tick of that plan.
+    pub plan_start: u64,
+    /// Grid step that `dx` refers to (paper mode).
+    pub step: usize,
+    /// δx at the start of grid step `step` (paper mode).
+    pub dx: SVector<f64, NX>,
+}
+
+impl<const NX: usize> LoopState<NX> {
+    /// The state before any plan: u = 0.
+    pub fn initial() -> Self {
+        Self {
+            mode: Mode::Zero,
+            plan_seq: 0,
+            plan_start: 0,
+            step: 0,
+            dx: SVector::zeros(),
+        }
+    }
+}
+
+/// Grid step and fraction within it of `tick`, for a plan starting at `start`.
+fn locate<const NX: usize, const NU: usize>(
+    cfg: &LoopConfig<NX, NU>,
+    start: u64,
+    tick: u64,
+) -> (usize, f64) {
+    let offset = tick - start;
+    let step = (offset / cfg.ticks_per_step) as usize;
+    let frac = (offset % cfg.ticks_per_step) as f64 / cfg.ticks_per_step as f64;
+    (step, frac)
+}
+
+/// Starts following `plan` at `tick` with the measured state `x`.
+///
+/// δx is the gap between the measurement and the plan's nominal state at the
+/// current offset: on time (offset 0) that is Algorithm 1's
+/// δx₀ = x_actual − x_predicted. Returns |δx|.
+pub fn adopt<const NX: usize, const NU: usize>(
+    cfg: &LoopConfig<NX, NU>,
+    state: &mut LoopState<NX>,
+    plan: &Plan<NX, NU>,
+    tick: u64,
+    x: &SVector<f64, NX>,
+) -> f64 {
+    let (step, frac) = locate(cfg, plan.start_tick, tick);
+    let reference = if step == 0 && frac == 0.0 {
+        plan.x_pred
+    } else if step < cfg.steps {
+        correction::nominal_state(&plan.solution, step, frac)
+    } else {
+        plan.solution.x[cfg.steps]
+    };
+    *state = LoopState {
+        mode: Mode::Plan,
+        plan_seq: plan.seq,
+        plan_start: plan.start_tick,
+        step,
+        dx: x - reference,
+    };
+    state.dx.norm()
+}
+
+/// The input to apply at `tick` for the measured state `x`.
+///
+/// `plan` must be the plan `state` follows when `state.mode` is `Plan`. When
+/// the plan's horizon has run out the state switches to `Mode::Fallback`.
+pub fn input<const NX: usize, const NU: usize>(
+    cfg: &LoopConfig<NX, NU>,
+    state: &mut LoopState<NX>,
+    plan: &Plan<NX, NU>,
+    tick: u64,
+    x: &SVector<f64, NX>,
+) -> SVector<f64, NU> {
+    if state.mode == Mode::Plan {
+        let (step, frac) = locate(cfg, state.plan_start, tick);
+        if step >= cfg.steps {
+            state.mode = Mode::Fallback;
+        } else {
+            let (sol, gains) = (&plan.solution, &plan.gains);
+            return match cfg.correction {
+                Correction::None => sol.u[step],
+                Correction::Paper => {
+                    while state.step < step {
+                        state.dx = correction::propagate(gains, state.step, &state.dx);
+                        state.step += 1;
+                    }
+                    sol.u[step] + correction::delta_u(gains, step, &state.dx)
+                }
+                Correction::Feedback => {
+                    let dx = x - correction::nominal_state(sol, step, frac);
+                    sol.u[step] + correction::delta_u(gains, step, &dx)
+                }
+            };
+        }
+    }
+    match state.mode {
+        Mode::Zero => SVector::zeros(),
+        _ => -(cfg.fallback_gain * x),
+    }
+}

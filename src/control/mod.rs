@@ -1,0 +1,20 @@
+//! The two control components and what passes between them.
+//!
+//! The [`Optimizer`] runs once per sampling period h: it predicts x(t_{k+1}),
+//! solves the OCP from the prediction and sweeps for the NE gains, producing a
+//! [`Plan`]. The [`FastLoop`] runs every tick: it adopts the newest plan at its
+//! start time, corrects the precomputed input and falls back to the terminal
+//! law when no usable plan is held. Neither owns a thread or a clock: a driver
+//! gives them ticks.
+
+mod fast_loop;
+mod law;
+mod optimizer;
+mod plan;
+mod strategy;
+
+pub use fast_loop::{FastLoop, LoopStats};
+pub use law::{LoopConfig, LoopState, Mode};
+pub use optimizer::{Optimizer, OptimizerError, Request};
+pub use plan::Plan;
+pub use strategy::{Strategy, UnknownStrategy};

@@ -1,0 +1,54 @@
+//! A plan: one OCP solution with its NE gains, ready for the fast loop.
+
+use crate::ne::Gains;
+use crate::ocp::Solution;
+use nalgebra::SVector;
+
+/// What the optimizer publishes for interval k: the solution from the
+/// predicted state x̂(t_k), the gains along it, and when it starts.
+///
+/// Its buffers are sized once (N grid steps) and reused, so publishing and
+/// adopting plans never allocates.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plan<const NX: usize, const NU: usize> {
+    /// Sequence number: the interval k whose start this plan was solved for.
+    pub seq: u64,
+    /// The fast-loop tick at which the plan starts (t_k).
+    pub start_tick: u64,
+    /// The predicted initial state x̂(t_k) the OCP was solved from.
+    pub x_pred: SVector<f64, NX>,
+    /// x*, u*, λ* from x̂.
+    pub solution: Solution<NX, NU>,
+    /// The NE gains along the solution.
+    pub gains: Gains<NX, NU>,
+}
+
+impl<const NX: usize, const NU: usize> Plan<NX, NU> {
+    /// An empty plan with room for `steps` grid steps of `dt`.
+    pub fn new(steps: usize, dt: f64) -> Self {
+        Self {
+            seq: 0,
+            start_tick: 0,
+            x_pred: SVector::zeros(),
+            solution: Solution::zeros(steps, dt),
+            gains: Gains::zeros(steps),
+        }
+    }
+
+    /// True when every number the fast loop reads is finite: a plan that fails
+    /// this is a solver failure and never reaches the plant.
+    pub fn is_valid(&self) -> bool {
+        self.x_pred.iter().all(|v| v.is_finite())
+            && self.solution.is_finite()
+            && self.gains.is_finite()
+    }
+
+    /// Copies `other` into `self` without allocating.
+    pub fn copy_from(&mut self, other: &Self) {
+        self.seq = other.seq;
+        self.start_tick = other.start_tick;
+        self.x_pred = other.x_pred;
+        self.solution.copy_from(&other.solution);
+        self.gains.copy_from(&other.gains);
+    }
+}

@@ -1,0 +1,160 @@
+//! `rhcd`: the command line. Thin on purpose — parsing, wiring, printing;
+//! everything else lives in the library.
+
+use anyhow::Context;
+use clap::{Parser, Subcommand};
+use rhcd::config::{Config, ConfigError, raw::Overrides};
+use rhcd::control::Strategy;
+use rhcd::report::write_figures;
+use rhcd::setup::run_simulation;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// EX_CONFIG from sysexits.h: the configuration is wrong.
+const EXIT_CONFIG: u8 = 78;
+
+#[derive(Parser)]
+#[command(name = "rhcd", version, about = "Receding-horizon control with non-zero computation time")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Simulate one strategy in virtual time and write its trace.
+    Simulate {
+        /// The TOML configuration.
+        #[arg(long)]
+        config: PathBuf,
+        /// Override control.strategy: ideal, unmodified, modified or feedback.
+        #[arg(long)]
+        strategy: Option<String>,
+        /// Override simulation.duration, in seconds.
+        #[arg(long)]
+        duration: Option<f64>,
+        /// Write the trace (one row per fast-loop tick) as CSV here.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Simulate all four strategies, write the paper's Figures 2-5 and print
+    /// their closed-loop costs.
+    Figures {
+        /// The TOML configuration.
+        #[arg(long)]
+        config: PathBuf,
+        /// Directory for the SVG files (created if missing).
+        #[arg(long)]
+        out_dir: PathBuf,
+        /// Override simulation.duration, in seconds.
+        #[arg(long)]
+        duration: Option<f64>,
+    },
+}
+
+fn main() -> ExitCode {
+    tracing_subscriber::fmt()
+        .with_writer(std::io::stderr)
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| "info".into()),
+        )
+        .init();
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            if let Some(c) = e.downcast_ref::<ConfigError>() {
+                eprintln!("rhcd: config error: {c}");
+                ExitCode::from(EXIT_CONFIG)
+            } else {
+                eprintln!("rhcd: {e:#}");
+                ExitCode::FAILURE
+            }
+        }
+    }
+}
+
+fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Simulate { config, strategy, duration, out } => {
+            let cfg = Config::load(&config, &Overrides { strategy, duration })?;
+            simulate(&cfg, out.as_deref())
+        }
+        Command::Figures { config, out_dir, duration } => {
+            let cfg = Config::load(&config, &Overrides { strategy: None, duration })?;
+            figures(&cfg, &out_dir)
+        }
+    }
+}
+
+fn simulate(cfg: &Config, out: Option<&Path>) -> anyhow::Result<()> {
+    let strategy = cfg.control.strategy;
+    let run = run_simulation(cfg, strategy, false)?;
+    if let Some(path) = out {
+        let file = std::fs::File::create(path)
+            .with_context(|| format!("cannot create {}", path.display()))?;
+        run.trace
+            .write_csv(BufWriter::new(file))
+            .with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    let s = &run.stats;
+    let names = ["x1", "x2", "x3", "x4"];
+    let final_state: Vec<String> = names
+        .iter()
+        .zip(run.final_state.iter())
+        .map(|(n, v)| format!("{n}={v:.6}"))
+        .collect();
+    println!("strategy: {strategy}");
+    println!("duration: {} s ({} ticks)", cfg.simulation.duration, s.cycles);
+    println!("closed-loop cost: {:.6}", run.cost);
+    println!("final state: {}", final_state.join(" "));
+    println!(
+        "deadline misses: {}  late adoptions: {}  fallbacks: {}  solver failures: {}",
+        s.deadline_misses, s.late_adoptions, s.fallbacks, s.solver_failures
+    );
+    let bh = run.max_disturbance * cfg.control.sampling_period;
+    println!("max |dx0|: {:.6}  (b*h)^2: {:.6}", s.pred_error_max, bh * bh);
+    Ok(())
+}
+
+fn figures(cfg: &Config, dir: &Path) -> anyhow::Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let mut runs = Vec::new();
+    for strategy in Strategy::ALL {
+        runs.push((strategy, run_simulation(cfg, strategy, false)?));
+    }
+    let plotted: Vec<_> = runs
+        .iter()
+        .filter(|(s, _)| *s != Strategy::Feedback)
+        .map(|(s, r)| (*s, &r.trace))
+        .collect();
+    for path in write_figures(dir, &plotted)? {
+        println!("wrote {}", path.display());
+    }
+    println!();
+    println!("| strategy   | closed-loop cost | max |x2|, last 5 s | max |x4|, last 5 s |");
+    println!("|------------|------------------|--------------------|--------------------|");
+    for (strategy, run) in &runs {
+        let tail = |c: &str| tail_amplitude(&run.trace, c, 5.0);
+        println!(
+            "| {:<10} | {:>16.4} | {:>18.4} | {:>18.4} |",
+            strategy.name(),
+            run.cost,
+            tail("x2"),
+            tail("x4")
+        );
+    }
+    Ok(())
+}
+
+/// max |column| over the last `seconds` of the trace.
+fn tail_amplitude(trace: &rhcd::sim::Trace, column: &str, seconds: f64) -> f64 {
+    let t = trace.column("t").unwrap_or_default();
+    let v = trace.column(column).unwrap_or_default();
+    let end = t.last().copied().unwrap_or(0.0);
+    t.iter()
+        .zip(v)
+        .filter(|(t, _)| **t >= end - seconds)
+        .fold(0.0, |m, (_, v)| m.max(v.abs()))
+}

@@ -1,0 +1,10 @@
+//! Neighbouring-extremal correction (paper Sections III-IV).
+//!
+//! The backward [`sweep`] along an optimal solution yields the gains Kᵢ that
+//! map a perturbation of the initial state to the first-order change of the
+//! optimal input, δuᵢ = −Kᵢ δxᵢ. The [`correction`] module applies them.
+
+pub mod correction;
+mod sweep;
+
+pub use sweep::{Gains, sweep};

@@ -1,0 +1,67 @@
+//! Quadratic stage and terminal costs with their derivatives.
+
+use nalgebra::{SMatrix, SVector};
+
+/// ℓ(x, u) = xᵀQ x + 2 xᵀN u + uᵀR u on one grid step.
+///
+/// The cross term N appears when the continuous cost is integrated exactly
+/// over a step with the input held (see [`super::ZeroOrderHold`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StageCost<const NX: usize, const NU: usize> {
+    /// State weight of the step.
+    pub q: SMatrix<f64, NX, NX>,
+    /// State-input cross weight of the step.
+    pub n: SMatrix<f64, NX, NU>,
+    /// Input weight of the step.
+    pub r: SMatrix<f64, NU, NU>,
+}
+
+impl<const NX: usize, const NU: usize> StageCost<NX, NU> {
+    /// The step cost ℓ(x, u).
+    pub fn value(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>) -> f64 {
+        (x.transpose() * self.q * x + 2.0 * x.transpose() * self.n * u + u.transpose() * self.r * u)
+            [(0, 0)]
+    }
+    /// ∂ℓ/∂x.
+    pub fn grad_x(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>) -> SVector<f64, NX> {
+        2.0 * (self.q * x + self.n * u)
+    }
+    /// ∂ℓ/∂u.
+    pub fn grad_u(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>) -> SVector<f64, NU> {
+        2.0 * (self.n.transpose() * x + self.r * u)
+    }
+    /// ∂²ℓ/∂x².
+    pub fn hess_xx(&self) -> SMatrix<f64, NX, NX> {
+        2.0 * self.q
+    }
+    /// ∂²ℓ/∂u∂x.
+    pub fn hess_ux(&self) -> SMatrix<f64, NU, NX> {
+        2.0 * self.n.transpose()
+    }
+    /// ∂²ℓ/∂u².
+    pub fn hess_uu(&self) -> SMatrix<f64, NU, NU> {
+        2.0 * self.r
+    }
+}
+
+/// φ(x) = xᵀP x.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TerminalCost<const NX: usize> {
+    /// The terminal weight P.
+    pub p: SMatrix<f64, NX, NX>,
+}
+
+impl<const NX: usize> TerminalCost<NX> {
+    /// φ(x).
+    pub fn value(&self, x: &SVector<f64, NX>) -> f64 {
+        (x.transpose() * self.p * x)[(0, 0)]
+    }
+    /// φₓ.
+    pub fn grad(&self, x: &SVector<f64, NX>) -> SVector<f64, NX> {
+        2.0 * self.p * x
+    }
+    /// φₓₓ.
+    pub fn hess(&self) -> SMatrix<f64, NX, NX> {
+        2.0 * self.p
+    }
+}

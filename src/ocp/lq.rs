@@ -1,0 +1,62 @@
+//! Exact solver for a linear model with quadratic cost.
+//!
+//! For a linear F the Riccati recursion does not depend on x₀, so it runs once
+//! at construction (the paper's "parameters computed off-line"); each solve is
+//! then a forward roll-out uᵢ = −Kᵢxᵢ and the costate recursion.
+
+use super::{LinearDiscretization, Problem, SolveError, SolveReport, Solution, Solver};
+use crate::ne::{Gains, sweep};
+use nalgebra::SVector;
+
+/// The exact LQ solver (Riccati recursion computed once, roll-out per solve).
+#[derive(Clone, Debug)]
+pub struct RiccatiSolver<const NX: usize, const NU: usize> {
+    gains: Gains<NX, NU>,
+}
+
+impl<const NX: usize, const NU: usize> RiccatiSolver<NX, NU> {
+    /// Runs the Riccati recursion for `problem`.
+    ///
+    /// It is the NE sweep itself: for a linear F its Jacobians are constant and
+    /// its curvature vanishes, so any trajectory (here zero) gives the gains.
+    pub fn new<D: LinearDiscretization<NX, NU>>(
+        problem: &Problem<D, NX, NU>,
+    ) -> Result<Self, SolveError> {
+        let mut gains = Gains::zeros(problem.steps);
+        let zero = Solution::zeros(problem.steps, problem.dynamics.dt());
+        sweep(problem, &zero, &mut gains)?;
+        Ok(Self { gains })
+    }
+
+    /// The feedback gains of the finite-horizon LQ problem.
+    pub fn gains(&self) -> &Gains<NX, NU> {
+        &self.gains
+    }
+}
+
+impl<D: LinearDiscretization<NX, NU>, const NX: usize, const NU: usize> Solver<D, NX, NU>
+    for RiccatiSolver<NX, NU>
+{
+    fn solve(
+        &mut self,
+        problem: &Problem<D, NX, NU>,
+        x0: &SVector<f64, NX>,
+        out: &mut Solution<NX, NU>,
+        _stop: &dyn Fn() -> bool,
+    ) -> Result<SolveReport, SolveError> {
+        out.dt = problem.dynamics.dt();
+        out.x[0] = *x0;
+        for i in 0..problem.steps {
+            out.u[i] = -self.gains.k[i] * out.x[i];
+            out.x[i + 1] = problem.dynamics.step(&out.x[i], &out.u[i]);
+        }
+        out.fill_costates(problem);
+        if !out.is_finite() {
+            return Err(SolveError::NotFinite);
+        }
+        Ok(SolveReport {
+            iterations: 1,
+            converged: true,
+        })
+    }
+}

@@ -1,0 +1,23 @@
+//! The optimal control problem (Problem 1, eq. 4) on a grid, its terminal cost,
+//! and solvers.
+//!
+//! The continuous problem is discretized with inputs held on each grid step
+//! τᵢ = iΔ: x_{i+1} = F(xᵢ, uᵢ), J = Σ ℓ(xᵢ, uᵢ) + φ(x_N). For a linear model
+//! both F and ℓ are exact ([`ZeroOrderHold`]): ℓ is the integral of
+//! xᵀQx + uᵀRu over the step, so refining the grid only relaxes the
+//! zero-order-hold restriction.
+
+mod cost;
+mod discrete;
+mod lq;
+mod problem;
+mod solution;
+mod solver;
+pub mod terminal;
+
+pub use cost::{StageCost, TerminalCost};
+pub use discrete::{Discretization, LinearDiscretization, ZeroOrderHold};
+pub use lq::RiccatiSolver;
+pub use problem::Problem;
+pub use solution::Solution;
+pub use solver::{SolveError, SolveReport, Solver};

@@ -1,0 +1,43 @@
+//! The interface every OCP solver implements.
+
+use super::{Problem, Solution};
+use nalgebra::SVector;
+
+/// What a solve did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolveReport {
+    /// Iterations taken (1 for a direct solve).
+    pub iterations: usize,
+    /// True when the solver met its tolerance; false when it stopped at the
+    /// deadline with its best iterate.
+    pub converged: bool,
+}
+
+/// Why a solve produced no usable solution.
+#[derive(Debug, thiserror::Error, Clone, PartialEq)]
+pub enum SolveError {
+    /// The reduced Hessian of the Hamiltonian was not positive definite.
+    #[error("no strict minimum: Q_uu is not positive definite at grid step {step}")]
+    NotPositiveDefinite {
+        /// The grid step where the factorization failed.
+        step: usize,
+    },
+    /// The solver produced a non-finite number.
+    #[error("the solution is not finite")]
+    NotFinite,
+}
+
+/// Solves Problem 1 from an initial state.
+///
+/// `stop` tells an iterative solver that its deadline has come: it then returns
+/// its best iterate with `converged = false` instead of overrunning.
+pub trait Solver<D, const NX: usize, const NU: usize> {
+    /// Writes x*, u* and λ* from `x0` into `out`.
+    fn solve(
+        &mut self,
+        problem: &Problem<D, NX, NU>,
+        x0: &SVector<f64, NX>,
+        out: &mut Solution<NX, NU>,
+        stop: &dyn Fn() -> bool,
+    ) -> Result<SolveReport, SolveError>;
+}

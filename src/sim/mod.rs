@@ -1,0 +1,129 @@
+//! The deterministic virtual-time driver.
+//!
+//! It runs the same components the daemon runs — plant, fast loop, optimizer —
+//! on a tick counter instead of a clock. The optimizer's solve takes no virtual
+//! time; its plan becomes available exactly at t_{k+1}, or `plan_delay_ticks`
+//! later to exercise the deadline logic.
+
+mod trace;
+
+pub use trace::Trace;
+
+use crate::control::{FastLoop, LoopStats, Optimizer, OptimizerError, Plan, Request, Strategy};
+use crate::model::Model;
+use crate::ocp::{Discretization, Solver};
+use crate::plant::Plant;
+use nalgebra::{SMatrix, SVector};
+use std::collections::VecDeque;
+
+/// How to run a simulation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SimOptions<const NX: usize, const NU: usize> {
+    /// The fast-loop period in seconds.
+    pub tick_dt: f64,
+    /// Number of ticks to run.
+    pub duration_ticks: u64,
+    /// Extra ticks between t_{k+1} and the plan's arrival.
+    pub plan_delay_ticks: u64,
+    /// The strategy (it decides when the optimizer is asked and for what).
+    pub strategy: Strategy,
+    /// For `ideal`: hold u = 0 on the first interval, as Algorithm 1 does.
+    pub ideal_zero_first: bool,
+    /// Q and R of the closed-loop cost ∫ xᵀQx + uᵀRu dt.
+    pub q: SMatrix<f64, NX, NX>,
+    /// See `q`.
+    pub r: SMatrix<f64, NU, NU>,
+}
+
+/// What a simulation produced.
+#[derive(Clone, Debug)]
+pub struct SimOutcome<const NX: usize, const NU: usize> {
+    /// One row per tick.
+    pub trace: Trace,
+    /// ∫ xᵀQx + uᵀRu dt over the run (inputs held over each tick).
+    pub cost: f64,
+    /// The state after the last tick.
+    pub final_state: SVector<f64, NX>,
+    /// The fast loop's counters.
+    pub stats: LoopStats,
+    /// The largest disturbance norm the plant saw (Proposition 1's b).
+    pub max_disturbance: f64,
+}
+
+/// Runs `plant` under `fast` and `optimizer` for `opts.duration_ticks` ticks.
+pub fn simulate<M, D, S, P, const NX: usize, const NU: usize>(
+    plant: &mut P,
+    optimizer: &mut Optimizer<M, D, S, NX, NU>,
+    fast: &mut FastLoop<NX, NU>,
+    opts: &SimOptions<NX, NU>,
+) -> Result<SimOutcome<NX, NU>, OptimizerError>
+where
+    M: Model<NX, NU>,
+    D: Discretization<NX, NU>,
+    S: Solver<D, NX, NU>,
+    P: Plant<NX, NU> + ?Sized,
+{
+    let names = trace_names(optimizer.model(), plant);
+    let mut trace = Trace::new(names, opts.duration_ticks as usize);
+    let tpi = fast.config().ticks_per_interval;
+    let (steps, grid_dt) = (optimizer.problem().steps, optimizer.problem().dynamics.dt());
+    let mut spare: Vec<Box<Plan<NX, NU>>> = Vec::new();
+    let mut in_flight: VecDeque<(u64, Box<Plan<NX, NU>>)> = VecDeque::new();
+    let mut cost = 0.0;
+    let mut row = Vec::with_capacity(trace.width());
+    let never = || false;
+    let mut solve = |n: u64, x: SVector<f64, NX>, fast: &FastLoop<NX, NU>, spare: &mut Vec<_>| {
+        let mut plan = spare.pop().unwrap_or_else(|| Box::new(Plan::new(steps, grid_dt)));
+        let req = Request { k: n / tpi, tick: n, x, state: fast.state() };
+        optimizer.plan(&req, &mut plan, &never).map(|_| plan)
+    };
+    for n in 0..opts.duration_ticks {
+        let t = n as f64 * opts.tick_dt;
+        let x = plant.measure();
+        let boundary = n % tpi == 0;
+        if boundary && !opts.strategy.predicts() && !(opts.ideal_zero_first && n == 0) {
+            let plan = solve(n, x, fast, &mut spare)?;
+            in_flight.push_back((n + opts.plan_delay_ticks, plan));
+        }
+        while in_flight.front().is_some_and(|(due, _)| *due <= n) {
+            let (_, plan) = in_flight.pop_front().expect("checked above");
+            spare.extend(fast.offer(plan));
+        }
+        let (u, retired) = fast.tick(n, &x);
+        spare.extend(retired);
+        if boundary && opts.strategy.predicts() {
+            let plan = solve(n, x, fast, &mut spare)?;
+            in_flight.push_back((n + tpi + opts.plan_delay_ticks, plan));
+        }
+        cost += ((x.transpose() * opts.q * x)[(0, 0)] + (u.transpose() * opts.r * u)[(0, 0)])
+            * opts.tick_dt;
+        row.clear();
+        row.push(t);
+        row.extend_from_slice(x.as_slice());
+        row.extend_from_slice(u.as_slice());
+        plant.write_own_state(&mut row);
+        plant.advance(t, opts.tick_dt, &u);
+        plant.write_own_input(&mut row);
+        trace.push(&row);
+    }
+    Ok(SimOutcome {
+        trace,
+        cost,
+        final_state: plant.measure(),
+        stats: *fast.stats(),
+        max_disturbance: plant.max_disturbance(),
+    })
+}
+
+/// `t`, the controller's state and input names, then the plant's own.
+fn trace_names<M: Model<NX, NU>, P: Plant<NX, NU> + ?Sized, const NX: usize, const NU: usize>(
+    model: &M,
+    plant: &P,
+) -> Vec<String> {
+    std::iter::once("t")
+        .chain(model.state_names())
+        .chain(model.input_names())
+        .chain(plant.own_names().iter().copied())
+        .map(str::to_owned)
+        .collect()
+}
