@@ -15,7 +15,11 @@ use std::process::ExitCode;
 const EXIT_CONFIG: u8 = 78;
 
 #[derive(Parser)]
-#[command(name = "rhcd", version, about = "Receding-horizon control with non-zero computation time")]
+#[command(
+    name = "rhcd",
+    version,
+    about = "Receding-horizon control with non-zero computation time"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -57,8 +61,7 @@ fn main() -> ExitCode {
     tracing_subscriber::fmt()
         .with_writer(std::io::stderr)
         .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| "info".into()),
+            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info".into()),
         )
         .init();
     match run(Cli::parse()) {
@@ -77,12 +80,27 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
-        Command::Simulate { config, strategy, duration, out } => {
+        Command::Simulate {
+            config,
+            strategy,
+            duration,
+            out,
+        } => {
             let cfg = Config::load(&config, &Overrides { strategy, duration })?;
             simulate(&cfg, out.as_deref())
         }
-        Command::Figures { config, out_dir, duration } => {
-            let cfg = Config::load(&config, &Overrides { strategy: None, duration })?;
+        Command::Figures {
+            config,
+            out_dir,
+            duration,
+        } => {
+            let cfg = Config::load(
+                &config,
+                &Overrides {
+                    strategy: None,
+                    duration,
+                },
+            )?;
             figures(&cfg, &out_dir)
         }
     }
@@ -106,7 +124,10 @@ fn simulate(cfg: &Config, out: Option<&Path>) -> anyhow::Result<()> {
         .map(|(n, v)| format!("{n}={v:.6}"))
         .collect();
     println!("strategy: {strategy}");
-    println!("duration: {} s ({} ticks)", cfg.simulation.duration, s.cycles);
+    println!(
+        "duration: {} s ({} ticks)",
+        cfg.simulation.duration, s.cycles
+    );
     println!("closed-loop cost: {:.6}", run.cost);
     println!("final state: {}", final_state.join(" "));
     println!(
@@ -114,7 +135,11 @@ fn simulate(cfg: &Config, out: Option<&Path>) -> anyhow::Result<()> {
         s.deadline_misses, s.late_adoptions, s.fallbacks, s.solver_failures
     );
     let bh = run.max_disturbance * cfg.control.sampling_period;
-    println!("max |dx0|: {:.6}  (b*h)^2: {:.6}", s.pred_error_max, bh * bh);
+    println!(
+        "max |dx0|: {:.6}  (b*h)^2: {:.6}",
+        s.pred_error_max,
+        bh * bh
+    );
     Ok(())
 }
 

@@ -156,7 +156,11 @@ impl Config {
     }
 
     /// Parses and validates TOML `text`; `origin` names it in messages.
-    pub fn parse(text: &str, origin: &str, overrides: &raw::Overrides) -> Result<Self, ConfigError> {
+    pub fn parse(
+        text: &str,
+        origin: &str,
+        overrides: &raw::Overrides,
+    ) -> Result<Self, ConfigError> {
         let mut raw = raw::parse(text, origin)?;
         overrides.apply(&mut raw);
         validate::validate(&raw)

@@ -152,7 +152,11 @@ pub fn parse(text: &str, origin: &str) -> Result<RawConfig, ConfigError> {
     serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
         let inner = e.into_inner();
-        let key = if path == "." { String::new() } else { format!(": {path}") };
+        let key = if path == "." {
+            String::new()
+        } else {
+            format!(": {path}")
+        };
         ConfigError::Parse {
             location: format!("{}{key}", located(&inner)),
             message: one_line(inner.message()),

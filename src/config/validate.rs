@@ -30,14 +30,27 @@ fn ratio(key: &str, whole: f64, part: f64, what: &str) -> Result<u64, ConfigErro
     if n >= 1.0 && (n * part - whole).abs() <= 1e-9 * whole {
         Ok(n as u64)
     } else {
-        Err(invalid(key, whole, format!("must be a whole multiple of {what} = {part}")))
+        Err(invalid(
+            key,
+            whole,
+            format!("must be a whole multiple of {what} = {part}"),
+        ))
     }
 }
 
 /// A list (the diagonal) or a list of N rows of N numbers, symmetric positive-definite.
-fn spd_matrix<const N: usize>(key: &str, v: &toml::Value) -> Result<SMatrix<f64, N, N>, ConfigError> {
+fn spd_matrix<const N: usize>(
+    key: &str,
+    v: &toml::Value,
+) -> Result<SMatrix<f64, N, N>, ConfigError> {
     let number = |x: &toml::Value| x.as_float().or_else(|| x.as_integer().map(|i| i as f64));
-    let shape = || invalid(key, v, format!("expected {N} numbers (the diagonal) or {N} rows of {N}"));
+    let shape = || {
+        invalid(
+            key,
+            v,
+            format!("expected {N} numbers (the diagonal) or {N} rows of {N}"),
+        )
+    };
     let list = v.as_array().ok_or_else(shape)?;
     let mut m = SMatrix::<f64, N, N>::zeros();
     if list.len() != N {
@@ -64,23 +77,46 @@ fn spd_matrix<const N: usize>(key: &str, v: &toml::Value) -> Result<SMatrix<f64,
 
 fn plant(p: &RawPlant) -> Result<PlantSpec, ConfigError> {
     let x0: [f64; 4] = p.initial_state.as_slice().try_into().map_err(|_| {
-        invalid("plant.initial_state", format!("{:?}", p.initial_state), "expected 4 numbers (x1, x2, x3, x4)")
+        invalid(
+            "plant.initial_state",
+            format!("{:?}", p.initial_state),
+            "expected 4 numbers (x1, x2, x3, x4)",
+        )
     })?;
     if !x0.iter().all(|v| v.is_finite()) {
-        return Err(invalid("plant.initial_state", format!("{x0:?}"), "must be finite"));
+        return Err(invalid(
+            "plant.initial_state",
+            format!("{x0:?}"),
+            "must be finite",
+        ));
     }
-    let unicycle_keys = [("theta0", p.theta0), ("mass", p.mass), ("inertia", p.inertia), ("la", p.la)];
+    let unicycle_keys = [
+        ("theta0", p.theta0),
+        ("mass", p.mass),
+        ("inertia", p.inertia),
+        ("la", p.la),
+    ];
     let kind = match p.kind.as_str() {
         "double_integrator" => {
             if let Some((k, v)) = unicycle_keys.iter().find(|(_, v)| v.is_some()) {
                 let v = v.expect("found");
-                return Err(invalid(&format!("plant.{k}"), v, "only applies to kind = \"unicycle\""));
+                return Err(invalid(
+                    &format!("plant.{k}"),
+                    v,
+                    "only applies to kind = \"unicycle\"",
+                ));
             }
             PlantKind::DoubleIntegrator
         }
         "unicycle" => {
             let need = |k: &str, v: Option<f64>| {
-                v.ok_or_else(|| invalid(&format!("plant.{k}"), "(missing)", "required for kind = \"unicycle\""))
+                v.ok_or_else(|| {
+                    invalid(
+                        &format!("plant.{k}"),
+                        "(missing)",
+                        "required for kind = \"unicycle\"",
+                    )
+                })
             };
             let theta0 = need("theta0", p.theta0)?;
             if !theta0.is_finite() {
@@ -96,14 +132,22 @@ fn plant(p: &RawPlant) -> Result<PlantSpec, ConfigError> {
             }
         }
         other => {
-            return Err(invalid("plant.kind", format!("{other:?}"), "unknown plant (expected double_integrator or unicycle)"));
+            return Err(invalid(
+                "plant.kind",
+                format!("{other:?}"),
+                "unknown plant (expected double_integrator or unicycle)",
+            ));
         }
     };
     let substeps = p.substeps.unwrap_or(1);
     if substeps == 0 {
         return Err(invalid("plant.substeps", 0, "must be at least 1"));
     }
-    Ok(PlantSpec { kind, initial_state: Vector4::from(x0), substeps })
+    Ok(PlantSpec {
+        kind,
+        initial_state: Vector4::from(x0),
+        substeps,
+    })
 }
 
 fn disturbance(d: &RawDisturbance) -> Result<Disturbance, ConfigError> {
@@ -131,13 +175,27 @@ fn disturbance(d: &RawDisturbance) -> Result<Disturbance, ConfigError> {
         }
     };
     if let Some((k, _)) = given.iter().find(|(k, set)| *set && !allowed.contains(k)) {
-        return Err(invalid(&format!("disturbance.{k}"), "(set)", format!("does not apply to kind = {:?}", d.kind)));
+        return Err(invalid(
+            &format!("disturbance.{k}"),
+            "(set)",
+            format!("does not apply to kind = {:?}", d.kind),
+        ));
     }
     let finite = |key: &str, v: f64| {
-        if v.is_finite() { Ok(v) } else { Err(invalid(key, v, "must be finite")) }
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(invalid(key, v, "must be finite"))
+        }
     };
     let need = |key: &str, v: Option<f64>| {
-        v.ok_or_else(|| invalid(key, "(missing)", format!("required for kind = {:?}", d.kind)))
+        v.ok_or_else(|| {
+            invalid(
+                key,
+                "(missing)",
+                format!("required for kind = {:?}", d.kind),
+            )
+        })
     };
     Ok(match d.kind.as_str() {
         "none" => Disturbance::None,
@@ -145,21 +203,48 @@ fn disturbance(d: &RawDisturbance) -> Result<Disturbance, ConfigError> {
             amplitude: finite("disturbance.amplitude", d.amplitude.unwrap_or(0.5))?,
         },
         "constant" => {
-            let a = d.accel.clone().ok_or_else(|| invalid("disturbance.accel", "(missing)", "required for kind = \"constant\""))?;
-            let a: [f64; 2] = a.as_slice().try_into().ok().filter(|a: &[f64; 2]| a.iter().all(|v| v.is_finite())).ok_or_else(|| {
-                invalid("disturbance.accel", format!("{a:?}"), "expected 2 finite numbers (ax, ay)")
+            let a = d.accel.clone().ok_or_else(|| {
+                invalid(
+                    "disturbance.accel",
+                    "(missing)",
+                    "required for kind = \"constant\"",
+                )
             })?;
-            Disturbance::Constant { accel: Vector2::from(a) }
+            let a: [f64; 2] = a
+                .as_slice()
+                .try_into()
+                .ok()
+                .filter(|a: &[f64; 2]| a.iter().all(|v| v.is_finite()))
+                .ok_or_else(|| {
+                    invalid(
+                        "disturbance.accel",
+                        format!("{a:?}"),
+                        "expected 2 finite numbers (ax, ay)",
+                    )
+                })?;
+            Disturbance::Constant {
+                accel: Vector2::from(a),
+            }
         }
         "sine" => Disturbance::Sine {
-            amplitude: finite("disturbance.amplitude", need("disturbance.amplitude", d.amplitude)?)?,
-            frequency: positive("disturbance.frequency", need("disturbance.frequency", d.frequency)?)?,
+            amplitude: finite(
+                "disturbance.amplitude",
+                need("disturbance.amplitude", d.amplitude)?,
+            )?,
+            frequency: positive(
+                "disturbance.frequency",
+                need("disturbance.frequency", d.frequency)?,
+            )?,
             phase: finite("disturbance.phase", d.phase.unwrap_or(0.0))?,
         },
         _ => {
             let std = need("disturbance.std", d.std)?;
             if !(std.is_finite() && std >= 0.0) {
-                return Err(invalid("disturbance.std", std, "must be a non-negative number"));
+                return Err(invalid(
+                    "disturbance.std",
+                    std,
+                    "must be a non-negative number",
+                ));
             }
             Disturbance::Gust {
                 std,
@@ -174,26 +259,37 @@ fn ocp(o: &RawOcp) -> Result<OcpSpec, ConfigError> {
     let horizon = positive("ocp.horizon", o.horizon)?;
     let step = positive("ocp.step", o.step)?;
     if step > horizon {
-        return Err(invalid("ocp.step", step, format!("must not exceed ocp.horizon = {horizon}")));
+        return Err(invalid(
+            "ocp.step",
+            step,
+            format!("must not exceed ocp.horizon = {horizon}"),
+        ));
     }
     let steps = ratio("ocp.horizon", horizon, step, "ocp.step")? as usize;
     let q = spd_matrix::<4>("ocp.q", &o.q)?;
     let r = spd_matrix::<2>("ocp.r", &o.r)?;
     let model = DoubleIntegrator;
     let (a, b) = (model.a(), model.b());
-    let care = terminal::care(&a, &b, &q, &r)
-        .map_err(|e| invalid("ocp.q", &o.q, e.to_string()))?;
+    let care = terminal::care(&a, &b, &q, &r).map_err(|e| invalid("ocp.q", &o.q, e.to_string()))?;
     let lqr_gain = terminal::lqr_gain(&b, &r, &care);
     let (kind, p) = match o.terminal.kind.as_str() {
         "care" => {
             if let Some(k) = o.terminal.kappa {
-                return Err(invalid("ocp.terminal.kappa", k, "only applies to kind = \"chen_allgower\""));
+                return Err(invalid(
+                    "ocp.terminal.kappa",
+                    k,
+                    "only applies to kind = \"chen_allgower\"",
+                ));
             }
             (TerminalKind::Care, care)
         }
         "chen_allgower" => {
             let kappa = o.terminal.kappa.ok_or_else(|| {
-                invalid("ocp.terminal.kappa", "(missing)", "required for kind = \"chen_allgower\"")
+                invalid(
+                    "ocp.terminal.kappa",
+                    "(missing)",
+                    "required for kind = \"chen_allgower\"",
+                )
             })?;
             let p = terminal::chen_allgower(&a, &b, &q, &r, kappa).map_err(|e| match e {
                 TerminalError::KappaOutOfRange { bound, .. } => invalid(
@@ -206,10 +302,23 @@ fn ocp(o: &RawOcp) -> Result<OcpSpec, ConfigError> {
             (TerminalKind::ChenAllgower { kappa }, p)
         }
         other => {
-            return Err(invalid("ocp.terminal.kind", format!("{other:?}"), "unknown terminal cost (expected chen_allgower or care)"));
+            return Err(invalid(
+                "ocp.terminal.kind",
+                format!("{other:?}"),
+                "unknown terminal cost (expected chen_allgower or care)",
+            ));
         }
     };
-    Ok(OcpSpec { horizon, step, steps, q, r, terminal: kind, p, lqr_gain })
+    Ok(OcpSpec {
+        horizon,
+        step,
+        steps,
+        q,
+        r,
+        terminal: kind,
+        p,
+        lqr_gain,
+    })
 }
 
 /// Validates a whole raw config.
@@ -221,10 +330,20 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
     let strategy: Strategy = c
         .strategy
         .parse()
-        .map_err(|e: crate::control::UnknownStrategy| invalid("control.strategy", format!("{:?}", c.strategy), e.to_string()))?;
+        .map_err(|e: crate::control::UnknownStrategy| {
+            invalid(
+                "control.strategy",
+                format!("{:?}", c.strategy),
+                e.to_string(),
+            )
+        })?;
     let h = positive("control.sampling_period", c.sampling_period)?;
     if h > ocp.horizon {
-        return Err(invalid("control.sampling_period", h, format!("must not exceed ocp.horizon = {}", ocp.horizon)));
+        return Err(invalid(
+            "control.sampling_period",
+            h,
+            format!("must not exceed ocp.horizon = {}", ocp.horizon),
+        ));
     }
     ratio("control.sampling_period", h, ocp.step, "ocp.step")?;
     let tick = positive("control.tick", c.tick.unwrap_or(0.001))?;

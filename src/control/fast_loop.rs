@@ -4,8 +4,8 @@
 //! with its own and hands back, so dropping (freeing) happens wherever the
 //! caller chooses — in the daemon, off the fast thread.
 
-use super::law::{self, LoopConfig, LoopState, Mode};
 use super::Plan;
+use super::law::{self, LoopConfig, LoopState, Mode};
 use nalgebra::SVector;
 
 /// Counters of the fast loop, plain integers so that updating them is free.
@@ -15,7 +15,7 @@ pub struct LoopStats {
     pub cycles: u64,
     /// Interval boundaries at which the due plan had not arrived.
     pub deadline_misses: u64,
-    /// The current run of consecutive misses.
+    /// Interval boundaries passed since the last adoption without a new plan.
     pub consecutive_misses: u32,
     /// The longest run of consecutive misses.
     pub max_consecutive_misses: u32,
@@ -75,6 +75,7 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
                     self.stats.late_adoptions += 1;
                 }
                 std::mem::swap(&mut self.plan, &mut plan);
+                self.stats.consecutive_misses = 0;
                 let err = law::adopt(&self.cfg, &mut self.state, &self.plan, tick, x);
                 self.stats.pred_error_max = self.stats.pred_error_max.max(err);
             } else {
@@ -99,12 +100,10 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
         if tick < self.cfg.first_due_tick || tick % self.cfg.ticks_per_interval != 0 {
             return;
         }
-        let on_time = self.state.mode == Mode::Plan && self.state.plan_start == tick;
-        let s = &mut self.stats;
-        if on_time {
-            s.consecutive_misses = 0;
-            return;
+        if self.state.mode == Mode::Plan && self.state.plan_start == tick {
+            return; // adopted on time this tick
         }
+        let s = &mut self.stats;
         s.deadline_misses += 1;
         s.consecutive_misses += 1;
         s.max_consecutive_misses = s.max_consecutive_misses.max(s.consecutive_misses);

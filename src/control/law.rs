@@ -97,7 +97,7 @@ pub fn adopt<const NX: usize, const NU: usize>(
     let reference = if step == 0 && frac == 0.0 {
         plan.x_pred
     } else if step < cfg.steps {
-        correction::nominal_state(&plan.solution, step, frac)
+        plan.nominal_state(step, frac)
     } else {
         plan.solution.x[cfg.steps]
     };
@@ -138,7 +138,7 @@ pub fn input<const NX: usize, const NU: usize>(
                     sol.u[step] + correction::delta_u(gains, step, &state.dx)
                 }
                 Correction::Feedback => {
-                    let dx = x - correction::nominal_state(sol, step, frac);
+                    let dx = x - plan.nominal_state(step, frac);
                     sol.u[step] + correction::delta_u(gains, step, &dx)
                 }
             };

@@ -128,8 +128,17 @@ where
         } else {
             (req.k, req.tick, req.x)
         };
-        let report = self.solver.solve(&self.problem, &x0, &mut out.solution, stop)?;
+        let report = self
+            .solver
+            .solve(&self.problem, &x0, &mut out.solution, stop)?;
         sweep(&self.problem, &out.solution, &mut out.gains)?;
+        let sol = &out.solution;
+        for (i, t) in out.tangents.iter_mut().enumerate() {
+            *t = [
+                self.model.f(&sol.x[i], &sol.u[i]),
+                self.model.f(&sol.x[i + 1], &sol.u[i]),
+            ];
+        }
         out.seq = seq;
         out.start_tick = start;
         out.x_pred = x0;

@@ -1,6 +1,6 @@
 //! A plan: one OCP solution with its NE gains, ready for the fast loop.
 
-use crate::ne::Gains;
+use crate::ne::{Gains, correction};
 use crate::ocp::Solution;
 use nalgebra::SVector;
 
@@ -21,6 +21,9 @@ pub struct Plan<const NX: usize, const NU: usize> {
     pub solution: Solution<NX, NU>,
     /// The NE gains along the solution.
     pub gains: Gains<NX, NU>,
+    /// The model's slopes at both ends of each step, [f(x*ᵢ, u*ᵢ), f(x*ᵢ₊₁, u*ᵢ)],
+    /// for interpolating x*(τ) between grid nodes.
+    pub tangents: Vec<[SVector<f64, NX>; 2]>,
 }
 
 impl<const NX: usize, const NU: usize> Plan<NX, NU> {
@@ -32,6 +35,7 @@ impl<const NX: usize, const NU: usize> Plan<NX, NU> {
             x_pred: SVector::zeros(),
             solution: Solution::zeros(steps, dt),
             gains: Gains::zeros(steps),
+            tangents: vec![[SVector::zeros(); 2]; steps],
         }
     }
 
@@ -50,5 +54,11 @@ impl<const NX: usize, const NU: usize> Plan<NX, NU> {
         self.x_pred = other.x_pred;
         self.solution.copy_from(&other.solution);
         self.gains.copy_from(&other.gains);
+        self.tangents.copy_from_slice(&other.tangents);
+    }
+
+    /// x*(τ) at `frac` of grid step `i` (see [`correction::nominal_state`]).
+    pub fn nominal_state(&self, i: usize, frac: f64) -> SVector<f64, NX> {
+        correction::nominal_state(&self.solution, &self.tangents, i, frac)
     }
 }

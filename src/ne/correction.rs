@@ -38,12 +38,24 @@ pub fn propagate<const NX: usize, const NU: usize>(
     gains.a[i] * dx + gains.b[i] * delta_u(gains, i, dx)
 }
 
-/// x*(τ) at `frac` ∈ [0, 1) of grid step `i`, interpolated linearly between
-/// the grid nodes (the feedback mode's reference between nodes).
+/// x*(τ) at `frac` ∈ [0, 1) of grid step `i`: the cubic Hermite interpolant
+/// of the grid nodes with the model's slopes at both ends of the step,
+/// `tangents[i]` = [f(x*ᵢ, u*ᵢ), f(x*ᵢ₊₁, u*ᵢ)].
+///
+/// With the input held over the step, the double integrator's nominal path is
+/// quadratic in τ, so the interpolant is exact there (and O(Δ⁴) in general):
+/// without a disturbance the feedback mode then sees δx = 0 between nodes too.
 pub fn nominal_state<const NX: usize, const NU: usize>(
     sol: &Solution<NX, NU>,
+    tangents: &[[SVector<f64, NX>; 2]],
     i: usize,
     frac: f64,
 ) -> SVector<f64, NX> {
-    sol.x[i] + (sol.x[i + 1] - sol.x[i]) * frac
+    let s = frac;
+    let (s2, s3) = (s * s, s * s * s);
+    let [m0, m1] = &tangents[i];
+    sol.x[i] * (2.0 * s3 - 3.0 * s2 + 1.0)
+        + m0 * (sol.dt * (s3 - 2.0 * s2 + s))
+        + sol.x[i + 1] * (3.0 * s2 - 2.0 * s3)
+        + m1 * (sol.dt * (s3 - s2))
 }

@@ -11,7 +11,7 @@
 //! Hamiltonian's second derivatives include the λ-weighted curvature of F, so
 //! the same code is exact for linear models and first-order for nonlinear ones.
 
-use crate::ocp::{Discretization, Problem, SolveError, Solution};
+use crate::ocp::{Discretization, Problem, Solution, SolveError};
 use nalgebra::SMatrix;
 
 /// The sweep's output along one solution.

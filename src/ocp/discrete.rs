@@ -142,6 +142,9 @@ mod tests {
             integral += h * ((x.transpose() * q * x)[(0, 0)] + (u.transpose() * r * u)[(0, 0)]);
         }
         let exact = z.cost.value(&x0, &u);
-        assert!((exact - integral).abs() < 1e-9 * integral, "{exact} vs {integral}");
+        assert!(
+            (exact - integral).abs() < 1e-9 * integral,
+            "{exact} vs {integral}"
+        );
     }
 }

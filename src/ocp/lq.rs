@@ -4,7 +4,7 @@
 //! at construction (the paper's "parameters computed off-line"); each solve is
 //! then a forward roll-out uᵢ = −Kᵢxᵢ and the costate recursion.
 
-use super::{LinearDiscretization, Problem, SolveError, SolveReport, Solution, Solver};
+use super::{LinearDiscretization, Problem, Solution, SolveError, SolveReport, Solver};
 use crate::ne::{Gains, sweep};
 use nalgebra::SVector;
 

@@ -14,7 +14,9 @@ use nalgebra::{DMatrix, SMatrix};
 #[derive(Debug, thiserror::Error, Clone, PartialEq)]
 pub enum TerminalError {
     /// κ must satisfy 0 ≤ κ < −max Re λ(A_K).
-    #[error("kappa = {kappa} is out of range: need 0 <= kappa < {bound:.6} (= -max Re eig(A - BK))")]
+    #[error(
+        "kappa = {kappa} is out of range: need 0 <= kappa < {bound:.6} (= -max Re eig(A - BK))"
+    )]
     KappaOutOfRange {
         /// The configured κ.
         kappa: f64,
@@ -41,7 +43,9 @@ pub fn care<const NX: usize, const NU: usize>(
     q: &SMatrix<f64, NX, NX>,
     r: &SMatrix<f64, NU, NU>,
 ) -> Result<SMatrix<f64, NX, NX>, TerminalError> {
-    let r_inv = r.try_inverse().ok_or(TerminalError::NoStabilizingSolution)?;
+    let r_inv = r
+        .try_inverse()
+        .ok_or(TerminalError::NoStabilizingSolution)?;
     let g = b * r_inv * b.transpose();
     let n = NX;
     let mut z = DMatrix::<f64>::zeros(2 * n, 2 * n);
@@ -72,13 +76,15 @@ pub fn care<const NX: usize, const NU: usize>(
     }
     // [W12; W22 + I] X = −[W11 + I; W21]
     let mut lhs = DMatrix::<f64>::zeros(2 * n, n);
-    lhs.view_mut((0, 0), (n, n)).copy_from(&z.view((0, n), (n, n)));
+    lhs.view_mut((0, 0), (n, n))
+        .copy_from(&z.view((0, n), (n, n)));
     lhs.view_mut((n, 0), (n, n))
         .copy_from(&(z.view((n, n), (n, n)) + DMatrix::identity(n, n)));
     let mut rhs = DMatrix::<f64>::zeros(2 * n, n);
     rhs.view_mut((0, 0), (n, n))
         .copy_from(&(-(z.view((0, 0), (n, n)) + DMatrix::identity(n, n))));
-    rhs.view_mut((n, 0), (n, n)).copy_from(&(-z.view((n, 0), (n, n))));
+    rhs.view_mut((n, 0), (n, n))
+        .copy_from(&(-z.view((n, 0), (n, n))));
     let x = lhs
         .svd(true, true)
         .solve(&rhs, 1e-14)
@@ -165,11 +171,27 @@ mod tests {
         let (a, b, q, r) = paper();
         let x = care(&a, &b, &q, &r).unwrap();
         let s3 = 3f64.sqrt();
-        for (i, j, want) in [(0, 0, s3), (0, 1, 1.0), (1, 1, s3), (2, 2, s3), (2, 3, 1.0), (0, 2, 0.0)] {
-            assert!((x[(i, j)] - want).abs() < 1e-10, "X[{i},{j}] = {}", x[(i, j)]);
+        for (i, j, want) in [
+            (0, 0, s3),
+            (0, 1, 1.0),
+            (1, 1, s3),
+            (2, 2, s3),
+            (2, 3, 1.0),
+            (0, 2, 0.0),
+        ] {
+            assert!(
+                (x[(i, j)] - want).abs() < 1e-10,
+                "X[{i},{j}] = {}",
+                x[(i, j)]
+            );
         }
-        let residual = a.transpose() * x + x * a - x * b * r.try_inverse().unwrap() * b.transpose() * x + q;
-        assert!(residual.norm() <= 1e-9 * x.norm(), "CARE residual {}", residual.norm());
+        let residual =
+            a.transpose() * x + x * a - x * b * r.try_inverse().unwrap() * b.transpose() * x + q;
+        assert!(
+            residual.norm() <= 1e-9 * x.norm(),
+            "CARE residual {}",
+            residual.norm()
+        );
         let k = lqr_gain(&b, &r, &x);
         assert!((k[(0, 0)] - 1.0).abs() < 1e-10 && (k[(0, 1)] - s3).abs() < 1e-10);
     }
@@ -183,7 +205,11 @@ mod tests {
         let abar = a - b * k + SMatrix::<f64, 4, 4>::identity() * kappa;
         let rhs = q + k.transpose() * r * k;
         let residual = abar.transpose() * p + p * abar + rhs;
-        assert!(residual.norm() <= 1e-9 * rhs.norm(), "residual {}", residual.norm());
+        assert!(
+            residual.norm() <= 1e-9 * rhs.norm(),
+            "residual {}",
+            residual.norm()
+        );
         // κ > 0 makes P strictly larger than the CARE solution.
         let x = care(&a, &b, &q, &r).unwrap();
         assert!((p - x).symmetric_eigenvalues().min() > 0.0);

@@ -68,7 +68,9 @@ impl Disturbance {
                 amplitude,
                 frequency,
                 phase,
-            } => Vector2::repeat(amplitude * (2.0 * std::f64::consts::PI * frequency * t + phase).sin()),
+            } => Vector2::repeat(
+                amplitude * (2.0 * std::f64::consts::PI * frequency * t + phase).sin(),
+            ),
             Disturbance::Gust { std, hold, seed } => {
                 let slot = (t / hold).floor().max(0.0) as u64;
                 let h1 = splitmix64(seed ^ splitmix64(slot));
@@ -88,19 +90,26 @@ mod tests {
 
     #[test]
     fn paper_disturbance_is_eq_22() {
-        let g = Disturbance::Paper { amplitude: 0.5 }.accel(1.5, &Vector4::new(2.0, 9.0, -1.0, 9.0));
+        let g =
+            Disturbance::Paper { amplitude: 0.5 }.accel(1.5, &Vector4::new(2.0, 9.0, -1.0, 9.0));
         assert!((g[0] - 0.5 * 3f64.sin()).abs() < 1e-15);
         assert!((g[1] - 0.5 * (-1.5f64).sin()).abs() < 1e-15);
     }
 
     #[test]
     fn gusts_are_held_deterministic_and_have_the_configured_spread() {
-        let d = Disturbance::Gust { std: 2.0, hold: 0.1, seed: 7 };
+        let d = Disturbance::Gust {
+            std: 2.0,
+            hold: 0.1,
+            seed: 7,
+        };
         let x = Vector4::zeros();
         assert_eq!(d.accel(0.31, &x), d.accel(0.39, &x));
         assert_ne!(d.accel(0.31, &x), d.accel(0.41, &x));
         let n = 20_000;
-        let samples: Vec<f64> = (0..n).map(|i| d.accel(i as f64 * 0.1 + 0.05, &x)[0]).collect();
+        let samples: Vec<f64> = (0..n)
+            .map(|i| d.accel(i as f64 * 0.1 + 0.05, &x)[0])
+            .collect();
         let mean = samples.iter().sum::<f64>() / n as f64;
         let var = samples.iter().map(|s| (s - mean).powi(2)).sum::<f64>() / n as f64;
         // Standard error of the mean is 2/√n ≈ 0.014; of the std, ≈ 0.01.

@@ -58,16 +58,24 @@ pub fn write_figures(dir: &Path, runs: &[(Strategy, &Trace)]) -> Result<Vec<Path
             };
             series.push((strategy, col("t")?, col(state)?));
         }
-        let t_max = series.iter().flat_map(|s| s.1.last()).fold(0.0f64, |a, &b| a.max(b));
+        let t_max = series
+            .iter()
+            .flat_map(|s| s.1.last())
+            .fold(0.0f64, |a, &b| a.max(b));
         let (lo, hi) = series
             .iter()
             .flat_map(|s| s.2.iter())
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+                (lo.min(v), hi.max(v))
+            });
         let pad = 0.05 * (hi - lo).max(1e-9);
         let root = SVGBackend::new(&path, (800, 450)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| draw_err(&e))?;
         let mut chart = ChartBuilder::on(&root)
-            .caption(format!("Figure {fig}. Time history of {state}"), ("sans-serif", 22))
+            .caption(
+                format!("Figure {fig}. Time history of {state}"),
+                ("sans-serif", 22),
+            )
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(55)
@@ -82,7 +90,10 @@ pub fn write_figures(dir: &Path, runs: &[(Strategy, &Trace)]) -> Result<Vec<Path
         for (strategy, t, v) in &series {
             let st = style(*strategy);
             chart
-                .draw_series(LineSeries::new(t.iter().copied().zip(v.iter().copied()), st))
+                .draw_series(LineSeries::new(
+                    t.iter().copied().zip(v.iter().copied()),
+                    st,
+                ))
                 .map_err(|e| draw_err(&e))?
                 .label(strategy.name())
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], st));

@@ -73,8 +73,15 @@ where
     let mut row = Vec::with_capacity(trace.width());
     let never = || false;
     let mut solve = |n: u64, x: SVector<f64, NX>, fast: &FastLoop<NX, NU>, spare: &mut Vec<_>| {
-        let mut plan = spare.pop().unwrap_or_else(|| Box::new(Plan::new(steps, grid_dt)));
-        let req = Request { k: n / tpi, tick: n, x, state: fast.state() };
+        let mut plan = spare
+            .pop()
+            .unwrap_or_else(|| Box::new(Plan::new(steps, grid_dt)));
+        let req = Request {
+            k: n / tpi,
+            tick: n,
+            x,
+            state: fast.state(),
+        };
         optimizer.plan(&req, &mut plan, &never).map(|_| plan)
     };
     for n in 0..opts.duration_ticks {

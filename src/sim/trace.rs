@@ -50,7 +50,14 @@ impl Trace {
     /// The values of the column called `name`, if there is one.
     pub fn column(&self, name: &str) -> Option<Vec<f64>> {
         let j = self.names.iter().position(|n| n == name)?;
-        Some(self.data.iter().skip(j).step_by(self.width()).copied().collect())
+        Some(
+            self.data
+                .iter()
+                .skip(j)
+                .step_by(self.width())
+                .copied()
+                .collect(),
+        )
     }
 
     /// Writes the trace as CSV with a header line.

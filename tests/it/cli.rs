@@ -1,0 +1,244 @@
+//! The built binary: outputs, and config errors (exit 78, one line naming the key).
+
+use crate::common::*;
+use std::process::{Command, Output};
+
+fn rhcd(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rhcd"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn temp_dir(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("rhcd-test-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn simulate_writes_one_row_per_tick_and_reports_the_library_cost() {
+    let dir = temp_dir("simulate");
+    let csv = dir.join("run.csv");
+    let cfg = repo_file("config/paper.toml");
+    let out = rhcd(&[
+        "simulate",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("t,x1,x2,x3,x4,u1,u2"));
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len(), 20_000);
+    assert_eq!(rows[0], "0,6,2,5,-4,0,0");
+    let last_t: f64 = rows[19_999].split(',').next().unwrap().parse().unwrap();
+    assert!((last_t - 19.999).abs() < 1e-9);
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    let cost: f64 = stdout
+        .lines()
+        .find_map(|l| l.strip_prefix("closed-loop cost: "))
+        .unwrap()
+        .parse()
+        .unwrap();
+    let lib =
+        rhcd::setup::run_simulation(&paper(), rhcd::control::Strategy::Modified, false).unwrap();
+    assert!((cost - lib.cost).abs() < 1e-5, "{cost} vs {}", lib.cost);
+}
+
+#[test]
+fn unicycle_csv_has_output_coordinates_then_its_own_states_and_inputs() {
+    let dir = temp_dir("unicycle");
+    let csv = dir.join("u.csv");
+    let cfg = repo_file("config/unicycle.toml");
+    let out = rhcd(&[
+        "simulate",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--duration",
+        "1",
+        "--strategy",
+        "feedback",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(
+        text.lines().next(),
+        Some("t,x1,x2,x3,x4,u1,u2,x,y,theta,v,omega,F,tau")
+    );
+    assert_eq!(text.lines().count(), 1 + 1000);
+    assert!(String::from_utf8_lossy(&out.stdout).contains("strategy: feedback"));
+}
+
+#[test]
+fn figures_writes_four_svgs_and_a_cost_table() {
+    let dir = temp_dir("figures");
+    let cfg = repo_file("config/paper.toml");
+    let out = rhcd(&[
+        "figures",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out-dir",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for f in ["fig2_x1.svg", "fig3_x2.svg", "fig4_x3.svg", "fig5_x4.svg"] {
+        let svg = std::fs::read_to_string(dir.join(f)).unwrap();
+        assert!(svg.starts_with("<svg"), "{f}");
+        for label in ["ideal", "unmodified", "modified", "t [s]"] {
+            assert!(svg.contains(label), "{f} lacks {label}");
+        }
+    }
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    let costs: Vec<f64> = ["ideal", "unmodified", "modified", "feedback"]
+        .iter()
+        .map(|s| {
+            let line = stdout
+                .lines()
+                .find(|l| l.starts_with(&format!("| {s} ")))
+                .unwrap();
+            line.split('|').nth(2).unwrap().trim().parse().unwrap()
+        })
+        .collect();
+    // Zero computation time is the best; modified beats unmodified.
+    assert!(costs[0] < costs[2] && costs[2] < costs[1], "{costs:?}");
+}
+
+/// Runs `simulate` on config/paper.toml edited by `from` → `to` (plus extra
+/// arguments) and returns its stderr, checking exit code 78 and one line.
+fn config_error(from: &str, to: &str, extra: &[&str]) -> String {
+    let dir = temp_dir("config");
+    let text = std::fs::read_to_string(repo_file("config/paper.toml")).unwrap();
+    assert!(text.contains(from), "paper.toml has no {from:?}");
+    let path = dir.join(format!("{:x}.toml", hash(from, to)));
+    std::fs::write(&path, text.replacen(from, to, 1)).unwrap();
+    let csv = dir.join("never.csv");
+    let mut args = vec![
+        "simulate",
+        "--config",
+        path.to_str().unwrap(),
+        "--out",
+        csv.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let out = rhcd(&args);
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(out.status.code(), Some(78), "{from:?} -> {to:?}: {stderr}");
+    assert_eq!(stderr.trim_end().lines().count(), 1, "one line: {stderr}");
+    assert!(!csv.exists(), "nothing may run before validation");
+    stderr
+}
+
+fn hash(a: &str, b: &str) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    (a, b).hash(&mut h);
+    h.finish()
+}
+
+#[test]
+fn each_config_error_names_its_key_and_value_and_exits_78() {
+    let cases: &[(&str, &str, &[&str])] = &[
+        (
+            "horizon = 5.0",
+            "horizon = = 5.0",
+            &[".toml:14:11: ", "extra `=`"],
+        ),
+        (
+            "horizon = 5.0",
+            "horizon = 5.0\nhorizn = 3.0",
+            &["unknown field", "horizn"],
+        ),
+        ("horizon = 5.0", "", &["missing field", "horizon"]),
+        (
+            "horizon = 5.0",
+            "horizon = -5.0",
+            &["ocp.horizon = -5", "positive"],
+        ),
+        (
+            "horizon = 5.0",
+            "horizon = 0.0",
+            &["ocp.horizon = 0", "positive"],
+        ),
+        ("step = 0.05", "step = 0.0", &["ocp.step = 0", "positive"]),
+        (
+            "sampling_period = 0.5",
+            "sampling_period = 6.0",
+            &["control.sampling_period = 6", "ocp.horizon"],
+        ),
+        (
+            "sampling_period = 0.5",
+            "sampling_period = 0.52",
+            &["control.sampling_period = 0.52", "multiple of ocp.step"],
+        ),
+        (
+            "q = [1.0, 1.0, 1.0, 1.0]",
+            "q = [[1, 2, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]",
+            &["ocp.q = ", "symmetric positive-definite"],
+        ),
+        (
+            "q = [1.0, 1.0, 1.0, 1.0]",
+            "q = [1.0, -1.0, 1.0, 1.0]",
+            &["ocp.q = [1.0, -1.0, 1.0, 1.0]", "positive-definite"],
+        ),
+        (
+            "r = [1.0, 1.0]",
+            "r = [1.0, 0.0]",
+            &["ocp.r = [1.0, 0.0]", "positive-definite"],
+        ),
+        (
+            "r = [1.0, 1.0]",
+            "r = [1.0]",
+            &["ocp.r = [1.0]", "2 numbers"],
+        ),
+        (
+            "kappa = 0.1",
+            "kappa = 0.9",
+            &["ocp.terminal.kappa = 0.9", "0.866025"],
+        ),
+        (
+            "kappa = 0.1",
+            "kappa = -0.1",
+            &["ocp.terminal.kappa = -0.1", "out of range"],
+        ),
+        (
+            "strategy = \"modified\"",
+            "strategy = \"bogus\"",
+            &["control.strategy = \"bogus\"", "unknown strategy"],
+        ),
+        (
+            "kind = \"paper\"",
+            "kind = \"hurricane\"",
+            &["disturbance.kind = \"hurricane\"", "unknown disturbance"],
+        ),
+    ];
+    for (from, to, needles) in cases {
+        let err = config_error(from, to, &[]);
+        assert!(err.starts_with("rhcd: config error: "), "{err}");
+        for n in *needles {
+            assert!(err.contains(n), "{from:?} -> {to:?}: {err:?} lacks {n:?}");
+        }
+    }
+    let err = config_error("", "", &["--strategy", "fastest"]);
+    assert!(
+        err.contains("control.strategy = \"fastest\"") && err.contains("unknown strategy"),
+        "{err}"
+    );
+}

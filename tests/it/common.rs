@@ -1,0 +1,56 @@
+//! Shared helpers: the repository's configs and trace comparisons.
+
+use rhcd::config::{Config, raw::Overrides};
+use rhcd::sim::Trace;
+use std::path::PathBuf;
+
+/// A file of the repository.
+pub fn repo_file(rel: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(rel)
+}
+
+/// config/paper.toml, validated.
+pub fn paper() -> Config {
+    load("config/paper.toml")
+}
+
+/// A repository config, validated.
+pub fn load(rel: &str) -> Config {
+    Config::load(&repo_file(rel), &Overrides::default()).expect("repository config is valid")
+}
+
+/// config/paper.toml with `from` replaced by `to` in its text.
+pub fn paper_edited(from: &str, to: &str) -> Config {
+    let text = std::fs::read_to_string(repo_file("config/paper.toml")).unwrap();
+    assert!(text.contains(from), "paper.toml has no {from:?}");
+    Config::parse(&text.replace(from, to), "edited", &Overrides::default()).unwrap()
+}
+
+/// The largest |a − b| over the columns both traces share, ignoring `t`.
+pub fn max_state_difference(a: &Trace, b: &Trace, columns: &[&str]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    columns
+        .iter()
+        .map(|c| {
+            let (x, y) = (a.column(c).unwrap(), b.column(c).unwrap());
+            x.iter()
+                .zip(&y)
+                .map(|(p, q)| (p - q).abs())
+                .fold(0.0, f64::max)
+        })
+        .fold(0.0, f64::max)
+}
+
+/// max |column| over the last `seconds` of the trace.
+pub fn tail_max(trace: &Trace, column: &str, seconds: f64) -> f64 {
+    let t = trace.column("t").unwrap();
+    let v = trace.column(column).unwrap();
+    let end = *t.last().unwrap();
+    t.iter()
+        .zip(&v)
+        .filter(|(t, _)| **t >= end - seconds)
+        .fold(0.0, |m, (_, v)| m.max(v.abs()))
+}
+
+/// The output-coordinate states.
+pub const STATES: [&str; 4] = ["x1", "x2", "x3", "x4"];

@@ -1,0 +1,29 @@
+//! The unicycle plant, read in output coordinates, is the eq. 22 plant.
+
+use crate::common::*;
+use rhcd::control::Strategy;
+use rhcd::setup::run_simulation;
+
+fn gap(tick: &str) -> f64 {
+    let edit = |rel: &str| {
+        let text = std::fs::read_to_string(repo_file(rel)).unwrap();
+        let text = text.replace("tick = 0.001", tick);
+        rhcd::config::Config::parse(&text, rel, &Default::default()).unwrap()
+    };
+    let di = run_simulation(&edit("config/paper.toml"), Strategy::Modified, false).unwrap();
+    let uni = run_simulation(&edit("config/unicycle.toml"), Strategy::Modified, false).unwrap();
+    max_state_difference(&di.trace, &uni.trace, &STATES)
+}
+
+#[test]
+fn unicycle_in_output_coordinates_follows_the_double_integrator_plant() {
+    // The only difference is F and τ being held over a tick while θ, v, ω
+    // move (eq. 21 is exact at the tick's start): a first-order error in the tick.
+    let (coarse, fine) = (gap("tick = 0.001"), gap("tick = 0.0005"));
+    assert!(coarse < 1e-2, "max gap at 1 ms: {coarse}");
+    let order = coarse / fine;
+    assert!(
+        (1.7..2.3).contains(&order),
+        "gap {coarse} at 1 ms, {fine} at 0.5 ms"
+    );
+}
