@@ -97,7 +97,7 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
     }
 
     fn count_deadline(&mut self, tick: u64) {
-        if tick < self.cfg.first_due_tick || tick % self.cfg.ticks_per_interval != 0 {
+        if tick < self.cfg.first_due_tick || !tick.is_multiple_of(self.cfg.ticks_per_interval) {
             return;
         }
         if self.state.mode == Mode::Plan && self.state.plan_start == tick {

@@ -28,6 +28,9 @@ pub enum FigureError {
     },
 }
 
+/// Vertices drawn per line.
+const MAX_POINTS: usize = 2000;
+
 /// Colour and stroke width of a strategy's line.
 fn style(s: Strategy) -> ShapeStyle {
     match s {
@@ -89,11 +92,11 @@ pub fn write_figures(dir: &Path, runs: &[(Strategy, &Trace)]) -> Result<Vec<Path
             .map_err(|e| draw_err(&e))?;
         for (strategy, t, v) in &series {
             let st = style(*strategy);
+            // At most about MAX_POINTS vertices a line: an 800-pixel plot shows no more.
+            let every = t.len().div_ceil(MAX_POINTS).max(1);
+            let points = t.iter().copied().zip(v.iter().copied()).step_by(every);
             chart
-                .draw_series(LineSeries::new(
-                    t.iter().copied().zip(v.iter().copied()),
-                    st,
-                ))
+                .draw_series(LineSeries::new(points, st))
                 .map_err(|e| draw_err(&e))?
                 .label(strategy.name())
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], st));
