@@ -2,11 +2,12 @@
 //! which concrete model, discretization, solver and plant a config means.
 
 use crate::config::{Config, PlantKind};
-use crate::control::{FastLoop, LoopConfig, Optimizer, OptimizerError, Strategy};
+use crate::control::{FastLoop, LoopConfig, Optimizer, OptimizerError, Strategy, Target};
 use crate::model::{DoubleIntegrator, Unicycle};
 use crate::ocp::{Problem, RiccatiSolver, SolveError, TerminalCost, ZeroOrderHold};
 use crate::plant::{DoubleIntegratorPlant, Plant, UnicyclePlant};
 use crate::sim::{SimOptions, SimOutcome, simulate};
+use std::sync::Arc;
 
 /// The paper's controller: double-integrator model, exact discretization,
 /// Riccati solver.
@@ -55,7 +56,14 @@ pub fn optimizer(
         law,
         cfg.control.tick,
         strategy,
+        target(cfg),
     ))
+}
+
+/// The set point r(t) of `cfg`'s reference schedule.
+pub fn target(cfg: &Config) -> Target<4> {
+    let reference = cfg.reference.clone();
+    Arc::new(move |t| reference.at(t))
 }
 
 /// The simulated plant of `cfg`, at its initial state.
@@ -98,6 +106,7 @@ pub fn run_simulation(
         ideal_zero_first,
         q: cfg.ocp.q,
         r: cfg.ocp.r,
+        target: target(cfg),
     };
     simulate(plant.as_mut(), &mut optimizer, &mut fast, &opts)
 }

@@ -130,8 +130,87 @@ pub struct SimulationSpec {
     pub plan_delay_ticks: u64,
 }
 
-/// A validated configuration.
+/// Set points visited in turn, `dwell` seconds each, cycling; none: the origin.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReferenceSpec {
+    /// Positions (pₓ, p_y) to hold, at rest.
+    pub waypoints: Vec<nalgebra::Vector2<f64>>,
+    /// Seconds at each waypoint.
+    pub dwell: f64,
+}
+
+impl ReferenceSpec {
+    /// The set point (pₓ, 0, p_y, 0) at time `t`.
+    pub fn at(&self, t: f64) -> Vector4<f64> {
+        if self.waypoints.is_empty() {
+            return Vector4::zeros();
+        }
+        let i = ((t / self.dwell).floor().max(0.0) as usize) % self.waypoints.len();
+        let p = self.waypoints[i];
+        Vector4::new(p[0], 0.0, p[1], 0.0)
+    }
+}
+
+/// Thread placement and OS real-time features of the daemon; each degrades
+/// to one warning when the OS refuses.
 #[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RealtimeSpec {
+    /// Pin threads to cores at all.
+    pub pin: bool,
+    /// Core of the fast-loop thread.
+    pub fast_core: usize,
+    /// Core of the plant thread.
+    pub plant_core: usize,
+    /// Core of the optimizer and reporter threads.
+    pub optimizer_core: usize,
+    /// SCHED_FIFO priority of the fast loop (0: normal scheduling).
+    pub fast_priority: i32,
+    /// SCHED_FIFO priority of the plant (0: normal scheduling).
+    pub plant_priority: i32,
+    /// SCHED_FIFO priority of the optimizer (0: normal scheduling).
+    pub optimizer_priority: i32,
+    /// Lock all memory (mlockall) against page faults.
+    pub mlockall: bool,
+    /// Busy-wait this long before each deadline instead of sleeping through it.
+    pub spin_ns: u64,
+    /// Timer slack of the timed threads (PR_SET_TIMERSLACK), ns.
+    pub timer_slack_ns: u64,
+}
+
+/// Faults injected by the daemon for tests and soak, active for t ∈ [start, stop).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FaultSpec {
+    /// Fixed extra solver time, seconds.
+    pub solver_delay: f64,
+    /// Uniform random extra solver time in [0, jitter], seconds.
+    pub solver_jitter: f64,
+    /// Every this many intervals, a spike (0: none).
+    pub spike_every: u64,
+    /// Extra solver time of a spike, seconds.
+    pub spike: f64,
+    /// Probability that a solve fails.
+    pub failure_rate: f64,
+    /// Probability that a plan is published with a NaN in it.
+    pub nan_rate: f64,
+    /// Probability that a plant sample is not delivered.
+    pub sensor_dropout_rate: f64,
+    /// Faults start at this time, seconds.
+    pub start: f64,
+    /// Faults stop at this time, seconds.
+    pub stop: f64,
+    /// Seed of the fault draws.
+    pub seed: u64,
+}
+
+impl FaultSpec {
+    /// True when faults are active at time `t`.
+    pub fn active(&self, t: f64) -> bool {
+        (self.start..self.stop).contains(&t)
+    }
+}
+
+/// A validated configuration.
+#[derive(Clone, Debug, PartialEq)]
 pub struct Config {
     /// The plant.
     pub plant: PlantSpec,
@@ -143,6 +222,14 @@ pub struct Config {
     pub control: ControlSpec,
     /// The simulation.
     pub simulation: SimulationSpec,
+    /// The set points.
+    pub reference: ReferenceSpec,
+    /// The daemon's threads.
+    pub realtime: RealtimeSpec,
+    /// Injected faults.
+    pub faults: FaultSpec,
+    /// Seconds between periodic summaries of the daemon.
+    pub summary_interval: f64,
 }
 
 impl Config {

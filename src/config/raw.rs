@@ -15,6 +15,65 @@ pub struct RawConfig {
     pub control: RawControl,
     #[serde(default)]
     pub simulation: RawSimulation,
+    #[serde(default)]
+    pub reference: RawReference,
+    #[serde(default)]
+    pub realtime: RawRealtime,
+    #[serde(default)]
+    pub faults: RawFaults,
+    #[serde(default)]
+    pub report: RawReport,
+}
+
+/// `[reference]`: set points visited in turn.
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct RawReference {
+    pub waypoints: Option<Vec<Vec<f64>>>,
+    pub dwell: Option<f64>,
+}
+
+/// `[realtime]`: thread placement and OS real-time features (`run` only).
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct RawRealtime {
+    pub pin: Option<bool>,
+    pub fast_core: Option<usize>,
+    pub plant_core: Option<usize>,
+    pub optimizer_core: Option<usize>,
+    pub fast_priority: Option<i32>,
+    pub plant_priority: Option<i32>,
+    pub optimizer_priority: Option<i32>,
+    pub mlockall: Option<bool>,
+    pub spin_us: Option<f64>,
+    pub timer_slack_ns: Option<u64>,
+}
+
+/// `[faults]`: injected faults (`run` only), active for t in [start, stop).
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct RawFaults {
+    pub solver_delay_ms: Option<f64>,
+    pub solver_jitter_ms: Option<f64>,
+    pub spike_every: Option<u64>,
+    pub spike_ms: Option<f64>,
+    pub failure_rate: Option<f64>,
+    pub nan_rate: Option<f64>,
+    pub sensor_dropout_rate: Option<f64>,
+    pub start: Option<f64>,
+    pub stop: Option<f64>,
+    pub seed: Option<u64>,
+}
+
+/// `[report]`.
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct RawReport {
+    pub summary_interval: Option<f64>,
 }
 
 /// `[plant]`.

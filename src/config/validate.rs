@@ -1,6 +1,8 @@
 //! Raw config → typed [`Config`], refusing every inconsistent value.
 
-use super::raw::{RawConfig, RawDisturbance, RawOcp, RawPlant};
+use super::raw::{
+    RawConfig, RawDisturbance, RawFaults, RawOcp, RawPlant, RawRealtime, RawReference,
+};
 use super::*;
 use crate::model::{DoubleIntegrator, LinearModel};
 use crate::ocp::terminal::{self, TerminalError};
@@ -369,5 +371,133 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
             duration_ticks,
             plan_delay_ticks: s.plan_delay_ticks.unwrap_or(0),
         },
+        reference: reference(&raw.reference)?,
+        realtime: realtime(&raw.realtime)?,
+        faults: faults(&raw.faults)?,
+        summary_interval: positive(
+            "report.summary_interval",
+            raw.report.summary_interval.unwrap_or(10.0),
+        )?,
+    })
+}
+
+fn reference(r: &RawReference) -> Result<ReferenceSpec, ConfigError> {
+    let raw = r.waypoints.clone().unwrap_or_default();
+    let mut waypoints = Vec::with_capacity(raw.len());
+    for (i, p) in raw.iter().enumerate() {
+        let key = format!("reference.waypoints[{i}]");
+        let p: [f64; 2] = p
+            .as_slice()
+            .try_into()
+            .ok()
+            .filter(|p: &[f64; 2]| p.iter().all(|v| v.is_finite()))
+            .ok_or_else(|| {
+                invalid(
+                    &key,
+                    format!("{p:?}"),
+                    "expected 2 finite numbers (p_x, p_y)",
+                )
+            })?;
+        waypoints.push(Vector2::from(p));
+    }
+    let dwell = match (r.dwell, waypoints.is_empty()) {
+        (Some(d), false) => positive("reference.dwell", d)?,
+        (None, false) => {
+            return Err(invalid(
+                "reference.dwell",
+                "(missing)",
+                "required with reference.waypoints",
+            ));
+        }
+        (Some(d), true) => return Err(invalid("reference.dwell", d, "needs reference.waypoints")),
+        (None, true) => 1.0,
+    };
+    Ok(ReferenceSpec { waypoints, dwell })
+}
+
+fn priority(key: &str, p: Option<i32>, default: i32) -> Result<i32, ConfigError> {
+    let p = p.unwrap_or(default);
+    if (0..=99).contains(&p) {
+        Ok(p)
+    } else {
+        Err(invalid(
+            key,
+            p,
+            "must be 0 (normal scheduling) or a SCHED_FIFO priority 1..=99",
+        ))
+    }
+}
+
+fn realtime(r: &RawRealtime) -> Result<RealtimeSpec, ConfigError> {
+    let spin_us = r.spin_us.unwrap_or(0.0);
+    if !(spin_us.is_finite() && spin_us >= 0.0) {
+        return Err(invalid(
+            "realtime.spin_us",
+            spin_us,
+            "must be a non-negative number",
+        ));
+    }
+    Ok(RealtimeSpec {
+        pin: r.pin.unwrap_or(true),
+        fast_core: r.fast_core.unwrap_or(1),
+        plant_core: r.plant_core.unwrap_or(1),
+        optimizer_core: r.optimizer_core.unwrap_or(0),
+        fast_priority: priority("realtime.fast_priority", r.fast_priority, 80)?,
+        plant_priority: priority("realtime.plant_priority", r.plant_priority, 70)?,
+        optimizer_priority: priority("realtime.optimizer_priority", r.optimizer_priority, 0)?,
+        mlockall: r.mlockall.unwrap_or(false),
+        spin_ns: (spin_us * 1e3) as u64,
+        timer_slack_ns: r.timer_slack_ns.unwrap_or(1).max(1),
+    })
+}
+
+fn faults(f: &RawFaults) -> Result<FaultSpec, ConfigError> {
+    let seconds = |key: &str, ms: Option<f64>| {
+        let ms = ms.unwrap_or(0.0);
+        if ms.is_finite() && ms >= 0.0 {
+            Ok(ms / 1e3)
+        } else {
+            Err(invalid(
+                key,
+                ms,
+                "must be a non-negative number of milliseconds",
+            ))
+        }
+    };
+    let rate = |key: &str, p: Option<f64>| {
+        let p = p.unwrap_or(0.0);
+        if (0.0..=1.0).contains(&p) {
+            Ok(p)
+        } else {
+            Err(invalid(key, p, "must be a probability in [0, 1]"))
+        }
+    };
+    let start = f.start.unwrap_or(0.0);
+    if !(start.is_finite() && start >= 0.0) {
+        return Err(invalid(
+            "faults.start",
+            start,
+            "must be a non-negative number of seconds",
+        ));
+    }
+    let stop = f.stop.unwrap_or(f64::INFINITY);
+    if stop.is_nan() || stop < start {
+        return Err(invalid(
+            "faults.stop",
+            stop,
+            format!("must not be before faults.start = {start}"),
+        ));
+    }
+    Ok(FaultSpec {
+        solver_delay: seconds("faults.solver_delay_ms", f.solver_delay_ms)?,
+        solver_jitter: seconds("faults.solver_jitter_ms", f.solver_jitter_ms)?,
+        spike_every: f.spike_every.unwrap_or(0),
+        spike: seconds("faults.spike_ms", f.spike_ms)?,
+        failure_rate: rate("faults.failure_rate", f.failure_rate)?,
+        nan_rate: rate("faults.nan_rate", f.nan_rate)?,
+        sensor_dropout_rate: rate("faults.sensor_dropout_rate", f.sensor_dropout_rate)?,
+        start,
+        stop,
+        seed: f.seed.unwrap_or(1),
     })
 }

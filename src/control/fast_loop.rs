@@ -19,6 +19,8 @@ pub struct LoopStats {
     pub consecutive_misses: u32,
     /// The longest run of consecutive misses.
     pub max_consecutive_misses: u32,
+    /// Plans adopted.
+    pub adoptions: u64,
     /// Plans adopted after their start tick.
     pub late_adoptions: u64,
     /// Times the terminal law took over.
@@ -37,6 +39,7 @@ pub struct FastLoop<const NX: usize, const NU: usize> {
     plan: Box<Plan<NX, NU>>,
     pending: Option<Box<Plan<NX, NU>>>,
     stats: LoopStats,
+    last_interval: Option<u64>,
 }
 
 impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
@@ -48,6 +51,7 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
             state: LoopState::initial(),
             pending: None,
             stats: LoopStats::default(),
+            last_interval: None,
         }
     }
 
@@ -71,6 +75,7 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
         if self.pending.as_ref().is_some_and(|p| p.start_tick <= tick) {
             let mut plan = self.pending.take().expect("checked above");
             if plan.is_valid() {
+                self.stats.adoptions += 1;
                 if tick > plan.start_tick {
                     self.stats.late_adoptions += 1;
                 }
@@ -88,7 +93,7 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
         if !u.iter().all(|v| v.is_finite()) {
             self.stats.solver_failures += 1;
             self.state.mode = Mode::Fallback;
-            u = -(self.cfg.fallback_gain * x);
+            u = law::fallback(&self.cfg, &self.plan, x);
         }
         if self.state.mode == Mode::Fallback && before != Mode::Fallback {
             self.stats.fallbacks += 1;
@@ -96,12 +101,18 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
         (u, retired)
     }
 
+    /// At the first tick of each interval from `first_due_tick` on (a driver
+    /// that skips overrun ticks may land past the boundary itself), the plan
+    /// for that interval must be the one followed.
     fn count_deadline(&mut self, tick: u64) {
-        if tick < self.cfg.first_due_tick || !tick.is_multiple_of(self.cfg.ticks_per_interval) {
+        let interval = tick / self.cfg.ticks_per_interval;
+        let boundary = interval * self.cfg.ticks_per_interval;
+        if boundary < self.cfg.first_due_tick || self.last_interval == Some(interval) {
             return;
         }
-        if self.state.mode == Mode::Plan && self.state.plan_start == tick {
-            return; // adopted on time this tick
+        self.last_interval = Some(interval);
+        if self.state.mode == Mode::Plan && self.state.plan_start == boundary {
+            return; // its plan arrived in time
         }
         let s = &mut self.stats;
         s.deadline_misses += 1;
@@ -121,6 +132,11 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
     /// The counters so far.
     pub fn stats(&self) -> &LoopStats {
         &self.stats
+    }
+
+    /// The plan followed (or last followed, in fallback).
+    pub fn plan(&self) -> &Plan<NX, NU> {
+        &self.plan
     }
 
     /// The fixed configuration.

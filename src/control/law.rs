@@ -26,7 +26,7 @@ pub struct LoopConfig<const NX: usize, const NU: usize> {
     /// over; 0 disables the limit (the fallback then starts only when the
     /// held plan's horizon runs out).
     pub max_consecutive_misses: u32,
-    /// The terminal law's gain: u = −K_f x.
+    /// The terminal law's gain: u = −K_f (x − target).
     pub fallback_gain: SMatrix<f64, NU, NX>,
 }
 
@@ -37,7 +37,7 @@ pub enum Mode {
     Zero,
     /// Following a plan.
     Plan,
-    /// The terminal law u = −K_f x.
+    /// The terminal law u = −K_f (x − target).
     Fallback,
 }
 
@@ -146,6 +146,15 @@ pub fn input<const NX: usize, const NU: usize>(
     }
     match state.mode {
         Mode::Zero => SVector::zeros(),
-        _ => -(cfg.fallback_gain * x),
+        _ => fallback(cfg, plan, x),
     }
+}
+
+/// The terminal law u = −K_f (x − target) around the held plan's set point.
+pub fn fallback<const NX: usize, const NU: usize>(
+    cfg: &LoopConfig<NX, NU>,
+    plan: &Plan<NX, NU>,
+    x: &SVector<f64, NX>,
+) -> SVector<f64, NU> {
+    -(cfg.fallback_gain * (x - plan.target))
 }

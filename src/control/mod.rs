@@ -15,6 +15,6 @@ mod strategy;
 
 pub use fast_loop::{FastLoop, LoopStats};
 pub use law::{LoopConfig, LoopState, Mode};
-pub use optimizer::{Optimizer, OptimizerError, Request};
+pub use optimizer::{Optimizer, OptimizerError, Request, Target};
 pub use plan::Plan;
 pub use strategy::{Strategy, UnknownStrategy};

@@ -6,6 +6,12 @@ use crate::model::{Model, rk4_step};
 use crate::ne::sweep;
 use crate::ocp::{Discretization, Problem, SolveError, SolveReport, Solver};
 use nalgebra::SVector;
+use std::sync::Arc;
+
+/// The set point r(t) the controller regulates to, as a function of time; it
+/// must be an equilibrium of the model with u = 0 (for the double integrator,
+/// any position at rest), so that regulating x − r is the same problem.
+pub type Target<const NX: usize> = Arc<dyn Fn(f64) -> SVector<f64, NX> + Send + Sync>;
 
 /// What the fast loop hands the optimizer at the start of interval k.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -33,7 +39,6 @@ pub enum OptimizerError {
 const HISTORY: usize = 2;
 
 /// Predicts, solves and sweeps; owns its solver and the nominal model.
-#[derive(Debug)]
 pub struct Optimizer<M, D, S, const NX: usize, const NU: usize> {
     model: M,
     problem: Problem<D, NX, NU>,
@@ -41,6 +46,7 @@ pub struct Optimizer<M, D, S, const NX: usize, const NU: usize> {
     law: LoopConfig<NX, NU>,
     tick_dt: f64,
     strategy: Strategy,
+    target: Target<NX>,
     history: [Plan<NX, NU>; HISTORY],
     newest: usize,
 }
@@ -60,6 +66,7 @@ where
         law: LoopConfig<NX, NU>,
         tick_dt: f64,
         strategy: Strategy,
+        target: Target<NX>,
     ) -> Self {
         let mut empty = Plan::new(problem.steps, problem.dynamics.dt());
         empty.seq = u64::MAX; // matches no published plan
@@ -69,6 +76,7 @@ where
             law,
             tick_dt,
             strategy,
+            target,
             history: std::array::from_fn(|_| empty.clone()),
             newest: 0,
             problem,
@@ -104,8 +112,7 @@ where
             }
         };
         let mut x = req.x;
-        for j in 0..self.law.ticks_per_interval {
-            let tick = req.tick + j;
+        for tick in req.tick..self.plan_start(req) {
             let u = law::input(&self.law, &mut state, plan, tick, &x);
             let t = tick as f64 * self.tick_dt;
             x = rk4_step(|_, x| self.model.f(x, &u), t, &x, self.tick_dt);
@@ -113,9 +120,16 @@ where
         x
     }
 
+    /// The tick t_{k+1} at which the plan asked for by `req` starts.
+    fn plan_start(&self, req: &Request<NX>) -> u64 {
+        (req.k + 1) * self.law.ticks_per_interval
+    }
+
     /// Produces the plan for interval k+1 (or k, for `ideal`) into `out`.
     ///
-    /// `stop` is the deadline signal passed to the solver.
+    /// The OCP is solved in coordinates relative to the set point r(t_{k+1});
+    /// x* is stored back in absolute coordinates. `stop` is the deadline
+    /// signal passed to the solver.
     pub fn plan(
         &mut self,
         req: &Request<NX>,
@@ -123,15 +137,18 @@ where
         stop: &dyn Fn() -> bool,
     ) -> Result<SolveReport, OptimizerError> {
         let (seq, start, x0) = if self.strategy.predicts() {
-            let tpi = self.law.ticks_per_interval;
-            (req.k + 1, req.tick + tpi, self.predict(req))
+            (req.k + 1, self.plan_start(req), self.predict(req))
         } else {
             (req.k, req.tick, req.x)
         };
+        let target = (self.target)(start as f64 * self.tick_dt);
         let report = self
             .solver
-            .solve(&self.problem, &x0, &mut out.solution, stop)?;
+            .solve(&self.problem, &(x0 - target), &mut out.solution, stop)?;
         sweep(&self.problem, &out.solution, &mut out.gains)?;
+        for x in out.solution.x.iter_mut() {
+            *x += target;
+        }
         let sol = &out.solution;
         for (i, t) in out.tangents.iter_mut().enumerate() {
             *t = [
@@ -142,6 +159,7 @@ where
         out.seq = seq;
         out.start_tick = start;
         out.x_pred = x0;
+        out.target = target;
         self.newest = (self.newest + 1) % HISTORY;
         self.history[self.newest].copy_from(out);
         Ok(report)

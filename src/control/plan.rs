@@ -17,6 +17,11 @@ pub struct Plan<const NX: usize, const NU: usize> {
     pub start_tick: u64,
     /// The predicted initial state x̂(t_k) the OCP was solved from.
     pub x_pred: SVector<f64, NX>,
+    /// The set point the plan regulates to (an equilibrium of the model); the
+    /// terminal law falls back to it too.
+    pub target: SVector<f64, NX>,
+    /// Monotonic time (ns) at which the plan was published; 0 in virtual time.
+    pub published_ns: u64,
     /// x*, u*, λ* from x̂.
     pub solution: Solution<NX, NU>,
     /// The NE gains along the solution.
@@ -33,6 +38,8 @@ impl<const NX: usize, const NU: usize> Plan<NX, NU> {
             seq: 0,
             start_tick: 0,
             x_pred: SVector::zeros(),
+            target: SVector::zeros(),
+            published_ns: 0,
             solution: Solution::zeros(steps, dt),
             gains: Gains::zeros(steps),
             tangents: vec![[SVector::zeros(); 2]; steps],
@@ -42,7 +49,10 @@ impl<const NX: usize, const NU: usize> Plan<NX, NU> {
     /// True when every number the fast loop reads is finite: a plan that fails
     /// this is a solver failure and never reaches the plant.
     pub fn is_valid(&self) -> bool {
-        self.x_pred.iter().all(|v| v.is_finite())
+        self.x_pred
+            .iter()
+            .chain(self.target.iter())
+            .all(|v| v.is_finite())
             && self.solution.is_finite()
             && self.gains.is_finite()
     }
@@ -52,6 +62,8 @@ impl<const NX: usize, const NU: usize> Plan<NX, NU> {
         self.seq = other.seq;
         self.start_tick = other.start_tick;
         self.x_pred = other.x_pred;
+        self.target = other.target;
+        self.published_ns = other.published_ns;
         self.solution.copy_from(&other.solution);
         self.gains.copy_from(&other.gains);
         self.tangents.copy_from_slice(&other.tangents);

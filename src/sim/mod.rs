@@ -9,7 +9,9 @@ mod trace;
 
 pub use trace::Trace;
 
-use crate::control::{FastLoop, LoopStats, Optimizer, OptimizerError, Plan, Request, Strategy};
+use crate::control::{
+    FastLoop, LoopStats, Optimizer, OptimizerError, Plan, Request, Strategy, Target,
+};
 use crate::model::Model;
 use crate::ocp::{Discretization, Solver};
 use crate::plant::Plant;
@@ -17,7 +19,7 @@ use nalgebra::{SMatrix, SVector};
 use std::collections::VecDeque;
 
 /// How to run a simulation.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone)]
 pub struct SimOptions<const NX: usize, const NU: usize> {
     /// The fast-loop period in seconds.
     pub tick_dt: f64,
@@ -33,6 +35,8 @@ pub struct SimOptions<const NX: usize, const NU: usize> {
     pub q: SMatrix<f64, NX, NX>,
     /// See `q`.
     pub r: SMatrix<f64, NU, NU>,
+    /// The set point r(t): the cost weighs x − r(t).
+    pub target: Target<NX>,
 }
 
 /// What a simulation produced.
@@ -102,8 +106,7 @@ where
             let plan = solve(n, x, fast, &mut spare)?;
             in_flight.push_back((n + tpi + opts.plan_delay_ticks, plan));
         }
-        cost += ((x.transpose() * opts.q * x)[(0, 0)] + (u.transpose() * opts.r * u)[(0, 0)])
-            * opts.tick_dt;
+        cost += stage_cost(&opts.q, &opts.r, &(x - (opts.target)(t)), &u) * opts.tick_dt;
         row.clear();
         row.push(t);
         row.extend_from_slice(x.as_slice());
@@ -120,6 +123,16 @@ where
         stats: *fast.stats(),
         max_disturbance: plant.max_disturbance(),
     })
+}
+
+/// xᵀQx + uᵀRu: the integrand of the closed-loop cost.
+pub fn stage_cost<const NX: usize, const NU: usize>(
+    q: &SMatrix<f64, NX, NX>,
+    r: &SMatrix<f64, NU, NU>,
+    x: &SVector<f64, NX>,
+    u: &SVector<f64, NU>,
+) -> f64 {
+    (x.transpose() * q * x)[(0, 0)] + (u.transpose() * r * u)[(0, 0)]
 }
 
 /// `t`, the controller's state and input names, then the plant's own.
