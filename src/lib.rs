@@ -17,5 +17,7 @@ pub mod ne;
 pub mod ocp;
 pub mod plant;
 pub mod report;
+pub mod rng;
+pub mod rt;
 pub mod setup;
 pub mod sim;

@@ -6,10 +6,13 @@ use clap::{Parser, Subcommand};
 use rhcd::config::{Config, ConfigError, raw::Overrides};
 use rhcd::control::Strategy;
 use rhcd::report::write_figures;
+use rhcd::rt;
 use rhcd::setup::run_simulation;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
 
 /// EX_CONFIG from sysexits.h: the configuration is wrong.
 const EXIT_CONFIG: u8 = 78;
@@ -42,6 +45,22 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Run the real-time daemon: plant, fast loop, optimizer and reporter
+    /// threads in wall-clock time, until SIGINT/SIGTERM or the duration.
+    Run {
+        /// The TOML configuration.
+        #[arg(long)]
+        config: PathBuf,
+        /// Stop after this many seconds (default: run until a signal).
+        #[arg(long)]
+        duration: Option<f64>,
+        /// Write the trace (one row per fast-loop tick) as CSV here.
+        #[arg(long)]
+        record: Option<PathBuf>,
+        /// Log format on stderr.
+        #[arg(long, value_enum, default_value_t = LogFormat::Pretty)]
+        log_format: LogFormat,
+    },
     /// Simulate all four strategies, write the paper's Figures 2-5 and print
     /// their closed-loop costs.
     Figures {
@@ -57,14 +76,35 @@ enum Command {
     },
 }
 
-fn main() -> ExitCode {
-    tracing_subscriber::fmt()
+/// How log events are written.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum LogFormat {
+    /// Human-readable lines.
+    Pretty,
+    /// One JSON object per line.
+    Json,
+}
+
+fn init_logging(format: LogFormat) {
+    let filter =
+        tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info".into());
+    let builder = tracing_subscriber::fmt()
         .with_writer(std::io::stderr)
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info".into()),
-        )
-        .init();
-    match run(Cli::parse()) {
+        .with_env_filter(filter);
+    match format {
+        LogFormat::Pretty => builder.init(),
+        LogFormat::Json => builder.json().flatten_event(true).init(),
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let format = match &cli.command {
+        Command::Run { log_format, .. } => *log_format,
+        _ => LogFormat::Pretty,
+    };
+    init_logging(format);
+    match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             if let Some(c) = e.downcast_ref::<ConfigError>() {
@@ -89,6 +129,23 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             let cfg = Config::load(&config, &Overrides { strategy, duration })?;
             simulate(&cfg, out.as_deref())
         }
+        Command::Run {
+            config,
+            duration,
+            record,
+            ..
+        } => {
+            let cfg = Config::load(&config, &Overrides::default())?;
+            if cfg.control.strategy == Strategy::Ideal {
+                return Err(ConfigError::Invalid {
+                    key: "control.strategy".into(),
+                    value: "\"ideal\"".into(),
+                    reason: "ideal needs zero computation time and cannot run in real time; use unmodified, modified or feedback".into(),
+                }
+                .into());
+            }
+            daemon(&cfg, duration, record)
+        }
         Command::Figures {
             config,
             out_dir,
@@ -104,6 +161,36 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             figures(&cfg, &out_dir)
         }
     }
+}
+
+/// Runs the daemon; the first SIGINT/SIGTERM stops it cleanly, a second one
+/// exits at once.
+fn daemon(cfg: &Config, duration: Option<f64>, record: Option<PathBuf>) -> anyhow::Result<()> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let stop = Arc::new(AtomicBool::new(false));
+    for sig in [SIGINT, SIGTERM] {
+        // Registered first, so it sees the flag already set by an earlier signal.
+        signal_hook::flag::register_conditional_shutdown(sig, 130, Arc::clone(&stop))?;
+        signal_hook::flag::register(sig, Arc::clone(&stop))?;
+    }
+    if let Some(d) = duration
+        && !(d.is_finite() && d > 0.0)
+    {
+        return Err(ConfigError::Invalid {
+            key: "--duration".into(),
+            value: d.to_string(),
+            reason: "must be a positive number of seconds".into(),
+        }
+        .into());
+    }
+    tracing::info!(strategy = %cfg.control.strategy, "rhcd starting");
+    let opts = rt::RunOptions {
+        duration,
+        record,
+        hook: None,
+    };
+    rt::run(cfg, &opts, stop)?;
+    Ok(())
 }
 
 fn simulate(cfg: &Config, out: Option<&Path>) -> anyhow::Result<()> {

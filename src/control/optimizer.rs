@@ -83,6 +83,11 @@ where
         }
     }
 
+    /// The fast loop's parameters it replays in the prediction.
+    pub fn loop_config(&self) -> &LoopConfig<NX, NU> {
+        &self.law
+    }
+
     /// The nominal model it predicts with.
     pub fn model(&self) -> &M {
         &self.model

@@ -4,6 +4,7 @@
 //! time slot), so every run is deterministic and the RK4 stages see one
 //! consistent g.
 
+use crate::rng::{splitmix64, unit};
 use nalgebra::{Vector2, Vector4};
 
 /// An acceleration disturbance on (p̈ₓ, p̈_y), given the output state
@@ -40,19 +41,6 @@ pub enum Disturbance {
         /// Seed of the sequence.
         seed: u64,
     },
-}
-
-/// SplitMix64: a well-mixed 64-bit hash of a counter.
-fn splitmix64(mut z: u64) -> u64 {
-    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
-
-/// A uniform number in (0, 1) from a hash.
-fn unit(h: u64) -> f64 {
-    ((h >> 11) as f64 + 0.5) / (1u64 << 53) as f64
 }
 
 impl Disturbance {

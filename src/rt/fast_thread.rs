@@ -1,0 +1,130 @@
+//! The fast control-loop thread.
+//!
+//! Per tick: read the newest sample, take published plans, run the fast-loop
+//! component, write the input, and hand a record to the reporter. It never
+//! blocks, allocates, frees, logs or takes a lock: the sample and the input
+//! pass through triple buffers, plans and records through wait-free SPSC
+//! rings, and every plan box it lets go of goes back to the optimizer.
+
+use super::clock::{now_ns, sleep_until};
+use super::handoff::{Report, Sample, ThreadStats, TickRecord};
+use super::setup::Timing;
+use crate::control::{FastLoop, Plan, Request};
+use nalgebra::SVector;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// A plan box travelling back to the optimizer.
+type PlanBox<const NX: usize, const NU: usize> = Box<Plan<NX, NU>>;
+
+/// Everything the fast thread owns.
+pub struct FastThread<const NX: usize, const NU: usize> {
+    /// The control component.
+    pub fast: FastLoop<NX, NU>,
+    /// Newest plant sample.
+    pub sensor: triple_buffer::Output<Sample<NX>>,
+    /// The input for the plant.
+    pub actuator: triple_buffer::Input<SVector<f64, NU>>,
+    /// Published plans.
+    pub plans: rtrb::Consumer<PlanBox<NX, NU>>,
+    /// Plan boxes handed back for reuse (capacity ≥ all boxes in the system).
+    pub retired: rtrb::Producer<PlanBox<NX, NU>>,
+    /// Requests to the optimizer, one per interval.
+    pub requests: rtrb::Producer<Request<NX>>,
+    /// Records for the reporter.
+    pub reports: rtrb::Producer<Report<NX, NU>>,
+    /// The time base.
+    pub timing: Timing,
+    /// Busy-wait before each deadline, ns.
+    pub spin_ns: u64,
+    /// Called with each tick number after the input is written (tests use it
+    /// to watch the thread's allocations); must not block.
+    pub hook: Option<fn(u64)>,
+}
+
+impl<const NX: usize, const NU: usize> FastThread<NX, NU> {
+    fn give_back(&mut self, plan: PlanBox<NX, NU>) {
+        if let Err(rtrb::PushError::Full(plan)) = self.retired.push(plan) {
+            // Unreachable by the ring's capacity; leaking beats freeing here.
+            std::mem::forget(plan);
+        }
+    }
+
+    /// Runs until `stop`; returns the component for its final counters.
+    pub fn run(mut self, stop: &AtomicBool) -> FastLoop<NX, NU> {
+        let tpi = self.fast.config().ticks_per_interval;
+        let mut extra = ThreadStats::default();
+        let mut last_interval = None;
+        let mut n = 0u64;
+        while !stop.load(Ordering::Relaxed) {
+            let deadline = self.timing.fast_deadline(n);
+            sleep_until(deadline, self.spin_ns);
+            let wake = now_ns();
+            let sample = *self.sensor.read();
+            if sample.tick < n {
+                extra.stale_samples += 1;
+            }
+            while let Ok(plan) = self.plans.pop() {
+                if let Some(displaced) = self.fast.offer(plan) {
+                    self.give_back(displaced);
+                }
+            }
+            let adoptions = self.fast.stats().adoptions;
+            let (u, retired) = self.fast.tick(n, &sample.x);
+            self.actuator.write(u);
+            if let Some(plan) = retired {
+                self.give_back(plan);
+            }
+            let plan_age_ns = if self.fast.stats().adoptions > adoptions {
+                wake.saturating_sub(self.fast.plan().published_ns).max(1)
+            } else {
+                0
+            };
+            let interval = n / tpi;
+            if last_interval != Some(interval) {
+                last_interval = Some(interval);
+                let req = Request {
+                    k: interval,
+                    tick: n,
+                    x: sample.x,
+                    state: self.fast.state(),
+                };
+                if self.requests.push(req).is_err() {
+                    extra.dropped_requests += 1;
+                }
+                if self
+                    .reports
+                    .push(Report::Stats(*self.fast.stats(), extra))
+                    .is_err()
+                {
+                    extra.dropped_reports += 1;
+                }
+            }
+            let record = TickRecord {
+                tick: n,
+                latency_ns: wake.saturating_sub(deadline),
+                exec_ns: now_ns().saturating_sub(wake),
+                plan_age_ns,
+                x: sample.x,
+                u,
+                own: sample.own,
+                own_len: sample.own_len,
+            };
+            if self.reports.push(Report::Tick(record)).is_err() {
+                extra.dropped_reports += 1;
+            }
+            if let Some(hook) = self.hook {
+                hook(n);
+            }
+            // Skip, never burst: resume at the first deadline still ahead.
+            n += 1;
+            let now = now_ns();
+            if now > self.timing.fast_deadline(n) {
+                let behind = (now - self.timing.fast_deadline(n)) / self.timing.period_ns + 1;
+                extra.missed_periods += behind;
+                n += behind;
+            }
+        }
+        let _ = self.reports.push(Report::Stats(*self.fast.stats(), extra));
+        self.fast
+    }
+}

@@ -1,0 +1,57 @@
+//! The plant thread: integrates the uncertain plant in wall-clock time.
+
+use super::clock::{now_ns, sleep_until};
+use super::faults::Faults;
+use super::handoff::{OWN_MAX, Sample};
+use super::setup::Timing;
+use crate::plant::Plant;
+use nalgebra::SVector;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Reads the plant's own values into a sample's fixed array.
+fn sample<const NX: usize, const NU: usize>(
+    plant: &dyn Plant<NX, NU>,
+    tick: u64,
+    scratch: &mut Vec<f64>,
+) -> Sample<NX> {
+    scratch.clear();
+    plant.write_own_state(scratch);
+    plant.write_own_input(scratch);
+    let own_len = scratch.len().min(OWN_MAX);
+    let mut own = [0.0; OWN_MAX];
+    own[..own_len].copy_from_slice(&scratch[..own_len]);
+    Sample {
+        tick,
+        x: plant.measure(),
+        own,
+        own_len,
+    }
+}
+
+/// Runs until `stop`: at each plant tick, integrates over the periods that
+/// have elapsed with the input last written by the fast loop held, then
+/// publishes the sample (unless a dropout fault eats it).
+pub fn run<const NX: usize, const NU: usize>(
+    mut plant: Box<dyn Plant<NX, NU> + Send>,
+    mut sensor: triple_buffer::Input<Sample<NX>>,
+    mut actuator: triple_buffer::Output<SVector<f64, NU>>,
+    timing: Timing,
+    mut faults: Faults,
+    stop: &AtomicBool,
+) {
+    let mut scratch = Vec::with_capacity(4 * OWN_MAX);
+    sensor.write(sample(plant.as_ref(), 0, &mut scratch));
+    let mut n = 0u64;
+    while !stop.load(Ordering::Relaxed) {
+        sleep_until(timing.plant_deadline(n + 1), 0);
+        let due = ((now_ns().saturating_sub(timing.epoch_ns)) / timing.period_ns).max(n + 1);
+        let u = *actuator.read();
+        for m in n..due {
+            plant.advance(m as f64 * timing.dt, timing.dt, &u);
+        }
+        n = due;
+        if !faults.drops_sample(n as f64 * timing.dt) {
+            sensor.write(sample(plant.as_ref(), n, &mut scratch));
+        }
+    }
+}

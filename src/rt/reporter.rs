@@ -1,0 +1,192 @@
+//! The reporter thread: the only thread that logs. It drains the fast loop's
+//! records and the optimizer's solve records, keeps the histograms, writes
+//! `--record`, and emits the summaries.
+
+use super::clock::{now_ns, sleep_ns};
+use super::handoff::{Report, SolveRecord, ThreadStats, TickRecord};
+use super::os::rss_kib;
+use super::stats::{Durations, Summary};
+use crate::control::{LoopStats, Target};
+use crate::sim::stage_cost;
+use crossbeam_channel::Receiver;
+use nalgebra::SMatrix;
+use std::io::Write;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// How often the reporter drains, ns.
+const DRAIN_NS: u64 = 5_000_000;
+/// At most one fallback warning per this many ns.
+const WARN_EVERY_NS: u64 = 1_000_000_000;
+
+/// Everything the reporter owns.
+pub struct Reporter<const NX: usize, const NU: usize> {
+    /// Records of the fast loop.
+    pub reports: rtrb::Consumer<Report<NX, NU>>,
+    /// Records of the optimizer.
+    pub solves: Receiver<SolveRecord>,
+    /// Set-up messages of the threads, logged as warnings.
+    pub notices: Receiver<String>,
+    /// Where `--record` goes.
+    pub record: Option<Box<dyn Write + Send>>,
+    /// Q and R of the closed-loop cost.
+    pub q: SMatrix<f64, NX, NX>,
+    /// See `q`.
+    pub r: SMatrix<f64, NU, NU>,
+    /// The set point.
+    pub target: Target<NX>,
+    /// The tick period, seconds.
+    pub dt: f64,
+    /// Seconds between periodic summaries.
+    pub summary_interval: f64,
+    /// Ticks per interval and the first tick a plan is due (for `intervals_due`).
+    pub ticks_per_interval: u64,
+    /// See `ticks_per_interval`.
+    pub first_due_tick: u64,
+}
+
+#[derive(Default)]
+struct State {
+    latency: Durations,
+    exec: Durations,
+    solve: Durations,
+    age: Durations,
+    fast: LoopStats,
+    thread: ThreadStats,
+    optimizer_failures: u64,
+    non_finite: u64,
+    cost: f64,
+    max_error: f64,
+    last_tick: Option<u64>,
+    last_stage: f64,
+}
+
+impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
+    fn tick(&mut self, s: &mut State, rec: &TickRecord<NX, NU>) -> std::io::Result<()> {
+        s.latency.record(rec.latency_ns);
+        s.exec.record(rec.exec_ns);
+        if rec.plan_age_ns > 0 {
+            s.age.record(rec.plan_age_ns);
+        }
+        if !rec.u.iter().all(|v| v.is_finite()) {
+            s.non_finite += 1;
+        }
+        let t = rec.tick as f64 * self.dt;
+        let e = rec.x - (self.target)(t);
+        // Each tick's input is held until the next recorded tick (skipped
+        // periods included); the last one for one period.
+        if let Some(last) = s.last_tick {
+            s.cost += s.last_stage * rec.tick.saturating_sub(last) as f64 * self.dt;
+        }
+        s.last_stage = stage_cost(&self.q, &self.r, &e, &rec.u);
+        s.last_tick = Some(rec.tick);
+        s.max_error = s.max_error.max(e.norm());
+        if let Some(w) = self.record.as_mut() {
+            write!(w, "{t}")?;
+            for v in rec
+                .x
+                .iter()
+                .chain(rec.u.iter())
+                .chain(&rec.own[..rec.own_len])
+            {
+                write!(w, ",{v}")?;
+            }
+            writeln!(w)?;
+        }
+        Ok(())
+    }
+
+    fn summary(&self, s: &State, started: u64) -> Summary {
+        let f = &s.fast;
+        let last = s.last_tick.unwrap_or(0);
+        let intervals_due = if last >= self.first_due_tick {
+            (last - self.first_due_tick) / self.ticks_per_interval + 1
+        } else {
+            0
+        };
+        Summary {
+            cycles: f.cycles,
+            deadline_misses: f.deadline_misses,
+            intervals_due,
+            max_consecutive_misses: f.max_consecutive_misses,
+            late_adoptions: f.late_adoptions,
+            fallbacks: f.fallbacks,
+            solver_failures: f.solver_failures + s.optimizer_failures,
+            loop_latency_p50_us: s.latency.quantile_us(0.5),
+            loop_latency_p99_us: s.latency.quantile_us(0.99),
+            loop_latency_p999_us: s.latency.quantile_us(0.999),
+            loop_latency_max_us: s.latency.max_us(),
+            loop_exec_p99_us: s.exec.quantile_us(0.99),
+            loop_exec_max_us: s.exec.max_us(),
+            solve_time_p50_us: s.solve.quantile_us(0.5),
+            solve_time_p99_us: s.solve.quantile_us(0.99),
+            solve_time_max_us: s.solve.max_us(),
+            plan_age_p50_us: s.age.quantile_us(0.5),
+            plan_age_max_us: s.age.max_us(),
+            pred_error_max: f.pred_error_max,
+            missed_periods: s.thread.missed_periods,
+            stale_samples: s.thread.stale_samples,
+            dropped_reports: s.thread.dropped_reports,
+            non_finite_inputs: s.non_finite,
+            cost: s.cost + s.last_stage * self.dt,
+            max_error_norm: s.max_error,
+            rss_kib: rss_kib().unwrap_or(0),
+            elapsed_s: (now_ns() - started) as f64 / 1e9,
+        }
+    }
+
+    fn drain(&mut self, s: &mut State, last_warn: &mut u64) -> std::io::Result<()> {
+        for notice in self.notices.try_iter() {
+            tracing::warn!("{notice}");
+        }
+        while let Ok(report) = self.reports.pop() {
+            match report {
+                Report::Tick(rec) => self.tick(s, &rec)?,
+                Report::Stats(fast, thread) => {
+                    let now = now_ns();
+                    if fast.fallbacks > s.fast.fallbacks && now >= *last_warn + WARN_EVERY_NS {
+                        *last_warn = now;
+                        tracing::warn!(
+                            fallbacks = fast.fallbacks,
+                            consecutive_misses = fast.consecutive_misses,
+                            "no usable plan: terminal law u = -K(x - r) engaged until the next valid plan"
+                        );
+                    }
+                    s.fast = fast;
+                    s.thread = thread;
+                }
+            }
+        }
+        for rec in self.solves.try_iter() {
+            s.solve.record(rec.solve_ns);
+            if !rec.ok {
+                s.optimizer_failures += 1;
+            }
+        }
+        Ok(())
+    }
+
+    /// Runs until `stop` (set after the other threads have ended), then drains
+    /// what is left, flushes the record and returns the final summary.
+    pub fn run(mut self, stop: &AtomicBool) -> std::io::Result<Summary> {
+        let started = now_ns();
+        let mut s = State::default();
+        let mut last_warn = 0;
+        let every = (self.summary_interval * 1e9) as u64;
+        let mut next_summary = started + every;
+        while !stop.load(Ordering::Acquire) {
+            sleep_ns(DRAIN_NS);
+            self.drain(&mut s, &mut last_warn)?;
+            if now_ns() >= next_summary {
+                next_summary += every;
+                self.summary(&s, started).emit("periodic");
+            }
+        }
+        self.drain(&mut s, &mut last_warn)?;
+        if let Some(w) = self.record.as_mut() {
+            w.flush()?;
+        }
+        let summary = self.summary(&s, started);
+        summary.emit("final");
+        Ok(summary)
+    }
+}

@@ -1,0 +1,130 @@
+//! The daemon's statistics: fixed-bound histograms and the summary a user reads.
+
+use hdrhistogram::Histogram;
+
+/// Values above this (10 s, in ns) are recorded as this.
+const HIGH_NS: u64 = 10_000_000_000;
+
+/// A histogram of durations in ns with fixed bounds: it never resizes, so
+/// recording never allocates; out-of-range values saturate.
+pub struct Durations(Histogram<u64>);
+
+impl Durations {
+    /// An empty histogram (1 ns … 10 s, 3 significant digits).
+    pub fn new() -> Self {
+        Self(Histogram::new_with_bounds(1, HIGH_NS, 3).expect("valid bounds"))
+    }
+    /// Records `ns` (clamped to the bounds).
+    pub fn record(&mut self, ns: u64) {
+        self.0.saturating_record(ns.clamp(1, HIGH_NS));
+    }
+    /// The `q` quantile in µs (0 when empty).
+    pub fn quantile_us(&self, q: f64) -> f64 {
+        if self.0.is_empty() {
+            0.0
+        } else {
+            self.0.value_at_quantile(q) as f64 / 1e3
+        }
+    }
+    /// The largest value in µs (0 when empty).
+    pub fn max_us(&self) -> f64 {
+        if self.0.is_empty() {
+            0.0
+        } else {
+            self.0.max() as f64 / 1e3
+        }
+    }
+}
+
+impl Default for Durations {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// What the daemon reports, periodically and at shutdown.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[allow(missing_docs)]
+pub struct Summary {
+    /// Fast-loop ticks run.
+    pub cycles: u64,
+    /// Interval boundaries at which the due plan had not arrived.
+    pub deadline_misses: u64,
+    /// Intervals that were due a plan.
+    pub intervals_due: u64,
+    /// The longest run of boundaries without a new plan.
+    pub max_consecutive_misses: u32,
+    /// Plans adopted after their start.
+    pub late_adoptions: u64,
+    /// Times the terminal law took over.
+    pub fallbacks: u64,
+    /// Failed solves plus plans rejected as invalid by the fast loop.
+    pub solver_failures: u64,
+    pub loop_latency_p50_us: f64,
+    pub loop_latency_p99_us: f64,
+    pub loop_latency_p999_us: f64,
+    pub loop_latency_max_us: f64,
+    pub loop_exec_p99_us: f64,
+    pub loop_exec_max_us: f64,
+    pub solve_time_p50_us: f64,
+    pub solve_time_p99_us: f64,
+    pub solve_time_max_us: f64,
+    pub plan_age_p50_us: f64,
+    pub plan_age_max_us: f64,
+    /// The largest |δx₀| at adoption.
+    pub pred_error_max: f64,
+    /// Periods the fast loop skipped because it woke too late.
+    pub missed_periods: u64,
+    /// Ticks that found no new sample.
+    pub stale_samples: u64,
+    /// Records the reporter had no room for.
+    pub dropped_reports: u64,
+    /// Inputs applied that were not finite (must stay 0).
+    pub non_finite_inputs: u64,
+    /// ∫ (x − r)ᵀQ(x − r) + uᵀRu dt over the recorded ticks.
+    pub cost: f64,
+    /// The largest |x − r| seen.
+    pub max_error_norm: f64,
+    /// Resident memory, KiB.
+    pub rss_kib: u64,
+    /// Seconds since start.
+    pub elapsed_s: f64,
+}
+
+impl Summary {
+    /// Emits the summary as one `tracing` event (target `rhcd::summary`).
+    pub fn emit(&self, kind: &'static str) {
+        tracing::info!(
+            target: "rhcd::summary",
+            kind,
+            elapsed_s = self.elapsed_s,
+            cycles = self.cycles,
+            deadline_misses = self.deadline_misses,
+            intervals_due = self.intervals_due,
+            max_consecutive_misses = self.max_consecutive_misses,
+            late_adoptions = self.late_adoptions,
+            fallbacks = self.fallbacks,
+            solver_failures = self.solver_failures,
+            loop_latency_p50_us = self.loop_latency_p50_us,
+            loop_latency_p99_us = self.loop_latency_p99_us,
+            loop_latency_p999_us = self.loop_latency_p999_us,
+            loop_latency_max_us = self.loop_latency_max_us,
+            loop_exec_p99_us = self.loop_exec_p99_us,
+            loop_exec_max_us = self.loop_exec_max_us,
+            solve_time_p50_us = self.solve_time_p50_us,
+            solve_time_p99_us = self.solve_time_p99_us,
+            solve_time_max_us = self.solve_time_max_us,
+            plan_age_p50_us = self.plan_age_p50_us,
+            plan_age_max_us = self.plan_age_max_us,
+            pred_error_max = self.pred_error_max,
+            missed_periods = self.missed_periods,
+            stale_samples = self.stale_samples,
+            dropped_reports = self.dropped_reports,
+            non_finite_inputs = self.non_finite_inputs,
+            cost = self.cost,
+            max_error_norm = self.max_error_norm,
+            rss_kib = self.rss_kib,
+            "summary"
+        );
+    }
+}
