@@ -1,9 +1,14 @@
 //! Integration tests, one binary (each extra test binary costs a link).
 
+mod alloc_counter;
 mod cli;
 mod common;
+mod daemon;
 mod deadlines;
 mod ne_gains;
 mod ocp_oracles;
 mod paper_claims;
 mod plants;
+
+#[global_allocator]
+static ALLOCATOR: alloc_counter::Counting = alloc_counter::Counting;

@@ -1,0 +1,412 @@
+//! The real-time daemon in wall-clock time. These tests take the machine's
+//! cores, so they run one at a time (RT_LOCK); each asserts rates and bounds,
+//! never "zero misses ever" on a shared VM, except where the fault is the
+//! only possible cause.
+
+use crate::alloc_counter;
+use crate::common::*;
+use rhcd::config::{Config, raw::Overrides};
+use rhcd::control::Strategy;
+use rhcd::rt::{self, RunOptions, Summary};
+use rhcd::setup::run_simulation;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+
+static RT_LOCK: Mutex<()> = Mutex::new(());
+
+/// config/paper.toml with `extra` TOML appended.
+fn paper_plus(extra: &str) -> Config {
+    let text = std::fs::read_to_string(repo_file("config/paper.toml")).unwrap();
+    Config::parse(
+        &format!("{text}\n{extra}\n"),
+        "paper+",
+        &Overrides::default(),
+    )
+    .unwrap()
+}
+
+struct Run {
+    summary: Summary,
+    rows: Vec<Vec<f64>>,
+}
+
+fn run_daemon(cfg: &Config, seconds: f64, hook: Option<fn(u64)>) -> Run {
+    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = std::env::temp_dir().join(format!("rhcd-daemon-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let record = dir.join(format!("{:x}.csv", rand_name()));
+    let opts = RunOptions {
+        duration: Some(seconds),
+        record: Some(record.clone()),
+        hook,
+    };
+    let summary = rt::run(cfg, &opts, Arc::new(AtomicBool::new(false))).unwrap();
+    let text = std::fs::read_to_string(&record).unwrap();
+    let rows = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let _ = std::fs::remove_file(record);
+    Run { summary, rows }
+}
+
+fn rand_name() -> u64 {
+    use std::time::{SystemTime, UNIX_EPOCH};
+    SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .unwrap()
+        .as_nanos() as u64
+}
+
+/// max |column j| over rows with t in [from, to).
+fn window_max(rows: &[Vec<f64>], j: usize, from: f64, to: f64) -> f64 {
+    rows.iter()
+        .filter(|r| r[0] >= from && r[0] < to)
+        .fold(0.0, |m, r| m.max(r[j].abs()))
+}
+
+/// The state norm at the end of the run.
+fn final_norm(rows: &[Vec<f64>]) -> f64 {
+    let last = rows.last().unwrap();
+    last[1..5].iter().map(|v| v * v).sum::<f64>().sqrt()
+}
+
+fn all_inputs_finite(rows: &[Vec<f64>]) -> bool {
+    rows.iter().all(|r| r[5].is_finite() && r[6].is_finite())
+}
+
+#[test]
+fn daemon_cost_agrees_with_the_simulator() {
+    let cfg = paper();
+    let sim = run_simulation(&cfg, Strategy::Modified, false).unwrap();
+    let run = run_daemon(&cfg, 20.0, None);
+    let s = run.summary;
+    assert!(s.deadline_misses <= s.intervals_due / 100, "{s:?}");
+    let rel = (s.cost - sim.cost).abs() / sim.cost;
+    assert!(
+        rel < 0.05,
+        "daemon {} vs simulate {}: {:.2} %",
+        s.cost,
+        sim.cost,
+        100.0 * rel
+    );
+    // The record is the simulate CSV's layout, one row per tick.
+    assert_eq!(run.rows[0], vec![0.0, 6.0, 2.0, 5.0, -4.0, 0.0, 0.0]);
+    assert!(run.rows.len() as u64 + s.missed_periods >= s.cycles);
+}
+
+static WARM: AtomicU64 = AtomicU64::new(u64::MAX);
+static COUNTS_AT_WARM: [AtomicU64; 2] = [AtomicU64::new(0), AtomicU64::new(0)];
+static COUNTS_AT_END: [AtomicU64; 2] = [AtomicU64::new(u64::MAX), AtomicU64::new(u64::MAX)];
+const WARM_TICK: u64 = 1_500;
+const TICKS_WATCHED: u64 = 10_000;
+
+fn watch_allocations(tick: u64) {
+    let (a, f) = alloc_counter::this_thread();
+    if tick >= WARM_TICK && WARM.load(Ordering::Relaxed) == u64::MAX {
+        WARM.store(tick, Ordering::Relaxed);
+        COUNTS_AT_WARM[0].store(a, Ordering::Relaxed);
+        COUNTS_AT_WARM[1].store(f, Ordering::Relaxed);
+    }
+    let warm = WARM.load(Ordering::Relaxed);
+    if warm != u64::MAX && tick >= warm + TICKS_WATCHED {
+        COUNTS_AT_END[0].store(a, Ordering::Relaxed);
+        COUNTS_AT_END[1].store(f, Ordering::Relaxed);
+    }
+}
+
+#[test]
+fn the_fast_thread_never_allocates_or_frees_after_warm_up() {
+    // 13 s: 1.5 s of warm-up, then at least 10,000 ticks watched while the
+    // optimizer publishes a plan every 0.5 s (and NaN plans are rejected, so
+    // the rejection path is watched too).
+    let cfg = paper_plus("[faults]\nnan_rate = 0.3\nseed = 3");
+    let run = run_daemon(&cfg, 13.0, Some(watch_allocations));
+    let (a0, f0) = (
+        COUNTS_AT_WARM[0].load(Ordering::Relaxed),
+        COUNTS_AT_WARM[1].load(Ordering::Relaxed),
+    );
+    let (a1, f1) = (
+        COUNTS_AT_END[0].load(Ordering::Relaxed),
+        COUNTS_AT_END[1].load(Ordering::Relaxed),
+    );
+    assert_ne!(
+        a1,
+        u64::MAX,
+        "fewer than {TICKS_WATCHED} ticks after warm-up: {:?}",
+        run.summary
+    );
+    assert_eq!(
+        (a1 - a0, f1 - f0),
+        (0, 0),
+        "allocations and frees on the fast thread"
+    );
+    assert!(run.summary.intervals_due >= 20, "{:?}", run.summary);
+    assert!(
+        run.summary.solver_failures >= 1,
+        "the NaN path was exercised: {:?}",
+        run.summary
+    );
+}
+
+#[test]
+fn a_slow_solver_is_counted_late_adopted_and_recovers() {
+    // Every solve in [0.5, 3.5) s takes 0.6 s > h: each plan is 0.1 s late.
+    let cfg = paper_plus("[faults]\nsolver_delay_ms = 600\nstart = 0.5\nstop = 3.5");
+    let run = run_daemon(&cfg, 8.0, None);
+    let s = run.summary;
+    assert!((4..=8).contains(&s.deadline_misses), "{s:?}");
+    assert!(s.late_adoptions >= 4, "{s:?}");
+    assert!(s.solve_time_max_us >= 600_000.0, "{s:?}");
+    assert!(all_inputs_finite(&run.rows));
+    assert!(
+        final_norm(&run.rows) < 1.0,
+        "final |x| {}",
+        final_norm(&run.rows)
+    );
+}
+
+#[test]
+fn solver_spikes_beyond_h_engage_the_fallback_and_it_recovers() {
+    // Every 4th solve takes 1.8 s: three boundaries pass without a plan.
+    let cfg = paper_plus("[faults]\nspike_every = 4\nspike_ms = 1800\nstop = 6.0");
+    let run = run_daemon(&cfg, 9.0, None);
+    let s = run.summary;
+    assert!(s.fallbacks >= 1 && s.max_consecutive_misses >= 3, "{s:?}");
+    assert!(all_inputs_finite(&run.rows));
+    assert!(window_max(&run.rows, 1, 0.0, 9.0) < 20.0);
+    assert!(
+        final_norm(&run.rows) < 1.5,
+        "final |x| {}",
+        final_norm(&run.rows)
+    );
+}
+
+#[test]
+fn failing_solves_fall_back_and_recover_when_the_fault_stops() {
+    let cfg = paper_plus("[faults]\nfailure_rate = 1.0\nstart = 1.0\nstop = 3.0");
+    let run = run_daemon(&cfg, 7.0, None);
+    let s = run.summary;
+    // Requests at 1.0, 1.5, 2.0, 2.5 s fail.
+    assert!((3..=5).contains(&s.solver_failures), "{s:?}");
+    assert!(s.fallbacks >= 1, "{s:?}");
+    assert!(all_inputs_finite(&run.rows));
+    assert!(
+        final_norm(&run.rows) < 1.0,
+        "final |x| {}",
+        final_norm(&run.rows)
+    );
+}
+
+#[test]
+fn nan_plans_never_reach_the_plant() {
+    let cfg = paper_plus("[faults]\nnan_rate = 1.0\nstart = 1.0\nstop = 3.0");
+    let run = run_daemon(&cfg, 7.0, None);
+    let s = run.summary;
+    assert!((3..=5).contains(&s.solver_failures), "{s:?}");
+    assert_eq!(s.non_finite_inputs, 0);
+    assert!(all_inputs_finite(&run.rows));
+    assert!(s.fallbacks >= 1, "{s:?}");
+    assert!(
+        final_norm(&run.rows) < 1.0,
+        "final |x| {}",
+        final_norm(&run.rows)
+    );
+}
+
+#[test]
+fn sensor_dropout_is_counted_and_the_state_stays_bounded() {
+    let cfg = paper_plus("[faults]\nsensor_dropout_rate = 0.5\nstop = 4.0");
+    let run = run_daemon(&cfg, 6.0, None);
+    let s = run.summary;
+    // About half the samples of the first 4 s are lost.
+    assert!((1_000..3_000).contains(&s.stale_samples), "{s:?}");
+    assert!(all_inputs_finite(&run.rows));
+    assert!(
+        final_norm(&run.rows) < 1.0,
+        "final |x| {}",
+        final_norm(&run.rows)
+    );
+}
+
+/// Starts `rhcd run` on `config` with JSON logs.
+fn spawn_daemon(config: &str, extra: &[&str]) -> std::process::Child {
+    std::process::Command::new(env!("CARGO_BIN_EXE_rhcd"))
+        .args([
+            "run",
+            "--config",
+            repo_file(config).to_str().unwrap(),
+            "--log-format",
+            "json",
+        ])
+        .args(extra)
+        .stderr(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap()
+}
+
+fn signal(child: &std::process::Child, sig: i32) {
+    // SAFETY: plain kill(2) on our own child.
+    assert_eq!(unsafe { libc::kill(child.id() as i32, sig) }, 0);
+}
+
+/// The fields of the final summary in a JSON log.
+fn final_summary(stderr: &str) -> serde_json::Value {
+    let line = stderr
+        .lines()
+        .filter(|l| l.contains("\"kind\":\"final\""))
+        .last()
+        .unwrap_or_else(|| panic!("no final summary in {stderr}"));
+    serde_json::from_str(line).unwrap()
+}
+
+fn wait_with_deadline(
+    child: &mut std::process::Child,
+    seconds: f64,
+) -> Option<std::process::ExitStatus> {
+    let start = std::time::Instant::now();
+    while start.elapsed().as_secs_f64() < seconds {
+        if let Some(status) = child.try_wait().unwrap() {
+            return Some(status);
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    None
+}
+
+#[test]
+fn sigterm_stops_within_a_second_with_a_final_summary_and_a_flushed_record() {
+    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = std::env::temp_dir().join(format!("rhcd-sig-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let record = dir.join("rec.csv");
+    let mut child = spawn_daemon("config/paper.toml", &["--record", record.to_str().unwrap()]);
+    std::thread::sleep(std::time::Duration::from_secs(2));
+    signal(&child, libc::SIGTERM);
+    let status = wait_with_deadline(&mut child, 1.0).expect("stopped within 1 s");
+    assert_eq!(status.code(), Some(0));
+    let mut stderr = String::new();
+    std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut stderr).unwrap();
+    let summary = final_summary(&stderr);
+    for field in [
+        "cycles",
+        "deadline_misses",
+        "max_consecutive_misses",
+        "fallbacks",
+        "solver_failures",
+        "loop_latency_p50_us",
+        "loop_latency_p99_us",
+        "loop_latency_max_us",
+        "loop_exec_p99_us",
+        "solve_time_p50_us",
+        "solve_time_p99_us",
+        "solve_time_max_us",
+        "pred_error_max",
+    ] {
+        assert!(summary[field].is_number(), "{field} missing in {summary}");
+    }
+    let cycles = summary["cycles"].as_u64().unwrap();
+    assert!(
+        (1_500..2_100).contains(&cycles),
+        "{cycles} ticks in about 2 s"
+    );
+    let rows = std::fs::read_to_string(&record).unwrap().lines().count() as u64 - 1;
+    assert_eq!(summary["dropped_reports"].as_u64(), Some(0));
+    assert_eq!(rows, cycles, "every tick recorded and flushed");
+}
+
+#[test]
+fn a_second_signal_exits_at_once() {
+    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    // The first signal starts the clean stop; a second one landing before it
+    // completes exits at once with 130 (signal-hook's conditional shutdown).
+    let mut child = spawn_daemon("config/paper.toml", &[]);
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    signal(&child, libc::SIGINT);
+    signal(&child, libc::SIGINT);
+    let status = wait_with_deadline(&mut child, 1.0).expect("exited");
+    // Either the first signal's clean exit won the race (0) or the second's (130).
+    assert!(matches!(status.code(), Some(0) | Some(130)), "{status:?}");
+}
+
+#[test]
+fn run_refuses_ideal_and_bad_configs_with_exit_78_before_starting() {
+    let dir = std::env::temp_dir().join(format!("rhcd-run78-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(repo_file("config/paper.toml")).unwrap();
+    for (from, to, needle) in [
+        (
+            "strategy = \"modified\"",
+            "strategy = \"ideal\"",
+            "control.strategy = \"ideal\"",
+        ),
+        (
+            "[simulation]",
+            "[faults]\nfailure_rate = 2.0\n[simulation]",
+            "faults.failure_rate = 2",
+        ),
+        (
+            "[simulation]",
+            "[realtime]\nfast_priority = 120\n[simulation]",
+            "realtime.fast_priority = 120",
+        ),
+    ] {
+        let path = dir.join("bad.toml");
+        std::fs::write(&path, text.replace(from, to)).unwrap();
+        let record = dir.join("never.csv");
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_rhcd"))
+            .args(["run", "--config", path.to_str().unwrap(), "--duration", "1"])
+            .args(["--record", record.to_str().unwrap()])
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(out.status.code(), Some(78), "{stderr}");
+        assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+        assert!(stderr.contains(needle), "{stderr}");
+        assert!(!record.exists());
+    }
+}
+
+fn rss_kib(pid: u32) -> Option<u64> {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmRSS:"))?;
+    line.split_whitespace().nth(1)?.parse().ok()
+}
+
+#[test]
+fn short_soak_lives_keeps_its_memory_and_meets_its_deadlines() {
+    // The CI soak: 60 s of config/soak.toml (moving set point, gusts).
+    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let seconds = 60;
+    let mut child = spawn_daemon("config/soak.toml", &["--duration", &seconds.to_string()]);
+    let pid = child.id();
+    let mut rss = Vec::new();
+    for _ in 0..seconds - 1 {
+        std::thread::sleep(std::time::Duration::from_secs(1));
+        assert!(child.try_wait().unwrap().is_none(), "the daemon died early");
+        rss.push(rss_kib(pid).unwrap());
+    }
+    let status = wait_with_deadline(&mut child, 5.0).expect("ended at its duration");
+    assert_eq!(status.code(), Some(0));
+    let mut stderr = String::new();
+    std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut stderr).unwrap();
+    let s = final_summary(&stderr);
+    let warm = rss[9];
+    let peak = *rss[9..].iter().max().unwrap();
+    assert!(
+        peak - warm < 1024,
+        "RSS grew {} KiB after warm-up ({warm} → {peak})",
+        peak - warm
+    );
+    assert_eq!(s["non_finite_inputs"].as_u64(), Some(0), "{s}");
+    let (misses, due) = (
+        s["deadline_misses"].as_u64().unwrap(),
+        s["intervals_due"].as_u64().unwrap(),
+    );
+    assert!(due >= 100, "{s}");
+    assert!(misses * 100 <= due, "{misses} misses in {due} intervals");
+    // It kept tracking: the set point moves every 4 s, the error stays bounded.
+    assert!(s["max_error_norm"].as_f64().unwrap() < 5.0, "{s}");
+}
