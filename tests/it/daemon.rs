@@ -256,8 +256,7 @@ fn signal(child: &std::process::Child, sig: i32) {
 fn final_summary(stderr: &str) -> serde_json::Value {
     let line = stderr
         .lines()
-        .filter(|l| l.contains("\"kind\":\"final\""))
-        .last()
+        .rfind(|l| l.contains("\"kind\":\"final\""))
         .unwrap_or_else(|| panic!("no final summary in {stderr}"));
     serde_json::from_str(line).unwrap()
 }
