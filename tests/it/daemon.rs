@@ -153,11 +153,15 @@ fn the_fast_thread_never_allocates_or_frees_after_warm_up() {
 #[test]
 fn a_slow_solver_is_counted_late_adopted_and_recovers() {
     // Every solve in [0.5, 3.5) s takes 0.6 s > h: each plan is 0.1 s late.
-    let cfg = paper_plus("[faults]\nsolver_delay_ms = 600\nstart = 0.5\nstop = 3.5");
+    // With a limit of one miss, each miss engages the terminal law until the
+    // late plan arrives.
+    let mut cfg = paper_plus("[faults]\nsolver_delay_ms = 600\nstart = 0.5\nstop = 3.5");
+    cfg.control.max_consecutive_misses = 1;
     let run = run_daemon(&cfg, 8.0, None);
     let s = run.summary;
     assert!((4..=8).contains(&s.deadline_misses), "{s:?}");
     assert!(s.late_adoptions >= 4, "{s:?}");
+    assert!(s.fallbacks >= 4, "{s:?}");
     assert!(s.solve_time_max_us >= 600_000.0, "{s:?}");
     assert!(all_inputs_finite(&run.rows));
     assert!(
