@@ -3,6 +3,9 @@
 //! `cargo bench --bench controller`; compare medians and ratios within one run.
 
 use criterion::{Criterion, criterion_group, criterion_main};
+
+#[path = "support/lq_qp.rs"]
+mod lq_qp;
 use nalgebra::SVector;
 use rhcd::config::{Config, raw::Overrides};
 use rhcd::control::{FastLoop, Plan, Request, Strategy};
@@ -39,7 +42,29 @@ fn ocp(c: &mut Criterion) {
                 sweep(&prob, &sol, &mut gains).unwrap();
             })
         });
+        // The peer, on the same problem, after checking it agrees with us.
+        let mut qp = lq_qp::LqQp::new(&prob);
+        let x0a = [6.0, 2.0, 5.0, -4.0];
+        let theirs = qp.first_input(&x0a);
         let mut solver = RiccatiSolver::new(&prob).unwrap();
+        solver.solve(&prob, &x0, &mut sol, &|| false).unwrap();
+        let gap = (sol.u[0][0] - theirs[0])
+            .abs()
+            .max((sol.u[0][1] - theirs[1]).abs());
+        assert!(gap <= 1e-6, "Clarabel's u0 differs from ours by {gap}");
+        c.bench_function(&format!("peer_clarabel_qp/N={n}"), |b| {
+            b.iter(|| qp.first_input(black_box(&x0a)))
+        });
+        c.bench_function(&format!("lq_solve_riccati_cached/N={n}"), |b| {
+            b.iter(|| {
+                solver
+                    .solve(&prob, black_box(&x0), &mut sol, &|| false)
+                    .unwrap()
+            })
+        });
+        c.bench_function(&format!("ne_sweep/N={n}"), |b| {
+            b.iter(|| sweep(&prob, black_box(&sol), &mut gains).unwrap())
+        });
         c.bench_function(&format!("lq_solve_and_sweep_riccati_cached/N={n}"), |b| {
             b.iter(|| {
                 solver
@@ -86,5 +111,32 @@ fn fast_path(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, ocp, fast_path);
+fn handoff(c: &mut Criterion) {
+    // One plan through the daemon's ring, offered, adopted at its start tick,
+    // and the retired box back through the return ring.
+    let cfg = config("step = 0.05");
+    let law = setup::loop_config(&cfg, Strategy::Modified, false);
+    let mut fast = FastLoop::new(law, cfg.ocp.step);
+    let (mut tx, mut rx) = rtrb::RingBuffer::<Box<Plan<4, 2>>>::new(4);
+    let (mut back_tx, mut back_rx) = rtrb::RingBuffer::<Box<Plan<4, 2>>>::new(4);
+    let mut spare = Some(Box::new(Plan::new(cfg.ocp.steps, cfg.ocp.step)));
+    let x = SVector::<f64, 4>::from([6.0, 2.0, 5.0, -4.0]);
+    let mut tick = 0u64;
+    c.bench_function("plan_handoff", |b| {
+        b.iter(|| {
+            tick += law.ticks_per_interval;
+            let mut plan = spare.take().unwrap();
+            plan.start_tick = tick;
+            tx.push(plan).unwrap();
+            let plan = rx.pop().unwrap();
+            assert!(fast.offer(plan).is_none());
+            let (u, retired) = fast.tick(tick, black_box(&x));
+            back_tx.push(retired.unwrap()).unwrap();
+            spare = Some(back_rx.pop().unwrap());
+            u
+        })
+    });
+}
+
+criterion_group!(benches, ocp, fast_path, handoff);
 criterion_main!(benches);

@@ -33,37 +33,5 @@ sleep $((seconds > 12 ? seconds - 12 : 1)); rss_end=$(rss)
 wait $daemon
 wait $ct || true
 
-python3 - "$out/cyclictest.txt" "$out/rhcd.log" "$rss_start" "$rss_end" "$stress" <<'PY'
-import json, sys
-ct_path, log_path, rss_start, rss_end, stress = sys.argv[1:]
-hist = {}
-for line in open(ct_path):
-    parts = line.split()
-    if len(parts) == 2 and parts[0].isdigit():
-        hist[int(parts[0])] = int(parts[1])
-total = sum(hist.values())
-def q(p):
-    acc = 0
-    for us in sorted(hist):
-        acc += hist[us]
-        if acc >= p * total:
-            return float(us)
-    return float("nan")
-ct = [q(0.5), q(0.99), q(0.999), max((u for u, c in hist.items() if c), default=float("nan"))]
-final = [json.loads(l) for l in open(log_path) if '"kind":"final"' in l][-1]
-rh = [final[k] for k in ("loop_latency_p50_us", "loop_latency_p99_us", "loop_latency_p999_us", "loop_latency_max_us")]
-print(f"soak: {final['elapsed_s']:.0f} s on config/soak.toml{' beside stress-ng --cpu 2' if stress else ''}; cyclictest samples: {total}")
-print()
-print("| wake-up latency (µs) | rhcd fast loop | cyclictest | ratio |")
-print("|---|---|---|---|")
-for name, a, b in zip(("p50", "p99", "p99.9", "max"), rh, ct):
-    print(f"| {name} | {a:.1f} | {b:.1f} | {a / b if b else float('nan'):.2f} |")
-print()
-print("| daemon | value |")
-print("|---|---|")
-for k in ("cycles", "intervals_due", "deadline_misses", "max_consecutive_misses", "fallbacks",
-          "solver_failures", "missed_periods", "non_finite_inputs", "loop_exec_p99_us", "solve_time_p99_us"):
-    print(f"| {k} | {final[k]} |")
-print(f"| RSS at 10 s (KiB) | {rss_start} |")
-print(f"| RSS at end (KiB) | {rss_end} |")
-PY
+echo "soak: config/soak.toml${stress:+ beside stress-ng --cpu 2}"
+python3 scripts/latency_table.py "$out/cyclictest.txt" "$out/rhcd.log" --daemon-table "$rss_start" "$rss_end"

@@ -72,14 +72,23 @@ pub fn sweep<D: Discretization<NX, NU>, const NX: usize, const NU: usize>(
         let h_xx = stage.hess_xx() + curvature.xx;
         let h_ux = stage.hess_ux() + curvature.ux;
         let h_uu = stage.hess_uu() + curvature.uu;
-        let q_xx = h_xx + a.transpose() * s * a;
-        let q_uu = h_uu + b.transpose() * s * b;
-        let q_ux = h_ux + b.transpose() * s * a;
-        let chol = q_uu
-            .cholesky()
+        // S·A and S·B once, and transposed products without materializing
+        // the transposes: the textbook form is the oracle in the tests below.
+        let (sa, sb) = (s * a, s * b);
+        let q_xx = h_xx + a.tr_mul(&sa);
+        let q_uu = h_uu + b.tr_mul(&sb);
+        let q_ux = h_ux + b.tr_mul(&sa);
+        // Positive definiteness is checked by a Cholesky factorization off the
+        // critical path; K comes from nalgebra's closed-form small inverse, so
+        // the serial chain S_{i+1} → S_i holds one division instead of many.
+        if q_uu.cholesky().is_none() {
+            return Err(SolveError::NotPositiveDefinite { step: i });
+        }
+        let inv = q_uu
+            .try_inverse()
             .ok_or(SolveError::NotPositiveDefinite { step: i })?;
-        let k = chol.solve(&q_ux);
-        let s_i = q_xx - q_ux.transpose() * k;
+        let k = inv * q_ux;
+        let s_i = q_xx - q_ux.tr_mul(&k);
         s = (s_i + s_i.transpose()) * 0.5;
         gains.k[i] = k;
         gains.a[i] = a;
@@ -90,5 +99,109 @@ pub fn sweep<D: Discretization<NX, NU>, const NX: usize, const NU: usize>(
         Ok(())
     } else {
         Err(SolveError::NotFinite)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{SecondOrder, Unicycle, UnicycleParams};
+    use crate::ocp::{StageCost, TerminalCost};
+    use nalgebra::{SMatrix, SVector};
+
+    /// A discretization with curvature (Euler step of the unicycle), so that
+    /// every term of the sweep is exercised.
+    struct Euler(Unicycle, f64);
+    impl Discretization<5, 2> for Euler {
+        fn dt(&self) -> f64 {
+            self.1
+        }
+        fn step(&self, x: &SVector<f64, 5>, u: &SVector<f64, 2>) -> SVector<f64, 5> {
+            use crate::model::Model;
+            x + self.0.f(x, u) * self.1
+        }
+        fn jacobians(
+            &self,
+            x: &SVector<f64, 5>,
+            u: &SVector<f64, 2>,
+        ) -> (SMatrix<f64, 5, 5>, SMatrix<f64, 5, 2>) {
+            use crate::model::Model;
+            (
+                SMatrix::identity() + self.0.f_x(x, u) * self.1,
+                self.0.f_u(x, u) * self.1,
+            )
+        }
+        fn weighted_hessian(
+            &self,
+            x: &SVector<f64, 5>,
+            u: &SVector<f64, 2>,
+            l: &SVector<f64, 5>,
+        ) -> SecondOrder<5, 2> {
+            use crate::model::Model;
+            let h = self.0.weighted_hessian(x, u, l);
+            SecondOrder {
+                xx: h.xx * self.1,
+                ux: h.ux * self.1,
+                uu: h.uu * self.1,
+            }
+        }
+    }
+
+    /// The sweep written exactly as the formulas read.
+    fn textbook(p: &Problem<Euler, 5, 2>, sol: &Solution<5, 2>) -> Vec<SMatrix<f64, 2, 5>> {
+        let mut s = p.terminal.hess();
+        let mut ks = vec![SMatrix::zeros(); sol.steps()];
+        for i in (0..sol.steps()).rev() {
+            let (a, b) = p.dynamics.jacobians(&sol.x[i], &sol.u[i]);
+            let c = p
+                .dynamics
+                .weighted_hessian(&sol.x[i], &sol.u[i], &sol.lambda[i + 1]);
+            let q_xx = p.stage.hess_xx() + c.xx + a.transpose() * s * a;
+            let q_uu = p.stage.hess_uu() + c.uu + b.transpose() * s * b;
+            let q_ux = p.stage.hess_ux() + c.ux + b.transpose() * s * a;
+            let k = q_uu.try_inverse().unwrap() * q_ux;
+            s = q_xx - q_ux.transpose() * k;
+            ks[i] = k;
+        }
+        ks
+    }
+
+    #[test]
+    fn optimized_sweep_matches_the_textbook_formulas() {
+        let robot = Unicycle {
+            params: UnicycleParams {
+                mass: 2.0,
+                inertia: 0.3,
+                la: 0.4,
+            },
+        };
+        let stage = StageCost {
+            q: SMatrix::identity() * 0.1,
+            n: SMatrix::zeros(),
+            r: SMatrix::identity() * 0.05,
+        };
+        let p = Problem::new(
+            Euler(robot, 0.05),
+            stage,
+            TerminalCost {
+                p: SMatrix::identity(),
+            },
+            40,
+        );
+        let mut sol = Solution::zeros(40, 0.05);
+        sol.x[0] = SVector::from([1.0, -0.5, 0.3, 0.8, 0.2]);
+        for (i, u) in sol.u.iter_mut().enumerate() {
+            *u = SVector::from([(i as f64 * 0.1).sin(), 0.3 - 0.01 * i as f64]);
+        }
+        sol.roll_out(&p);
+        sol.fill_costates(&p);
+        let mut gains = Gains::zeros(40);
+        sweep(&p, &sol, &mut gains).unwrap();
+        for (ours, want) in gains.k.iter().zip(textbook(&p, &sol)) {
+            assert!(
+                (ours - want).amax() <= 1e-10 * (1.0 + want.amax()),
+                "{ours} vs {want}"
+            );
+        }
     }
 }

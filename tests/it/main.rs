@@ -5,9 +5,11 @@ mod cli;
 mod common;
 mod daemon;
 mod deadlines;
+mod hot_paths;
 mod ne_gains;
 mod ocp_oracles;
 mod paper_claims;
+mod peer;
 mod plants;
 
 #[global_allocator]

@@ -1,0 +1,61 @@
+//! No allocation on the hot paths after construction (issue: benchmarks'
+//! targets), counted per thread by the test binary's global allocator.
+
+use crate::alloc_counter::this_thread;
+use crate::common::*;
+use nalgebra::SVector;
+use rhcd::control::{FastLoop, Plan, Request, Strategy};
+use rhcd::ne::{Gains, correction, sweep};
+use rhcd::ocp::{Discretization, RiccatiSolver, Solution, Solver};
+use rhcd::setup;
+
+#[test]
+fn solve_sweep_correction_tick_and_handoff_do_not_allocate() {
+    let cfg = paper();
+    let prob = setup::problem(&cfg);
+    let mut solver = RiccatiSolver::new(&prob).unwrap();
+    let mut sol = Solution::zeros(prob.steps, prob.dynamics.dt());
+    let mut gains = Gains::zeros(prob.steps);
+    let law = setup::loop_config(&cfg, Strategy::Modified, false);
+    let mut opt = setup::optimizer(&cfg, Strategy::Modified, law).unwrap();
+    let mut fast = FastLoop::new(law, cfg.ocp.step);
+    let mut plans: Vec<_> = (0..3)
+        .map(|_| Box::new(Plan::new(cfg.ocp.steps, cfg.ocp.step)))
+        .collect();
+    let (mut tx, mut rx) = rtrb::RingBuffer::<Box<Plan<4, 2>>>::new(4);
+    let x0 = SVector::<f64, 4>::from([6.0, 2.0, 5.0, -4.0]);
+
+    let before = this_thread();
+    let mut u_sum = 0.0;
+    for k in 0..3u64 {
+        solver.solve(&prob, &x0, &mut sol, &|| false).unwrap();
+        sweep(&prob, &sol, &mut gains).unwrap();
+        let dx = SVector::<f64, 4>::from([0.01, 0.0, -0.02, 0.0]);
+        u_sum +=
+            (sol.u[0] + correction::delta_u(&gains, 0, &correction::propagate(&gains, 0, &dx)))[0];
+        // A full interval of fast-loop ticks; at its first tick, the
+        // optimizer's whole step (predict, solve, sweep) and the handoff.
+        let tick = k * law.ticks_per_interval;
+        for n in tick..tick + law.ticks_per_interval {
+            let (u, retired) = fast.tick(n, &x0);
+            u_sum += u[0];
+            plans.extend(retired);
+            if n == tick {
+                let req = Request {
+                    k,
+                    tick,
+                    x: x0,
+                    state: fast.state(),
+                };
+                let mut plan = plans.pop().unwrap();
+                opt.plan(&req, &mut plan, &|| false).unwrap();
+                tx.push(plan).unwrap();
+                plans.extend(fast.offer(rx.pop().unwrap()));
+            }
+        }
+    }
+    let after = this_thread();
+    assert!(u_sum.is_finite());
+    assert_eq!(fast.stats().adoptions, 2, "plans 1 and 2 were adopted");
+    assert_eq!(before, after, "(allocations, frees) before and after");
+}
