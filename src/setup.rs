@@ -4,22 +4,29 @@
 use crate::config::{Config, PlantKind};
 use crate::control::{FastLoop, LoopConfig, Optimizer, OptimizerError, Strategy, Target};
 use crate::model::{DoubleIntegrator, Unicycle};
-use crate::ocp::{Problem, RiccatiSolver, SolveError, TerminalCost, ZeroOrderHold};
+use crate::ocp::{Problem, QuadraticCost, RiccatiSolver, SolveError, TerminalCost, ZeroOrderHold};
 use crate::plant::{DoubleIntegratorPlant, Plant, UnicyclePlant};
 use crate::sim::{SimOptions, SimOutcome, simulate};
 use std::sync::Arc;
 
 /// The paper's controller: double-integrator model, exact discretization,
 /// Riccati solver.
-pub type PaperOptimizer =
-    Optimizer<DoubleIntegrator, ZeroOrderHold<4, 2>, RiccatiSolver<4, 2>, 4, 2>;
+pub type PaperOptimizer = Optimizer<
+    DoubleIntegrator,
+    ZeroOrderHold<4, 2>,
+    QuadraticCost<4, 2>,
+    RiccatiSolver<4, 2>,
+    4,
+    2,
+>;
 
 /// The OCP of `cfg` on its grid.
-pub fn problem(cfg: &Config) -> Problem<ZeroOrderHold<4, 2>, 4, 2> {
+pub fn problem(cfg: &Config) -> Problem<ZeroOrderHold<4, 2>, QuadraticCost<4, 2>, 4, 2> {
     let o = &cfg.ocp;
     let zoh = ZeroOrderHold::new(&DoubleIntegrator, &o.q, &o.r, o.step);
     let stage = zoh.cost;
-    Problem::new(zoh, stage, TerminalCost { p: o.p }, o.steps)
+    let terminal = TerminalCost { p: o.p };
+    Problem::new(zoh, QuadraticCost { stage, terminal }, o.steps)
 }
 
 /// The fast loop's parameters for `strategy`.

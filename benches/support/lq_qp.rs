@@ -6,7 +6,7 @@
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SupportedConeT};
-use rhcd::ocp::{Problem, ZeroOrderHold};
+use rhcd::ocp::{Problem, QuadraticCost, ZeroOrderHold};
 
 const NX: usize = 4;
 const NU: usize = 2;
@@ -22,7 +22,7 @@ pub struct LqQp {
 
 impl LqQp {
     /// Builds the QP of `prob` (its dynamics, ZOH cost and terminal weight).
-    pub fn new(prob: &Problem<ZeroOrderHold<NX, NU>, NX, NU>) -> Self {
+    pub fn new(prob: &Problem<ZeroOrderHold<NX, NU>, QuadraticCost<NX, NU>, NX, NU>) -> Self {
         let n = prob.steps;
         let (xs, nz) = (NX * (n + 1), NX * (n + 1) + NU * n);
         let (xi, ui) = (|i: usize| NX * i, |i: usize| xs + NU * i);
@@ -52,7 +52,7 @@ impl LqQp {
         }
         for r in 0..NX {
             for s in 0..NX {
-                upper(xi(n) + r, xi(n) + s, prob.terminal.p[(r, s)]);
+                upper(xi(n) + r, xi(n) + s, prob.cost.terminal.p[(r, s)]);
             }
         }
         let (mut ai, mut aj, mut av) = (Vec::new(), Vec::new(), Vec::new());

@@ -4,7 +4,7 @@ use super::law::{self, LoopConfig, LoopState, Mode};
 use super::{Plan, Strategy};
 use crate::model::{Model, rk4_step};
 use crate::ne::sweep;
-use crate::ocp::{Discretization, Problem, SolveError, SolveReport, Solver};
+use crate::ocp::{Cost, Discretization, Problem, SolveError, SolveReport, Solver};
 use nalgebra::SVector;
 use std::sync::Arc;
 
@@ -39,9 +39,9 @@ pub enum OptimizerError {
 const HISTORY: usize = 2;
 
 /// Predicts, solves and sweeps; owns its solver and the nominal model.
-pub struct Optimizer<M, D, S, const NX: usize, const NU: usize> {
+pub struct Optimizer<M, D, C, S, const NX: usize, const NU: usize> {
     model: M,
-    problem: Problem<D, NX, NU>,
+    problem: Problem<D, C, NX, NU>,
     solver: S,
     law: LoopConfig<NX, NU>,
     tick_dt: f64,
@@ -51,17 +51,18 @@ pub struct Optimizer<M, D, S, const NX: usize, const NU: usize> {
     newest: usize,
 }
 
-impl<M, D, S, const NX: usize, const NU: usize> Optimizer<M, D, S, NX, NU>
+impl<M, D, C, S, const NX: usize, const NU: usize> Optimizer<M, D, C, S, NX, NU>
 where
     M: Model<NX, NU>,
     D: Discretization<NX, NU>,
-    S: Solver<D, NX, NU>,
+    C: Cost<NX, NU>,
+    S: Solver<D, C, NX, NU>,
 {
     /// An optimizer for `problem` that predicts with `model`, replaying the
     /// fast loop's law `law` at ticks of `tick_dt` seconds.
     pub fn new(
         model: M,
-        problem: Problem<D, NX, NU>,
+        problem: Problem<D, C, NX, NU>,
         solver: S,
         law: LoopConfig<NX, NU>,
         tick_dt: f64,
@@ -94,7 +95,7 @@ where
     }
 
     /// The problem it solves.
-    pub fn problem(&self) -> &Problem<D, NX, NU> {
+    pub fn problem(&self) -> &Problem<D, C, NX, NU> {
         &self.problem
     }
 

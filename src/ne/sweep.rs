@@ -11,7 +11,7 @@
 //! Hamiltonian's second derivatives include the λ-weighted curvature of F, so
 //! the same code is exact for linear models and first-order for nonlinear ones.
 
-use crate::ocp::{Discretization, Problem, Solution, SolveError};
+use crate::ocp::{Cost, Discretization, Problem, Solution, SolveError};
 use nalgebra::SMatrix;
 
 /// The sweep's output along one solution.
@@ -52,32 +52,54 @@ impl<const NX: usize, const NU: usize> Gains<NX, NU> {
     }
 }
 
+/// Tolerance for an input to count as on its bound.
+const ACTIVE_TOL: f64 = 1e-9;
+
 /// Runs the backward sweep along `sol`, writing into `gains`.
 ///
-/// Fails when Quu is not positive definite: then the solution is no strict
-/// minimum and no neighbouring extremal exists.
-pub fn sweep<D: Discretization<NX, NU>, const NX: usize, const NU: usize>(
-    problem: &Problem<D, NX, NU>,
+/// With input bounds, inputs on a bound form the active set: their gain rows
+/// are zero (they stay clamped under small perturbations, as in box-DDP) and
+/// the free inputs' gains come from the reduced Quu. Fails when (reduced) Quu
+/// is not positive definite: then the solution is no strict minimum and no
+/// neighbouring extremal exists.
+pub fn sweep<D, C, const NX: usize, const NU: usize>(
+    problem: &Problem<D, C, NX, NU>,
     sol: &Solution<NX, NU>,
     gains: &mut Gains<NX, NU>,
-) -> Result<(), SolveError> {
+) -> Result<(), SolveError>
+where
+    D: Discretization<NX, NU>,
+    C: Cost<NX, NU>,
+{
     let n = sol.steps();
-    let stage = &problem.stage;
-    let mut s = problem.terminal.hess();
+    let mut s = problem.cost.terminal_hess(&sol.x[n]);
     gains.s[n] = s;
     for i in (0..n).rev() {
         let (x, u) = (&sol.x[i], &sol.u[i]);
         let (a, b) = problem.dynamics.jacobians(x, u);
         let curvature = problem.dynamics.weighted_hessian(x, u, &sol.lambda[i + 1]);
-        let h_xx = stage.hess_xx() + curvature.xx;
-        let h_ux = stage.hess_ux() + curvature.ux;
-        let h_uu = stage.hess_uu() + curvature.uu;
+        let stage = problem.cost.stage_hess(x, u);
+        let h_xx = stage.xx + curvature.xx;
+        let h_ux = stage.ux + curvature.ux;
+        let h_uu = stage.uu + curvature.uu;
         // S·A and S·B once, and transposed products without materializing
         // the transposes: the textbook form is the oracle in the tests below.
         let (sa, sb) = (s * a, s * b);
         let q_xx = h_xx + a.tr_mul(&sa);
-        let q_uu = h_uu + b.tr_mul(&sb);
-        let q_ux = h_ux + b.tr_mul(&sa);
+        let mut q_uu = h_uu + b.tr_mul(&sb);
+        let mut q_ux = h_ux + b.tr_mul(&sa);
+        if let Some(bounds) = &problem.bounds {
+            // Active inputs: identity rows/columns in Quu, zero rows in Qux,
+            // so that K's rows for them vanish and the free block is exact.
+            for (j, active) in bounds.active(u, ACTIVE_TOL).into_iter().enumerate() {
+                if active {
+                    q_uu.row_mut(j).fill(0.0);
+                    q_uu.column_mut(j).fill(0.0);
+                    q_uu[(j, j)] = 1.0;
+                    q_ux.row_mut(j).fill(0.0);
+                }
+            }
+        }
         // Positive definiteness is checked by a Cholesky factorization off the
         // critical path; K comes from nalgebra's closed-form small inverse, so
         // the serial chain S_{i+1} → S_i holds one division instead of many.
@@ -106,7 +128,7 @@ pub fn sweep<D: Discretization<NX, NU>, const NX: usize, const NU: usize>(
 mod tests {
     use super::*;
     use crate::model::{SecondOrder, Unicycle, UnicycleParams};
-    use crate::ocp::{StageCost, TerminalCost};
+    use crate::ocp::{QuadraticCost, StageCost, TerminalCost};
     use nalgebra::{SMatrix, SVector};
 
     /// A discretization with curvature (Euler step of the unicycle), so that
@@ -148,17 +170,20 @@ mod tests {
     }
 
     /// The sweep written exactly as the formulas read.
-    fn textbook(p: &Problem<Euler, 5, 2>, sol: &Solution<5, 2>) -> Vec<SMatrix<f64, 2, 5>> {
-        let mut s = p.terminal.hess();
+    fn textbook(
+        p: &Problem<Euler, QuadraticCost<5, 2>, 5, 2>,
+        sol: &Solution<5, 2>,
+    ) -> Vec<SMatrix<f64, 2, 5>> {
+        let mut s = p.cost.terminal.hess();
         let mut ks = vec![SMatrix::zeros(); sol.steps()];
         for i in (0..sol.steps()).rev() {
             let (a, b) = p.dynamics.jacobians(&sol.x[i], &sol.u[i]);
             let c = p
                 .dynamics
                 .weighted_hessian(&sol.x[i], &sol.u[i], &sol.lambda[i + 1]);
-            let q_xx = p.stage.hess_xx() + c.xx + a.transpose() * s * a;
-            let q_uu = p.stage.hess_uu() + c.uu + b.transpose() * s * b;
-            let q_ux = p.stage.hess_ux() + c.ux + b.transpose() * s * a;
+            let q_xx = p.cost.stage.hess_xx() + c.xx + a.transpose() * s * a;
+            let q_uu = p.cost.stage.hess_uu() + c.uu + b.transpose() * s * b;
+            let q_ux = p.cost.stage.hess_ux() + c.ux + b.transpose() * s * a;
             let k = q_uu.try_inverse().unwrap() * q_ux;
             s = q_xx - q_ux.transpose() * k;
             ks[i] = k;
@@ -180,14 +205,10 @@ mod tests {
             n: SMatrix::zeros(),
             r: SMatrix::identity() * 0.05,
         };
-        let p = Problem::new(
-            Euler(robot, 0.05),
-            stage,
-            TerminalCost {
-                p: SMatrix::identity(),
-            },
-            40,
-        );
+        let terminal = TerminalCost {
+            p: SMatrix::identity(),
+        };
+        let p = Problem::new(Euler(robot, 0.05), QuadraticCost { stage, terminal }, 40);
         let mut sol = Solution::zeros(40, 0.05);
         sol.x[0] = SVector::from([1.0, -0.5, 0.3, 0.8, 0.2]);
         for (i, u) in sol.u.iter_mut().enumerate() {

@@ -1,6 +1,67 @@
-//! Quadratic stage and terminal costs with their derivatives.
+//! Stage and terminal costs with their derivatives: the [`Cost`] trait the
+//! solvers and the sweep use, and the quadratic cost of the paper.
 
+use crate::model::SecondOrder;
 use nalgebra::{SMatrix, SVector};
+
+/// ℓ(x, u) on one grid step and φ(x) at the horizon, with exact first and
+/// second derivatives (they enter the costates and the Hamiltonian's Hessian).
+pub trait Cost<const NX: usize, const NU: usize> {
+    /// ℓ(x, u).
+    fn stage(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>) -> f64;
+    /// (ℓₓ, ℓ_u).
+    fn stage_grad(
+        &self,
+        x: &SVector<f64, NX>,
+        u: &SVector<f64, NU>,
+    ) -> (SVector<f64, NX>, SVector<f64, NU>);
+    /// ℓ's second derivatives.
+    fn stage_hess(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>) -> SecondOrder<NX, NU>;
+    /// φ(x).
+    fn terminal(&self, x: &SVector<f64, NX>) -> f64;
+    /// φₓ.
+    fn terminal_grad(&self, x: &SVector<f64, NX>) -> SVector<f64, NX>;
+    /// φₓₓ.
+    fn terminal_hess(&self, x: &SVector<f64, NX>) -> SMatrix<f64, NX, NX>;
+}
+
+/// The paper's cost: quadratic stage cost and terminal weight.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct QuadraticCost<const NX: usize, const NU: usize> {
+    /// ℓ.
+    pub stage: StageCost<NX, NU>,
+    /// φ.
+    pub terminal: TerminalCost<NX>,
+}
+
+impl<const NX: usize, const NU: usize> Cost<NX, NU> for QuadraticCost<NX, NU> {
+    fn stage(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>) -> f64 {
+        self.stage.value(x, u)
+    }
+    fn stage_grad(
+        &self,
+        x: &SVector<f64, NX>,
+        u: &SVector<f64, NU>,
+    ) -> (SVector<f64, NX>, SVector<f64, NU>) {
+        (self.stage.grad_x(x, u), self.stage.grad_u(x, u))
+    }
+    fn stage_hess(&self, _: &SVector<f64, NX>, _: &SVector<f64, NU>) -> SecondOrder<NX, NU> {
+        SecondOrder {
+            xx: self.stage.hess_xx(),
+            ux: self.stage.hess_ux(),
+            uu: self.stage.hess_uu(),
+        }
+    }
+    fn terminal(&self, x: &SVector<f64, NX>) -> f64 {
+        self.terminal.value(x)
+    }
+    fn terminal_grad(&self, x: &SVector<f64, NX>) -> SVector<f64, NX> {
+        self.terminal.grad(x)
+    }
+    fn terminal_hess(&self, _: &SVector<f64, NX>) -> SMatrix<f64, NX, NX> {
+        self.terminal.hess()
+    }
+}
 
 /// ℓ(x, u) = xᵀQ x + 2 xᵀN u + uᵀR u on one grid step.
 ///

@@ -4,7 +4,9 @@
 //! at construction (the paper's "parameters computed off-line"); each solve is
 //! then a forward roll-out uᵢ = −Kᵢxᵢ and the costate recursion.
 
-use super::{LinearDiscretization, Problem, Solution, SolveError, SolveReport, Solver};
+use super::{
+    LinearDiscretization, Problem, QuadraticCost, Solution, SolveError, SolveReport, Solver,
+};
 use crate::ne::{Gains, sweep};
 use nalgebra::SVector;
 
@@ -20,8 +22,13 @@ impl<const NX: usize, const NU: usize> RiccatiSolver<NX, NU> {
     /// It is the NE sweep itself: for a linear F its Jacobians are constant and
     /// its curvature vanishes, so any trajectory (here zero) gives the gains.
     pub fn new<D: LinearDiscretization<NX, NU>>(
-        problem: &Problem<D, NX, NU>,
+        problem: &Problem<D, QuadraticCost<NX, NU>, NX, NU>,
     ) -> Result<Self, SolveError> {
+        if problem.bounds.is_some() {
+            return Err(SolveError::Unsupported(
+                "input bounds need an iterative solver (DDP)",
+            ));
+        }
         let mut gains = Gains::zeros(problem.steps);
         let zero = Solution::zeros(problem.steps, problem.dynamics.dt());
         sweep(problem, &zero, &mut gains)?;
@@ -34,12 +41,12 @@ impl<const NX: usize, const NU: usize> RiccatiSolver<NX, NU> {
     }
 }
 
-impl<D: LinearDiscretization<NX, NU>, const NX: usize, const NU: usize> Solver<D, NX, NU>
-    for RiccatiSolver<NX, NU>
+impl<D: LinearDiscretization<NX, NU>, const NX: usize, const NU: usize>
+    Solver<D, QuadraticCost<NX, NU>, NX, NU> for RiccatiSolver<NX, NU>
 {
     fn solve(
         &mut self,
-        problem: &Problem<D, NX, NU>,
+        problem: &Problem<D, QuadraticCost<NX, NU>, NX, NU>,
         x0: &SVector<f64, NX>,
         out: &mut Solution<NX, NU>,
         _stop: &dyn Fn() -> bool,

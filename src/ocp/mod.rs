@@ -15,9 +15,9 @@ mod solution;
 mod solver;
 pub mod terminal;
 
-pub use cost::{StageCost, TerminalCost};
+pub use cost::{Cost, QuadraticCost, StageCost, TerminalCost};
 pub use discrete::{Discretization, LinearDiscretization, ZeroOrderHold};
 pub use lq::RiccatiSolver;
-pub use problem::Problem;
+pub use problem::{InputBounds, Problem};
 pub use solution::Solution;
 pub use solver::{SolveError, SolveReport, Solver};

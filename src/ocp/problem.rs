@@ -1,37 +1,67 @@
 //! Problem 1 of the paper on a grid of N steps.
 
-use super::{Discretization, StageCost, TerminalCost};
+use super::{Cost, Discretization};
+use nalgebra::SVector;
 use std::marker::PhantomData;
 
-/// min Σᵢ ℓ(xᵢ, uᵢ) + φ(x_N) subject to x_{i+1} = F(xᵢ, uᵢ), x₀ given.
-#[derive(Clone, Debug)]
-pub struct Problem<D, const NX: usize, const NU: usize> {
-    /// The dynamics on one grid step.
-    pub dynamics: D,
-    /// ℓ, the cost of one grid step.
-    pub stage: StageCost<NX, NU>,
-    /// φ, the terminal cost.
-    pub terminal: TerminalCost<NX>,
-    /// N, the number of grid steps in the horizon.
-    pub steps: usize,
-    _dims: PhantomData<([(); NX], [(); NU])>,
+/// The box U = {u : lo ≤ u ≤ hi} of admissible inputs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InputBounds<const NU: usize> {
+    /// Lower bounds.
+    pub lo: SVector<f64, NU>,
+    /// Upper bounds.
+    pub hi: SVector<f64, NU>,
 }
 
-impl<D: Discretization<NX, NU>, const NX: usize, const NU: usize> Problem<D, NX, NU> {
-    /// A problem over `steps` grid steps of `dynamics`.
-    pub fn new(
-        dynamics: D,
-        stage: StageCost<NX, NU>,
-        terminal: TerminalCost<NX>,
-        steps: usize,
-    ) -> Self {
+impl<const NU: usize> InputBounds<NU> {
+    /// The nearest point of U to `u`.
+    pub fn clamp(&self, u: &SVector<f64, NU>) -> SVector<f64, NU> {
+        u.zip_zip_map(&self.lo, &self.hi, |v, lo, hi| v.clamp(lo, hi))
+    }
+
+    /// True when `u` is in U, up to `tol`.
+    pub fn contains(&self, u: &SVector<f64, NU>, tol: f64) -> bool {
+        (0..NU).all(|i| u[i] >= self.lo[i] - tol && u[i] <= self.hi[i] + tol)
+    }
+
+    /// Which components of `u` sit on a bound (within `tol`): the active set.
+    pub fn active(&self, u: &SVector<f64, NU>, tol: f64) -> [bool; NU] {
+        std::array::from_fn(|i| u[i] <= self.lo[i] + tol || u[i] >= self.hi[i] - tol)
+    }
+}
+
+/// min Σᵢ ℓ(xᵢ, uᵢ) + φ(x_N) subject to x_{i+1} = F(xᵢ, uᵢ), uᵢ ∈ U, x₀ given.
+#[derive(Clone, Debug)]
+pub struct Problem<D, C, const NX: usize, const NU: usize> {
+    /// The dynamics on one grid step.
+    pub dynamics: D,
+    /// ℓ and φ.
+    pub cost: C,
+    /// N, the number of grid steps in the horizon.
+    pub steps: usize,
+    /// U, when the inputs are bounded.
+    pub bounds: Option<InputBounds<NU>>,
+    _dims: PhantomData<[(); NX]>,
+}
+
+impl<D: Discretization<NX, NU>, C: Cost<NX, NU>, const NX: usize, const NU: usize>
+    Problem<D, C, NX, NU>
+{
+    /// An unconstrained problem over `steps` grid steps of `dynamics`.
+    pub fn new(dynamics: D, cost: C, steps: usize) -> Self {
         Self {
             dynamics,
-            stage,
-            terminal,
+            cost,
             steps,
+            bounds: None,
             _dims: PhantomData,
         }
+    }
+
+    /// The same problem with inputs restricted to `bounds`.
+    pub fn with_bounds(mut self, bounds: Option<InputBounds<NU>>) -> Self {
+        self.bounds = bounds;
+        self
     }
 
     /// The horizon T = NΔ in seconds.

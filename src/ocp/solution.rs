@@ -1,6 +1,6 @@
 //! A solution of the OCP on its grid: states, inputs and costates.
 
-use super::{Discretization, Problem};
+use super::{Cost, Discretization, Problem};
 use nalgebra::SVector;
 
 /// x*, u* and the costates λ* on the grid τᵢ = iΔ.
@@ -35,7 +35,10 @@ impl<const NX: usize, const NU: usize> Solution<NX, NU> {
     }
 
     /// Rolls the dynamics forward from x₀ = `self.x[0]` under the stored inputs.
-    pub fn roll_out<D: Discretization<NX, NU>>(&mut self, problem: &Problem<D, NX, NU>) {
+    pub fn roll_out<D: Discretization<NX, NU>, C: Cost<NX, NU>>(
+        &mut self,
+        problem: &Problem<D, C, NX, NU>,
+    ) {
         for i in 0..self.steps() {
             self.x[i + 1] = problem.dynamics.step(&self.x[i], &self.u[i]);
         }
@@ -43,37 +46,43 @@ impl<const NX: usize, const NU: usize> Solution<NX, NU> {
 
     /// Fills the costates by the adjoint recursion λ_N = φₓ(x_N),
     /// λᵢ = ℓₓ(xᵢ, uᵢ) + Fₓᵢᵀ λᵢ₊₁ along the stored x and u.
-    pub fn fill_costates<D: Discretization<NX, NU>>(&mut self, problem: &Problem<D, NX, NU>) {
+    pub fn fill_costates<D: Discretization<NX, NU>, C: Cost<NX, NU>>(
+        &mut self,
+        problem: &Problem<D, C, NX, NU>,
+    ) {
         let n = self.steps();
-        self.lambda[n] = problem.terminal.grad(&self.x[n]);
+        self.lambda[n] = problem.cost.terminal_grad(&self.x[n]);
         for i in (0..n).rev() {
             let (a, _) = problem.dynamics.jacobians(&self.x[i], &self.u[i]);
-            self.lambda[i] =
-                problem.stage.grad_x(&self.x[i], &self.u[i]) + a.transpose() * self.lambda[i + 1];
+            let (l_x, _) = problem.cost.stage_grad(&self.x[i], &self.u[i]);
+            self.lambda[i] = l_x + a.transpose() * self.lambda[i + 1];
         }
     }
 
     /// The largest |∂Hᵢ/∂uᵢ| = |ℓ_u + F_uᵀλᵢ₊₁| over the grid: zero at an
     /// unconstrained optimum.
-    pub fn stationarity_residual<D: Discretization<NX, NU>>(
+    pub fn stationarity_residual<D: Discretization<NX, NU>, C: Cost<NX, NU>>(
         &self,
-        problem: &Problem<D, NX, NU>,
+        problem: &Problem<D, C, NX, NU>,
     ) -> f64 {
         (0..self.steps())
             .map(|i| {
                 let (_, b) = problem.dynamics.jacobians(&self.x[i], &self.u[i]);
-                (problem.stage.grad_u(&self.x[i], &self.u[i]) + b.transpose() * self.lambda[i + 1])
-                    .amax()
+                let (_, l_u) = problem.cost.stage_grad(&self.x[i], &self.u[i]);
+                (l_u + b.transpose() * self.lambda[i + 1]).amax()
             })
             .fold(0.0, f64::max)
     }
 
     /// J = Σ ℓ(xᵢ, uᵢ) + φ(x_N) of the stored trajectory.
-    pub fn cost<D: Discretization<NX, NU>>(&self, problem: &Problem<D, NX, NU>) -> f64 {
+    pub fn cost<D: Discretization<NX, NU>, C: Cost<NX, NU>>(
+        &self,
+        problem: &Problem<D, C, NX, NU>,
+    ) -> f64 {
         let stages: f64 = (0..self.steps())
-            .map(|i| problem.stage.value(&self.x[i], &self.u[i]))
+            .map(|i| problem.cost.stage(&self.x[i], &self.u[i]))
             .sum();
-        stages + problem.terminal.value(&self.x[self.steps()])
+        stages + problem.cost.terminal(&self.x[self.steps()])
     }
 
     /// True when every stored number is finite.

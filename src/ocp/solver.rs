@@ -25,17 +25,20 @@ pub enum SolveError {
     /// The solver produced a non-finite number.
     #[error("the solution is not finite")]
     NotFinite,
+    /// The solver cannot handle this problem.
+    #[error("unsupported problem: {0}")]
+    Unsupported(&'static str),
 }
 
 /// Solves Problem 1 from an initial state.
 ///
 /// `stop` tells an iterative solver that its deadline has come: it then returns
 /// its best iterate with `converged = false` instead of overrunning.
-pub trait Solver<D, const NX: usize, const NU: usize> {
+pub trait Solver<D, C, const NX: usize, const NU: usize> {
     /// Writes x*, u* and λ* from `x0` into `out`.
     fn solve(
         &mut self,
-        problem: &Problem<D, NX, NU>,
+        problem: &Problem<D, C, NX, NU>,
         x0: &SVector<f64, NX>,
         out: &mut Solution<NX, NU>,
         stop: &dyn Fn() -> bool,

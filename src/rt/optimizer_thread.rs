@@ -11,7 +11,7 @@ use super::handoff::SolveRecord;
 use super::setup::Timing;
 use crate::control::{Optimizer, Plan, Request};
 use crate::model::Model;
-use crate::ocp::{Discretization, Solver};
+use crate::ocp::{Cost, Discretization, Solver};
 use crossbeam_channel::Sender;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -19,9 +19,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 const POLL_NS: u64 = 200_000;
 
 /// Everything the optimizer thread owns.
-pub struct OptimizerThread<M, D, S, const NX: usize, const NU: usize> {
+pub struct OptimizerThread<M, D, C, S, const NX: usize, const NU: usize> {
     /// The optimizer component.
-    pub optimizer: Optimizer<M, D, S, NX, NU>,
+    pub optimizer: Optimizer<M, D, C, S, NX, NU>,
     /// Plan boxes at rest.
     pub pool: Vec<Box<Plan<NX, NU>>>,
     /// Requests from the fast loop.
@@ -38,11 +38,12 @@ pub struct OptimizerThread<M, D, S, const NX: usize, const NU: usize> {
     pub faults: Faults,
 }
 
-impl<M, D, S, const NX: usize, const NU: usize> OptimizerThread<M, D, S, NX, NU>
+impl<M, D, C, S, const NX: usize, const NU: usize> OptimizerThread<M, D, C, S, NX, NU>
 where
     M: Model<NX, NU>,
     D: Discretization<NX, NU>,
-    S: Solver<D, NX, NU>,
+    C: Cost<NX, NU>,
+    S: Solver<D, C, NX, NU>,
 {
     /// Sleeps `seconds` of injected solver time in slices, so that a stop is
     /// still honoured within a millisecond.

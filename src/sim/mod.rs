@@ -13,7 +13,7 @@ use crate::control::{
     FastLoop, LoopStats, Optimizer, OptimizerError, Plan, Request, Strategy, Target,
 };
 use crate::model::Model;
-use crate::ocp::{Discretization, Solver};
+use crate::ocp::{Cost, Discretization, Solver};
 use crate::plant::Plant;
 use nalgebra::{SMatrix, SVector};
 use std::collections::VecDeque;
@@ -55,16 +55,17 @@ pub struct SimOutcome<const NX: usize, const NU: usize> {
 }
 
 /// Runs `plant` under `fast` and `optimizer` for `opts.duration_ticks` ticks.
-pub fn simulate<M, D, S, P, const NX: usize, const NU: usize>(
+pub fn simulate<M, D, C, S, P, const NX: usize, const NU: usize>(
     plant: &mut P,
-    optimizer: &mut Optimizer<M, D, S, NX, NU>,
+    optimizer: &mut Optimizer<M, D, C, S, NX, NU>,
     fast: &mut FastLoop<NX, NU>,
     opts: &SimOptions<NX, NU>,
 ) -> Result<SimOutcome<NX, NU>, OptimizerError>
 where
     M: Model<NX, NU>,
     D: Discretization<NX, NU>,
-    S: Solver<D, NX, NU>,
+    C: Cost<NX, NU>,
+    S: Solver<D, C, NX, NU>,
     P: Plant<NX, NU> + ?Sized,
 {
     let names = trace_names(optimizer.model(), plant);

@@ -4,19 +4,31 @@ use crate::common::*;
 use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 use rhcd::model::{DoubleIntegrator, LinearModel};
 use rhcd::ocp::{
-    Discretization, Problem, RiccatiSolver, Solution, Solver, TerminalCost, ZeroOrderHold, terminal,
+    Discretization, Problem, QuadraticCost, RiccatiSolver, Solution, Solver, TerminalCost,
+    ZeroOrderHold, terminal,
 };
 
 type Zoh = ZeroOrderHold<4, 2>;
 
-fn problem(step: f64, steps: usize, p: SMatrix<f64, 4, 4>) -> Problem<Zoh, 4, 2> {
+fn problem(
+    step: f64,
+    steps: usize,
+    p: SMatrix<f64, 4, 4>,
+) -> Problem<Zoh, QuadraticCost<4, 2>, 4, 2> {
     let (q, r) = (SMatrix::identity(), SMatrix::identity());
     let zoh = ZeroOrderHold::new(&DoubleIntegrator, &q, &r, step);
     let stage = zoh.cost;
-    Problem::new(zoh, stage, TerminalCost { p }, steps)
+    Problem::new(
+        zoh,
+        QuadraticCost {
+            stage,
+            terminal: TerminalCost { p },
+        },
+        steps,
+    )
 }
 
-fn solve(p: &Problem<Zoh, 4, 2>, x0: &SVector<f64, 4>) -> Solution<4, 2> {
+fn solve(p: &Problem<Zoh, QuadraticCost<4, 2>, 4, 2>, x0: &SVector<f64, 4>) -> Solution<4, 2> {
     let mut solver = RiccatiSolver::new(p).unwrap();
     let mut sol = Solution::zeros(p.steps, p.dynamics.dt());
     solver.solve(p, x0, &mut sol, &|| false).unwrap();
