@@ -17,12 +17,11 @@ fn first_input_matches_clarabel_on_the_papers_problem() {
         .solve(&prob, &x0.into(), &mut sol, &|| false)
         .unwrap();
     let theirs = lq_qp::LqQp::new(&prob).first_input(&x0);
-    for j in 0..2 {
+    for (j, t) in theirs.iter().enumerate() {
         assert!(
-            (sol.u[0][j] - theirs[j]).abs() <= 1e-6,
-            "u0[{j}]: {} vs {}",
-            sol.u[0][j],
-            theirs[j]
+            (sol.u[0][j] - t).abs() <= 1e-6,
+            "u0[{j}]: {} vs {t}",
+            sol.u[0][j]
         );
     }
 }
