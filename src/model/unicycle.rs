@@ -46,6 +46,47 @@ impl Unicycle {
         )
     }
 
+    /// ∂y/∂s of the output map y = [`Unicycle::output`].
+    pub fn output_jacobian(&self, s: &SVector<f64, 5>) -> SMatrix<f64, 4, 5> {
+        let la = self.params.la;
+        let (sn, c) = s[2].sin_cos();
+        let (v, w) = (s[3], s[4]);
+        let mut j = SMatrix::zeros();
+        j[(0, 0)] = 1.0;
+        j[(0, 2)] = -la * sn;
+        j[(1, 2)] = -v * sn - la * w * c;
+        j[(1, 3)] = c;
+        j[(1, 4)] = -la * sn;
+        j[(2, 1)] = 1.0;
+        j[(2, 2)] = la * c;
+        j[(3, 2)] = v * c - la * w * sn;
+        j[(3, 3)] = sn;
+        j[(3, 4)] = la * c;
+        j
+    }
+
+    /// Σⱼ wⱼ ∇²yⱼ(s): the weighted second derivatives of the output map (only
+    /// θ enters nonlinearly, so only the θ row and column are non-zero).
+    pub fn output_weighted_hessian(
+        &self,
+        s: &SVector<f64, 5>,
+        w: &Vector4<f64>,
+    ) -> SMatrix<f64, 5, 5> {
+        let la = self.params.la;
+        let (sn, c) = s[2].sin_cos();
+        let (v, om) = (s[3], s[4]);
+        let mut h = SMatrix::zeros();
+        h[(2, 2)] = -w[0] * la * c + w[1] * (-v * c + la * om * sn) - w[2] * la * sn
+            + w[3] * (-v * sn - la * om * c);
+        let tv = -w[1] * sn + w[3] * c;
+        let tw = -w[1] * la * c - w[3] * la * sn;
+        h[(2, 3)] = tv;
+        h[(3, 2)] = tv;
+        h[(2, 4)] = tw;
+        h[(4, 2)] = tw;
+        h
+    }
+
     /// The unicycle state with output point `p` (pₓ, ṗₓ, p_y, ṗ_y) and heading θ:
     /// the inverse of [`Unicycle::output`] for a given θ.
     pub fn from_output(&self, p: &Vector4<f64>, theta: f64) -> SVector<f64, 5> {
@@ -189,6 +230,24 @@ mod tests {
         }
         assert_eq!(h.ux, SMatrix::<f64, 2, 5>::zeros());
         assert_eq!(h.uu, SMatrix::<f64, 2, 2>::zeros());
+    }
+
+    #[test]
+    fn output_derivatives_match_central_differences() {
+        let m = robot();
+        let (s, _, _) = sample();
+        let (j, e) = (m.output_jacobian(&s), 1e-6);
+        let w = Vector4::new(0.7, -1.3, 0.4, 2.1);
+        let h = m.output_weighted_hessian(&s, &w);
+        for k in 0..5 {
+            let mut d = SVector::<f64, 5>::zeros();
+            d[k] = e;
+            let col = (m.output(&(s + d)) - m.output(&(s - d))) / (2.0 * e);
+            assert!((col - j.column(k)).amax() < 1e-8, "jacobian column {k}");
+            let g = |s: &SVector<f64, 5>| m.output_jacobian(s).tr_mul(&w);
+            let hcol = (g(&(s + d)) - g(&(s - d))) / (2.0 * e);
+            assert!((hcol - h.column(k)).amax() < 1e-7, "hessian column {k}");
+        }
     }
 
     #[test]

@@ -7,17 +7,24 @@
 //! xᵀQx + uᵀRu over the step, so refining the grid only relaxes the
 //! zero-order-hold restriction.
 
+mod box_qp;
 mod cost;
+mod ddp;
 mod discrete;
 mod lq;
+mod output_cost;
 mod problem;
+mod rk4;
 mod solution;
 mod solver;
 pub mod terminal;
 
 pub use cost::{Cost, QuadraticCost, StageCost, TerminalCost};
+pub use ddp::{DdpSettings, DdpSolver};
 pub use discrete::{Discretization, LinearDiscretization, ZeroOrderHold};
 pub use lq::RiccatiSolver;
+pub use output_cost::OutputCost;
 pub use problem::{InputBounds, Problem};
+pub use rk4::Rk4;
 pub use solution::Solution;
 pub use solver::{SolveError, SolveReport, Solver};

@@ -7,6 +7,7 @@ mod daemon;
 mod deadlines;
 mod hot_paths;
 mod ne_gains;
+mod nonlinear;
 mod ocp_oracles;
 mod paper_claims;
 mod peer;

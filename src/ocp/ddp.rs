@@ -1,0 +1,229 @@
+//! Differential dynamic programming with the full second-order backward pass
+//! and box input constraints: the nonlinear OCP solver.
+//!
+//! Why DDP rather than multiple-shooting SQP: its backward pass at a converged
+//! solution *is* the NE sweep (S = Vₓₓ, the λ-weighted curvature of F
+//! included), its cost per iteration is O(N) with only small dense matrices —
+//! static nalgebra types, no allocation after construction — and it warm
+//! starts naturally from the shifted previous plan, so one or two iterations
+//! per sampling period usually suffice. Box constraints are handled as in
+//! box-DDP: each step's input QP is solved over the box, and the feedback rows
+//! of clamped inputs are zero. Each iteration leaves a feasible trajectory, so
+//! stopping at the deadline returns the best iterate so far.
+
+use super::box_qp;
+use super::{Cost, Discretization, Problem, Solution, SolveError, SolveReport, Solver};
+use nalgebra::{SMatrix, SVector};
+
+/// Stopping rules and warm start of [`DdpSolver`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DdpSettings {
+    /// Iteration limit per solve.
+    pub max_iterations: usize,
+    /// Converged when the expected decrease is below `tolerance · (1 + J)`.
+    pub tolerance: f64,
+    /// Grid steps to shift the previous solution by when warm starting (the
+    /// steps in one sampling period); `None`: start from u = 0 every time.
+    pub warm_shift: Option<usize>,
+}
+
+impl Default for DdpSettings {
+    fn default() -> Self {
+        Self {
+            max_iterations: 100,
+            tolerance: 1e-12,
+            warm_shift: None,
+        }
+    }
+}
+
+/// The DDP solver and its preallocated workspace.
+#[derive(Clone, Debug)]
+pub struct DdpSolver<const NX: usize, const NU: usize> {
+    settings: DdpSettings,
+    k_ff: Vec<SVector<f64, NU>>,
+    k_fb: Vec<SMatrix<f64, NU, NX>>,
+    candidate: Solution<NX, NU>,
+    previous: Vec<SVector<f64, NU>>,
+    has_previous: bool,
+}
+
+/// Line-search step sizes tried in turn.
+const ALPHAS: [f64; 8] = [1.0, 0.5, 0.25, 0.125, 0.0625, 0.03125, 0.015625, 0.0078125];
+
+impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
+    /// A solver for problems of `steps` grid steps of `dt`.
+    pub fn new(steps: usize, dt: f64, settings: DdpSettings) -> Self {
+        Self {
+            settings,
+            k_ff: vec![SVector::zeros(); steps],
+            k_fb: vec![SMatrix::zeros(); steps],
+            candidate: Solution::zeros(steps, dt),
+            previous: vec![SVector::zeros(); steps],
+            has_previous: false,
+        }
+    }
+
+    /// Forgets the previous solution: the next solve starts cold.
+    pub fn reset(&mut self) {
+        self.has_previous = false;
+    }
+
+    /// The backward pass along `sol` with regularization `mu`; returns the
+    /// expected decrease of the cost, or None when a Quu is not positive definite.
+    fn backward<D, C>(
+        &mut self,
+        p: &Problem<D, C, NX, NU>,
+        sol: &Solution<NX, NU>,
+        mu: f64,
+    ) -> Option<f64>
+    where
+        D: Discretization<NX, NU>,
+        C: Cost<NX, NU>,
+    {
+        let n = sol.steps();
+        let mut v_x = p.cost.terminal_grad(&sol.x[n]);
+        let mut v_xx = p.cost.terminal_hess(&sol.x[n]);
+        let mut expected = 0.0;
+        for i in (0..n).rev() {
+            let (x, u) = (&sol.x[i], &sol.u[i]);
+            let (a, b) = p.dynamics.jacobians(x, u);
+            let (l_x, l_u) = p.cost.stage_grad(x, u);
+            let l2 = p.cost.stage_hess(x, u);
+            let curv = p.dynamics.weighted_hessian(x, u, &v_x);
+            let q_x = l_x + a.tr_mul(&v_x);
+            let q_u = l_u + b.tr_mul(&v_x);
+            let (va, vb) = (v_xx * a, v_xx * b);
+            let q_xx = l2.xx + curv.xx + a.tr_mul(&va);
+            let q_uu = l2.uu + curv.uu + b.tr_mul(&vb);
+            let q_ux = l2.ux + curv.ux + b.tr_mul(&va);
+            let q_uu_reg = q_uu + SMatrix::<f64, NU, NU>::identity() * mu;
+            let (lo, hi) = match &p.bounds {
+                Some(bd) => (bd.lo - u, bd.hi - u),
+                None => (
+                    SVector::repeat(f64::NEG_INFINITY),
+                    SVector::repeat(f64::INFINITY),
+                ),
+            };
+            let qp = box_qp::solve(&q_uu_reg, &q_u, &lo, &hi)?;
+            let mut qux_free = q_ux;
+            for j in 0..NU {
+                if !qp.free[j] {
+                    qux_free.row_mut(j).fill(0.0);
+                }
+            }
+            let k_fb = -(box_qp::masked(&q_uu_reg, &qp.free)
+                .cholesky()?
+                .solve(&qux_free));
+            let k = qp.d;
+            v_x = q_x + k_fb.tr_mul(&(q_uu * k)) + k_fb.tr_mul(&q_u) + q_ux.tr_mul(&k);
+            let v = q_xx + k_fb.tr_mul(&(q_uu * k_fb)) + k_fb.tr_mul(&q_ux) + q_ux.tr_mul(&k_fb);
+            v_xx = (v + v.transpose()) * 0.5;
+            expected += k.dot(&q_u) + 0.5 * k.dot(&(q_uu * k));
+            self.k_ff[i] = k;
+            self.k_fb[i] = k_fb;
+        }
+        Some(-expected)
+    }
+
+    /// Rolls the policy u = clamp(ū + αk + K(x − x̄)) forward into the
+    /// candidate; returns its cost.
+    fn forward<D, C>(
+        &mut self,
+        p: &Problem<D, C, NX, NU>,
+        sol: &Solution<NX, NU>,
+        alpha: f64,
+    ) -> f64
+    where
+        D: Discretization<NX, NU>,
+        C: Cost<NX, NU>,
+    {
+        let c = &mut self.candidate;
+        c.x[0] = sol.x[0];
+        for i in 0..sol.steps() {
+            let mut u = sol.u[i] + self.k_ff[i] * alpha + self.k_fb[i] * (c.x[i] - sol.x[i]);
+            if let Some(bd) = &p.bounds {
+                u = bd.clamp(&u);
+            }
+            c.u[i] = u;
+            c.x[i + 1] = p.dynamics.step(&c.x[i], &u);
+        }
+        c.cost(p)
+    }
+}
+
+impl<D, C, const NX: usize, const NU: usize> Solver<D, C, NX, NU> for DdpSolver<NX, NU>
+where
+    D: Discretization<NX, NU>,
+    C: Cost<NX, NU>,
+{
+    fn solve(
+        &mut self,
+        p: &Problem<D, C, NX, NU>,
+        x0: &SVector<f64, NX>,
+        out: &mut Solution<NX, NU>,
+        stop: &dyn Fn() -> bool,
+    ) -> Result<SolveReport, SolveError> {
+        let n = p.steps;
+        out.dt = p.dynamics.dt();
+        match (self.settings.warm_shift, self.has_previous) {
+            (Some(shift), true) => {
+                for i in 0..n {
+                    out.u[i] = self.previous[(i + shift).min(n - 1)];
+                }
+            }
+            _ => out.u.iter_mut().for_each(|u| *u = SVector::zeros()),
+        }
+        if let Some(bd) = &p.bounds {
+            out.u.iter_mut().for_each(|u| *u = bd.clamp(u));
+        }
+        out.x[0] = *x0;
+        out.roll_out(p);
+        let mut cost = out.cost(p);
+        let (mut mu, mut iterations, mut converged) = (0.0, 0, false);
+        while iterations < self.settings.max_iterations && !stop() {
+            iterations += 1;
+            let Some(expected) = self.backward(p, out, mu) else {
+                mu = (mu * 10.0).max(1e-6);
+                if mu > 1e8 {
+                    return Err(SolveError::NotPositiveDefinite { step: 0 });
+                }
+                continue;
+            };
+            if expected <= self.settings.tolerance * (1.0 + cost.abs()) {
+                converged = true;
+                break;
+            }
+            let accepted = ALPHAS.iter().find_map(|&alpha| {
+                let c = self.forward(p, out, alpha);
+                (c < cost - 1e-4 * alpha * expected).then_some(c)
+            });
+            match accepted {
+                Some(c) => {
+                    out.copy_from(&self.candidate);
+                    cost = c;
+                    mu = if mu > 1e-6 { mu / 10.0 } else { 0.0 };
+                }
+                None => {
+                    // No decrease along this step: more regularization; at its
+                    // limit the iterate is as good as this method gets.
+                    mu = (mu * 10.0).max(1e-6);
+                    if mu > 1e8 {
+                        converged = true;
+                        break;
+                    }
+                }
+            }
+        }
+        out.fill_costates(p);
+        if !out.is_finite() {
+            return Err(SolveError::NotFinite);
+        }
+        self.previous.copy_from_slice(&out.u);
+        self.has_previous = true;
+        Ok(SolveReport {
+            iterations,
+            converged,
+        })
+    }
+}
