@@ -39,6 +39,8 @@ struct Stages<const NX: usize, const NU: usize> {
 }
 
 impl<M> Rk4<M> {
+    // Stage i reads stage i − 1 of several arrays: an index is clearer here.
+    #[allow(clippy::needless_range_loop)]
     fn stages<const NX: usize, const NU: usize>(
         &self,
         x: &SVector<f64, NX>,
@@ -110,9 +112,8 @@ impl<M: Model<NX, NU>, const NX: usize, const NU: usize> Discretization<NX, NU> 
         mu[1] = lambda * (h / 3.0) + st.fy[2].tr_mul(&mu[2]) * (h / 2.0);
         mu[0] = lambda * (h / 6.0) + st.fy[1].tr_mul(&mu[1]) * (h / 2.0);
         let mut out = SecondOrder::zeros();
-        for i in 0..4 {
-            let w = self.model.weighted_hessian(&st.y[i], u, &mu[i]);
-            let (yx, yu) = &st.dy[i];
+        for ((y, mu), (yx, yu)) in st.y.iter().zip(&mu).zip(&st.dy) {
+            let w = self.model.weighted_hessian(y, u, mu);
             // Jᵀ W J with J = [[Yx, Yu], [0, I]].
             let wyy_yx = w.xx * yx;
             let wyy_yu = w.xx * yu;
