@@ -78,11 +78,11 @@ fn ocp(c: &mut Criterion) {
 
 fn fast_path(c: &mut Criterion) {
     let cfg = config("step = 0.05");
-    let law = setup::loop_config(&cfg, Strategy::Modified, false);
-    let mut opt = setup::optimizer(&cfg, Strategy::Modified, law).unwrap();
+    let law = setup::paper_loop_config(&cfg, Strategy::Modified, false);
+    let mut opt = setup::optimizer(&cfg, Strategy::Modified, law.clone()).unwrap();
     let mut plan = Box::new(Plan::new(cfg.ocp.steps, cfg.ocp.step));
     let x0 = SVector::<f64, 4>::from([6.0, 2.0, 5.0, -4.0]);
-    let mut fast = FastLoop::new(law, cfg.ocp.step);
+    let mut fast = FastLoop::new(law.clone(), cfg.ocp.step);
     let req = Request {
         k: 0,
         tick: 0,
@@ -115,8 +115,8 @@ fn handoff(c: &mut Criterion) {
     // One plan through the daemon's ring, offered, adopted at its start tick,
     // and the retired box back through the return ring.
     let cfg = config("step = 0.05");
-    let law = setup::loop_config(&cfg, Strategy::Modified, false);
-    let mut fast = FastLoop::new(law, cfg.ocp.step);
+    let law = setup::paper_loop_config(&cfg, Strategy::Modified, false);
+    let mut fast = FastLoop::new(law.clone(), cfg.ocp.step);
     let (mut tx, mut rx) = rtrb::RingBuffer::<Box<Plan<4, 2>>>::new(4);
     let (mut back_tx, mut back_rx) = rtrb::RingBuffer::<Box<Plan<4, 2>>>::new(4);
     let mut spare = Some(Box::new(Plan::new(cfg.ocp.steps, cfg.ocp.step)));

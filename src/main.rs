@@ -204,10 +204,9 @@ fn simulate(cfg: &Config, out: Option<&Path>) -> anyhow::Result<()> {
             .with_context(|| format!("cannot write {}", path.display()))?;
     }
     let s = &run.stats;
-    let names = ["x1", "x2", "x3", "x4"];
-    let final_state: Vec<String> = names
+    let final_state: Vec<String> = run
+        .final_state
         .iter()
-        .zip(run.final_state.iter())
         .map(|(n, v)| format!("{n}={v:.6}"))
         .collect();
     println!("strategy: {strategy}");
@@ -216,10 +215,23 @@ fn simulate(cfg: &Config, out: Option<&Path>) -> anyhow::Result<()> {
         cfg.simulation.duration, s.cycles
     );
     println!("closed-loop cost: {:.6}", run.cost);
+    if cfg.bounds.is_some() {
+        // The same run without U, for comparison.
+        let mut free = cfg.clone();
+        free.bounds = None;
+        let unconstrained = run_simulation(&free, strategy, false)?;
+        println!(
+            "closed-loop cost without input bounds: {:.6}",
+            unconstrained.cost
+        );
+    }
     println!("final state: {}", final_state.join(" "));
     println!(
         "deadline misses: {}  late adoptions: {}  fallbacks: {}  solver failures: {}",
-        s.deadline_misses, s.late_adoptions, s.fallbacks, s.solver_failures
+        s.deadline_misses,
+        s.late_adoptions,
+        s.fallbacks,
+        s.solver_failures + run.optimizer_failures
     );
     let bh = run.max_disturbance * cfg.control.sampling_period;
     println!(

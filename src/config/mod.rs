@@ -44,6 +44,17 @@ pub enum ConfigError {
     },
 }
 
+/// What the controller plans on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ModelKind {
+    /// The output point as a double integrator (eq. 20), through the plant's
+    /// feedback linearization: the paper's controller, solved exactly.
+    DoubleIntegrator,
+    /// The unicycle itself (x, y, θ, v, ω; inputs F, τ), solved by DDP: no
+    /// feedback linearization, and input bounds apply to F and τ.
+    Unicycle,
+}
+
 /// Which plant is simulated.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum PlantKind {
@@ -212,6 +223,10 @@ impl FaultSpec {
 /// A validated configuration.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Config {
+    /// The controller's model.
+    pub model: ModelKind,
+    /// U: bounds on the controller's inputs (u1, u2, or F, τ), if any.
+    pub bounds: Option<crate::ocp::InputBounds<2>>,
     /// The plant.
     pub plant: PlantSpec,
     /// The disturbance g.

@@ -8,6 +8,8 @@ use serde::Deserialize;
 #[serde(deny_unknown_fields)]
 #[allow(missing_docs)]
 pub struct RawConfig {
+    #[serde(default)]
+    pub model: RawModel,
     pub plant: RawPlant,
     #[serde(default)]
     pub disturbance: RawDisturbance,
@@ -74,6 +76,14 @@ pub struct RawFaults {
 #[allow(missing_docs)]
 pub struct RawReport {
     pub summary_interval: Option<f64>,
+}
+
+/// `[model]`: what the controller plans on.
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct RawModel {
+    pub kind: Option<String>,
 }
 
 /// `[plant]`.
@@ -152,6 +162,8 @@ pub struct RawControl {
     pub sampling_period: f64,
     pub tick: Option<f64>,
     pub max_consecutive_misses: Option<u32>,
+    pub input_min: Option<Vec<f64>>,
+    pub input_max: Option<Vec<f64>>,
 }
 
 /// `[simulation]`.

@@ -326,6 +326,27 @@ fn ocp(o: &RawOcp) -> Result<OcpSpec, ConfigError> {
 /// Validates a whole raw config.
 pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
     let plant = plant(&raw.plant)?;
+    let model = match raw.model.kind.as_deref().unwrap_or("double_integrator") {
+        "double_integrator" => ModelKind::DoubleIntegrator,
+        "unicycle" => {
+            if !matches!(plant.kind, PlantKind::Unicycle { .. }) {
+                return Err(invalid(
+                    "model.kind",
+                    "\"unicycle\"",
+                    "needs plant.kind = \"unicycle\" (its mass, inertia and la)",
+                ));
+            }
+            ModelKind::Unicycle
+        }
+        other => {
+            return Err(invalid(
+                "model.kind",
+                format!("{other:?}"),
+                "unknown model (expected double_integrator or unicycle)",
+            ));
+        }
+    };
+    let bounds = bounds(&raw.control)?;
     let disturbance = disturbance(&raw.disturbance)?;
     let ocp = ocp(&raw.ocp)?;
     let c = &raw.control;
@@ -355,6 +376,8 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
     let duration = positive("simulation.duration", s.duration.unwrap_or(20.0))?;
     let duration_ticks = (duration / tick).round() as u64;
     Ok(Config {
+        model,
+        bounds,
         plant,
         disturbance,
         ocp,
@@ -379,6 +402,52 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
             raw.report.summary_interval.unwrap_or(10.0),
         )?,
     })
+}
+
+fn bounds(c: &super::raw::RawControl) -> Result<Option<crate::ocp::InputBounds<2>>, ConfigError> {
+    let pair = |key: &str, v: &Vec<f64>| -> Result<Vector2<f64>, ConfigError> {
+        let a: [f64; 2] = v
+            .as_slice()
+            .try_into()
+            .ok()
+            .filter(|a: &[f64; 2]| a.iter().all(|x| x.is_finite()))
+            .ok_or_else(|| invalid(key, format!("{v:?}"), "expected 2 finite numbers"))?;
+        Ok(Vector2::from(a))
+    };
+    match (&c.input_min, &c.input_max) {
+        (None, None) => Ok(None),
+        (Some(lo), Some(hi)) => {
+            let (lo_v, hi_v) = (
+                pair("control.input_min", lo)?,
+                pair("control.input_max", hi)?,
+            );
+            if (0..2).any(|i| lo_v[i] >= hi_v[i]) {
+                return Err(invalid(
+                    "control.input_max",
+                    format!("{hi:?}"),
+                    format!("must exceed control.input_min = {lo:?} in every component"),
+                ));
+            }
+            if (0..2).any(|i| lo_v[i] > 0.0 || hi_v[i] < 0.0) {
+                return Err(invalid(
+                    "control.input_min",
+                    format!("{lo:?}"),
+                    "U must contain u = 0 (the set point's input)",
+                ));
+            }
+            Ok(Some(crate::ocp::InputBounds { lo: lo_v, hi: hi_v }))
+        }
+        (Some(_), None) => Err(invalid(
+            "control.input_max",
+            "(missing)",
+            "required with control.input_min",
+        )),
+        (None, Some(_)) => Err(invalid(
+            "control.input_min",
+            "(missing)",
+            "required with control.input_max",
+        )),
+    }
 }
 
 fn reference(r: &RawReference) -> Result<ReferenceSpec, ConfigError> {

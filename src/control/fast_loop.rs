@@ -32,7 +32,6 @@ pub struct LoopStats {
 }
 
 /// The fast loop: holds the current plan and at most one pending plan.
-#[derive(Debug)]
 pub struct FastLoop<const NX: usize, const NU: usize> {
     cfg: LoopConfig<NX, NU>,
     state: LoopState<NX>,
@@ -74,7 +73,7 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
         let mut retired = None;
         if self.pending.as_ref().is_some_and(|p| p.start_tick <= tick) {
             let mut plan = self.pending.take().expect("checked above");
-            if plan.is_valid() {
+            if plan.is_valid(self.cfg.bounds.as_ref()) {
                 self.stats.adoptions += 1;
                 if tick > plan.start_tick {
                     self.stats.late_adoptions += 1;

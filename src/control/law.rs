@@ -6,10 +6,19 @@
 
 use super::Plan;
 use crate::ne::correction::{self, Correction};
-use nalgebra::{SMatrix, SVector};
+use crate::ocp::InputBounds;
+use nalgebra::SVector;
+use std::sync::Arc;
+
+/// The terminal law u = κ(x, r) the fast loop falls back to without a usable
+/// plan (for a linear model −K(x − r); for the unicycle, the output-point law
+/// through the feedback linearization). Called on the fast thread: it must not
+/// allocate or block.
+pub type FallbackLaw<const NX: usize, const NU: usize> =
+    Arc<dyn Fn(&SVector<f64, NX>, &SVector<f64, NX>) -> SVector<f64, NU> + Send + Sync>;
 
 /// Fixed parameters of the fast loop, known at start-up.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone)]
 pub struct LoopConfig<const NX: usize, const NU: usize> {
     /// How the precomputed input is corrected.
     pub correction: Correction,
@@ -26,8 +35,20 @@ pub struct LoopConfig<const NX: usize, const NU: usize> {
     /// over; 0 disables the limit (the fallback then starts only when the
     /// held plan's horizon runs out).
     pub max_consecutive_misses: u32,
-    /// The terminal law's gain: u = −K_f (x − target).
-    pub fallback_gain: SMatrix<f64, NU, NX>,
+    /// The terminal law u = κ(x, target).
+    pub fallback: FallbackLaw<NX, NU>,
+    /// U: every input applied is clamped to it.
+    pub bounds: Option<InputBounds<NU>>,
+}
+
+impl<const NX: usize, const NU: usize> LoopConfig<NX, NU> {
+    /// `u` clamped to U (unchanged without bounds).
+    pub fn clamp(&self, u: SVector<f64, NU>) -> SVector<f64, NU> {
+        match &self.bounds {
+            Some(b) => b.clamp(&u),
+            None => u,
+        }
+    }
 }
 
 /// What the fast loop is doing.
@@ -37,7 +58,7 @@ pub enum Mode {
     Zero,
     /// Following a plan.
     Plan,
-    /// The terminal law u = −K_f (x − target).
+    /// The terminal law u = κ(x, target).
     Fallback,
 }
 
@@ -111,11 +132,22 @@ pub fn adopt<const NX: usize, const NU: usize>(
     state.dx.norm()
 }
 
-/// The input to apply at `tick` for the measured state `x`.
+/// The input to apply at `tick` for the measured state `x`, inside U.
 ///
 /// `plan` must be the plan `state` follows when `state.mode` is `Plan`. When
 /// the plan's horizon has run out the state switches to `Mode::Fallback`.
 pub fn input<const NX: usize, const NU: usize>(
+    cfg: &LoopConfig<NX, NU>,
+    state: &mut LoopState<NX>,
+    plan: &Plan<NX, NU>,
+    tick: u64,
+    x: &SVector<f64, NX>,
+) -> SVector<f64, NU> {
+    cfg.clamp(unclamped(cfg, state, plan, tick, x))
+}
+
+/// [`input`] before clamping to U: u* + δu, the terminal law, or 0.
+fn unclamped<const NX: usize, const NU: usize>(
     cfg: &LoopConfig<NX, NU>,
     state: &mut LoopState<NX>,
     plan: &Plan<NX, NU>,
@@ -150,11 +182,11 @@ pub fn input<const NX: usize, const NU: usize>(
     }
 }
 
-/// The terminal law u = −K_f (x − target) around the held plan's set point.
+/// The terminal law around the held plan's set point, inside U.
 pub fn fallback<const NX: usize, const NU: usize>(
     cfg: &LoopConfig<NX, NU>,
     plan: &Plan<NX, NU>,
     x: &SVector<f64, NX>,
 ) -> SVector<f64, NU> {
-    -(cfg.fallback_gain * (x - plan.target))
+    cfg.clamp((cfg.fallback)(x, &plan.target))
 }

@@ -14,7 +14,7 @@ mod plan;
 mod strategy;
 
 pub use fast_loop::{FastLoop, LoopStats};
-pub use law::{LoopConfig, LoopState, Mode};
+pub use law::{FallbackLaw, LoopConfig, LoopState, Mode};
 pub use optimizer::{Optimizer, OptimizerError, Request, Target};
 pub use plan::Plan;
 pub use strategy::{Strategy, UnknownStrategy};

@@ -1,6 +1,7 @@
 //! A plan: one OCP solution with its NE gains, ready for the fast loop.
 
 use crate::ne::{Gains, correction};
+use crate::ocp::InputBounds;
 use crate::ocp::Solution;
 use nalgebra::SVector;
 
@@ -46,15 +47,16 @@ impl<const NX: usize, const NU: usize> Plan<NX, NU> {
         }
     }
 
-    /// True when every number the fast loop reads is finite: a plan that fails
-    /// this is a solver failure and never reaches the plant.
-    pub fn is_valid(&self) -> bool {
+    /// True when every number the fast loop reads is finite and every u* is in
+    /// U: a plan that fails this is a solver failure and never reaches the plant.
+    pub fn is_valid(&self, bounds: Option<&InputBounds<NU>>) -> bool {
         self.x_pred
             .iter()
             .chain(self.target.iter())
             .all(|v| v.is_finite())
             && self.solution.is_finite()
             && self.gains.is_finite()
+            && bounds.is_none_or(|b| self.solution.u.iter().all(|u| b.contains(u, 1e-9)))
     }
 
     /// Copies `other` into `self` without allocating.

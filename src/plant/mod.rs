@@ -11,7 +11,7 @@ mod unicycle;
 
 pub use disturbance::Disturbance;
 pub use double_integrator::DoubleIntegratorPlant;
-pub use unicycle::UnicyclePlant;
+pub use unicycle::{DirectUnicyclePlant, UnicyclePlant};
 
 use nalgebra::SVector;
 

@@ -108,6 +108,7 @@ impl<const NX: usize, const NU: usize> FastThread<NX, NU> {
                 u,
                 own: sample.own,
                 own_len: sample.own_len,
+                max_disturbance: sample.max_disturbance,
             };
             if self.reports.push(Report::Tick(record)).is_err() {
                 extra.dropped_reports += 1;

@@ -18,6 +18,8 @@ pub struct Sample<const NX: usize> {
     pub own: [f64; OWN_MAX],
     /// How many of `own` are used.
     pub own_len: usize,
+    /// The largest disturbance norm the plant has seen so far.
+    pub max_disturbance: f64,
 }
 
 /// Counters of the fast thread beyond the control component's.
@@ -52,6 +54,8 @@ pub struct TickRecord<const NX: usize, const NU: usize> {
     pub own: [f64; OWN_MAX],
     /// How many of `own` are used.
     pub own_len: usize,
+    /// The sample's largest disturbance norm so far.
+    pub max_disturbance: f64,
 }
 
 /// Fast thread → reporter.

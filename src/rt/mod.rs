@@ -19,9 +19,10 @@ mod stats;
 
 pub use stats::Summary;
 
-use crate::config::Config;
+use crate::config::{Config, ModelKind};
 use crate::control::{FastLoop, Plan, Strategy};
-use crate::ocp::SolveError;
+use crate::model::Model;
+use crate::ocp::{Cost, Discretization, SolveError, Solver};
 use crate::setup as build;
 use handoff::{Report, Sample};
 use nalgebra::SVector;
@@ -97,6 +98,42 @@ pub fn run(cfg: &Config, opts: &RunOptions, stop: Arc<AtomicBool>) -> Result<Sum
     if strategy == Strategy::Ideal {
         return Err(RtError::Ideal);
     }
+    match cfg.model {
+        ModelKind::DoubleIntegrator => {
+            run_parts(cfg, opts, stop, build::paper_parts(cfg, strategy, false)?)
+        }
+        ModelKind::Unicycle => run_parts(
+            cfg,
+            opts,
+            stop,
+            build::unicycle_parts(cfg, strategy, false)?,
+        ),
+    }
+}
+
+/// Creates the record file and writes its header (the `simulate` CSV's).
+fn open_record(path: &PathBuf, names: &[&str]) -> Result<Box<dyn Write + Send>, RtError> {
+    let err = |source| RtError::Record {
+        path: path.clone(),
+        source,
+    };
+    let mut w = std::io::BufWriter::new(std::fs::File::create(path).map_err(err)?);
+    writeln!(w, "{}", names.join(",")).map_err(err)?;
+    Ok(Box::new(w))
+}
+
+fn run_parts<M, D, C, S, const NX: usize, const NU: usize>(
+    cfg: &Config,
+    opts: &RunOptions,
+    stop: Arc<AtomicBool>,
+    parts: build::Parts<M, D, C, S, NX, NU>,
+) -> Result<Summary, RtError>
+where
+    M: Model<NX, NU> + Send + 'static,
+    D: Discretization<NX, NU> + Send + 'static,
+    C: Cost<NX, NU> + Send + 'static,
+    S: Solver<D, C, NX, NU> + Send + 'static,
+{
     let rt = cfg.realtime;
     let (notices_tx, notices) = crossbeam_channel::bounded::<String>(16);
     if rt.mlockall
@@ -104,45 +141,39 @@ pub fn run(cfg: &Config, opts: &RunOptions, stop: Arc<AtomicBool>) -> Result<Sum
     {
         let _ = notices_tx.try_send(format!("mlockall refused ({e}); memory may page"));
     }
-    let record = match &opts.record {
-        None => None,
-        Some(path) => {
-            let file = std::fs::File::create(path).map_err(|source| RtError::Record {
-                path: path.clone(),
-                source,
-            })?;
-            let mut w = std::io::BufWriter::new(file);
-            let plant = build::plant(cfg);
-            let names: Vec<&str> = ["t", "x1", "x2", "x3", "x4", "u1", "u2"]
-                .into_iter()
-                .chain(plant.own_names().iter().copied())
-                .collect();
-            writeln!(w, "{}", names.join(",")).map_err(|source| RtError::Record {
-                path: path.clone(),
-                source,
-            })?;
-            Some(Box::new(w) as Box<dyn Write + Send>)
-        }
-    };
+    let build::Parts {
+        optimizer,
+        law,
+        plant,
+        cost,
+    } = parts;
+    let model = optimizer.model();
+    let names: Vec<&str> = std::iter::once("t")
+        .chain(model.state_names())
+        .chain(model.input_names())
+        .chain(plant.own_names().iter().copied())
+        .collect();
+    let record = opts
+        .record
+        .as_ref()
+        .map(|p| open_record(p, &names))
+        .transpose()?;
 
-    let law = build::loop_config(cfg, strategy, false);
-    let optimizer = build::optimizer(cfg, strategy, law)?;
     let (steps, grid_dt) = (cfg.ocp.steps, cfg.ocp.step);
-    let fast = FastLoop::new(law, grid_dt);
-    let plant = build::plant(cfg);
-    let x0 = plant.measure();
+    let fast = FastLoop::new(law.clone(), grid_dt);
     let empty = Sample {
         tick: 0,
-        x: x0,
+        x: plant.measure(),
         own: [0.0; handoff::OWN_MAX],
         own_len: 0,
+        max_disturbance: 0.0,
     };
     let (sensor_in, sensor_out) = triple_buffer::triple_buffer(&empty);
-    let (actuator_in, actuator_out) = triple_buffer::triple_buffer(&SVector::<f64, 2>::zeros());
-    let (plans_tx, plans_rx) = rtrb::RingBuffer::<Box<Plan<4, 2>>>::new(PLANS);
-    let (retired_tx, retired_rx) = rtrb::RingBuffer::<Box<Plan<4, 2>>>::new(2 * PLANS);
+    let (actuator_in, actuator_out) = triple_buffer::triple_buffer(&SVector::<f64, NU>::zeros());
+    let (plans_tx, plans_rx) = rtrb::RingBuffer::<Box<Plan<NX, NU>>>::new(PLANS);
+    let (retired_tx, retired_rx) = rtrb::RingBuffer::<Box<Plan<NX, NU>>>::new(2 * PLANS);
     let (requests_tx, requests_rx) = rtrb::RingBuffer::new(8);
-    let (reports_tx, reports_rx) = rtrb::RingBuffer::<Report<4, 2>>::new(REPORT_RING);
+    let (reports_tx, reports_rx) = rtrb::RingBuffer::<Report<NX, NU>>::new(REPORT_RING);
     let (solves_tx, solves_rx) = crossbeam_channel::bounded(256);
     let pool: Vec<_> = (0..PLANS)
         .map(|_| Box::new(Plan::new(steps, grid_dt)))
@@ -167,10 +198,9 @@ pub fn run(cfg: &Config, opts: &RunOptions, stop: Arc<AtomicBool>) -> Result<Sum
         solves: solves_rx,
         notices,
         record,
-        q: cfg.ocp.q,
-        r: cfg.ocp.r,
-        target: build::target(cfg),
+        cost,
         dt: cfg.control.tick,
+        sampling_period: cfg.control.sampling_period,
         summary_interval: cfg.summary_interval,
         ticks_per_interval: law.ticks_per_interval,
         first_due_tick: law.first_due_tick,

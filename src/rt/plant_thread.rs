@@ -25,6 +25,7 @@ fn sample<const NX: usize, const NU: usize>(
         x: plant.measure(),
         own,
         own_len,
+        max_disturbance: plant.max_disturbance(),
     }
 }
 

@@ -6,10 +6,9 @@ use super::clock::{now_ns, sleep_ns};
 use super::handoff::{Report, SolveRecord, ThreadStats, TickRecord};
 use super::os::rss_kib;
 use super::stats::{Durations, Summary};
-use crate::control::{LoopStats, Target};
-use crate::sim::stage_cost;
+use crate::control::LoopStats;
+use crate::sim::ClosedLoopCost;
 use crossbeam_channel::Receiver;
-use nalgebra::SMatrix;
 use std::io::Write;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -28,14 +27,12 @@ pub struct Reporter<const NX: usize, const NU: usize> {
     pub notices: Receiver<String>,
     /// Where `--record` goes.
     pub record: Option<Box<dyn Write + Send>>,
-    /// Q and R of the closed-loop cost.
-    pub q: SMatrix<f64, NX, NX>,
-    /// See `q`.
-    pub r: SMatrix<f64, NU, NU>,
-    /// The set point.
-    pub target: Target<NX>,
+    /// The closed-loop cost's integrand.
+    pub cost: ClosedLoopCost<NX, NU>,
     /// The tick period, seconds.
     pub dt: f64,
+    /// h, seconds (for Proposition 1's (b·h)²).
+    pub sampling_period: f64,
     /// Seconds between periodic summaries.
     pub summary_interval: f64,
     /// Ticks per interval and the first tick a plan is due (for `intervals_due`).
@@ -55,9 +52,9 @@ struct State {
     optimizer_failures: u64,
     non_finite: u64,
     cost: f64,
-    max_error: f64,
     last_tick: Option<u64>,
     last_stage: f64,
+    max_disturbance: f64,
 }
 
 impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
@@ -71,15 +68,14 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
             s.non_finite += 1;
         }
         let t = rec.tick as f64 * self.dt;
-        let e = rec.x - (self.target)(t);
+        s.max_disturbance = s.max_disturbance.max(rec.max_disturbance);
         // Each tick's input is held until the next recorded tick (skipped
         // periods included); the last one for one period.
         if let Some(last) = s.last_tick {
             s.cost += s.last_stage * rec.tick.saturating_sub(last) as f64 * self.dt;
         }
-        s.last_stage = stage_cost(&self.q, &self.r, &e, &rec.u);
+        s.last_stage = (self.cost)(t, &rec.x, &rec.u);
         s.last_tick = Some(rec.tick);
-        s.max_error = s.max_error.max(e.norm());
         if let Some(w) = self.record.as_mut() {
             write!(w, "{t}")?;
             for v in rec
@@ -128,7 +124,7 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
             dropped_reports: s.thread.dropped_reports,
             non_finite_inputs: s.non_finite,
             cost: s.cost + s.last_stage * self.dt,
-            max_error_norm: s.max_error,
+            b_h_squared: (s.max_disturbance * self.sampling_period).powi(2),
             rss_kib: rss_kib().unwrap_or(0),
             elapsed_s: (now_ns() - started) as f64 / 1e9,
         }

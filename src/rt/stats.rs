@@ -81,10 +81,10 @@ pub struct Summary {
     pub dropped_reports: u64,
     /// Inputs applied that were not finite (must stay 0).
     pub non_finite_inputs: u64,
-    /// ∫ (x − r)ᵀQ(x − r) + uᵀRu dt over the recorded ticks.
+    /// ∫ ℓ(t, x, u) dt over the recorded ticks ((x − r)ᵀQ(x − r) + uᵀRu for the paper).
     pub cost: f64,
-    /// The largest |x − r| seen.
-    pub max_error_norm: f64,
+    /// Proposition 1's (b·h)², b the largest disturbance norm seen.
+    pub b_h_squared: f64,
     /// Resident memory, KiB.
     pub rss_kib: u64,
     /// Seconds since start.
@@ -122,7 +122,7 @@ impl Summary {
             dropped_reports = self.dropped_reports,
             non_finite_inputs = self.non_finite_inputs,
             cost = self.cost,
-            max_error_norm = self.max_error_norm,
+            b_h_squared = self.b_h_squared,
             rss_kib = self.rss_kib,
             "summary"
         );

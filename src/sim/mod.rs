@@ -9,14 +9,13 @@ mod trace;
 
 pub use trace::Trace;
 
-use crate::control::{
-    FastLoop, LoopStats, Optimizer, OptimizerError, Plan, Request, Strategy, Target,
-};
+use crate::control::{FastLoop, LoopStats, Optimizer, OptimizerError, Plan, Request, Strategy};
 use crate::model::Model;
 use crate::ocp::{Cost, Discretization, Solver};
 use crate::plant::Plant;
 use nalgebra::{SMatrix, SVector};
 use std::collections::VecDeque;
+use std::sync::Arc;
 
 /// How to run a simulation.
 #[derive(Clone)]
@@ -31,13 +30,14 @@ pub struct SimOptions<const NX: usize, const NU: usize> {
     pub strategy: Strategy,
     /// For `ideal`: hold u = 0 on the first interval, as Algorithm 1 does.
     pub ideal_zero_first: bool,
-    /// Q and R of the closed-loop cost ∫ xᵀQx + uᵀRu dt.
-    pub q: SMatrix<f64, NX, NX>,
-    /// See `q`.
-    pub r: SMatrix<f64, NU, NU>,
-    /// The set point r(t): the cost weighs x − r(t).
-    pub target: Target<NX>,
+    /// The closed-loop cost's integrand at (t, x, u).
+    pub cost: ClosedLoopCost<NX, NU>,
 }
+
+/// The integrand of the closed-loop cost ∫ ℓ(t, x, u) dt a run is scored by
+/// (for the paper: (x − r)ᵀQ(x − r) + uᵀRu).
+pub type ClosedLoopCost<const NX: usize, const NU: usize> =
+    Arc<dyn Fn(f64, &SVector<f64, NX>, &SVector<f64, NU>) -> f64 + Send + Sync>;
 
 /// What a simulation produced.
 #[derive(Clone, Debug)]
@@ -52,6 +52,9 @@ pub struct SimOutcome<const NX: usize, const NU: usize> {
     pub stats: LoopStats,
     /// The largest disturbance norm the plant saw (Proposition 1's b).
     pub max_disturbance: f64,
+    /// Solves or sweeps that failed: as in the daemon, no plan was published
+    /// and the fast loop held its plan or fell back.
+    pub optimizer_failures: u64,
 }
 
 /// Runs `plant` under `fast` and `optimizer` for `opts.duration_ticks` ticks.
@@ -87,15 +90,24 @@ where
             x,
             state: fast.state(),
         };
-        optimizer.plan(&req, &mut plan, &never).map(|_| plan)
+        match optimizer.plan(&req, &mut plan, &never) {
+            Ok(_) => Ok(plan),
+            Err(e) => {
+                spare.push(plan);
+                Err(e)
+            }
+        }
     };
+    let mut optimizer_failures = 0;
     for n in 0..opts.duration_ticks {
         let t = n as f64 * opts.tick_dt;
         let x = plant.measure();
         let boundary = n % tpi == 0;
         if boundary && !opts.strategy.predicts() && !(opts.ideal_zero_first && n == 0) {
-            let plan = solve(n, x, fast, &mut spare)?;
-            in_flight.push_back((n + opts.plan_delay_ticks, plan));
+            match solve(n, x, fast, &mut spare) {
+                Ok(plan) => in_flight.push_back((n + opts.plan_delay_ticks, plan)),
+                Err(_) => optimizer_failures += 1,
+            }
         }
         while in_flight.front().is_some_and(|(due, _)| *due <= n) {
             let (_, plan) = in_flight.pop_front().expect("checked above");
@@ -104,10 +116,12 @@ where
         let (u, retired) = fast.tick(n, &x);
         spare.extend(retired);
         if boundary && opts.strategy.predicts() {
-            let plan = solve(n, x, fast, &mut spare)?;
-            in_flight.push_back((n + tpi + opts.plan_delay_ticks, plan));
+            match solve(n, x, fast, &mut spare) {
+                Ok(plan) => in_flight.push_back((n + tpi + opts.plan_delay_ticks, plan)),
+                Err(_) => optimizer_failures += 1,
+            }
         }
-        cost += stage_cost(&opts.q, &opts.r, &(x - (opts.target)(t)), &u) * opts.tick_dt;
+        cost += (opts.cost)(t, &x, &u) * opts.tick_dt;
         row.clear();
         row.push(t);
         row.extend_from_slice(x.as_slice());
@@ -123,6 +137,7 @@ where
         final_state: plant.measure(),
         stats: *fast.stats(),
         max_disturbance: plant.max_disturbance(),
+        optimizer_failures,
     })
 }
 

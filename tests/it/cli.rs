@@ -242,3 +242,54 @@ fn each_config_error_names_its_key_and_value_and_exits_78() {
         "{err}"
     );
 }
+
+#[test]
+fn constrained_simulate_reports_both_costs_and_figures_handle_the_unicycle_configs() {
+    let cfg = repo_file("config/unicycle-constrained.toml");
+    let out = rhcd(&["simulate", "--config", cfg.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    let value = |prefix: &str| -> f64 {
+        stdout
+            .lines()
+            .find_map(|l| l.strip_prefix(prefix))
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    let (constrained, free) = (
+        value("closed-loop cost: "),
+        value("closed-loop cost without input bounds: "),
+    );
+    assert!(constrained > free, "{constrained} vs {free}");
+    for config in [
+        "config/unicycle-nonlinear.toml",
+        "config/unicycle-constrained.toml",
+    ] {
+        let dir = temp_dir(&config.replace('/', "_"));
+        let cfg = repo_file(config);
+        let out = rhcd(&[
+            "figures",
+            "--config",
+            cfg.to_str().unwrap(),
+            "--out-dir",
+            dir.to_str().unwrap(),
+            "--duration",
+            "4",
+        ]);
+        assert!(
+            out.status.success(),
+            "{config}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(
+            std::fs::read_to_string(dir.join("fig5_x4.svg"))
+                .unwrap()
+                .contains("modified")
+        );
+    }
+}

@@ -413,3 +413,31 @@ fn short_soak_lives_keeps_its_memory_and_meets_its_deadlines() {
     // It kept tracking: the set point moves every 4 s, the error stays bounded.
     assert!(s["max_error_norm"].as_f64().unwrap() < 5.0, "{s}");
 }
+
+#[test]
+fn constrained_unicycle_daemon_keeps_inputs_in_u_and_reports_b_h_squared() {
+    let cfg = load("config/unicycle-constrained.toml");
+    let b = cfg.bounds.unwrap();
+    let run = run_daemon(&cfg, 6.0, None);
+    let s = run.summary;
+    // Columns: t, x, y, theta, v, omega, F, tau, x1..x4.
+    assert!(
+        run.rows
+            .iter()
+            .all(|r| b.contains(&nalgebra::SVector::from([r[6], r[7]]), 0.0))
+    );
+    assert!(
+        run.rows.iter().any(|r| r[6].abs() >= b.hi[0]),
+        "F saturates"
+    );
+    assert_eq!(s.non_finite_inputs, 0);
+    // Proposition 1's figure: |g| ≤ 0.5·√2 for the paper's disturbance, h = 0.5.
+    assert!(
+        s.b_h_squared > 0.1 && s.b_h_squared <= 0.125 + 1e-12,
+        "{s:?}"
+    );
+    assert!(
+        s.deadline_misses * 100 <= s.intervals_due.max(1) * 10,
+        "{s:?}"
+    );
+}

@@ -4,15 +4,15 @@ use crate::common::*;
 use rhcd::control::Strategy;
 use rhcd::setup::run_simulation;
 
-fn with_delay(ticks: u64, max_misses: u32) -> rhcd::sim::SimOutcome<4, 2> {
+fn with_delay(ticks: u64, max_misses: u32) -> rhcd::setup::RunReport {
     let mut cfg = paper();
     cfg.simulation.plan_delay_ticks = ticks;
     cfg.control.max_consecutive_misses = max_misses;
     run_simulation(&cfg, Strategy::Modified, false).unwrap()
 }
 
-fn final_norm(run: &rhcd::sim::SimOutcome<4, 2>) -> f64 {
-    run.final_state.norm()
+fn final_norm(run: &rhcd::setup::RunReport) -> f64 {
+    run.final_norm()
 }
 
 #[test]

@@ -16,9 +16,9 @@ fn solve_sweep_correction_tick_and_handoff_do_not_allocate() {
     let mut solver = RiccatiSolver::new(&prob).unwrap();
     let mut sol = Solution::zeros(prob.steps, prob.dynamics.dt());
     let mut gains = Gains::zeros(prob.steps);
-    let law = setup::loop_config(&cfg, Strategy::Modified, false);
-    let mut opt = setup::optimizer(&cfg, Strategy::Modified, law).unwrap();
-    let mut fast = FastLoop::new(law, cfg.ocp.step);
+    let law = setup::paper_loop_config(&cfg, Strategy::Modified, false);
+    let mut opt = setup::optimizer(&cfg, Strategy::Modified, law.clone()).unwrap();
+    let mut fast = FastLoop::new(law.clone(), cfg.ocp.step);
     let mut plans: Vec<_> = (0..3)
         .map(|_| Box::new(Plan::new(cfg.ocp.steps, cfg.ocp.step)))
         .collect();

@@ -173,3 +173,57 @@ fn bounded_solve_stays_in_u_and_zeroes_the_gains_of_clamped_inputs() {
         .unwrap();
     assert!(sol.cost(&prob) > unc.cost(&free));
 }
+
+#[test]
+fn planning_on_the_unicycle_modified_beats_unmodified_and_settles() {
+    use rhcd::control::Strategy;
+    let cfg = load("config/unicycle-nonlinear.toml");
+    let modified = rhcd::setup::run_simulation(&cfg, Strategy::Modified, false).unwrap();
+    let unmodified = rhcd::setup::run_simulation(&cfg, Strategy::Unmodified, false).unwrap();
+    assert!(
+        modified.cost < unmodified.cost,
+        "{} vs {}",
+        modified.cost,
+        unmodified.cost
+    );
+    // The simulator issue's criterion, on the output point's velocities.
+    for c in ["x2", "x4"] {
+        let (u, m) = (
+            tail_max(&unmodified.trace, c, 5.0),
+            tail_max(&modified.trace, c, 5.0),
+        );
+        assert!(u >= 10.0 * m, "{c}: unmodified {u}, modified {m}");
+    }
+    assert_eq!(modified.optimizer_failures, 0);
+}
+
+#[test]
+fn constrained_inputs_never_leave_u_in_simulate() {
+    use rhcd::control::Strategy;
+    let cfg = load("config/unicycle-constrained.toml");
+    let b = cfg.bounds.expect("the config bounds F and tau");
+    for s in [
+        Strategy::Ideal,
+        Strategy::Unmodified,
+        Strategy::Modified,
+        Strategy::Feedback,
+    ] {
+        let run = rhcd::setup::run_simulation(&cfg, s, false).unwrap();
+        let (f, tau) = (
+            run.trace.column("F").unwrap(),
+            run.trace.column("tau").unwrap(),
+        );
+        let inside = f
+            .iter()
+            .zip(&tau)
+            .all(|(f, t)| b.contains(&SVector::from([*f, *t]), 0.0));
+        assert!(inside, "{s}: an input left U");
+        // The bounds are active during the first seconds.
+        let saturated = f.iter().take(3000).filter(|v| v.abs() >= b.hi[0]).count()
+            + tau.iter().take(3000).filter(|v| v.abs() >= b.hi[1]).count();
+        assert!(
+            saturated > 100,
+            "{s}: bounds active early ({saturated} ticks)"
+        );
+    }
+}
