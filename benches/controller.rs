@@ -10,7 +10,7 @@ use nalgebra::SVector;
 use rhcd::config::{Config, raw::Overrides};
 use rhcd::control::{FastLoop, Plan, Request, Strategy};
 use rhcd::ne::{Gains, correction, sweep};
-use rhcd::ocp::{Discretization, RiccatiSolver, Solution, Solver};
+use rhcd::ocp::{DdpSettings, DdpSolver, Discretization, RiccatiSolver, Solution, Solver};
 use rhcd::setup;
 use std::hint::black_box;
 use std::path::Path;
@@ -138,5 +138,66 @@ fn handoff(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, ocp, fast_path, handoff);
+fn nonlinear(c: &mut Criterion) {
+    // The direct unicycle OCP at N = 500 (Δ = 0.01 s): cold from u = 0, and
+    // warm as in the daemon (previous plan shifted by one period, new x₀
+    // from the closed loop one period on).
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("config/unicycle-nonlinear.toml");
+    let text = std::fs::read_to_string(path)
+        .unwrap()
+        .replace("step = 0.05", "step = 0.01");
+    let cfg = Config::parse(&text, "unicycle-nonlinear.toml", &Overrides::default()).unwrap();
+    let prob = setup::unicycle_problem(&cfg);
+    let m = prob.cost.model;
+    let x0 = m.from_output(
+        &nalgebra::Vector4::new(6.0, 2.0, 5.0, -4.0),
+        -1.1071487177940904,
+    );
+    let mut sol = Solution::zeros(prob.steps, prob.dynamics.dt());
+    let cold = DdpSettings {
+        max_iterations: 200,
+        tolerance: 1e-10,
+        warm_shift: None,
+    };
+    let mut solver = DdpSolver::new(prob.steps, prob.dynamics.dt(), cold);
+    c.bench_function("ddp_unicycle_cold/N=500", |b| {
+        b.iter(|| {
+            solver.reset();
+            solver
+                .solve(&prob, black_box(&x0), &mut sol, &|| false)
+                .unwrap()
+        })
+    });
+    // As the daemon does: the shifted plan, extended by the terminal law.
+    let warm = DdpSettings {
+        warm_shift: Some(50),
+        ..cold
+    };
+    let k = cfg.ocp.lqr_gain;
+    let tail = move |x: &nalgebra::SVector<f64, 5>| {
+        let u: nalgebra::Vector2<f64> = -(k * m.output(x));
+        m.linearizing_input(x, &u)
+    };
+    let mut solver =
+        DdpSolver::new(prob.steps, prob.dynamics.dt(), warm).with_tail(std::sync::Arc::new(tail));
+    solver.solve(&prob, &x0, &mut sol, &|| false).unwrap();
+    let first = sol.clone();
+    let x_next = first.x[50];
+    c.bench_function("ddp_unicycle_warm/N=500", |b| {
+        b.iter(|| {
+            // Re-seed with the same previous plan each time, then solve from
+            // the state one period on.
+            solver.set_previous(&first.u);
+            solver
+                .solve(&prob, black_box(&x_next), &mut sol, &|| false)
+                .unwrap()
+        })
+    });
+    let mut gains = Gains::zeros(prob.steps);
+    c.bench_function("ne_sweep_unicycle/N=500", |b| {
+        b.iter(|| sweep(&prob, black_box(&first), &mut gains).unwrap())
+    });
+}
+
+criterion_group!(benches, ocp, fast_path, handoff, nonlinear);
 criterion_main!(benches);

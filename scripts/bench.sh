@@ -26,6 +26,8 @@ def median_ns(bench):
     return json.load(open(path))["median"]["point_estimate"]
 
 def fmt(ns):
+    if ns >= 1e6:
+        return f"{ns / 1e6:.2f} ms"
     return f"{ns / 1e3:.2f} µs" if ns >= 1e3 else f"{ns:.1f} ns"
 
 rows = []
@@ -56,7 +58,10 @@ rows.append(("wake-up latency p99 (peer: cyclictest, same run)", fmt(lat99), fmt
              f"{lat99 / (ct[1] * 1e3):.2f}", "ratio ≤ 1.2", "yes" if lat99 <= 1.2 * ct[1] * 1e3 else "**no**"))
 rss = final["rss_kib"]
 rows.append(("daemon resident memory", f"{rss / 1024:.1f} MiB", "", "", "≤ 16 MiB", "yes" if rss <= 16 * 1024 else "**no**"))
-rows.append(("warm nonlinear unicycle solve, N=500", "not built yet (nonlinear solver issue)", "", "", "≤ 2 ms", ""))
+warm = median_ns("ddp_unicycle_warm/N=500")
+row("DDP unicycle solve, N=500, warm (shifted plan + terminal-law tail)", warm, None, "≤ 2 ms", warm <= 2e6)
+row("DDP unicycle solve, N=500, cold (u = 0)", median_ns("ddp_unicycle_cold/N=500"))
+row("NE sweep on the unicycle, N=500", median_ns("ne_sweep_unicycle/N=500"))
 
 print("| measure | ours | peer | ours/peer | target | met |")
 print("|---|---|---|---|---|---|")

@@ -176,11 +176,12 @@ pub fn optimizer(
     let problem = problem(cfg);
     let solver = match cfg.bounds {
         None => PaperSolver::Riccati(RiccatiSolver::new(&problem)?),
-        Some(_) => PaperSolver::Ddp(DdpSolver::new(
-            problem.steps,
-            problem.dynamics.dt(),
-            ddp_settings(cfg),
-        )),
+        Some(_) => {
+            // Warm starts end with the terminal law (in the solver's coordinates).
+            let k = cfg.ocp.lqr_gain;
+            let solver = DdpSolver::new(problem.steps, problem.dynamics.dt(), ddp_settings(cfg));
+            PaperSolver::Ddp(solver.with_tail(Arc::new(move |x| -(k * x))))
+        }
     };
     Ok(Optimizer::new(
         DoubleIntegrator,
@@ -246,7 +247,11 @@ pub fn unicycle_parts(
     });
     let law = loop_config(cfg, strategy, ideal_zero_first, fallback, cfg.bounds);
     let problem = unicycle_problem(cfg);
-    let solver = DdpSolver::new(problem.steps, problem.dynamics.dt(), ddp_settings(cfg));
+    // Warm starts end with the terminal law (in the solver's coordinates).
+    let terminal_law = law.fallback.clone();
+    let zero = SVector::<f64, 5>::zeros();
+    let solver = DdpSolver::new(problem.steps, problem.dynamics.dt(), ddp_settings(cfg))
+        .with_tail(Arc::new(move |x| terminal_law(x, &zero)));
     let optimizer = Optimizer::new(
         m,
         problem,

@@ -47,6 +47,14 @@ pub trait Model<const NX: usize, const NU: usize> {
     fn f_x(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>) -> SMatrix<f64, NX, NX>;
     /// ∂f/∂u.
     fn f_u(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>) -> SMatrix<f64, NX, NU>;
+    /// (f, ∂f/∂x, ∂f/∂u) at once, for models that share work between them.
+    fn f_and_jacobians(
+        &self,
+        x: &SVector<f64, NX>,
+        u: &SVector<f64, NU>,
+    ) -> (SVector<f64, NX>, SMatrix<f64, NX, NX>, SMatrix<f64, NX, NU>) {
+        (self.f(x, u), self.f_x(x, u), self.f_u(x, u))
+    }
     /// Σⱼ λⱼ ∇²fⱼ(x, u): the costate-weighted second derivatives that enter the
     /// Hamiltonian's Hessian.
     fn weighted_hessian(

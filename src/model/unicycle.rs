@@ -35,8 +35,11 @@ fn to_body(theta: f64, a: &Vector2<f64>) -> Vector2<f64> {
 impl Unicycle {
     /// The output-point coordinates (pₓ, ṗₓ, p_y, ṗ_y) of a unicycle state.
     pub fn output(&self, s: &SVector<f64, 5>) -> Vector4<f64> {
+        self.output_at(s, s[2].sin_cos())
+    }
+
+    fn output_at(&self, s: &SVector<f64, 5>, (sn, c): (f64, f64)) -> Vector4<f64> {
         let la = self.params.la;
-        let (sn, c) = s[2].sin_cos();
         let (v, w) = (s[3], s[4]);
         Vector4::new(
             s[0] + la * c,
@@ -48,8 +51,11 @@ impl Unicycle {
 
     /// ∂y/∂s of the output map y = [`Unicycle::output`].
     pub fn output_jacobian(&self, s: &SVector<f64, 5>) -> SMatrix<f64, 4, 5> {
+        self.output_jacobian_at(s, s[2].sin_cos())
+    }
+
+    fn output_jacobian_at(&self, s: &SVector<f64, 5>, (sn, c): (f64, f64)) -> SMatrix<f64, 4, 5> {
         let la = self.params.la;
-        let (sn, c) = s[2].sin_cos();
         let (v, w) = (s[3], s[4]);
         let mut j = SMatrix::zeros();
         j[(0, 0)] = 1.0;
@@ -72,8 +78,31 @@ impl Unicycle {
         s: &SVector<f64, 5>,
         w: &Vector4<f64>,
     ) -> SMatrix<f64, 5, 5> {
+        self.output_weighted_hessian_at(s, w, s[2].sin_cos())
+    }
+
+    /// y, ∂y/∂s and (for the weight `w(y)`) Σⱼ wⱼ ∇²yⱼ, sharing one sin_cos.
+    pub fn output_derivatives(
+        &self,
+        s: &SVector<f64, 5>,
+        w: impl Fn(&Vector4<f64>) -> Vector4<f64>,
+    ) -> (Vector4<f64>, SMatrix<f64, 4, 5>, SMatrix<f64, 5, 5>) {
+        let sc = s[2].sin_cos();
+        let y = self.output_at(s, sc);
+        (
+            y,
+            self.output_jacobian_at(s, sc),
+            self.output_weighted_hessian_at(s, &w(&y), sc),
+        )
+    }
+
+    fn output_weighted_hessian_at(
+        &self,
+        s: &SVector<f64, 5>,
+        w: &Vector4<f64>,
+        (sn, c): (f64, f64),
+    ) -> SMatrix<f64, 5, 5> {
         let la = self.params.la;
-        let (sn, c) = s[2].sin_cos();
         let (v, om) = (s[3], s[4]);
         let mut h = SMatrix::zeros();
         h[(2, 2)] = -w[0] * la * c + w[1] * (-v * c + la * om * sn) - w[2] * la * sn
@@ -155,6 +184,23 @@ impl Model<5, 2> for Unicycle {
         b[(4, 1)] = 1.0 / self.params.inertia;
         b
     }
+    fn f_and_jacobians(
+        &self,
+        s: &SVector<f64, 5>,
+        u: &SVector<f64, 2>,
+    ) -> (SVector<f64, 5>, SMatrix<f64, 5, 5>, SMatrix<f64, 5, 2>) {
+        // One sin_cos for all three (it dominates the cost of a step).
+        let (sn, c) = s[2].sin_cos();
+        let (v, p) = (s[3], self.params);
+        let f = SVector::from([v * c, v * sn, s[4], u[0] / p.mass, u[1] / p.inertia]);
+        let mut a = SMatrix::zeros();
+        a[(0, 2)] = -v * sn;
+        a[(0, 3)] = c;
+        a[(1, 2)] = v * c;
+        a[(1, 3)] = sn;
+        a[(2, 4)] = 1.0;
+        (f, a, self.f_u(s, u))
+    }
     fn weighted_hessian(
         &self,
         s: &SVector<f64, 5>,
@@ -199,6 +245,8 @@ mod tests {
     fn jacobians_match_central_differences() {
         let m = robot();
         let (s, u, _) = sample();
+        let (f, fx, fu) = m.f_and_jacobians(&s, &u);
+        assert_eq!((f, fx, fu), (m.f(&s, &u), m.f_x(&s, &u), m.f_u(&s, &u)));
         let e = 1e-6;
         let (fx, fu) = (m.f_x(&s, &u), m.f_u(&s, &u));
         for j in 0..5 {

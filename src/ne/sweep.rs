@@ -76,8 +76,7 @@ where
     gains.s[n] = s;
     for i in (0..n).rev() {
         let (x, u) = (&sol.x[i], &sol.u[i]);
-        let (a, b) = problem.dynamics.jacobians(x, u);
-        let curvature = problem.dynamics.weighted_hessian(x, u, &sol.lambda[i + 1]);
+        let (a, b, curvature) = problem.dynamics.derivatives(x, u, &sol.lambda[i + 1]);
         let stage = problem.cost.stage_hess(x, u);
         let h_xx = stage.xx + curvature.xx;
         let h_ux = stage.ux + curvature.ux;

@@ -41,8 +41,16 @@ pub fn solve<const NU: usize>(
     lo: &SVector<f64, NU>,
     hi: &SVector<f64, NU>,
 ) -> Option<BoxQpSolution<NU>> {
+    // The unconstrained minimizer, when inside the box, is the answer.
+    let d = h.cholesky()?.solve(&(-g));
+    if (0..NU).all(|i| d[i] > lo[i] && d[i] < hi[i]) {
+        return Some(BoxQpSolution {
+            d,
+            free: [true; NU],
+        });
+    }
     let mut best: Option<(f64, BoxQpSolution<NU>)> = None;
-    for code in 0..3usize.pow(NU as u32) {
+    for code in 1..3usize.pow(NU as u32) {
         // Digit i of `code` in base 3: 0 free, 1 at lo, 2 at hi.
         let mut digits = code;
         let mut free = [true; NU];

@@ -17,6 +17,15 @@ pub trait Cost<const NX: usize, const NU: usize> {
     ) -> (SVector<f64, NX>, SVector<f64, NU>);
     /// ℓ's second derivatives.
     fn stage_hess(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>) -> SecondOrder<NX, NU>;
+    /// (ℓₓ, ℓ_u, ℓ's second derivatives) at once, for costs that share work.
+    fn stage_derivatives(
+        &self,
+        x: &SVector<f64, NX>,
+        u: &SVector<f64, NU>,
+    ) -> (SVector<f64, NX>, SVector<f64, NU>, SecondOrder<NX, NU>) {
+        let (gx, gu) = self.stage_grad(x, u);
+        (gx, gu, self.stage_hess(x, u))
+    }
     /// φ(x).
     fn terminal(&self, x: &SVector<f64, NX>) -> f64;
     /// φₓ.

@@ -14,6 +14,8 @@
 use super::box_qp;
 use super::{Cost, Discretization, Problem, Solution, SolveError, SolveReport, Solver};
 use nalgebra::{SMatrix, SVector};
+use std::fmt;
+use std::sync::Arc;
 
 /// Stopping rules and warm start of [`DdpSolver`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -38,7 +40,7 @@ impl Default for DdpSettings {
 }
 
 /// The DDP solver and its preallocated workspace.
-#[derive(Clone, Debug)]
+#[derive(Clone)]
 pub struct DdpSolver<const NX: usize, const NU: usize> {
     settings: DdpSettings,
     k_ff: Vec<SVector<f64, NU>>,
@@ -46,6 +48,23 @@ pub struct DdpSolver<const NX: usize, const NU: usize> {
     candidate: Solution<NX, NU>,
     previous: Vec<SVector<f64, NU>>,
     has_previous: bool,
+    tail: Option<TailPolicy<NX, NU>>,
+}
+
+/// A state-feedback law that extends a shifted warm start past the old
+/// horizon (the terminal law, in the solver's coordinates): a far better tail
+/// than holding the last input, so fewer iterations are needed.
+pub type TailPolicy<const NX: usize, const NU: usize> =
+    Arc<dyn Fn(&SVector<f64, NX>) -> SVector<f64, NU> + Send + Sync>;
+
+impl<const NX: usize, const NU: usize> fmt::Debug for DdpSolver<NX, NU> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("DdpSolver")
+            .field("settings", &self.settings)
+            .field("has_previous", &self.has_previous)
+            .field("tail", &self.tail.is_some())
+            .finish()
+    }
 }
 
 /// Line-search step sizes tried in turn.
@@ -61,12 +80,25 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
             candidate: Solution::zeros(steps, dt),
             previous: vec![SVector::zeros(); steps],
             has_previous: false,
+            tail: None,
         }
+    }
+
+    /// Extends warm starts with `tail` instead of holding the last input.
+    pub fn with_tail(mut self, tail: TailPolicy<NX, NU>) -> Self {
+        self.tail = Some(tail);
+        self
     }
 
     /// Forgets the previous solution: the next solve starts cold.
     pub fn reset(&mut self) {
         self.has_previous = false;
+    }
+
+    /// Makes `u` the previous solution the next solve warm starts from.
+    pub fn set_previous(&mut self, u: &[SVector<f64, NU>]) {
+        self.previous.copy_from_slice(u);
+        self.has_previous = true;
     }
 
     /// The backward pass along `sol` with regularization `mu`; returns the
@@ -87,10 +119,8 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
         let mut expected = 0.0;
         for i in (0..n).rev() {
             let (x, u) = (&sol.x[i], &sol.u[i]);
-            let (a, b) = p.dynamics.jacobians(x, u);
-            let (l_x, l_u) = p.cost.stage_grad(x, u);
-            let l2 = p.cost.stage_hess(x, u);
-            let curv = p.dynamics.weighted_hessian(x, u, &v_x);
+            let (a, b, curv) = p.dynamics.derivatives(x, u, &v_x);
+            let (l_x, l_u, l2) = p.cost.stage_derivatives(x, u);
             let q_x = l_x + a.tr_mul(&v_x);
             let q_u = l_u + b.tr_mul(&v_x);
             let (va, vb) = (v_xx * a, v_xx * b);
@@ -166,19 +196,22 @@ where
     ) -> Result<SolveReport, SolveError> {
         let n = p.steps;
         out.dt = p.dynamics.dt();
-        match (self.settings.warm_shift, self.has_previous) {
-            (Some(shift), true) => {
-                for i in 0..n {
-                    out.u[i] = self.previous[(i + shift).min(n - 1)];
-                }
-            }
-            _ => out.u.iter_mut().for_each(|u| *u = SVector::zeros()),
-        }
-        if let Some(bd) = &p.bounds {
-            out.u.iter_mut().for_each(|u| *u = bd.clamp(u));
-        }
+        // Initial guess: the previous solution shifted by one sampling period,
+        // its last `shift` steps from the tail policy (or the last input held).
+        let shift = self.settings.warm_shift.filter(|_| self.has_previous);
         out.x[0] = *x0;
-        out.roll_out(p);
+        for i in 0..n {
+            let u = match shift {
+                Some(s) if i + s < n => self.previous[i + s],
+                Some(_) => match &self.tail {
+                    Some(tail) => tail(&out.x[i]),
+                    None => self.previous[n - 1],
+                },
+                None => SVector::zeros(),
+            };
+            out.u[i] = p.bounds.as_ref().map_or(u, |bd| bd.clamp(&u));
+            out.x[i + 1] = p.dynamics.step(&out.x[i], &out.u[i]);
+        }
         let mut cost = out.cost(p);
         let (mut mu, mut iterations, mut converged) = (0.0, 0, false);
         while iterations < self.settings.max_iterations && !stop() {
@@ -201,8 +234,15 @@ where
             match accepted {
                 Some(c) => {
                     out.copy_from(&self.candidate);
+                    let decrease = cost - c;
                     cost = c;
                     mu = if mu > 1e-6 { mu / 10.0 } else { 0.0 };
+                    // A full step that barely moved the cost: converged, without
+                    // another backward pass just to confirm it.
+                    if decrease <= self.settings.tolerance * (1.0 + cost.abs()) {
+                        converged = true;
+                        break;
+                    }
                 }
                 None => {
                     // No decrease along this step: more regularization; at its

@@ -24,6 +24,21 @@ pub trait Discretization<const NX: usize, const NU: usize> {
         u: &SVector<f64, NU>,
         lambda: &SVector<f64, NX>,
     ) -> SecondOrder<NX, NU>;
+    /// (Fₓ, F_u, Σⱼ λⱼ ∇²Fⱼ) at once, for discretizations that share work
+    /// between them (RK4's stages).
+    fn derivatives(
+        &self,
+        x: &SVector<f64, NX>,
+        u: &SVector<f64, NU>,
+        lambda: &SVector<f64, NX>,
+    ) -> (
+        SMatrix<f64, NX, NX>,
+        SMatrix<f64, NX, NU>,
+        SecondOrder<NX, NU>,
+    ) {
+        let (a, b) = self.jacobians(x, u);
+        (a, b, self.weighted_hessian(x, u, lambda))
+    }
 }
 
 /// A discretization whose F is affine in (x, u): its Jacobians are the same

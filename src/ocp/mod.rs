@@ -20,7 +20,7 @@ mod solver;
 pub mod terminal;
 
 pub use cost::{Cost, QuadraticCost, StageCost, TerminalCost};
-pub use ddp::{DdpSettings, DdpSolver};
+pub use ddp::{DdpSettings, DdpSolver, TailPolicy};
 pub use discrete::{Discretization, LinearDiscretization, ZeroOrderHold};
 pub use lq::RiccatiSolver;
 pub use output_cost::OutputCost;

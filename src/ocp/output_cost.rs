@@ -23,23 +23,28 @@ pub struct OutputCost {
 }
 
 impl OutputCost {
+    /// yᵀWy.
+    fn value(&self, s: &SVector<f64, 5>, w: &SMatrix<f64, 4, 4>) -> f64 {
+        let y: Vector4<f64> = self.model.output(s);
+        y.dot(&(w * y))
+    }
+
     /// yᵀWy and its gradient and Hessian in the state.
     fn quadratic(
         &self,
         s: &SVector<f64, 5>,
         w: &SMatrix<f64, 4, 4>,
     ) -> (f64, SVector<f64, 5>, SMatrix<f64, 5, 5>) {
-        let y: Vector4<f64> = self.model.output(s);
-        let j = self.model.output_jacobian(s);
+        let (y, j, curvature) = self.model.output_derivatives(s, |y| 2.0 * (w * y));
         let wy = w * y;
-        let hess = 2.0 * j.tr_mul(&(w * j)) + self.model.output_weighted_hessian(s, &(2.0 * wy));
+        let hess = 2.0 * j.tr_mul(&(w * j)) + curvature;
         (y.dot(&wy), 2.0 * j.tr_mul(&wy), hess)
     }
 }
 
 impl Cost<5, 2> for OutputCost {
     fn stage(&self, x: &SVector<f64, 5>, u: &SVector<f64, 2>) -> f64 {
-        self.dt * (self.quadratic(x, &self.q).0 + u.dot(&(self.r * u)))
+        self.dt * (self.value(x, &self.q) + u.dot(&(self.r * u)))
     }
     fn stage_grad(
         &self,
@@ -58,8 +63,21 @@ impl Cost<5, 2> for OutputCost {
             uu: 2.0 * self.dt * self.r,
         }
     }
+    fn stage_derivatives(
+        &self,
+        x: &SVector<f64, 5>,
+        u: &SVector<f64, 2>,
+    ) -> (SVector<f64, 5>, SVector<f64, 2>, SecondOrder<5, 2>) {
+        let (_, gx, hxx) = self.quadratic(x, &self.q);
+        let hess = SecondOrder {
+            xx: self.dt * hxx,
+            ux: SMatrix::zeros(),
+            uu: 2.0 * self.dt * self.r,
+        };
+        (self.dt * gx, 2.0 * self.dt * (self.r * u), hess)
+    }
     fn terminal(&self, x: &SVector<f64, 5>) -> f64 {
-        self.quadratic(x, &self.p).0
+        self.value(x, &self.p)
     }
     fn terminal_grad(&self, x: &SVector<f64, 5>) -> SVector<f64, 5> {
         self.quadratic(x, &self.p).1

@@ -64,10 +64,10 @@ impl<M> Rk4<M> {
                 st.y[i] = x + k_prev * c[i];
                 st.dy[i] = (eye + st.dk[i - 1].0 * c[i], st.dk[i - 1].1 * c[i]);
             }
-            let (fy, fu) = (self.model.f_x(&st.y[i], u), self.model.f_u(&st.y[i], u));
+            let (k, fy, fu) = self.model.f_and_jacobians(&st.y[i], u);
             st.fy[i] = fy;
             st.dk[i] = (fy * st.dy[i].0, fy * st.dy[i].1 + fu);
-            k_prev = self.model.f(&st.y[i], u);
+            k_prev = k;
         }
         st
     }
@@ -75,6 +75,19 @@ impl<M> Rk4<M> {
 
 /// RK4's stage weights.
 const WEIGHTS: [f64; 4] = [1.0, 2.0, 2.0, 1.0];
+
+impl<const NX: usize, const NU: usize> Stages<NX, NU> {
+    /// Fₓ = I + Δ/6 Σ wᵢ ∂kᵢ/∂x and F_u = Δ/6 Σ wᵢ ∂kᵢ/∂u.
+    fn jacobians(&self, dt: f64) -> (SMatrix<f64, NX, NX>, SMatrix<f64, NX, NU>) {
+        let mut a = SMatrix::<f64, NX, NX>::identity();
+        let mut b = SMatrix::<f64, NX, NU>::zeros();
+        for (w, (kx, ku)) in WEIGHTS.iter().zip(&self.dk) {
+            a += kx * (dt / 6.0 * w);
+            b += ku * (dt / 6.0 * w);
+        }
+        (a, b)
+    }
+}
 
 impl<M: Model<NX, NU>, const NX: usize, const NU: usize> Discretization<NX, NU> for Rk4<M> {
     fn dt(&self) -> f64 {
@@ -88,14 +101,7 @@ impl<M: Model<NX, NU>, const NX: usize, const NU: usize> Discretization<NX, NU> 
         x: &SVector<f64, NX>,
         u: &SVector<f64, NU>,
     ) -> (SMatrix<f64, NX, NX>, SMatrix<f64, NX, NU>) {
-        let st = self.stages(x, u);
-        let mut a = SMatrix::<f64, NX, NX>::identity();
-        let mut b = SMatrix::<f64, NX, NU>::zeros();
-        for (w, (kx, ku)) in WEIGHTS.iter().zip(&st.dk) {
-            a += kx * (self.dt / 6.0 * w);
-            b += ku * (self.dt / 6.0 * w);
-        }
-        (a, b)
+        self.stages(x, u).jacobians(self.dt)
     }
     fn weighted_hessian(
         &self,
@@ -103,8 +109,21 @@ impl<M: Model<NX, NU>, const NX: usize, const NU: usize> Discretization<NX, NU> 
         u: &SVector<f64, NU>,
         lambda: &SVector<f64, NX>,
     ) -> SecondOrder<NX, NU> {
+        self.derivatives(x, u, lambda).2
+    }
+    fn derivatives(
+        &self,
+        x: &SVector<f64, NX>,
+        u: &SVector<f64, NU>,
+        lambda: &SVector<f64, NX>,
+    ) -> (
+        SMatrix<f64, NX, NX>,
+        SMatrix<f64, NX, NU>,
+        SecondOrder<NX, NU>,
+    ) {
         let h = self.dt;
         let st = self.stages(x, u);
+        let (a, b) = st.jacobians(h);
         // Adjoints of the stages, last to first.
         let mut mu = [SVector::<f64, NX>::zeros(); 4];
         mu[3] = lambda * (h / 6.0);
@@ -123,7 +142,7 @@ impl<M: Model<NX, NU>, const NX: usize, const NU: usize> Discretization<NX, NU> 
         }
         out.xx = (out.xx + out.xx.transpose()) * 0.5;
         out.uu = (out.uu + out.uu.transpose()) * 0.5;
-        out
+        (a, b, out)
     }
 }
 
