@@ -63,9 +63,4 @@ impl<D: Discretization<NX, NU>, C: Cost<NX, NU>, const NX: usize, const NU: usiz
         self.bounds = bounds;
         self
     }
-
-    /// The horizon T = NΔ in seconds.
-    pub fn horizon(&self) -> f64 {
-        self.steps as f64 * self.dynamics.dt()
-    }
 }

@@ -79,11 +79,6 @@ impl UnicyclePlant {
             actuators: Vector2::zeros(),
         }
     }
-
-    /// The full state (x, y, θ, v, ω).
-    pub fn state(&self) -> SVector<f64, 5> {
-        self.body.s
-    }
 }
 
 impl Plant<4, 2> for UnicyclePlant {

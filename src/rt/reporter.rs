@@ -55,6 +55,7 @@ struct State {
     last_tick: Option<u64>,
     last_stage: f64,
     max_disturbance: f64,
+    max_stage: f64,
 }
 
 impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
@@ -75,6 +76,7 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
             s.cost += s.last_stage * rec.tick.saturating_sub(last) as f64 * self.dt;
         }
         s.last_stage = (self.cost)(t, &rec.x, &rec.u);
+        s.max_stage = s.max_stage.max(s.last_stage);
         s.last_tick = Some(rec.tick);
         if let Some(w) = self.record.as_mut() {
             write!(w, "{t}")?;
@@ -125,6 +127,7 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
             non_finite_inputs: s.non_finite,
             cost: s.cost + s.last_stage * self.dt,
             b_h_squared: (s.max_disturbance * self.sampling_period).powi(2),
+            max_stage_cost: s.max_stage,
             rss_kib: rss_kib().unwrap_or(0),
             elapsed_s: (now_ns() - started) as f64 / 1e9,
         }

@@ -85,6 +85,8 @@ pub struct Summary {
     pub cost: f64,
     /// Proposition 1's (b·h)², b the largest disturbance norm seen.
     pub b_h_squared: f64,
+    /// The largest integrand ℓ(t, x, u) seen: bounded when tracking holds.
+    pub max_stage_cost: f64,
     /// Resident memory, KiB.
     pub rss_kib: u64,
     /// Seconds since start.
@@ -123,6 +125,7 @@ impl Summary {
             non_finite_inputs = self.non_finite_inputs,
             cost = self.cost,
             b_h_squared = self.b_h_squared,
+            max_stage_cost = self.max_stage_cost,
             rss_kib = self.rss_kib,
             "summary"
         );

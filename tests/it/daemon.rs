@@ -410,8 +410,9 @@ fn short_soak_lives_keeps_its_memory_and_meets_its_deadlines() {
     );
     assert!(due >= 100, "{s}");
     assert!(misses * 100 <= due, "{misses} misses in {due} intervals");
-    // It kept tracking: the set point moves every 4 s, the error stays bounded.
-    assert!(s["max_error_norm"].as_f64().unwrap() < 5.0, "{s}");
+    // It kept tracking: the set point jumps 2 m every 4 s; the cost's
+    // integrand, |x − r|² + |u|² (Q = R = I), stays near what one jump costs (9.9 in a 20 s run here).
+    assert!(s["max_stage_cost"].as_f64().unwrap() < 30.0, "{s}");
 }
 
 #[test]

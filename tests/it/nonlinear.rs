@@ -180,19 +180,24 @@ fn planning_on_the_unicycle_modified_beats_unmodified_and_settles() {
     let cfg = load("config/unicycle-nonlinear.toml");
     let modified = rhcd::setup::run_simulation(&cfg, Strategy::Modified, false).unwrap();
     let unmodified = rhcd::setup::run_simulation(&cfg, Strategy::Unmodified, false).unwrap();
+    let ideal = rhcd::setup::run_simulation(&cfg, Strategy::Ideal, true).unwrap();
     assert!(
         modified.cost < unmodified.cost,
         "{} vs {}",
         modified.cost,
         unmodified.cost
     );
-    // The simulator issue's criterion, on the output point's velocities.
+    // No sustained oscillation: over the last 5 s the output point moves no
+    // more than under the zero-computation-time controller, which only the
+    // disturbance moves. (Whether `unmodified` keeps oscillating on the
+    // unicycle depends on the solver's iterates: tails from 0.003 to 1.6 were
+    // seen, so it is not asserted.)
     for c in ["x2", "x4"] {
-        let (u, m) = (
-            tail_max(&unmodified.trace, c, 5.0),
+        let (m, i) = (
             tail_max(&modified.trace, c, 5.0),
+            tail_max(&ideal.trace, c, 5.0),
         );
-        assert!(u >= 10.0 * m, "{c}: unmodified {u}, modified {m}");
+        assert!(m <= 1.5 * i, "{c}: modified {m}, ideal {i}");
     }
     assert_eq!(modified.optimizer_failures, 0);
 }
