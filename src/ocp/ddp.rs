@@ -195,6 +195,7 @@ where
         stop: &dyn Fn() -> bool,
     ) -> Result<SolveReport, SolveError> {
         let n = p.steps;
+        assert_eq!(out.steps(), n, "the solution buffer has the problem's N");
         out.dt = p.dynamics.dt();
         // Initial guess: the previous solution shifted by one sampling period,
         // its last `shift` steps from the tail policy (or the last input held).
@@ -233,7 +234,8 @@ where
             });
             match accepted {
                 Some(c) => {
-                    out.copy_from(&self.candidate);
+                    // Swap buffers rather than copy: O(1), and nothing is allocated.
+                    std::mem::swap(out, &mut self.candidate);
                     let decrease = cost - c;
                     cost = c;
                     mu = if mu > 1e-6 { mu / 10.0 } else { 0.0 };

@@ -59,3 +59,36 @@ fn solve_sweep_correction_tick_and_handoff_do_not_allocate() {
     assert_eq!(fast.stats().adoptions, 2, "plans 1 and 2 were adopted");
     assert_eq!(before, after, "(allocations, frees) before and after");
 }
+
+#[test]
+fn warm_ddp_solve_and_sweep_on_the_unicycle_do_not_allocate() {
+    use rhcd::control::Strategy;
+    let cfg = load("config/unicycle-constrained.toml");
+    let parts = setup::unicycle_parts(&cfg, Strategy::Modified, false).unwrap();
+    let prob = setup::unicycle_problem(&cfg);
+    let m = prob.cost.model;
+    let x0 = m.from_output(&nalgebra::Vector4::new(6.0, 2.0, 5.0, -4.0), -1.1);
+    let mut opt = parts.optimizer;
+    let mut fast = FastLoop::new(parts.law.clone(), cfg.ocp.step);
+    let mut plan = Box::new(Plan::new(cfg.ocp.steps, cfg.ocp.step));
+    // Construction and a first (cold) plan, then count a warm one.
+    let req = Request {
+        k: 0,
+        tick: 0,
+        x: x0,
+        state: fast.state(),
+    };
+    opt.plan(&req, &mut plan, &|| false).unwrap();
+    let (u, _) = fast.tick(0, &x0);
+    let before = this_thread();
+    let req = Request {
+        k: 1,
+        tick: 500,
+        x: x0,
+        state: fast.state(),
+    };
+    let report = opt.plan(&req, &mut plan, &|| false).unwrap();
+    let after = this_thread();
+    assert!(report.iterations >= 1 && u.iter().all(|v| v.is_finite()));
+    assert_eq!(before, after, "(allocations, frees) around a warm DDP plan");
+}
