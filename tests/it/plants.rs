@@ -27,3 +27,20 @@ fn unicycle_in_output_coordinates_follows_the_double_integrator_plant() {
         "gap {coarse} at 1 ms, {fine} at 0.5 ms"
     );
 }
+
+#[test]
+fn on_the_unicycle_plant_unmodified_keeps_oscillating_where_modified_settles() {
+    // The simulator issue's criterion on the full robot (driven through the
+    // feedback linearization), as the nonlinear-control issue asks.
+    let cfg = load("config/unicycle.toml");
+    let unmodified = run_simulation(&cfg, Strategy::Unmodified, false).unwrap();
+    let modified = run_simulation(&cfg, Strategy::Modified, false).unwrap();
+    assert!(modified.cost < unmodified.cost);
+    for c in ["x2", "x4"] {
+        let (u, m) = (
+            tail_max(&unmodified.trace, c, 5.0),
+            tail_max(&modified.trace, c, 5.0),
+        );
+        assert!(u >= 10.0 * m, "{c}: unmodified {u}, modified {m}");
+    }
+}
