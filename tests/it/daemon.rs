@@ -76,6 +76,16 @@ fn all_inputs_finite(rows: &[Vec<f64>]) -> bool {
     rows.iter().all(|r| r[5].is_finite() && r[6].is_finite())
 }
 
+/// Every applied input finite, and the state back near the origin at the end.
+fn assert_recovered(run: &Run, bound: f64) {
+    assert!(
+        all_inputs_finite(&run.rows),
+        "a non-finite input was applied"
+    );
+    let end = final_norm(&run.rows);
+    assert!(end < bound, "final |x| {end}");
+}
+
 #[test]
 fn daemon_cost_agrees_with_the_simulator() {
     let cfg = paper();
@@ -163,12 +173,7 @@ fn a_slow_solver_is_counted_late_adopted_and_recovers() {
     assert!(s.late_adoptions >= 4, "{s:?}");
     assert!(s.fallbacks >= 4, "{s:?}");
     assert!(s.solve_time_max_us >= 600_000.0, "{s:?}");
-    assert!(all_inputs_finite(&run.rows));
-    assert!(
-        final_norm(&run.rows) < 1.0,
-        "final |x| {}",
-        final_norm(&run.rows)
-    );
+    assert_recovered(&run, 1.0);
 }
 
 #[test]
@@ -178,13 +183,8 @@ fn solver_spikes_beyond_h_engage_the_fallback_and_it_recovers() {
     let run = run_daemon(&cfg, 9.0, None);
     let s = run.summary;
     assert!(s.fallbacks >= 1 && s.max_consecutive_misses >= 3, "{s:?}");
-    assert!(all_inputs_finite(&run.rows));
     assert!(window_max(&run.rows, 1, 0.0, 9.0) < 20.0);
-    assert!(
-        final_norm(&run.rows) < 1.5,
-        "final |x| {}",
-        final_norm(&run.rows)
-    );
+    assert_recovered(&run, 1.5);
 }
 
 #[test]
@@ -195,12 +195,7 @@ fn failing_solves_fall_back_and_recover_when_the_fault_stops() {
     // Requests at 1.0, 1.5, 2.0, 2.5 s fail.
     assert!((3..=5).contains(&s.solver_failures), "{s:?}");
     assert!(s.fallbacks >= 1, "{s:?}");
-    assert!(all_inputs_finite(&run.rows));
-    assert!(
-        final_norm(&run.rows) < 1.0,
-        "final |x| {}",
-        final_norm(&run.rows)
-    );
+    assert_recovered(&run, 1.0);
 }
 
 #[test]
@@ -210,13 +205,8 @@ fn nan_plans_never_reach_the_plant() {
     let s = run.summary;
     assert!((3..=5).contains(&s.solver_failures), "{s:?}");
     assert_eq!(s.non_finite_inputs, 0);
-    assert!(all_inputs_finite(&run.rows));
     assert!(s.fallbacks >= 1, "{s:?}");
-    assert!(
-        final_norm(&run.rows) < 1.0,
-        "final |x| {}",
-        final_norm(&run.rows)
-    );
+    assert_recovered(&run, 1.0);
 }
 
 #[test]
@@ -226,12 +216,7 @@ fn sensor_dropout_is_counted_and_the_state_stays_bounded() {
     let s = run.summary;
     // About half the samples of the first 4 s are lost.
     assert!((1_000..3_000).contains(&s.stale_samples), "{s:?}");
-    assert!(all_inputs_finite(&run.rows));
-    assert!(
-        final_norm(&run.rows) < 1.0,
-        "final |x| {}",
-        final_norm(&run.rows)
-    );
+    assert_recovered(&run, 1.0);
 }
 
 /// Starts `rhcd run` on `config` with JSON logs.
