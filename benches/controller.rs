@@ -2,7 +2,7 @@
 //!
 //! `cargo bench --bench controller`; compare medians and ratios within one run.
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 
 #[path = "support/lq_qp.rs"]
 mod lq_qp;
@@ -182,16 +182,22 @@ fn nonlinear(c: &mut Criterion) {
         DdpSolver::new(prob.steps, prob.dynamics.dt(), warm).with_tail(std::sync::Arc::new(tail));
     solver.solve(&prob, &x0, &mut sol, &|| false).unwrap();
     let first = sol.clone();
-    let x_next = first.x[50];
+    // The solver as the daemon leaves it after one plan: previous inputs,
+    // states and feedback gains.
+    let after_first = solver.clone();
+    // One period on, off the prediction by a disturbance-sized error (|δx₀|
+    // reaches 0.34 in the paper's example).
+    let x_next = first.x[50] + nalgebra::SVector::<f64, 5>::from([0.1, -0.1, 0.05, 0.1, -0.1]);
     c.bench_function("ddp_unicycle_warm/N=500", |b| {
-        b.iter(|| {
-            // Re-seed with the same previous plan each time, then solve from
-            // the state one period on.
-            solver.set_previous(&first.u);
-            solver
-                .solve(&prob, black_box(&x_next), &mut sol, &|| false)
-                .unwrap()
-        })
+        b.iter_batched(
+            || (after_first.clone(), first.clone()),
+            |(mut solver, mut out)| {
+                solver
+                    .solve(&prob, black_box(&x_next), &mut out, &|| false)
+                    .unwrap()
+            },
+            BatchSize::LargeInput,
+        )
     });
     let mut gains = Gains::zeros(prob.steps);
     c.bench_function("ne_sweep_unicycle/N=500", |b| {

@@ -59,7 +59,7 @@ rows.append(("wake-up latency p99 (peer: cyclictest, same run)", fmt(lat99), fmt
 rss = final["rss_kib"]
 rows.append(("daemon resident memory", f"{rss / 1024:.1f} MiB", "", "", "≤ 16 MiB", "yes" if rss <= 16 * 1024 else "**no**"))
 warm = median_ns("ddp_unicycle_warm/N=500")
-row("DDP unicycle solve, N=500, warm (shifted plan + terminal-law tail)", warm, None, "≤ 2 ms", warm <= 2e6)
+row("DDP unicycle solve, N=500, warm (shifted plan in closed loop + terminal-law tail)", warm, None, "≤ 2 ms", warm <= 2e6)
 row("DDP unicycle solve, N=500, cold (u = 0)", median_ns("ddp_unicycle_cold/N=500"))
 row("NE sweep on the unicycle, N=500", median_ns("ne_sweep_unicycle/N=500"))
 

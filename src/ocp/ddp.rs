@@ -47,6 +47,8 @@ pub struct DdpSolver<const NX: usize, const NU: usize> {
     k_fb: Vec<SMatrix<f64, NU, NX>>,
     candidate: Solution<NX, NU>,
     previous: Vec<SVector<f64, NU>>,
+    previous_x: Vec<SVector<f64, NX>>,
+    previous_k: Vec<SMatrix<f64, NU, NX>>,
     has_previous: bool,
     tail: Option<TailPolicy<NX, NU>>,
 }
@@ -79,6 +81,8 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
             k_fb: vec![SMatrix::zeros(); steps],
             candidate: Solution::zeros(steps, dt),
             previous: vec![SVector::zeros(); steps],
+            previous_x: vec![SVector::zeros(); steps + 1],
+            previous_k: vec![SMatrix::zeros(); steps],
             has_previous: false,
             tail: None,
         }
@@ -95,9 +99,14 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
         self.has_previous = false;
     }
 
-    /// Makes `u` the previous solution the next solve warm starts from.
-    pub fn set_previous(&mut self, u: &[SVector<f64, NU>]) {
-        self.previous.copy_from_slice(u);
+    /// Makes `sol` the previous solution the next solve warm starts from
+    /// (open loop: no feedback gains along it).
+    pub fn set_previous(&mut self, sol: &Solution<NX, NU>) {
+        self.previous.copy_from_slice(&sol.u);
+        self.previous_x.copy_from_slice(&sol.x);
+        self.previous_k
+            .iter_mut()
+            .for_each(|k| *k = SMatrix::zeros());
         self.has_previous = true;
     }
 
@@ -197,13 +206,18 @@ where
         let n = p.steps;
         assert_eq!(out.steps(), n, "the solution buffer has the problem's N");
         out.dt = p.dynamics.dt();
-        // Initial guess: the previous solution shifted by one sampling period,
-        // its last `shift` steps from the tail policy (or the last input held).
+        // Initial guess: the previous solution shifted by one sampling period
+        // and rolled out in closed loop with its own feedback gains, so that it
+        // follows the new x₀ to first order; its last `shift` steps from the
+        // tail policy (or the last input held).
         let shift = self.settings.warm_shift.filter(|_| self.has_previous);
         out.x[0] = *x0;
         for i in 0..n {
             let u = match shift {
-                Some(s) if i + s < n => self.previous[i + s],
+                Some(s) if i + s < n => {
+                    self.previous[i + s]
+                        + self.previous_k[i + s] * (out.x[i] - self.previous_x[i + s])
+                }
                 Some(_) => match &self.tail {
                     Some(tail) => tail(&out.x[i]),
                     None => self.previous[n - 1],
@@ -262,6 +276,8 @@ where
             return Err(SolveError::NotFinite);
         }
         self.previous.copy_from_slice(&out.u);
+        self.previous_x.copy_from_slice(&out.x);
+        self.previous_k.copy_from_slice(&self.k_fb);
         self.has_previous = true;
         Ok(SolveReport {
             iterations,
