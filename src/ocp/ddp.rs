@@ -244,18 +244,22 @@ where
             }
             let accepted = ALPHAS.iter().find_map(|&alpha| {
                 let c = self.forward(p, out, alpha);
-                (c < cost - 1e-4 * alpha * expected).then_some(c)
+                (c < cost - 1e-4 * alpha * expected).then_some((c, alpha))
             });
             match accepted {
-                Some(c) => {
+                Some((c, alpha)) => {
                     // Swap buffers rather than copy: O(1), and nothing is allocated.
                     std::mem::swap(out, &mut self.candidate);
                     let decrease = cost - c;
                     cost = c;
                     mu = if mu > 1e-6 { mu / 10.0 } else { 0.0 };
-                    // A full step that barely moved the cost: converged, without
+                    // A full Newton step that moved the cost by less than
+                    // √tolerance: convergence is quadratic there, so the next
+                    // expected decrease is below the tolerance — stop without
                     // another backward pass just to confirm it.
-                    if decrease <= self.settings.tolerance * (1.0 + cost.abs()) {
+                    if alpha == 1.0
+                        && decrease <= self.settings.tolerance.sqrt() * (1.0 + cost.abs())
+                    {
                         converged = true;
                         break;
                     }
