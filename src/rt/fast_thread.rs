@@ -49,7 +49,8 @@ impl<const NX: usize, const NU: usize> FastThread<NX, NU> {
         }
     }
 
-    /// Runs until `stop`; returns the component for its final counters.
+    /// Runs until `stop`; returns the component (and its plan buffers) so
+    /// that they are freed by the caller, off the fast thread.
     pub fn run(mut self, stop: &AtomicBool) -> FastLoop<NX, NU> {
         let tpi = self.fast.config().ticks_per_interval;
         let mut extra = ThreadStats::default();

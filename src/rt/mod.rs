@@ -268,6 +268,8 @@ where
         clock::sleep_ns(2_000_000);
     }
     stop.store(true, Ordering::Relaxed);
+    // The fast loop comes back so that its plan buffers are freed here, not
+    // on the fast thread.
     let fast = fast.join().map_err(|_| RtError::Panicked("fast loop"))?;
     plant.join().map_err(|_| RtError::Panicked("plant"))?;
     optimizer
