@@ -167,16 +167,8 @@ impl Model<5, 2> for Unicycle {
             u[1] / self.params.inertia,
         ])
     }
-    fn f_x(&self, s: &SVector<f64, 5>, _: &SVector<f64, 2>) -> SMatrix<f64, 5, 5> {
-        let (sn, c) = s[2].sin_cos();
-        let v = s[3];
-        let mut a = SMatrix::zeros();
-        a[(0, 2)] = -v * sn;
-        a[(0, 3)] = c;
-        a[(1, 2)] = v * c;
-        a[(1, 3)] = sn;
-        a[(2, 4)] = 1.0;
-        a
+    fn f_x(&self, s: &SVector<f64, 5>, u: &SVector<f64, 2>) -> SMatrix<f64, 5, 5> {
+        self.f_and_jacobians(s, u).1
     }
     fn f_u(&self, _: &SVector<f64, 5>, _: &SVector<f64, 2>) -> SMatrix<f64, 5, 2> {
         let mut b = SMatrix::zeros();

@@ -10,6 +10,17 @@ fn rhcd(args: &[&str]) -> Output {
         .unwrap()
 }
 
+/// Runs the binary and checks it succeeded.
+fn rhcd_ok(args: &[&str]) -> Output {
+    let out = rhcd(args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
 fn temp_dir(name: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("rhcd-test-{}-{name}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -21,18 +32,13 @@ fn simulate_writes_one_row_per_tick_and_reports_the_library_cost() {
     let dir = temp_dir("simulate");
     let csv = dir.join("run.csv");
     let cfg = repo_file("config/paper.toml");
-    let out = rhcd(&[
+    let out = rhcd_ok(&[
         "simulate",
         "--config",
         cfg.to_str().unwrap(),
         "--out",
         csv.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
     assert_eq!(lines.next(), Some("t,x1,x2,x3,x4,u1,u2"));
@@ -58,7 +64,7 @@ fn unicycle_csv_has_output_coordinates_then_its_own_states_and_inputs() {
     let dir = temp_dir("unicycle");
     let csv = dir.join("u.csv");
     let cfg = repo_file("config/unicycle.toml");
-    let out = rhcd(&[
+    let out = rhcd_ok(&[
         "simulate",
         "--config",
         cfg.to_str().unwrap(),
@@ -69,11 +75,6 @@ fn unicycle_csv_has_output_coordinates_then_its_own_states_and_inputs() {
         "--out",
         csv.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let text = std::fs::read_to_string(&csv).unwrap();
     assert_eq!(
         text.lines().next(),
@@ -87,18 +88,13 @@ fn unicycle_csv_has_output_coordinates_then_its_own_states_and_inputs() {
 fn figures_writes_four_svgs_and_a_cost_table() {
     let dir = temp_dir("figures");
     let cfg = repo_file("config/paper.toml");
-    let out = rhcd(&[
+    let out = rhcd_ok(&[
         "figures",
         "--config",
         cfg.to_str().unwrap(),
         "--out-dir",
         dir.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     for f in ["fig2_x1.svg", "fig3_x2.svg", "fig4_x3.svg", "fig5_x4.svg"] {
         let svg = std::fs::read_to_string(dir.join(f)).unwrap();
         assert!(svg.starts_with("<svg"), "{f}");
@@ -246,12 +242,7 @@ fn each_config_error_names_its_key_and_value_and_exits_78() {
 #[test]
 fn constrained_simulate_reports_both_costs_and_figures_handle_the_unicycle_configs() {
     let cfg = repo_file("config/unicycle-constrained.toml");
-    let out = rhcd(&["simulate", "--config", cfg.to_str().unwrap()]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = rhcd_ok(&["simulate", "--config", cfg.to_str().unwrap()]);
     let stdout = String::from_utf8(out.stdout).unwrap();
     let value = |prefix: &str| -> f64 {
         stdout
