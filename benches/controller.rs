@@ -7,11 +7,11 @@ use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 #[path = "support/lq_qp.rs"]
 mod lq_qp;
 use nalgebra::SVector;
+use rhcd::build::{design, paper, unicycle};
 use rhcd::config::{Config, raw::Overrides};
-use rhcd::control::{FastLoop, Plan, Request, Strategy};
+use rhcd::control::{FastLoop, Plan, Planner, Request};
 use rhcd::ne::{Gains, correction, sweep};
 use rhcd::ocp::{DdpSettings, DdpSolver, Discretization, RiccatiSolver, Solution, Solver};
-use rhcd::setup;
 use std::hint::black_box;
 use std::path::Path;
 
@@ -30,7 +30,7 @@ fn ocp(c: &mut Criterion) {
     let x0 = SVector::<f64, 4>::from([6.0, 2.0, 5.0, -4.0]);
     for (n, step) in [(100, "step = 0.05"), (500, "step = 0.01")] {
         let cfg = config(step);
-        let prob = setup::problem(&cfg);
+        let prob = paper::problem(&cfg, &design(&cfg).unwrap());
         let mut sol = Solution::zeros(prob.steps, prob.dynamics.dt());
         let mut gains = Gains::zeros(prob.steps);
         c.bench_function(&format!("lq_solve_and_sweep_from_scratch/N={n}"), |b| {
@@ -78,11 +78,11 @@ fn ocp(c: &mut Criterion) {
 
 fn fast_path(c: &mut Criterion) {
     let cfg = config("step = 0.05");
-    let law = setup::paper_loop_config(&cfg, Strategy::Modified, false);
-    let mut opt = setup::optimizer(&cfg, Strategy::Modified, law.clone()).unwrap();
-    let mut plan = Box::new(Plan::new(cfg.ocp.steps, cfg.ocp.step));
+    let law = paper::paper_loop_config(&cfg, &design(&cfg).unwrap());
+    let mut opt = paper::optimizer(&cfg, &design(&cfg).unwrap(), law.clone()).unwrap();
+    let mut plan = Box::new(Plan::new(&cfg.grid));
     let x0 = SVector::<f64, 4>::from([6.0, 2.0, 5.0, -4.0]);
-    let mut fast = FastLoop::new(law.clone(), cfg.ocp.step);
+    let mut fast = FastLoop::new(law.clone());
     let req = Request {
         k: 0,
         tick: 0,
@@ -101,7 +101,7 @@ fn fast_path(c: &mut Criterion) {
     let start = plan.start_tick;
     fast.offer(plan);
     let mut tick = start;
-    let end = start + cfg.ocp.steps as u64 * cfg.control.ticks_per_step - 1;
+    let end = start + cfg.grid.steps as u64 * cfg.grid.ticks_per_step - 1;
     c.bench_function("fast_loop_tick", |b| {
         b.iter(|| {
             let (u, _) = fast.tick(tick, black_box(&x0));
@@ -115,16 +115,16 @@ fn handoff(c: &mut Criterion) {
     // One plan through the daemon's ring, offered, adopted at its start tick,
     // and the retired box back through the return ring.
     let cfg = config("step = 0.05");
-    let law = setup::paper_loop_config(&cfg, Strategy::Modified, false);
-    let mut fast = FastLoop::new(law.clone(), cfg.ocp.step);
+    let law = paper::paper_loop_config(&cfg, &design(&cfg).unwrap());
+    let mut fast = FastLoop::new(law.clone());
     let (mut tx, mut rx) = rtrb::RingBuffer::<Box<Plan<4, 2>>>::new(4);
     let (mut back_tx, mut back_rx) = rtrb::RingBuffer::<Box<Plan<4, 2>>>::new(4);
-    let mut spare = Some(Box::new(Plan::new(cfg.ocp.steps, cfg.ocp.step)));
+    let mut spare = Some(Box::new(Plan::new(&cfg.grid)));
     let x = SVector::<f64, 4>::from([6.0, 2.0, 5.0, -4.0]);
     let mut tick = 0u64;
     c.bench_function("plan_handoff", |b| {
         b.iter(|| {
-            tick += law.ticks_per_interval;
+            tick += law.grid.ticks_per_interval;
             let mut plan = spare.take().unwrap();
             plan.start_tick = tick;
             tx.push(plan).unwrap();
@@ -147,7 +147,7 @@ fn nonlinear(c: &mut Criterion) {
         .unwrap()
         .replace("step = 0.05", "step = 0.01");
     let cfg = Config::parse(&text, "unicycle-nonlinear.toml", &Overrides::default()).unwrap();
-    let prob = setup::unicycle_problem(&cfg);
+    let prob = unicycle::problem(&cfg, &design(&cfg).unwrap());
     let m = prob.cost.model;
     let x0 = m.from_output(
         &nalgebra::Vector4::new(6.0, 2.0, 5.0, -4.0),
@@ -173,7 +173,7 @@ fn nonlinear(c: &mut Criterion) {
         warm_shift: Some(50),
         ..cold
     };
-    let k = cfg.ocp.lqr_gain;
+    let k = design(&cfg).unwrap().lqr_gain;
     let tail = move |x: &nalgebra::SVector<f64, 5>| {
         let u: nalgebra::Vector2<f64> = -(k * m.output(x));
         m.linearizing_input(x, &u)

@@ -10,6 +10,7 @@
 //! virtual time ([`sim`]) or, later, on threads in wall-clock time.
 #![deny(missing_docs)]
 
+pub mod build;
 pub mod config;
 pub mod control;
 pub mod model;
@@ -19,5 +20,6 @@ pub mod plant;
 pub mod report;
 pub mod rng;
 pub mod rt;
-pub mod setup;
+pub mod score;
 pub mod sim;
+pub mod trace;

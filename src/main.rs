@@ -3,11 +3,12 @@
 
 use anyhow::Context;
 use clap::{Parser, Subcommand};
+use rhcd::build::BuildError;
 use rhcd::config::{Config, ConfigError, raw::Overrides};
 use rhcd::control::Strategy;
-use rhcd::report::write_figures;
-use rhcd::rt;
-use rhcd::setup::run_simulation;
+use rhcd::report::{cost_table, simulation_summary, write_figures};
+use rhcd::rt::{self, RtError};
+use rhcd::sim::{self, SimOptions};
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -107,7 +108,7 @@ fn main() -> ExitCode {
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            if let Some(c) = e.downcast_ref::<ConfigError>() {
+            if let Some(c) = config_error(&e) {
                 eprintln!("rhcd: config error: {c}");
                 ExitCode::from(EXIT_CONFIG)
             } else {
@@ -116,6 +117,13 @@ fn main() -> ExitCode {
             }
         }
     }
+}
+
+/// The configuration error behind `e`, if that is what it is.
+fn config_error(e: &anyhow::Error) -> Option<&ConfigError> {
+    e.downcast_ref::<ConfigError>()
+        .or_else(|| e.downcast_ref::<BuildError>()?.config())
+        .or_else(|| e.downcast_ref::<RtError>()?.config())
 }
 
 fn run(cli: Cli) -> anyhow::Result<()> {
@@ -136,14 +144,6 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             ..
         } => {
             let cfg = Config::load(&config, &Overrides::default())?;
-            if cfg.control.strategy == Strategy::Ideal {
-                return Err(ConfigError::Invalid {
-                    key: "control.strategy".into(),
-                    value: "\"ideal\"".into(),
-                    reason: "ideal needs zero computation time and cannot run in real time; use unmodified, modified or feedback".into(),
-                }
-                .into());
-            }
             daemon(&cfg, duration, record)
         }
         Command::Figures {
@@ -151,14 +151,11 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             out_dir,
             duration,
         } => {
-            let cfg = Config::load(
-                &config,
-                &Overrides {
-                    strategy: None,
-                    duration,
-                },
-            )?;
-            figures(&cfg, &out_dir)
+            let overrides = Overrides {
+                strategy: None,
+                duration,
+            };
+            figures(&Config::load(&config, &overrides)?, &out_dir)
         }
     }
 }
@@ -173,17 +170,6 @@ fn daemon(cfg: &Config, duration: Option<f64>, record: Option<PathBuf>) -> anyho
         signal_hook::flag::register_conditional_shutdown(sig, 130, Arc::clone(&stop))?;
         signal_hook::flag::register(sig, Arc::clone(&stop))?;
     }
-    if let Some(d) = duration
-        && !(d.is_finite() && d > 0.0)
-    {
-        return Err(ConfigError::Invalid {
-            key: "--duration".into(),
-            value: d.to_string(),
-            reason: "must be a positive number of seconds".into(),
-        }
-        .into());
-    }
-    tracing::info!(strategy = %cfg.control.strategy, "rhcd starting");
     let opts = rt::RunOptions {
         duration,
         record,
@@ -194,8 +180,8 @@ fn daemon(cfg: &Config, duration: Option<f64>, record: Option<PathBuf>) -> anyho
 }
 
 fn simulate(cfg: &Config, out: Option<&Path>) -> anyhow::Result<()> {
-    let strategy = cfg.control.strategy;
-    let run = run_simulation(cfg, strategy, false)?;
+    let opts = SimOptions::default();
+    let run = sim::run(cfg, &opts)?;
     if let Some(path) = out {
         let file = std::fs::File::create(path)
             .with_context(|| format!("cannot create {}", path.display()))?;
@@ -203,42 +189,8 @@ fn simulate(cfg: &Config, out: Option<&Path>) -> anyhow::Result<()> {
             .write_csv(BufWriter::new(file))
             .with_context(|| format!("cannot write {}", path.display()))?;
     }
-    let s = &run.stats;
-    let final_state: Vec<String> = run
-        .final_state
-        .iter()
-        .map(|(n, v)| format!("{n}={v:.6}"))
-        .collect();
-    println!("strategy: {strategy}");
-    println!(
-        "duration: {} s ({} ticks)",
-        cfg.simulation.duration, s.cycles
-    );
-    println!("closed-loop cost: {:.6}", run.cost);
-    if cfg.bounds.is_some() {
-        // The same run without U, for comparison.
-        let mut free = cfg.clone();
-        free.bounds = None;
-        let unconstrained = run_simulation(&free, strategy, false)?;
-        println!(
-            "closed-loop cost without input bounds: {:.6}",
-            unconstrained.cost
-        );
-    }
-    println!("final state: {}", final_state.join(" "));
-    println!(
-        "deadline misses: {}  late adoptions: {}  fallbacks: {}  solver failures: {}",
-        s.deadline_misses,
-        s.late_adoptions,
-        s.fallbacks,
-        s.solver_failures + run.optimizer_failures
-    );
-    let bh = run.max_disturbance * cfg.control.sampling_period;
-    println!(
-        "max |dx0|: {:.6}  (b*h)^2: {:.6}",
-        s.pred_error_max,
-        bh * bh
-    );
+    let unbounded = sim::run_without_bounds(cfg, &opts)?;
+    print!("{}", simulation_summary(cfg, &run, unbounded.as_ref()));
     Ok(())
 }
 
@@ -246,7 +198,8 @@ fn figures(cfg: &Config, dir: &Path) -> anyhow::Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let mut runs = Vec::new();
     for strategy in Strategy::ALL {
-        runs.push((strategy, run_simulation(cfg, strategy, false)?));
+        let run = sim::run(&cfg.with_strategy(strategy), &SimOptions::default())?;
+        runs.push((strategy, run));
     }
     let plotted: Vec<_> = runs
         .iter()
@@ -257,28 +210,6 @@ fn figures(cfg: &Config, dir: &Path) -> anyhow::Result<()> {
         println!("wrote {}", path.display());
     }
     println!();
-    println!("| strategy   | closed-loop cost | max |x2|, last 5 s | max |x4|, last 5 s |");
-    println!("|------------|------------------|--------------------|--------------------|");
-    for (strategy, run) in &runs {
-        let tail = |c: &str| tail_amplitude(&run.trace, c, 5.0);
-        println!(
-            "| {:<10} | {:>16.4} | {:>18.4} | {:>18.4} |",
-            strategy.name(),
-            run.cost,
-            tail("x2"),
-            tail("x4")
-        );
-    }
+    print!("{}", cost_table(&runs));
     Ok(())
-}
-
-/// max |column| over the last `seconds` of the trace.
-fn tail_amplitude(trace: &rhcd::sim::Trace, column: &str, seconds: f64) -> f64 {
-    let t = trace.column("t").unwrap_or_default();
-    let v = trace.column(column).unwrap_or_default();
-    let end = t.last().copied().unwrap_or(0.0);
-    t.iter()
-        .zip(v)
-        .filter(|(t, _)| **t >= end - seconds)
-        .fold(0.0, |m, (_, v)| m.max(v.abs()))
 }

@@ -3,10 +3,11 @@
 //! message names the key and the value at fault; nothing runs before the whole
 //! file has been validated.
 
+pub mod defaults;
 pub mod raw;
 mod validate;
 
-use crate::control::Strategy;
+use crate::control::{Grid, Strategy};
 use crate::model::UnicycleParams;
 use crate::plant::Disturbance;
 use nalgebra::{SMatrix, Vector4};
@@ -92,40 +93,22 @@ pub enum TerminalKind {
     Care,
 }
 
-/// The optimal control problem.
+/// The optimal control problem's weights (its grid is [`Config::grid`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OcpSpec {
-    /// T in seconds.
-    pub horizon: f64,
-    /// Δ in seconds.
-    pub step: f64,
-    /// N = T/Δ.
-    pub steps: usize,
     /// Q.
     pub q: SMatrix<f64, 4, 4>,
     /// R.
     pub r: SMatrix<f64, 2, 2>,
-    /// How P was chosen.
+    /// How P is chosen (computed by [`crate::build::design`]).
     pub terminal: TerminalKind,
-    /// P.
-    pub p: SMatrix<f64, 4, 4>,
-    /// The LQR gain K (u = −Kx): the terminal law of the fallback.
-    pub lqr_gain: SMatrix<f64, 2, 4>,
 }
 
-/// The controller's timing and strategy.
+/// The controller's strategy and deadline ladder (its timing is [`Config::grid`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ControlSpec {
     /// The strategy.
     pub strategy: Strategy,
-    /// h in seconds.
-    pub sampling_period: f64,
-    /// The fast-loop period in seconds.
-    pub tick: f64,
-    /// Δ / tick.
-    pub ticks_per_step: u64,
-    /// h / tick.
-    pub ticks_per_interval: u64,
     /// Consecutive deadline misses before the terminal law takes over (0: none).
     pub max_consecutive_misses: u32,
 }
@@ -135,7 +118,7 @@ pub struct ControlSpec {
 pub struct SimulationSpec {
     /// Seconds to simulate.
     pub duration: f64,
-    /// duration / tick.
+    /// duration / tick period, rounded.
     pub duration_ticks: u64,
     /// Extra ticks of plan delay (deadline tests).
     pub plan_delay_ticks: u64,
@@ -231,7 +214,9 @@ pub struct Config {
     pub plant: PlantSpec,
     /// The disturbance g.
     pub disturbance: Disturbance,
-    /// The OCP.
+    /// The time grid: tick period, grid step, sampling period, horizon.
+    pub grid: Grid,
+    /// The OCP's weights.
     pub ocp: OcpSpec,
     /// The controller.
     pub control: ControlSpec,
@@ -248,6 +233,13 @@ pub struct Config {
 }
 
 impl Config {
+    /// The same configuration with another strategy (for comparing them).
+    pub fn with_strategy(&self, strategy: Strategy) -> Self {
+        let mut cfg = self.clone();
+        cfg.control.strategy = strategy;
+        cfg
+    }
+
     /// Reads, parses and validates the file at `path`.
     pub fn load(path: &Path, overrides: &raw::Overrides) -> Result<Self, ConfigError> {
         let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
@@ -264,7 +256,10 @@ impl Config {
         overrides: &raw::Overrides,
     ) -> Result<Self, ConfigError> {
         let mut raw = raw::parse(text, origin)?;
-        overrides.apply(&mut raw);
+        overrides.apply(&mut raw)?;
         validate::validate(&raw)
     }
 }
+
+#[cfg(test)]
+mod tests;

@@ -1,199 +1,337 @@
-//! The configuration file as written: serde structs that refuse unknown keys.
+//! The configuration file as written: serde structs that refuse unknown keys,
+//! with each `kind` a serde enum tagged by that key (so a key that does not
+//! apply to the chosen kind is an unknown key) and every default taken from
+//! [`super::defaults`].
 
 use super::ConfigError;
+use super::defaults as d;
+use crate::control::Strategy;
 use serde::Deserialize;
 
 /// The whole file.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
-#[allow(missing_docs)]
 pub struct RawConfig {
+    /// `[model]`.
     #[serde(default)]
     pub model: RawModel,
+    /// `[plant]`.
     pub plant: RawPlant,
+    /// `[disturbance]`.
     #[serde(default)]
     pub disturbance: RawDisturbance,
+    /// `[ocp]`.
     pub ocp: RawOcp,
+    /// `[control]`.
     pub control: RawControl,
+    /// `[simulation]`.
     #[serde(default)]
     pub simulation: RawSimulation,
+    /// `[reference]`.
     #[serde(default)]
     pub reference: RawReference,
+    /// `[realtime]`.
     #[serde(default)]
     pub realtime: RawRealtime,
+    /// `[faults]`.
     #[serde(default)]
     pub faults: RawFaults,
+    /// `[report]`.
     #[serde(default)]
     pub report: RawReport,
 }
 
-/// `[reference]`: set points visited in turn.
-#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-#[allow(missing_docs)]
-pub struct RawReference {
-    pub waypoints: Option<Vec<Vec<f64>>>,
-    pub dwell: Option<f64>,
-}
-
-/// `[realtime]`: thread placement and OS real-time features (`run` only).
-#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-#[allow(missing_docs)]
-pub struct RawRealtime {
-    pub pin: Option<bool>,
-    pub fast_core: Option<usize>,
-    pub plant_core: Option<usize>,
-    pub optimizer_core: Option<usize>,
-    pub fast_priority: Option<i32>,
-    pub plant_priority: Option<i32>,
-    pub optimizer_priority: Option<i32>,
-    pub mlockall: Option<bool>,
-    pub spin_us: Option<f64>,
-    pub timer_slack_ns: Option<u64>,
-}
-
-/// `[faults]`: injected faults (`run` only), active for t in [start, stop).
-#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-#[allow(missing_docs)]
-pub struct RawFaults {
-    pub solver_delay_ms: Option<f64>,
-    pub solver_jitter_ms: Option<f64>,
-    pub spike_every: Option<u64>,
-    pub spike_ms: Option<f64>,
-    pub failure_rate: Option<f64>,
-    pub nan_rate: Option<f64>,
-    pub sensor_dropout_rate: Option<f64>,
-    pub start: Option<f64>,
-    pub stop: Option<f64>,
-    pub seed: Option<u64>,
-}
-
-/// `[report]`.
-#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-#[allow(missing_docs)]
-pub struct RawReport {
-    pub summary_interval: Option<f64>,
-}
-
 /// `[model]`: what the controller plans on.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum RawModel {
+    /// The output point as a double integrator (eq. 20): the paper's controller.
+    #[default]
+    DoubleIntegrator,
+    /// The unicycle itself.
+    Unicycle,
+}
+
+/// `[plant]`: the simulated plant; the unicycle's keys exist only for it.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[allow(missing_docs)] // the fields are the keys the README's table documents
+pub enum RawPlant {
+    /// Eq. 22.
+    DoubleIntegrator {
+        initial_state: Vec<f64>,
+        #[serde(default = "substeps")]
+        substeps: u32,
+    },
+    /// Eqs. 18-19.
+    Unicycle {
+        initial_state: Vec<f64>,
+        #[serde(default = "substeps")]
+        substeps: u32,
+        theta0: f64,
+        mass: f64,
+        inertia: f64,
+        la: f64,
+    },
+}
+
+fn substeps() -> u32 {
+    d::SUBSTEPS
+}
+
+/// `[disturbance]`: which keys exist depends on `kind`.
 #[derive(Clone, Debug, Default, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-#[allow(missing_docs)]
-pub struct RawModel {
-    pub kind: Option<String>,
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[allow(missing_docs)] // the fields are the keys the README's table documents
+pub enum RawDisturbance {
+    /// No disturbance.
+    #[default]
+    None,
+    /// The paper's a·(sin(t x1), sin(t x3)).
+    Paper {
+        #[serde(default = "paper_amplitude")]
+        amplitude: f64,
+    },
+    /// A constant acceleration.
+    Constant { accel: Vec<f64> },
+    /// A sinusoid.
+    Sine {
+        amplitude: f64,
+        frequency: f64,
+        #[serde(default = "sine_phase")]
+        phase: f64,
+    },
+    /// Random gusts.
+    Gust {
+        std: f64,
+        hold: f64,
+        #[serde(default = "gust_seed")]
+        seed: u64,
+    },
 }
 
-/// `[plant]`.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-#[allow(missing_docs)]
-pub struct RawPlant {
-    pub kind: String,
-    pub initial_state: Vec<f64>,
-    pub substeps: Option<u32>,
-    pub theta0: Option<f64>,
-    pub mass: Option<f64>,
-    pub inertia: Option<f64>,
-    pub la: Option<f64>,
+fn paper_amplitude() -> f64 {
+    d::PAPER_AMPLITUDE
 }
-
-/// `[disturbance]`; which keys apply depends on `kind`.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-#[allow(missing_docs)]
-pub struct RawDisturbance {
-    pub kind: String,
-    pub amplitude: Option<f64>,
-    pub accel: Option<Vec<f64>>,
-    pub frequency: Option<f64>,
-    pub phase: Option<f64>,
-    pub std: Option<f64>,
-    pub hold: Option<f64>,
-    pub seed: Option<u64>,
+fn sine_phase() -> f64 {
+    d::SINE_PHASE
 }
-
-impl Default for RawDisturbance {
-    fn default() -> Self {
-        Self {
-            kind: "none".into(),
-            amplitude: None,
-            accel: None,
-            frequency: None,
-            phase: None,
-            std: None,
-            hold: None,
-            seed: None,
-        }
-    }
+fn gust_seed() -> u64 {
+    d::GUST_SEED
 }
 
 /// `[ocp]`.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
-#[allow(missing_docs)]
 pub struct RawOcp {
+    /// T, seconds.
     pub horizon: f64,
+    /// Δ, seconds.
     pub step: f64,
-    /// A list (the diagonal) or a list of rows.
+    /// Q: a list (the diagonal) or a list of rows.
     pub q: toml::Value,
-    /// A list (the diagonal) or a list of rows.
+    /// R: a list (the diagonal) or a list of rows.
     pub r: toml::Value,
+    /// `[ocp.terminal]`.
     pub terminal: RawTerminal,
 }
 
-/// `[ocp.terminal]`.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-#[allow(missing_docs)]
-pub struct RawTerminal {
-    pub kind: String,
-    pub kappa: Option<f64>,
+/// `[ocp.terminal]`: how P is chosen.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum RawTerminal {
+    /// Chen & Allgöwer's Lyapunov equation with margin κ.
+    ChenAllgower {
+        /// κ.
+        kappa: f64,
+    },
+    /// The CARE solution.
+    Care,
 }
 
 /// `[control]`.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
-#[allow(missing_docs)]
 pub struct RawControl {
-    pub strategy: String,
+    /// The strategy.
+    pub strategy: Strategy,
+    /// h, seconds.
     pub sampling_period: f64,
-    pub tick: Option<f64>,
-    pub max_consecutive_misses: Option<u32>,
+    /// The tick period, seconds.
+    #[serde(default = "tick")]
+    pub tick: f64,
+    /// Boundaries without a new plan before the terminal law (0: none).
+    #[serde(default = "max_consecutive_misses")]
+    pub max_consecutive_misses: u32,
+    /// Lower input bounds.
     pub input_min: Option<Vec<f64>>,
+    /// Upper input bounds.
     pub input_max: Option<Vec<f64>>,
 }
 
+fn tick() -> f64 {
+    d::TICK
+}
+fn max_consecutive_misses() -> u32 {
+    d::MAX_CONSECUTIVE_MISSES
+}
+
 /// `[simulation]`.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawSimulation {
+    /// Seconds to simulate.
+    pub duration: f64,
+    /// Extra ticks between a plan's start and its delivery.
+    pub plan_delay_ticks: u64,
+}
+
+impl Default for RawSimulation {
+    fn default() -> Self {
+        Self {
+            duration: d::DURATION,
+            plan_delay_ticks: d::PLAN_DELAY_TICKS,
+        }
+    }
+}
+
+/// `[reference]`: set points visited in turn.
 #[derive(Clone, Debug, Default, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
-#[allow(missing_docs)]
-pub struct RawSimulation {
-    pub duration: Option<f64>,
-    pub plan_delay_ticks: Option<u64>,
+pub struct RawReference {
+    /// [pₓ, p_y] pairs.
+    pub waypoints: Option<Vec<Vec<f64>>>,
+    /// Seconds at each.
+    pub dwell: Option<f64>,
+}
+
+/// `[realtime]`: thread placement and OS real-time features (`run` only).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+#[allow(missing_docs)] // the fields are the keys the README's table documents
+pub struct RawRealtime {
+    pub pin: bool,
+    pub fast_core: usize,
+    pub plant_core: usize,
+    pub optimizer_core: usize,
+    pub fast_priority: i32,
+    pub plant_priority: i32,
+    pub optimizer_priority: i32,
+    pub mlockall: bool,
+    pub spin_us: f64,
+    pub timer_slack_ns: u64,
+}
+
+impl Default for RawRealtime {
+    fn default() -> Self {
+        Self {
+            pin: d::PIN,
+            fast_core: d::FAST_CORE,
+            plant_core: d::PLANT_CORE,
+            optimizer_core: d::OPTIMIZER_CORE,
+            fast_priority: d::FAST_PRIORITY,
+            plant_priority: d::PLANT_PRIORITY,
+            optimizer_priority: d::OPTIMIZER_PRIORITY,
+            mlockall: d::MLOCKALL,
+            spin_us: d::SPIN_US,
+            timer_slack_ns: d::TIMER_SLACK_NS,
+        }
+    }
+}
+
+/// `[faults]`: injected faults (`run` only), active for t in [start, stop).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+#[allow(missing_docs)] // the fields are the keys the README's table documents
+pub struct RawFaults {
+    pub solver_delay_ms: f64,
+    pub solver_jitter_ms: f64,
+    pub spike_every: u64,
+    pub spike_ms: f64,
+    pub failure_rate: f64,
+    pub nan_rate: f64,
+    pub sensor_dropout_rate: f64,
+    pub start: f64,
+    pub stop: f64,
+    pub seed: u64,
+}
+
+impl Default for RawFaults {
+    fn default() -> Self {
+        Self {
+            solver_delay_ms: d::NO_FAULT,
+            solver_jitter_ms: d::NO_FAULT,
+            spike_every: d::NO_FAULT as u64,
+            spike_ms: d::NO_FAULT,
+            failure_rate: d::NO_FAULT,
+            nan_rate: d::NO_FAULT,
+            sensor_dropout_rate: d::NO_FAULT,
+            start: d::NO_FAULT,
+            stop: d::FAULTS_STOP,
+            seed: d::FAULTS_SEED,
+        }
+    }
+}
+
+/// `[report]`.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawReport {
+    /// Seconds between periodic summaries.
+    pub summary_interval: f64,
+}
+
+impl Default for RawReport {
+    fn default() -> Self {
+        Self {
+            summary_interval: d::SUMMARY_INTERVAL,
+        }
+    }
 }
 
 /// Values from the command line that replace the file's before validation, so
 /// that they are checked (and named in errors) like the file's own.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Overrides {
-    /// `control.strategy`.
+    /// `control.strategy`, as typed.
     pub strategy: Option<String>,
     /// `simulation.duration`.
     pub duration: Option<f64>,
 }
 
 impl Overrides {
-    /// Writes the overrides into `raw`.
-    pub fn apply(&self, raw: &mut RawConfig) {
+    /// Writes the overrides into `raw`; a strategy that is not one is refused
+    /// like the file's own.
+    pub fn apply(&self, raw: &mut RawConfig) -> Result<(), ConfigError> {
         if let Some(s) = &self.strategy {
-            raw.control.strategy = s.clone();
+            raw.control.strategy = s.parse().map_err(|_| unknown_kind("control.strategy", s))?;
         }
         if let Some(d) = self.duration {
-            raw.simulation.duration = Some(d);
+            raw.simulation.duration = d;
         }
+        Ok(())
+    }
+}
+
+/// What a `kind` (or the strategy) at `key` names, and the names it accepts.
+fn kinds(key: &str) -> Option<(&'static str, &'static str)> {
+    Some(match key {
+        "model.kind" => ("model", "double_integrator or unicycle"),
+        "plant.kind" => ("plant", "double_integrator or unicycle"),
+        "disturbance.kind" => ("disturbance", "none, paper, constant, sine or gust"),
+        "ocp.terminal.kind" => ("terminal cost", "chen_allgower or care"),
+        "control.strategy" => ("strategy", "ideal, unmodified, modified or feedback"),
+        _ => return None,
+    })
+}
+
+/// The one-line error for an unknown name at `key`.
+fn unknown_kind(key: &str, value: &str) -> ConfigError {
+    let (noun, expected) = kinds(key).unwrap_or(("value", "see the README"));
+    ConfigError::Invalid {
+        key: key.into(),
+        value: format!("{value:?}"),
+        reason: format!("unknown {noun} (expected {expected})"),
     }
 }
 
@@ -223,6 +361,17 @@ pub fn parse(text: &str, origin: &str) -> Result<RawConfig, ConfigError> {
     serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
         let inner = e.into_inner();
+        let message = one_line(inner.message());
+        // An unknown kind is named like any other bad value.
+        let variant = message
+            .strip_prefix("unknown variant `")
+            .and_then(|m| m.split_once('`'))
+            .map(|(v, _)| v);
+        if let Some(v) = variant
+            && kinds(&path).is_some()
+        {
+            return unknown_kind(&path, v);
+        }
         let key = if path == "." {
             String::new()
         } else {
@@ -230,7 +379,7 @@ pub fn parse(text: &str, origin: &str) -> Result<RawConfig, ConfigError> {
         };
         ConfigError::Parse {
             location: format!("{}{key}", located(&inner)),
-            message: one_line(inner.message()),
+            message,
         }
     })
 }

@@ -1,11 +1,13 @@
-//! Raw config → typed [`Config`], refusing every inconsistent value.
+//! Raw config → typed [`Config`], refusing every out-of-range or
+//! inconsistent value: each value is accepted as written or refused with one
+//! line naming its key; nothing is coerced. Which keys exist for which `kind`
+//! is already settled by the raw structs.
 
 use super::raw::{
-    RawConfig, RawDisturbance, RawFaults, RawOcp, RawPlant, RawRealtime, RawReference,
+    RawConfig, RawControl, RawDisturbance, RawFaults, RawModel, RawOcp, RawPlant, RawRealtime,
+    RawReference, RawTerminal,
 };
 use super::*;
-use crate::model::{DoubleIntegrator, LinearModel};
-use crate::ocp::terminal::{self, TerminalError};
 use nalgebra::{SMatrix, Vector2, Vector4};
 use std::fmt::Display;
 
@@ -77,71 +79,67 @@ fn spd_matrix<const N: usize>(
     Ok(m)
 }
 
-fn plant(p: &RawPlant) -> Result<PlantSpec, ConfigError> {
-    let x0: [f64; 4] = p.initial_state.as_slice().try_into().map_err(|_| {
-        invalid(
-            "plant.initial_state",
-            format!("{:?}", p.initial_state),
-            "expected 4 numbers (x1, x2, x3, x4)",
-        )
-    })?;
-    if !x0.iter().all(|v| v.is_finite()) {
-        return Err(invalid(
-            "plant.initial_state",
-            format!("{x0:?}"),
-            "must be finite",
-        ));
+/// `n` finite numbers at `key`, or the one-line error naming `what` they are.
+fn numbers<const N: usize>(key: &str, v: &[f64], what: &str) -> Result<[f64; N], ConfigError> {
+    v.try_into()
+        .ok()
+        .filter(|a: &[f64; N]| a.iter().all(|x| x.is_finite()))
+        .ok_or_else(|| {
+            invalid(
+                key,
+                format!("{v:?}"),
+                format!("expected {N} finite numbers ({what})"),
+            )
+        })
+}
+
+fn finite(key: &str, v: f64) -> Result<f64, ConfigError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(invalid(key, v, "must be finite"))
     }
-    let unicycle_keys = [
-        ("theta0", p.theta0),
-        ("mass", p.mass),
-        ("inertia", p.inertia),
-        ("la", p.la),
-    ];
-    let kind = match p.kind.as_str() {
-        "double_integrator" => {
-            if let Some((k, v)) = unicycle_keys.iter().find(|(_, v)| v.is_some()) {
-                let v = v.expect("found");
-                return Err(invalid(
-                    &format!("plant.{k}"),
-                    v,
-                    "only applies to kind = \"unicycle\"",
-                ));
-            }
-            PlantKind::DoubleIntegrator
-        }
-        "unicycle" => {
-            let need = |k: &str, v: Option<f64>| {
-                v.ok_or_else(|| {
-                    invalid(
-                        &format!("plant.{k}"),
-                        "(missing)",
-                        "required for kind = \"unicycle\"",
-                    )
-                })
-            };
-            let theta0 = need("theta0", p.theta0)?;
-            if !theta0.is_finite() {
-                return Err(invalid("plant.theta0", theta0, "must be finite"));
-            }
+}
+
+fn non_negative(key: &str, v: f64, unit: &str) -> Result<f64, ConfigError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(invalid(
+            key,
+            v,
+            format!("must be a non-negative number{unit}"),
+        ))
+    }
+}
+
+fn plant(p: &RawPlant) -> Result<PlantSpec, ConfigError> {
+    let (initial_state, substeps, kind) = match p {
+        RawPlant::DoubleIntegrator {
+            initial_state,
+            substeps,
+        } => (initial_state, *substeps, PlantKind::DoubleIntegrator),
+        RawPlant::Unicycle {
+            initial_state,
+            substeps,
+            theta0,
+            mass,
+            inertia,
+            la,
+        } => (
+            initial_state,
+            *substeps,
             PlantKind::Unicycle {
                 params: UnicycleParams {
-                    mass: positive("plant.mass", need("mass", p.mass)?)?,
-                    inertia: positive("plant.inertia", need("inertia", p.inertia)?)?,
-                    la: positive("plant.la", need("la", p.la)?)?,
+                    mass: positive("plant.mass", *mass)?,
+                    inertia: positive("plant.inertia", *inertia)?,
+                    la: positive("plant.la", *la)?,
                 },
-                theta0,
-            }
-        }
-        other => {
-            return Err(invalid(
-                "plant.kind",
-                format!("{other:?}"),
-                "unknown plant (expected double_integrator or unicycle)",
-            ));
-        }
+                theta0: finite("plant.theta0", *theta0)?,
+            },
+        ),
     };
-    let substeps = p.substeps.unwrap_or(1);
+    let x0 = numbers::<4>("plant.initial_state", initial_state, "x1, x2, x3, x4")?;
     if substeps == 0 {
         return Err(invalid("plant.substeps", 0, "must be at least 1"));
     }
@@ -153,111 +151,47 @@ fn plant(p: &RawPlant) -> Result<PlantSpec, ConfigError> {
 }
 
 fn disturbance(d: &RawDisturbance) -> Result<Disturbance, ConfigError> {
-    let given = [
-        ("amplitude", d.amplitude.is_some()),
-        ("accel", d.accel.is_some()),
-        ("frequency", d.frequency.is_some()),
-        ("phase", d.phase.is_some()),
-        ("std", d.std.is_some()),
-        ("hold", d.hold.is_some()),
-        ("seed", d.seed.is_some()),
-    ];
-    let allowed: &[&str] = match d.kind.as_str() {
-        "none" => &[],
-        "paper" => &["amplitude"],
-        "constant" => &["accel"],
-        "sine" => &["amplitude", "frequency", "phase"],
-        "gust" => &["std", "hold", "seed"],
-        other => {
-            return Err(invalid(
-                "disturbance.kind",
-                format!("{other:?}"),
-                "unknown disturbance (expected none, paper, constant, sine or gust)",
-            ));
-        }
-    };
-    if let Some((k, _)) = given.iter().find(|(k, set)| *set && !allowed.contains(k)) {
-        return Err(invalid(
-            &format!("disturbance.{k}"),
-            "(set)",
-            format!("does not apply to kind = {:?}", d.kind),
-        ));
-    }
-    let finite = |key: &str, v: f64| {
-        if v.is_finite() {
-            Ok(v)
-        } else {
-            Err(invalid(key, v, "must be finite"))
-        }
-    };
-    let need = |key: &str, v: Option<f64>| {
-        v.ok_or_else(|| {
-            invalid(
-                key,
-                "(missing)",
-                format!("required for kind = {:?}", d.kind),
-            )
-        })
-    };
-    Ok(match d.kind.as_str() {
-        "none" => Disturbance::None,
-        "paper" => Disturbance::Paper {
-            amplitude: finite("disturbance.amplitude", d.amplitude.unwrap_or(0.5))?,
+    Ok(match d {
+        RawDisturbance::None => Disturbance::None,
+        RawDisturbance::Paper { amplitude } => Disturbance::Paper {
+            amplitude: finite("disturbance.amplitude", *amplitude)?,
         },
-        "constant" => {
-            let a = d.accel.clone().ok_or_else(|| {
-                invalid(
-                    "disturbance.accel",
-                    "(missing)",
-                    "required for kind = \"constant\"",
-                )
-            })?;
-            let a: [f64; 2] = a
-                .as_slice()
-                .try_into()
-                .ok()
-                .filter(|a: &[f64; 2]| a.iter().all(|v| v.is_finite()))
-                .ok_or_else(|| {
-                    invalid(
-                        "disturbance.accel",
-                        format!("{a:?}"),
-                        "expected 2 finite numbers (ax, ay)",
-                    )
-                })?;
-            Disturbance::Constant {
-                accel: Vector2::from(a),
-            }
-        }
-        "sine" => Disturbance::Sine {
-            amplitude: finite(
-                "disturbance.amplitude",
-                need("disturbance.amplitude", d.amplitude)?,
-            )?,
-            frequency: positive(
-                "disturbance.frequency",
-                need("disturbance.frequency", d.frequency)?,
-            )?,
-            phase: finite("disturbance.phase", d.phase.unwrap_or(0.0))?,
+        RawDisturbance::Constant { accel } => Disturbance::Constant {
+            accel: Vector2::from(numbers::<2>("disturbance.accel", accel, "ax, ay")?),
         },
-        _ => {
-            let std = need("disturbance.std", d.std)?;
-            if !(std.is_finite() && std >= 0.0) {
-                return Err(invalid(
-                    "disturbance.std",
-                    std,
-                    "must be a non-negative number",
-                ));
-            }
-            Disturbance::Gust {
-                std,
-                hold: positive("disturbance.hold", need("disturbance.hold", d.hold)?)?,
-                seed: d.seed.unwrap_or(0),
-            }
-        }
+        RawDisturbance::Sine {
+            amplitude,
+            frequency,
+            phase,
+        } => Disturbance::Sine {
+            amplitude: finite("disturbance.amplitude", *amplitude)?,
+            frequency: positive("disturbance.frequency", *frequency)?,
+            phase: finite("disturbance.phase", *phase)?,
+        },
+        RawDisturbance::Gust { std, hold, seed } => Disturbance::Gust {
+            std: non_negative("disturbance.std", *std, "")?,
+            hold: positive("disturbance.hold", *hold)?,
+            seed: *seed,
+        },
     })
 }
 
 fn ocp(o: &RawOcp) -> Result<OcpSpec, ConfigError> {
+    let terminal = match o.terminal {
+        RawTerminal::Care => TerminalKind::Care,
+        RawTerminal::ChenAllgower { kappa } => TerminalKind::ChenAllgower {
+            kappa: finite("ocp.terminal.kappa", kappa)?,
+        },
+    };
+    Ok(OcpSpec {
+        q: spd_matrix::<4>("ocp.q", &o.q)?,
+        r: spd_matrix::<2>("ocp.r", &o.r)?,
+        terminal,
+    })
+}
+
+/// T, Δ, h and the tick, each a whole multiple of the next.
+fn grid(o: &RawOcp, c: &RawControl) -> Result<Grid, ConfigError> {
     let horizon = positive("ocp.horizon", o.horizon)?;
     let step = positive("ocp.step", o.step)?;
     if step > horizon {
@@ -268,67 +202,33 @@ fn ocp(o: &RawOcp) -> Result<OcpSpec, ConfigError> {
         ));
     }
     let steps = ratio("ocp.horizon", horizon, step, "ocp.step")? as usize;
-    let q = spd_matrix::<4>("ocp.q", &o.q)?;
-    let r = spd_matrix::<2>("ocp.r", &o.r)?;
-    let model = DoubleIntegrator;
-    let (a, b) = (model.a(), model.b());
-    let care = terminal::care(&a, &b, &q, &r).map_err(|e| invalid("ocp.q", &o.q, e.to_string()))?;
-    let lqr_gain = terminal::lqr_gain(&b, &r, &care);
-    let (kind, p) = match o.terminal.kind.as_str() {
-        "care" => {
-            if let Some(k) = o.terminal.kappa {
-                return Err(invalid(
-                    "ocp.terminal.kappa",
-                    k,
-                    "only applies to kind = \"chen_allgower\"",
-                ));
-            }
-            (TerminalKind::Care, care)
-        }
-        "chen_allgower" => {
-            let kappa = o.terminal.kappa.ok_or_else(|| {
-                invalid(
-                    "ocp.terminal.kappa",
-                    "(missing)",
-                    "required for kind = \"chen_allgower\"",
-                )
-            })?;
-            let p = terminal::chen_allgower(&a, &b, &q, &r, kappa).map_err(|e| match e {
-                TerminalError::KappaOutOfRange { bound, .. } => invalid(
-                    "ocp.terminal.kappa",
-                    kappa,
-                    format!("out of range: need 0 <= kappa < -max Re eig(A - BK) = {bound:.6}"),
-                ),
-                other => invalid("ocp.terminal.kappa", kappa, other.to_string()),
-            })?;
-            (TerminalKind::ChenAllgower { kappa }, p)
-        }
-        other => {
-            return Err(invalid(
-                "ocp.terminal.kind",
-                format!("{other:?}"),
-                "unknown terminal cost (expected chen_allgower or care)",
-            ));
-        }
-    };
-    Ok(OcpSpec {
+    let h = positive("control.sampling_period", c.sampling_period)?;
+    if h > horizon {
+        return Err(invalid(
+            "control.sampling_period",
+            h,
+            format!("must not exceed ocp.horizon = {horizon}"),
+        ));
+    }
+    ratio("control.sampling_period", h, step, "ocp.step")?;
+    let tick = positive("control.tick", c.tick)?;
+    Ok(Grid {
+        tick_period: tick,
+        grid_step: step,
+        sampling_period: h,
         horizon,
-        step,
+        ticks_per_step: ratio("ocp.step", step, tick, "control.tick")?,
+        ticks_per_interval: ratio("control.sampling_period", h, tick, "control.tick")?,
         steps,
-        q,
-        r,
-        terminal: kind,
-        p,
-        lqr_gain,
     })
 }
 
 /// Validates a whole raw config.
 pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
     let plant = plant(&raw.plant)?;
-    let model = match raw.model.kind.as_deref().unwrap_or("double_integrator") {
-        "double_integrator" => ModelKind::DoubleIntegrator,
-        "unicycle" => {
+    let model = match raw.model {
+        RawModel::DoubleIntegrator => ModelKind::DoubleIntegrator,
+        RawModel::Unicycle => {
             if !matches!(plant.kind, PlantKind::Unicycle { .. }) {
                 return Err(invalid(
                     "model.kind",
@@ -338,89 +238,39 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
             }
             ModelKind::Unicycle
         }
-        other => {
-            return Err(invalid(
-                "model.kind",
-                format!("{other:?}"),
-                "unknown model (expected double_integrator or unicycle)",
-            ));
-        }
     };
-    let bounds = bounds(&raw.control)?;
-    let disturbance = disturbance(&raw.disturbance)?;
-    let ocp = ocp(&raw.ocp)?;
-    let c = &raw.control;
-    let strategy: Strategy = c
-        .strategy
-        .parse()
-        .map_err(|e: crate::control::UnknownStrategy| {
-            invalid(
-                "control.strategy",
-                format!("{:?}", c.strategy),
-                e.to_string(),
-            )
-        })?;
-    let h = positive("control.sampling_period", c.sampling_period)?;
-    if h > ocp.horizon {
-        return Err(invalid(
-            "control.sampling_period",
-            h,
-            format!("must not exceed ocp.horizon = {}", ocp.horizon),
-        ));
-    }
-    ratio("control.sampling_period", h, ocp.step, "ocp.step")?;
-    let tick = positive("control.tick", c.tick.unwrap_or(0.001))?;
-    let ticks_per_step = ratio("ocp.step", ocp.step, tick, "control.tick")?;
-    let ticks_per_interval = ratio("control.sampling_period", h, tick, "control.tick")?;
+    let grid = grid(&raw.ocp, &raw.control)?;
     let s = &raw.simulation;
-    let duration = positive("simulation.duration", s.duration.unwrap_or(20.0))?;
-    let duration_ticks = (duration / tick).round() as u64;
+    let duration = positive("simulation.duration", s.duration)?;
     Ok(Config {
         model,
-        bounds,
+        bounds: bounds(&raw.control)?,
         plant,
-        disturbance,
-        ocp,
+        disturbance: disturbance(&raw.disturbance)?,
+        grid,
+        ocp: ocp(&raw.ocp)?,
         control: ControlSpec {
-            strategy,
-            sampling_period: h,
-            tick,
-            ticks_per_step,
-            ticks_per_interval,
-            max_consecutive_misses: c.max_consecutive_misses.unwrap_or(3),
+            strategy: raw.control.strategy,
+            max_consecutive_misses: raw.control.max_consecutive_misses,
         },
         simulation: SimulationSpec {
             duration,
-            duration_ticks,
-            plan_delay_ticks: s.plan_delay_ticks.unwrap_or(0),
+            duration_ticks: (duration / grid.tick_period).round() as u64,
+            plan_delay_ticks: s.plan_delay_ticks,
         },
         reference: reference(&raw.reference)?,
         realtime: realtime(&raw.realtime)?,
         faults: faults(&raw.faults)?,
-        summary_interval: positive(
-            "report.summary_interval",
-            raw.report.summary_interval.unwrap_or(10.0),
-        )?,
+        summary_interval: positive("report.summary_interval", raw.report.summary_interval)?,
     })
 }
 
-fn bounds(c: &super::raw::RawControl) -> Result<Option<crate::ocp::InputBounds<2>>, ConfigError> {
-    let pair = |key: &str, v: &Vec<f64>| -> Result<Vector2<f64>, ConfigError> {
-        let a: [f64; 2] = v
-            .as_slice()
-            .try_into()
-            .ok()
-            .filter(|a: &[f64; 2]| a.iter().all(|x| x.is_finite()))
-            .ok_or_else(|| invalid(key, format!("{v:?}"), "expected 2 finite numbers"))?;
-        Ok(Vector2::from(a))
-    };
+fn bounds(c: &RawControl) -> Result<Option<crate::ocp::InputBounds<2>>, ConfigError> {
     match (&c.input_min, &c.input_max) {
         (None, None) => Ok(None),
         (Some(lo), Some(hi)) => {
-            let (lo_v, hi_v) = (
-                pair("control.input_min", lo)?,
-                pair("control.input_max", hi)?,
-            );
+            let lo_v = Vector2::from(numbers::<2>("control.input_min", lo, "one per input")?);
+            let hi_v = Vector2::from(numbers::<2>("control.input_max", hi, "one per input")?);
             if (0..2).any(|i| lo_v[i] >= hi_v[i]) {
                 return Err(invalid(
                     "control.input_max",
@@ -455,19 +305,7 @@ fn reference(r: &RawReference) -> Result<ReferenceSpec, ConfigError> {
     let mut waypoints = Vec::with_capacity(raw.len());
     for (i, p) in raw.iter().enumerate() {
         let key = format!("reference.waypoints[{i}]");
-        let p: [f64; 2] = p
-            .as_slice()
-            .try_into()
-            .ok()
-            .filter(|p: &[f64; 2]| p.iter().all(|v| v.is_finite()))
-            .ok_or_else(|| {
-                invalid(
-                    &key,
-                    format!("{p:?}"),
-                    "expected 2 finite numbers (p_x, p_y)",
-                )
-            })?;
-        waypoints.push(Vector2::from(p));
+        waypoints.push(Vector2::from(numbers::<2>(&key, p, "p_x, p_y")?));
     }
     let dwell = match (r.dwell, waypoints.is_empty()) {
         (Some(d), false) => positive("reference.dwell", d)?,
@@ -484,8 +322,7 @@ fn reference(r: &RawReference) -> Result<ReferenceSpec, ConfigError> {
     Ok(ReferenceSpec { waypoints, dwell })
 }
 
-fn priority(key: &str, p: Option<i32>, default: i32) -> Result<i32, ConfigError> {
-    let p = p.unwrap_or(default);
+fn priority(key: &str, p: i32) -> Result<i32, ConfigError> {
     if (0..=99).contains(&p) {
         Ok(p)
     } else {
@@ -498,75 +335,48 @@ fn priority(key: &str, p: Option<i32>, default: i32) -> Result<i32, ConfigError>
 }
 
 fn realtime(r: &RawRealtime) -> Result<RealtimeSpec, ConfigError> {
-    let spin_us = r.spin_us.unwrap_or(0.0);
-    if !(spin_us.is_finite() && spin_us >= 0.0) {
-        return Err(invalid(
-            "realtime.spin_us",
-            spin_us,
-            "must be a non-negative number",
-        ));
-    }
+    let spin_us = non_negative("realtime.spin_us", r.spin_us, "")?;
     Ok(RealtimeSpec {
-        pin: r.pin.unwrap_or(true),
-        fast_core: r.fast_core.unwrap_or(1),
-        plant_core: r.plant_core.unwrap_or(1),
-        optimizer_core: r.optimizer_core.unwrap_or(0),
-        fast_priority: priority("realtime.fast_priority", r.fast_priority, 80)?,
-        plant_priority: priority("realtime.plant_priority", r.plant_priority, 70)?,
-        optimizer_priority: priority("realtime.optimizer_priority", r.optimizer_priority, 0)?,
-        mlockall: r.mlockall.unwrap_or(false),
+        pin: r.pin,
+        fast_core: r.fast_core,
+        plant_core: r.plant_core,
+        optimizer_core: r.optimizer_core,
+        fast_priority: priority("realtime.fast_priority", r.fast_priority)?,
+        plant_priority: priority("realtime.plant_priority", r.plant_priority)?,
+        optimizer_priority: priority("realtime.optimizer_priority", r.optimizer_priority)?,
+        mlockall: r.mlockall,
         spin_ns: (spin_us * 1e3) as u64,
-        timer_slack_ns: r.timer_slack_ns.unwrap_or(1).max(1),
+        timer_slack_ns: r.timer_slack_ns,
     })
 }
 
 fn faults(f: &RawFaults) -> Result<FaultSpec, ConfigError> {
-    let seconds = |key: &str, ms: Option<f64>| {
-        let ms = ms.unwrap_or(0.0);
-        if ms.is_finite() && ms >= 0.0 {
-            Ok(ms / 1e3)
-        } else {
-            Err(invalid(
-                key,
-                ms,
-                "must be a non-negative number of milliseconds",
-            ))
-        }
-    };
-    let rate = |key: &str, p: Option<f64>| {
-        let p = p.unwrap_or(0.0);
+    let seconds = |key: &str, ms: f64| non_negative(key, ms, " of milliseconds").map(|ms| ms / 1e3);
+    let rate = |key: &str, p: f64| {
         if (0.0..=1.0).contains(&p) {
             Ok(p)
         } else {
             Err(invalid(key, p, "must be a probability in [0, 1]"))
         }
     };
-    let start = f.start.unwrap_or(0.0);
-    if !(start.is_finite() && start >= 0.0) {
-        return Err(invalid(
-            "faults.start",
-            start,
-            "must be a non-negative number of seconds",
-        ));
-    }
-    let stop = f.stop.unwrap_or(f64::INFINITY);
-    if stop.is_nan() || stop < start {
+    let start = non_negative("faults.start", f.start, " of seconds")?;
+    if f.stop.is_nan() || f.stop < start {
         return Err(invalid(
             "faults.stop",
-            stop,
+            f.stop,
             format!("must not be before faults.start = {start}"),
         ));
     }
     Ok(FaultSpec {
         solver_delay: seconds("faults.solver_delay_ms", f.solver_delay_ms)?,
         solver_jitter: seconds("faults.solver_jitter_ms", f.solver_jitter_ms)?,
-        spike_every: f.spike_every.unwrap_or(0),
+        spike_every: f.spike_every,
         spike: seconds("faults.spike_ms", f.spike_ms)?,
         failure_rate: rate("faults.failure_rate", f.failure_rate)?,
         nan_rate: rate("faults.nan_rate", f.nan_rate)?,
         sensor_dropout_rate: rate("faults.sensor_dropout_rate", f.sensor_dropout_rate)?,
         start,
-        stop,
-        seed: f.seed.unwrap_or(1),
+        stop: f.stop,
+        seed: f.seed,
     })
 }

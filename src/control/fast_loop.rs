@@ -4,8 +4,8 @@
 //! with its own and hands back, so dropping (freeing) happens wherever the
 //! caller chooses — in the daemon, off the fast thread.
 
-use super::Plan;
 use super::law::{self, LoopConfig, LoopState, Mode};
+use super::{Plan, Request};
 use nalgebra::SVector;
 
 /// Counters of the fast loop, plain integers so that updating them is free.
@@ -25,15 +25,16 @@ pub struct LoopStats {
     pub late_adoptions: u64,
     /// Times the terminal law took over.
     pub fallbacks: u64,
-    /// Plans rejected as invalid (non-finite) and plan inputs that were not finite.
-    pub solver_failures: u64,
+    /// Plans rejected at adoption (a non-finite number, or u* outside U),
+    /// plus ticks at which a held plan gave a non-finite input.
+    pub rejected_plans: u64,
     /// The largest |δx₀| = |x_actual − x_predicted| seen at adoption.
     pub pred_error_max: f64,
 }
 
 /// The fast loop: holds the current plan and at most one pending plan.
 pub struct FastLoop<const NX: usize, const NU: usize> {
-    cfg: LoopConfig<NX, NU>,
+    loop_config: LoopConfig<NX, NU>,
     state: LoopState<NX>,
     plan: Box<Plan<NX, NU>>,
     pending: Option<Box<Plan<NX, NU>>>,
@@ -43,10 +44,10 @@ pub struct FastLoop<const NX: usize, const NU: usize> {
 
 impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
     /// A fast loop with an empty plan buffer of the configured size.
-    pub fn new(cfg: LoopConfig<NX, NU>, dt: f64) -> Self {
+    pub fn new(loop_config: LoopConfig<NX, NU>) -> Self {
         Self {
-            plan: Box::new(Plan::new(cfg.steps, dt)),
-            cfg,
+            plan: Box::new(Plan::new(&loop_config.grid)),
+            loop_config,
             state: LoopState::initial(),
             pending: None,
             stats: LoopStats::default(),
@@ -73,26 +74,26 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
         let mut retired = None;
         if self.pending.as_ref().is_some_and(|p| p.start_tick <= tick) {
             let mut plan = self.pending.take().expect("checked above");
-            if plan.is_valid(self.cfg.bounds.as_ref()) {
+            if plan.is_valid(self.loop_config.bounds.as_ref()) {
                 self.stats.adoptions += 1;
                 if tick > plan.start_tick {
                     self.stats.late_adoptions += 1;
                 }
                 std::mem::swap(&mut self.plan, &mut plan);
                 self.stats.consecutive_misses = 0;
-                let err = law::adopt(&self.cfg, &mut self.state, &self.plan, tick, x);
+                let err = law::adopt(&self.loop_config, &mut self.state, &self.plan, tick, x);
                 self.stats.pred_error_max = self.stats.pred_error_max.max(err);
             } else {
-                self.stats.solver_failures += 1;
+                self.stats.rejected_plans += 1;
             }
             retired = Some(plan);
         }
         self.count_deadline(tick);
-        let mut u = law::input(&self.cfg, &mut self.state, &self.plan, tick, x);
+        let mut u = law::input(&self.loop_config, &mut self.state, &self.plan, tick, x);
         if !u.iter().all(|v| v.is_finite()) {
-            self.stats.solver_failures += 1;
+            self.stats.rejected_plans += 1;
             self.state.mode = Mode::Fallback;
-            u = law::fallback(&self.cfg, &self.plan, x);
+            u = law::fallback(&self.loop_config, &self.plan, x);
         }
         if self.state.mode == Mode::Fallback && before != Mode::Fallback {
             self.stats.fallbacks += 1;
@@ -104,9 +105,10 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
     /// that skips overrun ticks may land past the boundary itself), the plan
     /// for that interval must be the one followed.
     fn count_deadline(&mut self, tick: u64) {
-        let interval = tick / self.cfg.ticks_per_interval;
-        let boundary = interval * self.cfg.ticks_per_interval;
-        if boundary < self.cfg.first_due_tick || self.last_interval == Some(interval) {
+        let grid = &self.loop_config.grid;
+        let interval = grid.interval_of(tick);
+        let boundary = grid.interval_start(interval);
+        if boundary < self.loop_config.first_due_tick || self.last_interval == Some(interval) {
             return;
         }
         self.last_interval = Some(interval);
@@ -117,7 +119,7 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
         s.deadline_misses += 1;
         s.consecutive_misses += 1;
         s.max_consecutive_misses = s.max_consecutive_misses.max(s.consecutive_misses);
-        let limit = self.cfg.max_consecutive_misses;
+        let limit = self.loop_config.max_consecutive_misses;
         if limit > 0 && s.consecutive_misses >= limit && self.state.mode != Mode::Fallback {
             self.state.mode = Mode::Fallback;
         }
@@ -126,6 +128,17 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
     /// The loop's current state (what the optimizer needs for its prediction).
     pub fn state(&self) -> LoopState<NX> {
         self.state
+    }
+
+    /// The request for a plan that tick `tick`, with the measured `x`, hands
+    /// the optimizer: its interval, the measurement and the loop's state.
+    pub fn request(&self, tick: u64, x: SVector<f64, NX>) -> Request<NX> {
+        Request {
+            k: self.loop_config.grid.interval_of(tick),
+            tick,
+            x,
+            state: self.state,
+        }
     }
 
     /// The counters so far.
@@ -138,8 +151,8 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
         &self.plan
     }
 
-    /// The fixed configuration.
-    pub fn config(&self) -> &LoopConfig<NX, NU> {
-        &self.cfg
+    /// The fixed parameters.
+    pub fn loop_config(&self) -> &LoopConfig<NX, NU> {
+        &self.loop_config
     }
 }

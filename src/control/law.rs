@@ -4,7 +4,7 @@
 //! which replays the same law against the nominal model: what is predicted is
 //! exactly what the fast loop will apply if the model is right.
 
-use super::Plan;
+use super::{Grid, Plan};
 use crate::ne::correction::{self, Correction};
 use crate::ocp::InputBounds;
 use nalgebra::SVector;
@@ -22,12 +22,8 @@ pub type FallbackLaw<const NX: usize, const NU: usize> =
 pub struct LoopConfig<const NX: usize, const NU: usize> {
     /// How the precomputed input is corrected.
     pub correction: Correction,
-    /// Fast-loop ticks per OCP grid step Δ.
-    pub ticks_per_step: u64,
-    /// Fast-loop ticks per sampling period h.
-    pub ticks_per_interval: u64,
-    /// Grid steps N in a plan's horizon.
-    pub steps: usize,
+    /// The time grid (ticks per grid step and per interval, N).
+    pub grid: Grid,
     /// The first interval boundary (tick) at which a plan is due; earlier ones
     /// are not deadline misses (nothing is solved before t₁ under prediction).
     pub first_due_tick: u64,
@@ -71,9 +67,9 @@ pub struct LoopState<const NX: usize> {
     pub plan_seq: u64,
     /// Start tick of that plan.
     pub plan_start: u64,
-    /// Grid step that `dx` refers to (paper mode).
+    /// Grid step that `dx` refers to (propagated correction).
     pub step: usize,
-    /// δx at the start of grid step `step` (paper mode).
+    /// δx at the start of grid step `step` (propagated correction).
     pub dx: SVector<f64, NX>,
 }
 
@@ -90,37 +86,25 @@ impl<const NX: usize> LoopState<NX> {
     }
 }
 
-/// Grid step and fraction within it of `tick`, for a plan starting at `start`.
-fn locate<const NX: usize, const NU: usize>(
-    cfg: &LoopConfig<NX, NU>,
-    start: u64,
-    tick: u64,
-) -> (usize, f64) {
-    let offset = tick - start;
-    let step = (offset / cfg.ticks_per_step) as usize;
-    let frac = (offset % cfg.ticks_per_step) as f64 / cfg.ticks_per_step as f64;
-    (step, frac)
-}
-
 /// Starts following `plan` at `tick` with the measured state `x`.
 ///
 /// δx is the gap between the measurement and the plan's nominal state at the
 /// current offset: on time (offset 0) that is Algorithm 1's
 /// δx₀ = x_actual − x_predicted. Returns |δx|.
 pub fn adopt<const NX: usize, const NU: usize>(
-    cfg: &LoopConfig<NX, NU>,
+    loop_config: &LoopConfig<NX, NU>,
     state: &mut LoopState<NX>,
     plan: &Plan<NX, NU>,
     tick: u64,
     x: &SVector<f64, NX>,
 ) -> f64 {
-    let (step, frac) = locate(cfg, plan.start_tick, tick);
+    let (step, frac) = loop_config.grid.locate(plan.start_tick, tick);
     let reference = if step == 0 && frac == 0.0 {
         plan.x_pred
-    } else if step < cfg.steps {
+    } else if step < loop_config.grid.steps {
         plan.nominal_state(step, frac)
     } else {
-        plan.solution.x[cfg.steps]
+        plan.solution.x[loop_config.grid.steps]
     };
     *state = LoopState {
         mode: Mode::Plan,
@@ -137,32 +121,32 @@ pub fn adopt<const NX: usize, const NU: usize>(
 /// `plan` must be the plan `state` follows when `state.mode` is `Plan`. When
 /// the plan's horizon has run out the state switches to `Mode::Fallback`.
 pub fn input<const NX: usize, const NU: usize>(
-    cfg: &LoopConfig<NX, NU>,
+    loop_config: &LoopConfig<NX, NU>,
     state: &mut LoopState<NX>,
     plan: &Plan<NX, NU>,
     tick: u64,
     x: &SVector<f64, NX>,
 ) -> SVector<f64, NU> {
-    cfg.clamp(unclamped(cfg, state, plan, tick, x))
+    loop_config.clamp(unclamped(loop_config, state, plan, tick, x))
 }
 
 /// [`input`] before clamping to U: u* + δu, the terminal law, or 0.
 fn unclamped<const NX: usize, const NU: usize>(
-    cfg: &LoopConfig<NX, NU>,
+    loop_config: &LoopConfig<NX, NU>,
     state: &mut LoopState<NX>,
     plan: &Plan<NX, NU>,
     tick: u64,
     x: &SVector<f64, NX>,
 ) -> SVector<f64, NU> {
     if state.mode == Mode::Plan {
-        let (step, frac) = locate(cfg, state.plan_start, tick);
-        if step >= cfg.steps {
+        let (step, frac) = loop_config.grid.locate(state.plan_start, tick);
+        if step >= loop_config.grid.steps {
             state.mode = Mode::Fallback;
         } else {
             let (sol, gains) = (&plan.solution, &plan.gains);
-            return match cfg.correction {
+            return match loop_config.correction {
                 Correction::None => sol.u[step],
-                Correction::Paper => {
+                Correction::Propagated => {
                     while state.step < step {
                         state.dx = correction::propagate(gains, state.step, &state.dx);
                         state.step += 1;
@@ -178,15 +162,15 @@ fn unclamped<const NX: usize, const NU: usize>(
     }
     match state.mode {
         Mode::Zero => SVector::zeros(),
-        _ => fallback(cfg, plan, x),
+        _ => fallback(loop_config, plan, x),
     }
 }
 
 /// The terminal law around the held plan's set point, inside U.
 pub fn fallback<const NX: usize, const NU: usize>(
-    cfg: &LoopConfig<NX, NU>,
+    loop_config: &LoopConfig<NX, NU>,
     plan: &Plan<NX, NU>,
     x: &SVector<f64, NX>,
 ) -> SVector<f64, NU> {
-    cfg.clamp((cfg.fallback)(x, &plan.target))
+    loop_config.clamp((loop_config.fallback)(x, &plan.target))
 }

@@ -1,6 +1,6 @@
 //! The two control components and what passes between them.
 //!
-//! The [`Optimizer`] runs once per sampling period h: it predicts x(t_{k+1}),
+//! The [`Optimizer`] (behind the [`Planner`] trait) runs once per sampling period h: it predicts x(t_{k+1}),
 //! solves the OCP from the prediction and sweeps for the NE gains, producing a
 //! [`Plan`]. The [`FastLoop`] runs every tick: it adopts the newest plan at its
 //! start time, corrects the precomputed input and falls back to the terminal
@@ -8,13 +8,17 @@
 //! gives them ticks.
 
 mod fast_loop;
+mod grid;
 mod law;
 mod optimizer;
 mod plan;
+mod planner;
 mod strategy;
 
 pub use fast_loop::{FastLoop, LoopStats};
+pub use grid::Grid;
 pub use law::{FallbackLaw, LoopConfig, LoopState, Mode};
-pub use optimizer::{Optimizer, OptimizerError, Request, Target};
+pub use optimizer::Optimizer;
 pub use plan::Plan;
+pub use planner::{OptimizerError, Planner, Request, Target};
 pub use strategy::{Strategy, UnknownStrategy};

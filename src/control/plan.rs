@@ -1,8 +1,8 @@
 //! A plan: one OCP solution with its NE gains, ready for the fast loop.
 
-use crate::ne::{Gains, correction};
-use crate::ocp::InputBounds;
-use crate::ocp::Solution;
+use super::Grid;
+use crate::ne::correction;
+use crate::ocp::{Gains, InputBounds, Solution};
 use nalgebra::SVector;
 
 /// What the optimizer publishes for interval k: the solution from the
@@ -33,15 +33,16 @@ pub struct Plan<const NX: usize, const NU: usize> {
 }
 
 impl<const NX: usize, const NU: usize> Plan<NX, NU> {
-    /// An empty plan with room for `steps` grid steps of `dt`.
-    pub fn new(steps: usize, dt: f64) -> Self {
+    /// An empty plan with room for the horizon of `grid`.
+    pub fn new(grid: &Grid) -> Self {
+        let steps = grid.steps;
         Self {
             seq: 0,
             start_tick: 0,
             x_pred: SVector::zeros(),
             target: SVector::zeros(),
             published_ns: 0,
-            solution: Solution::zeros(steps, dt),
+            solution: Solution::zeros(steps, grid.grid_step),
             gains: Gains::zeros(steps),
             tangents: vec![[SVector::zeros(); 2]; steps],
         }

@@ -5,7 +5,8 @@ use std::fmt;
 use std::str::FromStr;
 
 /// How the controller deals with computation time.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Strategy {
     /// Zero computation time: solve at the measured x(t_k) and apply at once
     /// (simulation only).
@@ -41,7 +42,7 @@ impl Strategy {
     pub fn correction(self) -> Correction {
         match self {
             Strategy::Ideal | Strategy::Unmodified => Correction::None,
-            Strategy::Modified => Correction::Paper,
+            Strategy::Modified => Correction::Propagated,
             Strategy::Feedback => Correction::Feedback,
         }
     }

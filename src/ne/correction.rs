@@ -1,6 +1,6 @@
 //! Applying the NE gains to a precomputed solution.
 //!
-//! Two modes: `Paper` is Algorithm 1 — δx₀ = x_actual − x_predicted is
+//! Two modes: `Propagated` is Algorithm 1 (strategy `modified`) — δx₀ = x_actual − x_predicted is
 //! propagated with the linearized model, δxᵢ₊₁ = Aᵢδxᵢ + Bᵢδuᵢ, and
 //! u = u*ᵢ + δuᵢ with δuᵢ = −Kᵢδxᵢ; `Feedback` (beyond the paper) measures
 //! δx = x_measured − x*(τ) at every fast-loop tick.
@@ -14,8 +14,8 @@ use nalgebra::SVector;
 pub enum Correction {
     /// Apply u* as computed (the paper's "unmodified" method, ref. [5]).
     None,
-    /// Algorithm 1: open-loop propagation of δx from δx₀.
-    Paper,
+    /// Algorithm 1 (strategy `modified`): open-loop propagation of δx from δx₀.
+    Propagated,
     /// NE feedback at every tick around x*.
     Feedback,
 }

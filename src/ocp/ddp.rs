@@ -185,7 +185,7 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
                 u = bd.clamp(&u);
             }
             c.u[i] = u;
-            c.x[i + 1] = p.dynamics.step(&c.x[i], &u);
+            c.x[i + 1] = p.dynamics.transition(&c.x[i], &u);
         }
         c.cost(p)
     }
@@ -225,7 +225,7 @@ where
                 None => SVector::zeros(),
             };
             out.u[i] = p.bounds.as_ref().map_or(u, |bd| bd.clamp(&u));
-            out.x[i + 1] = p.dynamics.step(&out.x[i], &out.u[i]);
+            out.x[i + 1] = p.dynamics.transition(&out.x[i], &out.u[i]);
         }
         let mut cost = out.cost(p);
         let (mut mu, mut iterations, mut converged) = (0.0, 0, false);

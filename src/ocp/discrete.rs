@@ -10,7 +10,7 @@ pub trait Discretization<const NX: usize, const NU: usize> {
     /// The grid step Δ in seconds.
     fn dt(&self) -> f64;
     /// F(x, u).
-    fn step(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>) -> SVector<f64, NX>;
+    fn transition(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>) -> SVector<f64, NX>;
     /// (Fₓ, F_u) at (x, u).
     fn jacobians(
         &self,
@@ -103,7 +103,7 @@ impl<const NX: usize, const NU: usize> Discretization<NX, NU> for ZeroOrderHold<
     fn dt(&self) -> f64 {
         self.dt
     }
-    fn step(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>) -> SVector<f64, NX> {
+    fn transition(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>) -> SVector<f64, NX> {
         self.a * x + self.b * u
     }
     fn jacobians(

@@ -5,9 +5,9 @@
 //! then a forward roll-out uᵢ = −Kᵢxᵢ and the costate recursion.
 
 use super::{
-    LinearDiscretization, Problem, QuadraticCost, Solution, SolveError, SolveReport, Solver,
+    Gains, LinearDiscretization, Problem, QuadraticCost, Solution, SolveError, SolveReport, Solver,
+    sweep,
 };
-use crate::ne::{Gains, sweep};
 use nalgebra::SVector;
 
 /// The exact LQ solver (Riccati recursion computed once, roll-out per solve).
@@ -55,7 +55,7 @@ impl<D: LinearDiscretization<NX, NU>, const NX: usize, const NU: usize>
         out.x[0] = *x0;
         for i in 0..problem.steps {
             out.u[i] = -self.gains.k[i] * out.x[i];
-            out.x[i + 1] = problem.dynamics.step(&out.x[i], &out.u[i]);
+            out.x[i + 1] = problem.dynamics.transition(&out.x[i], &out.u[i]);
         }
         out.fill_costates(problem);
         if !out.is_finite() {

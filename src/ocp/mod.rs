@@ -1,5 +1,6 @@
 //! The optimal control problem (Problem 1, eq. 4) on a grid, its terminal cost,
-//! and solvers.
+//! its solvers, and the backward sweep that both the solvers and the NE
+//! correction use.
 //!
 //! The continuous problem is discretized with inputs held on each grid step
 //! τᵢ = iΔ: x_{i+1} = F(xᵢ, uᵢ), J = Σ ℓ(xᵢ, uᵢ) + φ(x_N). For a linear model
@@ -17,6 +18,7 @@ mod problem;
 mod rk4;
 mod solution;
 mod solver;
+mod sweep;
 pub mod terminal;
 
 pub use cost::{Cost, QuadraticCost, StageCost, TerminalCost};
@@ -28,3 +30,4 @@ pub use problem::{InputBounds, Problem};
 pub use rk4::Rk4;
 pub use solution::Solution;
 pub use solver::{SolveError, SolveReport, Solver};
+pub use sweep::{Gains, sweep};

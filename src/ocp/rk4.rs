@@ -93,7 +93,7 @@ impl<M: Model<NX, NU>, const NX: usize, const NU: usize> Discretization<NX, NU> 
     fn dt(&self) -> f64 {
         self.dt
     }
-    fn step(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>) -> SVector<f64, NX> {
+    fn transition(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>) -> SVector<f64, NX> {
         rk4_step(|_, y| self.model.f(y, u), 0.0, x, self.dt)
     }
     fn jacobians(
@@ -178,13 +178,13 @@ mod tests {
         for j in 0..5 {
             let mut dx = SVector::<f64, 5>::zeros();
             dx[j] = e;
-            let col = (d.step(&(x + dx), &u) - d.step(&(x - dx), &u)) / (2.0 * e);
+            let col = (d.transition(&(x + dx), &u) - d.transition(&(x - dx), &u)) / (2.0 * e);
             assert!((col - a.column(j)).amax() < 1e-8, "A column {j}");
         }
         for j in 0..2 {
             let mut du = SVector::<f64, 2>::zeros();
             du[j] = e;
-            let col = (d.step(&x, &(u + du)) - d.step(&x, &(u - du))) / (2.0 * e);
+            let col = (d.transition(&x, &(u + du)) - d.transition(&x, &(u - du))) / (2.0 * e);
             assert!((col - b.column(j)).amax() < 1e-8, "B column {j}");
         }
     }
@@ -242,7 +242,7 @@ mod tests {
         );
         let (a, b) = rk4.jacobians(&x, &u);
         assert!((a - zoh.a).amax() < 1e-15 && (b - zoh.b).amax() < 1e-15);
-        assert!((rk4.step(&x, &u) - zoh.step(&x, &u)).amax() < 1e-14);
+        assert!((rk4.transition(&x, &u) - zoh.transition(&x, &u)).amax() < 1e-14);
         assert_eq!(rk4.weighted_hessian(&x, &u, &x), SecondOrder::zeros());
     }
 }

@@ -40,7 +40,7 @@ impl<const NX: usize, const NU: usize> Solution<NX, NU> {
         problem: &Problem<D, C, NX, NU>,
     ) {
         for i in 0..self.steps() {
-            self.x[i + 1] = problem.dynamics.step(&self.x[i], &self.u[i]);
+            self.x[i + 1] = problem.dynamics.transition(&self.x[i], &self.u[i]);
         }
     }
 

@@ -8,7 +8,7 @@
 
 use super::clock::{now_ns, sleep_until};
 use super::handoff::{Report, Sample, ThreadStats, TickRecord};
-use super::setup::Timing;
+use super::timing::Timing;
 use crate::control::{FastLoop, Plan, Request};
 use nalgebra::SVector;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -52,7 +52,7 @@ impl<const NX: usize, const NU: usize> FastThread<NX, NU> {
     /// Runs until `stop`; returns the component (and its plan buffers) so
     /// that they are freed by the caller, off the fast thread.
     pub fn run(mut self, stop: &AtomicBool) -> FastLoop<NX, NU> {
-        let tpi = self.fast.config().ticks_per_interval;
+        let grid = self.fast.loop_config().grid;
         let mut extra = ThreadStats::default();
         let mut last_interval = None;
         let mut n = 0u64;
@@ -80,16 +80,10 @@ impl<const NX: usize, const NU: usize> FastThread<NX, NU> {
             } else {
                 0
             };
-            let interval = n / tpi;
+            let interval = grid.interval_of(n);
             if last_interval != Some(interval) {
                 last_interval = Some(interval);
-                let req = Request {
-                    k: interval,
-                    tick: n,
-                    x: sample.x,
-                    state: self.fast.state(),
-                };
-                if self.requests.push(req).is_err() {
+                if self.requests.push(self.fast.request(n, sample.x)).is_err() {
                     extra.dropped_requests += 1;
                 }
                 if self

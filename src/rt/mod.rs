@@ -4,7 +4,9 @@
 //! samples; the **fast loop** ticks on absolute deadlines, adopts plans,
 //! corrects and applies the input; the **optimizer** predicts and solves with
 //! the deadline t_{k+1}; the **reporter** keeps the statistics and is the only
-//! one that logs. DESIGN.md §3 gives the fast thread's rules, §4 the ladder.
+//! one that logs. `docs/design.md` gives the fast thread's rules and the
+//! deadline ladder. [`run`] mirrors [`crate::sim::run`]: it builds the parts
+//! the config asks for and runs them, here on threads.
 
 mod clock;
 mod fast_thread;
@@ -12,26 +14,27 @@ mod faults;
 mod handoff;
 mod optimizer_thread;
 mod os;
+mod placement;
 mod plant_thread;
 mod reporter;
-mod setup;
 mod stats;
+mod timing;
 
 pub use stats::Summary;
 
-use crate::config::{Config, ModelKind};
+use crate::build::{self, BuildError, Driver, Parts};
+use crate::config::{Config, ConfigError};
 use crate::control::{FastLoop, Plan, Strategy};
-use crate::model::Model;
-use crate::ocp::{Cost, Discretization, SolveError, Solver};
-use crate::setup as build;
+use crate::trace::column_names;
 use handoff::{Report, Sample};
 use nalgebra::SVector;
-use setup::{Placement, Timing};
+use placement::Placement;
 use std::io::Write;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::thread;
+use timing::Timing;
 
 /// Plan boxes in the system: one followed, one pending, one being solved,
 /// one in the ring, with one to spare.
@@ -57,9 +60,10 @@ pub struct RunOptions {
 /// Why the daemon could not run.
 #[derive(Debug, thiserror::Error)]
 pub enum RtError {
-    /// `ideal` needs zero computation time.
-    #[error("strategy ideal cannot run in real time (it needs zero computation time)")]
-    Ideal,
+    /// The config (or an option) cannot run in real time: `ideal`, or a
+    /// duration that is not a positive number of seconds.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
     /// The record file could not be created or written.
     #[error("cannot write the record {path}: {source}")]
     Record {
@@ -68,15 +72,26 @@ pub enum RtError {
         /// What the OS said.
         source: std::io::Error,
     },
-    /// The problem has no solution.
+    /// The parts could not be built.
     #[error(transparent)]
-    Solve(#[from] SolveError),
+    Build(#[from] BuildError),
     /// A thread could not be started.
     #[error("cannot start a thread: {0}")]
     Spawn(std::io::Error),
     /// A thread panicked.
     #[error("the {0} thread panicked")]
     Panicked(&'static str),
+}
+
+impl RtError {
+    /// The configuration error, when that is what it is.
+    pub fn config(&self) -> Option<&ConfigError> {
+        match self {
+            RtError::Config(c) => Some(c),
+            RtError::Build(b) => b.config(),
+            _ => None,
+        }
+    }
 }
 
 fn spawn<T: Send + 'static>(
@@ -92,22 +107,46 @@ fn spawn<T: Send + 'static>(
 
 /// Runs the daemon for `cfg` until `stop` is set or the duration has passed;
 /// returns the final summary. The threads stop within a few milliseconds of
-/// `stop` (an injected solver delay is cut short too).
+/// `stop` (an injected solver delay is cut short too). Nothing starts when
+/// the strategy is `ideal` (it needs zero computation time) or the duration
+/// is not a positive number of seconds.
 pub fn run(cfg: &Config, opts: &RunOptions, stop: Arc<AtomicBool>) -> Result<Summary, RtError> {
-    let strategy = cfg.control.strategy;
-    if strategy == Strategy::Ideal {
-        return Err(RtError::Ideal);
-    }
-    match cfg.model {
-        ModelKind::DoubleIntegrator => {
-            run_parts(cfg, opts, stop, build::paper_parts(cfg, strategy, false)?)
+    if cfg.control.strategy == Strategy::Ideal {
+        return Err(ConfigError::Invalid {
+            key: "control.strategy".into(),
+            value: "\"ideal\"".into(),
+            reason: "ideal needs zero computation time and cannot run in real time; use unmodified, modified or feedback".into(),
         }
-        ModelKind::Unicycle => run_parts(
-            cfg,
-            opts,
-            stop,
-            build::unicycle_parts(cfg, strategy, false)?,
-        ),
+        .into());
+    }
+    if let Some(d) = opts.duration
+        && !(d.is_finite() && d > 0.0)
+    {
+        return Err(ConfigError::Invalid {
+            key: "--duration".into(),
+            value: d.to_string(),
+            reason: "must be a positive number of seconds".into(),
+        }
+        .into());
+    }
+    tracing::info!(strategy = %cfg.control.strategy, "rhcd starting");
+    build::with_parts(cfg, Daemon { opts, stop })?
+}
+
+/// The daemon as a driver of the built parts.
+struct Daemon<'a> {
+    opts: &'a RunOptions,
+    stop: Arc<AtomicBool>,
+}
+
+impl Driver for Daemon<'_> {
+    type Output = Result<Summary, RtError>;
+    fn drive<const NX: usize, const NU: usize>(
+        self,
+        cfg: &Config,
+        parts: Parts<NX, NU>,
+    ) -> Self::Output {
+        run_parts(cfg, self.opts, self.stop, parts)
     }
 }
 
@@ -122,18 +161,12 @@ fn open_record(path: &PathBuf, names: &[&str]) -> Result<Box<dyn Write + Send>, 
     Ok(Box::new(w))
 }
 
-fn run_parts<M, D, C, S, const NX: usize, const NU: usize>(
+fn run_parts<const NX: usize, const NU: usize>(
     cfg: &Config,
     opts: &RunOptions,
     stop: Arc<AtomicBool>,
-    parts: build::Parts<M, D, C, S, NX, NU>,
-) -> Result<Summary, RtError>
-where
-    M: Model<NX, NU> + Send + 'static,
-    D: Discretization<NX, NU> + Send + 'static,
-    C: Cost<NX, NU> + Send + 'static,
-    S: Solver<D, C, NX, NU> + Send + 'static,
-{
+    parts: Parts<NX, NU>,
+) -> Result<Summary, RtError> {
     let rt = cfg.realtime;
     let (notices_tx, notices) = crossbeam_channel::bounded::<String>(16);
     if rt.mlockall
@@ -141,26 +174,26 @@ where
     {
         let _ = notices_tx.try_send(format!("mlockall refused ({e}); memory may page"));
     }
-    let build::Parts {
-        optimizer,
-        law,
+    let Parts {
+        planner,
+        loop_config,
         plant,
         cost,
     } = parts;
-    let model = optimizer.model();
-    let names: Vec<&str> = std::iter::once("t")
-        .chain(model.state_names())
-        .chain(model.input_names())
-        .chain(plant.own_names().iter().copied())
-        .collect();
+    let names = column_names(
+        &planner.state_names(),
+        &planner.input_names(),
+        plant.own_names(),
+    );
     let record = opts
         .record
         .as_ref()
         .map(|p| open_record(p, &names))
         .transpose()?;
 
-    let (steps, grid_dt) = (cfg.ocp.steps, cfg.ocp.step);
-    let fast = FastLoop::new(law.clone(), grid_dt);
+    let grid = cfg.grid;
+    let first_due_tick = loop_config.first_due_tick;
+    let fast = FastLoop::new(loop_config);
     let empty = Sample {
         tick: 0,
         x: plant.measure(),
@@ -175,16 +208,9 @@ where
     let (requests_tx, requests_rx) = rtrb::RingBuffer::new(8);
     let (reports_tx, reports_rx) = rtrb::RingBuffer::<Report<NX, NU>>::new(REPORT_RING);
     let (solves_tx, solves_rx) = crossbeam_channel::bounded(256);
-    let pool: Vec<_> = (0..PLANS)
-        .map(|_| Box::new(Plan::new(steps, grid_dt)))
-        .collect();
+    let pool: Vec<_> = (0..PLANS).map(|_| Box::new(Plan::new(&grid))).collect();
 
-    let period_ns = (cfg.control.tick * 1e9).round() as u64;
-    let timing = Timing {
-        epoch_ns: clock::now_ns() + START_DELAY_NS,
-        period_ns,
-        dt: cfg.control.tick,
-    };
+    let timing = Timing::new(clock::now_ns() + START_DELAY_NS, grid);
     let place = |name, core, priority, slack| Placement {
         name,
         core: rt.pin.then_some(core),
@@ -199,11 +225,9 @@ where
         notices,
         record,
         cost,
-        dt: cfg.control.tick,
-        sampling_period: cfg.control.sampling_period,
+        grid,
         summary_interval: cfg.summary_interval,
-        ticks_per_interval: law.ticks_per_interval,
-        first_due_tick: law.first_due_tick,
+        first_due_tick,
     };
     let placement = place("reporter", rt.optimizer_core, 0, 0);
     let (n, s) = (notices_tx.clone(), reporter_stop.clone());
@@ -215,7 +239,7 @@ where
     let faults = cfg.faults;
     let placement = place("optimizer", rt.optimizer_core, rt.optimizer_priority, 0);
     let worker = optimizer_thread::OptimizerThread {
-        optimizer,
+        planner,
         pool,
         requests: requests_rx,
         retired: retired_rx,

@@ -8,10 +8,8 @@
 use super::clock::{now_ns, sleep_ns};
 use super::faults::Faults;
 use super::handoff::SolveRecord;
-use super::setup::Timing;
-use crate::control::{Optimizer, Plan, Request};
-use crate::model::Model;
-use crate::ocp::{Cost, Discretization, Solver};
+use super::timing::Timing;
+use crate::control::{Plan, Planner, Request};
 use crossbeam_channel::Sender;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -19,9 +17,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 const POLL_NS: u64 = 200_000;
 
 /// Everything the optimizer thread owns.
-pub struct OptimizerThread<M, D, C, S, const NX: usize, const NU: usize> {
+pub struct OptimizerThread<const NX: usize, const NU: usize> {
     /// The optimizer component.
-    pub optimizer: Optimizer<M, D, C, S, NX, NU>,
+    pub planner: Box<dyn Planner<NX, NU> + Send>,
     /// Plan boxes at rest.
     pub pool: Vec<Box<Plan<NX, NU>>>,
     /// Requests from the fast loop.
@@ -38,13 +36,7 @@ pub struct OptimizerThread<M, D, C, S, const NX: usize, const NU: usize> {
     pub faults: Faults,
 }
 
-impl<M, D, C, S, const NX: usize, const NU: usize> OptimizerThread<M, D, C, S, NX, NU>
-where
-    M: Model<NX, NU>,
-    D: Discretization<NX, NU>,
-    C: Cost<NX, NU>,
-    S: Solver<D, C, NX, NU>,
-{
+impl<const NX: usize, const NU: usize> OptimizerThread<NX, NU> {
     /// Sleeps `seconds` of injected solver time in slices, so that a stop is
     /// still honoured within a millisecond.
     fn injected_delay(seconds: f64, stop: &AtomicBool) {
@@ -75,13 +67,12 @@ where
                 continue;
             };
             let taken = now_ns();
-            let t = req.tick as f64 * self.timing.dt;
-            let start_tick = (req.k + 1) * self.optimizer.loop_config().ticks_per_interval;
-            let deadline = self.timing.fast_deadline(start_tick);
+            let t = self.timing.grid.time(req.tick);
+            let deadline = self.timing.fast_deadline(self.planner.plan_start(&req));
             Self::injected_delay(self.faults.solver_delay(t, req.k), stop);
             let solved = !self.faults.solver_fails(t)
                 && self
-                    .optimizer
+                    .planner
                     .plan(&req, &mut plan, &|| now_ns() >= deadline)
                     .is_ok();
             if solved && self.faults.corrupts_plan(t) {

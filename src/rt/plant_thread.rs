@@ -3,7 +3,7 @@
 use super::clock::{now_ns, sleep_until};
 use super::faults::Faults;
 use super::handoff::{OWN_MAX, Sample};
-use super::setup::Timing;
+use super::timing::Timing;
 use crate::plant::Plant;
 use nalgebra::SVector;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -47,11 +47,12 @@ pub fn run<const NX: usize, const NU: usize>(
         sleep_until(timing.plant_deadline(n + 1), 0);
         let due = ((now_ns().saturating_sub(timing.epoch_ns)) / timing.period_ns).max(n + 1);
         let u = *actuator.read();
+        let grid = &timing.grid;
         for m in n..due {
-            plant.advance(m as f64 * timing.dt, timing.dt, &u);
+            plant.advance(grid.time(m), grid.tick_period, &u);
         }
         n = due;
-        if !faults.drops_sample(n as f64 * timing.dt) {
+        if !faults.drops_sample(grid.time(n)) {
             sensor.write(sample(plant.as_ref(), n, &mut scratch));
         }
     }

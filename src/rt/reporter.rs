@@ -6,8 +6,8 @@ use super::clock::{now_ns, sleep_ns};
 use super::handoff::{Report, SolveRecord, ThreadStats, TickRecord};
 use super::os::rss_kib;
 use super::stats::{Durations, Summary};
-use crate::control::LoopStats;
-use crate::sim::ClosedLoopCost;
+use crate::control::{Grid, LoopStats};
+use crate::score::ClosedLoopCost;
 use crossbeam_channel::Receiver;
 use std::io::Write;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -29,15 +29,12 @@ pub struct Reporter<const NX: usize, const NU: usize> {
     pub record: Option<Box<dyn Write + Send>>,
     /// The closed-loop cost's integrand.
     pub cost: ClosedLoopCost<NX, NU>,
-    /// The tick period, seconds.
-    pub dt: f64,
-    /// h, seconds (for Proposition 1's (b·h)²).
-    pub sampling_period: f64,
+    /// The time grid (tick period; h for Proposition 1's (b·h)²; ticks per
+    /// interval for `intervals_due`).
+    pub grid: Grid,
     /// Seconds between periodic summaries.
     pub summary_interval: f64,
-    /// Ticks per interval and the first tick a plan is due (for `intervals_due`).
-    pub ticks_per_interval: u64,
-    /// See `ticks_per_interval`.
+    /// The first tick a plan is due (for `intervals_due`).
     pub first_due_tick: u64,
 }
 
@@ -68,12 +65,12 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
         if !rec.u.iter().all(|v| v.is_finite()) {
             s.non_finite += 1;
         }
-        let t = rec.tick as f64 * self.dt;
+        let t = self.grid.time(rec.tick);
         s.max_disturbance = s.max_disturbance.max(rec.max_disturbance);
         // Each tick's input is held until the next recorded tick (skipped
         // periods included); the last one for one period.
         if let Some(last) = s.last_tick {
-            s.cost += s.last_stage * rec.tick.saturating_sub(last) as f64 * self.dt;
+            s.cost += s.last_stage * rec.tick.saturating_sub(last) as f64 * self.grid.tick_period;
         }
         s.last_stage = (self.cost)(t, &rec.x, &rec.u);
         s.max_stage = s.max_stage.max(s.last_stage);
@@ -97,7 +94,7 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
         let f = &s.fast;
         let last = s.last_tick.unwrap_or(0);
         let intervals_due = if last >= self.first_due_tick {
-            (last - self.first_due_tick) / self.ticks_per_interval + 1
+            (last - self.first_due_tick) / self.grid.ticks_per_interval + 1
         } else {
             0
         };
@@ -108,7 +105,7 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
             max_consecutive_misses: f.max_consecutive_misses,
             late_adoptions: f.late_adoptions,
             fallbacks: f.fallbacks,
-            solver_failures: f.solver_failures + s.optimizer_failures,
+            solver_failures: f.rejected_plans + s.optimizer_failures,
             loop_latency_p50_us: s.latency.quantile_us(0.5),
             loop_latency_p99_us: s.latency.quantile_us(0.99),
             loop_latency_p999_us: s.latency.quantile_us(0.999),
@@ -125,8 +122,8 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
             stale_samples: s.thread.stale_samples,
             dropped_reports: s.thread.dropped_reports,
             non_finite_inputs: s.non_finite,
-            cost: s.cost + s.last_stage * self.dt,
-            b_h_squared: (s.max_disturbance * self.sampling_period).powi(2),
+            cost: s.cost + s.last_stage * self.grid.tick_period,
+            b_h_squared: (s.max_disturbance * self.grid.sampling_period).powi(2),
             max_stage_cost: s.max_stage,
             rss_kib: rss_kib().unwrap_or(0),
             elapsed_s: (now_ns() - started) as f64 / 1e9,

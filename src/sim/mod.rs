@@ -1,165 +1,107 @@
-//! The deterministic virtual-time driver.
+//! The deterministic virtual-time driver: `rhcd simulate` and `figures`.
 //!
-//! It runs the same components the daemon runs — plant, fast loop, optimizer —
-//! on a tick counter instead of a clock. The optimizer's solve takes no virtual
-//! time; its plan becomes available exactly at t_{k+1}, or `plan_delay_ticks`
-//! later to exercise the deadline logic.
+//! It runs the same components the daemon runs (plant, fast loop, planner)
+//! on a tick counter instead of a clock, and mirrors [`crate::rt::run`]:
+//! `sim::run(cfg, opts)` builds the parts `cfg` asks for and runs them. The
+//! optimizer's solve takes no virtual time; its plan becomes available exactly
+//! at its start, or `simulation.plan_delay_ticks` later to exercise the
+//! deadline logic.
 
-mod trace;
+mod driver;
 
-pub use trace::Trace;
+pub use crate::trace::Trace;
 
-use crate::control::{FastLoop, LoopStats, Optimizer, OptimizerError, Plan, Request, Strategy};
-use crate::model::Model;
-use crate::ocp::{Cost, Discretization, Solver};
-use crate::plant::Plant;
-use nalgebra::{SMatrix, SVector};
-use std::collections::VecDeque;
-use std::sync::Arc;
+use crate::build::{self, BuildError, Driver, Parts};
+use crate::config::Config;
+use crate::control::LoopStats;
 
-/// How to run a simulation.
-#[derive(Clone)]
-pub struct SimOptions<const NX: usize, const NU: usize> {
-    /// The fast-loop period in seconds.
-    pub tick_dt: f64,
-    /// Number of ticks to run.
-    pub duration_ticks: u64,
-    /// Extra ticks between t_{k+1} and the plan's arrival.
-    pub plan_delay_ticks: u64,
-    /// The strategy (it decides when the optimizer is asked and for what).
-    pub strategy: Strategy,
-    /// For `ideal`: hold u = 0 on the first interval, as Algorithm 1 does.
-    pub ideal_zero_first: bool,
-    /// The closed-loop cost's integrand at (t, x, u).
-    pub cost: ClosedLoopCost<NX, NU>,
+/// How to run a simulation beyond what the config says.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SimOptions {
+    /// Hold u = 0 on the first interval whatever the strategy, as Algorithm 1
+    /// does (the predicting strategies always do): with `ideal`, this is the
+    /// zero-computation-time controller against which `modified` is exact.
+    pub zero_first_interval: bool,
 }
 
-/// The integrand of the closed-loop cost ∫ ℓ(t, x, u) dt a run is scored by
-/// (for the paper: (x − r)ᵀQ(x − r) + uᵀRu).
-pub type ClosedLoopCost<const NX: usize, const NU: usize> =
-    Arc<dyn Fn(f64, &SVector<f64, NX>, &SVector<f64, NU>) -> f64 + Send + Sync>;
-
-/// What a simulation produced.
+/// A finished simulation, whatever the controller's dimensions.
 #[derive(Clone, Debug)]
-pub struct SimOutcome<const NX: usize, const NU: usize> {
+pub struct SimReport {
     /// One row per tick.
     pub trace: Trace,
-    /// ∫ xᵀQx + uᵀRu dt over the run (inputs held over each tick).
+    /// ∫ ℓ(t, x, u) dt over the run.
     pub cost: f64,
-    /// The state after the last tick.
-    pub final_state: SVector<f64, NX>,
+    /// The controller's state names and the state after the last tick.
+    pub final_state: Vec<(&'static str, f64)>,
     /// The fast loop's counters.
     pub stats: LoopStats,
     /// The largest disturbance norm the plant saw (Proposition 1's b).
     pub max_disturbance: f64,
-    /// Solves or sweeps that failed: as in the daemon, no plan was published
-    /// and the fast loop held its plan or fell back.
+    /// Failed solves (no plan published for those intervals).
     pub optimizer_failures: u64,
 }
 
-/// Runs `plant` under `fast` and `optimizer` for `opts.duration_ticks` ticks.
-pub fn simulate<M, D, C, S, P, const NX: usize, const NU: usize>(
-    plant: &mut P,
-    optimizer: &mut Optimizer<M, D, C, S, NX, NU>,
-    fast: &mut FastLoop<NX, NU>,
-    opts: &SimOptions<NX, NU>,
-) -> Result<SimOutcome<NX, NU>, OptimizerError>
-where
-    M: Model<NX, NU>,
-    D: Discretization<NX, NU>,
-    C: Cost<NX, NU>,
-    S: Solver<D, C, NX, NU>,
-    P: Plant<NX, NU> + ?Sized,
-{
-    let names = trace_names(optimizer.model(), plant);
-    let mut trace = Trace::new(names, opts.duration_ticks as usize);
-    let tpi = fast.config().ticks_per_interval;
-    let (steps, grid_dt) = (optimizer.problem().steps, optimizer.problem().dynamics.dt());
-    let mut spare: Vec<Box<Plan<NX, NU>>> = Vec::new();
-    let mut in_flight: VecDeque<(u64, Box<Plan<NX, NU>>)> = VecDeque::new();
-    let mut cost = 0.0;
-    let mut row = Vec::with_capacity(trace.width());
-    let never = || false;
-    let mut solve = |n: u64, x: SVector<f64, NX>, fast: &FastLoop<NX, NU>, spare: &mut Vec<_>| {
-        let mut plan = spare
-            .pop()
-            .unwrap_or_else(|| Box::new(Plan::new(steps, grid_dt)));
-        let req = Request {
-            k: n / tpi,
-            tick: n,
-            x,
-            state: fast.state(),
-        };
-        match optimizer.plan(&req, &mut plan, &never) {
-            Ok(_) => Ok(plan),
-            Err(e) => {
-                spare.push(plan);
-                Err(e)
-            }
-        }
-    };
-    let mut optimizer_failures = 0;
-    for n in 0..opts.duration_ticks {
-        let t = n as f64 * opts.tick_dt;
-        let x = plant.measure();
-        let boundary = n % tpi == 0;
-        if boundary && !opts.strategy.predicts() && !(opts.ideal_zero_first && n == 0) {
-            match solve(n, x, fast, &mut spare) {
-                Ok(plan) => in_flight.push_back((n + opts.plan_delay_ticks, plan)),
-                Err(_) => optimizer_failures += 1,
-            }
-        }
-        while in_flight.front().is_some_and(|(due, _)| *due <= n) {
-            let (_, plan) = in_flight.pop_front().expect("checked above");
-            spare.extend(fast.offer(plan));
-        }
-        let (u, retired) = fast.tick(n, &x);
-        spare.extend(retired);
-        if boundary && opts.strategy.predicts() {
-            match solve(n, x, fast, &mut spare) {
-                Ok(plan) => in_flight.push_back((n + tpi + opts.plan_delay_ticks, plan)),
-                Err(_) => optimizer_failures += 1,
-            }
-        }
-        cost += (opts.cost)(t, &x, &u) * opts.tick_dt;
-        row.clear();
-        row.push(t);
-        row.extend_from_slice(x.as_slice());
-        row.extend_from_slice(u.as_slice());
-        plant.write_own_state(&mut row);
-        plant.advance(t, opts.tick_dt, &u);
-        plant.write_own_input(&mut row);
-        trace.push(&row);
+impl SimReport {
+    /// |x(T_end)| over the controller's state.
+    pub fn final_norm(&self) -> f64 {
+        self.final_state
+            .iter()
+            .map(|(_, v)| v * v)
+            .sum::<f64>()
+            .sqrt()
     }
-    Ok(SimOutcome {
-        trace,
-        cost,
-        final_state: plant.measure(),
-        stats: *fast.stats(),
-        max_disturbance: plant.max_disturbance(),
-        optimizer_failures,
-    })
+
+    /// Failed solves plus plans the fast loop rejected (the daemon's
+    /// `solver_failures`).
+    pub fn solver_failures(&self) -> u64 {
+        self.optimizer_failures + self.stats.rejected_plans
+    }
 }
 
-/// xᵀQx + uᵀRu: the integrand of the closed-loop cost.
-pub fn stage_cost<const NX: usize, const NU: usize>(
-    q: &SMatrix<f64, NX, NX>,
-    r: &SMatrix<f64, NU, NU>,
-    x: &SVector<f64, NX>,
-    u: &SVector<f64, NU>,
-) -> f64 {
-    (x.transpose() * q * x)[(0, 0)] + (u.transpose() * r * u)[(0, 0)]
+struct Simulation(SimOptions);
+
+impl Driver for Simulation {
+    type Output = SimReport;
+    fn drive<const NX: usize, const NU: usize>(
+        self,
+        cfg: &Config,
+        mut parts: Parts<NX, NU>,
+    ) -> SimReport {
+        if self.0.zero_first_interval {
+            parts.loop_config.first_due_tick = cfg.grid.ticks_per_interval;
+        }
+        let names = parts.planner.state_names();
+        let s = &cfg.simulation;
+        let run = driver::simulate(parts, s.duration_ticks, s.plan_delay_ticks);
+        SimReport {
+            final_state: names
+                .into_iter()
+                .zip(run.final_state.iter().copied())
+                .collect(),
+            trace: run.trace,
+            cost: run.cost,
+            stats: run.stats,
+            max_disturbance: run.max_disturbance,
+            optimizer_failures: run.optimizer_failures,
+        }
+    }
 }
 
-/// `t`, the controller's state and input names, then the plant's own.
-fn trace_names<M: Model<NX, NU>, P: Plant<NX, NU> + ?Sized, const NX: usize, const NU: usize>(
-    model: &M,
-    plant: &P,
-) -> Vec<String> {
-    std::iter::once("t")
-        .chain(model.state_names())
-        .chain(model.input_names())
-        .chain(plant.own_names().iter().copied())
-        .map(str::to_owned)
-        .collect()
+/// Simulates `cfg` (its strategy, duration and plan delay) in virtual time.
+pub fn run(cfg: &Config, opts: &SimOptions) -> Result<SimReport, BuildError> {
+    build::with_parts(cfg, Simulation(*opts))
+}
+
+/// The same simulation with the input bounds removed, when `cfg` has any:
+/// what the bounds cost.
+pub fn run_without_bounds(
+    cfg: &Config,
+    opts: &SimOptions,
+) -> Result<Option<SimReport>, BuildError> {
+    if cfg.bounds.is_none() {
+        return Ok(None);
+    }
+    let mut free = cfg.clone();
+    free.bounds = None;
+    run(&free, opts).map(Some)
 }

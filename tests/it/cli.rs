@@ -54,8 +54,7 @@ fn simulate_writes_one_row_per_tick_and_reports_the_library_cost() {
         .unwrap()
         .parse()
         .unwrap();
-    let lib =
-        rhcd::setup::run_simulation(&paper(), rhcd::control::Strategy::Modified, false).unwrap();
+    let lib = simulate(&paper(), rhcd::control::Strategy::Modified);
     assert!((cost - lib.cost).abs() < 1e-5, "{cost} vs {}", lib.cost);
 }
 

@@ -1,7 +1,8 @@
 //! Shared helpers: the repository's configs and trace comparisons.
 
 use rhcd::config::{Config, raw::Overrides};
-use rhcd::sim::Trace;
+use rhcd::control::Strategy;
+use rhcd::sim::{self, SimOptions, SimReport, Trace};
 use std::path::PathBuf;
 
 /// A file of the repository.
@@ -54,3 +55,17 @@ pub fn tail_max(trace: &Trace, column: &str, seconds: f64) -> f64 {
 
 /// The output-coordinate states.
 pub const STATES: [&str; 4] = ["x1", "x2", "x3", "x4"];
+
+/// `cfg` simulated under `strategy`.
+pub fn simulate(cfg: &Config, strategy: Strategy) -> SimReport {
+    sim::run(&cfg.with_strategy(strategy), &SimOptions::default()).unwrap()
+}
+
+/// The zero-computation-time controller holding u = 0 on the first interval,
+/// as Algorithm 1 does: the reference `modified` must match.
+pub fn ideal_zero_first(cfg: &Config) -> SimReport {
+    let opts = SimOptions {
+        zero_first_interval: true,
+    };
+    sim::run(&cfg.with_strategy(Strategy::Ideal), &opts).unwrap()
+}

@@ -8,7 +8,6 @@ use crate::common::*;
 use rhcd::config::{Config, raw::Overrides};
 use rhcd::control::Strategy;
 use rhcd::rt::{self, RunOptions, Summary};
-use rhcd::setup::run_simulation;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 
@@ -89,7 +88,7 @@ fn assert_recovered(run: &Run, bound: f64) {
 #[test]
 fn daemon_cost_agrees_with_the_simulator() {
     let cfg = paper();
-    let sim = run_simulation(&cfg, Strategy::Modified, false).unwrap();
+    let sim = simulate(&cfg, Strategy::Modified);
     let run = run_daemon(&cfg, 20.0, None);
     let s = run.summary;
     assert!(s.deadline_misses <= s.intervals_due / 100, "{s:?}");

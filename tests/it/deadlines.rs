@@ -2,16 +2,15 @@
 
 use crate::common::*;
 use rhcd::control::Strategy;
-use rhcd::setup::run_simulation;
 
-fn with_delay(ticks: u64, max_misses: u32) -> rhcd::setup::RunReport {
+fn with_delay(ticks: u64, max_misses: u32) -> rhcd::sim::SimReport {
     let mut cfg = paper();
     cfg.simulation.plan_delay_ticks = ticks;
     cfg.control.max_consecutive_misses = max_misses;
-    run_simulation(&cfg, Strategy::Modified, false).unwrap()
+    simulate(&cfg, Strategy::Modified)
 }
 
-fn final_norm(run: &rhcd::setup::RunReport) -> f64 {
+fn final_norm(run: &rhcd::sim::SimReport) -> f64 {
     run.final_norm()
 }
 

@@ -4,24 +4,22 @@
 use crate::alloc_counter::this_thread;
 use crate::common::*;
 use nalgebra::SVector;
-use rhcd::control::{FastLoop, Plan, Request, Strategy};
+use rhcd::build::{design, paper, unicycle};
+use rhcd::control::{FastLoop, Plan, Planner, Request};
 use rhcd::ne::{Gains, correction, sweep};
 use rhcd::ocp::{Discretization, RiccatiSolver, Solution, Solver};
-use rhcd::setup;
 
 #[test]
 fn solve_sweep_correction_tick_and_handoff_do_not_allocate() {
     let cfg = paper();
-    let prob = setup::problem(&cfg);
+    let prob = paper::problem(&cfg, &design(&cfg).unwrap());
     let mut solver = RiccatiSolver::new(&prob).unwrap();
     let mut sol = Solution::zeros(prob.steps, prob.dynamics.dt());
     let mut gains = Gains::zeros(prob.steps);
-    let law = setup::paper_loop_config(&cfg, Strategy::Modified, false);
-    let mut opt = setup::optimizer(&cfg, Strategy::Modified, law.clone()).unwrap();
-    let mut fast = FastLoop::new(law.clone(), cfg.ocp.step);
-    let mut plans: Vec<_> = (0..3)
-        .map(|_| Box::new(Plan::new(cfg.ocp.steps, cfg.ocp.step)))
-        .collect();
+    let law = paper::paper_loop_config(&cfg, &design(&cfg).unwrap());
+    let mut opt = paper::optimizer(&cfg, &design(&cfg).unwrap(), law.clone()).unwrap();
+    let mut fast = FastLoop::new(law.clone());
+    let mut plans: Vec<_> = (0..3).map(|_| Box::new(Plan::new(&cfg.grid))).collect();
     let (mut tx, mut rx) = rtrb::RingBuffer::<Box<Plan<4, 2>>>::new(4);
     let x0 = SVector::<f64, 4>::from([6.0, 2.0, 5.0, -4.0]);
 
@@ -35,8 +33,8 @@ fn solve_sweep_correction_tick_and_handoff_do_not_allocate() {
             (sol.u[0] + correction::delta_u(&gains, 0, &correction::propagate(&gains, 0, &dx)))[0];
         // A full interval of fast-loop ticks; at its first tick, the
         // optimizer's whole step (predict, solve, sweep) and the handoff.
-        let tick = k * law.ticks_per_interval;
-        for n in tick..tick + law.ticks_per_interval {
+        let tick = k * law.grid.ticks_per_interval;
+        for n in tick..tick + law.grid.ticks_per_interval {
             let (u, retired) = fast.tick(n, &x0);
             u_sum += u[0];
             plans.extend(retired);
@@ -62,15 +60,14 @@ fn solve_sweep_correction_tick_and_handoff_do_not_allocate() {
 
 #[test]
 fn warm_ddp_solve_and_sweep_on_the_unicycle_do_not_allocate() {
-    use rhcd::control::Strategy;
     let cfg = load("config/unicycle-constrained.toml");
-    let parts = setup::unicycle_parts(&cfg, Strategy::Modified, false).unwrap();
-    let prob = setup::unicycle_problem(&cfg);
+    let parts = unicycle::parts(&cfg).unwrap();
+    let prob = unicycle::problem(&cfg, &design(&cfg).unwrap());
     let m = prob.cost.model;
     let x0 = m.from_output(&nalgebra::Vector4::new(6.0, 2.0, 5.0, -4.0), -1.1);
-    let mut opt = parts.optimizer;
-    let mut fast = FastLoop::new(parts.law.clone(), cfg.ocp.step);
-    let mut plan = Box::new(Plan::new(cfg.ocp.steps, cfg.ocp.step));
+    let mut opt = parts.planner;
+    let mut fast = FastLoop::new(parts.loop_config.clone());
+    let mut plan = Box::new(Plan::new(&cfg.grid));
     // Construction and a first (cold) plan, then count a warm one.
     let req = Request {
         k: 0,

@@ -2,14 +2,14 @@
 
 use crate::common::*;
 use nalgebra::SVector;
+use rhcd::build::{design, paper};
 use rhcd::ne::{Gains, correction, sweep};
 use rhcd::ocp::{Discretization, RiccatiSolver, Solution, Solver};
-use rhcd::setup;
 
 #[test]
 fn corrected_input_equals_the_re_solved_optimum_for_the_linear_model() {
     let cfg = paper();
-    let prob = setup::problem(&cfg);
+    let prob = paper::problem(&cfg, &design(&cfg).unwrap());
     let mut solver = RiccatiSolver::new(&prob).unwrap();
     let x0 = SVector::<f64, 4>::from([6.0, 2.0, 5.0, -4.0]);
     let mut sol = Solution::zeros(prob.steps, prob.dynamics.dt());
@@ -44,7 +44,7 @@ fn sweep_along_the_solution_reproduces_the_riccati_gains() {
     // The general sweep (Hamiltonian second derivatives along x*, u*, λ*)
     // must give the x₀-independent LQ gains for a linear model.
     let cfg = paper();
-    let prob = setup::problem(&cfg);
+    let prob = paper::problem(&cfg, &design(&cfg).unwrap());
     let mut solver = RiccatiSolver::new(&prob).unwrap();
     let mut sol = Solution::zeros(prob.steps, prob.dynamics.dt());
     solver

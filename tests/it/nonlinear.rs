@@ -20,7 +20,7 @@ fn tight() -> DdpSettings {
 
 #[test]
 fn ddp_matches_the_exact_lq_solution_on_the_linear_model() {
-    let prob = rhcd::setup::problem(&paper());
+    let prob = rhcd::build::paper::problem(&paper(), &rhcd::build::design(&paper()).unwrap());
     let x0 = SVector::<f64, 4>::from([6.0, 2.0, 5.0, -4.0]);
     let mut exact = Solution::zeros(prob.steps, prob.dynamics.dt());
     RiccatiSolver::new(&prob)
@@ -56,7 +56,7 @@ fn robot() -> Unicycle {
 fn unicycle_problem(bounds: Option<InputBounds<2>>) -> Problem<Rk4<Unicycle>, OutputCost, 5, 2> {
     let cfg = paper();
     let m = robot();
-    let (dt, steps) = (cfg.ocp.step, cfg.ocp.steps);
+    let (dt, steps) = (cfg.grid.grid_step, cfg.grid.steps);
     let r = SMatrix::<f64, 2, 2>::from_diagonal(&SVector::from([
         1.0 / (m.params.mass * m.params.mass),
         (m.params.la / m.params.inertia).powi(2),
@@ -65,7 +65,7 @@ fn unicycle_problem(bounds: Option<InputBounds<2>>) -> Problem<Rk4<Unicycle>, Ou
         model: m,
         q: cfg.ocp.q,
         r,
-        p: cfg.ocp.p,
+        p: rhcd::build::design(&cfg).unwrap().p,
         dt,
     };
     Problem::new(Rk4::new(m, dt), cost, steps).with_bounds(bounds)
@@ -178,9 +178,9 @@ fn bounded_solve_stays_in_u_and_zeroes_the_gains_of_clamped_inputs() {
 fn planning_on_the_unicycle_modified_beats_unmodified_and_settles() {
     use rhcd::control::Strategy;
     let cfg = load("config/unicycle-nonlinear.toml");
-    let modified = rhcd::setup::run_simulation(&cfg, Strategy::Modified, false).unwrap();
-    let unmodified = rhcd::setup::run_simulation(&cfg, Strategy::Unmodified, false).unwrap();
-    let ideal = rhcd::setup::run_simulation(&cfg, Strategy::Ideal, true).unwrap();
+    let modified = simulate(&cfg, Strategy::Modified);
+    let unmodified = simulate(&cfg, Strategy::Unmodified);
+    let ideal = ideal_zero_first(&cfg);
     assert!(
         modified.cost < unmodified.cost,
         "{} vs {}",
@@ -213,7 +213,7 @@ fn constrained_inputs_never_leave_u_in_simulate() {
         Strategy::Modified,
         Strategy::Feedback,
     ] {
-        let run = rhcd::setup::run_simulation(&cfg, s, false).unwrap();
+        let run = simulate(&cfg, s);
         let (f, tau) = (
             run.trace.column("F").unwrap(),
             run.trace.column("tau").unwrap(),

@@ -2,7 +2,6 @@
 
 use crate::common::*;
 use rhcd::control::Strategy;
-use rhcd::setup::run_simulation;
 
 fn gap(tick: &str) -> f64 {
     let edit = |rel: &str| {
@@ -10,8 +9,8 @@ fn gap(tick: &str) -> f64 {
         let text = text.replace("tick = 0.001", tick);
         rhcd::config::Config::parse(&text, rel, &Default::default()).unwrap()
     };
-    let di = run_simulation(&edit("config/paper.toml"), Strategy::Modified, false).unwrap();
-    let uni = run_simulation(&edit("config/unicycle.toml"), Strategy::Modified, false).unwrap();
+    let di = simulate(&edit("config/paper.toml"), Strategy::Modified);
+    let uni = simulate(&edit("config/unicycle.toml"), Strategy::Modified);
     max_state_difference(&di.trace, &uni.trace, &STATES)
 }
 
@@ -33,8 +32,8 @@ fn on_the_unicycle_plant_unmodified_keeps_oscillating_where_modified_settles() {
     // The simulator issue's criterion on the full robot (driven through the
     // feedback linearization), as the nonlinear-control issue asks.
     let cfg = load("config/unicycle.toml");
-    let unmodified = run_simulation(&cfg, Strategy::Unmodified, false).unwrap();
-    let modified = run_simulation(&cfg, Strategy::Modified, false).unwrap();
+    let unmodified = simulate(&cfg, Strategy::Unmodified);
+    let modified = simulate(&cfg, Strategy::Modified);
     assert!(modified.cost < unmodified.cost);
     for c in ["x2", "x4"] {
         let (u, m) = (

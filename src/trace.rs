@@ -1,6 +1,21 @@
-//! A recorded run: one row per fast-loop tick.
+//! A recorded run: one row per fast-loop tick, the same columns from the
+//! simulator (`simulate --out`) and the daemon (`run --record`).
 
 use std::io::{self, Write};
+
+/// The trace's header: `t`, the controller's state and input names, then the
+/// plant's own states and actuators.
+pub fn column_names<'a>(
+    state_names: &[&'a str],
+    input_names: &[&'a str],
+    plant_own: &[&'a str],
+) -> Vec<&'a str> {
+    std::iter::once("t")
+        .chain(state_names.iter().copied())
+        .chain(input_names.iter().copied())
+        .chain(plant_own.iter().copied())
+        .collect()
+}
 
 /// Named columns of f64, stored row-major.
 #[derive(Clone, Debug, PartialEq)]
@@ -58,6 +73,12 @@ impl Trace {
                 .copied()
                 .collect(),
         )
+    }
+
+    /// max |`column`| over the last `seconds` of the trace, if it has that column.
+    pub fn tail_max(&self, column: &str, seconds: f64) -> Option<f64> {
+        let (t, v) = (self.column("t")?, self.column(column)?);
+        Some(crate::score::tail_max(&t, &v, seconds))
     }
 
     /// Writes the trace as CSV with a header line.

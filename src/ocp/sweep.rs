@@ -11,7 +11,7 @@
 //! Hamiltonian's second derivatives include the λ-weighted curvature of F, so
 //! the same code is exact for linear models and first-order for nonlinear ones.
 
-use crate::ocp::{Cost, Discretization, Problem, Solution, SolveError};
+use super::{Cost, Discretization, Problem, Solution, SolveError, box_qp};
 use nalgebra::SMatrix;
 
 /// The sweep's output along one solution.
@@ -90,11 +90,10 @@ where
         if let Some(bounds) = &problem.bounds {
             // Active inputs: identity rows/columns in Quu, zero rows in Qux,
             // so that K's rows for them vanish and the free block is exact.
-            for (j, active) in bounds.active(u, ACTIVE_TOL).into_iter().enumerate() {
-                if active {
-                    q_uu.row_mut(j).fill(0.0);
-                    q_uu.column_mut(j).fill(0.0);
-                    q_uu[(j, j)] = 1.0;
+            let free = bounds.active(u, ACTIVE_TOL).map(|active| !active);
+            q_uu = box_qp::masked(&q_uu, &free);
+            for (j, free) in free.into_iter().enumerate() {
+                if !free {
                     q_ux.row_mut(j).fill(0.0);
                 }
             }
@@ -137,7 +136,7 @@ mod tests {
         fn dt(&self) -> f64 {
             self.1
         }
-        fn step(&self, x: &SVector<f64, 5>, u: &SVector<f64, 2>) -> SVector<f64, 5> {
+        fn transition(&self, x: &SVector<f64, 5>, u: &SVector<f64, 2>) -> SVector<f64, 5> {
             use crate::model::Model;
             x + self.0.f(x, u) * self.1
         }

@@ -1,32 +1,7 @@
-//! Per-thread OS set-up (affinity, priority, timer slack) and the shared time base.
+//! Per-thread OS set-up: affinity, priority, timer slack.
 
 use super::os;
 use crossbeam_channel::Sender;
-
-/// The daemon's time base: tick n of the plant is at `epoch + n·period`, tick
-/// n of the fast loop half a period later, so that each tick reads the sample
-/// of the same instant and the plant's next step holds the input just written
-/// (the simulator's sample-and-hold, in wall-clock time).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Timing {
-    /// CLOCK_MONOTONIC time of tick 0, ns.
-    pub epoch_ns: u64,
-    /// The tick period, ns.
-    pub period_ns: u64,
-    /// The tick period, seconds.
-    pub dt: f64,
-}
-
-impl Timing {
-    /// Deadline of plant tick `n`.
-    pub fn plant_deadline(&self, n: u64) -> u64 {
-        self.epoch_ns + n * self.period_ns
-    }
-    /// Deadline of fast-loop tick `n`.
-    pub fn fast_deadline(&self, n: u64) -> u64 {
-        self.plant_deadline(n) + self.period_ns / 2
-    }
-}
 
 /// How one thread is placed.
 #[derive(Clone, Copy, Debug, PartialEq)]

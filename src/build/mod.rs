@@ -1,0 +1,109 @@
+//! The builder: the one place that knows which concrete model,
+//! discretization, cost, solver and plant a [`Config`] means. It only builds;
+//! the drivers ([`crate::sim`] and [`crate::rt`]) run what it builds.
+//!
+//! Two controllers: the paper's ([`paper`]: double-integrator model of the
+//! output point, exact discretization, Riccati solver, or DDP when inputs are
+//! bounded) and the direct one ([`unicycle`]: the unicycle itself, RK4,
+//! output-point cost, DDP). Their state dimensions differ, so a driver is
+//! written once, generic over (NX, NU), and [`with_parts`] calls it with the
+//! parts the config asks for: the one dispatch on the model kind.
+
+mod design;
+pub mod paper;
+pub mod unicycle;
+
+pub use design::{Design, design};
+
+use crate::config::{Config, ConfigError, ModelKind};
+use crate::control::{FallbackLaw, LoopConfig, Planner, Strategy};
+use crate::ocp::{DdpSettings, InputBounds, SolveError};
+use crate::plant::Plant;
+use crate::score::ClosedLoopCost;
+
+/// Everything one controller needs, for either driver.
+pub struct Parts<const NX: usize, const NU: usize> {
+    /// The optimizer, behind its object-safe trait.
+    pub planner: Box<dyn Planner<NX, NU> + Send>,
+    /// The fast loop's parameters.
+    pub loop_config: LoopConfig<NX, NU>,
+    /// The simulated plant, at its initial state.
+    pub plant: Box<dyn Plant<NX, NU> + Send>,
+    /// The closed-loop cost's integrand.
+    pub cost: ClosedLoopCost<NX, NU>,
+}
+
+/// Why the parts could not be built.
+#[derive(Debug, thiserror::Error)]
+pub enum BuildError {
+    /// The config's weights admit no design (a κ out of range).
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// The OCP has no solution the solver can compute.
+    #[error(transparent)]
+    Solve(#[from] SolveError),
+}
+
+impl BuildError {
+    /// The configuration error, when that is what it is.
+    pub fn config(&self) -> Option<&ConfigError> {
+        match self {
+            BuildError::Config(c) => Some(c),
+            BuildError::Solve(_) => None,
+        }
+    }
+}
+
+/// A driver, generic over the controller's dimensions.
+pub trait Driver {
+    /// What running it produces.
+    type Output;
+    /// Runs the driver on `parts`, built from `cfg`.
+    fn drive<const NX: usize, const NU: usize>(
+        self,
+        cfg: &Config,
+        parts: Parts<NX, NU>,
+    ) -> Self::Output;
+}
+
+/// Builds the parts `cfg` asks for and hands them to `driver`.
+pub fn with_parts<D: Driver>(cfg: &Config, driver: D) -> Result<D::Output, BuildError> {
+    Ok(match cfg.model {
+        ModelKind::DoubleIntegrator => driver.drive(cfg, paper::parts(cfg)?),
+        ModelKind::Unicycle => driver.drive(cfg, unicycle::parts(cfg)?),
+    })
+}
+
+/// The fast loop's parameters for `cfg`'s strategy: a predicting strategy
+/// holds u = 0 on the first interval (Algorithm 1, step a), so its first plan
+/// is due at t₁; `ideal` solves at t₀.
+fn loop_config<const NX: usize, const NU: usize>(
+    cfg: &Config,
+    fallback: FallbackLaw<NX, NU>,
+    bounds: Option<InputBounds<NU>>,
+) -> LoopConfig<NX, NU> {
+    let strategy: Strategy = cfg.control.strategy;
+    let grid = cfg.grid;
+    LoopConfig {
+        correction: strategy.correction(),
+        grid,
+        first_due_tick: if strategy.predicts() {
+            grid.ticks_per_interval
+        } else {
+            0
+        },
+        max_consecutive_misses: cfg.control.max_consecutive_misses,
+        fallback,
+        bounds,
+    }
+}
+
+/// The DDP settings of both drivers: warm start from the previous plan
+/// shifted by one sampling period, stop at the deadline.
+fn ddp_settings(cfg: &Config) -> DdpSettings {
+    DdpSettings {
+        max_iterations: 200,
+        tolerance: 1e-10,
+        warm_shift: Some(cfg.grid.steps_per_interval()),
+    }
+}

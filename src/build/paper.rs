@@ -1,0 +1,128 @@
+//! The paper's controller: the output point as a double integrator (eq. 20),
+//! exactly discretized, solved by the Riccati recursion (DDP when U bounds
+//! the inputs); its plant is eq. 22 or the unicycle through the feedback
+//! linearization (eq. 21).
+
+use super::{BuildError, Design, Parts, ddp_settings, design, loop_config};
+use crate::config::{Config, PlantKind};
+use crate::control::{FallbackLaw, LoopConfig, Optimizer, Target};
+use crate::model::{DoubleIntegrator, Unicycle};
+use crate::ocp::{
+    DdpSolver, LinearDiscretization, Problem, QuadraticCost, RiccatiSolver, Solution, SolveError,
+    SolveReport, Solver, TerminalCost, ZeroOrderHold,
+};
+use crate::plant::{DoubleIntegratorPlant, Plant, UnicyclePlant};
+use crate::score::tracking_integrand;
+use nalgebra::SVector;
+use std::sync::Arc;
+
+/// The paper's solver: exact Riccati, or DDP when U bounds the inputs.
+#[derive(Clone, Debug)]
+pub enum PaperSolver {
+    /// Unconstrained: exact.
+    Riccati(RiccatiSolver<4, 2>),
+    /// Bounded inputs.
+    Ddp(DdpSolver<4, 2>),
+}
+
+impl<D: LinearDiscretization<4, 2>> Solver<D, QuadraticCost<4, 2>, 4, 2> for PaperSolver {
+    fn solve(
+        &mut self,
+        problem: &Problem<D, QuadraticCost<4, 2>, 4, 2>,
+        x0: &SVector<f64, 4>,
+        out: &mut Solution<4, 2>,
+        stop: &dyn Fn() -> bool,
+    ) -> Result<SolveReport, SolveError> {
+        match self {
+            PaperSolver::Riccati(s) => s.solve(problem, x0, out, stop),
+            PaperSolver::Ddp(s) => s.solve(problem, x0, out, stop),
+        }
+    }
+}
+
+/// The paper's OCP: double integrator, exact discretization.
+pub type PaperProblem = Problem<ZeroOrderHold<4, 2>, QuadraticCost<4, 2>, 4, 2>;
+/// The paper's optimizer.
+pub type PaperOptimizer =
+    Optimizer<DoubleIntegrator, ZeroOrderHold<4, 2>, QuadraticCost<4, 2>, PaperSolver, 4, 2>;
+
+/// The OCP of `cfg` for the paper's controller, with P from `design`.
+pub fn problem(cfg: &Config, design: &Design) -> PaperProblem {
+    let o = &cfg.ocp;
+    let zoh = ZeroOrderHold::new(&DoubleIntegrator, &o.q, &o.r, cfg.grid.grid_step);
+    let stage = zoh.cost;
+    let terminal = TerminalCost { p: design.p };
+    Problem::new(zoh, QuadraticCost { stage, terminal }, cfg.grid.steps).with_bounds(cfg.bounds)
+}
+
+/// The set point r(t) in output coordinates (pₓ, 0, p_y, 0).
+pub fn target(cfg: &Config) -> Target<4> {
+    let reference = cfg.reference.clone();
+    Arc::new(move |t| reference.at(t))
+}
+
+/// The paper controller's fast-loop parameters; its terminal law is the LQR
+/// law u = −K(x − r).
+pub fn paper_loop_config(cfg: &Config, design: &Design) -> LoopConfig<4, 2> {
+    let k = design.lqr_gain;
+    let fallback: FallbackLaw<4, 2> = Arc::new(move |x, r| -(k * (x - r)));
+    loop_config(cfg, fallback, cfg.bounds)
+}
+
+/// The paper's optimizer, replaying `loop_config` in its prediction.
+pub fn optimizer(
+    cfg: &Config,
+    design: &Design,
+    loop_config: LoopConfig<4, 2>,
+) -> Result<PaperOptimizer, SolveError> {
+    let problem = problem(cfg, design);
+    let solver = match cfg.bounds {
+        None => PaperSolver::Riccati(RiccatiSolver::new(&problem)?),
+        Some(_) => {
+            // Warm starts end with the terminal law (in the solver's coordinates).
+            let k = design.lqr_gain;
+            let solver = DdpSolver::new(problem.steps, cfg.grid.grid_step, ddp_settings(cfg));
+            PaperSolver::Ddp(solver.with_tail(Arc::new(move |x| -(k * x))))
+        }
+    };
+    Ok(Optimizer::new(
+        DoubleIntegrator,
+        problem,
+        solver,
+        loop_config,
+        cfg.control.strategy,
+        target(cfg),
+    ))
+}
+
+/// The paper's plant: eq. 22, or the unicycle through the feedback linearization.
+pub fn plant(cfg: &Config) -> Box<dyn Plant<4, 2> + Send> {
+    let p = &cfg.plant;
+    match p.kind {
+        PlantKind::DoubleIntegrator => Box::new(DoubleIntegratorPlant::new(
+            p.initial_state,
+            cfg.disturbance,
+            p.substeps,
+        )),
+        PlantKind::Unicycle { params, theta0 } => Box::new(UnicyclePlant::new(
+            Unicycle { params },
+            p.initial_state,
+            theta0,
+            cfg.disturbance,
+            p.substeps,
+        )),
+    }
+}
+
+/// The paper's controller and plant.
+pub fn parts(cfg: &Config) -> Result<Parts<4, 2>, BuildError> {
+    let design = design(cfg)?;
+    let loop_config = paper_loop_config(cfg, &design);
+    let (q, r, target) = (cfg.ocp.q, cfg.ocp.r, target(cfg));
+    Ok(Parts {
+        planner: Box::new(optimizer(cfg, &design, loop_config.clone())?),
+        loop_config,
+        plant: plant(cfg),
+        cost: Arc::new(move |t, x, u| tracking_integrand(&q, &r, &(x - target(t)), u)),
+    })
+}

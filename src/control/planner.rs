@@ -1,0 +1,77 @@
+//! The optimizer seen by the drivers: one object-safe trait.
+//!
+//! The concrete optimizer is generic over its model, discretization, cost and
+//! solver; the drivers (simulator and daemon) only need to hand it requests
+//! and get plans back, once per interval. So they hold a
+//! `Box<dyn Planner<NX, NU> + Send>`: one virtual call per sampling period,
+//! while the fast loop, which runs every tick, stays fully static.
+
+use super::{LoopConfig, LoopState, Plan, Strategy};
+use crate::ocp::{SolveError, SolveReport};
+use nalgebra::SVector;
+use std::sync::Arc;
+
+/// The set point r(t) the controller regulates to, as a function of time; it
+/// must be an equilibrium of the model with u = 0 (for the double integrator,
+/// any position at rest), so that regulating x − r is the same problem.
+pub type Target<const NX: usize> = Arc<dyn Fn(f64) -> SVector<f64, NX> + Send + Sync>;
+
+/// What the fast loop hands the optimizer at the start of interval k.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Request<const NX: usize> {
+    /// The interval index k.
+    pub k: u64,
+    /// The tick of t_k.
+    pub tick: u64,
+    /// The measured x(t_k).
+    pub x: SVector<f64, NX>,
+    /// The fast loop's state after its tick at t_k.
+    pub state: LoopState<NX>,
+}
+
+/// Why the optimizer produced no plan.
+#[derive(Debug, thiserror::Error, Clone, PartialEq)]
+pub enum OptimizerError {
+    /// The solver or the sweep failed.
+    #[error(transparent)]
+    Solve(#[from] SolveError),
+}
+
+/// Predicts, solves and sweeps: one plan per request.
+pub trait Planner<const NX: usize, const NU: usize> {
+    /// x̂(t_{k+1}): the nominal model driven from x(t_k) over one sampling
+    /// period by the law the fast loop will apply (Algorithm 1, step c).
+    fn predict(&self, req: &Request<NX>) -> SVector<f64, NX>;
+
+    /// Produces the plan asked for by `req` into `out` (for interval k+1, or
+    /// k when the strategy does not predict). `stop` is the deadline signal
+    /// passed to the solver, which then returns its best iterate.
+    fn plan(
+        &mut self,
+        req: &Request<NX>,
+        out: &mut Plan<NX, NU>,
+        stop: &dyn Fn() -> bool,
+    ) -> Result<SolveReport, OptimizerError>;
+
+    /// The tick at which the plan asked for by `req` starts.
+    fn plan_start(&self, req: &Request<NX>) -> u64 {
+        let k = if self.strategy().predicts() {
+            req.k + 1
+        } else {
+            req.k
+        };
+        self.loop_config().grid.interval_start(k)
+    }
+
+    /// The fast loop's parameters, which the prediction replays.
+    fn loop_config(&self) -> &LoopConfig<NX, NU>;
+
+    /// The strategy it plans for.
+    fn strategy(&self) -> Strategy;
+
+    /// Names of the model's state components (CSV headers).
+    fn state_names(&self) -> [&'static str; NX];
+
+    /// Names of the model's input components (CSV headers).
+    fn input_names(&self) -> [&'static str; NU];
+}

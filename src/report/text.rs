@@ -1,0 +1,81 @@
+//! The text the commands print: `simulate`'s summary and `figures`' cost table.
+
+use crate::config::Config;
+use crate::control::Strategy;
+use crate::sim::SimReport;
+use std::fmt::Write;
+
+/// Seconds at the end of a run over which the table measures the amplitude
+/// left (the paper's oscillation criterion).
+pub const TAIL_SECONDS: f64 = 5.0;
+
+/// What `simulate` prints: strategy, duration, closed-loop cost (and, with
+/// input bounds, the cost of the same run without them), final state,
+/// deadline counters, the largest prediction error and Proposition 1's (b·h)².
+pub fn simulation_summary(cfg: &Config, run: &SimReport, unbounded: Option<&SimReport>) -> String {
+    let s = &run.stats;
+    let mut out = String::new();
+    let final_state: Vec<String> = run
+        .final_state
+        .iter()
+        .map(|(n, v)| format!("{n}={v:.6}"))
+        .collect();
+    let bh = run.max_disturbance * cfg.grid.sampling_period;
+    // Writing to a String cannot fail.
+    let _ = writeln!(out, "strategy: {}", cfg.control.strategy);
+    let _ = writeln!(
+        out,
+        "duration: {} s ({} ticks)",
+        cfg.simulation.duration, s.cycles
+    );
+    let _ = writeln!(out, "closed-loop cost: {:.6}", run.cost);
+    if let Some(free) = unbounded {
+        let _ = writeln!(
+            out,
+            "closed-loop cost without input bounds: {:.6}",
+            free.cost
+        );
+    }
+    let _ = writeln!(out, "final state: {}", final_state.join(" "));
+    let _ = writeln!(
+        out,
+        "deadline misses: {}  late adoptions: {}  fallbacks: {}  solver failures: {}",
+        s.deadline_misses,
+        s.late_adoptions,
+        s.fallbacks,
+        run.solver_failures()
+    );
+    let _ = writeln!(
+        out,
+        "max |dx0|: {:.6}  (b*h)^2: {:.6}",
+        s.pred_error_max,
+        bh * bh
+    );
+    out
+}
+
+/// The markdown table `figures` prints: closed-loop cost and the amplitude of
+/// x2 and x4 over the last [`TAIL_SECONDS`], one row per strategy.
+pub fn cost_table(runs: &[(Strategy, SimReport)]) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "| strategy   | closed-loop cost | max |x2|, last 5 s | max |x4|, last 5 s |"
+    );
+    let _ = writeln!(
+        out,
+        "|------------|------------------|--------------------|--------------------|"
+    );
+    for (strategy, run) in runs {
+        let tail = |c: &str| run.trace.tail_max(c, TAIL_SECONDS).unwrap_or(f64::NAN);
+        let _ = writeln!(
+            out,
+            "| {:<10} | {:>16.4} | {:>18.4} | {:>18.4} |",
+            strategy.name(),
+            run.cost,
+            tail("x2"),
+            tail("x4")
+        );
+    }
+    out
+}

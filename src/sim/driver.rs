@@ -1,0 +1,106 @@
+//! The virtual-time loop: plant, fast loop and planner on a tick counter.
+
+use crate::build::Parts;
+use crate::control::{FastLoop, LoopStats, Plan};
+use crate::trace::{Trace, column_names};
+use nalgebra::SVector;
+use std::collections::VecDeque;
+
+/// What a simulation produced, in the controller's dimensions.
+pub struct Outcome<const NX: usize> {
+    /// One row per tick.
+    pub trace: Trace,
+    /// ∫ ℓ dt over the run (inputs held over each tick).
+    pub cost: f64,
+    /// The state after the last tick.
+    pub final_state: SVector<f64, NX>,
+    /// The fast loop's counters.
+    pub stats: LoopStats,
+    /// The largest disturbance norm the plant saw (Proposition 1's b).
+    pub max_disturbance: f64,
+    /// Solves or sweeps that failed: as in the daemon, no plan was published
+    /// and the fast loop held its plan or fell back.
+    pub optimizer_failures: u64,
+}
+
+/// Runs `parts` for `duration_ticks` ticks; each plan is delivered at its
+/// start tick plus `plan_delay_ticks`.
+pub fn simulate<const NX: usize, const NU: usize>(
+    parts: Parts<NX, NU>,
+    duration_ticks: u64,
+    plan_delay_ticks: u64,
+) -> Outcome<NX> {
+    let Parts {
+        mut planner,
+        loop_config,
+        mut plant,
+        cost: integrand,
+    } = parts;
+    let grid = loop_config.grid;
+    let names = column_names(
+        &planner.state_names(),
+        &planner.input_names(),
+        plant.own_names(),
+    );
+    let mut trace = Trace::new(
+        names.into_iter().map(str::to_owned).collect(),
+        duration_ticks as usize,
+    );
+    let predicts = planner.strategy().predicts();
+    let first_due_tick = loop_config.first_due_tick;
+    let mut fast = FastLoop::new(loop_config);
+    let mut spare: Vec<Box<Plan<NX, NU>>> = Vec::new();
+    let mut in_flight: VecDeque<(u64, Box<Plan<NX, NU>>)> = VecDeque::new();
+    let mut cost = 0.0;
+    let mut row = Vec::with_capacity(trace.width());
+    let mut optimizer_failures = 0;
+    // Solves the request of tick `n` and schedules its plan, or counts a failure.
+    let mut solve =
+        |n: u64, x, fast: &FastLoop<NX, NU>, spare: &mut Vec<_>, in_flight: &mut VecDeque<_>| {
+            let mut plan = spare.pop().unwrap_or_else(|| Box::new(Plan::new(&grid)));
+            let req = fast.request(n, x);
+            match planner.plan(&req, &mut plan, &|| false) {
+                Ok(_) => in_flight.push_back((planner.plan_start(&req) + plan_delay_ticks, plan)),
+                Err(_) => {
+                    spare.push(plan);
+                    optimizer_failures += 1;
+                }
+            }
+        };
+    for n in 0..duration_ticks {
+        let t = grid.time(n);
+        let x = plant.measure();
+        let boundary = n % grid.ticks_per_interval == 0;
+        // Without prediction the plan is for this very interval: solved
+        // before the tick, taking no virtual time.
+        if boundary && !predicts && n >= first_due_tick {
+            solve(n, x, &fast, &mut spare, &mut in_flight);
+        }
+        while in_flight.front().is_some_and(|(due, _)| *due <= n) {
+            let (_, plan) = in_flight.pop_front().expect("checked above");
+            spare.extend(fast.offer(plan));
+        }
+        let (u, retired) = fast.tick(n, &x);
+        spare.extend(retired);
+        if boundary && predicts {
+            solve(n, x, &fast, &mut spare, &mut in_flight);
+        }
+        cost += integrand(t, &x, &u) * grid.tick_period;
+        row.clear();
+        row.push(t);
+        row.extend_from_slice(x.as_slice());
+        row.extend_from_slice(u.as_slice());
+        plant.write_own_state(&mut row);
+        plant.advance(t, grid.tick_period, &u);
+        plant.write_own_input(&mut row);
+        trace.push(&row);
+    }
+    Outcome {
+        trace,
+        cost,
+        final_state: plant.measure(),
+        stats: *fast.stats(),
+        max_disturbance: plant.max_disturbance(),
+        optimizer_failures,
+    }
+}
