@@ -3,11 +3,40 @@
 //! Implements Gholami, Gordon & Rabbath: predict the state one sampling period
 //! ahead, solve the optimal control problem from the prediction within the
 //! deadline `h`, then correct the precomputed input with neighbouring-extremal
-//! (NE) gains once the real state is measured.
+//! (NE) gains once the real state is measured. `docs/design.md` gives the
+//! method's discrete formulas, the threads and their rules, the deadline
+//! ladder and the data flow of one interval.
 //!
 //! The control logic is free of threads and clocks: components are plain
-//! structs with step functions ([`control`]), driven either deterministically in
-//! virtual time ([`sim`]) or, later, on threads in wall-clock time.
+//! structs with step functions ([`control`]), built from a [`config`] by
+//! [`build`] and run by one of two drivers that mirror each other: [`sim`]
+//! deterministically in virtual time, [`rt`] on four threads in wall-clock
+//! time. Both score a run the same way ([`score`]) and record the same
+//! columns ([`trace`]).
+//!
+//! # Glossary
+//!
+//! Each word names one thing throughout the crate:
+//!
+//! - **tick**: one period of the fast loop ([`control::Grid::tick_period`]);
+//!   a tick *number* `n` is a `u64`, at time n · tick period.
+//! - **grid step**: Δ, one step of the OCP's grid ([`control::Grid::grid_step`]);
+//!   inputs are held over it. Step *i* is an index.
+//! - **transition**: F(x, u), the state one grid step on
+//!   ([`ocp::Discretization::transition`]).
+//! - **interval**: one sampling period h, [t_k, t_{k+1}); one plan per interval
+//!   ([`control::Grid::ticks_per_interval`]).
+//! - **horizon**: T = N grid steps ([`control::Grid::steps`]).
+//! - **plan**: one OCP solution with its NE gains and start tick ([`control::Plan`]).
+//! - **sample**: one timestamped measurement of the plant.
+//! - **strategy**: `ideal`, `unmodified`, `modified` or `feedback`
+//!   ([`control::Strategy`]): how computation time is dealt with.
+//! - **correction mode**: what the fast loop adds to u*
+//!   ([`ne::correction::Correction`]): none, propagated from δx₀ (Algorithm 1,
+//!   strategy `modified`), or feedback at every tick.
+//! - **loop configuration**: the fast loop's fixed parameters
+//!   ([`control::LoopConfig`], always named `loop_config`).
+//! - **planner**: the optimizer as the drivers see it ([`control::Planner`]).
 #![deny(missing_docs)]
 
 pub mod build;

@@ -4,6 +4,7 @@
 //! file has been validated.
 
 pub mod defaults;
+mod parse;
 pub mod raw;
 mod validate;
 
@@ -255,7 +256,7 @@ impl Config {
         origin: &str,
         overrides: &raw::Overrides,
     ) -> Result<Self, ConfigError> {
-        let mut raw = raw::parse(text, origin)?;
+        let mut raw = parse::parse(text, origin)?;
         overrides.apply(&mut raw)?;
         validate::validate(&raw)
     }

@@ -304,82 +304,13 @@ impl Overrides {
     /// like the file's own.
     pub fn apply(&self, raw: &mut RawConfig) -> Result<(), ConfigError> {
         if let Some(s) = &self.strategy {
-            raw.control.strategy = s.parse().map_err(|_| unknown_kind("control.strategy", s))?;
+            raw.control.strategy = s
+                .parse()
+                .map_err(|_| super::parse::unknown_kind("control.strategy", s))?;
         }
         if let Some(d) = self.duration {
             raw.simulation.duration = d;
         }
         Ok(())
     }
-}
-
-/// What a `kind` (or the strategy) at `key` names, and the names it accepts.
-fn kinds(key: &str) -> Option<(&'static str, &'static str)> {
-    Some(match key {
-        "model.kind" => ("model", "double_integrator or unicycle"),
-        "plant.kind" => ("plant", "double_integrator or unicycle"),
-        "disturbance.kind" => ("disturbance", "none, paper, constant, sine or gust"),
-        "ocp.terminal.kind" => ("terminal cost", "chen_allgower or care"),
-        "control.strategy" => ("strategy", "ideal, unmodified, modified or feedback"),
-        _ => return None,
-    })
-}
-
-/// The one-line error for an unknown name at `key`.
-fn unknown_kind(key: &str, value: &str) -> ConfigError {
-    let (noun, expected) = kinds(key).unwrap_or(("value", "see the README"));
-    ConfigError::Invalid {
-        key: key.into(),
-        value: format!("{value:?}"),
-        reason: format!("unknown {noun} (expected {expected})"),
-    }
-}
-
-/// 1-based line and column of byte `offset` in `text`.
-fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let col = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
-    (line, col)
-}
-
-/// Parses TOML into the raw structs, with errors on one line that name the
-/// file position and the key path.
-pub fn parse(text: &str, origin: &str) -> Result<RawConfig, ConfigError> {
-    let located = |e: &toml::de::Error| match e.span() {
-        Some(span) => {
-            let (l, c) = line_col(text, span.start);
-            format!("{origin}:{l}:{c}")
-        }
-        None => origin.to_string(),
-    };
-    let one_line = |m: &str| m.trim().replace('\n', " ");
-    let de = toml::Deserializer::parse(text).map_err(|e| ConfigError::Parse {
-        location: located(&e),
-        message: one_line(e.message()),
-    })?;
-    serde_path_to_error::deserialize(de).map_err(|e| {
-        let path = e.path().to_string();
-        let inner = e.into_inner();
-        let message = one_line(inner.message());
-        // An unknown kind is named like any other bad value.
-        let variant = message
-            .strip_prefix("unknown variant `")
-            .and_then(|m| m.split_once('`'))
-            .map(|(v, _)| v);
-        if let Some(v) = variant
-            && kinds(&path).is_some()
-        {
-            return unknown_kind(&path, v);
-        }
-        let key = if path == "." {
-            String::new()
-        } else {
-            format!(": {path}")
-        };
-        ConfigError::Parse {
-            location: format!("{}{key}", located(&inner)),
-            message,
-        }
-    })
 }

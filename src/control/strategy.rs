@@ -11,7 +11,7 @@ pub enum Strategy {
     /// Zero computation time: solve at the measured x(t_k) and apply at once
     /// (simulation only).
     Ideal,
-    /// Prediction only (Milam et al., the paper's ref. [5]).
+    /// Prediction only (Milam et al., the paper's ref. \[5\]).
     Unmodified,
     /// Algorithm 1: prediction, then the NE correction from δx₀.
     Modified,

@@ -12,7 +12,7 @@ use nalgebra::SVector;
 /// How the fast loop corrects the precomputed input.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Correction {
-    /// Apply u* as computed (the paper's "unmodified" method, ref. [5]).
+    /// Apply u* as computed (the paper's "unmodified" method, ref. \[5\]).
     None,
     /// Algorithm 1 (strategy `modified`): open-loop propagation of δx from δx₀.
     Propagated,

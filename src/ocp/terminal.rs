@@ -1,5 +1,5 @@
 //! The terminal weight P: the CARE solution, or Chen & Allgöwer's Lyapunov
-//! equation (paper ref. [10], eq. 9)
+//! equation (paper ref. \[10\], eq. 9)
 //!
 //! ```text
 //! (A_K + κI)ᵀP + P(A_K + κI) = −(Q + KᵀRK),   A_K = A − BK,   0 ≤ κ < −max Re λ(A_K)

@@ -43,8 +43,9 @@ impl Default for Durations {
 }
 
 /// What the daemon reports, periodically and at shutdown.
+///
+/// Each field is logged under its own name by [`Summary::emit`].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-#[allow(missing_docs)]
 pub struct Summary {
     /// Fast-loop ticks run.
     pub cycles: u64,
@@ -60,16 +61,30 @@ pub struct Summary {
     pub fallbacks: u64,
     /// Failed solves plus plans rejected as invalid by the fast loop.
     pub solver_failures: u64,
+    /// Fast-loop wake-up time minus its absolute deadline (what cyclictest
+    /// measures), median, µs.
     pub loop_latency_p50_us: f64,
+    /// Wake-up latency, 99th percentile, µs.
     pub loop_latency_p99_us: f64,
+    /// Wake-up latency, 99.9th percentile, µs.
     pub loop_latency_p999_us: f64,
+    /// Wake-up latency, largest, µs.
     pub loop_latency_max_us: f64,
+    /// From wake-up to the input written, 99th percentile, µs.
     pub loop_exec_p99_us: f64,
+    /// From wake-up to the input written, largest, µs.
     pub loop_exec_max_us: f64,
+    /// From taking a request to publishing its plan (prediction, solve,
+    /// sweep; injected delay included), median, µs.
     pub solve_time_p50_us: f64,
+    /// Solve time, 99th percentile, µs.
     pub solve_time_p99_us: f64,
+    /// Solve time, largest, µs.
     pub solve_time_max_us: f64,
+    /// From publishing a plan to its adoption, median, µs (≈ h − solve time
+    /// when on time).
     pub plan_age_p50_us: f64,
+    /// Plan age at adoption, largest, µs.
     pub plan_age_max_us: f64,
     /// The largest |δx₀| at adoption.
     pub pred_error_max: f64,

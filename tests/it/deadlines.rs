@@ -1,4 +1,4 @@
-//! The deadline ladder (DESIGN.md §4) in virtual time: plans arriving late.
+//! The deadline ladder (docs/design.md, "The deadline ladder") in virtual time: plans arriving late.
 
 use crate::common::*;
 use rhcd::control::Strategy;

@@ -12,6 +12,7 @@ mod ocp_oracles;
 mod paper_claims;
 mod peer;
 mod plants;
+mod readme;
 
 #[global_allocator]
 static ALLOCATOR: alloc_counter::Counting = alloc_counter::Counting;

@@ -111,7 +111,7 @@ fn costates_satisfy_stationarity_and_the_value_is_half_x0_s0_x0() {
 
 #[test]
 fn first_input_converges_to_the_continuous_lqr_closed_form() {
-    // DESIGN.md §1: with P from the CARE the continuous optimum is the LQR
+    // docs/design.md (terminal cost): with P from the CARE the continuous optimum is the LQR
     // law u = −(p + √3 ṗ) per axis: u*(0) = [−6 − 2√3, −5 + 4√3].
     let s3 = 3f64.sqrt();
     let want = SVector::<f64, 2>::from([-6.0 - 2.0 * s3, -5.0 + 4.0 * s3]);

@@ -1,0 +1,158 @@
+//! The plant, its disturbance and the OCP's weights.
+
+use super::super::raw::{RawDisturbance, RawOcp, RawPlant, RawTerminal};
+use super::super::{Disturbance, OcpSpec, PlantKind, PlantSpec, TerminalKind, UnicycleParams};
+use super::{ConfigError, invalid, positive};
+use nalgebra::{SMatrix, Vector2, Vector4};
+
+/// A list (the diagonal) or a list of N rows of N numbers, symmetric positive-definite.
+fn spd_matrix<const N: usize>(
+    key: &str,
+    v: &toml::Value,
+) -> Result<SMatrix<f64, N, N>, ConfigError> {
+    let number = |x: &toml::Value| x.as_float().or_else(|| x.as_integer().map(|i| i as f64));
+    let shape = || {
+        invalid(
+            key,
+            v,
+            format!("expected {N} numbers (the diagonal) or {N} rows of {N}"),
+        )
+    };
+    let list = v.as_array().ok_or_else(shape)?;
+    let mut m = SMatrix::<f64, N, N>::zeros();
+    if list.len() != N {
+        return Err(shape());
+    }
+    if list.iter().all(|x| number(x).is_some()) {
+        for (i, x) in list.iter().enumerate() {
+            m[(i, i)] = number(x).expect("checked");
+        }
+    } else {
+        for (i, row) in list.iter().enumerate() {
+            let row = row.as_array().filter(|r| r.len() == N).ok_or_else(shape)?;
+            for (j, x) in row.iter().enumerate() {
+                m[(i, j)] = number(x).ok_or_else(shape)?;
+            }
+        }
+    }
+    let symmetric = (m - m.transpose()).amax() <= 1e-12 * m.amax().max(1.0);
+    if !m.iter().all(|x| x.is_finite()) || !symmetric || m.cholesky().is_none() {
+        return Err(invalid(key, v, "must be symmetric positive-definite"));
+    }
+    Ok(m)
+}
+
+/// `n` finite numbers at `key`, or the one-line error naming `what` they are.
+pub(super) fn numbers<const N: usize>(
+    key: &str,
+    v: &[f64],
+    what: &str,
+) -> Result<[f64; N], ConfigError> {
+    v.try_into()
+        .ok()
+        .filter(|a: &[f64; N]| a.iter().all(|x| x.is_finite()))
+        .ok_or_else(|| {
+            invalid(
+                key,
+                format!("{v:?}"),
+                format!("expected {N} finite numbers ({what})"),
+            )
+        })
+}
+
+fn finite(key: &str, v: f64) -> Result<f64, ConfigError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(invalid(key, v, "must be finite"))
+    }
+}
+
+pub(super) fn non_negative(key: &str, v: f64, unit: &str) -> Result<f64, ConfigError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(invalid(
+            key,
+            v,
+            format!("must be a non-negative number{unit}"),
+        ))
+    }
+}
+
+pub(super) fn plant(p: &RawPlant) -> Result<PlantSpec, ConfigError> {
+    let (initial_state, substeps, kind) = match p {
+        RawPlant::DoubleIntegrator {
+            initial_state,
+            substeps,
+        } => (initial_state, *substeps, PlantKind::DoubleIntegrator),
+        RawPlant::Unicycle {
+            initial_state,
+            substeps,
+            theta0,
+            mass,
+            inertia,
+            la,
+        } => (
+            initial_state,
+            *substeps,
+            PlantKind::Unicycle {
+                params: UnicycleParams {
+                    mass: positive("plant.mass", *mass)?,
+                    inertia: positive("plant.inertia", *inertia)?,
+                    la: positive("plant.la", *la)?,
+                },
+                theta0: finite("plant.theta0", *theta0)?,
+            },
+        ),
+    };
+    let x0 = numbers::<4>("plant.initial_state", initial_state, "x1, x2, x3, x4")?;
+    if substeps == 0 {
+        return Err(invalid("plant.substeps", 0, "must be at least 1"));
+    }
+    Ok(PlantSpec {
+        kind,
+        initial_state: Vector4::from(x0),
+        substeps,
+    })
+}
+
+pub(super) fn disturbance(d: &RawDisturbance) -> Result<Disturbance, ConfigError> {
+    Ok(match d {
+        RawDisturbance::None => Disturbance::None,
+        RawDisturbance::Paper { amplitude } => Disturbance::Paper {
+            amplitude: finite("disturbance.amplitude", *amplitude)?,
+        },
+        RawDisturbance::Constant { accel } => Disturbance::Constant {
+            accel: Vector2::from(numbers::<2>("disturbance.accel", accel, "ax, ay")?),
+        },
+        RawDisturbance::Sine {
+            amplitude,
+            frequency,
+            phase,
+        } => Disturbance::Sine {
+            amplitude: finite("disturbance.amplitude", *amplitude)?,
+            frequency: positive("disturbance.frequency", *frequency)?,
+            phase: finite("disturbance.phase", *phase)?,
+        },
+        RawDisturbance::Gust { std, hold, seed } => Disturbance::Gust {
+            std: non_negative("disturbance.std", *std, "")?,
+            hold: positive("disturbance.hold", *hold)?,
+            seed: *seed,
+        },
+    })
+}
+
+pub(super) fn ocp(o: &RawOcp) -> Result<OcpSpec, ConfigError> {
+    let terminal = match o.terminal {
+        RawTerminal::Care => TerminalKind::Care,
+        RawTerminal::ChenAllgower { kappa } => TerminalKind::ChenAllgower {
+            kappa: finite("ocp.terminal.kappa", kappa)?,
+        },
+    };
+    Ok(OcpSpec {
+        q: spd_matrix::<4>("ocp.q", &o.q)?,
+        r: spd_matrix::<2>("ocp.r", &o.r)?,
+        terminal,
+    })
+}

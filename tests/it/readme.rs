@@ -1,0 +1,66 @@
+//! The README's configuration table against the code's defaults
+//! (`config::defaults::table`), key by key.
+
+use crate::common::repo_file;
+use rhcd::config::defaults;
+use std::collections::BTreeMap;
+
+/// (key, default) from the README's `| key | meaning | default |` table. A
+/// row may name several keys (`realtime.pin`, `fast_core`, …: the section
+/// carries over) with as many defaults, or one default for all of them.
+/// Rows whose default is "required…", "none" or empty name no default.
+fn readme_defaults() -> BTreeMap<String, String> {
+    let text = std::fs::read_to_string(repo_file("README.md")).unwrap();
+    let mut out = BTreeMap::new();
+    let table = text
+        .split("| key | meaning | default |")
+        .nth(1)
+        .expect("README has the key table");
+    for line in table.lines().skip(2) {
+        if !line.starts_with('|') {
+            break;
+        }
+        let cells: Vec<&str> = line.trim_matches('|').split(" | ").collect();
+        assert_eq!(cells.len(), 3, "{line}");
+        let default = cells[2].trim();
+        if default.is_empty() || default.starts_with("required") || default == "none" {
+            continue;
+        }
+        let mut section = "";
+        let keys: Vec<String> = cells[0]
+            .split(", ")
+            .map(|k| {
+                let k = k.trim().trim_matches('`');
+                match k.split_once('.') {
+                    Some((s, _)) => {
+                        section = s;
+                        k.to_string()
+                    }
+                    None => format!("{section}.{k}"),
+                }
+            })
+            .collect();
+        let values: Vec<&str> = default.split(", ").collect();
+        for (i, key) in keys.iter().enumerate() {
+            let v = if values.len() == 1 {
+                values[0]
+            } else {
+                values[i]
+            };
+            out.insert(key.clone(), v.to_string());
+        }
+    }
+    out
+}
+
+#[test]
+fn readme_key_table_lists_the_code_defaults() {
+    let readme = readme_defaults();
+    let code: BTreeMap<String, String> = defaults::table()
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v))
+        .collect();
+    assert_eq!(readme, code);
+    // The parser read the table, not an empty stretch of it.
+    assert!(readme.len() >= 25, "{}", readme.len());
+}
