@@ -9,7 +9,7 @@ mod lq_qp;
 use nalgebra::SVector;
 use rhcd::build::{design, paper, unicycle};
 use rhcd::config::{Config, raw::Overrides};
-use rhcd::control::{FastLoop, Plan, Planner, Request};
+use rhcd::control::{FastLoop, Plan, Planner};
 use rhcd::ne::{Gains, correction, sweep};
 use rhcd::ocp::{DdpSettings, DdpSolver, Discretization, RiccatiSolver, Solution, Solver};
 use std::hint::black_box;
@@ -83,12 +83,7 @@ fn fast_path(c: &mut Criterion) {
     let mut plan = Box::new(Plan::new(&cfg.grid));
     let x0 = SVector::<f64, 4>::from([6.0, 2.0, 5.0, -4.0]);
     let mut fast = FastLoop::new(law.clone());
-    let req = Request {
-        k: 0,
-        tick: 0,
-        x: x0,
-        state: fast.state(),
-    };
+    let req = fast.request(0, x0);
     opt.plan(&req, &mut plan, &|| false).unwrap();
     let dx = SVector::<f64, 4>::from([0.01, -0.02, 0.03, 0.0]);
     c.bench_function("correction_evaluation", |b| {

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Soak the daemon on config/soak.toml for MINUTES, with cyclictest at the same
-# period (1 ms), priority (80) and core (1) in the same run, optionally beside
+# period, priority and core (read from the config) in the same run, optionally beside
 # `stress-ng --cpu 2`; then print one table comparing their wake-up latency.
 #
 #   scripts/soak.sh MINUTES [--stress]
@@ -22,9 +22,11 @@ trap 'kill $(jobs -p) 2>/dev/null || true; rm -rf "$out"' EXIT
 if [ "$stress" = "--stress" ]; then
   stress-ng --cpu 2 --timeout "${seconds}s" --quiet &
 fi
-cyclictest -m -q -p 80 -i 1000 -t 1 -a 1 -h 20000 -D "${seconds}s" > "$out/cyclictest.txt" 2>&1 &
+config=config/soak.toml
+# shellcheck disable=SC2046 # the arguments are words
+cyclictest $(python3 scripts/rhcd_tables.py cyclictest-args "$config" "$seconds") > "$out/cyclictest.txt" 2>&1 &
 ct=$!
-./target/release/rhcd run --config config/soak.toml --duration "$seconds" --log-format json \
+./target/release/rhcd run --config "$config" --duration "$seconds" --log-format json \
   2> "$out/rhcd.log" &
 daemon=$!
 rss() { awk '/VmRSS/ {print $2}' "/proc/$daemon/status" 2>/dev/null || echo 0; }
@@ -33,5 +35,5 @@ sleep $((seconds > 12 ? seconds - 12 : 1)); rss_end=$(rss)
 wait $daemon
 wait $ct || true
 
-echo "soak: config/soak.toml${stress:+ beside stress-ng --cpu 2}"
-python3 scripts/latency_table.py "$out/cyclictest.txt" "$out/rhcd.log" --daemon-table "$rss_start" "$rss_end"
+echo "soak: $config${stress:+ beside stress-ng --cpu 2}"
+python3 scripts/rhcd_tables.py latency "$out/cyclictest.txt" "$out/rhcd.log" --daemon-table "$rss_start" "$rss_end"

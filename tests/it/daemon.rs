@@ -309,13 +309,19 @@ fn a_second_signal_exits_at_once() {
     let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
     // The first signal starts the clean stop; a second one landing before it
     // completes exits at once with 130 (signal-hook's conditional shutdown).
+    // Two different signals, so that the kernel cannot merge them into one
+    // pending signal: SIGINT is delivered first and sets the stop flag, the
+    // SIGTERM behind it finds the flag set.
     let mut child = spawn_daemon("config/paper.toml", &[]);
     std::thread::sleep(std::time::Duration::from_millis(500));
     signal(&child, libc::SIGINT);
-    signal(&child, libc::SIGINT);
+    signal(&child, libc::SIGTERM);
     let status = wait_with_deadline(&mut child, 1.0).expect("exited");
-    // Either the first signal's clean exit won the race (0) or the second's (130).
-    assert!(matches!(status.code(), Some(0) | Some(130)), "{status:?}");
+    let mut stderr = String::new();
+    std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut stderr).unwrap();
+    assert_eq!(status.code(), Some(130), "{status:?}: {stderr}");
+    // The clean stop was cut short: it never wrote its final summary.
+    assert!(!stderr.contains("\"kind\":\"final\""), "{stderr}");
 }
 
 #[test]

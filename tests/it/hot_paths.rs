@@ -5,7 +5,7 @@ use crate::alloc_counter::this_thread;
 use crate::common::*;
 use nalgebra::SVector;
 use rhcd::build::{design, paper, unicycle};
-use rhcd::control::{FastLoop, Plan, Planner, Request};
+use rhcd::control::{FastLoop, Plan, Planner};
 use rhcd::ne::{Gains, correction, sweep};
 use rhcd::ocp::{Discretization, RiccatiSolver, Solution, Solver};
 
@@ -39,12 +39,7 @@ fn solve_sweep_correction_tick_and_handoff_do_not_allocate() {
             u_sum += u[0];
             plans.extend(retired);
             if n == tick {
-                let req = Request {
-                    k,
-                    tick,
-                    x: x0,
-                    state: fast.state(),
-                };
+                let req = fast.request(tick, x0);
                 let mut plan = plans.pop().unwrap();
                 opt.plan(&req, &mut plan, &|| false).unwrap();
                 tx.push(plan).unwrap();
@@ -69,21 +64,11 @@ fn warm_ddp_solve_and_sweep_on_the_unicycle_do_not_allocate() {
     let mut fast = FastLoop::new(parts.loop_config.clone());
     let mut plan = Box::new(Plan::new(&cfg.grid));
     // Construction and a first (cold) plan, then count a warm one.
-    let req = Request {
-        k: 0,
-        tick: 0,
-        x: x0,
-        state: fast.state(),
-    };
+    let req = fast.request(0, x0);
     opt.plan(&req, &mut plan, &|| false).unwrap();
     let (u, _) = fast.tick(0, &x0);
     let before = this_thread();
-    let req = Request {
-        k: 1,
-        tick: 500,
-        x: x0,
-        state: fast.state(),
-    };
+    let req = fast.request(500, x0);
     let report = opt.plan(&req, &mut plan, &|| false).unwrap();
     let after = this_thread();
     assert!(report.iterations >= 1 && u.iter().all(|v| v.is_finite()));

@@ -73,9 +73,20 @@ fn halving_the_grid_step_changes_the_modified_cost_by_under_half_a_percent() {
 
 #[test]
 fn proposition_1_figure_matches_the_papers_value() {
-    // |g| ≤ 0.5·√2 for the paper's disturbance, so (b·h)² ≤ 0.125: the paper's figure.
+    // |g| ≤ a·√2 = 0.5·√2 for the paper's disturbance, so (b·h)² ≤ 0.125: the
+    // paper's figure. The run must report a b within that bound and near it.
     let cfg = paper();
+    let h = cfg.grid.sampling_period;
     let run = simulate(&cfg, Strategy::Modified);
-    let bh2 = (run.max_disturbance * cfg.grid.sampling_period).powi(2);
+    let bh2 = (run.max_disturbance * h).powi(2);
     assert!(bh2 <= 0.125 + 1e-12 && bh2 > 0.12, "(b h)^2 = {bh2}");
+    // The prediction error it corrected obeys the bound that |g| ≤ b gives on
+    // the double integrator, whose prediction replays exactly the input the
+    // fast loop applies: over one period the velocity error is at most b·h
+    // and the position error b·h²/2, so |δx₀| ≤ b·h·√(1 + h²/4).
+    let bound = bh2.sqrt() * (1.0 + h * h / 4.0).sqrt();
+    let err = run.stats.pred_error_max;
+    assert!(err <= bound, "|dx0| = {err} > {bound}");
+    // And the disturbance is felt: not a vacuous bound.
+    assert!(err > 0.5 * bound, "|dx0| = {err} vs {bound}");
 }

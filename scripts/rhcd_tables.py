@@ -1,0 +1,174 @@
+#!/usr/bin/env python3
+"""The benchmark and latency tables of scripts/bench.sh, latency.sh and soak.sh,
+and the cyclictest command line that matches the daemon's fast loop.
+
+    rhcd_tables.py cyclictest-args CONFIG SECONDS
+        cyclictest's arguments at the fast loop's period, SCHED_FIFO priority and
+        core, read from CONFIG (absent keys: the daemon's defaults, read from
+        src/config/defaults.rs, so there is one source for them).
+    rhcd_tables.py latency CYCLICTEST_OUTPUT RHCD_JSON_LOG [--daemon-table [RSS_START RSS_END]]
+        wake-up latency of both, measured in the same run, and their ratio.
+    rhcd_tables.py bench OUT_DIR
+        the criterion medians (target/criterion) and the latency run kept in
+        OUT_DIR, as one table with the targets.
+
+cyclictest must run with -h (histogram in µs buckets); the log is
+`rhcd run --log-format json` stderr (its final summary is used).
+"""
+import json
+import os
+import re
+import sys
+import tomllib
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def defaults():
+    """The daemon's defaults, from the Rust constants themselves."""
+    text = open(os.path.join(ROOT, "src", "config", "defaults.rs")).read()
+    found = re.findall(r"pub const (\w+): \w+ = ([^;]+);", text)
+    return {name: value.strip() for name, value in found}
+
+
+def fast_loop_placement(config_path):
+    """(core, priority, period in µs) of the fast loop under CONFIG."""
+    cfg = tomllib.load(open(config_path, "rb"))
+    d = defaults()
+    rt = cfg.get("realtime", {})
+    core = int(rt.get("fast_core", d["FAST_CORE"]))
+    priority = int(rt.get("fast_priority", d["FAST_PRIORITY"]))
+    tick = float(cfg.get("control", {}).get("tick", d["TICK"]))
+    return core, priority, round(tick * 1e6)
+
+
+def cyclictest_args(config_path, seconds):
+    core, priority, interval_us = fast_loop_placement(config_path)
+    return ["-m", "-q", "-p", str(priority), "-i", str(interval_us), "-t", "1",
+            "-a", str(core), "-h", "20000", "-D", f"{seconds}s"]
+
+
+def cyclictest_quantiles(path):
+    hist = {}
+    for line in open(path):
+        parts = line.split()
+        if len(parts) == 2 and parts[0].isdigit():
+            hist[int(parts[0])] = int(parts[1])
+    total = sum(hist.values())
+
+    def q(p):
+        acc = 0
+        for us in sorted(hist):
+            acc += hist[us]
+            if acc >= p * total:
+                return float(us)
+        return float("nan")
+
+    peak = max((us for us, c in hist.items() if c), default=float("nan"))
+    return total, [q(0.5), q(0.99), q(0.999), float(peak)]
+
+
+def final_summary(path):
+    return [json.loads(l) for l in open(path) if '"kind":"final"' in l][-1]
+
+
+def latency(argv):
+    ct_path, log_path, rest = argv[0], argv[1], argv[2:]
+    total, ct = cyclictest_quantiles(ct_path)
+    final = final_summary(log_path)
+    ours = [final[k] for k in ("loop_latency_p50_us", "loop_latency_p99_us",
+                               "loop_latency_p999_us", "loop_latency_max_us")]
+    print(f"{final['elapsed_s']:.0f} s of rhcd run; {total} cyclictest samples")
+    print()
+    print("| wake-up latency (µs) | rhcd fast loop | cyclictest | ratio |")
+    print("|---|---|---|---|")
+    for name, a, b in zip(("p50", "p99", "p99.9", "max"), ours, ct):
+        ratio = a / b if b else float("nan")
+        print(f"| {name} | {a:.1f} | {b:.1f} | {ratio:.2f} |")
+    if "--daemon-table" in rest:
+        rss = [r for r in rest if r != "--daemon-table"]
+        print()
+        print("| daemon | value |")
+        print("|---|---|")
+        for k in ("cycles", "intervals_due", "deadline_misses", "max_consecutive_misses",
+                  "fallbacks", "solver_failures", "missed_periods", "non_finite_inputs",
+                  "loop_exec_p99_us", "solve_time_p99_us"):
+            print(f"| {k} | {final[k]} |")
+        if len(rss) == 2:
+            print(f"| RSS at 10 s (KiB) | {rss[0]} |")
+            print(f"| RSS at end (KiB) | {rss[1]} |")
+
+
+def median_ns(bench):
+    path = os.path.join(ROOT, "target", "criterion", bench.replace("/", "_"), "new",
+                        "estimates.json")
+    return json.load(open(path))["median"]["point_estimate"]
+
+
+def fmt(ns):
+    if ns >= 1e6:
+        return f"{ns / 1e6:.2f} ms"
+    return f"{ns / 1e3:.2f} µs" if ns >= 1e3 else f"{ns:.1f} ns"
+
+
+def bench(argv):
+    out = argv[0]
+    rows = []
+
+    def row(name, ours, peer=None, target=None, ok=None):
+        ratio = f"{ours / peer:.3f}" if peer else ""
+        met = "" if ok is None else ("yes" if ok else "**no**")
+        rows.append((name, fmt(ours), fmt(peer) if peer else "", ratio, target or "", met))
+
+    for n in (100, 500):
+        peer = median_ns(f"peer_clarabel_qp/N={n}")
+        row(f"LQ solve + sweep, N={n}, from scratch (peer: Clarabel QP)",
+            median_ns(f"lq_solve_and_sweep_from_scratch/N={n}"), peer)
+        cached = median_ns(f"lq_solve_and_sweep_riccati_cached/N={n}")
+        big = n == 500
+        row(f"LQ solve + sweep, N={n}, Riccati computed once (peer: Clarabel QP)", cached, peer,
+            "≤ 50 µs" if big else None, cached <= 50e3 if big else None)
+        row(f"NE sweep alone, N={n}", median_ns(f"ne_sweep/N={n}"))
+    corr = median_ns("correction_evaluation")
+    row("one correction evaluation", corr, None, "≤ 100 ns", corr <= 100)
+    row("one fast-loop tick (bench median)", median_ns("fast_loop_tick"))
+    row("one plan handoff (ring, offer, adopt, return)", median_ns("plan_handoff"))
+
+    final = final_summary(os.path.join(out, "rhcd.log"))
+    _, ct = cyclictest_quantiles(os.path.join(out, "cyclictest.txt"))
+    exec99 = final["loop_exec_p99_us"] * 1e3
+    row("fast-loop tick execution p99 (daemon)", exec99, None, "≤ 10 µs", exec99 <= 10e3)
+    lat99, ct99 = final["loop_latency_p99_us"] * 1e3, ct[1] * 1e3
+    rows.append(("wake-up latency p99 (peer: cyclictest, same run)", fmt(lat99), fmt(ct99),
+                 f"{lat99 / ct99:.2f}", "ratio ≤ 1.2", "yes" if lat99 <= 1.2 * ct99 else "**no**"))
+    rss = final["rss_kib"]
+    rows.append(("daemon resident memory", f"{rss / 1024:.1f} MiB", "", "", "≤ 16 MiB",
+                 "yes" if rss <= 16 * 1024 else "**no**"))
+    warm = median_ns("ddp_unicycle_warm/N=500")
+    row("DDP unicycle solve, N=500, warm (shifted plan in closed loop + terminal-law tail)",
+        warm, None, "≤ 2 ms", warm <= 2e6)
+    row("DDP unicycle solve, N=500, cold (u = 0)", median_ns("ddp_unicycle_cold/N=500"))
+    row("NE sweep on the unicycle, N=500", median_ns("ne_sweep_unicycle/N=500"))
+
+    print("| measure | ours | peer | ours/peer | target | met |")
+    print("|---|---|---|---|---|---|")
+    for r in rows:
+        print("| " + " | ".join(r) + " |")
+    print()
+    print(open(os.path.join(out, "latency.txt")).read())
+
+
+def main(argv):
+    command, rest = argv[1], argv[2:]
+    if command == "cyclictest-args":
+        print(" ".join(cyclictest_args(rest[0], rest[1])))
+    elif command == "latency":
+        latency(rest)
+    elif command == "bench":
+        bench(rest)
+    else:
+        sys.exit(f"unknown command {command!r}; see the docstring")
+
+
+if __name__ == "__main__":
+    main(sys.argv)
