@@ -78,11 +78,11 @@ fn ocp(c: &mut Criterion) {
 
 fn fast_path(c: &mut Criterion) {
     let cfg = config("step = 0.05");
-    let law = paper::paper_loop_config(&cfg, &design(&cfg).unwrap());
-    let mut opt = paper::optimizer(&cfg, &design(&cfg).unwrap(), law.clone()).unwrap();
+    let loop_config = paper::paper_loop_config(&cfg, &design(&cfg).unwrap());
+    let mut opt = paper::optimizer(&cfg, &design(&cfg).unwrap(), loop_config.clone()).unwrap();
     let mut plan = Box::new(Plan::new(&cfg.grid));
     let x0 = SVector::<f64, 4>::from([6.0, 2.0, 5.0, -4.0]);
-    let mut fast = FastLoop::new(law.clone());
+    let mut fast = FastLoop::new(loop_config.clone());
     let req = fast.request(0, x0);
     opt.plan(&req, &mut plan, &|| false).unwrap();
     let dx = SVector::<f64, 4>::from([0.01, -0.02, 0.03, 0.0]);
@@ -110,8 +110,8 @@ fn handoff(c: &mut Criterion) {
     // One plan through the daemon's ring, offered, adopted at its start tick,
     // and the retired box back through the return ring.
     let cfg = config("step = 0.05");
-    let law = paper::paper_loop_config(&cfg, &design(&cfg).unwrap());
-    let mut fast = FastLoop::new(law.clone());
+    let loop_config = paper::paper_loop_config(&cfg, &design(&cfg).unwrap());
+    let mut fast = FastLoop::new(loop_config.clone());
     let (mut tx, mut rx) = rtrb::RingBuffer::<Box<Plan<4, 2>>>::new(4);
     let (mut back_tx, mut back_rx) = rtrb::RingBuffer::<Box<Plan<4, 2>>>::new(4);
     let mut spare = Some(Box::new(Plan::new(&cfg.grid)));
@@ -119,7 +119,7 @@ fn handoff(c: &mut Criterion) {
     let mut tick = 0u64;
     c.bench_function("plan_handoff", |b| {
         b.iter(|| {
-            tick += law.grid.ticks_per_interval;
+            tick += loop_config.grid.ticks_per_interval;
             let mut plan = spare.take().unwrap();
             plan.start_tick = tick;
             tx.push(plan).unwrap();

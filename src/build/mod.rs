@@ -1,6 +1,6 @@
 //! The builder: the one place that knows which concrete model,
 //! discretization, cost, solver and plant a [`Config`] means. It only builds;
-//! the drivers ([`crate::sim`] and [`crate::rt`]) run what it builds.
+//! the drivers (`sim` and `rt`, above it) run what it builds.
 //!
 //! Two controllers: the paper's ([`paper`]: double-integrator model of the
 //! output point, exact discretization, Riccati solver, or DDP when inputs are

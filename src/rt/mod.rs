@@ -5,7 +5,7 @@
 //! corrects and applies the input; the **optimizer** predicts and solves with
 //! the deadline t_{k+1}; the **reporter** keeps the statistics and is the only
 //! one that logs. `docs/design.md` gives the fast thread's rules and the
-//! deadline ladder. [`run`] mirrors [`crate::sim::run`]: it builds the parts
+//! deadline ladder. [`run`] mirrors the simulator's `sim::run`: it builds the parts
 //! the config asks for and runs them, here on threads.
 
 mod clock;

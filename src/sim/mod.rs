@@ -1,7 +1,7 @@
 //! The deterministic virtual-time driver: `rhcd simulate` and `figures`.
 //!
 //! It runs the same components the daemon runs (plant, fast loop, planner)
-//! on a tick counter instead of a clock, and mirrors [`crate::rt::run`]:
+//! on a tick counter instead of a clock, and mirrors the daemon's `rt::run`:
 //! `sim::run(cfg, opts)` builds the parts `cfg` asks for and runs them. The
 //! optimizer's solve takes no virtual time; its plan becomes available exactly
 //! at its start, or `simulation.plan_delay_ticks` later to exercise the

@@ -16,9 +16,9 @@ fn solve_sweep_correction_tick_and_handoff_do_not_allocate() {
     let mut solver = RiccatiSolver::new(&prob).unwrap();
     let mut sol = Solution::zeros(prob.steps, prob.dynamics.dt());
     let mut gains = Gains::zeros(prob.steps);
-    let law = paper::paper_loop_config(&cfg, &design(&cfg).unwrap());
-    let mut opt = paper::optimizer(&cfg, &design(&cfg).unwrap(), law.clone()).unwrap();
-    let mut fast = FastLoop::new(law.clone());
+    let loop_config = paper::paper_loop_config(&cfg, &design(&cfg).unwrap());
+    let mut opt = paper::optimizer(&cfg, &design(&cfg).unwrap(), loop_config.clone()).unwrap();
+    let mut fast = FastLoop::new(loop_config.clone());
     let mut plans: Vec<_> = (0..3).map(|_| Box::new(Plan::new(&cfg.grid))).collect();
     let (mut tx, mut rx) = rtrb::RingBuffer::<Box<Plan<4, 2>>>::new(4);
     let x0 = SVector::<f64, 4>::from([6.0, 2.0, 5.0, -4.0]);
@@ -33,8 +33,8 @@ fn solve_sweep_correction_tick_and_handoff_do_not_allocate() {
             (sol.u[0] + correction::delta_u(&gains, 0, &correction::propagate(&gains, 0, &dx)))[0];
         // A full interval of fast-loop ticks; at its first tick, the
         // optimizer's whole step (predict, solve, sweep) and the handoff.
-        let tick = k * law.grid.ticks_per_interval;
-        for n in tick..tick + law.grid.ticks_per_interval {
+        let tick = k * loop_config.grid.ticks_per_interval;
+        for n in tick..tick + loop_config.grid.ticks_per_interval {
             let (u, retired) = fast.tick(n, &x0);
             u_sum += u[0];
             plans.extend(retired);
