@@ -42,17 +42,6 @@ pub fn max_state_difference(a: &Trace, b: &Trace, columns: &[&str]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// max |column| over the last `seconds` of the trace.
-pub fn tail_max(trace: &Trace, column: &str, seconds: f64) -> f64 {
-    let t = trace.column("t").unwrap();
-    let v = trace.column(column).unwrap();
-    let end = *t.last().unwrap();
-    t.iter()
-        .zip(&v)
-        .filter(|(t, _)| **t >= end - seconds)
-        .fold(0.0, |m, (_, v)| m.max(v.abs()))
-}
-
 /// The output-coordinate states.
 pub const STATES: [&str; 4] = ["x1", "x2", "x3", "x4"];
 

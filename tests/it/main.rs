@@ -6,6 +6,7 @@ mod common;
 mod daemon;
 mod deadlines;
 mod hot_paths;
+mod lifecycle;
 mod ne_gains;
 mod nonlinear;
 mod ocp_oracles;

@@ -1,0 +1,192 @@
+//! The `rhcd run` process as an operator meets it: signals, exit codes,
+//! the final summary, the record, and a 60 s soak. Each test holds the
+//! daemon tests' RT_LOCK, so that only one daemon takes the cores at a time.
+
+use crate::common::*;
+use crate::daemon::RT_LOCK;
+
+fn spawn_daemon(config: &str, extra: &[&str]) -> std::process::Child {
+    std::process::Command::new(env!("CARGO_BIN_EXE_rhcd"))
+        .args([
+            "run",
+            "--config",
+            repo_file(config).to_str().unwrap(),
+            "--log-format",
+            "json",
+        ])
+        .args(extra)
+        .stderr(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap()
+}
+
+fn signal(child: &std::process::Child, sig: i32) {
+    // SAFETY: plain kill(2) on our own child.
+    assert_eq!(unsafe { libc::kill(child.id() as i32, sig) }, 0);
+}
+
+/// The fields of the final summary in a JSON log.
+fn final_summary(stderr: &str) -> serde_json::Value {
+    let line = stderr
+        .lines()
+        .rfind(|l| l.contains("\"kind\":\"final\""))
+        .unwrap_or_else(|| panic!("no final summary in {stderr}"));
+    serde_json::from_str(line).unwrap()
+}
+
+fn wait_with_deadline(
+    child: &mut std::process::Child,
+    seconds: f64,
+) -> Option<std::process::ExitStatus> {
+    let start = std::time::Instant::now();
+    while start.elapsed().as_secs_f64() < seconds {
+        if let Some(status) = child.try_wait().unwrap() {
+            return Some(status);
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    None
+}
+
+#[test]
+fn sigterm_stops_within_a_second_with_a_final_summary_and_a_flushed_record() {
+    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = std::env::temp_dir().join(format!("rhcd-sig-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let record = dir.join("rec.csv");
+    let mut child = spawn_daemon("config/paper.toml", &["--record", record.to_str().unwrap()]);
+    std::thread::sleep(std::time::Duration::from_secs(2));
+    signal(&child, libc::SIGTERM);
+    let status = wait_with_deadline(&mut child, 1.0).expect("stopped within 1 s");
+    assert_eq!(status.code(), Some(0));
+    let mut stderr = String::new();
+    std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut stderr).unwrap();
+    let summary = final_summary(&stderr);
+    for field in [
+        "cycles",
+        "deadline_misses",
+        "max_consecutive_misses",
+        "fallbacks",
+        "solver_failures",
+        "loop_latency_p50_us",
+        "loop_latency_p99_us",
+        "loop_latency_max_us",
+        "loop_exec_p99_us",
+        "solve_time_p50_us",
+        "solve_time_p99_us",
+        "solve_time_max_us",
+        "pred_error_max",
+    ] {
+        assert!(summary[field].is_number(), "{field} missing in {summary}");
+    }
+    let cycles = summary["cycles"].as_u64().unwrap();
+    assert!(
+        (1_500..2_100).contains(&cycles),
+        "{cycles} ticks in about 2 s"
+    );
+    let rows = std::fs::read_to_string(&record).unwrap().lines().count() as u64 - 1;
+    assert_eq!(summary["dropped_reports"].as_u64(), Some(0));
+    assert_eq!(rows, cycles, "every tick recorded and flushed");
+}
+
+#[test]
+fn a_second_signal_exits_at_once() {
+    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    // The first signal starts the clean stop; a second one landing before it
+    // completes exits at once with 130 (signal-hook's conditional shutdown).
+    // Two different signals, so that the kernel cannot merge them into one
+    // pending signal: SIGINT is delivered first and sets the stop flag, the
+    // SIGTERM behind it finds the flag set.
+    let mut child = spawn_daemon("config/paper.toml", &[]);
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    signal(&child, libc::SIGINT);
+    signal(&child, libc::SIGTERM);
+    let status = wait_with_deadline(&mut child, 1.0).expect("exited");
+    let mut stderr = String::new();
+    std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut stderr).unwrap();
+    assert_eq!(status.code(), Some(130), "{status:?}: {stderr}");
+    // The clean stop was cut short: it never wrote its final summary.
+    assert!(!stderr.contains("\"kind\":\"final\""), "{stderr}");
+}
+
+#[test]
+fn run_refuses_ideal_and_bad_configs_with_exit_78_before_starting() {
+    let dir = std::env::temp_dir().join(format!("rhcd-run78-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(repo_file("config/paper.toml")).unwrap();
+    for (from, to, needle) in [
+        (
+            "strategy = \"modified\"",
+            "strategy = \"ideal\"",
+            "control.strategy = \"ideal\"",
+        ),
+        (
+            "[simulation]",
+            "[faults]\nfailure_rate = 2.0\n[simulation]",
+            "faults.failure_rate = 2",
+        ),
+        (
+            "[simulation]",
+            "[realtime]\nfast_priority = 120\n[simulation]",
+            "realtime.fast_priority = 120",
+        ),
+    ] {
+        let path = dir.join("bad.toml");
+        std::fs::write(&path, text.replace(from, to)).unwrap();
+        let record = dir.join("never.csv");
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_rhcd"))
+            .args(["run", "--config", path.to_str().unwrap(), "--duration", "1"])
+            .args(["--record", record.to_str().unwrap()])
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(out.status.code(), Some(78), "{stderr}");
+        assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+        assert!(stderr.contains(needle), "{stderr}");
+        assert!(!record.exists());
+    }
+}
+
+fn rss_kib(pid: u32) -> Option<u64> {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmRSS:"))?;
+    line.split_whitespace().nth(1)?.parse().ok()
+}
+
+#[test]
+fn short_soak_lives_keeps_its_memory_and_meets_its_deadlines() {
+    // The CI soak: 60 s of config/soak.toml (moving set point, gusts).
+    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let seconds = 60;
+    let mut child = spawn_daemon("config/soak.toml", &["--duration", &seconds.to_string()]);
+    let pid = child.id();
+    let mut rss = Vec::new();
+    for _ in 0..seconds - 1 {
+        std::thread::sleep(std::time::Duration::from_secs(1));
+        assert!(child.try_wait().unwrap().is_none(), "the daemon died early");
+        rss.push(rss_kib(pid).unwrap());
+    }
+    let status = wait_with_deadline(&mut child, 5.0).expect("ended at its duration");
+    assert_eq!(status.code(), Some(0));
+    let mut stderr = String::new();
+    std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut stderr).unwrap();
+    let s = final_summary(&stderr);
+    let warm = rss[9];
+    let peak = *rss[9..].iter().max().unwrap();
+    assert!(
+        peak - warm < 1024,
+        "RSS grew {} KiB after warm-up ({warm} → {peak})",
+        peak - warm
+    );
+    assert_eq!(s["non_finite_inputs"].as_u64(), Some(0), "{s}");
+    let (misses, due) = (
+        s["deadline_misses"].as_u64().unwrap(),
+        s["intervals_due"].as_u64().unwrap(),
+    );
+    assert!(due >= 100, "{s}");
+    assert!(misses * 100 <= due, "{misses} misses in {due} intervals");
+    // It kept tracking: the set point jumps 2 m every 4 s; the cost's
+    // integrand, |x − r|² + |u|² (Q = R = I), stays near what one jump costs (9.9 in a 20 s run here).
+    assert!(s["max_stage_cost"].as_f64().unwrap() < 30.0, "{s}");
+}
