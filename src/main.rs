@@ -40,7 +40,7 @@ enum Command {
         #[arg(long)]
         strategy: Option<String>,
         /// Override simulation.duration, in seconds.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         duration: Option<f64>,
         /// Write the trace (one row per fast-loop tick) as CSV here.
         #[arg(long)]
@@ -53,7 +53,7 @@ enum Command {
         #[arg(long)]
         config: PathBuf,
         /// Stop after this many seconds (default: run until a signal).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         duration: Option<f64>,
         /// Write the trace (one row per fast-loop tick) as CSV here.
         #[arg(long)]
@@ -72,7 +72,7 @@ enum Command {
         #[arg(long)]
         out_dir: PathBuf,
         /// Override simulation.duration, in seconds.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         duration: Option<f64>,
     },
 }

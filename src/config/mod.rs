@@ -4,9 +4,12 @@
 //! file has been validated.
 
 pub mod defaults;
+pub mod limits;
 mod parse;
 pub mod raw;
 mod validate;
+
+pub use validate::echo;
 
 use crate::control::{Grid, Strategy};
 use crate::model::UnicycleParams;
@@ -243,10 +246,22 @@ impl Config {
 
     /// Reads, parses and validates the file at `path`.
     pub fn load(path: &Path, overrides: &raw::Overrides) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+        let read_err = |source| ConfigError::Read {
             path: path.display().to_string(),
             source,
-        })?;
+        };
+        let size = std::fs::metadata(path).map_err(read_err)?.len();
+        if size > limits::MAX_CONFIG_BYTES {
+            return Err(ConfigError::Invalid {
+                key: "--config".into(),
+                value: path.display().to_string(),
+                reason: format!(
+                    "{size} bytes; a configuration file is at most {} bytes",
+                    limits::MAX_CONFIG_BYTES
+                ),
+            });
+        }
+        let text = std::fs::read_to_string(path).map_err(read_err)?;
         Self::parse(&text, &path.display().to_string(), overrides)
     }
 

@@ -23,7 +23,7 @@ mod timing;
 pub use stats::Summary;
 
 use crate::build::{self, BuildError, Driver, Parts};
-use crate::config::{Config, ConfigError};
+use crate::config::{Config, ConfigError, limits};
 use crate::control::{FastLoop, Plan, Strategy};
 use crate::trace::column_names;
 use handoff::{Report, Sample};
@@ -120,12 +120,15 @@ pub fn run(cfg: &Config, opts: &RunOptions, stop: Arc<AtomicBool>) -> Result<Sum
         .into());
     }
     if let Some(d) = opts.duration
-        && !(d.is_finite() && d > 0.0)
+        && !(d > 0.0 && d <= limits::MAX_RUN_DURATION)
     {
         return Err(ConfigError::Invalid {
             key: "--duration".into(),
-            value: d.to_string(),
-            reason: "must be a positive number of seconds".into(),
+            value: crate::config::echo(d.to_string()),
+            reason: format!(
+                "must be a positive number of seconds, at most {:e}",
+                limits::MAX_RUN_DURATION
+            ),
         }
         .into());
     }

@@ -283,3 +283,33 @@ fn constrained_simulate_reports_both_costs_and_figures_handle_the_unicycle_confi
         );
     }
 }
+
+#[test]
+fn negative_and_huge_durations_get_the_one_line_range_error() {
+    let cfg = repo_file("config/paper.toml");
+    let cfg = cfg.to_str().unwrap();
+    for (command, value, needle) in [
+        ("simulate", "-1", "simulation.duration = -1"),
+        ("run", "-1", "--duration = -1"),
+        ("run", "1e300", "--duration = 1.00000e300"),
+    ] {
+        let out = rhcd(&[command, "--config", cfg, "--duration", value]);
+        let stderr = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(out.status.code(), Some(78), "{command} {value}: {stderr}");
+        assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+        assert!(stderr.contains(needle), "{stderr}");
+    }
+}
+
+#[test]
+fn an_oversized_config_file_is_refused_before_it_is_read() {
+    let dir = temp_dir("oversized");
+    let path = dir.join("big.toml");
+    let text = std::fs::read_to_string(repo_file("config/paper.toml")).unwrap();
+    std::fs::write(&path, format!("{text}\n#{}\n", "x".repeat(2 << 20))).unwrap();
+    let out = rhcd(&["simulate", "--config", path.to_str().unwrap()]);
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(out.status.code(), Some(78), "{stderr}");
+    assert!(stderr.contains("at most 1048576 bytes"), "{stderr}");
+    assert!(stderr.len() < 300, "{} bytes of message", stderr.len());
+}

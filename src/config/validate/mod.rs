@@ -7,6 +7,7 @@ mod system;
 
 use super::raw::{RawConfig, RawControl, RawFaults, RawModel, RawOcp, RawRealtime, RawReference};
 use super::*;
+use crate::config::limits;
 use nalgebra::Vector2;
 use std::fmt::Display;
 use system::{disturbance, non_negative, numbers, ocp, plant};
@@ -14,8 +15,35 @@ use system::{disturbance, non_negative, numbers, ocp, plant};
 pub(super) fn invalid(key: &str, value: impl Display, reason: impl Into<String>) -> ConfigError {
     ConfigError::Invalid {
         key: key.into(),
-        value: value.to_string(),
+        value: echo(value.to_string()),
         reason: reason.into(),
+    }
+}
+
+/// A value as an error message shows it: a long number with 6 significant
+/// digits, anything else cut at [`limits::MAX_ECHO_CHARS`].
+pub fn echo(value: String) -> String {
+    let value = match value.parse::<f64>() {
+        Ok(v) if value.len() > 12 && v.is_finite() => format!("{v:.5e}"),
+        _ => value,
+    };
+    if value.chars().count() <= limits::MAX_ECHO_CHARS {
+        return value;
+    }
+    let cut: String = value.chars().take(limits::MAX_ECHO_CHARS).collect();
+    format!("{cut}…")
+}
+
+/// `v` when it lies in [lo, hi], else the one-line error naming the range.
+pub(super) fn within(key: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<f64, ConfigError> {
+    if v >= lo && v <= hi {
+        Ok(v)
+    } else {
+        Err(invalid(
+            key,
+            v,
+            format!("must be between {lo} and {hi}{unit}"),
+        ))
     }
 }
 
@@ -53,7 +81,21 @@ fn grid(o: &RawOcp, c: &RawControl) -> Result<Grid, ConfigError> {
             format!("must not exceed ocp.horizon = {horizon}"),
         ));
     }
-    let steps = ratio("ocp.horizon", horizon, step, "ocp.step")? as usize;
+    let steps = ratio("ocp.horizon", horizon, step, "ocp.step")?;
+    let steps = usize::try_from(steps).unwrap_or(usize::MAX);
+    let memory = limits::plan_memory(steps);
+    if memory > limits::MAX_PLAN_MEMORY {
+        return Err(invalid(
+            "ocp.horizon",
+            horizon,
+            format!(
+                "{} grid steps of ocp.step = {step} need about {} MiB of plan buffers (at most {} MiB)",
+                echo(steps.to_string()),
+                echo((memory >> 20).to_string()),
+                limits::MAX_PLAN_MEMORY >> 20
+            ),
+        ));
+    }
     let h = positive("control.sampling_period", c.sampling_period)?;
     if h > horizon {
         return Err(invalid(
@@ -63,7 +105,13 @@ fn grid(o: &RawOcp, c: &RawControl) -> Result<Grid, ConfigError> {
         ));
     }
     ratio("control.sampling_period", h, step, "ocp.step")?;
-    let tick = positive("control.tick", c.tick)?;
+    let tick = within(
+        "control.tick",
+        c.tick,
+        limits::MIN_TICK,
+        limits::MAX_TICK,
+        " s",
+    )?;
     Ok(Grid {
         tick_period: tick,
         grid_step: step,
@@ -94,6 +142,18 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
     let grid = grid(&raw.ocp, &raw.control)?;
     let s = &raw.simulation;
     let duration = positive("simulation.duration", s.duration)?;
+    let duration_ticks = duration / grid.tick_period;
+    if duration_ticks.round() > limits::MAX_SIMULATION_TICKS as f64 {
+        return Err(invalid(
+            "simulation.duration",
+            duration,
+            format!(
+                "at most {} ticks of control.tick = {} (simulate keeps its trace in memory)",
+                limits::MAX_SIMULATION_TICKS,
+                grid.tick_period
+            ),
+        ));
+    }
     Ok(Config {
         model,
         bounds: bounds(&raw.control)?,
@@ -107,13 +167,19 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
         },
         simulation: SimulationSpec {
             duration,
-            duration_ticks: (duration / grid.tick_period).round() as u64,
+            duration_ticks: duration_ticks.round() as u64,
             plan_delay_ticks: s.plan_delay_ticks,
         },
         reference: reference(&raw.reference)?,
-        realtime: realtime(&raw.realtime)?,
+        realtime: realtime(&raw.realtime, grid.tick_period)?,
         faults: faults(&raw.faults)?,
-        summary_interval: positive("report.summary_interval", raw.report.summary_interval)?,
+        summary_interval: within(
+            "report.summary_interval",
+            raw.report.summary_interval,
+            limits::SUMMARY_INTERVAL.0,
+            limits::SUMMARY_INTERVAL.1,
+            " s",
+        )?,
     })
 }
 
@@ -186,8 +252,17 @@ fn priority(key: &str, p: i32) -> Result<i32, ConfigError> {
     }
 }
 
-fn realtime(r: &RawRealtime) -> Result<RealtimeSpec, ConfigError> {
+fn realtime(r: &RawRealtime, tick: f64) -> Result<RealtimeSpec, ConfigError> {
     let spin_us = non_negative("realtime.spin_us", r.spin_us, "")?;
+    if spin_us * 1e-6 >= tick {
+        return Err(invalid(
+            "realtime.spin_us",
+            spin_us,
+            format!(
+                "must be shorter than control.tick = {tick} s (the spin would starve the plant thread)"
+            ),
+        ));
+    }
     Ok(RealtimeSpec {
         pin: r.pin,
         fast_core: r.fast_core,
@@ -203,7 +278,8 @@ fn realtime(r: &RawRealtime) -> Result<RealtimeSpec, ConfigError> {
 }
 
 fn faults(f: &RawFaults) -> Result<FaultSpec, ConfigError> {
-    let seconds = |key: &str, ms: f64| non_negative(key, ms, " of milliseconds").map(|ms| ms / 1e3);
+    let seconds =
+        |key: &str, ms: f64| within(key, ms, 0.0, limits::MAX_FAULT_MS, " ms").map(|ms| ms / 1e3);
     let rate = |key: &str, p: f64| {
         if (0.0..=1.0).contains(&p) {
             Ok(p)

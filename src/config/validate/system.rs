@@ -3,6 +3,7 @@
 use super::super::raw::{RawDisturbance, RawOcp, RawPlant, RawTerminal};
 use super::super::{Disturbance, OcpSpec, PlantKind, PlantSpec, TerminalKind, UnicycleParams};
 use super::{ConfigError, invalid, positive};
+use crate::config::limits;
 use nalgebra::{SMatrix, Vector2, Vector4};
 
 /// A list (the diagonal) or a list of N rows of N numbers, symmetric positive-definite.
@@ -107,8 +108,12 @@ pub(super) fn plant(p: &RawPlant) -> Result<PlantSpec, ConfigError> {
         ),
     };
     let x0 = numbers::<4>("plant.initial_state", initial_state, "x1, x2, x3, x4")?;
-    if substeps == 0 {
-        return Err(invalid("plant.substeps", 0, "must be at least 1"));
+    if !(1..=limits::MAX_SUBSTEPS).contains(&substeps) {
+        return Err(invalid(
+            "plant.substeps",
+            substeps,
+            format!("must be between 1 and {}", limits::MAX_SUBSTEPS),
+        ));
     }
     Ok(PlantSpec {
         kind,

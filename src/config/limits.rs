@@ -1,0 +1,43 @@
+//! Caps on what a valid configuration may ask for. Each is checked on the
+//! derived quantity it protects (a period in ns, a buffer size, a count of
+//! ticks), so that a value that parses but would overflow, exhaust memory or
+//! hang is refused with one line before anything runs.
+
+/// Shortest tick period, s: the daemon cannot keep a faster fast loop on a
+/// stock kernel (at 1 µs it missed 95 % of its periods here).
+pub const MIN_TICK: f64 = 50e-6;
+/// Longest tick period, s: stopping waits up to one tick.
+pub const MAX_TICK: f64 = 0.1;
+/// Memory the plan buffers may take, bytes (plans in flight, the optimizer's
+/// history and the solver's work arrays).
+pub const MAX_PLAN_MEMORY: usize = 256 << 20;
+/// f64 values held per grid step by one plan of the largest controller
+/// (NX = 5, NU = 2): x, λ, u, K, A, B, S and the two tangents.
+const VALUES_PER_STEP: usize = 5 + 5 + 2 + 10 + 25 + 10 + 25 + 10;
+/// Plan-sized buffers alive at once: five in the daemon's pool, the fast
+/// loop's, two in the optimizer's history, and the solver's work arrays.
+/// (horizon 1000 s at Δ = 1 ms peaked at 4.5 GB before this cap: 4.5 kB a
+/// step; this estimate gives 5.9 kB.)
+const PLAN_COPIES: usize = 8;
+/// Longest `simulation.duration` in ticks: `simulate` holds its trace in
+/// memory, at most 14 columns of 8 bytes a tick (about 1.1 GB).
+pub const MAX_SIMULATION_TICKS: u64 = 10_000_000;
+/// Longest `run --duration`, s (about three years).
+pub const MAX_RUN_DURATION: f64 = 1e8;
+/// Most RK4 steps of the plant per tick.
+pub const MAX_SUBSTEPS: u32 = 1_000;
+/// Shortest and longest `report.summary_interval`, s.
+pub const SUMMARY_INTERVAL: (f64, f64) = (0.1, 86_400.0);
+/// Longest injected solver delay, ms (one hour).
+pub const MAX_FAULT_MS: f64 = 3.6e6;
+/// Largest configuration file, bytes.
+pub const MAX_CONFIG_BYTES: u64 = 1 << 20;
+/// Longest value echoed in an error message, characters.
+pub const MAX_ECHO_CHARS: usize = 80;
+
+/// The memory the plan buffers of a horizon of `steps` grid steps take, bytes.
+pub fn plan_memory(steps: usize) -> usize {
+    steps
+        .saturating_add(1)
+        .saturating_mul(VALUES_PER_STEP * 8 * PLAN_COPIES)
+}
