@@ -191,6 +191,10 @@ fn simulate(cfg: &Config, out: Option<&Path>) -> anyhow::Result<()> {
     }
     let unbounded = sim::run_without_bounds(cfg, &opts)?;
     print!("{}", simulation_summary(cfg, &run, unbounded.as_ref()));
+    if let Some(cause) = run.fatal_trip() {
+        let t = run.stats.cycles.saturating_sub(1) as f64 * cfg.grid.tick_period;
+        anyhow::bail!("safety trip at t = {t} s: {cause}: {}", cause.explanation());
+    }
     Ok(())
 }
 

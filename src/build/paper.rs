@@ -66,7 +66,7 @@ pub fn target(cfg: &Config) -> Target<4> {
 pub fn paper_loop_config(cfg: &Config, design: &Design) -> LoopConfig<4, 2> {
     let k = design.lqr_gain;
     let fallback: FallbackLaw<4, 2> = Arc::new(move |x, r| -(k * (x - r)));
-    loop_config(cfg, fallback, cfg.bounds)
+    loop_config(cfg, fallback, target(cfg), cfg.bounds)
 }
 
 /// The paper's optimizer, replaying `loop_config` in its prediction.

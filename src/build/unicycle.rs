@@ -62,7 +62,7 @@ pub fn parts(cfg: &Config) -> Result<Parts<5, 2>, BuildError> {
         let u_out: Vector2<f64> = -(k * m.output(&(x - r)));
         m.linearizing_input(x, &u_out)
     });
-    let loop_config = loop_config(cfg, fallback, cfg.bounds);
+    let loop_config = loop_config(cfg, fallback, target(cfg), cfg.bounds);
     let problem = problem(cfg, &design);
     // Warm starts end with the terminal law (in the solver's coordinates).
     let terminal_law = loop_config.fallback.clone();

@@ -50,6 +50,12 @@ pub const FAULTS_STOP: f64 = f64::INFINITY;
 pub const FAULTS_SEED: u64 = 1;
 /// `report.summary_interval`, seconds.
 pub const SUMMARY_INTERVAL: f64 = 10.0;
+/// `safety.max_sample_age`, seconds.
+pub const MAX_SAMPLE_AGE: f64 = 0.01;
+/// `safety.hold`, seconds: the last input held in the safe state.
+pub const SAFE_HOLD: f64 = 0.02;
+/// `safety.recovery`, seconds of fresh samples to leave the safe state.
+pub const SAFE_RECOVERY: f64 = 0.01;
 
 /// (key, default) as the README's key table writes them, for every key that
 /// has a default; formatted from the constants above.
@@ -97,5 +103,8 @@ pub fn table() -> Vec<(&'static str, String)> {
         ),
         ("faults.seed", FAULTS_SEED.to_string()),
         ("report.summary_interval", SUMMARY_INTERVAL.to_string()),
+        ("safety.max_sample_age", MAX_SAMPLE_AGE.to_string()),
+        ("safety.hold", SAFE_HOLD.to_string()),
+        ("safety.recovery", SAFE_RECOVERY.to_string()),
     ]
 }

@@ -30,6 +30,8 @@ pub const MAX_SUBSTEPS: u32 = 1_000;
 pub const SUMMARY_INTERVAL: (f64, f64) = (0.1, 86_400.0);
 /// Longest injected solver delay, ms (one hour).
 pub const MAX_FAULT_MS: f64 = 3.6e6;
+/// Longest `safety.*` time, s.
+pub const MAX_SAFETY_TIME: f64 = 10.0;
 /// Largest configuration file, bytes.
 pub const MAX_CONFIG_BYTES: u64 = 1 << 20;
 /// Longest value echoed in an error message, characters.

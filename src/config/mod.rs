@@ -11,7 +11,7 @@ mod validate;
 
 pub use validate::echo;
 
-use crate::control::{Grid, Strategy};
+use crate::control::{Grid, SafetyConfig, Strategy};
 use crate::model::UnicycleParams;
 use crate::plant::Disturbance;
 use nalgebra::{SMatrix, Vector4};
@@ -234,6 +234,8 @@ pub struct Config {
     pub faults: FaultSpec,
     /// Seconds between periodic summaries of the daemon.
     pub summary_interval: f64,
+    /// The fast loop's safe state, in ticks.
+    pub safety: SafetyConfig,
 }
 
 impl Config {

@@ -39,6 +39,9 @@ pub struct RawConfig {
     /// `[report]`.
     #[serde(default)]
     pub report: RawReport,
+    /// `[safety]`.
+    #[serde(default)]
+    pub safety: RawSafety,
 }
 
 /// `[model]`: what the controller plans on.
@@ -285,6 +288,28 @@ impl Default for RawReport {
     fn default() -> Self {
         Self {
             summary_interval: d::SUMMARY_INTERVAL,
+        }
+    }
+}
+
+/// `[safety]`: when the fast loop trips into its safe state, and for how long.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawSafety {
+    /// A sample older than this (s) trips the safe state.
+    pub max_sample_age: f64,
+    /// Seconds the last finite input is held in the safe state before u = 0.
+    pub hold: f64,
+    /// Seconds of fresh samples needed to leave the safe state.
+    pub recovery: f64,
+}
+
+impl Default for RawSafety {
+    fn default() -> Self {
+        Self {
+            max_sample_age: d::MAX_SAMPLE_AGE,
+            hold: d::SAFE_HOLD,
+            recovery: d::SAFE_RECOVERY,
         }
     }
 }

@@ -5,7 +5,7 @@
 //! caller chooses — in the daemon, off the fast thread.
 
 use super::law::{self, LoopConfig, LoopState, Mode};
-use super::{Plan, Request};
+use super::{Plan, Request, TripCause};
 use nalgebra::SVector;
 
 /// Counters of the fast loop, plain integers so that updating them is free.
@@ -30,6 +30,15 @@ pub struct LoopStats {
     pub rejected_plans: u64,
     /// The largest |δx₀| = |x_actual − x_predicted| seen at adoption.
     pub pred_error_max: f64,
+    /// Times the safe state was entered (or a fatal cause added to it).
+    pub safety_trips: u64,
+    /// The cause of the latest trip.
+    pub last_trip: Option<TripCause>,
+    /// Ticks spent in the safe state.
+    pub safe_ticks: u64,
+    /// Plans discarded because they were requested from a sample taken
+    /// before the samples became fresh again.
+    pub stale_plans: u64,
 }
 
 /// The fast loop: holds the current plan and at most one pending plan.
@@ -40,6 +49,14 @@ pub struct FastLoop<const NX: usize, const NU: usize> {
     pending: Option<Box<Plan<NX, NU>>>,
     stats: LoopStats,
     last_interval: Option<u64>,
+    /// The last finite input applied (held in the safe state).
+    last_finite: SVector<f64, NU>,
+    /// The tick the safe state was entered.
+    safe_since: u64,
+    /// Consecutive fresh, finite samples in the safe state.
+    fresh_streak: u64,
+    /// Plans requested before this tick are from before the recovery.
+    fresh_since: u64,
 }
 
 impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
@@ -52,6 +69,10 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
             pending: None,
             stats: LoopStats::default(),
             last_interval: None,
+            last_finite: SVector::zeros(),
+            safe_since: 0,
+            fresh_streak: 0,
+            fresh_since: 0,
         }
     }
 
@@ -61,20 +82,36 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
         self.pending.replace(plan)
     }
 
-    /// One tick: adopt a due plan, count a deadline miss at an interval
-    /// boundary without its plan, and return the input for the measured `x`,
-    /// together with a plan buffer that is no longer needed.
+    /// One tick with a sample that is always fresh (the simulator's plant).
     pub fn tick(
         &mut self,
         tick: u64,
         x: &SVector<f64, NX>,
     ) -> (SVector<f64, NU>, Option<Box<Plan<NX, NU>>>) {
+        self.tick_sampled(tick, x, 0)
+    }
+
+    /// One tick with a sample `sample_age` ticks old: check the sample (a
+    /// stale or non-finite one trips the safe state), adopt a due plan, count
+    /// a deadline miss at an interval boundary without its plan, and return
+    /// the input, always finite and inside U, together with a plan buffer
+    /// that is no longer needed.
+    pub fn tick_sampled(
+        &mut self,
+        tick: u64,
+        x: &SVector<f64, NX>,
+        sample_age: u64,
+    ) -> (SVector<f64, NU>, Option<Box<Plan<NX, NU>>>) {
         self.stats.cycles += 1;
         let before = self.state.mode;
+        self.check_sample(tick, x, sample_age);
         let mut retired = None;
-        if self.pending.as_ref().is_some_and(|p| p.start_tick <= tick) {
+        let safe = self.state.mode == Mode::Safe;
+        if !safe && self.pending.as_ref().is_some_and(|p| p.start_tick <= tick) {
             let mut plan = self.pending.take().expect("checked above");
-            if plan.is_valid(self.loop_config.bounds.as_ref()) {
+            if plan.requested_tick < self.fresh_since {
+                self.stats.stale_plans += 1;
+            } else if plan.is_valid(self.loop_config.bounds.as_ref()) {
                 self.stats.adoptions += 1;
                 if tick > plan.start_tick {
                     self.stats.late_adoptions += 1;
@@ -90,15 +127,70 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
         }
         self.count_deadline(tick);
         let mut u = law::input(&self.loop_config, &mut self.state, &self.plan, tick, x);
-        if !u.iter().all(|v| v.is_finite()) {
+        if self.state.mode != Mode::Safe && !u.iter().all(|v| v.is_finite()) {
             self.stats.rejected_plans += 1;
             self.state.mode = Mode::Fallback;
-            u = law::fallback(&self.loop_config, &self.plan, x);
+            u = law::fallback(&self.loop_config, tick, x);
+            if !u.iter().all(|v| v.is_finite()) {
+                self.trip(tick, TripCause::NonFiniteInput);
+            }
+        }
+        if self.state.mode == Mode::Safe {
+            self.stats.safe_ticks += 1;
+            u = if tick - self.safe_since < self.loop_config.safety.hold_ticks {
+                self.last_finite
+            } else {
+                SVector::zeros()
+            };
+        } else {
+            self.last_finite = u;
         }
         if self.state.mode == Mode::Fallback && before != Mode::Fallback {
             self.stats.fallbacks += 1;
         }
         (u, retired)
+    }
+
+    /// Trips the safe state on a non-finite or stale sample; in the safe
+    /// state, counts fresh samples and leaves it (for the terminal law, then
+    /// the first plan requested from a fresh sample) after enough of them.
+    fn check_sample(&mut self, tick: u64, x: &SVector<f64, NX>, sample_age: u64) {
+        let safety = self.loop_config.safety;
+        let finite = x.iter().all(|v| v.is_finite());
+        let fresh = sample_age <= safety.max_sample_age;
+        if !finite {
+            self.trip(tick, TripCause::NonFiniteState);
+        } else if !fresh {
+            self.trip(tick, TripCause::StaleSample);
+        }
+        if self.state.mode != Mode::Safe {
+            return;
+        }
+        self.fresh_streak = if finite && fresh {
+            self.fresh_streak + 1
+        } else {
+            0
+        };
+        let recoverable = self.stats.last_trip.is_none_or(|c| !c.is_fatal());
+        if recoverable && self.fresh_streak >= safety.recovery_ticks {
+            self.state.mode = Mode::Fallback;
+            self.fresh_since = tick + 1 - self.fresh_streak;
+        }
+    }
+
+    /// Enters the safe state for `cause` (counted once per entry, and again
+    /// when a fatal cause comes on top of a recoverable one).
+    fn trip(&mut self, tick: u64, cause: TripCause) {
+        let escalates = cause.is_fatal() && self.stats.last_trip.is_none_or(|c| !c.is_fatal());
+        if self.state.mode != Mode::Safe || escalates {
+            self.stats.safety_trips += 1;
+            self.stats.last_trip = Some(cause);
+        }
+        if self.state.mode != Mode::Safe {
+            self.state.mode = Mode::Safe;
+            self.safe_since = tick;
+        }
+        self.fresh_streak = 0;
     }
 
     /// At the first tick of each interval from `first_due_tick` on (a driver
@@ -119,8 +211,15 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
         s.deadline_misses += 1;
         s.consecutive_misses += 1;
         s.max_consecutive_misses = s.max_consecutive_misses.max(s.consecutive_misses);
+        // Without a limit the fallback waits for the held plan's horizon to
+        // run out; before any plan, u = 0 had only the first interval.
         let limit = self.loop_config.max_consecutive_misses;
-        if limit > 0 && s.consecutive_misses >= limit && self.state.mode != Mode::Fallback {
+        let run_out = if limit > 0 {
+            s.consecutive_misses >= limit
+        } else {
+            self.state.mode == Mode::Zero
+        };
+        if run_out && matches!(self.state.mode, Mode::Plan | Mode::Zero) {
             self.state.mode = Mode::Fallback;
         }
     }

@@ -4,7 +4,7 @@
 //! which replays the same law against the nominal model: what is predicted is
 //! exactly what the fast loop will apply if the model is right.
 
-use super::{Grid, Plan};
+use super::{Grid, Plan, SafetyConfig, Target};
 use crate::ne::correction::{self, Correction};
 use crate::ocp::InputBounds;
 use nalgebra::SVector;
@@ -31,10 +31,15 @@ pub struct LoopConfig<const NX: usize, const NU: usize> {
     /// over; 0 disables the limit (the fallback then starts only when the
     /// held plan's horizon runs out).
     pub max_consecutive_misses: u32,
-    /// The terminal law u = κ(x, target).
+    /// The terminal law u = κ(x, r(t)).
     pub fallback: FallbackLaw<NX, NU>,
+    /// The set point r(t) the terminal law regulates to (the same the
+    /// optimizer plans for), so that the fallback follows a moving reference.
+    pub target: Target<NX>,
     /// U: every input applied is clamped to it.
     pub bounds: Option<InputBounds<NU>>,
+    /// When the safe state trips and how it ends.
+    pub safety: SafetyConfig,
 }
 
 impl<const NX: usize, const NU: usize> LoopConfig<NX, NU> {
@@ -54,8 +59,13 @@ pub enum Mode {
     Zero,
     /// Following a plan.
     Plan,
-    /// The terminal law u = κ(x, target).
+    /// The terminal law u = κ(x, r(t)).
     Fallback,
+    /// The safe state after a safety trip (a stale or non-finite sample, a
+    /// non-finite input): the fast loop holds its last finite input for a
+    /// grace time, then applies u = 0. In the law (and so in the
+    /// optimizer's prediction) it is u = 0.
+    Safe,
 }
 
 /// The fast loop's small, copyable state (the plan itself is held apart).
@@ -161,16 +171,17 @@ fn unclamped<const NX: usize, const NU: usize>(
         }
     }
     match state.mode {
-        Mode::Zero => SVector::zeros(),
-        _ => fallback(loop_config, plan, x),
+        Mode::Zero | Mode::Safe => SVector::zeros(),
+        Mode::Plan | Mode::Fallback => fallback(loop_config, tick, x),
     }
 }
 
-/// The terminal law around the held plan's set point, inside U.
+/// The terminal law around the set point r(t) of `tick`, inside U.
 pub fn fallback<const NX: usize, const NU: usize>(
     loop_config: &LoopConfig<NX, NU>,
-    plan: &Plan<NX, NU>,
+    tick: u64,
     x: &SVector<f64, NX>,
 ) -> SVector<f64, NU> {
-    loop_config.clamp((loop_config.fallback)(x, &plan.target))
+    let r = (loop_config.target)(loop_config.grid.time(tick));
+    loop_config.clamp((loop_config.fallback)(x, &r))
 }

@@ -13,6 +13,7 @@ mod law;
 mod optimizer;
 mod plan;
 mod planner;
+mod safety;
 mod strategy;
 
 pub use fast_loop::{FastLoop, LoopStats};
@@ -21,4 +22,5 @@ pub use law::{FallbackLaw, LoopConfig, LoopState, Mode};
 pub use optimizer::Optimizer;
 pub use plan::Plan;
 pub use planner::{OptimizerError, Planner, Request, Target};
+pub use safety::{SafetyConfig, TripCause};
 pub use strategy::{Strategy, UnknownStrategy};

@@ -132,6 +132,7 @@ where
         }
         out.seq = seq;
         out.start_tick = start;
+        out.requested_tick = req.tick;
         out.x_pred = x0;
         out.target = target;
         self.newest = (self.newest + 1) % HISTORY;

@@ -16,6 +16,8 @@ pub struct Plan<const NX: usize, const NU: usize> {
     pub seq: u64,
     /// The fast-loop tick at which the plan starts (t_k).
     pub start_tick: u64,
+    /// The tick of the request (the sample) it was solved from.
+    pub requested_tick: u64,
     /// The predicted initial state x̂(t_k) the OCP was solved from.
     pub x_pred: SVector<f64, NX>,
     /// The set point the plan regulates to (an equilibrium of the model); the
@@ -39,6 +41,7 @@ impl<const NX: usize, const NU: usize> Plan<NX, NU> {
         Self {
             seq: 0,
             start_tick: 0,
+            requested_tick: 0,
             x_pred: SVector::zeros(),
             target: SVector::zeros(),
             published_ns: 0,
@@ -64,6 +67,7 @@ impl<const NX: usize, const NU: usize> Plan<NX, NU> {
     pub fn copy_from(&mut self, other: &Self) {
         self.seq = other.seq;
         self.start_tick = other.start_tick;
+        self.requested_tick = other.requested_tick;
         self.x_pred = other.x_pred;
         self.target = other.target;
         self.published_ns = other.published_ns;

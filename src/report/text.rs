@@ -51,6 +51,13 @@ pub fn simulation_summary(cfg: &Config, run: &SimReport, unbounded: Option<&SimR
         s.pred_error_max,
         bh * bh
     );
+    let _ = writeln!(
+        out,
+        "safety trips: {}  last cause: {}  safe ticks: {}",
+        s.safety_trips,
+        s.last_trip.map_or("none", |c| c.name()),
+        s.safe_ticks
+    );
     out
 }
 

@@ -11,6 +11,7 @@ use super::handoff::{Report, Sample, ThreadStats, TickRecord};
 use super::timing::Timing;
 use crate::control::{FastLoop, Plan, Request};
 use nalgebra::SVector;
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// A plan box travelling back to the optimizer.
@@ -39,6 +40,8 @@ pub struct FastThread<const NX: usize, const NU: usize> {
     /// Called with each tick number after the input is written (tests use it
     /// to watch the thread's allocations); must not block.
     pub hook: Option<fn(u64)>,
+    /// Raised on a fatal safety trip, for the supervisor.
+    pub fatal: Arc<AtomicBool>,
 }
 
 impl<const NX: usize, const NU: usize> FastThread<NX, NU> {
@@ -70,7 +73,9 @@ impl<const NX: usize, const NU: usize> FastThread<NX, NU> {
                 }
             }
             let adoptions = self.fast.stats().adoptions;
-            let (u, retired) = self.fast.tick(n, &sample.x);
+            let trips = self.fast.stats().safety_trips;
+            let age = n.saturating_sub(sample.tick);
+            let (u, retired) = self.fast.tick_sampled(n, &sample.x, age);
             self.actuator.write(u);
             if let Some(plan) = retired {
                 self.give_back(plan);
@@ -80,19 +85,27 @@ impl<const NX: usize, const NU: usize> FastThread<NX, NU> {
             } else {
                 0
             };
+            let tripped = self.fast.stats().safety_trips > trips;
+            if tripped && self.fast.stats().last_trip.is_some_and(|c| c.is_fatal()) {
+                self.fatal.store(true, Ordering::Release);
+            }
             let interval = grid.interval_of(n);
-            if last_interval != Some(interval) {
+            let boundary = last_interval != Some(interval);
+            if boundary {
                 last_interval = Some(interval);
                 if self.requests.push(self.fast.request(n, sample.x)).is_err() {
                     extra.dropped_requests += 1;
                 }
-                if self
+            }
+            // The counters once an interval, and at once on a trip so that
+            // the reporter names its cause without delay.
+            if (boundary || tripped)
+                && self
                     .reports
                     .push(Report::Stats(*self.fast.stats(), extra))
                     .is_err()
-                {
-                    extra.dropped_reports += 1;
-                }
+            {
+                extra.dropped_reports += 1;
             }
             let record = TickRecord {
                 tick: n,

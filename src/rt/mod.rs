@@ -18,13 +18,14 @@ mod placement;
 mod plant_thread;
 mod reporter;
 mod stats;
+mod supervisor;
 mod timing;
 
 pub use stats::Summary;
 
 use crate::build::{self, BuildError, Driver, Parts};
 use crate::config::{Config, ConfigError, limits};
-use crate::control::{FastLoop, Plan, Strategy};
+use crate::control::{FastLoop, Plan, Strategy, TripCause};
 use crate::trace::column_names;
 use handoff::{Report, Sample};
 use nalgebra::SVector;
@@ -78,9 +79,12 @@ pub enum RtError {
     /// A thread could not be started.
     #[error("cannot start a thread: {0}")]
     Spawn(std::io::Error),
-    /// A thread panicked.
-    #[error("the {0} thread panicked")]
+    /// A thread panicked (the final summary was written).
+    #[error("the {0} thread panicked; stopped after writing the final summary")]
     Panicked(&'static str),
+    /// A fatal safety trip stopped the run (the final summary was written).
+    #[error("safety trip: {}: {}", .0, .0.explanation())]
+    Tripped(TripCause),
 }
 
 impl RtError {
@@ -221,6 +225,12 @@ fn run_parts<const NX: usize, const NU: usize>(
         timer_slack_ns: slack,
     };
     let reporter_stop = Arc::new(AtomicBool::new(false));
+    // The threads stop on `halt`, which only the supervisor sets: a signal
+    // (`stop`) is an input of the supervisor, and a thread that has ended
+    // before the supervisor looked is then never taken for a dead one.
+    let halt = Arc::new(AtomicBool::new(false));
+    let fatal = Arc::new(AtomicBool::new(false));
+    let dead_thread = Arc::new(AtomicBool::new(false));
 
     let reporter = reporter::Reporter {
         reports: reports_rx,
@@ -231,6 +241,7 @@ fn run_parts<const NX: usize, const NU: usize>(
         grid,
         summary_interval: cfg.summary_interval,
         first_due_tick,
+        dead_thread: dead_thread.clone(),
     };
     let placement = place("reporter", rt.optimizer_core, 0, 0);
     let (n, s) = (notices_tx.clone(), reporter_stop.clone());
@@ -251,7 +262,7 @@ fn run_parts<const NX: usize, const NU: usize>(
         timing,
         faults: faults::Faults::new(faults, 1),
     };
-    let (n, s) = (notices_tx.clone(), stop.clone());
+    let (n, s) = (notices_tx.clone(), halt.clone());
     let optimizer = spawn("rhcd-optimizer", move || {
         placement.apply(&n);
         worker.run(&s)
@@ -259,7 +270,7 @@ fn run_parts<const NX: usize, const NU: usize>(
 
     let placement = place("plant", rt.plant_core, rt.plant_priority, rt.timer_slack_ns);
     let plant_faults = faults::Faults::new(faults, 2);
-    let (n, s) = (notices_tx.clone(), stop.clone());
+    let (n, s) = (notices_tx.clone(), halt.clone());
     let plant = spawn("rhcd-plant", move || {
         placement.apply(&n);
         plant_thread::run(plant, sensor_in, actuator_out, timing, plant_faults, &s)
@@ -282,31 +293,53 @@ fn run_parts<const NX: usize, const NU: usize>(
         timing,
         spin_ns: rt.spin_ns,
         hook: opts.hook,
+        fatal: fatal.clone(),
     };
-    let (n, s) = (notices_tx, stop.clone());
+    let (n, s) = (notices_tx, halt.clone());
     let fast = spawn("rhcd-fast", move || {
         placement.apply(&n);
         worker.run(&s)
     })?;
 
     let started = clock::now_ns();
-    let end = opts.duration.map(|d| started + (d * 1e9) as u64);
-    while !stop.load(Ordering::Relaxed) && end.is_none_or(|e| clock::now_ns() < e) {
-        clock::sleep_ns(2_000_000);
+    let watch = supervisor::Watch {
+        stop: &stop,
+        fatal: &fatal,
+        // At most MAX_RUN_DURATION (validated): no overflow.
+        end_ns: opts.duration.map(|d| started + (d * 1e9) as u64),
+    };
+    let ending = watch.wait(|| {
+        !(fast.is_finished()
+            || plant.is_finished()
+            || optimizer.is_finished()
+            || reporter.is_finished())
+    });
+    if ending == supervisor::Ending::Fatal(TripCause::DeadThread) {
+        dead_thread.store(true, Ordering::Release);
     }
-    stop.store(true, Ordering::Relaxed);
-    // The fast loop comes back so that its plan buffers are freed here, not
-    // on the fast thread.
-    let fast = fast.join().map_err(|_| RtError::Panicked("fast loop"))?;
-    plant.join().map_err(|_| RtError::Panicked("plant"))?;
-    optimizer
-        .join()
-        .map_err(|_| RtError::Panicked("optimizer"))?;
-    drop(fast);
+    halt.store(true, Ordering::Relaxed);
+    // Every thread is joined, whatever happened to the others, so that the
+    // reporter still writes the final summary and flushes the record. The
+    // fast loop comes back so that its plan buffers are freed here, not on
+    // the fast thread.
+    let mut panicked = None;
+    match fast.join() {
+        Ok(fast) => drop(fast),
+        Err(_) => panicked = panicked.or(Some("fast loop")),
+    }
+    if plant.join().is_err() {
+        panicked = panicked.or(Some("plant"));
+    }
+    if optimizer.join().is_err() {
+        panicked = panicked.or(Some("optimizer"));
+    }
     reporter_stop.store(true, Ordering::Release);
     let summary = reporter.join().map_err(|_| RtError::Panicked("reporter"))?;
-    summary.map_err(|source| RtError::Record {
-        path: opts.record.clone().unwrap_or_default(),
-        source,
-    })
+    if let Some(name) = panicked {
+        return Err(RtError::Panicked(name));
+    }
+    match ending {
+        supervisor::Ending::Fatal(cause) => Err(RtError::Tripped(cause)),
+        supervisor::Ending::Asked => Ok(summary),
+    }
 }

@@ -6,10 +6,11 @@ use super::clock::{now_ns, sleep_ns};
 use super::handoff::{Report, SolveRecord, ThreadStats, TickRecord};
 use super::os::rss_kib;
 use super::stats::{Durations, Summary};
-use crate::control::{Grid, LoopStats};
+use crate::control::{Grid, LoopStats, TripCause};
 use crate::score::ClosedLoopCost;
 use crossbeam_channel::Receiver;
 use std::io::Write;
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// How often the reporter drains, ns.
@@ -36,6 +37,8 @@ pub struct Reporter<const NX: usize, const NU: usize> {
     pub summary_interval: f64,
     /// The first tick a plan is due (for `intervals_due`).
     pub first_due_tick: u64,
+    /// Set by the supervisor when a thread died: a trip the fast loop cannot see.
+    pub dead_thread: Arc<AtomicBool>,
 }
 
 #[derive(Default)]
@@ -53,10 +56,11 @@ struct State {
     last_stage: f64,
     max_disturbance: f64,
     max_stage: f64,
+    record_errors: u64,
 }
 
 impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
-    fn tick(&mut self, s: &mut State, rec: &TickRecord<NX, NU>) -> std::io::Result<()> {
+    fn tick(&mut self, s: &mut State, rec: &TickRecord<NX, NU>) {
         s.latency.record(rec.latency_ns);
         s.exec.record(rec.exec_ns);
         if rec.plan_age_ns > 0 {
@@ -75,23 +79,24 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
         s.last_stage = (self.cost)(t, &rec.x, &rec.u);
         s.max_stage = s.max_stage.max(s.last_stage);
         s.last_tick = Some(rec.tick);
-        if let Some(w) = self.record.as_mut() {
-            write!(w, "{t}")?;
-            for v in rec
-                .x
-                .iter()
-                .chain(rec.u.iter())
-                .chain(&rec.own[..rec.own_len])
-            {
-                write!(w, ",{v}")?;
-            }
-            writeln!(w)?;
+        if let Some(w) = self.record.as_mut()
+            && let Err(e) = write_row(w, t, rec)
+        {
+            self.record_failed(s, &e);
         }
-        Ok(())
+    }
+
+    /// A write to the record failed (a full disk, a closed pipe): recording
+    /// stops, with one error, and control goes on.
+    fn record_failed(&mut self, s: &mut State, e: &std::io::Error) {
+        s.record_errors += 1;
+        self.record = None;
+        tracing::error!(error = %e, "cannot write the record; recording stopped, control goes on");
     }
 
     fn summary(&self, s: &State, started: u64) -> Summary {
         let f = &s.fast;
+        let dead = self.dead_thread.load(Ordering::Acquire);
         let last = s.last_tick.unwrap_or(0);
         let intervals_due = if last >= self.first_due_tick {
             (last - self.first_due_tick) / self.grid.ticks_per_interval + 1
@@ -122,6 +127,14 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
             stale_samples: s.thread.stale_samples,
             dropped_reports: s.thread.dropped_reports,
             non_finite_inputs: s.non_finite,
+            safety_trips: f.safety_trips + u64::from(dead),
+            last_trip_cause: if dead {
+                TripCause::DeadThread.name()
+            } else {
+                f.last_trip.map_or("none", TripCause::name)
+            },
+            safe_ticks: f.safe_ticks,
+            record_errors: s.record_errors,
             cost: s.cost + s.last_stage * self.grid.tick_period,
             b_h_squared: (s.max_disturbance * self.grid.sampling_period).powi(2),
             max_stage_cost: s.max_stage,
@@ -130,14 +143,24 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
         }
     }
 
-    fn drain(&mut self, s: &mut State, last_warn: &mut u64) -> std::io::Result<()> {
+    fn drain(&mut self, s: &mut State, last_warn: &mut u64) {
         for notice in self.notices.try_iter() {
             tracing::warn!("{notice}");
         }
         while let Ok(report) = self.reports.pop() {
             match report {
-                Report::Tick(rec) => self.tick(s, &rec)?,
+                Report::Tick(rec) => self.tick(s, &rec),
                 Report::Stats(fast, thread) => {
+                    if fast.safety_trips > s.fast.safety_trips
+                        && let Some(cause) = fast.last_trip
+                    {
+                        tracing::error!(
+                            cause = cause.name(),
+                            safety_trips = fast.safety_trips,
+                            "safety trip: {}",
+                            cause.explanation()
+                        );
+                    }
                     let now = now_ns();
                     if fast.fallbacks > s.fast.fallbacks && now >= *last_warn + WARN_EVERY_NS {
                         *last_warn = now;
@@ -158,12 +181,11 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
                 s.optimizer_failures += 1;
             }
         }
-        Ok(())
     }
 
     /// Runs until `stop` (set after the other threads have ended), then drains
     /// what is left, flushes the record and returns the final summary.
-    pub fn run(mut self, stop: &AtomicBool) -> std::io::Result<Summary> {
+    pub fn run(mut self, stop: &AtomicBool) -> Summary {
         let started = now_ns();
         let mut s = State::default();
         let mut last_warn = 0;
@@ -171,18 +193,38 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
         let mut next_summary = started + every;
         while !stop.load(Ordering::Acquire) {
             sleep_ns(DRAIN_NS);
-            self.drain(&mut s, &mut last_warn)?;
+            self.drain(&mut s, &mut last_warn);
             if now_ns() >= next_summary {
                 next_summary += every;
                 self.summary(&s, started).emit("periodic");
             }
         }
-        self.drain(&mut s, &mut last_warn)?;
-        if let Some(w) = self.record.as_mut() {
-            w.flush()?;
+        self.drain(&mut s, &mut last_warn);
+        if let Some(w) = self.record.as_mut()
+            && let Err(e) = w.flush()
+        {
+            self.record_failed(&mut s, &e);
         }
         let summary = self.summary(&s, started);
         summary.emit("final");
-        Ok(summary)
+        summary
     }
+}
+
+/// One CSV row of the record: t, the state, the input, the plant's own values.
+fn write_row<const NX: usize, const NU: usize>(
+    w: &mut dyn Write,
+    t: f64,
+    rec: &TickRecord<NX, NU>,
+) -> std::io::Result<()> {
+    write!(w, "{t}")?;
+    for v in rec
+        .x
+        .iter()
+        .chain(rec.u.iter())
+        .chain(&rec.own[..rec.own_len])
+    {
+        write!(w, ",{v}")?;
+    }
+    writeln!(w)
 }

@@ -96,6 +96,16 @@ pub struct Summary {
     pub dropped_reports: u64,
     /// Inputs applied that were not finite (must stay 0).
     pub non_finite_inputs: u64,
+    /// Times the fast loop entered its safe state (or a fatal cause came on
+    /// top), plus a thread found dead by the supervisor.
+    pub safety_trips: u64,
+    /// The cause of the latest trip (`none`, `stale_sample`,
+    /// `non_finite_state`, `non_finite_input`, `dead_thread`).
+    pub last_trip_cause: &'static str,
+    /// Ticks spent in the safe state.
+    pub safe_ticks: u64,
+    /// Writes to `--record` that failed (recording stops at the first).
+    pub record_errors: u64,
     /// ∫ ℓ(t, x, u) dt over the recorded ticks ((x − r)ᵀQ(x − r) + uᵀRu for the paper).
     pub cost: f64,
     /// Proposition 1's (b·h)², b the largest disturbance norm seen.
@@ -138,6 +148,10 @@ impl Summary {
             stale_samples = self.stale_samples,
             dropped_reports = self.dropped_reports,
             non_finite_inputs = self.non_finite_inputs,
+            safety_trips = self.safety_trips,
+            last_trip_cause = self.last_trip_cause,
+            safe_ticks = self.safe_ticks,
+            record_errors = self.record_errors,
             cost = self.cost,
             b_h_squared = self.b_h_squared,
             max_stage_cost = self.max_stage_cost,

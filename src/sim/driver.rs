@@ -94,6 +94,9 @@ pub fn simulate<const NX: usize, const NU: usize>(
         plant.advance(t, grid.tick_period, &u);
         plant.write_own_input(&mut row);
         trace.push(&row);
+        if fast.stats().last_trip.is_some_and(|c| c.is_fatal()) {
+            break; // as the daemon does: nothing sensible can follow
+        }
     }
     Outcome {
         trace,

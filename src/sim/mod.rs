@@ -13,7 +13,7 @@ pub use crate::trace::Trace;
 
 use crate::build::{self, BuildError, Driver, Parts};
 use crate::config::Config;
-use crate::control::LoopStats;
+use crate::control::{LoopStats, TripCause};
 
 /// How to run a simulation beyond what the config says.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -49,6 +49,11 @@ impl SimReport {
             .map(|(_, v)| v * v)
             .sum::<f64>()
             .sqrt()
+    }
+
+    /// The fatal safety trip that ended the run early, if one did.
+    pub fn fatal_trip(&self) -> Option<TripCause> {
+        self.stats.last_trip.filter(|c| c.is_fatal())
     }
 
     /// Failed solves plus plans the fast loop rejected (the daemon's

@@ -219,6 +219,25 @@ fn sensor_dropout_is_counted_and_the_state_stays_bounded() {
     assert_recovered(&run, 1.0);
 }
 
+#[test]
+fn a_dead_sensor_trips_the_safe_state_within_the_sample_age_and_recovers() {
+    // Every sample from t = 1 s to 2 s is lost; safety.max_sample_age is
+    // 10 ticks and the last input is held 20 ticks (the defaults).
+    let cfg = paper_plus("[faults]\nsensor_dropout_rate = 1.0\nstart = 1.0\nstop = 2.0");
+    let run = run_daemon(&cfg, 5.0, None);
+    let s = run.summary;
+    assert_eq!(s.last_trip_cause, "stale_sample", "{s:?}");
+    assert!(s.safety_trips >= 1, "{s:?}");
+    // About 1 s without samples, less the 10 ticks before the trip, plus the
+    // 10 fresh ones needed to leave: within a few ticks of the wall clock.
+    assert!((950..=1_050).contains(&s.safe_ticks), "{s:?}");
+    assert_eq!(s.non_finite_inputs, 0);
+    // The input is zero from the end of the hold to the end of the dropout.
+    assert_eq!(window_max(&run.rows, 5, 1.05, 1.99), 0.0);
+    assert_eq!(window_max(&run.rows, 6, 1.05, 1.99), 0.0);
+    assert_recovered(&run, 1.0);
+}
+
 /// Starts `rhcd run` on `config` with JSON logs.
 #[test]
 fn constrained_unicycle_daemon_keeps_inputs_in_u_and_reports_b_h_squared() {

@@ -190,3 +190,52 @@ fn short_soak_lives_keeps_its_memory_and_meets_its_deadlines() {
     // integrand, |x − r|² + |u|² (Q = R = I), stays near what one jump costs (9.9 in a 20 s run here).
     assert!(s["max_stage_cost"].as_f64().unwrap() < 30.0, "{s}");
 }
+
+#[test]
+fn a_state_that_turns_non_finite_stops_the_daemon_with_an_error_and_a_summary() {
+    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    // A set point 2 km away with unbounded inputs: the robot's state blows
+    // up to NaN within a second (it ran on with NaN inputs before).
+    let text = std::fs::read_to_string(repo_file("config/soak.toml")).unwrap();
+    let far = text.replace(
+        "waypoints = [[2.0, 0.0], [2.0, 2.0], [0.0, 2.0], [0.0, 0.0]]",
+        "waypoints = [[2000.0, 0.0]]",
+    );
+    assert_ne!(far, text);
+    let path = std::env::temp_dir().join(format!("rhcd-far-{}.toml", std::process::id()));
+    std::fs::write(&path, far).unwrap();
+    let started = std::time::Instant::now();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_rhcd"))
+        .args(["run", "--config", path.to_str().unwrap(), "--duration", "5"])
+        .args(["--log-format", "json"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(started.elapsed().as_secs_f64() < 3.0, "stopped at once");
+    let s = final_summary(&stderr);
+    assert_eq!(s["last_trip_cause"], "non_finite_state", "{s}");
+    assert_eq!(s["non_finite_inputs"], 0, "{s}");
+    assert!(
+        stderr
+            .lines()
+            .last()
+            .unwrap()
+            .contains("safety trip: non_finite_state")
+    );
+    // `simulate` stops there too, with the same cause and exit 1.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_rhcd"))
+        .args([
+            "simulate",
+            "--config",
+            path.to_str().unwrap(),
+            "--duration",
+            "5",
+        ])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("safety trip at t = "), "{stderr}");
+    let _ = std::fs::remove_file(path);
+}

@@ -14,6 +14,7 @@ mod paper_claims;
 mod peer;
 mod plants;
 mod readme;
+mod safety;
 
 #[global_allocator]
 static ALLOCATOR: alloc_counter::Counting = alloc_counter::Counting;

@@ -5,7 +5,9 @@
 
 mod system;
 
-use super::raw::{RawConfig, RawControl, RawFaults, RawModel, RawOcp, RawRealtime, RawReference};
+use super::raw::{
+    RawConfig, RawControl, RawFaults, RawModel, RawOcp, RawRealtime, RawReference, RawSafety,
+};
 use super::*;
 use crate::config::limits;
 use nalgebra::Vector2;
@@ -180,6 +182,20 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
             limits::SUMMARY_INTERVAL.1,
             " s",
         )?,
+        safety: safety(&raw.safety, grid.tick_period)?,
+    })
+}
+
+/// The safe state's times, in whole ticks.
+fn safety(r: &RawSafety, tick: f64) -> Result<SafetyConfig, ConfigError> {
+    let ticks = |key: &str, v: f64, min_ticks: f64| {
+        within(key, v, min_ticks * tick, limits::MAX_SAFETY_TIME, " s")
+            .map(|v| (v / tick).round() as u64)
+    };
+    Ok(SafetyConfig {
+        max_sample_age: ticks("safety.max_sample_age", r.max_sample_age, 1.0)?,
+        hold_ticks: ticks("safety.hold", r.hold, 0.0)?,
+        recovery_ticks: ticks("safety.recovery", r.recovery, 1.0)?,
     })
 }
 
