@@ -6,10 +6,10 @@ use clap::{Parser, Subcommand};
 use rhcd::build::BuildError;
 use rhcd::config::{Config, ConfigError, raw::Overrides};
 use rhcd::control::Strategy;
-use rhcd::report::{cost_table, simulation_summary, write_figures};
+use rhcd::report::{cost_table, figure_paths, simulation_summary, write_figures};
 use rhcd::rt::{self, RtError};
 use rhcd::sim::{self, SimOptions};
-use std::io::BufWriter;
+use std::io::{BufWriter, IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -86,17 +86,41 @@ enum LogFormat {
     Json,
 }
 
-fn init_logging(format: LogFormat) {
+/// Logs go to stderr through a lossy background writer, so that a slow or
+/// stalled reader of stderr never blocks the reporter (nor, through it, the
+/// fast loop's records or the shutdown); colour only on a terminal. The
+/// guard flushes what is queued when dropped (waiting at most about 1 s).
+fn init_logging(format: LogFormat) -> tracing_appender::non_blocking::WorkerGuard {
+    let (writer, guard) = tracing_appender::non_blocking::NonBlockingBuilder::default()
+        .lossy(true)
+        .finish(std::io::stderr());
     let filter =
         tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info".into());
     let builder = tracing_subscriber::fmt()
-        .with_writer(std::io::stderr)
+        .with_writer(writer)
+        .with_ansi(format == LogFormat::Pretty && std::io::stderr().is_terminal())
         .with_env_filter(filter);
     match format {
         LogFormat::Pretty => builder.init(),
         LogFormat::Json => builder.json().flatten_event(true).init(),
     }
+    guard
 }
+
+/// Prints to stdout; a reader that went away (`rhcd figures | head -1`) is
+/// not an error of ours: the command ends quietly.
+fn print(text: &str) -> anyhow::Result<()> {
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Err(ReaderGone.into()),
+        other => Ok(other.context("cannot write to stdout")?),
+    }
+}
+
+/// Stdout was closed by its reader.
+#[derive(Debug, thiserror::Error)]
+#[error("stdout closed")]
+struct ReaderGone;
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
@@ -104,15 +128,22 @@ fn main() -> ExitCode {
         Command::Run { log_format, .. } => *log_format,
         _ => LogFormat::Pretty,
     };
-    init_logging(format);
-    match run(cli) {
+    let guard = init_logging(format);
+    let result = run(cli);
+    // The queued log lines (the final summary) go out before the error line.
+    drop(guard);
+    // Writes to stderr are best effort: with its reader gone there is no one
+    // to tell.
+    let mut stderr = std::io::stderr();
+    match result {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.is::<ReaderGone>() => ExitCode::SUCCESS,
         Err(e) => {
             if let Some(c) = config_error(&e) {
-                eprintln!("rhcd: config error: {c}");
+                let _ = writeln!(stderr, "rhcd: config error: {c}");
                 ExitCode::from(EXIT_CONFIG)
             } else {
-                eprintln!("rhcd: {e:#}");
+                let _ = writeln!(stderr, "rhcd: {e:#}");
                 ExitCode::FAILURE
             }
         }
@@ -163,34 +194,47 @@ fn run(cli: Cli) -> anyhow::Result<()> {
 /// Runs the daemon; the first SIGINT/SIGTERM stops it cleanly, a second one
 /// exits at once.
 fn daemon(cfg: &Config, duration: Option<f64>, record: Option<PathBuf>) -> anyhow::Result<()> {
-    use signal_hook::consts::{SIGINT, SIGTERM};
+    use signal_hook::consts::{SIGALRM, SIGHUP, SIGINT, SIGQUIT, SIGTERM, SIGUSR1, SIGUSR2};
     let stop = Arc::new(AtomicBool::new(false));
-    for sig in [SIGINT, SIGTERM] {
+    // Each of these stops cleanly (SIGHUP until reload exists); none kills
+    // the process mid-row.
+    for sig in [SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGUSR2, SIGALRM] {
         // Registered first, so it sees the flag already set by an earlier signal.
         signal_hook::flag::register_conditional_shutdown(sig, 130, Arc::clone(&stop))?;
         signal_hook::flag::register(sig, Arc::clone(&stop))?;
     }
+    // SIGUSR1: log a summary now.
+    let summary_now = Arc::new(AtomicBool::new(false));
+    signal_hook::flag::register(SIGUSR1, Arc::clone(&summary_now))?;
     let opts = rt::RunOptions {
         duration,
         record,
         hook: None,
+        summary_now,
     };
     rt::run(cfg, &opts, stop)?;
     Ok(())
 }
 
 fn simulate(cfg: &Config, out: Option<&Path>) -> anyhow::Result<()> {
+    // A config the builder refuses (κ out of range) is refused before any
+    // output exists; the output is opened before the work, so that a bad
+    // path fails at once.
+    rhcd::build::design(cfg)?;
+    let file = out
+        .map(|path| {
+            std::fs::File::create(path).with_context(|| format!("cannot create {}", path.display()))
+        })
+        .transpose()?;
     let opts = SimOptions::default();
     let run = sim::run(cfg, &opts)?;
-    if let Some(path) = out {
-        let file = std::fs::File::create(path)
-            .with_context(|| format!("cannot create {}", path.display()))?;
+    if let (Some(path), Some(file)) = (out, file) {
         run.trace
             .write_csv(BufWriter::new(file))
             .with_context(|| format!("cannot write {}", path.display()))?;
     }
     let unbounded = sim::run_without_bounds(cfg, &opts)?;
-    print!("{}", simulation_summary(cfg, &run, unbounded.as_ref()));
+    print(&simulation_summary(cfg, &run, unbounded.as_ref()))?;
     if let Some(cause) = run.fatal_trip() {
         let t = run.stats.cycles.saturating_sub(1) as f64 * cfg.grid.tick_period;
         anyhow::bail!("safety trip at t = {t} s: {cause}: {}", cause.explanation());
@@ -199,7 +243,14 @@ fn simulate(cfg: &Config, out: Option<&Path>) -> anyhow::Result<()> {
 }
 
 fn figures(cfg: &Config, dir: &Path) -> anyhow::Result<()> {
+    rhcd::build::design(cfg)?;
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    // The figures' files are created before the four runs, so that a
+    // directory we cannot write to fails at once.
+    for path in figure_paths(dir) {
+        std::fs::File::create(&path)
+            .with_context(|| format!("cannot create {}", path.display()))?;
+    }
     let mut runs = Vec::new();
     for strategy in Strategy::ALL {
         let run = sim::run(&cfg.with_strategy(strategy), &SimOptions::default())?;
@@ -210,10 +261,9 @@ fn figures(cfg: &Config, dir: &Path) -> anyhow::Result<()> {
         .filter(|(s, _)| *s != Strategy::Feedback)
         .map(|(s, r)| (*s, &r.trace))
         .collect();
+    let mut text = String::new();
     for path in write_figures(dir, &plotted)? {
-        println!("wrote {}", path.display());
+        text += &format!("wrote {}\n", path.display());
     }
-    println!();
-    print!("{}", cost_table(&runs));
-    Ok(())
+    print(&format!("{text}\n{}", cost_table(&runs)))
 }

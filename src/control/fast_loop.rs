@@ -197,19 +197,30 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
     /// that skips overrun ticks may land past the boundary itself), the plan
     /// for that interval must be the one followed.
     fn count_deadline(&mut self, tick: u64) {
-        let grid = &self.loop_config.grid;
+        let grid = self.loop_config.grid;
         let interval = grid.interval_of(tick);
-        let boundary = grid.interval_start(interval);
-        if boundary < self.loop_config.first_due_tick || self.last_interval == Some(interval) {
+        if self.last_interval == Some(interval) {
             return;
         }
+        // Boundaries the driver skipped (it woke late, or the process was
+        // stopped) passed without their plan too: each is a miss.
+        let first_unseen = self.last_interval.map_or(interval, |l| l + 1);
         self.last_interval = Some(interval);
-        if self.state.mode == Mode::Plan && self.state.plan_start == boundary {
+        let due_from = first_unseen.max(grid.interval_of(self.loop_config.first_due_tick));
+        if due_from > interval {
+            return;
+        }
+        let on_time =
+            self.state.mode == Mode::Plan && self.state.plan_start == grid.interval_start(interval);
+        let misses = interval - due_from + u64::from(!on_time);
+        if misses == 0 {
             return; // its plan arrived in time
         }
         let s = &mut self.stats;
-        s.deadline_misses += 1;
-        s.consecutive_misses += 1;
+        s.deadline_misses += misses;
+        s.consecutive_misses = s
+            .consecutive_misses
+            .saturating_add(u32::try_from(misses).unwrap_or(u32::MAX));
         s.max_consecutive_misses = s.max_consecutive_misses.max(s.consecutive_misses);
         // Without a limit the fallback waits for the held plan's horizon to
         // run out; before any plan, u = 0 had only the first interval.

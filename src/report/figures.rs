@@ -41,12 +41,27 @@ fn style(s: Strategy) -> ShapeStyle {
     }
 }
 
+/// The figures: their number and the state each plots.
+const FIGURES: [(u32, &str); 4] = [(2, "x1"), (3, "x2"), (4, "x3"), (5, "x4")];
+
+fn figure_path(dir: &Path, fig: u32, state: &str) -> PathBuf {
+    dir.join(format!("fig{fig}_{state}.svg"))
+}
+
+/// The files [`write_figures`] writes into `dir`.
+pub fn figure_paths(dir: &Path) -> Vec<PathBuf> {
+    FIGURES
+        .iter()
+        .map(|&(fig, state)| figure_path(dir, fig, state))
+        .collect()
+}
+
 /// Writes `fig2_x1.svg` … `fig5_x4.svg` into `dir`, one line per run.
 /// Returns the files written.
 pub fn write_figures(dir: &Path, runs: &[(Strategy, &Trace)]) -> Result<Vec<PathBuf>, FigureError> {
     let mut written = Vec::new();
-    for (fig, state) in (2..=5).zip(["x1", "x2", "x3", "x4"]) {
-        let path = dir.join(format!("fig{fig}_{state}.svg"));
+    for (fig, state) in FIGURES {
+        let path = figure_path(dir, fig, state);
         let draw_err = |e: &dyn std::fmt::Display| FigureError::Draw {
             path: path.clone(),
             message: e.to_string(),

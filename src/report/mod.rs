@@ -5,5 +5,5 @@
 mod figures;
 mod text;
 
-pub use figures::{FigureError, write_figures};
+pub use figures::{FigureError, figure_paths, write_figures};
 pub use text::{TAIL_SECONDS, cost_table, simulation_summary};

@@ -12,7 +12,7 @@ use super::timing::Timing;
 use crate::control::{FastLoop, Plan, Request};
 use nalgebra::SVector;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 /// A plan box travelling back to the optimizer.
 type PlanBox<const NX: usize, const NU: usize> = Box<Plan<NX, NU>>;
@@ -42,6 +42,9 @@ pub struct FastThread<const NX: usize, const NU: usize> {
     pub hook: Option<fn(u64)>,
     /// Raised on a fatal safety trip, for the supervisor.
     pub fatal: Arc<AtomicBool>,
+    /// Records the reporter had no room for: counted beside the ring, not
+    /// through it, so that a full ring cannot lose its own count.
+    pub dropped_reports: Arc<AtomicU64>,
 }
 
 impl<const NX: usize, const NU: usize> FastThread<NX, NU> {
@@ -105,7 +108,7 @@ impl<const NX: usize, const NU: usize> FastThread<NX, NU> {
                     .push(Report::Stats(*self.fast.stats(), extra))
                     .is_err()
             {
-                extra.dropped_reports += 1;
+                self.dropped_reports.fetch_add(1, Ordering::Relaxed);
             }
             let record = TickRecord {
                 tick: n,
@@ -119,7 +122,7 @@ impl<const NX: usize, const NU: usize> FastThread<NX, NU> {
                 max_disturbance: sample.max_disturbance,
             };
             if self.reports.push(Report::Tick(record)).is_err() {
-                extra.dropped_reports += 1;
+                self.dropped_reports.fetch_add(1, Ordering::Relaxed);
             }
             if let Some(hook) = self.hook {
                 hook(n);

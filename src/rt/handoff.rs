@@ -29,8 +29,6 @@ pub struct ThreadStats {
     pub missed_periods: u64,
     /// Ticks whose newest sample was older than the tick (sensor dropout).
     pub stale_samples: u64,
-    /// Reports the reporter had no room for.
-    pub dropped_reports: u64,
     /// Requests the optimizer had no room for.
     pub dropped_requests: u64,
 }

@@ -56,6 +56,8 @@ pub struct RunOptions {
     pub record: Option<PathBuf>,
     /// Called on the fast thread after each tick (tests).
     pub hook: Option<fn(u64)>,
+    /// When set (SIGUSR1), the reporter logs a summary at once and clears it.
+    pub summary_now: Arc<AtomicBool>,
 }
 
 /// Why the daemon could not run.
@@ -66,7 +68,7 @@ pub enum RtError {
     #[error(transparent)]
     Config(#[from] ConfigError),
     /// The record file could not be created or written.
-    #[error("cannot write the record {path}: {source}")]
+    #[error("cannot write the record {path}")]
     Record {
         /// The file.
         path: PathBuf,
@@ -158,12 +160,23 @@ impl Driver for Daemon<'_> {
 }
 
 /// Creates the record file and writes its header (the `simulate` CSV's).
+/// It is opened non-blocking, so that a FIFO without a reader is refused at
+/// once instead of hanging the start (and a slow one costs records, never
+/// control: a write that cannot go through stops the recording).
 fn open_record(path: &PathBuf, names: &[&str]) -> Result<Box<dyn Write + Send>, RtError> {
+    use std::os::unix::fs::OpenOptionsExt;
     let err = |source| RtError::Record {
         path: path.clone(),
         source,
     };
-    let mut w = std::io::BufWriter::new(std::fs::File::create(path).map_err(err)?);
+    let file = std::fs::OpenOptions::new()
+        .write(true)
+        .create(true)
+        .truncate(true)
+        .custom_flags(libc::O_NONBLOCK)
+        .open(path)
+        .map_err(err)?;
+    let mut w = std::io::BufWriter::new(file);
     writeln!(w, "{}", names.join(",")).map_err(err)?;
     Ok(Box::new(w))
 }
@@ -230,6 +243,7 @@ fn run_parts<const NX: usize, const NU: usize>(
     // before the supervisor looked is then never taken for a dead one.
     let halt = Arc::new(AtomicBool::new(false));
     let fatal = Arc::new(AtomicBool::new(false));
+    let dropped_reports = Arc::new(std::sync::atomic::AtomicU64::new(0));
     let dead_thread = Arc::new(AtomicBool::new(false));
 
     let reporter = reporter::Reporter {
@@ -242,6 +256,8 @@ fn run_parts<const NX: usize, const NU: usize>(
         summary_interval: cfg.summary_interval,
         first_due_tick,
         dead_thread: dead_thread.clone(),
+        summary_now: opts.summary_now.clone(),
+        dropped_reports: dropped_reports.clone(),
     };
     let placement = place("reporter", rt.optimizer_core, 0, 0);
     let (n, s) = (notices_tx.clone(), reporter_stop.clone());
@@ -294,6 +310,7 @@ fn run_parts<const NX: usize, const NU: usize>(
         spin_ns: rt.spin_ns,
         hook: opts.hook,
         fatal: fatal.clone(),
+        dropped_reports,
     };
     let (n, s) = (notices_tx, halt.clone());
     let fast = spawn("rhcd-fast", move || {

@@ -11,7 +11,7 @@ use crate::score::ClosedLoopCost;
 use crossbeam_channel::Receiver;
 use std::io::Write;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 /// How often the reporter drains, ns.
 const DRAIN_NS: u64 = 5_000_000;
@@ -39,6 +39,10 @@ pub struct Reporter<const NX: usize, const NU: usize> {
     pub first_due_tick: u64,
     /// Set by the supervisor when a thread died: a trip the fast loop cannot see.
     pub dead_thread: Arc<AtomicBool>,
+    /// Set from outside (SIGUSR1): log a summary now.
+    pub summary_now: Arc<AtomicBool>,
+    /// Records the fast loop had no room for in the ring.
+    pub dropped_reports: Arc<AtomicU64>,
 }
 
 #[derive(Default)]
@@ -125,7 +129,7 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
             pred_error_max: f.pred_error_max,
             missed_periods: s.thread.missed_periods,
             stale_samples: s.thread.stale_samples,
-            dropped_reports: s.thread.dropped_reports,
+            dropped_reports: self.dropped_reports.load(Ordering::Relaxed),
             non_finite_inputs: s.non_finite,
             safety_trips: f.safety_trips + u64::from(dead),
             last_trip_cause: if dead {
@@ -197,6 +201,9 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
             if now_ns() >= next_summary {
                 next_summary += every;
                 self.summary(&s, started).emit("periodic");
+            }
+            if self.summary_now.swap(false, Ordering::AcqRel) {
+                self.summary(&s, started).emit("requested");
             }
         }
         self.drain(&mut s, &mut last_warn);

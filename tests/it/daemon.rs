@@ -39,6 +39,7 @@ fn run_daemon(cfg: &Config, seconds: f64, hook: Option<fn(u64)>) -> Run {
         duration: Some(seconds),
         record: Some(record.clone()),
         hook,
+        ..Default::default()
     };
     let summary = rt::run(cfg, &opts, Arc::new(AtomicBool::new(false))).unwrap();
     let text = std::fs::read_to_string(&record).unwrap();

@@ -165,3 +165,25 @@ fn a_non_finite_state_is_a_fatal_trip_with_zero_input() {
     }
     assert_eq!(fast.state().mode, Mode::Safe);
 }
+
+#[test]
+fn boundaries_skipped_by_a_late_wake_up_are_each_a_miss() {
+    // The daemon's fast loop skips the periods it slept through (a SIGSTOP,
+    // a stall). From tick 400 it next runs at tick 2600: the boundaries at
+    // 500, 1000, 1500, 2000 and 2500 passed without a plan.
+    let cfg = paper();
+    let d = design(&cfg).unwrap();
+    let mut fast = FastLoop::new(paper::paper_loop_config(&cfg, &d));
+    let x = SVector::<f64, 4>::from([6.0, 2.0, 5.0, -4.0]);
+    for n in 0..=400 {
+        fast.tick(n, &x);
+    }
+    assert_eq!(fast.stats().deadline_misses, 0);
+    fast.tick(2_600, &x);
+    let s = fast.stats();
+    assert_eq!(s.deadline_misses, 5, "{s:?}");
+    assert_eq!(s.max_consecutive_misses, 5);
+    // Three or more in a row engage the terminal law.
+    assert_eq!(fast.state().mode, Mode::Fallback);
+    assert_eq!(s.fallbacks, 1);
+}
