@@ -18,6 +18,21 @@ pub struct Design {
     pub lqr_gain: SMatrix<f64, 2, 4>,
 }
 
+/// A matrix on one line, rows in brackets, numbers as error messages show them.
+fn compact<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> String {
+    let rows: Vec<String> = m
+        .row_iter()
+        .map(|r| {
+            let v: Vec<String> = r
+                .iter()
+                .map(|x| crate::config::echo(x.to_string()))
+                .collect();
+            format!("[{}]", v.join(", "))
+        })
+        .collect();
+    crate::config::echo(format!("[{}]", rows.join(", ")))
+}
+
 /// Designs P and K from `cfg`'s Q, R and terminal choice.
 pub fn design(cfg: &Config) -> Result<Design, ConfigError> {
     let o = &cfg.ocp;
@@ -28,8 +43,14 @@ pub fn design(cfg: &Config) -> Result<Design, ConfigError> {
         value,
         reason,
     };
-    let care = terminal::care(&a, &b, &o.q, &o.r)
-        .map_err(|e| invalid("ocp.q", format!("{}", o.q), e.to_string()))?;
+    // Q and R together decide whether the CARE has a solution.
+    let care = terminal::care(&a, &b, &o.q, &o.r).map_err(|e| {
+        invalid(
+            "ocp.r",
+            compact(&o.r),
+            format!("with ocp.q = {}: {e}", compact(&o.q)),
+        )
+    })?;
     let lqr_gain = terminal::lqr_gain(&b, &o.r, &care);
     let p = match o.terminal {
         TerminalKind::Care => care,

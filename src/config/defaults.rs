@@ -56,6 +56,8 @@ pub const MAX_SAMPLE_AGE: f64 = 0.01;
 pub const SAFE_HOLD: f64 = 0.02;
 /// `safety.recovery`, seconds of fresh samples to leave the safe state.
 pub const SAFE_RECOVERY: f64 = 0.01;
+/// `safety.max_state`: the envelope of the measured state's norm.
+pub const MAX_STATE: f64 = 10_000.0;
 
 /// (key, default) as the README's key table writes them, for every key that
 /// has a default; formatted from the constants above.
@@ -106,5 +108,6 @@ pub fn table() -> Vec<(&'static str, String)> {
         ("safety.max_sample_age", MAX_SAMPLE_AGE.to_string()),
         ("safety.hold", SAFE_HOLD.to_string()),
         ("safety.recovery", SAFE_RECOVERY.to_string()),
+        ("safety.max_state", MAX_STATE.to_string()),
     ]
 }

@@ -30,6 +30,8 @@ pub const MAX_SUBSTEPS: u32 = 1_000;
 pub const SUMMARY_INTERVAL: (f64, f64) = (0.1, 86_400.0);
 /// Longest injected solver delay, ms (one hour).
 pub const MAX_FAULT_MS: f64 = 3.6e6;
+/// Largest disturbance: `disturbance.amplitude`, `accel`, `std`, m/s².
+pub const MAX_DISTURBANCE: f64 = 1e6;
 /// Longest `safety.*` time, s.
 pub const MAX_SAFETY_TIME: f64 = 10.0;
 /// Largest configuration file, bytes.

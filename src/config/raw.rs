@@ -302,6 +302,8 @@ pub struct RawSafety {
     pub hold: f64,
     /// Seconds of fresh samples needed to leave the safe state.
     pub recovery: f64,
+    /// The envelope of the measured state's norm.
+    pub max_state: f64,
 }
 
 impl Default for RawSafety {
@@ -310,6 +312,7 @@ impl Default for RawSafety {
             max_sample_age: d::MAX_SAMPLE_AGE,
             hold: d::SAFE_HOLD,
             recovery: d::SAFE_RECOVERY,
+            max_state: d::MAX_STATE,
         }
     }
 }

@@ -160,6 +160,8 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
         let fresh = sample_age <= safety.max_sample_age;
         if !finite {
             self.trip(tick, TripCause::NonFiniteState);
+        } else if x.norm() > safety.max_state {
+            self.trip(tick, TripCause::StateOutOfEnvelope);
         } else if !fresh {
             self.trip(tick, TripCause::StaleSample);
         }

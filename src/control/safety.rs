@@ -9,7 +9,7 @@
 use std::fmt;
 
 /// Limits of the safe state, in ticks.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SafetyConfig {
     /// A sample older than this many ticks trips the safe state.
     pub max_sample_age: u64,
@@ -18,6 +18,9 @@ pub struct SafetyConfig {
     pub hold_ticks: u64,
     /// Consecutive fresh samples needed to leave the safe state.
     pub recovery_ticks: u64,
+    /// The envelope: a measured state with a larger norm (in the
+    /// controller's coordinates) is out of control, a fatal trip.
+    pub max_state: f64,
 }
 
 impl SafetyConfig {
@@ -27,6 +30,7 @@ impl SafetyConfig {
             max_sample_age: u64::MAX,
             hold_ticks: 0,
             recovery_ticks: 1,
+            max_state: f64::INFINITY,
         }
     }
 }
@@ -38,6 +42,8 @@ pub enum TripCause {
     StaleSample,
     /// The measured state has a non-finite number.
     NonFiniteState,
+    /// The measured state left the envelope `safety.max_state`.
+    StateOutOfEnvelope,
     /// Neither the plan nor the terminal law gave a finite input.
     NonFiniteInput,
     /// A thread of the daemon died.
@@ -50,15 +56,32 @@ impl TripCause {
         match self {
             TripCause::StaleSample => "stale_sample",
             TripCause::NonFiniteState => "non_finite_state",
+            TripCause::StateOutOfEnvelope => "state_out_of_envelope",
             TripCause::NonFiniteInput => "non_finite_input",
             TripCause::DeadThread => "dead_thread",
         }
     }
 
+    /// The cause called `name` (the inverse of [`TripCause::name`]).
+    pub fn from_name(name: &str) -> Option<Self> {
+        [
+            TripCause::StaleSample,
+            TripCause::NonFiniteState,
+            TripCause::StateOutOfEnvelope,
+            TripCause::NonFiniteInput,
+            TripCause::DeadThread,
+        ]
+        .into_iter()
+        .find(|c| c.name() == name)
+    }
+
     /// True when the run cannot go on: the daemon stops, with an error, after
     /// writing its final summary and flushing its record.
     pub fn is_fatal(self) -> bool {
-        matches!(self, TripCause::NonFiniteState | TripCause::DeadThread)
+        matches!(
+            self,
+            TripCause::NonFiniteState | TripCause::StateOutOfEnvelope | TripCause::DeadThread
+        )
     }
 
     /// What an operator reads in the log.
@@ -68,6 +91,9 @@ impl TripCause {
                 "no fresh plant sample within safety.max_sample_age: holding the last input, then zero, until samples return"
             }
             TripCause::NonFiniteState => "the measured state is not finite: zero input, stopping",
+            TripCause::StateOutOfEnvelope => {
+                "the measured state left safety.max_state: zero input, stopping"
+            }
             TripCause::NonFiniteInput => {
                 "no finite input from the plan or the terminal law: holding the last finite input, then zero"
             }

@@ -50,6 +50,14 @@ pub fn lock_memory() -> io::Result<()> {
     }
 }
 
+/// Peak resident memory of this process so far (VmHWM), KiB: what a start-up
+/// that allocated and freed large buffers really took.
+pub fn rss_peak_kib() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    line.split_whitespace().nth(1)?.parse().ok()
+}
+
 /// Resident set size of this process in KiB (from /proc/self/statm).
 pub fn rss_kib() -> Option<u64> {
     let statm = std::fs::read_to_string("/proc/self/statm").ok()?;

@@ -4,7 +4,7 @@
 
 use super::clock::{now_ns, sleep_ns};
 use super::handoff::{Report, SolveRecord, ThreadStats, TickRecord};
-use super::os::rss_kib;
+use super::os::{rss_kib, rss_peak_kib};
 use super::stats::{Durations, Summary};
 use crate::control::{Grid, LoopStats, TripCause};
 use crate::score::ClosedLoopCost;
@@ -143,6 +143,7 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
             b_h_squared: (s.max_disturbance * self.grid.sampling_period).powi(2),
             max_stage_cost: s.max_stage,
             rss_kib: rss_kib().unwrap_or(0),
+            rss_peak_kib: rss_peak_kib().unwrap_or(0),
             elapsed_s: (now_ns() - started) as f64 / 1e9,
         }
     }

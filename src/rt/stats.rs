@@ -100,7 +100,8 @@ pub struct Summary {
     /// top), plus a thread found dead by the supervisor.
     pub safety_trips: u64,
     /// The cause of the latest trip (`none`, `stale_sample`,
-    /// `non_finite_state`, `non_finite_input`, `dead_thread`).
+    /// `non_finite_state`, `state_out_of_envelope`, `non_finite_input`,
+    /// `dead_thread`).
     pub last_trip_cause: &'static str,
     /// Ticks spent in the safe state.
     pub safe_ticks: u64,
@@ -114,6 +115,8 @@ pub struct Summary {
     pub max_stage_cost: f64,
     /// Resident memory, KiB.
     pub rss_kib: u64,
+    /// Peak resident memory so far (start-up included), KiB.
+    pub rss_peak_kib: u64,
     /// Seconds since start.
     pub elapsed_s: f64,
 }
@@ -156,6 +159,7 @@ impl Summary {
             b_h_squared = self.b_h_squared,
             max_stage_cost = self.max_stage_cost,
             rss_kib = self.rss_kib,
+            rss_peak_kib = self.rss_peak_kib,
             "summary"
         );
     }

@@ -18,7 +18,9 @@ const POLL_NS: u64 = 2_000_000;
 pub enum Ending {
     /// A stop was asked for (a signal), or the duration has passed.
     Asked,
-    /// A fatal safety trip: the run must stop with an error.
+    /// A fatal safety trip of the fast loop (its cause is in its counters).
+    FastLoopTrip,
+    /// A fatal trip seen by the supervisor itself.
     Fatal(TripCause),
 }
 
@@ -26,7 +28,8 @@ pub enum Ending {
 pub struct Watch<'a> {
     /// Set by a signal handler (or a test).
     pub stop: &'a AtomicBool,
-    /// Set by the fast thread on a fatal trip (a non-finite state).
+    /// Set by the fast thread on a fatal trip (a non-finite state, or one
+    /// out of the envelope).
     pub fatal: &'a AtomicBool,
     /// CLOCK_MONOTONIC time at which the duration ends, if any.
     pub end_ns: Option<u64>,
@@ -39,7 +42,7 @@ impl Watch<'_> {
     pub fn wait(&self, alive: impl Fn() -> bool) -> Ending {
         loop {
             if self.fatal.load(Ordering::Acquire) {
-                return Ending::Fatal(TripCause::NonFiniteState);
+                return Ending::FastLoopTrip;
             }
             if !alive() {
                 return Ending::Fatal(TripCause::DeadThread);

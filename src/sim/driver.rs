@@ -12,7 +12,8 @@ pub struct Outcome<const NX: usize> {
     pub trace: Trace,
     /// ∫ ℓ dt over the run (inputs held over each tick).
     pub cost: f64,
-    /// The state after the last tick.
+    /// The state after the last tick (after a fatal trip: the last state
+    /// measured under control).
     pub final_state: SVector<f64, NX>,
     /// The fast loop's counters.
     pub stats: LoopStats,
@@ -54,6 +55,7 @@ pub fn simulate<const NX: usize, const NU: usize>(
     let mut cost = 0.0;
     let mut row = Vec::with_capacity(trace.width());
     let mut optimizer_failures = 0;
+    let mut final_state = plant.measure();
     // Solves the request of tick `n` and schedules its plan, or counts a failure.
     let mut solve =
         |n: u64, x, fast: &FastLoop<NX, NU>, spare: &mut Vec<_>, in_flight: &mut VecDeque<_>| {
@@ -82,6 +84,12 @@ pub fn simulate<const NX: usize, const NU: usize>(
         }
         let (u, retired) = fast.tick(n, &x);
         spare.extend(retired);
+        if fast.stats().last_trip.is_some_and(|c| c.is_fatal()) {
+            // As the daemon does: stop, with the run scored and recorded up
+            // to the last state that was under control.
+            break;
+        }
+        final_state = x;
         if boundary && predicts {
             solve(n, x, &fast, &mut spare, &mut in_flight);
         }
@@ -94,14 +102,14 @@ pub fn simulate<const NX: usize, const NU: usize>(
         plant.advance(t, grid.tick_period, &u);
         plant.write_own_input(&mut row);
         trace.push(&row);
-        if fast.stats().last_trip.is_some_and(|c| c.is_fatal()) {
-            break; // as the daemon does: nothing sensible can follow
-        }
+    }
+    if fast.stats().last_trip.is_none_or(|c| !c.is_fatal()) {
+        final_state = plant.measure();
     }
     Outcome {
         trace,
         cost,
-        final_state: plant.measure(),
+        final_state,
         stats: *fast.stats(),
         max_disturbance: plant.max_disturbance(),
         optimizer_failures,

@@ -267,3 +267,39 @@ fn constrained_unicycle_daemon_keeps_inputs_in_u_and_reports_b_h_squared() {
         "{s:?}"
     );
 }
+
+/// Panics on the fast thread at tick 1000 (a thread that dies).
+fn die_at_tick_1000(tick: u64) {
+    if tick == 1_000 {
+        panic!("injected: the fast thread dies");
+    }
+}
+
+#[test]
+fn a_dead_thread_stops_the_daemon_at_once_with_its_record_flushed() {
+    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let record = std::env::temp_dir().join(format!("rhcd-dead-{}.csv", std::process::id()));
+    let opts = RunOptions {
+        duration: Some(10.0),
+        record: Some(record.clone()),
+        hook: Some(die_at_tick_1000),
+        ..Default::default()
+    };
+    let started = std::time::Instant::now();
+    let result = rt::run(&paper(), &opts, Arc::new(AtomicBool::new(false)));
+    // It was noticed only at the end of the duration before (and the other
+    // threads spun on): now within milliseconds of the panic at t = 1 s.
+    assert!(
+        started.elapsed().as_secs_f64() < 2.0,
+        "{:?}",
+        started.elapsed()
+    );
+    assert!(
+        matches!(result, Err(rt::RtError::Panicked("fast loop"))),
+        "{result:?}"
+    );
+    // Every tick the fast loop ran is in the flushed record.
+    let rows = std::fs::read_to_string(&record).unwrap().lines().count() - 1;
+    assert!((990..=1_001).contains(&rows), "{rows} rows");
+    let _ = std::fs::remove_file(record);
+}

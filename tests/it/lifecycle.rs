@@ -192,10 +192,11 @@ fn short_soak_lives_keeps_its_memory_and_meets_its_deadlines() {
 }
 
 #[test]
-fn a_state_that_turns_non_finite_stops_the_daemon_with_an_error_and_a_summary() {
+fn a_state_out_of_control_stops_the_daemon_with_an_error_and_a_summary() {
     let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
     // A set point 2 km away with unbounded inputs: the robot's state blows
-    // up to NaN within a second (it ran on with NaN inputs before).
+    // up within a second (it turned NaN and the daemon ran on with NaN inputs
+    // before). It leaves the envelope safety.max_state before it turns NaN.
     let text = std::fs::read_to_string(repo_file("config/soak.toml")).unwrap();
     let far = text.replace(
         "waypoints = [[2.0, 0.0], [2.0, 2.0], [0.0, 2.0], [0.0, 0.0]]",
@@ -214,14 +215,13 @@ fn a_state_that_turns_non_finite_stops_the_daemon_with_an_error_and_a_summary() 
     assert_eq!(out.status.code(), Some(1), "{stderr}");
     assert!(started.elapsed().as_secs_f64() < 3.0, "stopped at once");
     let s = final_summary(&stderr);
-    assert_eq!(s["last_trip_cause"], "non_finite_state", "{s}");
+    assert_eq!(s["last_trip_cause"], "state_out_of_envelope", "{s}");
     assert_eq!(s["non_finite_inputs"], 0, "{s}");
+    assert!(s["cost"].as_f64().unwrap().is_finite(), "{s}");
+    let last = stderr.lines().last().unwrap();
     assert!(
-        stderr
-            .lines()
-            .last()
-            .unwrap()
-            .contains("safety trip: non_finite_state")
+        last.contains("safety trip: state_out_of_envelope"),
+        "{last}"
     );
     // `simulate` stops there too, with the same cause and exit 1.
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_rhcd"))

@@ -5,6 +5,7 @@ mod cli;
 mod common;
 mod daemon;
 mod deadlines;
+mod hostile;
 mod hot_paths;
 mod lifecycle;
 mod ne_gains;

@@ -182,12 +182,40 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
             limits::SUMMARY_INTERVAL.1,
             " s",
         )?,
-        safety: safety(&raw.safety, grid.tick_period)?,
+        safety: safety(&raw.safety, grid.tick_period, &plant, &raw.reference)?,
     })
 }
 
-/// The safe state's times, in whole ticks.
-fn safety(r: &RawSafety, tick: f64) -> Result<SafetyConfig, ConfigError> {
+/// The safe state's times, in whole ticks, and its envelope, which must hold
+/// the initial state and every set point.
+fn safety(
+    r: &RawSafety,
+    tick: f64,
+    plant: &PlantSpec,
+    reference: &RawReference,
+) -> Result<SafetyConfig, ConfigError> {
+    let max_state = positive("safety.max_state", r.max_state)?;
+    let x0 = plant.initial_state.norm();
+    if x0 >= max_state {
+        return Err(invalid(
+            "plant.initial_state",
+            echo(format!("{:?}", plant.initial_state.as_slice())),
+            format!(
+                "its norm {} is outside safety.max_state = {max_state}",
+                echo(x0.to_string())
+            ),
+        ));
+    }
+    for (i, p) in reference.waypoints.iter().flatten().enumerate() {
+        let norm = p.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if norm >= max_state {
+            return Err(invalid(
+                &format!("reference.waypoints[{i}]"),
+                format!("{p:?}"),
+                format!("outside safety.max_state = {max_state}"),
+            ));
+        }
+    }
     let ticks = |key: &str, v: f64, min_ticks: f64| {
         within(key, v, min_ticks * tick, limits::MAX_SAFETY_TIME, " s")
             .map(|v| (v / tick).round() as u64)
@@ -196,6 +224,7 @@ fn safety(r: &RawSafety, tick: f64) -> Result<SafetyConfig, ConfigError> {
         max_sample_age: ticks("safety.max_sample_age", r.max_sample_age, 1.0)?,
         hold_ticks: ticks("safety.hold", r.hold, 0.0)?,
         recovery_ticks: ticks("safety.recovery", r.recovery, 1.0)?,
+        max_state,
     })
 }
 

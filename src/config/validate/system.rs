@@ -122,26 +122,41 @@ pub(super) fn plant(p: &RawPlant) -> Result<PlantSpec, ConfigError> {
     })
 }
 
+/// An acceleration within ±[`limits::MAX_DISTURBANCE`].
+fn accel(key: &str, v: f64) -> Result<f64, ConfigError> {
+    let cap = limits::MAX_DISTURBANCE;
+    super::within(key, v, -cap, cap, " m/s^2")
+}
+
 pub(super) fn disturbance(d: &RawDisturbance) -> Result<Disturbance, ConfigError> {
     Ok(match d {
         RawDisturbance::None => Disturbance::None,
         RawDisturbance::Paper { amplitude } => Disturbance::Paper {
-            amplitude: finite("disturbance.amplitude", *amplitude)?,
+            amplitude: accel("disturbance.amplitude", *amplitude)?,
         },
-        RawDisturbance::Constant { accel } => Disturbance::Constant {
-            accel: Vector2::from(numbers::<2>("disturbance.accel", accel, "ax, ay")?),
-        },
+        RawDisturbance::Constant { accel: a } => {
+            let a = numbers::<2>("disturbance.accel", a, "ax, ay")?;
+            for v in a {
+                accel("disturbance.accel", v)?;
+            }
+            Disturbance::Constant {
+                accel: Vector2::from(a),
+            }
+        }
         RawDisturbance::Sine {
             amplitude,
             frequency,
             phase,
         } => Disturbance::Sine {
-            amplitude: finite("disturbance.amplitude", *amplitude)?,
+            amplitude: accel("disturbance.amplitude", *amplitude)?,
             frequency: positive("disturbance.frequency", *frequency)?,
             phase: finite("disturbance.phase", *phase)?,
         },
         RawDisturbance::Gust { std, hold, seed } => Disturbance::Gust {
-            std: non_negative("disturbance.std", *std, "")?,
+            std: accel(
+                "disturbance.std",
+                non_negative("disturbance.std", *std, "")?,
+            )?,
             hold: positive("disturbance.hold", *hold)?,
             seed: *seed,
         },
