@@ -48,6 +48,8 @@ pub enum TripCause {
     NonFiniteInput,
     /// A thread of the daemon died.
     DeadThread,
+    /// A timed thread (fast loop, plant) stopped ticking.
+    StalledThread,
 }
 
 impl TripCause {
@@ -59,6 +61,7 @@ impl TripCause {
             TripCause::StateOutOfEnvelope => "state_out_of_envelope",
             TripCause::NonFiniteInput => "non_finite_input",
             TripCause::DeadThread => "dead_thread",
+            TripCause::StalledThread => "stalled_thread",
         }
     }
 
@@ -70,6 +73,7 @@ impl TripCause {
             TripCause::StateOutOfEnvelope,
             TripCause::NonFiniteInput,
             TripCause::DeadThread,
+            TripCause::StalledThread,
         ]
         .into_iter()
         .find(|c| c.name() == name)
@@ -80,7 +84,10 @@ impl TripCause {
     pub fn is_fatal(self) -> bool {
         matches!(
             self,
-            TripCause::NonFiniteState | TripCause::StateOutOfEnvelope | TripCause::DeadThread
+            TripCause::NonFiniteState
+                | TripCause::StateOutOfEnvelope
+                | TripCause::DeadThread
+                | TripCause::StalledThread
         )
     }
 
@@ -98,6 +105,9 @@ impl TripCause {
                 "no finite input from the plan or the terminal law: holding the last finite input, then zero"
             }
             TripCause::DeadThread => "a daemon thread died: stopping",
+            TripCause::StalledThread => {
+                "the fast loop or the plant thread stopped ticking for over a second: stopping"
+            }
         }
     }
 }

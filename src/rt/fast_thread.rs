@@ -45,6 +45,8 @@ pub struct FastThread<const NX: usize, const NU: usize> {
     /// Records the reporter had no room for: counted beside the ring, not
     /// through it, so that a full ring cannot lose its own count.
     pub dropped_reports: Arc<AtomicU64>,
+    /// The tick last run, for the supervisor's liveness check.
+    pub heartbeat: Arc<AtomicU64>,
 }
 
 impl<const NX: usize, const NU: usize> FastThread<NX, NU> {
@@ -124,6 +126,7 @@ impl<const NX: usize, const NU: usize> FastThread<NX, NU> {
             if self.reports.push(Report::Tick(record)).is_err() {
                 self.dropped_reports.fetch_add(1, Ordering::Relaxed);
             }
+            self.heartbeat.store(n, Ordering::Relaxed);
             if let Some(hook) = self.hook {
                 hook(n);
             }

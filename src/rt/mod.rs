@@ -33,7 +33,7 @@ use placement::Placement;
 use std::io::Write;
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::thread;
 use timing::Timing;
 
@@ -98,6 +98,20 @@ impl RtError {
             _ => None,
         }
     }
+}
+
+/// How long a halted thread may take to end before it is left behind, ns.
+const JOIN_GRACE_NS: u64 = 500_000_000;
+
+/// Joins `handle` if its thread ends within `grace_ns`; one still running
+/// then (stalled) is left behind, and ends with the process, so that a stuck
+/// thread never holds up the final summary or the exit.
+fn join_within<T>(handle: thread::JoinHandle<T>, grace_ns: u64) -> Option<thread::Result<T>> {
+    let end = clock::now_ns() + grace_ns;
+    while !handle.is_finished() && clock::now_ns() < end {
+        clock::sleep_ns(1_000_000);
+    }
+    handle.is_finished().then(|| handle.join())
 }
 
 fn spawn<T: Send + 'static>(
@@ -243,8 +257,11 @@ fn run_parts<const NX: usize, const NU: usize>(
     // before the supervisor looked is then never taken for a dead one.
     let halt = Arc::new(AtomicBool::new(false));
     let fatal = Arc::new(AtomicBool::new(false));
-    let dropped_reports = Arc::new(std::sync::atomic::AtomicU64::new(0));
-    let dead_thread = Arc::new(AtomicBool::new(false));
+    let dropped_reports = Arc::new(AtomicU64::new(0));
+    let fast_beat = Arc::new(AtomicU64::new(0));
+    let plant_beat = Arc::new(AtomicU64::new(0));
+    // Off the fast thread both: the supervisor writes it, the reporter reads it.
+    let thread_trip = Arc::new(parking_lot::Mutex::new(None));
 
     let reporter = reporter::Reporter {
         reports: reports_rx,
@@ -255,7 +272,7 @@ fn run_parts<const NX: usize, const NU: usize>(
         grid,
         summary_interval: cfg.summary_interval,
         first_due_tick,
-        dead_thread: dead_thread.clone(),
+        thread_trip: thread_trip.clone(),
         summary_now: opts.summary_now.clone(),
         dropped_reports: dropped_reports.clone(),
     };
@@ -286,10 +303,18 @@ fn run_parts<const NX: usize, const NU: usize>(
 
     let placement = place("plant", rt.plant_core, rt.plant_priority, rt.timer_slack_ns);
     let plant_faults = faults::Faults::new(faults, 2);
-    let (n, s) = (notices_tx.clone(), halt.clone());
+    let (n, s, beat) = (notices_tx.clone(), halt.clone(), plant_beat.clone());
     let plant = spawn("rhcd-plant", move || {
         placement.apply(&n);
-        plant_thread::run(plant, sensor_in, actuator_out, timing, plant_faults, &s)
+        plant_thread::run(
+            plant,
+            sensor_in,
+            actuator_out,
+            timing,
+            plant_faults,
+            &s,
+            &beat,
+        )
     })?;
 
     let placement = place(
@@ -311,6 +336,7 @@ fn run_parts<const NX: usize, const NU: usize>(
         hook: opts.hook,
         fatal: fatal.clone(),
         dropped_reports,
+        heartbeat: fast_beat.clone(),
     };
     let (n, s) = (notices_tx, halt.clone());
     let fast = spawn("rhcd-fast", move || {
@@ -324,6 +350,7 @@ fn run_parts<const NX: usize, const NU: usize>(
         fatal: &fatal,
         // At most MAX_RUN_DURATION (validated): no overflow.
         end_ns: opts.duration.map(|d| started + (d * 1e9) as u64),
+        heartbeats: [&fast_beat, &plant_beat],
     };
     let ending = watch.wait(|| {
         !(fast.is_finished()
@@ -331,8 +358,8 @@ fn run_parts<const NX: usize, const NU: usize>(
             || optimizer.is_finished()
             || reporter.is_finished())
     });
-    if ending == supervisor::Ending::Fatal(TripCause::DeadThread) {
-        dead_thread.store(true, Ordering::Release);
+    if let supervisor::Ending::Fatal(cause) = ending {
+        *thread_trip.lock() = Some(cause);
     }
     halt.store(true, Ordering::Relaxed);
     // Every thread is joined, whatever happened to the others, so that the
@@ -340,14 +367,15 @@ fn run_parts<const NX: usize, const NU: usize>(
     // fast loop comes back so that its plan buffers are freed here, not on
     // the fast thread.
     let mut panicked = None;
-    match fast.join() {
-        Ok(fast) => drop(fast),
-        Err(_) => panicked = panicked.or(Some("fast loop")),
+    match join_within(fast, JOIN_GRACE_NS) {
+        Some(Ok(fast)) => drop(fast),
+        Some(Err(_)) => panicked = panicked.or(Some("fast loop")),
+        None => {}
     }
-    if plant.join().is_err() {
+    if matches!(join_within(plant, JOIN_GRACE_NS), Some(Err(_))) {
         panicked = panicked.or(Some("plant"));
     }
-    if optimizer.join().is_err() {
+    if matches!(join_within(optimizer, JOIN_GRACE_NS), Some(Err(_))) {
         panicked = panicked.or(Some("optimizer"));
     }
     reporter_stop.store(true, Ordering::Release);

@@ -6,7 +6,7 @@ use super::handoff::{OWN_MAX, Sample};
 use super::timing::Timing;
 use crate::plant::Plant;
 use nalgebra::SVector;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 /// Reads the plant's own values into a sample's fixed array.
 fn sample<const NX: usize, const NU: usize>(
@@ -39,6 +39,7 @@ pub fn run<const NX: usize, const NU: usize>(
     timing: Timing,
     mut faults: Faults,
     stop: &AtomicBool,
+    heartbeat: &AtomicU64,
 ) {
     let mut scratch = Vec::with_capacity(4 * OWN_MAX);
     sensor.write(sample(plant.as_ref(), 0, &mut scratch));
@@ -52,6 +53,7 @@ pub fn run<const NX: usize, const NU: usize>(
             plant.advance(grid.time(m), grid.tick_period, &u);
         }
         n = due;
+        heartbeat.store(n, Ordering::Relaxed);
         if !faults.drops_sample(grid.time(n)) {
             sensor.write(sample(plant.as_ref(), n, &mut scratch));
         }

@@ -37,8 +37,9 @@ pub struct Reporter<const NX: usize, const NU: usize> {
     pub summary_interval: f64,
     /// The first tick a plan is due (for `intervals_due`).
     pub first_due_tick: u64,
-    /// Set by the supervisor when a thread died: a trip the fast loop cannot see.
-    pub dead_thread: Arc<AtomicBool>,
+    /// Set by the supervisor when a thread died or stalled: a trip the fast
+    /// loop cannot see.
+    pub thread_trip: Arc<parking_lot::Mutex<Option<TripCause>>>,
     /// Set from outside (SIGUSR1): log a summary now.
     pub summary_now: Arc<AtomicBool>,
     /// Records the fast loop had no room for in the ring.
@@ -100,7 +101,7 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
 
     fn summary(&self, s: &State, started: u64) -> Summary {
         let f = &s.fast;
-        let dead = self.dead_thread.load(Ordering::Acquire);
+        let thread_trip = *self.thread_trip.lock();
         let last = s.last_tick.unwrap_or(0);
         let intervals_due = if last >= self.first_due_tick {
             (last - self.first_due_tick) / self.grid.ticks_per_interval + 1
@@ -131,12 +132,8 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
             stale_samples: s.thread.stale_samples,
             dropped_reports: self.dropped_reports.load(Ordering::Relaxed),
             non_finite_inputs: s.non_finite,
-            safety_trips: f.safety_trips + u64::from(dead),
-            last_trip_cause: if dead {
-                TripCause::DeadThread.name()
-            } else {
-                f.last_trip.map_or("none", TripCause::name)
-            },
+            safety_trips: f.safety_trips + u64::from(thread_trip.is_some()),
+            last_trip_cause: thread_trip.or(f.last_trip).map_or("none", TripCause::name),
             safe_ticks: f.safe_ticks,
             record_errors: s.record_errors,
             cost: s.cost + s.last_stage * self.grid.tick_period,

@@ -8,10 +8,16 @@
 
 use super::clock;
 use crate::control::TripCause;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 /// How often the supervisor looks, ns.
 const POLL_NS: u64 = 2_000_000;
+/// A timed thread whose heartbeat has not moved for this long has stalled, ns.
+const STALL_NS: u64 = 1_000_000_000;
+/// A look later than this after the previous one means the supervisor itself
+/// was held up (the process was stopped, the machine stalled): the
+/// heartbeats' clocks restart instead of counting that time against them, ns.
+const LATE_LOOK_NS: u64 = 100_000_000;
 
 /// Why the run ends.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -33,6 +39,8 @@ pub struct Watch<'a> {
     pub fatal: &'a AtomicBool,
     /// CLOCK_MONOTONIC time at which the duration ends, if any.
     pub end_ns: Option<u64>,
+    /// Counters the timed threads (fast loop, plant) advance every tick.
+    pub heartbeats: [&'a AtomicU64; 2],
 }
 
 impl Watch<'_> {
@@ -40,7 +48,21 @@ impl Watch<'_> {
     /// still running. The threads run until the supervisor halts them, so
     /// one that has ended before that died (it panicked).
     pub fn wait(&self, alive: impl Fn() -> bool) -> Ending {
+        let mut last_seen = self.heartbeats.map(|h| h.load(Ordering::Relaxed));
+        let mut moved_at = [clock::now_ns(); 2];
+        let mut looked = clock::now_ns();
         loop {
+            let now = clock::now_ns();
+            let late = now.saturating_sub(looked) > LATE_LOOK_NS;
+            looked = now;
+            for (i, h) in self.heartbeats.iter().enumerate() {
+                let beat = h.load(Ordering::Relaxed);
+                if beat != last_seen[i] || late {
+                    (last_seen[i], moved_at[i]) = (beat, now);
+                } else if now - moved_at[i] > STALL_NS {
+                    return Ending::Fatal(TripCause::StalledThread);
+                }
+            }
             if self.fatal.load(Ordering::Acquire) {
                 return Ending::FastLoopTrip;
             }

@@ -303,3 +303,35 @@ fn a_dead_thread_stops_the_daemon_at_once_with_its_record_flushed() {
     assert!((990..=1_001).contains(&rows), "{rows} rows");
     let _ = std::fs::remove_file(record);
 }
+
+/// Stalls the fast thread for 3 s at tick 1000 (a thread that hangs).
+fn stall_at_tick_1000(tick: u64) {
+    if tick == 1_000 {
+        std::thread::sleep(std::time::Duration::from_secs(3));
+    }
+}
+
+#[test]
+fn a_stalled_fast_loop_is_noticed_by_its_heartbeat_and_stops_the_daemon() {
+    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let opts = RunOptions {
+        duration: Some(10.0),
+        hook: Some(stall_at_tick_1000),
+        ..Default::default()
+    };
+    let started = std::time::Instant::now();
+    let result = rt::run(&paper(), &opts, Arc::new(AtomicBool::new(false)));
+    // The stall starts at t = 1 s; the heartbeat has not moved for 1 s at
+    // t = 2 s; the stuck thread is left behind after 0.5 s more.
+    let elapsed = started.elapsed().as_secs_f64();
+    assert!((1.9..2.9).contains(&elapsed), "{elapsed} s");
+    assert!(
+        matches!(
+            result,
+            Err(rt::RtError::Tripped(
+                rhcd::control::TripCause::StalledThread
+            ))
+        ),
+        "{result:?}"
+    );
+}
