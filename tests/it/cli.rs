@@ -313,3 +313,13 @@ fn an_oversized_config_file_is_refused_before_it_is_read() {
     assert!(stderr.contains("at most 1048576 bytes"), "{stderr}");
     assert!(stderr.len() < 300, "{} bytes of message", stderr.len());
 }
+
+#[test]
+fn a_tiny_or_huge_r_is_blamed_on_ocp_r_on_one_line() {
+    // It was reported as `ocp.q = <a multi-line matrix>` before.
+    for r in ["[1e-300, 1.0]", "[1e300, 1.0]"] {
+        let err = config_error("r = [1.0, 1.0]", &format!("r = {r}"), &[]);
+        assert!(err.starts_with("rhcd: config error: ocp.r = [["), "{err}");
+        assert!(err.contains("CARE has no stabilizing solution"), "{err}");
+    }
+}

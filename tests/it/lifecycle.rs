@@ -440,3 +440,32 @@ fn a_reader_that_stops_reading_stderr_costs_log_lines_not_control() {
     let _ = std::fs::remove_file(&record);
     let _ = std::fs::remove_file(&path);
 }
+
+#[test]
+fn logs_off_a_terminal_have_no_colour_and_the_summary_has_the_peak_memory() {
+    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let cfg = repo_file("config/paper.toml");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_rhcd"))
+        .args(["run", "--config", cfg.to_str().unwrap(), "--duration", "1"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    assert!(
+        stderr.contains("kind=\"final\"") || stderr.contains("kind=final"),
+        "{stderr}"
+    );
+    // ANSI escape codes were written into pipes and files before.
+    assert!(!stderr.contains('\u{1b}'), "{stderr:?}");
+    let mut child = spawn_daemon("config/paper.toml", &["--duration", "1"]);
+    let status = wait_with_deadline(&mut child, 3.0).expect("ran its duration");
+    assert_eq!(status.code(), Some(0));
+    let mut stderr = String::new();
+    std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut stderr).unwrap();
+    let s = final_summary(&stderr);
+    let (now, peak) = (
+        s["rss_kib"].as_u64().unwrap(),
+        s["rss_peak_kib"].as_u64().unwrap(),
+    );
+    assert!(peak >= now && now > 1_000, "{now} KiB now, {peak} KiB peak");
+}
