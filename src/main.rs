@@ -9,11 +9,15 @@ use rhcd::control::Strategy;
 use rhcd::report::{cost_table, figure_paths, simulation_summary, write_figures};
 use rhcd::rt::{self, RtError};
 use rhcd::sim::{self, SimOptions};
+use rhcd::trace::CsvSink;
 use std::io::{BufWriter, IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
+
+/// Log lines queued for stderr before new ones are dropped.
+const LOG_QUEUE_LINES: usize = 4096;
 
 /// EX_CONFIG from sysexits.h: the configuration is wrong.
 const EXIT_CONFIG: u8 = 78;
@@ -91,8 +95,11 @@ enum LogFormat {
 /// fast loop's records or the shutdown); colour only on a terminal. The
 /// guard flushes what is queued when dropped (waiting at most about 1 s).
 fn init_logging(format: LogFormat) -> tracing_appender::non_blocking::WorkerGuard {
+    // 4096 queued lines is minutes of summaries; the default queue (128,000
+    // lines) would take about 4 MB up front.
     let (writer, guard) = tracing_appender::non_blocking::NonBlockingBuilder::default()
         .lossy(true)
+        .buffered_lines_limit(LOG_QUEUE_LINES)
         .finish(std::io::stderr());
     let filter =
         tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info".into());
@@ -227,12 +234,18 @@ fn simulate(cfg: &Config, out: Option<&Path>) -> anyhow::Result<()> {
         })
         .transpose()?;
     let opts = SimOptions::default();
-    let run = sim::run(cfg, &opts)?;
-    if let (Some(path), Some(file)) = (out, file) {
-        run.trace
-            .write_csv(BufWriter::new(file))
-            .with_context(|| format!("cannot write {}", path.display()))?;
-    }
+    // The rows stream to the CSV as they are made: constant memory for any
+    // duration.
+    let run = match (out, file) {
+        (Some(path), Some(file)) => {
+            let mut csv = CsvSink::new(BufWriter::new(file));
+            let run = sim::run_into(cfg, &opts, &mut csv)?;
+            csv.finish()
+                .with_context(|| format!("cannot write {}", path.display()))?;
+            run
+        }
+        _ => sim::run_into(cfg, &opts, &mut ())?,
+    };
     let unbounded = sim::run_without_bounds(cfg, &opts)?;
     print(&simulation_summary(cfg, &run, unbounded.as_ref()))?;
     if let Some(cause) = run.fatal_trip() {

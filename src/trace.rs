@@ -17,18 +17,104 @@ pub fn column_names<'a>(
         .collect()
 }
 
+/// Where a run's rows go: kept in memory ([`Trace`]), streamed to a CSV
+/// ([`CsvSink`]), or dropped (`()`), so that a run's memory does not grow
+/// with its duration unless its rows are wanted in memory.
+pub trait RowSink {
+    /// The column names, once, before any row.
+    fn header(&mut self, names: &[&str]);
+    /// One row, one value per column.
+    fn push(&mut self, row: &[f64]);
+}
+
+impl RowSink for () {
+    fn header(&mut self, _: &[&str]) {}
+    fn push(&mut self, _: &[f64]) {}
+}
+
+/// Rows written as CSV as they come. The first write error stops the
+/// writing; [`CsvSink::finish`] reports it.
+pub struct CsvSink<W: Write> {
+    w: W,
+    error: Option<io::Error>,
+}
+
+impl<W: Write> CsvSink<W> {
+    /// A sink writing to `w`.
+    pub fn new(w: W) -> Self {
+        Self { w, error: None }
+    }
+
+    /// Flushes; the first error of the whole run, if any.
+    pub fn finish(mut self) -> io::Result<()> {
+        match self.error.take() {
+            Some(e) => Err(e),
+            None => self.w.flush(),
+        }
+    }
+
+    fn write(&mut self, f: impl FnOnce(&mut W) -> io::Result<()>) {
+        if self.error.is_none()
+            && let Err(e) = f(&mut self.w)
+        {
+            self.error = Some(e);
+        }
+    }
+}
+
+impl<W: Write> RowSink for CsvSink<W> {
+    fn header(&mut self, names: &[&str]) {
+        self.write(|w| writeln!(w, "{}", names.join(",")));
+    }
+    fn push(&mut self, row: &[f64]) {
+        self.write(|w| write_row(w, row));
+    }
+}
+
+/// One CSV row: the values separated by commas.
+fn write_row<W: Write>(w: &mut W, row: &[f64]) -> io::Result<()> {
+    for (i, v) in row.iter().enumerate() {
+        if i > 0 {
+            w.write_all(b",")?;
+        }
+        write!(w, "{v}")?;
+    }
+    w.write_all(b"\n")
+}
+
+impl RowSink for Trace {
+    fn header(&mut self, names: &[&str]) {
+        self.names = names.iter().map(|n| n.to_string()).collect();
+        self.data.reserve(self.rows_hint * self.names.len());
+    }
+    fn push(&mut self, row: &[f64]) {
+        Trace::push(self, row);
+    }
+}
+
 /// Named columns of f64, stored row-major.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Trace {
     names: Vec<String>,
     data: Vec<f64>,
+    rows_hint: usize,
 }
 
 impl Trace {
     /// An empty trace with these column names and room for `rows` rows.
     pub fn new(names: Vec<String>, rows: usize) -> Self {
         let data = Vec::with_capacity(rows * names.len());
-        Self { names, data }
+        Self {
+            names,
+            data,
+            rows_hint: rows,
+        }
+    }
+
+    /// A trace whose columns a run names (as a [`RowSink`]), with room for
+    /// `rows` rows.
+    pub fn expecting(rows: usize) -> Self {
+        Self::new(Vec::new(), rows)
     }
 
     /// The column names.
@@ -43,7 +129,7 @@ impl Trace {
 
     /// The number of rows.
     pub fn len(&self) -> usize {
-        self.data.len() / self.width()
+        self.data.len().checked_div(self.width()).unwrap_or(0)
     }
 
     /// True when no row was recorded.
@@ -82,19 +168,13 @@ impl Trace {
     }
 
     /// Writes the trace as CSV with a header line.
-    pub fn write_csv<W: Write>(&self, mut w: W) -> io::Result<()> {
-        writeln!(w, "{}", self.names.join(","))?;
+    pub fn write_csv<W: Write>(&self, w: W) -> io::Result<()> {
+        let mut sink = CsvSink::new(w);
+        let names: Vec<&str> = self.names.iter().map(String::as_str).collect();
+        sink.header(&names);
         for i in 0..self.len() {
-            let mut first = true;
-            for v in self.row(i) {
-                if !first {
-                    w.write_all(b",")?;
-                }
-                first = false;
-                write!(w, "{v}")?;
-            }
-            w.write_all(b"\n")?;
+            sink.push(self.row(i));
         }
-        w.flush()
+        sink.finish()
     }
 }

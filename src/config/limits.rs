@@ -19,9 +19,12 @@ const VALUES_PER_STEP: usize = 5 + 5 + 2 + 10 + 25 + 10 + 25 + 10;
 /// (horizon 1000 s at Δ = 1 ms peaked at 4.5 GB before this cap: 4.5 kB a
 /// step; this estimate gives 5.9 kB.)
 const PLAN_COPIES: usize = 8;
-/// Longest `simulation.duration` in ticks: `simulate` holds its trace in
-/// memory, at most 14 columns of 8 bytes a tick (about 1.1 GB).
-pub const MAX_SIMULATION_TICKS: u64 = 10_000_000;
+/// Longest `simulation.duration` in ticks (about 116 days at 1 ms): a bound
+/// on how long a `simulate` may run, whose memory does not grow with it.
+pub const MAX_SIMULATION_TICKS: u64 = 10_000_000_000;
+/// Longest run whose every row is kept in memory (`figures`), in ticks: at
+/// most 14 columns of 8 bytes a tick, about 1.1 GB.
+pub const MAX_TRACE_TICKS: u64 = 10_000_000;
 /// Longest `run --duration`, s (about three years).
 pub const MAX_RUN_DURATION: f64 = 1e8;
 /// Most RK4 steps of the plant per tick.

@@ -334,13 +334,12 @@ fn values_are_refused_by_their_consequences() {
         with("[simulation]\nduration = 1e300"),
         &[
             "simulation.duration = 1.00000e300",
-            "at most 10000000 ticks",
+            "at most 10000000000 ticks",
         ],
     );
-    refused(
-        with("[simulation]\nduration = 1e6"),
-        &["simulation.duration = 1000000", "keeps its trace in memory"],
-    );
+    // A long simulation streams its rows: allowed (`figures`, which keeps
+    // them, refuses it: see the CLI tests).
+    assert!(with("[simulation]\nduration = 1e6").is_ok());
     refused(
         edited("[plant]", "[plant]\nsubsteps = 4294967295"),
         &["plant.substeps = 4294967295", "between 1 and 1000"],

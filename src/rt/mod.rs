@@ -9,6 +9,7 @@
 //! the config asks for and runs them, here on threads.
 
 mod clock;
+mod error;
 mod fast_thread;
 mod faults;
 mod handoff;
@@ -19,11 +20,13 @@ mod plant_thread;
 mod reporter;
 mod stats;
 mod supervisor;
+mod threads;
 mod timing;
 
+pub use error::RtError;
 pub use stats::Summary;
 
-use crate::build::{self, BuildError, Driver, Parts};
+use crate::build::{self, Driver, Parts};
 use crate::config::{Config, ConfigError, limits};
 use crate::control::{FastLoop, Plan, Strategy, TripCause};
 use crate::trace::column_names;
@@ -34,7 +37,7 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::thread;
+use threads::{JOIN_GRACE_NS, join_within, spawn};
 use timing::Timing;
 
 /// Plan boxes in the system: one followed, one pending, one being solved,
@@ -42,8 +45,6 @@ use timing::Timing;
 const PLANS: usize = 5;
 /// Reporter ring: seconds of ticks it can hold before records are dropped.
 const REPORT_RING: usize = 4096;
-/// Stack of each thread.
-const STACK: usize = 512 * 1024;
 /// Delay from start-up to tick 0, so that every thread is waiting by then.
 const START_DELAY_NS: u64 = 50_000_000;
 
@@ -58,71 +59,6 @@ pub struct RunOptions {
     pub hook: Option<fn(u64)>,
     /// When set (SIGUSR1), the reporter logs a summary at once and clears it.
     pub summary_now: Arc<AtomicBool>,
-}
-
-/// Why the daemon could not run.
-#[derive(Debug, thiserror::Error)]
-pub enum RtError {
-    /// The config (or an option) cannot run in real time: `ideal`, or a
-    /// duration that is not a positive number of seconds.
-    #[error(transparent)]
-    Config(#[from] ConfigError),
-    /// The record file could not be created or written.
-    #[error("cannot write the record {path}")]
-    Record {
-        /// The file.
-        path: PathBuf,
-        /// What the OS said.
-        source: std::io::Error,
-    },
-    /// The parts could not be built.
-    #[error(transparent)]
-    Build(#[from] BuildError),
-    /// A thread could not be started.
-    #[error("cannot start a thread: {0}")]
-    Spawn(std::io::Error),
-    /// A thread panicked (the final summary was written).
-    #[error("the {0} thread panicked; stopped after writing the final summary")]
-    Panicked(&'static str),
-    /// A fatal safety trip stopped the run (the final summary was written).
-    #[error("safety trip: {}: {}", .0, .0.explanation())]
-    Tripped(TripCause),
-}
-
-impl RtError {
-    /// The configuration error, when that is what it is.
-    pub fn config(&self) -> Option<&ConfigError> {
-        match self {
-            RtError::Config(c) => Some(c),
-            RtError::Build(b) => b.config(),
-            _ => None,
-        }
-    }
-}
-
-/// How long a halted thread may take to end before it is left behind, ns.
-const JOIN_GRACE_NS: u64 = 500_000_000;
-
-/// Joins `handle` if its thread ends within `grace_ns`; one still running
-/// then (stalled) is left behind, and ends with the process, so that a stuck
-/// thread never holds up the final summary or the exit.
-fn join_within<T>(handle: thread::JoinHandle<T>, grace_ns: u64) -> Option<thread::Result<T>> {
-    let end = clock::now_ns() + grace_ns;
-    while !handle.is_finished() && clock::now_ns() < end {
-        clock::sleep_ns(1_000_000);
-    }
-    handle.is_finished().then(|| handle.join())
-}
-
-fn spawn<T: Send + 'static>(
-    name: &'static str,
-    f: impl FnOnce() -> T + Send + 'static,
-) -> Result<thread::JoinHandle<T>, RtError> {
-    thread::Builder::new()
-        .name(name.into())
-        .stack_size(STACK)
-        .spawn(f)
-        .map_err(RtError::Spawn)
 }
 
 /// Runs the daemon for `cfg` until `stop` is set or the duration has passed;

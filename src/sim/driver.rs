@@ -2,14 +2,12 @@
 
 use crate::build::Parts;
 use crate::control::{FastLoop, LoopStats, Plan};
-use crate::trace::{Trace, column_names};
+use crate::trace::{RowSink, column_names};
 use nalgebra::SVector;
 use std::collections::VecDeque;
 
 /// What a simulation produced, in the controller's dimensions.
 pub struct Outcome<const NX: usize> {
-    /// One row per tick.
-    pub trace: Trace,
     /// ∫ ℓ dt over the run (inputs held over each tick).
     pub cost: f64,
     /// The state after the last tick (after a fatal trip: the last state
@@ -24,12 +22,13 @@ pub struct Outcome<const NX: usize> {
     pub optimizer_failures: u64,
 }
 
-/// Runs `parts` for `duration_ticks` ticks; each plan is delivered at its
-/// start tick plus `plan_delay_ticks`.
+/// Runs `parts` for `duration_ticks` ticks, one row per tick into `rows`;
+/// each plan is delivered at its start tick plus `plan_delay_ticks`.
 pub fn simulate<const NX: usize, const NU: usize>(
     parts: Parts<NX, NU>,
     duration_ticks: u64,
     plan_delay_ticks: u64,
+    rows: &mut dyn RowSink,
 ) -> Outcome<NX> {
     let Parts {
         mut planner,
@@ -43,17 +42,14 @@ pub fn simulate<const NX: usize, const NU: usize>(
         &planner.input_names(),
         plant.own_names(),
     );
-    let mut trace = Trace::new(
-        names.into_iter().map(str::to_owned).collect(),
-        duration_ticks as usize,
-    );
+    rows.header(&names);
     let predicts = planner.strategy().predicts();
     let first_due_tick = loop_config.first_due_tick;
     let mut fast = FastLoop::new(loop_config);
     let mut spare: Vec<Box<Plan<NX, NU>>> = Vec::new();
     let mut in_flight: VecDeque<(u64, Box<Plan<NX, NU>>)> = VecDeque::new();
     let mut cost = 0.0;
-    let mut row = Vec::with_capacity(trace.width());
+    let mut row = Vec::with_capacity(names.len());
     let mut optimizer_failures = 0;
     let mut final_state = plant.measure();
     // Solves the request of tick `n` and schedules its plan, or counts a failure.
@@ -101,13 +97,12 @@ pub fn simulate<const NX: usize, const NU: usize>(
         plant.write_own_state(&mut row);
         plant.advance(t, grid.tick_period, &u);
         plant.write_own_input(&mut row);
-        trace.push(&row);
+        rows.push(&row);
     }
     if fast.stats().last_trip.is_none_or(|c| !c.is_fatal()) {
         final_state = plant.measure();
     }
     Outcome {
-        trace,
         cost,
         final_state,
         stats: *fast.stats(),

@@ -12,8 +12,9 @@ mod driver;
 pub use crate::trace::Trace;
 
 use crate::build::{self, BuildError, Driver, Parts};
-use crate::config::Config;
+use crate::config::{Config, ConfigError, limits};
 use crate::control::{LoopStats, TripCause};
+use crate::trace::RowSink;
 
 /// How to run a simulation beyond what the config says.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -27,7 +28,7 @@ pub struct SimOptions {
 /// A finished simulation, whatever the controller's dimensions.
 #[derive(Clone, Debug)]
 pub struct SimReport {
-    /// One row per tick.
+    /// One row per tick ([`run`]; empty when the rows went to a sink, [`run_into`]).
     pub trace: Trace,
     /// ∫ ℓ(t, x, u) dt over the run.
     pub cost: f64,
@@ -63,27 +64,30 @@ impl SimReport {
     }
 }
 
-struct Simulation(SimOptions);
+struct Simulation<'a> {
+    opts: SimOptions,
+    rows: &'a mut dyn RowSink,
+}
 
-impl Driver for Simulation {
+impl Driver for Simulation<'_> {
     type Output = SimReport;
     fn drive<const NX: usize, const NU: usize>(
         self,
         cfg: &Config,
         mut parts: Parts<NX, NU>,
     ) -> SimReport {
-        if self.0.zero_first_interval {
+        if self.opts.zero_first_interval {
             parts.loop_config.first_due_tick = cfg.grid.ticks_per_interval;
         }
         let names = parts.planner.state_names();
         let s = &cfg.simulation;
-        let run = driver::simulate(parts, s.duration_ticks, s.plan_delay_ticks);
+        let run = driver::simulate(parts, s.duration_ticks, s.plan_delay_ticks, self.rows);
         SimReport {
             final_state: names
                 .into_iter()
                 .zip(run.final_state.iter().copied())
                 .collect(),
-            trace: run.trace,
+            trace: Trace::expecting(0),
             cost: run.cost,
             stats: run.stats,
             max_disturbance: run.max_disturbance,
@@ -92,13 +96,39 @@ impl Driver for Simulation {
     }
 }
 
-/// Simulates `cfg` (its strategy, duration and plan delay) in virtual time.
+/// Simulates `cfg` (its strategy, duration and plan delay) in virtual time,
+/// keeping every row in memory: at most [`limits::MAX_TRACE_TICKS`] ticks.
 pub fn run(cfg: &Config, opts: &SimOptions) -> Result<SimReport, BuildError> {
-    build::with_parts(cfg, Simulation(*opts))
+    let ticks = cfg.simulation.duration_ticks;
+    if ticks > limits::MAX_TRACE_TICKS {
+        return Err(ConfigError::Invalid {
+            key: "simulation.duration".into(),
+            value: crate::config::echo(cfg.simulation.duration.to_string()),
+            reason: format!(
+                "at most {} ticks when every row is kept in memory (figures)",
+                limits::MAX_TRACE_TICKS
+            ),
+        }
+        .into());
+    }
+    let mut trace = Trace::expecting(ticks as usize);
+    let mut report = run_into(cfg, opts, &mut trace)?;
+    report.trace = trace;
+    Ok(report)
+}
+
+/// Simulates `cfg` with every row going to `rows` as it is made: memory
+/// independent of the duration.
+pub fn run_into(
+    cfg: &Config,
+    opts: &SimOptions,
+    rows: &mut dyn RowSink,
+) -> Result<SimReport, BuildError> {
+    build::with_parts(cfg, Simulation { opts: *opts, rows })
 }
 
 /// The same simulation with the input bounds removed, when `cfg` has any:
-/// what the bounds cost.
+/// what the bounds cost. Its rows are not kept.
 pub fn run_without_bounds(
     cfg: &Config,
     opts: &SimOptions,
@@ -108,5 +138,5 @@ pub fn run_without_bounds(
     }
     let mut free = cfg.clone();
     free.bounds = None;
-    run(&free, opts).map(Some)
+    run_into(&free, opts, &mut ()).map(Some)
 }

@@ -323,3 +323,55 @@ fn a_tiny_or_huge_r_is_blamed_on_ocp_r_on_one_line() {
         assert!(err.contains("CARE has no stabilizing solution"), "{err}");
     }
 }
+
+/// Runs `simulate` on config/paper.toml for `seconds` with `--out /dev/null`
+/// and returns its peak resident memory (VmHWM), KiB, read just before exit.
+fn simulate_peak_kib(seconds: &str) -> u64 {
+    let cfg = repo_file("config/paper.toml");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_rhcd"))
+        .args(["simulate", "--config", cfg.to_str().unwrap()])
+        .args(["--duration", seconds, "--out", "/dev/null"])
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let status_file = format!("/proc/{}/status", child.id());
+    let mut peak = 0;
+    while child.try_wait().unwrap().is_none() {
+        // VmHWM only grows: the last read before exit is the peak.
+        if let Ok(s) = std::fs::read_to_string(&status_file)
+            && let Some(kib) = s
+                .lines()
+                .find_map(|l| l.strip_prefix("VmHWM:"))
+                .and_then(|v| v.split_whitespace().next()?.parse().ok())
+        {
+            peak = kib;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    assert!(child.wait().unwrap().success());
+    peak
+}
+
+#[test]
+fn simulate_streams_its_rows_in_constant_memory() {
+    // 20 s and 400 s: holding the trace took 7 columns × 8 B a tick, 21 MiB
+    // more for the long run. Streamed, the peak must not grow with it.
+    let short = simulate_peak_kib("20");
+    let long = simulate_peak_kib("400");
+    assert!(short > 0 && long > 0);
+    assert!(
+        long < short + 4 * 1024,
+        "{short} KiB for 20 s, {long} KiB for 400 s"
+    );
+    // Keeping every row in memory (figures) is capped instead.
+    let mut cfg = paper();
+    cfg.simulation.duration = 1e5;
+    cfg.simulation.duration_ticks = 100_000_000;
+    let err = rhcd::sim::run(&cfg, &Default::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("simulation.duration") && err.contains("in memory"),
+        "{err}"
+    );
+}

@@ -11,6 +11,7 @@ mod lifecycle;
 mod ne_gains;
 mod nonlinear;
 mod ocp_oracles;
+mod outputs;
 mod paper_claims;
 mod peer;
 mod plants;

@@ -3,14 +3,14 @@
 //! line naming its key; nothing is coerced. Which keys exist for which `kind`
 //! is already settled by the raw structs.
 
+mod runtime;
 mod system;
 
-use super::raw::{
-    RawConfig, RawControl, RawFaults, RawModel, RawOcp, RawRealtime, RawReference, RawSafety,
-};
+use super::raw::{RawConfig, RawControl, RawModel, RawOcp, RawReference};
 use super::*;
 use crate::config::limits;
 use nalgebra::Vector2;
+use runtime::{faults, realtime, safety};
 use std::fmt::Display;
 use system::{disturbance, non_negative, numbers, ocp, plant};
 
@@ -150,7 +150,7 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
             "simulation.duration",
             duration,
             format!(
-                "at most {} ticks of control.tick = {} (simulate keeps its trace in memory)",
+                "at most {} ticks of control.tick = {}",
                 limits::MAX_SIMULATION_TICKS,
                 grid.tick_period
             ),
@@ -183,48 +183,6 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
             " s",
         )?,
         safety: safety(&raw.safety, grid.tick_period, &plant, &raw.reference)?,
-    })
-}
-
-/// The safe state's times, in whole ticks, and its envelope, which must hold
-/// the initial state and every set point.
-fn safety(
-    r: &RawSafety,
-    tick: f64,
-    plant: &PlantSpec,
-    reference: &RawReference,
-) -> Result<SafetyConfig, ConfigError> {
-    let max_state = positive("safety.max_state", r.max_state)?;
-    let x0 = plant.initial_state.norm();
-    if x0 >= max_state {
-        return Err(invalid(
-            "plant.initial_state",
-            echo(format!("{:?}", plant.initial_state.as_slice())),
-            format!(
-                "its norm {} is outside safety.max_state = {max_state}",
-                echo(x0.to_string())
-            ),
-        ));
-    }
-    for (i, p) in reference.waypoints.iter().flatten().enumerate() {
-        let norm = p.iter().map(|v| v * v).sum::<f64>().sqrt();
-        if norm >= max_state {
-            return Err(invalid(
-                &format!("reference.waypoints[{i}]"),
-                format!("{p:?}"),
-                format!("outside safety.max_state = {max_state}"),
-            ));
-        }
-    }
-    let ticks = |key: &str, v: f64, min_ticks: f64| {
-        within(key, v, min_ticks * tick, limits::MAX_SAFETY_TIME, " s")
-            .map(|v| (v / tick).round() as u64)
-    };
-    Ok(SafetyConfig {
-        max_sample_age: ticks("safety.max_sample_age", r.max_sample_age, 1.0)?,
-        hold_ticks: ticks("safety.hold", r.hold, 0.0)?,
-        recovery_ticks: ticks("safety.recovery", r.recovery, 1.0)?,
-        max_state,
     })
 }
 
@@ -283,73 +241,4 @@ fn reference(r: &RawReference) -> Result<ReferenceSpec, ConfigError> {
         (None, true) => 1.0,
     };
     Ok(ReferenceSpec { waypoints, dwell })
-}
-
-fn priority(key: &str, p: i32) -> Result<i32, ConfigError> {
-    if (0..=99).contains(&p) {
-        Ok(p)
-    } else {
-        Err(invalid(
-            key,
-            p,
-            "must be 0 (normal scheduling) or a SCHED_FIFO priority 1..=99",
-        ))
-    }
-}
-
-fn realtime(r: &RawRealtime, tick: f64) -> Result<RealtimeSpec, ConfigError> {
-    let spin_us = non_negative("realtime.spin_us", r.spin_us, "")?;
-    if spin_us * 1e-6 >= tick {
-        return Err(invalid(
-            "realtime.spin_us",
-            spin_us,
-            format!(
-                "must be shorter than control.tick = {tick} s (the spin would starve the plant thread)"
-            ),
-        ));
-    }
-    Ok(RealtimeSpec {
-        pin: r.pin,
-        fast_core: r.fast_core,
-        plant_core: r.plant_core,
-        optimizer_core: r.optimizer_core,
-        fast_priority: priority("realtime.fast_priority", r.fast_priority)?,
-        plant_priority: priority("realtime.plant_priority", r.plant_priority)?,
-        optimizer_priority: priority("realtime.optimizer_priority", r.optimizer_priority)?,
-        mlockall: r.mlockall,
-        spin_ns: (spin_us * 1e3) as u64,
-        timer_slack_ns: r.timer_slack_ns,
-    })
-}
-
-fn faults(f: &RawFaults) -> Result<FaultSpec, ConfigError> {
-    let seconds =
-        |key: &str, ms: f64| within(key, ms, 0.0, limits::MAX_FAULT_MS, " ms").map(|ms| ms / 1e3);
-    let rate = |key: &str, p: f64| {
-        if (0.0..=1.0).contains(&p) {
-            Ok(p)
-        } else {
-            Err(invalid(key, p, "must be a probability in [0, 1]"))
-        }
-    };
-    let start = non_negative("faults.start", f.start, " of seconds")?;
-    if f.stop.is_nan() || f.stop < start {
-        return Err(invalid(
-            "faults.stop",
-            f.stop,
-            format!("must not be before faults.start = {start}"),
-        ));
-    }
-    Ok(FaultSpec {
-        solver_delay: seconds("faults.solver_delay_ms", f.solver_delay_ms)?,
-        solver_jitter: seconds("faults.solver_jitter_ms", f.solver_jitter_ms)?,
-        spike_every: f.spike_every,
-        spike: seconds("faults.spike_ms", f.spike_ms)?,
-        failure_rate: rate("faults.failure_rate", f.failure_rate)?,
-        nan_rate: rate("faults.nan_rate", f.nan_rate)?,
-        sensor_dropout_rate: rate("faults.sensor_dropout_rate", f.sensor_dropout_rate)?,
-        start,
-        stop: f.stop,
-        seed: f.seed,
-    })
 }

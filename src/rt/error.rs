@@ -1,0 +1,46 @@
+//! Why the daemon could not run, or stopped with an error.
+
+use crate::build::BuildError;
+use crate::config::ConfigError;
+use crate::control::TripCause;
+use std::path::PathBuf;
+
+/// Why the daemon could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum RtError {
+    /// The config (or an option) cannot run in real time: `ideal`, or a
+    /// duration that is not a positive number of seconds.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// The record file could not be created or written.
+    #[error("cannot write the record {path}")]
+    Record {
+        /// The file.
+        path: PathBuf,
+        /// What the OS said.
+        source: std::io::Error,
+    },
+    /// The parts could not be built.
+    #[error(transparent)]
+    Build(#[from] BuildError),
+    /// A thread could not be started.
+    #[error("cannot start a thread: {0}")]
+    Spawn(std::io::Error),
+    /// A thread panicked (the final summary was written).
+    #[error("the {0} thread panicked; stopped after writing the final summary")]
+    Panicked(&'static str),
+    /// A fatal safety trip stopped the run (the final summary was written).
+    #[error("safety trip: {}: {}", .0, .0.explanation())]
+    Tripped(TripCause),
+}
+
+impl RtError {
+    /// The configuration error, when that is what it is.
+    pub fn config(&self) -> Option<&ConfigError> {
+        match self {
+            RtError::Config(c) => Some(c),
+            RtError::Build(b) => b.config(),
+            _ => None,
+        }
+    }
+}
