@@ -115,6 +115,10 @@ fn case(dir: &std::path::Path, name: &str, text: &str, mutates_duration: bool) -
 
 #[test]
 fn every_number_of_every_config_mutated_ends_in_a_designed_way() {
+    // Two busy workers take both cores: not beside a daemon under test.
+    let _guard = crate::daemon::RT_LOCK
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
     let dir = std::env::temp_dir().join(format!("rhcd-hostile-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let mut cases = Vec::new();
