@@ -8,7 +8,7 @@
 
 use std::fmt;
 
-/// Limits of the safe state, in ticks.
+/// Limits of the safe state: its times in ticks, and the state envelope.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SafetyConfig {
     /// A sample older than this many ticks trips the safe state.
@@ -21,18 +21,6 @@ pub struct SafetyConfig {
     /// The envelope: a measured state with a larger norm (in the
     /// controller's coordinates) is out of control, a fatal trip.
     pub max_state: f64,
-}
-
-impl SafetyConfig {
-    /// Limits that never trip on age (the simulator's plant never goes stale).
-    pub fn lenient() -> Self {
-        Self {
-            max_sample_age: u64::MAX,
-            hold_ticks: 0,
-            recovery_ticks: 1,
-            max_state: f64::INFINITY,
-        }
-    }
 }
 
 /// Why the fast loop entered the safe state.
