@@ -53,20 +53,6 @@ impl TripCause {
         }
     }
 
-    /// The cause called `name` (the inverse of [`TripCause::name`]).
-    pub fn from_name(name: &str) -> Option<Self> {
-        [
-            TripCause::StaleSample,
-            TripCause::NonFiniteState,
-            TripCause::StateOutOfEnvelope,
-            TripCause::NonFiniteInput,
-            TripCause::DeadThread,
-            TripCause::StalledThread,
-        ]
-        .into_iter()
-        .find(|c| c.name() == name)
-    }
-
     /// True when the run cannot go on: the daemon stops, with an error, after
     /// writing its final summary and flushing its record.
     pub fn is_fatal(self) -> bool {

@@ -322,7 +322,7 @@ fn run_parts<const NX: usize, const NU: usize>(
     match ending {
         supervisor::Ending::Fatal(cause) => Err(RtError::Tripped(cause)),
         supervisor::Ending::FastLoopTrip => Err(RtError::Tripped(
-            TripCause::from_name(summary.last_trip_cause).unwrap_or(TripCause::NonFiniteState),
+            summary.last_trip.unwrap_or(TripCause::NonFiniteState),
         )),
         supervisor::Ending::Asked => Ok(summary),
     }

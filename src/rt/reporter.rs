@@ -133,7 +133,7 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
             dropped_reports: self.dropped_reports.load(Ordering::Relaxed),
             non_finite_inputs: s.non_finite,
             safety_trips: f.safety_trips + u64::from(thread_trip.is_some()),
-            last_trip_cause: thread_trip.or(f.last_trip).map_or("none", TripCause::name),
+            last_trip: thread_trip.or(f.last_trip),
             safe_ticks: f.safe_ticks,
             record_errors: s.record_errors,
             cost: s.cost + s.last_stage * self.grid.tick_period,

@@ -1,5 +1,6 @@
 //! The daemon's statistics: fixed-bound histograms and the summary a user reads.
 
+use crate::control::TripCause;
 use hdrhistogram::Histogram;
 
 /// Values above this (10 s, in ns) are recorded as this.
@@ -99,10 +100,10 @@ pub struct Summary {
     /// Times the fast loop entered its safe state (or a fatal cause came on
     /// top), plus a thread found dead by the supervisor.
     pub safety_trips: u64,
-    /// The cause of the latest trip (`none`, `stale_sample`,
-    /// `non_finite_state`, `state_out_of_envelope`, `non_finite_input`,
-    /// `dead_thread`).
-    pub last_trip_cause: &'static str,
+    /// The cause of the latest trip, logged as `last_trip_cause` (`none`,
+    /// `stale_sample`, `non_finite_state`, `state_out_of_envelope`,
+    /// `non_finite_input`, `dead_thread`, `stalled_thread`).
+    pub last_trip: Option<TripCause>,
     /// Ticks spent in the safe state.
     pub safe_ticks: u64,
     /// Writes to `--record` that failed (recording stops at the first).
@@ -152,7 +153,7 @@ impl Summary {
             dropped_reports = self.dropped_reports,
             non_finite_inputs = self.non_finite_inputs,
             safety_trips = self.safety_trips,
-            last_trip_cause = self.last_trip_cause,
+            last_trip_cause = self.last_trip.map_or("none", TripCause::name),
             safe_ticks = self.safe_ticks,
             record_errors = self.record_errors,
             cost = self.cost,

@@ -227,7 +227,11 @@ fn a_dead_sensor_trips_the_safe_state_within_the_sample_age_and_recovers() {
     let cfg = paper_plus("[faults]\nsensor_dropout_rate = 1.0\nstart = 1.0\nstop = 2.0");
     let run = run_daemon(&cfg, 5.0, None);
     let s = run.summary;
-    assert_eq!(s.last_trip_cause, "stale_sample", "{s:?}");
+    assert_eq!(
+        s.last_trip,
+        Some(rhcd::control::TripCause::StaleSample),
+        "{s:?}"
+    );
     assert!(s.safety_trips >= 1, "{s:?}");
     // About 1 s without samples, less the 10 ticks before the trip, plus the
     // 10 fresh ones needed to leave: within a few ticks of the wall clock.
