@@ -1,14 +1,7 @@
 //! The built binary: outputs, and config errors (exit 78, one line naming the key).
 
 use crate::common::*;
-use std::process::{Command, Output};
-
-fn rhcd(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rhcd"))
-        .args(args)
-        .output()
-        .unwrap()
-}
+use std::process::Output;
 
 /// Runs the binary and checks it succeeded.
 fn rhcd_ok(args: &[&str]) -> Output {
@@ -328,7 +321,7 @@ fn a_tiny_or_huge_r_is_blamed_on_ocp_r_on_one_line() {
 /// and returns its peak resident memory (VmHWM), KiB, read just before exit.
 fn simulate_peak_kib(seconds: &str) -> u64 {
     let cfg = repo_file("config/paper.toml");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_rhcd"))
+    let mut child = rhcd_command()
         .args(["simulate", "--config", cfg.to_str().unwrap()])
         .args(["--duration", seconds, "--out", "/dev/null"])
         .stdout(std::process::Stdio::null())

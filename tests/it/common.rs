@@ -20,6 +20,27 @@ pub fn load(rel: &str) -> Config {
     Config::load(&repo_file(rel), &Overrides::default()).expect("repository config is valid")
 }
 
+/// config/paper.toml with `extra` TOML appended, validated.
+pub fn paper_plus(extra: &str) -> Config {
+    let text = std::fs::read_to_string(repo_file("config/paper.toml")).unwrap();
+    Config::parse(
+        &format!("{text}\n{extra}\n"),
+        "paper+",
+        &Overrides::default(),
+    )
+    .unwrap()
+}
+
+/// The built `rhcd` binary, ready for arguments.
+pub fn rhcd_command() -> std::process::Command {
+    std::process::Command::new(env!("CARGO_BIN_EXE_rhcd"))
+}
+
+/// Runs the built binary with `args` to its end.
+pub fn rhcd(args: &[&str]) -> std::process::Output {
+    rhcd_command().args(args).output().unwrap()
+}
+
 /// config/paper.toml with `from` replaced by `to` in its text.
 pub fn paper_edited(from: &str, to: &str) -> Config {
     let text = std::fs::read_to_string(repo_file("config/paper.toml")).unwrap();

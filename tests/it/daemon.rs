@@ -5,7 +5,7 @@
 
 use crate::alloc_counter;
 use crate::common::*;
-use rhcd::config::{Config, raw::Overrides};
+use rhcd::config::Config;
 use rhcd::control::Strategy;
 use rhcd::rt::{self, RunOptions, Summary};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -13,17 +13,6 @@ use std::sync::{Arc, Mutex};
 
 /// Held by every test that runs the daemon (here and in `lifecycle`).
 pub static RT_LOCK: Mutex<()> = Mutex::new(());
-
-/// config/paper.toml with `extra` TOML appended.
-fn paper_plus(extra: &str) -> Config {
-    let text = std::fs::read_to_string(repo_file("config/paper.toml")).unwrap();
-    Config::parse(
-        &format!("{text}\n{extra}\n"),
-        "paper+",
-        &Overrides::default(),
-    )
-    .unwrap()
-}
 
 struct Run {
     summary: Summary,

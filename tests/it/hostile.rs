@@ -5,8 +5,8 @@
 //! cannot control (exit 1, a last line naming the safety trip, every printed
 //! number finite). Never a panic, an abort or a hang.
 
-use crate::common::repo_file;
-use std::process::{Command, Stdio};
+use crate::common::{repo_file, rhcd_command};
+use std::process::Stdio;
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
@@ -74,7 +74,7 @@ fn all_finite(stdout: &str) -> bool {
 fn case(dir: &std::path::Path, name: &str, text: &str, mutates_duration: bool) -> Option<String> {
     let path = dir.join(format!("{name}.toml"));
     std::fs::write(&path, text).unwrap();
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_rhcd"));
+    let mut cmd = rhcd_command();
     cmd.args(["simulate", "--config", path.to_str().unwrap()]);
     if !mutates_duration {
         cmd.args(["--duration", "2"]);

@@ -6,7 +6,7 @@ use crate::common::*;
 use crate::daemon::RT_LOCK;
 
 pub fn spawn_daemon(config: &str, extra: &[&str]) -> std::process::Child {
-    std::process::Command::new(env!("CARGO_BIN_EXE_rhcd"))
+    rhcd_command()
         .args([
             "run",
             "--config",
@@ -135,11 +135,15 @@ fn run_refuses_ideal_and_bad_configs_with_exit_78_before_starting() {
         let path = dir.join("bad.toml");
         std::fs::write(&path, text.replace(from, to)).unwrap();
         let record = dir.join("never.csv");
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_rhcd"))
-            .args(["run", "--config", path.to_str().unwrap(), "--duration", "1"])
-            .args(["--record", record.to_str().unwrap()])
-            .output()
-            .unwrap();
+        let out = rhcd(&[
+            "run",
+            "--config",
+            path.to_str().unwrap(),
+            "--duration",
+            "1",
+            "--record",
+            record.to_str().unwrap(),
+        ]);
         let stderr = String::from_utf8(out.stderr).unwrap();
         assert_eq!(out.status.code(), Some(78), "{stderr}");
         assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
@@ -206,11 +210,15 @@ fn a_state_out_of_control_stops_the_daemon_with_an_error_and_a_summary() {
     let path = std::env::temp_dir().join(format!("rhcd-far-{}.toml", std::process::id()));
     std::fs::write(&path, far).unwrap();
     let started = std::time::Instant::now();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_rhcd"))
-        .args(["run", "--config", path.to_str().unwrap(), "--duration", "5"])
-        .args(["--log-format", "json"])
-        .output()
-        .unwrap();
+    let out = rhcd(&[
+        "run",
+        "--config",
+        path.to_str().unwrap(),
+        "--duration",
+        "5",
+        "--log-format",
+        "json",
+    ]);
     let stderr = String::from_utf8(out.stderr).unwrap();
     assert_eq!(out.status.code(), Some(1), "{stderr}");
     assert!(started.elapsed().as_secs_f64() < 3.0, "stopped at once");
@@ -224,16 +232,13 @@ fn a_state_out_of_control_stops_the_daemon_with_an_error_and_a_summary() {
         "{last}"
     );
     // `simulate` stops there too, with the same cause and exit 1.
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_rhcd"))
-        .args([
-            "simulate",
-            "--config",
-            path.to_str().unwrap(),
-            "--duration",
-            "5",
-        ])
-        .output()
-        .unwrap();
+    let out = rhcd(&[
+        "simulate",
+        "--config",
+        path.to_str().unwrap(),
+        "--duration",
+        "5",
+    ]);
     let stderr = String::from_utf8(out.stderr).unwrap();
     assert_eq!(out.status.code(), Some(1), "{stderr}");
     assert!(stderr.contains("safety trip at t = "), "{stderr}");

@@ -9,22 +9,17 @@ use crate::lifecycle::{final_summary, signal, spawn_daemon, wait_with_deadline};
 #[test]
 fn a_full_disk_stops_the_record_not_the_control() {
     let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_rhcd"))
-        .args([
-            "run",
-            "--config",
-            repo_file("config/paper.toml").to_str().unwrap(),
-        ])
-        .args([
-            "--duration",
-            "2",
-            "--log-format",
-            "json",
-            "--record",
-            "/dev/full",
-        ])
-        .output()
-        .unwrap();
+    let out = rhcd(&[
+        "run",
+        "--config",
+        repo_file("config/paper.toml").to_str().unwrap(),
+        "--duration",
+        "2",
+        "--log-format",
+        "json",
+        "--record",
+        "/dev/full",
+    ]);
     let stderr = String::from_utf8(out.stderr).unwrap();
     // The reporter died at its first write, and the daemon ran on without
     // summaries, before.
@@ -46,7 +41,7 @@ fn a_record_fifo_without_a_reader_is_refused_at_once() {
     // SAFETY: mkfifo(3) on a NUL-terminated path we own.
     assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
     let started = std::time::Instant::now();
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_rhcd"))
+    let mut child = rhcd_command()
         .args([
             "run",
             "--config",
@@ -76,7 +71,7 @@ fn closed_or_full_stdout_ends_quietly_or_with_one_line() {
     // `figures | head -1`: the reader goes after one line. Both ends of a
     // pipe are ours: read one line, close the read end, and wait.
     let dir = std::env::temp_dir().join(format!("rhcd-pipe-{}", std::process::id()));
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_rhcd"))
+    let mut child = rhcd_command()
         .args([
             "figures",
             "--config",
@@ -102,7 +97,7 @@ fn closed_or_full_stdout_ends_quietly_or_with_one_line() {
         .write(true)
         .open("/dev/full")
         .unwrap();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_rhcd"))
+    let out = rhcd_command()
         .args(["simulate", "--config", cfg, "--duration", "1"])
         .stdout(full)
         .output()
@@ -117,11 +112,15 @@ fn closed_or_full_stdout_ends_quietly_or_with_one_line() {
 fn outputs_are_opened_before_the_work() {
     let cfg = repo_file("config/paper.toml");
     let started = std::time::Instant::now();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_rhcd"))
-        .args(["simulate", "--config", cfg.to_str().unwrap()])
-        .args(["--duration", "9000", "--out", "/nonexistent-dir/x.csv"])
-        .output()
-        .unwrap();
+    let out = rhcd(&[
+        "simulate",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--duration",
+        "9000",
+        "--out",
+        "/nonexistent-dir/x.csv",
+    ]);
     let stderr = String::from_utf8(out.stderr).unwrap();
     assert_eq!(out.status.code(), Some(1), "{stderr}");
     assert!(
@@ -130,11 +129,15 @@ fn outputs_are_opened_before_the_work() {
     );
     // 9000 s of simulation take far longer than this: it never started.
     assert!(started.elapsed().as_secs_f64() < 1.0);
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_rhcd"))
-        .args(["figures", "--config", cfg.to_str().unwrap()])
-        .args(["--duration", "9000", "--out-dir", "/proc/rhcd-figures"])
-        .output()
-        .unwrap();
+    let out = rhcd(&[
+        "figures",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--duration",
+        "9000",
+        "--out-dir",
+        "/proc/rhcd-figures",
+    ]);
     assert_eq!(out.status.code(), Some(1));
     assert!(started.elapsed().as_secs_f64() < 2.0);
 }
@@ -148,7 +151,7 @@ fn a_reader_that_stops_reading_stderr_costs_log_lines_not_control() {
     let path = std::env::temp_dir().join(format!("rhcd-chatty-{}.toml", std::process::id()));
     std::fs::write(&path, format!("{text}\n[report]\nsummary_interval = 0.1\n")).unwrap();
     let record = std::env::temp_dir().join(format!("rhcd-chatty-{}.csv", std::process::id()));
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_rhcd"))
+    let mut child = rhcd_command()
         .args([
             "run",
             "--config",
@@ -180,10 +183,7 @@ fn a_reader_that_stops_reading_stderr_costs_log_lines_not_control() {
 fn logs_off_a_terminal_have_no_colour_and_the_summary_has_the_peak_memory() {
     let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
     let cfg = repo_file("config/paper.toml");
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_rhcd"))
-        .args(["run", "--config", cfg.to_str().unwrap(), "--duration", "1"])
-        .output()
-        .unwrap();
+    let out = rhcd(&["run", "--config", cfg.to_str().unwrap(), "--duration", "1"]);
     let stderr = String::from_utf8(out.stderr).unwrap();
     assert_eq!(out.status.code(), Some(0), "{stderr}");
     assert!(

@@ -4,16 +4,16 @@
 
 use crate::common::*;
 use nalgebra::{SVector, Vector2, Vector4};
-use rhcd::build::{design, paper};
+use rhcd::build::{Design, design, paper};
 use rhcd::config::Config;
 use rhcd::control::{FastLoop, Mode, Plan, TripCause};
 
 const SAFETY: &str = "[safety]\nmax_sample_age = 0.01\nhold = 0.02\nrecovery = 0.01";
 
-/// config/paper.toml with `extra` appended, validated.
-fn paper_plus(extra: &str) -> Config {
-    let text = std::fs::read_to_string(repo_file("config/paper.toml")).unwrap();
-    Config::parse(&format!("{text}\n{extra}\n"), "paper+", &Default::default()).unwrap()
+/// The paper controller's fast loop for `cfg`, and the design it uses.
+fn fast_loop(cfg: &Config) -> (FastLoop<4, 2>, Design) {
+    let d = design(cfg).unwrap();
+    (FastLoop::new(paper::paper_loop_config(cfg, &d)), d)
 }
 
 /// One closed-loop tick record: the input applied and the loop's mode.
@@ -105,11 +105,9 @@ fn a_stale_sensor_trips_the_safe_state_holds_then_zeroes_and_recovers() {
 
 #[test]
 fn without_a_miss_limit_no_plan_at_all_still_ends_u_zero_at_the_first_due_plan() {
-    let cfg = paper_plus("[faults]").with_strategy(rhcd::control::Strategy::Modified);
-    let mut cfg = cfg;
+    let mut cfg = paper();
     cfg.control.max_consecutive_misses = 0;
-    let d = design(&cfg).unwrap();
-    let mut fast = FastLoop::new(paper::paper_loop_config(&cfg, &d));
+    let (mut fast, d) = fast_loop(&cfg);
     let x = SVector::<f64, 4>::from([6.0, 2.0, 5.0, -4.0]);
     let mut us = Vec::new();
     for n in 0..1_000 {
@@ -127,8 +125,7 @@ fn without_a_miss_limit_no_plan_at_all_still_ends_u_zero_at_the_first_due_plan()
 #[test]
 fn the_terminal_law_follows_the_reference_as_it_moves() {
     let cfg = paper_plus("[reference]\nwaypoints = [[1.0, 0.0], [3.0, -2.0]]\ndwell = 1.0");
-    let d = design(&cfg).unwrap();
-    let mut fast = FastLoop::new(paper::paper_loop_config(&cfg, &d));
+    let (mut fast, d) = fast_loop(&cfg);
     let x = SVector::<f64, 4>::from([0.5, 0.1, 0.2, -0.1]);
     let mut us = Vec::new();
     for n in 0..1_600 {
@@ -148,8 +145,7 @@ fn the_terminal_law_follows_the_reference_as_it_moves() {
 #[test]
 fn a_non_finite_state_is_a_fatal_trip_with_zero_input() {
     let cfg = paper();
-    let d = design(&cfg).unwrap();
-    let mut fast = FastLoop::new(paper::paper_loop_config(&cfg, &d));
+    let (mut fast, _) = fast_loop(&cfg);
     let x = SVector::<f64, 4>::from([6.0, 2.0, 5.0, -4.0]);
     for n in 0..10 {
         fast.tick(n, &x);
@@ -172,8 +168,7 @@ fn boundaries_skipped_by_a_late_wake_up_are_each_a_miss() {
     // a stall). From tick 400 it next runs at tick 2600: the boundaries at
     // 500, 1000, 1500, 2000 and 2500 passed without a plan.
     let cfg = paper();
-    let d = design(&cfg).unwrap();
-    let mut fast = FastLoop::new(paper::paper_loop_config(&cfg, &d));
+    let (mut fast, _) = fast_loop(&cfg);
     let x = SVector::<f64, 4>::from([6.0, 2.0, 5.0, -4.0]);
     for n in 0..=400 {
         fast.tick(n, &x);
