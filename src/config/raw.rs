@@ -296,7 +296,8 @@ impl Default for RawReport {
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct RawSafety {
-    /// A sample older than this (s) trips the safe state.
+    /// No new sample for longer than this (s, counted in fast-loop ticks
+    /// run) trips the safe state.
     pub max_sample_age: f64,
     /// Seconds the last finite input is held in the safe state before u = 0.
     pub hold: f64,

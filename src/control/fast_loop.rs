@@ -57,6 +57,8 @@ pub struct FastLoop<const NX: usize, const NU: usize> {
     fresh_streak: u64,
     /// Plans requested before this tick are from before the recovery.
     fresh_since: u64,
+    /// Ticks run since the last new sample.
+    ticks_without_sample: u64,
 }
 
 impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
@@ -73,6 +75,7 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
             safe_since: 0,
             fresh_streak: 0,
             fresh_since: 0,
+            ticks_without_sample: 0,
         }
     }
 
@@ -88,11 +91,12 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
         tick: u64,
         x: &SVector<f64, NX>,
     ) -> (SVector<f64, NU>, Option<Box<Plan<NX, NU>>>) {
-        self.tick_sampled(tick, x, 0)
+        self.tick_sampled(tick, x, true)
     }
 
-    /// One tick with a sample `sample_age` ticks old: check the sample (a
-    /// stale or non-finite one trips the safe state), adopt a due plan, count
+    /// One tick with a sample that is new since the previous tick run, or
+    /// not: check the sample (more than `max_sample_age` ticks run without a
+    /// new one, or a non-finite one, trips the safe state), adopt a due plan, count
     /// a deadline miss at an interval boundary without its plan, and return
     /// the input, always finite and inside U, together with a plan buffer
     /// that is no longer needed.
@@ -100,11 +104,11 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
         &mut self,
         tick: u64,
         x: &SVector<f64, NX>,
-        sample_age: u64,
+        new_sample: bool,
     ) -> (SVector<f64, NU>, Option<Box<Plan<NX, NU>>>) {
         self.stats.cycles += 1;
         let before = self.state.mode;
-        self.check_sample(tick, x, sample_age);
+        self.check_sample(tick, x, new_sample);
         let mut retired = None;
         let safe = self.state.mode == Mode::Safe;
         if !safe && self.pending.as_ref().is_some_and(|p| p.start_tick <= tick) {
@@ -154,10 +158,20 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
     /// Trips the safe state on a non-finite or stale sample; in the safe
     /// state, counts fresh samples and leaves it (for the terminal law, then
     /// the first plan requested from a fresh sample) after enough of them.
-    fn check_sample(&mut self, tick: u64, x: &SVector<f64, NX>, sample_age: u64) {
+    ///
+    /// Staleness is counted in ticks the fast loop ran, not in wall time: a
+    /// stall of the whole machine delays the plant and the fast loop alike,
+    /// and the first tick after it may run before the plant has caught up;
+    /// that is not a dead sensor.
+    fn check_sample(&mut self, tick: u64, x: &SVector<f64, NX>, new_sample: bool) {
         let safety = self.loop_config.safety;
         let finite = x.iter().all(|v| v.is_finite());
-        let fresh = sample_age <= safety.max_sample_age;
+        self.ticks_without_sample = if new_sample {
+            0
+        } else {
+            self.ticks_without_sample + 1
+        };
+        let fresh = self.ticks_without_sample <= safety.max_sample_age;
         if !finite {
             self.trip(tick, TripCause::NonFiniteState);
         } else if x.norm() > safety.max_state {

@@ -11,7 +11,7 @@ use std::fmt;
 /// Limits of the safe state: its times in ticks, and the state envelope.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SafetyConfig {
-    /// A sample older than this many ticks trips the safe state.
+    /// More ticks than this run without a new sample trip the safe state.
     pub max_sample_age: u64,
     /// In the safe state, the last finite input is held this many ticks, then
     /// the input is zero.

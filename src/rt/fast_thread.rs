@@ -63,6 +63,7 @@ impl<const NX: usize, const NU: usize> FastThread<NX, NU> {
         let grid = self.fast.loop_config().grid;
         let mut extra = ThreadStats::default();
         let mut last_interval = None;
+        let mut last_sample = None;
         let mut n = 0u64;
         while !stop.load(Ordering::Relaxed) {
             let deadline = self.timing.fast_deadline(n);
@@ -79,8 +80,9 @@ impl<const NX: usize, const NU: usize> FastThread<NX, NU> {
             }
             let adoptions = self.fast.stats().adoptions;
             let trips = self.fast.stats().safety_trips;
-            let age = n.saturating_sub(sample.tick);
-            let (u, retired) = self.fast.tick_sampled(n, &sample.x, age);
+            let new_sample = last_sample != Some(sample.tick);
+            last_sample = Some(sample.tick);
+            let (u, retired) = self.fast.tick_sampled(n, &sample.x, new_sample);
             self.actuator.write(u);
             if let Some(plan) = retired {
                 self.give_back(plan);

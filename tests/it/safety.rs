@@ -43,7 +43,7 @@ fn run_with_dropout(
             let (_, plan) = pending.remove(i);
             fast.offer(plan);
         }
-        let (u, _) = fast.tick_sampled(n, &x_seen, n - seen_at);
+        let (u, _) = fast.tick_sampled(n, &x_seen, n == seen_at);
         if n % grid.ticks_per_interval == 0 {
             let req = fast.request(n, x_seen);
             let mut plan = Box::new(Plan::new(&grid));
@@ -181,4 +181,27 @@ fn boundaries_skipped_by_a_late_wake_up_are_each_a_miss() {
     // Three or more in a row engage the terminal law.
     assert_eq!(fast.state().mode, Mode::Fallback);
     assert_eq!(s.fallbacks, 1);
+}
+
+#[test]
+fn a_machine_stall_is_not_taken_for_a_dead_sensor() {
+    // The whole machine stalls for 25 ms (seen once in CI): the fast loop,
+    // first to run after it, still holds the sample of tick 1000 at tick
+    // 1025, then the plant catches up. Staleness counts ticks the fast loop
+    // ran, so this is one tick without a new sample, not 25.
+    let (mut fast, _) = fast_loop(&paper_plus(SAFETY));
+    let x = SVector::<f64, 4>::from([6.0, 2.0, 5.0, -4.0]);
+    for n in 0..=1_000 {
+        fast.tick_sampled(n, &x, true);
+    }
+    fast.tick_sampled(1_025, &x, false);
+    for n in 1_026..1_100 {
+        fast.tick_sampled(n, &x, true);
+    }
+    assert_eq!(fast.stats().safety_trips, 0, "{:?}", fast.stats());
+    // Eleven ticks run without a new sample do trip.
+    for n in 1_100..1_111 {
+        fast.tick_sampled(n, &x, false);
+    }
+    assert_eq!(fast.stats().last_trip, Some(TripCause::StaleSample));
 }
