@@ -42,12 +42,14 @@
 pub mod build;
 pub mod config;
 pub mod control;
+pub mod link;
 pub mod model;
 pub mod ne;
 pub mod ocp;
 pub mod plant;
 pub mod report;
 pub mod rng;
+pub mod robot;
 pub mod rt;
 pub mod score;
 pub mod sim;

@@ -7,6 +7,7 @@ use rhcd::build::BuildError;
 use rhcd::config::{Config, ConfigError, raw::Overrides};
 use rhcd::control::Strategy;
 use rhcd::report::{cost_table, figure_paths, simulation_summary, write_figures};
+use rhcd::robot::{self, RobotOptions};
 use rhcd::rt::{self, RtError};
 use rhcd::sim::{self, SimOptions};
 use rhcd::trace::CsvSink;
@@ -60,6 +61,25 @@ enum Command {
         #[arg(long, allow_negative_numbers = true)]
         duration: Option<f64>,
         /// Write the trace (one row per fast-loop tick) as CSV here.
+        #[arg(long)]
+        record: Option<PathBuf>,
+        /// Log format on stderr.
+        #[arg(long, value_enum, default_value_t = LogFormat::Pretty)]
+        log_format: LogFormat,
+    },
+    /// Be the robot: simulate the config's plant (`[plant.robot]` when it is
+    /// external) in wall-clock time as the other end of a daemon's link.
+    Plant {
+        /// The TOML configuration.
+        #[arg(long)]
+        config: PathBuf,
+        /// The daemon's address (default: the config's link.listen).
+        #[arg(long)]
+        daemon: Option<std::net::SocketAddr>,
+        /// Stop after this many seconds (default: run until a signal).
+        #[arg(long, allow_negative_numbers = true)]
+        duration: Option<f64>,
+        /// Write one row per tick (t, state, input applied, input age, stop) as CSV here.
         #[arg(long)]
         record: Option<PathBuf>,
         /// Log format on stderr.
@@ -132,7 +152,7 @@ struct ReaderGone;
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let format = match &cli.command {
-        Command::Run { log_format, .. } => *log_format,
+        Command::Run { log_format, .. } | Command::Plant { log_format, .. } => *log_format,
         _ => LogFormat::Pretty,
     };
     let guard = init_logging(format);
@@ -184,6 +204,16 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             let cfg = Config::load(&config, &Overrides::default())?;
             daemon(&cfg, duration, record)
         }
+        Command::Plant {
+            config,
+            daemon,
+            duration,
+            record,
+            ..
+        } => {
+            let cfg = Config::load(&config, &Overrides::default())?;
+            robot(&cfg, daemon, duration, record)
+        }
         Command::Figures {
             config,
             out_dir,
@@ -198,18 +228,51 @@ fn run(cli: Cli) -> anyhow::Result<()> {
     }
 }
 
-/// Runs the daemon; the first SIGINT/SIGTERM stops it cleanly, a second one
-/// exits at once.
-fn daemon(cfg: &Config, duration: Option<f64>, record: Option<PathBuf>) -> anyhow::Result<()> {
-    use signal_hook::consts::{SIGALRM, SIGHUP, SIGINT, SIGQUIT, SIGTERM, SIGUSR1, SIGUSR2};
+/// The flag the stopping signals set: the first SIGINT, SIGTERM, SIGHUP
+/// (until reload exists), SIGQUIT, SIGUSR2 or SIGALRM stops cleanly, a second
+/// one exits at once; none kills the process mid-row.
+fn stop_on_signals() -> anyhow::Result<Arc<AtomicBool>> {
+    use signal_hook::consts::{SIGALRM, SIGHUP, SIGINT, SIGQUIT, SIGTERM, SIGUSR2};
     let stop = Arc::new(AtomicBool::new(false));
-    // Each of these stops cleanly (SIGHUP until reload exists); none kills
-    // the process mid-row.
     for sig in [SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGUSR2, SIGALRM] {
         // Registered first, so it sees the flag already set by an earlier signal.
         signal_hook::flag::register_conditional_shutdown(sig, 130, Arc::clone(&stop))?;
         signal_hook::flag::register(sig, Arc::clone(&stop))?;
     }
+    Ok(stop)
+}
+
+/// Runs the robot side until a signal or the duration.
+fn robot(
+    cfg: &Config,
+    daemon: Option<std::net::SocketAddr>,
+    duration: Option<f64>,
+    record: Option<PathBuf>,
+) -> anyhow::Result<()> {
+    if let Some(d) = duration
+        && !(d > 0.0 && d <= rhcd::config::limits::MAX_RUN_DURATION)
+    {
+        anyhow::bail!(ConfigError::Invalid {
+            key: "--duration".into(),
+            value: rhcd::config::echo(d.to_string()),
+            reason: "must be a positive number of seconds".into(),
+        });
+    }
+    let stop = stop_on_signals()?;
+    let opts = RobotOptions {
+        daemon: daemon.unwrap_or(cfg.link.listen),
+        duration,
+        record,
+    };
+    tracing::info!(daemon = %opts.daemon, "robot side starting");
+    robot::run(cfg, &opts, &stop)?.emit();
+    Ok(())
+}
+
+/// Runs the daemon until a signal or the duration.
+fn daemon(cfg: &Config, duration: Option<f64>, record: Option<PathBuf>) -> anyhow::Result<()> {
+    use signal_hook::consts::SIGUSR1;
+    let stop = stop_on_signals()?;
     // SIGUSR1: log a summary now.
     let summary_now = Arc::new(AtomicBool::new(false));
     signal_hook::flag::register(SIGUSR1, Arc::clone(&summary_now))?;

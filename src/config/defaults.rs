@@ -58,6 +58,12 @@ pub const SAFE_HOLD: f64 = 0.02;
 pub const SAFE_RECOVERY: f64 = 0.01;
 /// `safety.max_state`: the envelope of the measured state's norm.
 pub const MAX_STATE: f64 = 10_000.0;
+/// `link.listen`: loopback only.
+pub const LINK_LISTEN: &str = "127.0.0.1:7600";
+/// `link.allow`: loopback only.
+pub const LINK_ALLOW: [&str; 2] = ["127.0.0.1", "::1"];
+/// `link.timeout`, seconds.
+pub const LINK_TIMEOUT: f64 = 0.02;
 
 /// (key, default) as the README's key table writes them, for every key that
 /// has a default; formatted from the constants above.
@@ -109,5 +115,11 @@ pub fn table() -> Vec<(&'static str, String)> {
         ("safety.hold", SAFE_HOLD.to_string()),
         ("safety.recovery", SAFE_RECOVERY.to_string()),
         ("safety.max_state", MAX_STATE.to_string()),
+        ("link.listen", code(LINK_LISTEN)),
+        (
+            "link.allow",
+            code(&format!("{:?}", LINK_ALLOW).replace(' ', "")),
+        ),
+        ("link.timeout", LINK_TIMEOUT.to_string()),
     ]
 }

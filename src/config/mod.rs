@@ -83,6 +83,22 @@ pub struct PlantSpec {
     pub initial_state: Vector4<f64>,
     /// RK4 steps per fast-loop tick.
     pub substeps: u32,
+    /// The plant is a robot in another process, on the other end of
+    /// [`Config::link`] (`plant.kind = "external"`); the fields above are
+    /// then `[plant.robot]`'s: what `rhcd plant` and `simulate` simulate.
+    pub external: bool,
+}
+
+/// The UDP link to an external plant (`docs/protocol.md`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinkSpec {
+    /// The daemon's address.
+    pub listen: std::net::SocketAddr,
+    /// Sources whose datagrams are accepted; others are dropped and counted.
+    pub allow: Vec<std::net::IpAddr>,
+    /// The robot zeroes its inputs when none has arrived for this long, ns
+    /// (sent with every input).
+    pub timeout_ns: u64,
 }
 
 /// How the terminal weight P is chosen.
@@ -236,6 +252,8 @@ pub struct Config {
     pub summary_interval: f64,
     /// The fast loop's safe state, in ticks.
     pub safety: SafetyConfig,
+    /// The link to an external plant.
+    pub link: LinkSpec,
 }
 
 impl Config {

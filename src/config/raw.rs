@@ -42,6 +42,9 @@ pub struct RawConfig {
     /// `[safety]`.
     #[serde(default)]
     pub safety: RawSafety,
+    /// `[link]`.
+    #[serde(default)]
+    pub link: RawLink,
 }
 
 /// `[model]`: what the controller plans on.
@@ -55,7 +58,8 @@ pub enum RawModel {
     Unicycle,
 }
 
-/// `[plant]`: the simulated plant; the unicycle's keys exist only for it.
+/// `[plant]`: the simulated plant, or a robot on the other end of `[link]`;
+/// the unicycle's keys exist only for it.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 #[allow(missing_docs)] // the fields are the keys the README's table documents
@@ -76,6 +80,10 @@ pub enum RawPlant {
         inertia: f64,
         la: f64,
     },
+    /// A robot in another process, on the other end of `[link]`. `robot`
+    /// (`[plant.robot]`) says what it is: the controller's model takes its
+    /// parameters from it, and `rhcd plant` and `simulate` simulate it.
+    External { robot: Box<RawPlant> },
 }
 
 fn substeps() -> u32 {
@@ -314,6 +322,28 @@ impl Default for RawSafety {
             hold: d::SAFE_HOLD,
             recovery: d::SAFE_RECOVERY,
             max_state: d::MAX_STATE,
+        }
+    }
+}
+
+/// `[link]`: the UDP link to an external plant.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawLink {
+    /// The daemon's address, `host:port`.
+    pub listen: String,
+    /// Source addresses whose datagrams are accepted.
+    pub allow: Vec<String>,
+    /// The robot-side input timeout sent with every input, seconds.
+    pub timeout: f64,
+}
+
+impl Default for RawLink {
+    fn default() -> Self {
+        Self {
+            listen: d::LINK_LISTEN.into(),
+            allow: d::LINK_ALLOW.iter().map(|a| a.to_string()).collect(),
+            timeout: d::LINK_TIMEOUT,
         }
     }
 }

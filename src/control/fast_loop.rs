@@ -32,6 +32,9 @@ pub struct LoopStats {
     pub pred_error_max: f64,
     /// Times the safe state was entered (or a fatal cause added to it).
     pub safety_trips: u64,
+    /// Of those, trips for want of fresh samples (with an external plant:
+    /// link losses).
+    pub stale_trips: u64,
     /// The cause of the latest trip.
     pub last_trip: Option<TripCause>,
     /// Ticks spent in the safe state.
@@ -59,6 +62,8 @@ pub struct FastLoop<const NX: usize, const NU: usize> {
     fresh_since: u64,
     /// Ticks run since the last new sample.
     ticks_without_sample: u64,
+    /// Set by a trip, cleared when a plan requested after it is adopted.
+    awaiting_plan: bool,
 }
 
 impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
@@ -76,6 +81,7 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
             fresh_streak: 0,
             fresh_since: 0,
             ticks_without_sample: 0,
+            awaiting_plan: false,
         }
     }
 
@@ -122,6 +128,7 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
                 }
                 std::mem::swap(&mut self.plan, &mut plan);
                 self.stats.consecutive_misses = 0;
+                self.awaiting_plan = false;
                 let err = law::adopt(&self.loop_config, &mut self.state, &self.plan, tick, x);
                 self.stats.pred_error_max = self.stats.pred_error_max.max(err);
             } else {
@@ -200,8 +207,10 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
         let escalates = cause.is_fatal() && self.stats.last_trip.is_none_or(|c| !c.is_fatal());
         if self.state.mode != Mode::Safe || escalates {
             self.stats.safety_trips += 1;
+            self.stats.stale_trips += u64::from(cause == TripCause::StaleSample);
             self.stats.last_trip = Some(cause);
         }
+        self.awaiting_plan = true;
         if self.state.mode != Mode::Safe {
             self.state.mode = Mode::Safe;
             self.safe_since = tick;
@@ -265,6 +274,15 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
             x,
             state: self.state,
         }
+    }
+
+    /// True from a trip until a plan requested after the recovery is
+    /// adopted: in the safe state, and under the terminal law that follows
+    /// it. A plant that can be told to stop (an external robot) is kept
+    /// stopped all that time, and moves again only on a plan solved from
+    /// fresh samples.
+    pub fn stopped(&self) -> bool {
+        self.awaiting_plan
     }
 
     /// The counters so far.

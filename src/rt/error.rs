@@ -23,6 +23,14 @@ pub enum RtError {
     /// The parts could not be built.
     #[error(transparent)]
     Build(#[from] BuildError),
+    /// The link's address could not be bound.
+    #[error("cannot listen on link.listen = {addr}: {source}")]
+    Link {
+        /// `link.listen`.
+        addr: std::net::SocketAddr,
+        /// What the OS said.
+        source: std::io::Error,
+    },
     /// A thread could not be started.
     #[error("cannot start a thread: {0}")]
     Spawn(std::io::Error),

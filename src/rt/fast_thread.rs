@@ -1,16 +1,18 @@
 //! The fast control-loop thread.
 //!
 //! Per tick: read the newest sample, take published plans, run the fast-loop
-//! component, write the input, and hand a record to the reporter. It never
-//! blocks, allocates, frees, logs or takes a lock: the sample and the input
-//! pass through triple buffers, plans and records through wait-free SPSC
-//! rings, and every plan box it lets go of goes back to the optimizer.
+//! component, hand the input to the actuator, and hand a record to the
+//! reporter. It never blocks, allocates, frees, logs or takes a lock: the
+//! sample passes through a triple buffer, the input through a triple buffer
+//! (in-process plant) or one non-blocking send (the link), plans and records
+//! through wait-free SPSC rings, and every plan box it lets go of goes back
+//! to the optimizer.
 
+use super::actuator::Actuator;
 use super::clock::{now_ns, sleep_until};
 use super::handoff::{Report, Sample, ThreadStats, TickRecord};
 use super::timing::Timing;
 use crate::control::{FastLoop, Plan, Request};
-use nalgebra::SVector;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
@@ -23,8 +25,8 @@ pub struct FastThread<const NX: usize, const NU: usize> {
     pub fast: FastLoop<NX, NU>,
     /// Newest plant sample.
     pub sensor: triple_buffer::Output<Sample<NX>>,
-    /// The input for the plant.
-    pub actuator: triple_buffer::Input<SVector<f64, NU>>,
+    /// Where the input goes: the in-process plant, or the link.
+    pub actuator: Box<dyn Actuator<NX, NU>>,
     /// Published plans.
     pub plans: rtrb::Consumer<PlanBox<NX, NU>>,
     /// Plan boxes handed back for reuse (capacity ≥ all boxes in the system).
@@ -80,10 +82,10 @@ impl<const NX: usize, const NU: usize> FastThread<NX, NU> {
             }
             let adoptions = self.fast.stats().adoptions;
             let trips = self.fast.stats().safety_trips;
-            let new_sample = last_sample != Some(sample.tick);
-            last_sample = Some(sample.tick);
+            let new_sample = last_sample != Some(sample.seq);
+            last_sample = Some(sample.seq);
             let (u, retired) = self.fast.tick_sampled(n, &sample.x, new_sample);
-            self.actuator.write(u);
+            let u = self.actuator.apply(&u, self.fast.stopped(), &sample);
             if let Some(plan) = retired {
                 self.give_back(plan);
             }

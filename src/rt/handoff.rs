@@ -10,8 +10,15 @@ pub const OWN_MAX: usize = 8;
 /// A timestamped plant sample (plant → fast loop, through a triple buffer).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sample<const NX: usize> {
-    /// The plant tick the sample is from: it holds x(tick · period).
+    /// The plant tick the sample is from: it holds x(tick · period) (for an
+    /// external plant, the daemon's tick when the state arrived).
     pub tick: u64,
+    /// Tells samples apart: a sample with another `seq` than the previous
+    /// tick's is new (the plant's tick; an external robot's sequence number).
+    pub seq: u64,
+    /// The robot's timestamp of the state, echoed in the input that answers
+    /// it (0 for the in-process plant).
+    pub stamp_ns: u64,
     /// The state in controller coordinates.
     pub x: SVector<f64, NX>,
     /// The plant's own states, then the actuators of its last step.

@@ -8,14 +8,16 @@
 //! deadline ladder. [`run`] mirrors the simulator's `sim::run`: it builds the parts
 //! the config asks for and runs them, here on threads.
 
-mod clock;
+mod actuator;
+pub mod clock;
 mod error;
 mod fast_thread;
 mod faults;
 mod handoff;
+mod link_thread;
 mod optimizer_thread;
 mod os;
-mod placement;
+pub(crate) mod placement;
 mod plant_thread;
 mod reporter;
 mod stats;
@@ -24,13 +26,18 @@ mod threads;
 mod timing;
 
 pub use error::RtError;
-pub use stats::Summary;
+pub use stats::{Durations, Summary};
 
 use crate::build::{self, Driver, Parts};
 use crate::config::{Config, ConfigError, limits};
 use crate::control::{FastLoop, Plan, Strategy, TripCause};
+use crate::link::Sequencer;
+use crate::link::udp::UdpLink;
+use crate::plant::Plant;
 use crate::trace::column_names;
+use actuator::{Actuator, LinkActuator, LinkCommand};
 use handoff::{Report, Sample};
+use link_thread::{LinkCounters, LinkThread};
 use nalgebra::SVector;
 use placement::Placement;
 use std::io::Write;
@@ -47,6 +54,10 @@ const PLANS: usize = 5;
 const REPORT_RING: usize = 4096;
 /// Delay from start-up to tick 0, so that every thread is waiting by then.
 const START_DELAY_NS: u64 = 50_000_000;
+/// The link thread sends each tick's input this long after the fast loop's
+/// deadline: past the fast loop's wake-up latency on a loaded machine (p99
+/// about 140 µs here), so that it sends this tick's input, not the last one.
+const LINK_SEND_DELAY_NS: u64 = 200_000;
 
 /// Options of one daemon run.
 #[derive(Clone, Debug, Default)]
@@ -89,6 +100,9 @@ pub fn run(cfg: &Config, opts: &RunOptions, stop: Arc<AtomicBool>) -> Result<Sum
         .into());
     }
     tracing::info!(strategy = %cfg.control.strategy, "rhcd starting");
+    if cfg.plant.external {
+        tracing::info!(listen = %cfg.link.listen, "external plant: waiting for the robot's first state");
+    }
     build::with_parts(cfg, Daemon { opts, stop })?
 }
 
@@ -150,11 +164,13 @@ fn run_parts<const NX: usize, const NU: usize>(
         plant,
         cost,
     } = parts;
-    let names = column_names(
-        &planner.state_names(),
-        &planner.input_names(),
-        plant.own_names(),
-    );
+    // An external robot sends the controller's state only.
+    let own = if cfg.plant.external {
+        &[][..]
+    } else {
+        plant.own_names()
+    };
+    let names = column_names(&planner.state_names(), &planner.input_names(), own);
     let record = opts
         .record
         .as_ref()
@@ -164,15 +180,13 @@ fn run_parts<const NX: usize, const NU: usize>(
     let grid = cfg.grid;
     let first_due_tick = loop_config.first_due_tick;
     let fast = FastLoop::new(loop_config);
-    let empty = Sample {
-        tick: 0,
-        x: plant.measure(),
-        own: [0.0; handoff::OWN_MAX],
-        own_len: 0,
-        max_disturbance: 0.0,
+    let started = clock::now_ns();
+    // At most MAX_RUN_DURATION (validated): no overflow.
+    let end_ns = opts.duration.map(|d| started + (d * 1e9) as u64);
+    let Some(source) = Source::open(cfg, plant, &stop, end_ns)? else {
+        tracing::info!("stopped before the robot's first state");
+        return Ok(Summary::default());
     };
-    let (sensor_in, sensor_out) = triple_buffer::triple_buffer(&empty);
-    let (actuator_in, actuator_out) = triple_buffer::triple_buffer(&SVector::<f64, NU>::zeros());
     let (plans_tx, plans_rx) = rtrb::RingBuffer::<Box<Plan<NX, NU>>>::new(PLANS);
     let (retired_tx, retired_rx) = rtrb::RingBuffer::<Box<Plan<NX, NU>>>::new(2 * PLANS);
     let (requests_tx, requests_rx) = rtrb::RingBuffer::new(8);
@@ -180,7 +194,16 @@ fn run_parts<const NX: usize, const NU: usize>(
     let (solves_tx, solves_rx) = crossbeam_channel::bounded(256);
     let pool: Vec<_> = (0..PLANS).map(|_| Box::new(Plan::new(&grid))).collect();
 
-    let timing = Timing::new(clock::now_ns() + START_DELAY_NS, grid);
+    let timing = Timing::new(
+        source.epoch_ns((grid.tick_period * 1e9).round() as u64),
+        grid,
+    );
+    // The duration bounds the wait for a robot; once it has spoken, it is
+    // the duration of control, from tick 0.
+    let end_ns = match (&source, opts.duration) {
+        (Source::Link { .. }, Some(d)) => Some(timing.epoch_ns + (d * 1e9) as u64),
+        _ => end_ns,
+    };
     let place = |name, core, priority, slack| Placement {
         name,
         core: rt.pin.then_some(core),
@@ -211,6 +234,7 @@ fn run_parts<const NX: usize, const NU: usize>(
         thread_trip: thread_trip.clone(),
         summary_now: opts.summary_now.clone(),
         dropped_reports: dropped_reports.clone(),
+        link: source.link_counters(),
     };
     let placement = place("reporter", rt.optimizer_core, 0, 0);
     let (n, s) = (notices_tx.clone(), reporter_stop.clone());
@@ -238,20 +262,54 @@ fn run_parts<const NX: usize, const NU: usize>(
     })?;
 
     let placement = place("plant", rt.plant_core, rt.plant_priority, rt.timer_slack_ns);
-    let plant_faults = faults::Faults::new(faults, 2);
     let (n, s, beat) = (notices_tx.clone(), halt.clone(), plant_beat.clone());
-    let plant = spawn("rhcd-plant", move || {
-        placement.apply(&n);
-        plant_thread::run(
-            plant,
-            sensor_in,
-            actuator_out,
-            timing,
-            plant_faults,
-            &s,
-            &beat,
-        )
-    })?;
+    let (plant, sensor_out, actuator) = match source {
+        Source::Plant(plant) => {
+            let (sensor_in, sensor_out) =
+                triple_buffer::triple_buffer(&empty_sample(plant.as_ref()));
+            let (actuator_in, actuator_out) =
+                triple_buffer::triple_buffer(&SVector::<f64, NU>::zeros());
+            let plant_faults = faults::Faults::new(faults, 2);
+            let thread = spawn("rhcd-plant", move || {
+                placement.apply(&n);
+                plant_thread::run(
+                    plant,
+                    sensor_in,
+                    actuator_out,
+                    timing,
+                    plant_faults,
+                    &s,
+                    &beat,
+                )
+            })?;
+            let actuator: Box<dyn Actuator<NX, NU>> = Box::new(actuator_in);
+            (thread, sensor_out, actuator)
+        }
+        Source::Link {
+            thread: worker,
+            first,
+            ..
+        } => {
+            let (sensor_in, sensor_out) = triple_buffer::triple_buffer(&first);
+            let (commands_in, commands_out) = triple_buffer::triple_buffer(&LinkCommand::default());
+            let thread = spawn("rhcd-link", move || {
+                placement.apply(&n);
+                worker.run(
+                    sensor_in,
+                    commands_out,
+                    timing,
+                    LINK_SEND_DELAY_NS,
+                    &s,
+                    &beat,
+                )
+            })?;
+            let actuator: Box<dyn Actuator<NX, NU>> = Box::new(LinkActuator {
+                commands: commands_in,
+                ticks: 0,
+            });
+            (thread, sensor_out, actuator)
+        }
+    };
 
     let placement = place(
         "fast loop",
@@ -262,7 +320,7 @@ fn run_parts<const NX: usize, const NU: usize>(
     let worker = fast_thread::FastThread {
         fast,
         sensor: sensor_out,
-        actuator: actuator_in,
+        actuator,
         plans: plans_rx,
         retired: retired_tx,
         requests: requests_tx,
@@ -280,12 +338,10 @@ fn run_parts<const NX: usize, const NU: usize>(
         worker.run(&s)
     })?;
 
-    let started = clock::now_ns();
     let watch = supervisor::Watch {
         stop: &stop,
         fatal: &fatal,
-        // At most MAX_RUN_DURATION (validated): no overflow.
-        end_ns: opts.duration.map(|d| started + (d * 1e9) as u64),
+        end_ns,
         heartbeats: [&fast_beat, &plant_beat],
     };
     let ending = watch.wait(|| {
@@ -325,5 +381,96 @@ fn run_parts<const NX: usize, const NU: usize>(
             summary.last_trip.unwrap_or(TripCause::NonFiniteState),
         )),
         supervisor::Ending::Asked => Ok(summary),
+    }
+}
+
+/// The first sample of the in-process plant: its initial state.
+fn empty_sample<const NX: usize, const NU: usize>(plant: &dyn Plant<NX, NU>) -> Sample<NX> {
+    Sample {
+        tick: 0,
+        seq: 0,
+        stamp_ns: 0,
+        x: plant.measure(),
+        own: [0.0; handoff::OWN_MAX],
+        own_len: 0,
+        max_disturbance: 0.0,
+    }
+}
+
+/// Where samples come from and inputs go.
+enum Source<const NX: usize, const NU: usize> {
+    /// The in-process plant, on the plant thread.
+    Plant(Box<dyn Plant<NX, NU> + Send>),
+    /// An external robot, over the link.
+    Link {
+        /// The link thread, not yet started.
+        thread: Box<LinkThread<NX, NU>>,
+        /// The robot's first state.
+        first: Sample<NX>,
+        /// When the robot's states arrive, modulo the tick period (ns).
+        phase_ns: u64,
+        /// The counters, for the reporter.
+        counters: Arc<LinkCounters>,
+    },
+}
+
+impl<const NX: usize, const NU: usize> Source<NX, NU> {
+    /// The plant, or, for an external plant, the link bound and its first
+    /// state received (None: `stop` or the end came first).
+    fn open(
+        cfg: &Config,
+        plant: Box<dyn Plant<NX, NU> + Send>,
+        stop: &AtomicBool,
+        end_ns: Option<u64>,
+    ) -> Result<Option<Self>, RtError> {
+        if !cfg.plant.external {
+            return Ok(Some(Source::Plant(plant)));
+        }
+        let link = UdpLink::bind(&cfg.link).map_err(|source| RtError::Link {
+            addr: cfg.link.listen,
+            source,
+        })?;
+        let counters = Arc::new(LinkCounters::default());
+        // A robot silent for the safe state's sample age has been lost; the
+        // next state it sends may start its numbers again.
+        let gap_ns = cfg.safety.max_sample_age * (cfg.grid.tick_period * 1e9).round() as u64;
+        let mut thread = LinkThread {
+            link,
+            sequencer: Sequencer::new(gap_ns),
+            peer: None,
+            timeout_ns: cfg.link.timeout_ns,
+            counters: counters.clone(),
+        };
+        let period_ns = (cfg.grid.tick_period * 1e9).round() as u64;
+        let Some((first, phase_ns)) = thread.first_state(stop, end_ns, period_ns) else {
+            return Ok(None);
+        };
+        Ok(Some(Source::Link {
+            thread: Box::new(thread),
+            first,
+            phase_ns,
+            counters,
+        }))
+    }
+
+    /// Tick 0, [`START_DELAY_NS`] or a little more from now: for the link,
+    /// on the phase at which the robot's states arrive, so that each arrives
+    /// at a plant deadline and is used at the fast-loop tick half a period
+    /// later (the most jitter either way it can take).
+    fn epoch_ns(&self, period_ns: u64) -> u64 {
+        let earliest = clock::now_ns() + START_DELAY_NS;
+        match self {
+            Source::Plant(_) => earliest,
+            Source::Link { phase_ns, .. } => {
+                earliest + (phase_ns + period_ns - earliest % period_ns) % period_ns
+            }
+        }
+    }
+
+    fn link_counters(&self) -> Option<Arc<LinkCounters>> {
+        match self {
+            Source::Plant(_) => None,
+            Source::Link { counters, .. } => Some(counters.clone()),
+        }
     }
 }

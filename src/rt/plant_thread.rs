@@ -22,6 +22,8 @@ fn sample<const NX: usize, const NU: usize>(
     own[..own_len].copy_from_slice(&scratch[..own_len]);
     Sample {
         tick,
+        seq: tick,
+        stamp_ns: 0,
         x: plant.measure(),
         own,
         own_len,

@@ -4,6 +4,7 @@
 
 use super::clock::{now_ns, sleep_ns};
 use super::handoff::{Report, SolveRecord, ThreadStats, TickRecord};
+use super::link_thread::LinkCounters;
 use super::os::{rss_kib, rss_peak_kib};
 use super::stats::{Durations, Summary};
 use crate::control::{Grid, LoopStats, TripCause};
@@ -44,6 +45,8 @@ pub struct Reporter<const NX: usize, const NU: usize> {
     pub summary_now: Arc<AtomicBool>,
     /// Records the fast loop had no room for in the ring.
     pub dropped_reports: Arc<AtomicU64>,
+    /// The link's counters, with an external plant.
+    pub link: Option<Arc<LinkCounters>>,
 }
 
 #[derive(Default)]
@@ -142,6 +145,24 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
             rss_kib: rss_kib().unwrap_or(0),
             rss_peak_kib: rss_peak_kib().unwrap_or(0),
             elapsed_s: (now_ns() - started) as f64 / 1e9,
+            ..self.link_summary(f)
+        }
+    }
+
+    /// The link's fields of the summary (zero without an external plant).
+    fn link_summary(&self, f: &LoopStats) -> Summary {
+        let Some(c) = &self.link else {
+            return Summary::default();
+        };
+        let rtt = c.rtt.lock();
+        Summary {
+            link_losses: f.stale_trips,
+            rejected_datagrams: c.rejected.load(Ordering::Relaxed),
+            out_of_order: c.out_of_order.load(Ordering::Relaxed),
+            link_send_errors: c.send_errors.load(Ordering::Relaxed),
+            link_rtt_p50_us: rtt.quantile_us(0.5),
+            link_rtt_p99_us: rtt.quantile_us(0.99),
+            ..Summary::default()
         }
     }
 

@@ -120,6 +120,21 @@ pub struct Summary {
     pub rss_peak_kib: u64,
     /// Seconds since start.
     pub elapsed_s: f64,
+    /// External plant only: times the link was lost (no fresh state for
+    /// `safety.max_sample_age`: a safe-state trip).
+    pub link_losses: u64,
+    /// External plant only: datagrams refused (size, magic, version, flags,
+    /// a non-finite number, a source not in `link.allow`).
+    pub rejected_datagrams: u64,
+    /// External plant only: valid states not newer than the newest accepted.
+    pub out_of_order: u64,
+    /// External plant only: inputs that could not be sent.
+    pub link_send_errors: u64,
+    /// External plant only: the robot's round trip (state sent → the input
+    /// answering it received), median, µs.
+    pub link_rtt_p50_us: f64,
+    /// The robot's round trip, 99th percentile, µs.
+    pub link_rtt_p99_us: f64,
 }
 
 impl Summary {
@@ -161,6 +176,12 @@ impl Summary {
             max_stage_cost = self.max_stage_cost,
             rss_kib = self.rss_kib,
             rss_peak_kib = self.rss_peak_kib,
+            link_losses = self.link_losses,
+            rejected_datagrams = self.rejected_datagrams,
+            out_of_order = self.out_of_order,
+            link_send_errors = self.link_send_errors,
+            link_rtt_p50_us = self.link_rtt_p50_us,
+            link_rtt_p99_us = self.link_rtt_p99_us,
             "summary"
         );
     }

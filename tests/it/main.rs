@@ -8,6 +8,7 @@ mod deadlines;
 mod hostile;
 mod hot_paths;
 mod lifecycle;
+mod link;
 mod ne_gains;
 mod nonlinear;
 mod ocp_oracles;

@@ -10,7 +10,7 @@ use super::raw::{RawConfig, RawControl, RawModel, RawOcp, RawReference};
 use super::*;
 use crate::config::limits;
 use nalgebra::Vector2;
-use runtime::{faults, realtime, safety};
+use runtime::{faults, link, realtime, safety};
 use std::fmt::Display;
 use system::{disturbance, non_negative, numbers, ocp, plant};
 
@@ -135,7 +135,7 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
                 return Err(invalid(
                     "model.kind",
                     "\"unicycle\"",
-                    "needs plant.kind = \"unicycle\" (its mass, inertia and la)",
+                    "needs plant.kind = \"unicycle\" (or an external plant whose plant.robot is one: its mass, inertia and la)",
                 ));
             }
             ModelKind::Unicycle
@@ -183,6 +183,7 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
             " s",
         )?,
         safety: safety(&raw.safety, grid.tick_period, &plant, &raw.reference)?,
+        link: link(&raw.link, grid.tick_period)?,
     })
 }
 

@@ -1,7 +1,7 @@
-//! What only the daemon uses: thread placement, injected faults, the safe state.
+//! What only the daemon uses: thread placement, injected faults, the safe state, the link.
 
-use super::super::raw::{RawFaults, RawRealtime, RawReference, RawSafety};
-use super::super::{FaultSpec, PlantSpec, RealtimeSpec};
+use super::super::raw::{RawFaults, RawLink, RawRealtime, RawReference, RawSafety};
+use super::super::{FaultSpec, LinkSpec, PlantSpec, RealtimeSpec};
 use super::{ConfigError, echo, invalid, non_negative, positive, within};
 use crate::config::limits;
 use crate::control::SafetyConfig;
@@ -45,6 +45,46 @@ pub(super) fn safety(
         hold_ticks: ticks("safety.hold", r.hold, 0.0)?,
         recovery_ticks: ticks("safety.recovery", r.recovery, 1.0)?,
         max_state,
+    })
+}
+
+/// `[link]`: addresses parsed, the timeout at least one tick.
+pub(super) fn link(r: &RawLink, tick: f64) -> Result<LinkSpec, ConfigError> {
+    let listen = r.listen.parse().map_err(|_| {
+        invalid(
+            "link.listen",
+            format!("{:?}", r.listen),
+            "expected host:port with a numeric host, e.g. 127.0.0.1:7600",
+        )
+    })?;
+    if r.allow.is_empty() {
+        return Err(invalid(
+            "link.allow",
+            "[]",
+            "must name at least one source address, e.g. [\"127.0.0.1\"]",
+        ));
+    }
+    let mut allow = Vec::with_capacity(r.allow.len());
+    for (i, a) in r.allow.iter().enumerate() {
+        allow.push(a.parse().map_err(|_| {
+            invalid(
+                &format!("link.allow[{i}]"),
+                format!("{a:?}"),
+                "expected an IP address, e.g. \"127.0.0.1\"",
+            )
+        })?);
+    }
+    let timeout = within(
+        "link.timeout",
+        r.timeout,
+        tick,
+        limits::MAX_SAFETY_TIME,
+        " s",
+    )?;
+    Ok(LinkSpec {
+        listen,
+        allow,
+        timeout_ns: (timeout * 1e9).round() as u64,
     })
 }
 

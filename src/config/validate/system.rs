@@ -81,7 +81,29 @@ pub(super) fn non_negative(key: &str, v: f64, unit: &str) -> Result<f64, ConfigE
     }
 }
 
+/// `[plant]`; an external plant is its `[plant.robot]` with `external` set.
 pub(super) fn plant(p: &RawPlant) -> Result<PlantSpec, ConfigError> {
+    match p {
+        RawPlant::External { robot } => {
+            if matches!(**robot, RawPlant::External { .. }) {
+                return Err(invalid(
+                    "plant.robot.kind",
+                    "\"external\"",
+                    "the robot must be a plant rhcd can simulate (double_integrator or unicycle)",
+                ));
+            }
+            Ok(PlantSpec {
+                external: true,
+                ..simulated("plant.robot", robot)?
+            })
+        }
+        p => simulated("plant", p),
+    }
+}
+
+/// A simulated plant's keys, under `table` (`plant` or `plant.robot`).
+fn simulated(table: &str, p: &RawPlant) -> Result<PlantSpec, ConfigError> {
+    let key = |k: &str| format!("{table}.{k}");
     let (initial_state, substeps, kind) = match p {
         RawPlant::DoubleIntegrator {
             initial_state,
@@ -99,18 +121,19 @@ pub(super) fn plant(p: &RawPlant) -> Result<PlantSpec, ConfigError> {
             *substeps,
             PlantKind::Unicycle {
                 params: UnicycleParams {
-                    mass: positive("plant.mass", *mass)?,
-                    inertia: positive("plant.inertia", *inertia)?,
-                    la: positive("plant.la", *la)?,
+                    mass: positive(&key("mass"), *mass)?,
+                    inertia: positive(&key("inertia"), *inertia)?,
+                    la: positive(&key("la"), *la)?,
                 },
-                theta0: finite("plant.theta0", *theta0)?,
+                theta0: finite(&key("theta0"), *theta0)?,
             },
         ),
+        RawPlant::External { .. } => unreachable!("handled by plant()"),
     };
-    let x0 = numbers::<4>("plant.initial_state", initial_state, "x1, x2, x3, x4")?;
+    let x0 = numbers::<4>(&key("initial_state"), initial_state, "x1, x2, x3, x4")?;
     if !(1..=limits::MAX_SUBSTEPS).contains(&substeps) {
         return Err(invalid(
-            "plant.substeps",
+            &key("substeps"),
             substeps,
             format!("must be between 1 and {}", limits::MAX_SUBSTEPS),
         ));
@@ -119,6 +142,7 @@ pub(super) fn plant(p: &RawPlant) -> Result<PlantSpec, ConfigError> {
         kind,
         initial_state: Vector4::from(x0),
         substeps,
+        external: false,
     })
 }
 

@@ -1,0 +1,322 @@
+//! The robot side of the link (`rhcd plant`): one of the built-in simulated
+//! plants in wall-clock time, in its own process, talking to the daemon
+//! over UDP exactly as an external robot would (`docs/protocol.md`).
+//!
+//! It runs where the config places the daemon's plant thread (`realtime`'s
+//! core, priority and timer slack) and steps on the same absolute deadlines as the daemon's own plant thread
+//! (integrate the period just passed with the input held, then send the
+//! state), so that a run over the link differs from an in-process run by the
+//! link alone; between deadlines it waits for inputs and times each on
+//! arrival. Like a real robot it keeps its own watchdog: with no input for
+//! the timeout the last input carried, or on a STOP, its actuators are zero.
+
+use crate::build::{self, Driver, Parts};
+use crate::config::Config;
+use crate::link::Sequencer;
+use crate::link::protocol::{InputDatagram, MAX_DATAGRAM, StateDatagram};
+use crate::link::udp::wait_readable;
+use crate::rt::Durations;
+use crate::rt::clock::now_ns;
+use nalgebra::SVector;
+use std::io::Write;
+use std::net::{Ipv4Addr, Ipv6Addr, SocketAddr, UdpSocket};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Options of one robot run.
+#[derive(Clone, Debug)]
+pub struct RobotOptions {
+    /// The daemon's `link.listen`.
+    pub daemon: SocketAddr,
+    /// Stop after this many seconds (None: only on `stop`).
+    pub duration: Option<f64>,
+    /// Write one CSV row per tick here: t, the state sent, the input applied,
+    /// the age of the newest input (s; empty before the first), its STOP flag.
+    pub record: Option<PathBuf>,
+}
+
+/// What the robot side saw.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RobotSummary {
+    /// Ticks stepped.
+    pub ticks: u64,
+    /// Inputs accepted.
+    pub inputs: u64,
+    /// Datagrams refused (size, magic, version, flags, non-finite).
+    pub rejected_datagrams: u64,
+    /// Inputs not newer than the newest accepted.
+    pub out_of_order: u64,
+    /// Ticks with zero input because of a STOP.
+    pub stop_ticks: u64,
+    /// Ticks with zero input because no input had arrived for the timeout
+    /// (or none yet).
+    pub timeout_ticks: u64,
+    /// State sent → the first input answering it received, median, µs.
+    pub rtt_p50_us: f64,
+    /// The same, 99th percentile, µs.
+    pub rtt_p99_us: f64,
+}
+
+impl RobotSummary {
+    /// Emits the summary as one `tracing` event (target `rhcd::robot`).
+    pub fn emit(&self) {
+        tracing::info!(
+            target: "rhcd::robot",
+            ticks = self.ticks,
+            inputs = self.inputs,
+            rejected_datagrams = self.rejected_datagrams,
+            out_of_order = self.out_of_order,
+            stop_ticks = self.stop_ticks,
+            timeout_ticks = self.timeout_ticks,
+            rtt_p50_us = self.rtt_p50_us,
+            rtt_p99_us = self.rtt_p99_us,
+            "robot summary"
+        );
+    }
+}
+
+/// Why the robot side could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum RobotError {
+    /// The parts could not be built.
+    #[error(transparent)]
+    Build(#[from] build::BuildError),
+    /// The socket could not be opened.
+    #[error("cannot open a socket to the daemon {addr}: {source}")]
+    Socket {
+        /// The daemon's address.
+        addr: SocketAddr,
+        /// What the OS said.
+        source: std::io::Error,
+    },
+    /// The record could not be written.
+    #[error("cannot write the record {path}: {source}")]
+    Record {
+        /// The file.
+        path: PathBuf,
+        /// What the OS said.
+        source: std::io::Error,
+    },
+}
+
+/// Runs `cfg`'s plant (`[plant.robot]` for an external one) against the
+/// daemon until `stop` or the duration.
+pub fn run(
+    cfg: &Config,
+    opts: &RobotOptions,
+    stop: &AtomicBool,
+) -> Result<RobotSummary, RobotError> {
+    build::with_parts(cfg, Robot { opts, stop })?
+}
+
+struct Robot<'a> {
+    opts: &'a RobotOptions,
+    stop: &'a AtomicBool,
+}
+
+impl Driver for Robot<'_> {
+    type Output = Result<RobotSummary, RobotError>;
+    fn drive<const NX: usize, const NU: usize>(
+        self,
+        cfg: &Config,
+        parts: Parts<NX, NU>,
+    ) -> Self::Output {
+        let addr = self.opts.daemon;
+        let socket_err = |source| RobotError::Socket { addr, source };
+        let any: SocketAddr = if addr.is_ipv4() {
+            (Ipv4Addr::UNSPECIFIED, 0).into()
+        } else {
+            (Ipv6Addr::UNSPECIFIED, 0).into()
+        };
+        let socket = UdpSocket::bind(any).map_err(socket_err)?;
+        // Connected: only the daemon's datagrams are received.
+        socket.connect(addr).map_err(socket_err)?;
+        socket.set_nonblocking(true).map_err(socket_err)?;
+        // Placed like the daemon's own plant thread: a simulated robot must
+        // keep its period however busy the machine is.
+        let rt = cfg.realtime;
+        let (notices_tx, notices) = crossbeam_channel::bounded::<String>(4);
+        crate::rt::placement::Placement {
+            name: "robot",
+            core: rt.pin.then_some(rt.plant_core),
+            priority: rt.plant_priority,
+            timer_slack_ns: rt.timer_slack_ns,
+        }
+        .apply(&notices_tx);
+        for notice in notices.try_iter() {
+            tracing::warn!("{notice}");
+        }
+        let mut record = match &self.opts.record {
+            Some(path) => Some(Record::create(path, &parts)?),
+            None => None,
+        };
+        let out = step(cfg, self.opts, self.stop, parts, &socket, record.as_mut());
+        if let Some(r) = record {
+            r.finish()?;
+        }
+        Ok(out)
+    }
+}
+
+/// The robot's CSV record.
+struct Record {
+    path: PathBuf,
+    w: std::io::BufWriter<std::fs::File>,
+    error: Option<std::io::Error>,
+}
+
+impl Record {
+    fn create<const NX: usize, const NU: usize>(
+        path: &PathBuf,
+        parts: &Parts<NX, NU>,
+    ) -> Result<Self, RobotError> {
+        let err = |source| RobotError::Record {
+            path: path.clone(),
+            source,
+        };
+        let mut w = std::io::BufWriter::new(std::fs::File::create(path).map_err(err)?);
+        let mut names = vec!["t"];
+        names.extend(parts.planner.state_names());
+        names.extend(parts.planner.input_names());
+        names.extend(["input_age", "stop"]);
+        writeln!(w, "{}", names.join(",")).map_err(err)?;
+        Ok(Self {
+            path: path.clone(),
+            w,
+            error: None,
+        })
+    }
+
+    fn row(&mut self, t: f64, values: impl Iterator<Item = f64>, age: Option<f64>, stop: bool) {
+        if self.error.is_some() {
+            return;
+        }
+        let mut line = t.to_string();
+        for v in values {
+            line += &format!(",{v}");
+        }
+        line += &format!(
+            ",{},{}",
+            age.map_or(String::new(), |a| a.to_string()),
+            u8::from(stop)
+        );
+        if let Err(e) = writeln!(self.w, "{line}") {
+            self.error = Some(e);
+        }
+    }
+
+    fn finish(mut self) -> Result<(), RobotError> {
+        let err = self.error.take().or_else(|| self.w.flush().err());
+        match err {
+            Some(source) => Err(RobotError::Record {
+                path: self.path,
+                source,
+            }),
+            None => Ok(()),
+        }
+    }
+}
+
+/// The newest accepted input and when it arrived.
+struct Command<const NU: usize> {
+    input: InputDatagram<NU>,
+    at_ns: u64,
+}
+
+fn step<const NX: usize, const NU: usize>(
+    cfg: &Config,
+    opts: &RobotOptions,
+    stop: &AtomicBool,
+    parts: Parts<NX, NU>,
+    socket: &UdpSocket,
+    mut record: Option<&mut Record>,
+) -> RobotSummary {
+    let mut plant = parts.plant;
+    let grid = cfg.grid;
+    let period_ns = (grid.tick_period * 1e9).round() as u64;
+    let epoch = now_ns();
+    let end = opts.duration.map(|d| epoch + (d * 1e9) as u64);
+    let mut s = RobotSummary::default();
+    let mut rtt = Durations::new();
+    let mut last_rtt_ns = 0;
+    let mut answered = None;
+    // The daemon's numbers only grow; one that restarts is a new daemon.
+    let mut sequencer = Sequencer::new(cfg.link.timeout_ns);
+    let mut command: Option<Command<NU>> = None;
+    let mut buf = [0u8; MAX_DATAGRAM + 1];
+    let mut n = 0u64;
+    let send = |n: u64, x: SVector<f64, NX>, rtt_ns: u64, buf: &mut [u8]| {
+        let state = StateDatagram {
+            seq: n,
+            stamp_ns: now_ns(),
+            rtt_ns,
+            x,
+        };
+        // A daemon that is not there yet (or any more) is not an error here.
+        let _ = socket.send(state.encode(buf));
+    };
+    send(0, plant.measure(), 0, &mut buf);
+    while !stop.load(Ordering::Relaxed) && end.is_none_or(|e| now_ns() < e) {
+        // Until the next deadline, take inputs as they arrive, each timed
+        // on arrival: the round trip is the link's, not the step's.
+        let deadline = epoch + (n + 1) * period_ns;
+        loop {
+            let now = now_ns();
+            if now >= deadline {
+                break;
+            }
+            wait_readable(socket, deadline - now);
+            while let Ok(len) = socket.recv(&mut buf) {
+                let at = now_ns();
+                let Ok(input) = InputDatagram::<NU>::decode(&buf[..len]) else {
+                    s.rejected_datagrams += 1;
+                    continue;
+                };
+                if !sequencer.admit(input.seq, at) {
+                    s.out_of_order += 1;
+                    continue;
+                }
+                s.inputs += 1;
+                if answered != Some(input.answers) {
+                    answered = Some(input.answers);
+                    last_rtt_ns = at.saturating_sub(input.stamp_ns).max(1);
+                    rtt.record(last_rtt_ns);
+                }
+                command = Some(Command { input, at_ns: at });
+            }
+        }
+        let now = now_ns();
+        let age_ns = command.as_ref().map(|c| now - c.at_ns);
+        let u = match &command {
+            Some(c) if c.input.stop => {
+                s.stop_ticks += 1;
+                SVector::zeros()
+            }
+            Some(c) if now - c.at_ns <= c.input.timeout_ns => c.input.u,
+            _ => {
+                s.timeout_ticks += 1;
+                SVector::zeros()
+            }
+        };
+        let due = (now.saturating_sub(epoch) / period_ns).max(n + 1);
+        for m in n..due {
+            plant.advance(grid.time(m), grid.tick_period, &u);
+        }
+        n = due;
+        s.ticks = n;
+        let x = plant.measure();
+        send(n, x, last_rtt_ns, &mut buf);
+        if let Some(r) = record.as_deref_mut() {
+            let stop = command.as_ref().is_some_and(|c| c.input.stop);
+            r.row(
+                grid.time(n),
+                x.iter().chain(u.iter()).copied(),
+                age_ns.map(|a| a as f64 / 1e9),
+                stop,
+            );
+        }
+    }
+    s.rtt_p50_us = rtt.quantile_us(0.5);
+    s.rtt_p99_us = rtt.quantile_us(0.99);
+    s
+}
