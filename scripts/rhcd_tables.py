@@ -8,9 +8,12 @@ and the cyclictest command line that matches the daemon's fast loop.
         src/config/defaults.rs, so there is one source for them).
     rhcd_tables.py latency CYCLICTEST_OUTPUT RHCD_JSON_LOG [--daemon-table [RSS_START RSS_END]]
         wake-up latency of both, measured in the same run, and their ratio.
+    rhcd_tables.py link INPROC_JSON_LOG LINK_JSON_LOG
+        config/external.toml in process and over the link (scripts/link_bench.sh):
+        tick execution, round trip, misses, trips, cost, side by side.
     rhcd_tables.py bench OUT_DIR
-        the criterion medians (target/criterion) and the latency run kept in
-        OUT_DIR, as one table with the targets.
+        the criterion medians (target/criterion), the latency run and the link
+        table kept in OUT_DIR, as tables with the targets.
 
 cyclictest must run with -h (histogram in µs buckets); the log is
 `rhcd run --log-format json` stderr (its final summary is used).
@@ -99,6 +102,35 @@ def latency(argv):
             print(f"| RSS at end (KiB) | {rss[1]} |")
 
 
+def link_rows(inproc_log, link_log):
+    """(measure, in process, over the link, link/in process, target, met) rows."""
+    local, link = final_summary(inproc_log), final_summary(link_log)
+    config = tomllib.load(open(os.path.join(ROOT, "config", "external.toml"), "rb"))
+    tick_us = config["control"].get("tick", float(defaults()["TICK"])) * 1e6
+    rows = []
+    e0, e1 = local["loop_exec_p99_us"], link["loop_exec_p99_us"]
+    rows.append(("fast-loop tick execution p99", f"{e0:.2f} µs", f"{e1:.2f} µs",
+                 f"{e1 / e0:.2f}", "≤ 10 µs", "yes" if e1 <= 10 else "**no**"))
+    for q in ("p50", "p99"):
+        rtt = link[f"link_rtt_{q}_us"]
+        target, met = ("≤ one tick", "yes" if rtt <= tick_us else "**no**") if q == "p99" else ("", "")
+        rows.append((f"round trip {q} (state sent → its input received)", "", f"{rtt:.1f} µs", "",
+                     target, met))
+    for key in ("deadline_misses", "safety_trips", "link_losses", "cost"):
+        a, b = local[key], link[key]
+        ratio = f"{b / a:.3f}" if key == "cost" else ""
+        fmt_ = (lambda v: f"{v:.4f}") if key == "cost" else str
+        rows.append((key, fmt_(a), fmt_(b), ratio, "", ""))
+    return rows
+
+
+def link(argv):
+    print("| measure | in process | over the link | link/in process | target | met |")
+    print("|---|---|---|---|---|---|")
+    for r in link_rows(*argv):
+        print("| " + " | ".join(r) + " |")
+
+
 def median_ns(bench):
     path = os.path.join(ROOT, "target", "criterion", bench.replace("/", "_"), "new",
                         "estimates.json")
@@ -156,6 +188,7 @@ def bench(argv):
         print("| " + " | ".join(r) + " |")
     print()
     print(open(os.path.join(out, "latency.txt")).read())
+    print(open(os.path.join(out, "link.txt")).read())
 
 
 def main(argv):
@@ -164,6 +197,8 @@ def main(argv):
         print(" ".join(cyclictest_args(rest[0], rest[1])))
     elif command == "latency":
         latency(rest)
+    elif command == "link":
+        link(rest)
     elif command == "bench":
         bench(rest)
     else:

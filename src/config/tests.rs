@@ -376,3 +376,80 @@ fn echoed_values_are_short() {
     assert_eq!(long.chars().count(), limits::MAX_ECHO_CHARS + 1);
     assert!(long.ends_with('…'));
 }
+
+/// `MINIMAL` with its plant as the robot of an external plant.
+fn external(robot_extra: &str, extra: &str) -> Result<Config, ConfigError> {
+    let text = MINIMAL.replacen(
+        "[plant]\nkind = \"double_integrator\"",
+        &format!("[plant]\nkind = \"external\"\n\n[plant.robot]\nkind = \"double_integrator\"{robot_extra}"),
+        1,
+    );
+    parse(&format!("{text}\n{extra}"))
+}
+
+#[test]
+fn external_plant_and_link_errors() {
+    let cfg = external("", "").unwrap();
+    assert!(cfg.plant.external);
+    assert_eq!(cfg.link.listen, defaults::LINK_LISTEN.parse().unwrap());
+    assert_eq!(cfg.link.allow.len(), 2);
+    assert_eq!(cfg.link.timeout_ns, 20_000_000);
+    assert!(!parse(MINIMAL).unwrap().plant.external);
+    // The robot's keys are named under plant.robot.
+    refused(
+        external("\nsubsteps = 0", ""),
+        &["plant.robot.substeps = 0", "between 1 and 1000"],
+    );
+    refused(
+        parse(&MINIMAL.replacen(
+            "[plant]\nkind = \"double_integrator\"\ninitial_state = [6.0, 2.0, 5.0, -4.0]",
+            "[plant]\nkind = \"external\"",
+            1,
+        )),
+        &["missing field `robot`"],
+    );
+    refused(
+        parse(&MINIMAL.replacen(
+            "[plant]\nkind = \"double_integrator\"\ninitial_state = [6.0, 2.0, 5.0, -4.0]",
+            "[plant]\nkind = \"external\"\n[plant.robot]\nkind = \"external\"\n[plant.robot.robot]\nkind = \"double_integrator\"\ninitial_state = [0.0, 0.0, 0.0, 0.0]",
+            1,
+        )),
+        &["plant.robot.kind = \"external\"", "simulate"],
+    );
+    // A unicycle model needs a unicycle robot.
+    refused(
+        external("", "[model]\nkind = \"unicycle\""),
+        &["model.kind = \"unicycle\"", "plant.robot"],
+    );
+    refused(
+        external("", "[link]\nlisten = \"localhost:7600\""),
+        &["link.listen = \"localhost:7600\"", "numeric host"],
+    );
+    refused(
+        external("", "[link]\nlisten = \"127.0.0.1\""),
+        &["link.listen = \"127.0.0.1\"", "host:port"],
+    );
+    refused(
+        external("", "[link]\nallow = []"),
+        &["link.allow = []", "at least one"],
+    );
+    refused(
+        external("", "[link]\nallow = [\"127.0.0.1\", \"10.0.0.300\"]"),
+        &["link.allow[1] = \"10.0.0.300\"", "IP address"],
+    );
+    refused(
+        external("", "[link]\ntimeout = 0.0005"),
+        &["link.timeout = 0.0005", "between 0.001"],
+    );
+    refused(
+        external("", "[link]\nport = 7600"),
+        &["unknown field `port`"],
+    );
+    let cfg = external(
+        "",
+        "[link]\nlisten = \"[::1]:9000\"\nallow = [\"::1\"]\ntimeout = 0.5",
+    )
+    .unwrap();
+    assert_eq!(cfg.link.listen.port(), 9000);
+    assert_eq!(cfg.link.timeout_ns, 500_000_000);
+}

@@ -1,10 +1,11 @@
 //! The real-time daemon: the control components on threads in wall-clock time.
 //!
 //! Four threads: the **plant** integrates the uncertain plant and publishes
-//! samples; the **fast loop** ticks on absolute deadlines, adopts plans,
-//! corrects and applies the input; the **optimizer** predicts and solves with
-//! the deadline t_{k+1}; the **reporter** keeps the statistics and is the only
-//! one that logs. `docs/design.md` gives the fast thread's rules and the
+//! samples (with an external plant, the **link** thread receives the robot's
+//! states as samples and sends it the inputs instead); the **fast loop**
+//! ticks on absolute deadlines, adopts plans, corrects and applies the input;
+//! the **optimizer** predicts and solves with the deadline t_{k+1}; the
+//! **reporter** keeps the statistics and is the only one that logs. `docs/design.md` gives the fast thread's rules and the
 //! deadline ladder. [`run`] mirrors the simulator's `sim::run`: it builds the parts
 //! the config asks for and runs them, here on threads.
 

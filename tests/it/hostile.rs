@@ -10,12 +10,13 @@ use std::process::Stdio;
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
-const CONFIGS: [&str; 5] = [
+const CONFIGS: [&str; 6] = [
     "config/paper.toml",
     "config/unicycle.toml",
     "config/unicycle-nonlinear.toml",
     "config/unicycle-constrained.toml",
     "config/soak.toml",
+    "config/external.toml",
 ];
 
 /// What replaces each number.
@@ -140,9 +141,10 @@ fn every_number_of_every_config_mutated_ends_in_a_designed_way() {
         }
     }
     // Counted independently (a regular expression over the values, in
-    // Python): the five configs hold 17 + 21 + 21 + 25 + 38 = 122 numbers, so
-    // 9 × 122 = 1098 cases. A config edited since must update this.
-    assert_eq!(cases.len(), 1_098);
+    // Python): the six configs hold 17 + 21 + 21 + 25 + 38 + 42 = 164 numbers
+    // (external.toml's include the digits of its addresses), so 9 × 164 =
+    // 1476 cases. A config edited since must update this.
+    assert_eq!(cases.len(), 1_476);
     let queue = Mutex::new(cases.into_iter());
     let failures = Mutex::new(Vec::new());
     std::thread::scope(|s| {
