@@ -19,7 +19,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 /// How long the first-state wait sleeps between looks at the stop flag, ns.
 const FIRST_STATE_POLL_NS: u64 = 20_000_000;
-/// How often the link thread looks for a late fast tick's input, ns.
+/// How often the link thread looks for the fast tick's input, ns.
 const LATE_POLL_NS: u64 = 20_000;
 /// States timed to find the phase of the robot's ticks.
 const PHASE_STATES: usize = 32;
@@ -151,8 +151,8 @@ impl<const NX: usize, const NU: usize> LinkThread<NX, NU> {
 
     /// Runs until `stop`: between sends, waits for states and writes each
     /// accepted one to `sensor` (stamped with the nearest tick of its
-    /// arrival); `send_delay_ns` after each fast-loop deadline, sends the
-    /// input the fast loop wrote to `commands`, if it is new. Beats
+    /// arrival); from `send_delay_ns` after each fast-loop deadline on, sends
+    /// the input the fast loop writes to `commands` as soon as it is new. Beats
     /// `heartbeat` at every send time, so that a silent robot is a lost link
     /// for the fast loop, not a stalled thread for the supervisor.
     pub fn run(
@@ -181,8 +181,10 @@ impl<const NX: usize, const NU: usize> LinkThread<NX, NU> {
                     sensor.write(sample(&d, since / timing.period_ns));
                 }
             }
-            // A fast tick that woke late has not written yet: wait for it a
-            // little, rather than send its input a whole period late.
+            // Send as soon as the fast tick has written (it wakes some tens
+            // of µs late, p99 a few hundred on a loaded VM): look every
+            // LATE_POLL_NS up to a quarter tick, rather than send its input
+            // a whole period late.
             let give_up = send_at + timing.period_ns / 4;
             loop {
                 let c = *commands.read();

@@ -55,10 +55,10 @@ const PLANS: usize = 5;
 const REPORT_RING: usize = 4096;
 /// Delay from start-up to tick 0, so that every thread is waiting by then.
 const START_DELAY_NS: u64 = 50_000_000;
-/// The link thread sends each tick's input this long after the fast loop's
-/// deadline: past the fast loop's wake-up latency on a loaded machine (p99
-/// about 140 µs here), so that it sends this tick's input, not the last one.
-const LINK_SEND_DELAY_NS: u64 = 200_000;
+/// The link thread starts looking for each tick's input this long after the
+/// fast loop's deadline (its wake-up latency here: median about 30 µs) and
+/// sends it as soon as it is there.
+const LINK_SEND_DELAY_NS: u64 = 30_000;
 
 /// Options of one daemon run.
 #[derive(Clone, Debug, Default)]
