@@ -55,11 +55,6 @@ impl UdpLink {
         })
     }
 
-    /// The bound address (the port, when `listen` asked for port 0).
-    pub fn local_addr(&self) -> io::Result<SocketAddr> {
-        self.socket.local_addr()
-    }
-
     /// Waits at most `timeout_ns` for a datagram to arrive.
     pub fn wait(&self, timeout_ns: u64) {
         wait_readable(&self.socket, timeout_ns);

@@ -29,15 +29,11 @@ const PHASE_WINDOW_NS: u64 = 200_000_000;
 /// Counters of the link, read by the reporter.
 #[derive(Default)]
 pub struct LinkCounters {
-    /// States accepted.
-    pub accepted: AtomicU64,
     /// Datagrams refused: wrong size, magic, version or flags, a non-finite
     /// number, or a source not in `link.allow`.
     pub rejected: AtomicU64,
     /// Valid states not newer than the newest accepted (duplicates, reordering).
     pub out_of_order: AtomicU64,
-    /// Inputs sent.
-    pub sent: AtomicU64,
     /// Sends that failed (a full socket buffer, an unreachable address).
     pub send_errors: AtomicU64,
     /// The robot's reported round trips (state sent → its input received), ns.
@@ -87,7 +83,6 @@ impl<const NX: usize, const NU: usize> LinkThread<NX, NU> {
                     c.out_of_order.fetch_add(1, Ordering::Relaxed);
                     return None;
                 }
-                c.accepted.fetch_add(1, Ordering::Relaxed);
                 if d.rtt_ns > 0 {
                     c.rtt.lock().record(d.rtt_ns);
                 }
@@ -142,11 +137,9 @@ impl<const NX: usize, const NU: usize> LinkThread<NX, NU> {
             stop: c.stop,
             u: c.u,
         };
-        let counter = match self.link.send(input.encode(buf), peer) {
-            Ok(_) => &self.counters.sent,
-            Err(_) => &self.counters.send_errors,
-        };
-        counter.fetch_add(1, Ordering::Relaxed);
+        if self.link.send(input.encode(buf), peer).is_err() {
+            self.counters.send_errors.fetch_add(1, Ordering::Relaxed);
+        }
     }
 
     /// Runs until `stop`: between sends, waits for states and writes each
