@@ -153,6 +153,7 @@ fn nonlinear(c: &mut Criterion) {
         max_iterations: 200,
         tolerance: 1e-10,
         warm_shift: None,
+        ..Default::default()
     };
     let mut solver = DdpSolver::new(prob.steps, prob.dynamics.dt(), cold);
     c.bench_function("ddp_unicycle_cold/N=500", |b| {

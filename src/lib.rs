@@ -53,4 +53,5 @@ pub mod robot;
 pub mod rt;
 pub mod score;
 pub mod sim;
+pub mod solve;
 pub mod trace;

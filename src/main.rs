@@ -67,6 +67,19 @@ enum Command {
         #[arg(long, value_enum, default_value_t = LogFormat::Pretty)]
         log_format: LogFormat,
     },
+    /// One cold solve of the config's OCP from its initial state (the plan
+    /// the daemon's first interval would get with zero delay).
+    Solve {
+        /// The TOML configuration.
+        #[arg(long)]
+        config: PathBuf,
+        /// Write the whole plan (t, states, inputs, output point) as CSV here.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// How to print the result.
+        #[arg(long, value_enum, default_value_t = SolveFormat::Text)]
+        format: SolveFormat,
+    },
     /// Be the robot: simulate the config's plant (`[plant.robot]` when it is
     /// external) in wall-clock time as the other end of a daemon's link.
     Plant {
@@ -99,6 +112,15 @@ enum Command {
         #[arg(long, allow_negative_numbers = true)]
         duration: Option<f64>,
     },
+}
+
+/// How `solve` prints its result.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum SolveFormat {
+    /// One `key value` line each.
+    Text,
+    /// One JSON object.
+    Json,
 }
 
 /// How log events are written.
@@ -204,6 +226,15 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             let cfg = Config::load(&config, &Overrides::default())?;
             daemon(&cfg, duration, record)
         }
+        Command::Solve {
+            config,
+            out,
+            format,
+        } => solve(
+            &Config::load(&config, &Overrides::default())?,
+            out.as_deref(),
+            format,
+        ),
         Command::Plant {
             config,
             daemon,
@@ -316,6 +347,79 @@ fn simulate(cfg: &Config, out: Option<&Path>) -> anyhow::Result<()> {
         anyhow::bail!("safety trip at t = {t} s: {cause}: {}", cause.explanation());
     }
     Ok(())
+}
+
+/// `rhcd solve`'s result, as printed (the keys of the JSON object).
+#[derive(serde::Serialize)]
+struct SolveSummary {
+    cost: f64,
+    iterations: usize,
+    converged: bool,
+    kkt_stationarity: f64,
+    kkt_defect: f64,
+    kkt_complementarity: f64,
+    solve_time_us: f64,
+    u0: Vec<f64>,
+}
+
+fn solve(cfg: &Config, out: Option<&Path>, format: SolveFormat) -> anyhow::Result<()> {
+    rhcd::build::design(cfg)?;
+    // The plan's file is created before the solve, so that a bad path fails at once.
+    let file = out
+        .map(|path| {
+            std::fs::File::create(path).with_context(|| format!("cannot create {}", path.display()))
+        })
+        .transpose()?;
+    let s = rhcd::solve::run(cfg)?;
+    if let (Some(path), Some(file)) = (out, file) {
+        let mut w = BufWriter::new(file);
+        let write = |w: &mut BufWriter<std::fs::File>| -> std::io::Result<()> {
+            writeln!(w, "{}", s.columns.join(","))?;
+            for row in &s.rows {
+                let cells: Vec<String> = row
+                    .iter()
+                    .map(|v| {
+                        if v.is_finite() {
+                            v.to_string()
+                        } else {
+                            String::new()
+                        }
+                    })
+                    .collect();
+                writeln!(w, "{}", cells.join(","))?;
+            }
+            w.flush()
+        };
+        write(&mut w).with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    let summary = SolveSummary {
+        cost: s.cost,
+        iterations: s.iterations,
+        converged: s.converged,
+        kkt_stationarity: s.kkt.stationarity,
+        kkt_defect: s.kkt.defect,
+        kkt_complementarity: s.kkt.complementarity,
+        solve_time_us: s.solve_time_us,
+        u0: s.u0.clone(),
+    };
+    let text = match format {
+        SolveFormat::Json => serde_json::to_string(&summary)? + "\n",
+        SolveFormat::Text => {
+            let u0: Vec<String> = summary.u0.iter().map(|v| v.to_string()).collect();
+            format!(
+                "cost {}\niterations {}\nconverged {}\nkkt_stationarity {:e}\nkkt_defect {:e}\nkkt_complementarity {:e}\nsolve_time_us {:.1}\nu0 {}\n",
+                summary.cost,
+                summary.iterations,
+                summary.converged,
+                summary.kkt_stationarity,
+                summary.kkt_defect,
+                summary.kkt_complementarity,
+                summary.solve_time_us,
+                u0.join(" ")
+            )
+        }
+    };
+    print(&text)
 }
 
 fn figures(cfg: &Config, dir: &Path) -> anyhow::Result<()> {

@@ -108,5 +108,6 @@ fn ddp_settings(cfg: &Config) -> DdpSettings {
         max_iterations: 200,
         tolerance: 1e-10,
         warm_shift: Some(cfg.grid.steps_per_interval()),
+        ..Default::default()
     }
 }

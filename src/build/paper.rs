@@ -21,8 +21,8 @@ use std::sync::Arc;
 pub enum PaperSolver {
     /// Unconstrained: exact.
     Riccati(RiccatiSolver<4, 2>),
-    /// Bounded inputs.
-    Ddp(DdpSolver<4, 2>),
+    /// Bounded inputs (boxed: its workspace is larger than the Riccati's).
+    Ddp(Box<DdpSolver<4, 2>>),
 }
 
 impl<D: LinearDiscretization<4, 2>> Solver<D, QuadraticCost<4, 2>, 4, 2> for PaperSolver {
@@ -82,7 +82,7 @@ pub fn optimizer(
             // Warm starts end with the terminal law (in the solver's coordinates).
             let k = design.lqr_gain;
             let solver = DdpSolver::new(problem.steps, cfg.grid.grid_step, ddp_settings(cfg));
-            PaperSolver::Ddp(solver.with_tail(Arc::new(move |x| -(k * x))))
+            PaperSolver::Ddp(Box::new(solver.with_tail(Arc::new(move |x| -(k * x)))))
         }
     };
     Ok(Optimizer::new(

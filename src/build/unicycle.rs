@@ -5,8 +5,9 @@
 use super::{BuildError, Design, Parts, ddp_settings, design, loop_config};
 use crate::config::{Config, PlantKind};
 use crate::control::{FallbackLaw, Optimizer, Target};
-use crate::model::Unicycle;
-use crate::ocp::{DdpSolver, OutputCost, Problem, Rk4};
+use crate::model::{Unicycle, UnicycleParams};
+use crate::ocp::continuation::coarse_factor;
+use crate::ocp::{Continuation, DdpSettings, DdpSolver, OutputCost, Problem, Rk4, TailPolicy};
 use crate::plant::DirectUnicyclePlant;
 use crate::score::tracking_integrand;
 use nalgebra::{SMatrix, SVector, Vector2};
@@ -14,8 +15,10 @@ use std::sync::Arc;
 
 /// The direct unicycle OCP.
 pub type UnicycleProblem = Problem<Rk4<Unicycle>, OutputCost, 5, 2>;
+/// The direct unicycle solver: DDP, cold solves by grid continuation.
+pub type UnicycleSolver = Continuation<Rk4<Unicycle>, OutputCost, 5, 2>;
 /// The direct unicycle optimizer.
-pub type UnicycleOptimizer = Optimizer<Unicycle, Rk4<Unicycle>, OutputCost, DdpSolver<5, 2>, 5, 2>;
+pub type UnicycleOptimizer = Optimizer<Unicycle, Rk4<Unicycle>, OutputCost, UnicycleSolver, 5, 2>;
 
 /// The unicycle of `cfg`'s plant and its initial heading.
 fn robot(cfg: &Config) -> (Unicycle, f64) {
@@ -30,6 +33,11 @@ fn robot(cfg: &Config) -> (Unicycle, f64) {
 /// The OCP of `cfg` for the direct unicycle controller: Q and P (from
 /// `design`) on the output point, R on (F, τ).
 pub fn problem(cfg: &Config, design: &Design) -> UnicycleProblem {
+    problem_on(cfg, design, cfg.grid.grid_step, cfg.grid.steps)
+}
+
+/// The same OCP on a grid of `steps` steps of `step`.
+fn problem_on(cfg: &Config, design: &Design, step: f64, steps: usize) -> UnicycleProblem {
     let (m, _) = robot(cfg);
     let o = &cfg.ocp;
     let cost = OutputCost {
@@ -37,9 +45,61 @@ pub fn problem(cfg: &Config, design: &Design) -> UnicycleProblem {
         q: o.q,
         r: o.r,
         p: design.p,
-        dt: cfg.grid.grid_step,
+        dt: step,
     };
-    Problem::new(Rk4::new(m, cfg.grid.grid_step), cost, cfg.grid.steps).with_bounds(cfg.bounds)
+    Problem::new(Rk4::new(m, step), cost, steps).with_bounds(cfg.bounds)
+}
+
+/// The paper's LQR law on the output point through the feedback
+/// linearization, u = −K(y(x) − y(r)): the terminal law.
+fn terminal_law(m: Unicycle, design: &Design) -> FallbackLaw<5, 2> {
+    let k: SMatrix<f64, 2, 4> = design.lqr_gain;
+    Arc::new(move |x, r| {
+        let u_out: Vector2<f64> = -(k * m.output(&(x - r)));
+        m.linearizing_input(x, &u_out)
+    })
+}
+
+/// The solver of [`problem`]: warm starts end with the terminal law (in the
+/// solver's coordinates, relative to the set point), cold solves start from
+/// it, on a coarser grid when N has a divisor that leaves at least
+/// [`crate::ocp::continuation::MIN_COARSE_STEPS`] steps.
+pub fn solver(cfg: &Config, design: &Design) -> UnicycleSolver {
+    let (m, _) = robot(cfg);
+    let law = terminal_law(m, design);
+    let zero = SVector::<f64, 5>::zeros();
+    let tail: TailPolicy<5, 2> = Arc::new(move |x| law(x, &zero));
+    // The same law steering a point L_a behind the axle: the robot backs
+    // up. Where the target lies behind, the optimum is often in that basin.
+    let reverse = terminal_law(
+        Unicycle {
+            params: UnicycleParams {
+                la: -m.params.la,
+                ..m.params
+            },
+        },
+        design,
+    );
+    let reverse: TailPolicy<5, 2> = Arc::new(move |x| reverse(x, &zero));
+    let (step, steps) = (cfg.grid.grid_step, cfg.grid.steps);
+    let fine = DdpSolver::new(steps, step, ddp_settings(cfg))
+        .with_tail(tail.clone())
+        .with_starts(vec![reverse.clone()]);
+    let solver = Continuation::new(fine);
+    match coarse_factor(steps) {
+        Some(k) => {
+            let coarse = problem_on(cfg, design, step * k as f64, steps / k);
+            let cold = DdpSettings {
+                warm_shift: None,
+                ..ddp_settings(cfg)
+            };
+            let coarse_solver = DdpSolver::new(coarse.steps, step * k as f64, cold)
+                .with_tail(tail)
+                .with_starts(vec![reverse]);
+            solver.with_coarse(coarse, coarse_solver, k)
+        }
+        None => solver,
+    }
 }
 
 /// The set point of the direct controller: the state whose output point is at
@@ -57,18 +117,9 @@ fn target(cfg: &Config) -> Target<5> {
 pub fn parts(cfg: &Config) -> Result<Parts<5, 2>, BuildError> {
     let (m, theta0) = robot(cfg);
     let design = design(cfg)?;
-    let k: SMatrix<f64, 2, 4> = design.lqr_gain;
-    let fallback: FallbackLaw<5, 2> = Arc::new(move |x, r| {
-        let u_out: Vector2<f64> = -(k * m.output(&(x - r)));
-        m.linearizing_input(x, &u_out)
-    });
-    let loop_config = loop_config(cfg, fallback, target(cfg), cfg.bounds);
+    let loop_config = loop_config(cfg, terminal_law(m, &design), target(cfg), cfg.bounds);
     let problem = problem(cfg, &design);
-    // Warm starts end with the terminal law (in the solver's coordinates).
-    let terminal_law = loop_config.fallback.clone();
-    let zero = SVector::<f64, 5>::zeros();
-    let solver = DdpSolver::new(problem.steps, cfg.grid.grid_step, ddp_settings(cfg))
-        .with_tail(Arc::new(move |x| terminal_law(x, &zero)));
+    let solver = solver(cfg, &design);
     let planner: UnicycleOptimizer = Optimizer::new(
         m,
         problem,

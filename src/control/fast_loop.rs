@@ -42,6 +42,11 @@ pub struct LoopStats {
     /// Plans discarded because they were requested from a sample taken
     /// before the samples became fresh again.
     pub stale_plans: u64,
+    /// Plans adopted whose solve had not converged (stopped at the deadline,
+    /// or short of the KKT tolerance).
+    pub unconverged_plans: u64,
+    /// The largest KKT residual of an adopted plan (0 when no solver reports one).
+    pub max_kkt_residual: f64,
 }
 
 /// The fast loop: holds the current plan and at most one pending plan.
@@ -123,6 +128,10 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
                 self.stats.stale_plans += 1;
             } else if plan.is_valid(self.loop_config.bounds.as_ref()) {
                 self.stats.adoptions += 1;
+                self.stats.unconverged_plans += u64::from(!plan.report.converged);
+                if let Some(kkt) = plan.report.kkt {
+                    self.stats.max_kkt_residual = self.stats.max_kkt_residual.max(kkt.max());
+                }
                 if tick > plan.start_tick {
                     self.stats.late_adoptions += 1;
                 }

@@ -3,7 +3,7 @@
 use super::law::{self, LoopConfig, Mode};
 use super::{OptimizerError, Plan, Planner, Request, Strategy, Target};
 use crate::model::{Model, rk4_step};
-use crate::ocp::{Cost, Discretization, Problem, SolveReport, Solver, sweep};
+use crate::ocp::{Cost, Discretization, Kkt, Problem, SolveReport, Solver, sweep};
 use nalgebra::SVector;
 
 /// Plans kept for replaying the fast loop in the prediction: the plan in use at
@@ -135,6 +135,7 @@ where
         out.requested_tick = req.tick;
         out.x_pred = x0;
         out.target = target;
+        out.report = report;
         self.newest = (self.newest + 1) % HISTORY;
         self.history[self.newest].copy_from(out);
         Ok(report)
@@ -154,5 +155,19 @@ where
 
     fn input_names(&self) -> [&'static str; NU] {
         self.model.input_names()
+    }
+
+    fn output_point(&self, x: &SVector<f64, NX>) -> nalgebra::Vector4<f64> {
+        self.model.output_point(x)
+    }
+
+    /// In the solver's coordinates, relative to the plan's set point.
+    fn evaluate(&self, plan: &Plan<NX, NU>) -> (f64, Kkt) {
+        let mut sol = plan.solution.clone();
+        for x in sol.x.iter_mut() {
+            *x -= plan.target;
+        }
+        sol.fill_costates(&self.problem);
+        (sol.cost(&self.problem), sol.kkt(&self.problem))
     }
 }

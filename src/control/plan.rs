@@ -2,7 +2,7 @@
 
 use super::Grid;
 use crate::ne::correction;
-use crate::ocp::{Gains, InputBounds, Solution};
+use crate::ocp::{Gains, InputBounds, Solution, SolveReport};
 use nalgebra::SVector;
 
 /// What the optimizer publishes for interval k: the solution from the
@@ -29,6 +29,8 @@ pub struct Plan<const NX: usize, const NU: usize> {
     pub solution: Solution<NX, NU>,
     /// The NE gains along the solution.
     pub gains: Gains<NX, NU>,
+    /// How the solve went: iterations, convergence, KKT residuals.
+    pub report: SolveReport,
     /// The model's slopes at both ends of each step, [f(x*ᵢ, u*ᵢ), f(x*ᵢ₊₁, u*ᵢ)],
     /// for interpolating x*(τ) between grid nodes.
     pub tangents: Vec<[SVector<f64, NX>; 2]>,
@@ -48,6 +50,11 @@ impl<const NX: usize, const NU: usize> Plan<NX, NU> {
             solution: Solution::zeros(steps, grid.grid_step),
             gains: Gains::zeros(steps),
             tangents: vec![[SVector::zeros(); 2]; steps],
+            report: SolveReport {
+                iterations: 0,
+                converged: false,
+                kkt: None,
+            },
         }
     }
 
@@ -74,6 +81,7 @@ impl<const NX: usize, const NU: usize> Plan<NX, NU> {
         self.solution.copy_from(&other.solution);
         self.gains.copy_from(&other.gains);
         self.tangents.copy_from_slice(&other.tangents);
+        self.report = other.report;
     }
 
     /// x*(τ) at `frac` of grid step `i` (see [`correction::nominal_state`]).

@@ -7,7 +7,7 @@
 //! while the fast loop, which runs every tick, stays fully static.
 
 use super::{LoopConfig, LoopState, Plan, Strategy};
-use crate::ocp::{SolveError, SolveReport};
+use crate::ocp::{Kkt, SolveError, SolveReport};
 use nalgebra::SVector;
 use std::sync::Arc;
 
@@ -74,4 +74,11 @@ pub trait Planner<const NX: usize, const NU: usize> {
 
     /// Names of the model's input components (CSV headers).
     fn input_names(&self) -> [&'static str; NU];
+
+    /// The output point (pₓ, ṗₓ, p_y, ṗ_y) of the model's state `x`.
+    fn output_point(&self, x: &SVector<f64, NX>) -> nalgebra::Vector4<f64>;
+
+    /// The OCP cost of `plan`'s solution and its KKT residuals, measured
+    /// afresh (costates recomputed) whatever the solver reported.
+    fn evaluate(&self, plan: &Plan<NX, NU>) -> (f64, Kkt);
 }

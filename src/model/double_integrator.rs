@@ -16,6 +16,9 @@ impl Model<4, 2> for DoubleIntegrator {
     fn input_names(&self) -> [&'static str; 2] {
         ["u1", "u2"]
     }
+    fn output_point(&self, x: &SVector<f64, 4>) -> nalgebra::Vector4<f64> {
+        *x
+    }
     fn f(&self, x: &SVector<f64, 4>, u: &SVector<f64, 2>) -> SVector<f64, 4> {
         SVector::from([x[1], u[0], x[3], u[1]])
     }

@@ -41,6 +41,8 @@ pub trait Model<const NX: usize, const NU: usize> {
     fn state_names(&self) -> [&'static str; NX];
     /// Names of the input components, as they appear in CSV headers.
     fn input_names(&self) -> [&'static str; NU];
+    /// The output point (pₓ, ṗₓ, p_y, ṗ_y) the cost is on, at `x`.
+    fn output_point(&self, x: &SVector<f64, NX>) -> nalgebra::Vector4<f64>;
     /// The vector field f(x, u).
     fn f(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>) -> SVector<f64, NX>;
     /// ∂f/∂x.

@@ -157,6 +157,9 @@ impl Model<5, 2> for Unicycle {
     fn input_names(&self) -> [&'static str; 2] {
         ["F", "tau"]
     }
+    fn output_point(&self, s: &SVector<f64, 5>) -> Vector4<f64> {
+        self.output(s)
+    }
     fn f(&self, s: &SVector<f64, 5>, u: &SVector<f64, 2>) -> SVector<f64, 5> {
         let (sn, c) = s[2].sin_cos();
         SVector::from([

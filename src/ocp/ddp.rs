@@ -12,7 +12,9 @@
 //! stopping at the deadline returns the best iterate so far.
 
 use super::box_qp;
-use super::{Cost, Discretization, Problem, Solution, SolveError, SolveReport, Solver};
+use super::{
+    Cost, Discretization, InputBounds, Kkt, Problem, Solution, SolveError, SolveReport, Solver,
+};
 use nalgebra::{SMatrix, SVector};
 use std::fmt;
 use std::sync::Arc;
@@ -25,9 +27,15 @@ pub struct DdpSettings {
     /// Converged when the expected decrease is below `tolerance · (1 + J)`.
     pub tolerance: f64,
     /// Grid steps to shift the previous solution by when warm starting (the
-    /// steps in one sampling period); `None`: start from u = 0 every time.
+    /// steps in one sampling period); `None`: a cold start every time.
     pub warm_shift: Option<usize>,
+    /// A solve has converged when every KKT residual ([`Kkt`]) is at most this.
+    pub kkt_tolerance: f64,
 }
+
+/// The KKT tolerance of the default settings: on ∂H/∂u, in cost per unit of
+/// input (reached to 1e-7 at N = 500 on the unicycle).
+pub const KKT_TOLERANCE: f64 = 1e-4;
 
 impl Default for DdpSettings {
     fn default() -> Self {
@@ -35,6 +43,7 @@ impl Default for DdpSettings {
             max_iterations: 100,
             tolerance: 1e-12,
             warm_shift: None,
+            kkt_tolerance: KKT_TOLERANCE,
         }
     }
 }
@@ -46,11 +55,14 @@ pub struct DdpSolver<const NX: usize, const NU: usize> {
     k_ff: Vec<SVector<f64, NU>>,
     k_fb: Vec<SMatrix<f64, NU, NX>>,
     candidate: Solution<NX, NU>,
+    best: Solution<NX, NU>,
+    best_k: Vec<SMatrix<f64, NU, NX>>,
     previous: Vec<SVector<f64, NU>>,
     previous_x: Vec<SVector<f64, NX>>,
     previous_k: Vec<SMatrix<f64, NU, NX>>,
     has_previous: bool,
     tail: Option<TailPolicy<NX, NU>>,
+    starts: Vec<TailPolicy<NX, NU>>,
 }
 
 /// A state-feedback law that extends a shifted warm start past the old
@@ -80,11 +92,14 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
             k_ff: vec![SVector::zeros(); steps],
             k_fb: vec![SMatrix::zeros(); steps],
             candidate: Solution::zeros(steps, dt),
+            best: Solution::zeros(steps, dt),
+            best_k: vec![SMatrix::zeros(); steps],
             previous: vec![SVector::zeros(); steps],
             previous_x: vec![SVector::zeros(); steps + 1],
             previous_k: vec![SMatrix::zeros(); steps],
             has_previous: false,
             tail: None,
+            starts: Vec::new(),
         }
     }
 
@@ -92,6 +107,18 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
     pub fn with_tail(mut self, tail: TailPolicy<NX, NU>) -> Self {
         self.tail = Some(tail);
         self
+    }
+
+    /// Cold solves also start from each of `starts` rolled out from x₀
+    /// (besides the tail policy), keeping the cheapest.
+    pub fn with_starts(mut self, starts: Vec<TailPolicy<NX, NU>>) -> Self {
+        self.starts = starts;
+        self
+    }
+
+    /// True when the next solve warm starts from the previous solution.
+    pub fn is_warm(&self) -> bool {
+        self.has_previous && self.settings.warm_shift.is_some()
     }
 
     /// Forgets the previous solution: the next solve starts cold.
@@ -115,6 +142,7 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
     fn backward<D, C>(
         &mut self,
         p: &Problem<D, C, NX, NU>,
+        bounds: Option<&InputBounds<NU>>,
         sol: &Solution<NX, NU>,
         mu: f64,
     ) -> Option<f64>
@@ -137,7 +165,7 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
             let q_uu = l2.uu + curv.uu + b.tr_mul(&vb);
             let q_ux = l2.ux + curv.ux + b.tr_mul(&va);
             let q_uu_reg = q_uu + SMatrix::<f64, NU, NU>::identity() * mu;
-            let (lo, hi) = match &p.bounds {
+            let (lo, hi) = match bounds {
                 Some(bd) => (bd.lo - u, bd.hi - u),
                 None => (
                     SVector::repeat(f64::NEG_INFINITY),
@@ -170,6 +198,7 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
     fn forward<D, C>(
         &mut self,
         p: &Problem<D, C, NX, NU>,
+        bounds: Option<&InputBounds<NU>>,
         sol: &Solution<NX, NU>,
         alpha: f64,
     ) -> f64
@@ -181,7 +210,7 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
         c.x[0] = sol.x[0];
         for i in 0..sol.steps() {
             let mut u = sol.u[i] + self.k_ff[i] * alpha + self.k_fb[i] * (c.x[i] - sol.x[i]);
-            if let Some(bd) = &p.bounds {
+            if let Some(bd) = bounds {
                 u = bd.clamp(&u);
             }
             c.u[i] = u;
@@ -191,47 +220,75 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
     }
 }
 
-impl<D, C, const NX: usize, const NU: usize> Solver<D, C, NX, NU> for DdpSolver<NX, NU>
-where
-    D: Discretization<NX, NU>,
-    C: Cost<NX, NU>,
-{
-    fn solve(
-        &mut self,
+/// Where an initial guess comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Guess {
+    /// The previous solution shifted by `shift` steps, in closed loop with
+    /// its own feedback gains, its last steps from the tail policy.
+    Shifted(usize),
+    /// The stored previous solution's inputs, open loop (no gains).
+    OpenLoop,
+    /// The tail policy (the terminal law) from x₀, or u = 0 without one.
+    Tail,
+    /// Another start policy (`starts[j]`) from x₀.
+    Start(usize),
+}
+
+impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
+    /// Rolls the guess out from `x0` into `out`, inputs clamped to `bounds`.
+    fn initial_guess<D, C>(
+        &self,
         p: &Problem<D, C, NX, NU>,
+        bounds: Option<&InputBounds<NU>>,
         x0: &SVector<f64, NX>,
+        guess: Guess,
         out: &mut Solution<NX, NU>,
-        stop: &dyn Fn() -> bool,
-    ) -> Result<SolveReport, SolveError> {
+    ) where
+        D: Discretization<NX, NU>,
+        C: Cost<NX, NU>,
+    {
         let n = p.steps;
-        assert_eq!(out.steps(), n, "the solution buffer has the problem's N");
-        out.dt = p.dynamics.dt();
-        // Initial guess: the previous solution shifted by one sampling period
-        // and rolled out in closed loop with its own feedback gains, so that it
-        // follows the new x₀ to first order; its last `shift` steps from the
-        // tail policy (or the last input held).
-        let shift = self.settings.warm_shift.filter(|_| self.has_previous);
         out.x[0] = *x0;
         for i in 0..n {
-            let u = match shift {
-                Some(s) if i + s < n => {
+            let tail = |x: &SVector<f64, NX>| match &self.tail {
+                Some(tail) => tail(x),
+                None => SVector::zeros(),
+            };
+            let u = match guess {
+                Guess::Shifted(s) if i + s < n => {
                     self.previous[i + s]
                         + self.previous_k[i + s] * (out.x[i] - self.previous_x[i + s])
                 }
-                Some(_) => match &self.tail {
-                    Some(tail) => tail(&out.x[i]),
-                    None => self.previous[n - 1],
-                },
-                None => SVector::zeros(),
+                Guess::Shifted(_) if self.tail.is_none() => self.previous[n - 1],
+                Guess::OpenLoop => self.previous[i],
+                Guess::Start(j) => self.starts[j](&out.x[i]),
+                Guess::Shifted(_) | Guess::Tail => tail(&out.x[i]),
             };
-            out.u[i] = p.bounds.as_ref().map_or(u, |bd| bd.clamp(&u));
+            out.u[i] = bounds.map_or(u, |bd| bd.clamp(&u));
             out.x[i + 1] = p.dynamics.transition(&out.x[i], &out.u[i]);
         }
+    }
+
+    /// Newton iterations (backward pass, line search) from the trajectory in
+    /// `out` until the expected decrease is below the tolerance, the
+    /// iteration budget is spent or `stop`; returns the iterations taken.
+    fn iterate<D, C>(
+        &mut self,
+        p: &Problem<D, C, NX, NU>,
+        bounds: Option<&InputBounds<NU>>,
+        out: &mut Solution<NX, NU>,
+        budget: usize,
+        stop: &dyn Fn() -> bool,
+    ) -> Result<usize, SolveError>
+    where
+        D: Discretization<NX, NU>,
+        C: Cost<NX, NU>,
+    {
         let mut cost = out.cost(p);
-        let (mut mu, mut iterations, mut converged) = (0.0, 0, false);
-        while iterations < self.settings.max_iterations && !stop() {
+        let (mut mu, mut iterations) = (0.0, 0);
+        while iterations < budget && !stop() {
             iterations += 1;
-            let Some(expected) = self.backward(p, out, mu) else {
+            let Some(expected) = self.backward(p, bounds, out, mu) else {
                 mu = (mu * 10.0).max(1e-6);
                 if mu > 1e8 {
                     return Err(SolveError::NotPositiveDefinite { step: 0 });
@@ -239,11 +296,10 @@ where
                 continue;
             };
             if expected <= self.settings.tolerance * (1.0 + cost.abs()) {
-                converged = true;
                 break;
             }
             let accepted = ALPHAS.iter().find_map(|&alpha| {
-                let c = self.forward(p, out, alpha);
+                let c = self.forward(p, bounds, out, alpha);
                 (c < cost - 1e-4 * alpha * expected).then_some((c, alpha))
             });
             match accepted {
@@ -254,14 +310,16 @@ where
                     cost = c;
                     mu = if mu > 1e-6 { mu / 10.0 } else { 0.0 };
                     // A full Newton step that moved the cost by less than
-                    // √tolerance: convergence is quadratic there, so the next
-                    // expected decrease is below the tolerance — stop without
-                    // another backward pass just to confirm it.
+                    // √tolerance: stop if the KKT residuals are met (a third
+                    // of a backward pass), rather than spend another backward
+                    // pass to see the expected decrease vanish.
                     if alpha == 1.0
                         && decrease <= self.settings.tolerance.sqrt() * (1.0 + cost.abs())
                     {
-                        converged = true;
-                        break;
+                        out.fill_costates(p);
+                        if out.kkt_within(p, bounds).max() <= self.settings.kkt_tolerance {
+                            break;
+                        }
                     }
                 }
                 None => {
@@ -269,23 +327,182 @@ where
                     // limit the iterate is as good as this method gets.
                     mu = (mu * 10.0).max(1e-6);
                     if mu > 1e8 {
-                        converged = true;
                         break;
                     }
                 }
             }
         }
+        Ok(iterations)
+    }
+
+    /// Keeps `out` (and the gains of its last backward pass) as the best
+    /// candidate when it costs less than the best so far.
+    fn keep_if_best<D, C>(
+        &mut self,
+        p: &Problem<D, C, NX, NU>,
+        _bounds: Option<&InputBounds<NU>>,
+        out: &Solution<NX, NU>,
+        best: &mut f64,
+    ) where
+        D: Discretization<NX, NU>,
+        C: Cost<NX, NU>,
+    {
+        let cost = out.cost(p);
+        if cost < *best {
+            *best = cost;
+            self.best.copy_from(out);
+            self.best_k.copy_from_slice(&self.k_fb);
+        }
+    }
+
+    /// A cold solve: from the terminal law rolled out from x₀ (u = 0 without
+    /// a tail policy) and from each other start policy, first without
+    /// bounds, keeping the cheapest; with bounds, then from that unbounded
+    /// optimum twice — in closed loop with its feedback gains, and
+    /// open loop — each clamped to U, keeping the cheaper. Single shooting
+    /// from u = 0 rolls the robot away from the target into poor basins;
+    /// the terminal law is near-optimal for it and costs one roll-out.
+    fn solve_cold<D, C>(
+        &mut self,
+        p: &Problem<D, C, NX, NU>,
+        x0: &SVector<f64, NX>,
+        out: &mut Solution<NX, NU>,
+        stop: &dyn Fn() -> bool,
+    ) -> Result<usize, SolveError>
+    where
+        D: Discretization<NX, NU>,
+        C: Cost<NX, NU>,
+    {
+        let budget = self.settings.max_iterations;
+        let mut iterations = 0;
+        let mut best = f64::INFINITY;
+        let starts = (0..self.starts.len()).map(Guess::Start);
+        let mut failure = None;
+        for guess in std::iter::once(Guess::Tail).chain(starts) {
+            self.initial_guess(p, None, x0, guess, out);
+            // A start that leads nowhere (no strict minimum along it) is
+            // dropped; the solve fails only if every start does.
+            match self.iterate(p, None, out, budget, stop) {
+                Ok(taken) if out.is_finite() => {
+                    iterations += taken;
+                    self.keep_if_best(p, None, out, &mut best);
+                }
+                Ok(_) => failure = Some(SolveError::NotFinite),
+                Err(e) => failure = Some(e),
+            }
+        }
+        if best == f64::INFINITY {
+            return Err(failure.unwrap_or(SolveError::NotFinite));
+        }
+        out.copy_from(&self.best);
+        self.k_fb.copy_from_slice(&self.best_k);
+        let Some(bounds) = p.bounds.as_ref() else {
+            return Ok(iterations);
+        };
+        self.previous.copy_from_slice(&out.u);
+        self.previous_x.copy_from_slice(&out.x);
+        self.previous_k.copy_from_slice(&self.k_fb);
+        let mut best = f64::INFINITY;
+        for guess in [Guess::Shifted(0), Guess::OpenLoop] {
+            self.initial_guess(p, Some(bounds), x0, guess, out);
+            iterations += self.iterate(p, Some(bounds), out, budget, stop)?;
+            self.keep_if_best(p, Some(bounds), out, &mut best);
+        }
+        out.copy_from(&self.best);
+        self.k_fb.copy_from_slice(&self.best_k);
+        Ok(iterations)
+    }
+
+    /// Solves from the open-loop inputs `inputs` rolled out from `x0` (a
+    /// guess from elsewhere: a coarser grid's solution, prolonged).
+    pub fn solve_from<D, C>(
+        &mut self,
+        p: &Problem<D, C, NX, NU>,
+        x0: &SVector<f64, NX>,
+        inputs: &[SVector<f64, NU>],
+        out: &mut Solution<NX, NU>,
+        stop: &dyn Fn() -> bool,
+    ) -> Result<SolveReport, SolveError>
+    where
+        D: Discretization<NX, NU>,
+        C: Cost<NX, NU>,
+    {
+        out.dt = p.dynamics.dt();
+        self.previous.copy_from_slice(inputs);
+        self.initial_guess(p, p.bounds.as_ref(), x0, Guess::OpenLoop, out);
+        let iterations = self.iterate(
+            p,
+            p.bounds.as_ref(),
+            out,
+            self.settings.max_iterations,
+            stop,
+        )?;
+        self.finish(p, out, iterations)
+    }
+
+    /// Costates, KKT residuals, the warm start for the next solve.
+    fn finish<D, C>(
+        &mut self,
+        p: &Problem<D, C, NX, NU>,
+        out: &mut Solution<NX, NU>,
+        iterations: usize,
+    ) -> Result<SolveReport, SolveError>
+    where
+        D: Discretization<NX, NU>,
+        C: Cost<NX, NU>,
+    {
         out.fill_costates(p);
         if !out.is_finite() {
             return Err(SolveError::NotFinite);
         }
+        let kkt: Kkt = out.kkt(p);
         self.previous.copy_from_slice(&out.u);
         self.previous_x.copy_from_slice(&out.x);
         self.previous_k.copy_from_slice(&self.k_fb);
         self.has_previous = true;
         Ok(SolveReport {
             iterations,
-            converged,
+            converged: kkt.max() <= self.settings.kkt_tolerance,
+            kkt: Some(kkt),
         })
+    }
+}
+
+impl<D, C, const NX: usize, const NU: usize> Solver<D, C, NX, NU> for DdpSolver<NX, NU>
+where
+    D: Discretization<NX, NU>,
+    C: Cost<NX, NU>,
+{
+    /// Warm (a previous solution and `warm_shift`): from the previous
+    /// solution shifted by one sampling period and rolled out in closed loop
+    /// with its own feedback gains, so that it follows the new x₀ to first
+    /// order, its last steps from the tail policy. Cold: [`Self::solve_cold`].
+    fn solve(
+        &mut self,
+        p: &Problem<D, C, NX, NU>,
+        x0: &SVector<f64, NX>,
+        out: &mut Solution<NX, NU>,
+        stop: &dyn Fn() -> bool,
+    ) -> Result<SolveReport, SolveError> {
+        assert_eq!(
+            out.steps(),
+            p.steps,
+            "the solution buffer has the problem's N"
+        );
+        out.dt = p.dynamics.dt();
+        let iterations = match self.settings.warm_shift.filter(|_| self.has_previous) {
+            Some(shift) => {
+                self.initial_guess(p, p.bounds.as_ref(), x0, Guess::Shifted(shift), out);
+                self.iterate(
+                    p,
+                    p.bounds.as_ref(),
+                    out,
+                    self.settings.max_iterations,
+                    stop,
+                )?
+            }
+            None => self.solve_cold(p, x0, out, stop)?,
+        };
+        self.finish(p, out, iterations)
     }
 }

@@ -64,6 +64,7 @@ impl<D: LinearDiscretization<NX, NU>, const NX: usize, const NU: usize>
         Ok(SolveReport {
             iterations: 1,
             converged: true,
+            kkt: None,
         })
     }
 }

@@ -9,9 +9,11 @@
 //! zero-order-hold restriction.
 
 mod box_qp;
+pub mod continuation;
 mod cost;
 mod ddp;
 mod discrete;
+mod kkt;
 mod lq;
 mod output_cost;
 mod problem;
@@ -21,9 +23,11 @@ mod solver;
 mod sweep;
 pub mod terminal;
 
+pub use continuation::Continuation;
 pub use cost::{Cost, QuadraticCost, StageCost, TerminalCost};
-pub use ddp::{DdpSettings, DdpSolver, TailPolicy};
+pub use ddp::{DdpSettings, DdpSolver, KKT_TOLERANCE, TailPolicy};
 pub use discrete::{Discretization, LinearDiscretization, ZeroOrderHold};
+pub use kkt::Kkt;
 pub use lq::RiccatiSolver;
 pub use output_cost::OutputCost;
 pub use problem::{InputBounds, Problem};

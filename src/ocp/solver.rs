@@ -1,6 +1,6 @@
 //! The interface every OCP solver implements.
 
-use super::{Problem, Solution};
+use super::{Kkt, Problem, Solution};
 use nalgebra::SVector;
 
 /// What a solve did.
@@ -8,9 +8,13 @@ use nalgebra::SVector;
 pub struct SolveReport {
     /// Iterations taken (1 for a direct solve).
     pub iterations: usize,
-    /// True when the solver met its tolerance; false when it stopped at the
-    /// deadline with its best iterate.
+    /// True when the KKT residuals are below the solver's tolerance; false
+    /// when it stopped at the deadline with its best iterate, or stalled
+    /// short of a KKT point.
     pub converged: bool,
+    /// The KKT residuals of the solution returned; None from a direct
+    /// solver, exact by construction, which does not spend the time on them.
+    pub kkt: Option<Kkt>,
 }
 
 /// Why a solve produced no usable solution.

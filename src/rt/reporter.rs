@@ -145,6 +145,8 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
             rss_kib: rss_kib().unwrap_or(0),
             rss_peak_kib: rss_peak_kib().unwrap_or(0),
             elapsed_s: (now_ns() - started) as f64 / 1e9,
+            unconverged_plans: f.unconverged_plans,
+            max_kkt_residual: f.max_kkt_residual,
             ..self.link_summary(f)
         }
     }

@@ -135,6 +135,11 @@ pub struct Summary {
     pub link_rtt_p50_us: f64,
     /// The robot's round trip, 99th percentile, µs.
     pub link_rtt_p99_us: f64,
+    /// Plans adopted whose solve had not converged (stopped at the deadline
+    /// with the best iterate, or short of the KKT tolerance).
+    pub unconverged_plans: u64,
+    /// The largest KKT residual of an adopted plan (0 for a direct solver).
+    pub max_kkt_residual: f64,
 }
 
 impl Summary {
@@ -182,6 +187,8 @@ impl Summary {
             link_send_errors = self.link_send_errors,
             link_rtt_p50_us = self.link_rtt_p50_us,
             link_rtt_p99_us = self.link_rtt_p99_us,
+            unconverged_plans = self.unconverged_plans,
+            max_kkt_residual = self.max_kkt_residual,
             "summary"
         );
     }

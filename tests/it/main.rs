@@ -15,6 +15,7 @@ mod ocp_oracles;
 mod outputs;
 mod paper_claims;
 mod peer;
+mod peer_nmpc;
 mod plants;
 mod readme;
 mod safety;

@@ -15,6 +15,7 @@ fn tight() -> DdpSettings {
         max_iterations: 200,
         tolerance: 1e-18,
         warm_shift: None,
+        ..Default::default()
     }
 }
 

@@ -1,0 +1,96 @@
+//! The first-order optimality (KKT) conditions of the discrete OCP, measured
+//! on a solution: what "converged" means.
+//!
+//! With the costates λ from the adjoint recursion along (x, u), the
+//! gradient of J with respect to uᵢ is gᵢ = ∂Hᵢ/∂uᵢ = ℓ_u + F_uᵀλᵢ₊₁. With
+//! bounds lo ≤ u ≤ hi and multipliers ν_lo, ν_hi ≥ 0 the conditions are
+//! g − ν_lo + ν_hi = 0, ν_lo·(u − lo) = 0, ν_hi·(hi − u) = 0, plus the
+//! dynamics x_{i+1} = F(xᵢ, uᵢ). The multipliers are taken from g itself
+//! (ν_lo = g⁺ on the lower bound, ν_hi = g⁻ on the upper), so each residual
+//! is a number a reader can check without the solver's internals.
+
+use super::{Cost, Discretization, InputBounds, Problem, Solution};
+
+/// The KKT residuals of a solution (the largest over the grid, ∞-norms).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Kkt {
+    /// Stationarity of the Lagrangian: |gᵢⱼ| for an input strictly inside
+    /// its bounds; for one on a bound, the part of gᵢⱼ of the wrong sign (a
+    /// negative multiplier).
+    pub stationarity: f64,
+    /// The dynamics defect |x_{i+1} − F(xᵢ, uᵢ)| (single shooting keeps it
+    /// at rounding level; a multiple-shooting iterate need not).
+    pub defect: f64,
+    /// Complementarity: g⁺·(u − lo) and g⁻·(hi − u), the multiplier the
+    /// gradient asks for times the distance to the bound it belongs to,
+    /// plus any bound violation.
+    pub complementarity: f64,
+}
+
+impl Kkt {
+    /// The largest of the three.
+    pub fn max(&self) -> f64 {
+        self.stationarity.max(self.defect).max(self.complementarity)
+    }
+}
+
+/// An input within this of a bound is on it.
+const ACTIVE_TOL: f64 = 1e-9;
+
+impl<const NX: usize, const NU: usize> Solution<NX, NU> {
+    /// The KKT residuals of this solution of `problem`; its costates must be
+    /// filled ([`Solution::fill_costates`]).
+    pub fn kkt<D: Discretization<NX, NU>, C: Cost<NX, NU>>(
+        &self,
+        problem: &Problem<D, C, NX, NU>,
+    ) -> Kkt {
+        self.kkt_within(problem, problem.bounds.as_ref())
+    }
+
+    /// The same with `bounds` in place of the problem's own.
+    pub fn kkt_within<D: Discretization<NX, NU>, C: Cost<NX, NU>>(
+        &self,
+        problem: &Problem<D, C, NX, NU>,
+        bounds: Option<&InputBounds<NU>>,
+    ) -> Kkt {
+        let mut r = Kkt::default();
+        for i in 0..self.steps() {
+            let (x, u) = (&self.x[i], &self.u[i]);
+            let next = problem.dynamics.transition(x, u);
+            r.defect = r.defect.max((self.x[i + 1] - next).amax());
+            let (_, b) = problem.dynamics.jacobians(x, u);
+            let (_, l_u) = problem.cost.stage_grad(x, u);
+            let g = l_u + b.transpose() * self.lambda[i + 1];
+            for j in 0..NU {
+                let (gj, uj) = (g[j], u[j]);
+                let (lo, hi) = bounds.map_or((f64::NEG_INFINITY, f64::INFINITY), |bd| {
+                    (bd.lo[j], bd.hi[j])
+                });
+                let tol = ACTIVE_TOL * (1.0 + uj.abs());
+                let stationarity = if uj <= lo + tol {
+                    (-gj).max(0.0)
+                } else if uj >= hi - tol {
+                    gj.max(0.0)
+                } else {
+                    gj.abs()
+                };
+                // Only a bound that exists has a multiplier.
+                let lower = if lo.is_finite() {
+                    gj.max(0.0) * (uj - lo).max(0.0)
+                } else {
+                    0.0
+                };
+                let upper = if hi.is_finite() {
+                    (-gj).max(0.0) * (hi - uj).max(0.0)
+                } else {
+                    0.0
+                };
+                let violation = (lo - uj).max(uj - hi).max(0.0);
+                let complementarity = lower.max(upper).max(violation);
+                r.stationarity = r.stationarity.max(stationarity);
+                r.complementarity = r.complementarity.max(complementarity);
+            }
+        }
+        r
+    }
+}

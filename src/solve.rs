@@ -1,0 +1,107 @@
+//! `rhcd solve`: one cold solve of the config's OCP from its initial state —
+//! the plan the daemon's first interval would get with zero delay — with
+//! what a user needs to judge it: the cost, the iterations, whether the KKT
+//! conditions hold and how far off they are, the time, u*₀ and the plan.
+
+use crate::build::{self, BuildError, Driver, Parts};
+use crate::config::Config;
+use crate::control::{FastLoop, OptimizerError, Plan, Strategy};
+use crate::ocp::Kkt;
+use std::time::Instant;
+
+/// One cold solve and its plan.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ColdSolve {
+    /// J of the solution (in the solver's coordinates, relative to the set point).
+    pub cost: f64,
+    /// Solver iterations (all of a multi-start and continuation together).
+    pub iterations: usize,
+    /// The solver's verdict: the KKT residuals within its tolerance.
+    pub converged: bool,
+    /// The KKT residuals, measured afresh on the plan.
+    pub kkt: Kkt,
+    /// Wall time of the planner's call (solve and NE sweep), µs.
+    pub solve_time_us: f64,
+    /// u*₀.
+    pub u0: Vec<f64>,
+    /// The plan's column names: t, the states, the inputs, then for a model
+    /// that is not the output point itself, the output point x1…x4.
+    pub columns: Vec<&'static str>,
+    /// One row per grid node: t, x*ᵢ, u*ᵢ (NaN at the last node), the output point.
+    pub rows: Vec<Vec<f64>>,
+}
+
+/// Why the solve could not be done.
+#[derive(Debug, thiserror::Error)]
+pub enum SolveFailed {
+    /// The parts could not be built.
+    #[error(transparent)]
+    Build(#[from] BuildError),
+    /// The planner failed.
+    #[error("the solve failed: {0}")]
+    Planner(#[from] OptimizerError),
+}
+
+/// Solves `cfg`'s OCP once, cold, from its initial state (`ideal`: no
+/// prediction).
+pub fn run(cfg: &Config) -> Result<ColdSolve, SolveFailed> {
+    build::with_parts(&cfg.with_strategy(Strategy::Ideal), Once)?
+}
+
+struct Once;
+
+impl Driver for Once {
+    type Output = Result<ColdSolve, SolveFailed>;
+    fn drive<const NX: usize, const NU: usize>(
+        self,
+        cfg: &Config,
+        parts: Parts<NX, NU>,
+    ) -> Self::Output {
+        let Parts {
+            mut planner,
+            loop_config,
+            plant,
+            ..
+        } = parts;
+        let request = FastLoop::new(loop_config).request(0, plant.measure());
+        let mut plan = Plan::new(&cfg.grid);
+        let started = Instant::now();
+        let report = planner.plan(&request, &mut plan, &|| false)?;
+        let solve_time_us = started.elapsed().as_secs_f64() * 1e6;
+        let (cost, kkt) = planner.evaluate(&plan);
+        let states = planner.state_names();
+        // The double integrator's state is the output point itself.
+        let own_output = states[..] != ["x1", "x2", "x3", "x4"][..];
+        let mut columns = vec!["t"];
+        columns.extend(states);
+        columns.extend(planner.input_names());
+        if own_output {
+            columns.extend(["x1", "x2", "x3", "x4"]);
+        }
+        let sol = &plan.solution;
+        let rows = (0..=sol.steps())
+            .map(|i| {
+                let mut row = vec![i as f64 * sol.dt];
+                row.extend(sol.x[i].iter());
+                match sol.u.get(i) {
+                    Some(u) => row.extend(u.iter()),
+                    None => row.extend([f64::NAN; NU]),
+                }
+                if own_output {
+                    row.extend(planner.output_point(&sol.x[i]).iter());
+                }
+                row
+            })
+            .collect();
+        Ok(ColdSolve {
+            cost,
+            iterations: report.iterations,
+            converged: report.converged,
+            kkt,
+            solve_time_us,
+            u0: sol.u[0].iter().copied().collect(),
+            columns,
+            rows,
+        })
+    }
+}

@@ -1,0 +1,198 @@
+//! The nonlinear planner against IPOPT and fatrop on the same OCP: every
+//! case stored in tests/data/peer_nmpc.json (made by `scripts/peer_nmpc.sh`,
+//! CasADi's multiple-shooting NLP written from the OCP's definition, each
+//! solver from five initial guesses) must be reached by rhcd's cold solve
+//! within 0.1 % of the peers' best, at a KKT point.
+
+use crate::common::*;
+use rhcd::build::{design, unicycle};
+use rhcd::config::{Config, raw::Overrides};
+use rhcd::ocp::{KKT_TOLERANCE, Solution};
+
+/// The case's config: unicycle-nonlinear.toml (or -constrained.toml, with
+/// |F| ≤ 4, |τ| ≤ 1) from the case's initial state on a grid of its N.
+fn case_config(case: &serde_json::Value) -> Config {
+    let file = if case["bounded"].as_bool().unwrap() {
+        "config/unicycle-constrained.toml"
+    } else {
+        "config/unicycle-nonlinear.toml"
+    };
+    let p: Vec<f64> = case["initial_output"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    let n = case["steps"].as_u64().unwrap();
+    let text = std::fs::read_to_string(repo_file(file)).unwrap();
+    for needle in [
+        "step = 0.05",
+        "initial_state = [6.0, 2.0, 5.0, -4.0]",
+        "theta0 = -1.1071487177940904",
+    ] {
+        assert!(text.contains(needle), "{file} has no {needle:?}");
+    }
+    let text = text
+        .replace("step = 0.05", &format!("step = {}", 5.0 / n as f64))
+        .replace(
+            "initial_state = [6.0, 2.0, 5.0, -4.0]",
+            &format!("initial_state = {p:?}"),
+        )
+        .replace(
+            "theta0 = -1.1071487177940904",
+            &format!("theta0 = {}", case["theta0"].as_f64().unwrap()),
+        );
+    Config::parse(&text, file, &Overrides::default()).unwrap()
+}
+
+#[test]
+fn cold_solves_reach_the_peers_best_costs_within_a_tenth_of_a_percent() {
+    let data: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(repo_file("tests/data/peer_nmpc.json")).unwrap(),
+    )
+    .unwrap();
+    let cases = data["cases"].as_array().unwrap();
+    assert!(
+        cases.len() >= 8,
+        "the four cases of the issue and four more"
+    );
+    let mut misses = Vec::new();
+    for case in cases {
+        let name = case["name"].as_str().unwrap();
+        let best = case["best_cost"].as_f64().unwrap();
+        let s = rhcd::solve::run(&case_config(case)).unwrap();
+        if s.cost > best * 1.001 || !s.converged || s.kkt.max() > KKT_TOLERANCE {
+            misses.push(format!("{name}: {} against {best} ({:?})", s.cost, s.kkt));
+        }
+        // The first input agrees where the optimum is the peers'.
+        let u0: Vec<f64> = case["best_u0"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        if s.cost <= best * (1.0 + 1e-6) {
+            let du = (s.u0[0] - u0[0]).abs().max((s.u0[1] - u0[1]).abs());
+            assert!(du < 1e-3, "{name}: u0 {:?} against {u0:?}", s.u0);
+        }
+    }
+    assert!(misses.is_empty(), "{}", misses.join("\n"));
+}
+
+#[test]
+fn the_kkt_gradient_is_the_cost_gradient_by_finite_differences() {
+    // ∂J/∂uᵢ from the costates (the stationarity residual of an unbounded
+    // problem at a point that is not optimal) against central differences
+    // of the rolled-out cost.
+    let cfg = load("config/unicycle-nonlinear.toml");
+    let prob = unicycle::problem(&cfg, &design(&cfg).unwrap());
+    let mut sol = Solution::zeros(prob.steps, 0.05);
+    sol.x[0] = prob
+        .cost
+        .model
+        .from_output(&nalgebra::Vector4::new(6.0, 2.0, 5.0, -4.0), -1.1);
+    for (i, u) in sol.u.iter_mut().enumerate() {
+        *u = nalgebra::Vector2::new((i as f64 * 0.3).sin(), 0.2 * (i as f64 * 0.1).cos());
+    }
+    sol.roll_out(&prob);
+    sol.fill_costates(&prob);
+    let analytic = sol.kkt(&prob).stationarity;
+    let h = 1e-6;
+    let mut fd: f64 = 0.0;
+    for i in 0..prob.steps {
+        for j in 0..2 {
+            let mut plus = sol.clone();
+            plus.u[i][j] += h;
+            plus.roll_out(&prob);
+            let mut minus = sol.clone();
+            minus.u[i][j] -= h;
+            minus.roll_out(&prob);
+            fd = fd.max(((plus.cost(&prob) - minus.cost(&prob)) / (2.0 * h)).abs());
+        }
+    }
+    assert!(analytic > 1.0, "a point far from the optimum: {analytic}");
+    assert!(
+        (analytic - fd).abs() <= 1e-6 * fd,
+        "costates {analytic}, differences {fd}"
+    );
+}
+
+#[test]
+fn solve_prints_exactly_its_keys_and_writes_the_whole_plan() {
+    let dir = std::env::temp_dir().join(format!("rhcd-solve-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let plan = dir.join("plan.csv");
+    let out = rhcd(&[
+        "solve",
+        "--config",
+        repo_file("config/unicycle-constrained.toml")
+            .to_str()
+            .unwrap(),
+        "--format",
+        "json",
+        "--out",
+        plan.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{out:?}");
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let mut keys: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
+    keys.sort();
+    assert_eq!(
+        keys,
+        [
+            "converged",
+            "cost",
+            "iterations",
+            "kkt_complementarity",
+            "kkt_defect",
+            "kkt_stationarity",
+            "solve_time_us",
+            "u0"
+        ]
+    );
+    // The peers' best at N = 100 with these bounds is 94.952211.
+    let cost = v["cost"].as_f64().unwrap();
+    assert!(cost <= 94.952211 * 1.001, "{cost}");
+    assert_eq!(v["converged"], true);
+    assert_eq!(v["u0"].as_array().unwrap().len(), 2);
+    let text = std::fs::read_to_string(&plan).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "t,x,y,theta,v,omega,F,tau,x1,x2,x3,x4"
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 101, "N + 1 grid nodes");
+    assert!(rows.iter().all(|r| r.len() == 12));
+    // Its inputs obey the bounds, and the first is u0.
+    for r in &rows[..100] {
+        let (f, tau): (f64, f64) = (r[6].parse().unwrap(), r[7].parse().unwrap());
+        assert!(f.abs() <= 4.0 + 1e-9 && tau.abs() <= 1.0 + 1e-9);
+    }
+    assert_eq!(
+        rows[0][6].parse::<f64>().unwrap(),
+        v["u0"][0].as_f64().unwrap()
+    );
+    // The text form carries the same keys, one a line.
+    let out = rhcd(&[
+        "solve",
+        "--config",
+        repo_file("config/paper.toml").to_str().unwrap(),
+    ]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    let keys: Vec<&str> = text.lines().map(|l| l.split(' ').next().unwrap()).collect();
+    assert_eq!(
+        keys,
+        [
+            "cost",
+            "iterations",
+            "converged",
+            "kkt_stationarity",
+            "kkt_defect",
+            "kkt_complementarity",
+            "solve_time_us",
+            "u0"
+        ]
+    );
+    let _ = std::fs::remove_dir_all(dir);
+}
