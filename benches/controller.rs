@@ -11,7 +11,7 @@ use rhcd::build::{design, paper, unicycle};
 use rhcd::config::{Config, raw::Overrides};
 use rhcd::control::{FastLoop, Plan, Planner};
 use rhcd::ne::{Gains, correction, sweep};
-use rhcd::ocp::{DdpSettings, DdpSolver, Discretization, RiccatiSolver, Solution, Solver};
+use rhcd::ocp::{Discretization, RiccatiSolver, Solution, Solver};
 use std::hint::black_box;
 use std::path::Path;
 
@@ -134,8 +134,8 @@ fn handoff(c: &mut Criterion) {
 }
 
 fn nonlinear(c: &mut Criterion) {
-    // The direct unicycle OCP at N = 500 (Δ = 0.01 s): cold from u = 0, and
-    // warm as in the daemon (previous plan shifted by one period, new x₀
+    // The direct unicycle OCP at N = 500 (Δ = 0.01 s): cold, and warm as in
+    // the daemon (previous plan shifted by one period, new x₀
     // from the closed loop one period on).
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("config/unicycle-nonlinear.toml");
     let text = std::fs::read_to_string(path)
@@ -148,34 +148,23 @@ fn nonlinear(c: &mut Criterion) {
         &nalgebra::Vector4::new(6.0, 2.0, 5.0, -4.0),
         -1.1071487177940904,
     );
+    let d = design(&cfg).unwrap();
     let mut sol = Solution::zeros(prob.steps, prob.dynamics.dt());
-    let cold = DdpSettings {
-        max_iterations: 200,
-        tolerance: 1e-10,
-        warm_shift: None,
-        ..Default::default()
-    };
-    let mut solver = DdpSolver::new(prob.steps, prob.dynamics.dt(), cold);
+    // The daemon's solver, built fresh for each cold solve (outside the
+    // timing): multi-start on the coarse grid, refined on the fine one.
     c.bench_function("ddp_unicycle_cold/N=500", |b| {
-        b.iter(|| {
-            solver.reset();
-            solver
-                .solve(&prob, black_box(&x0), &mut sol, &|| false)
-                .unwrap()
-        })
+        b.iter_batched(
+            || unicycle::solver(&cfg, &d),
+            |mut solver| {
+                solver
+                    .solve(&prob, black_box(&x0), &mut sol, &|| false)
+                    .unwrap()
+            },
+            BatchSize::LargeInput,
+        )
     });
     // As the daemon does: the shifted plan, extended by the terminal law.
-    let warm = DdpSettings {
-        warm_shift: Some(50),
-        ..cold
-    };
-    let k = design(&cfg).unwrap().lqr_gain;
-    let tail = move |x: &nalgebra::SVector<f64, 5>| {
-        let u: nalgebra::Vector2<f64> = -(k * m.output(x));
-        m.linearizing_input(x, &u)
-    };
-    let mut solver =
-        DdpSolver::new(prob.steps, prob.dynamics.dt(), warm).with_tail(std::sync::Arc::new(tail));
+    let mut solver = unicycle::solver(&cfg, &d);
     solver.solve(&prob, &x0, &mut sol, &|| false).unwrap();
     let first = sol.clone();
     // The solver as the daemon leaves it after one plan: previous inputs,

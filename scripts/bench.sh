@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # All benchmarks in one run: the criterion benches (ours and the Clarabel peer
 # on the same problem, same machine, same process), then 30 s of the daemon
-# beside cyclictest, then the link against the in-process plant (30 s each);
-# prints markdown tables. Read ratios and medians: the
+# beside cyclictest, then the link against the in-process plant (30 s each),
+# then the nonlinear planner against IPOPT and fatrop (scripts/peer_nmpc.sh,
+# same machine, same run); prints markdown tables. Read ratios and medians: the
 # absolute figures belong to this machine and this moment.
 #
 #   scripts/bench.sh [LATENCY_SECONDS]
@@ -16,5 +17,6 @@ cargo bench --bench controller -- --warm-up-time 2 --measurement-time 5 > "$out/
   || { cat "$out/criterion.txt"; exit 1; }
 scripts/latency.sh "$seconds" --keep "$out" > "$out/latency.txt"
 scripts/link_bench.sh "$seconds" > "$out/link.txt"
+scripts/peer_nmpc.sh "$out/peer_nmpc.json"
 
 python3 scripts/rhcd_tables.py bench "$out"

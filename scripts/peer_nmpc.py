@@ -102,9 +102,9 @@ def from_output(p, th):
 
 def build(n, bounded, solver):
     """The NLP in multiple-shooting form, variables interleaved stage by stage
-    (x0, u0, x1, u1, ..., xN) and each stage's constraints in order (its input
-    bounds, then its dynamics), which is what fatrop's structure detection
-    reads; expanded to SX for both solvers."""
+    (x0, u0, x1, u1, ..., xN) and each stage's constraints in order (its
+    dynamics, then its input bounds), which is what fatrop's structure
+    detection reads; expanded to SX for both solvers."""
     dt = HORIZON / n
     opti = ca.Opti()
     xs, us = [], []
@@ -116,10 +116,10 @@ def build(n, bounded, solver):
     cost = 0
     opti.subject_to(xs[0] == x0)
     for i in range(n):
+        opti.subject_to(xs[i + 1] == rk4(xs[i], us[i], dt))
         if bounded:
             opti.subject_to(opti.bounded(BOUNDS[0][0], us[i][0], BOUNDS[1][0]))
             opti.subject_to(opti.bounded(BOUNDS[0][1], us[i][1], BOUNDS[1][1]))
-        opti.subject_to(xs[i + 1] == rk4(xs[i], us[i], dt))
         y = output(xs[i])
         cost += dt * (ca.mtimes([y.T, Q, y]) + ca.mtimes([us[i].T, R, us[i]]))
     y = output(xs[n])

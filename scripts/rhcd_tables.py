@@ -11,6 +11,9 @@ and the cyclictest command line that matches the daemon's fast loop.
     rhcd_tables.py link INPROC_JSON_LOG LINK_JSON_LOG
         config/external.toml in process and over the link (scripts/link_bench.sh):
         tick execution, round trip, misses, trips, cost, side by side.
+    rhcd_tables.py nmpc PEER_JSON
+        rhcd's cold `solve` on every case of PEER_JSON (scripts/peer_nmpc.sh)
+        against the peers' costs and cold times, and their warm times.
     rhcd_tables.py bench OUT_DIR
         the criterion medians (target/criterion), the latency run and the link
         table kept in OUT_DIR, as tables with the targets.
@@ -131,6 +134,62 @@ def link(argv):
         print("| " + " | ".join(r) + " |")
 
 
+def case_config(case, tmp):
+    """The case's config (as tests/it/peer_nmpc.rs builds it), written to tmp."""
+    name = "unicycle-constrained" if case["bounded"] else "unicycle-nonlinear"
+    text = open(os.path.join(ROOT, "config", f"{name}.toml")).read()
+    text = (text.replace("step = 0.05", f"step = {5.0 / case['steps']}")
+            .replace("initial_state = [6.0, 2.0, 5.0, -4.0]",
+                     f"initial_state = {case['initial_output']}")
+            .replace("theta0 = -1.1071487177940904", f"theta0 = {case['theta0']}"))
+    path = os.path.join(tmp, f"{case['name']}.toml")
+    open(path, "w").write(text)
+    return path
+
+
+def median(values):
+    values = sorted(values)
+    return values[len(values) // 2] if values else float("nan")
+
+
+def nmpc_rows(peer_json, repeats=5):
+    """Per case: rhcd's cold `solve` (median of `repeats`) against the peers'
+    cold solves (median over their initial guesses), and the costs."""
+    import subprocess
+    import tempfile
+    data = json.load(open(peer_json))
+    rhcd = os.path.join(ROOT, "target", "release", "rhcd")
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for case in data["cases"]:
+            config = case_config(case, tmp)
+            runs = [json.loads(subprocess.run([rhcd, "solve", "--config", config, "--format", "json"],
+                                              check=True, capture_output=True).stdout)
+                    for _ in range(repeats)]
+            ours_ms = median(r["solve_time_us"] for r in runs) / 1e3
+            peer_ms = {s: median(r["solve_ms"] for r in case["solvers"][s] if "solve_ms" in r)
+                       for s in ("fatrop", "ipopt")}
+            cost, best = runs[0]["cost"], case["best_cost"]
+            rows.append((case["name"], f"{cost:.6f}", f"{best:.6f}", f"{cost / best:.6f}",
+                         str(runs[0]["iterations"]), f"{ours_ms:.1f}", f"{peer_ms['fatrop']:.1f}",
+                         f"{peer_ms['ipopt']:.1f}", f"{ours_ms / peer_ms['fatrop']:.3f}"))
+    return data, rows
+
+
+def nmpc(argv):
+    data, rows = nmpc_rows(argv[0])
+    print("| case | rhcd cost | peers' best | ratio | rhcd iterations | rhcd cold ms | "
+          "fatrop cold ms | IPOPT cold ms | rhcd/fatrop |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        print("| " + " | ".join(r) + " |")
+    warm = {c["name"]: c["solvers"] for c in data["cases"]}["paper-N500"]
+    print()
+    print(f"Warm, paper-N500 (one period on, perturbed): fatrop {warm.get('fatrop_warm_ms', float('nan')):.1f} ms, "
+          f"IPOPT {warm.get('ipopt_warm_ms', float('nan')):.1f} ms; rhcd: the criterion bench "
+          "ddp_unicycle_warm/N=500 in the table above.")
+
+
 def median_ns(bench):
     path = os.path.join(ROOT, "target", "criterion", bench.replace("/", "_"), "new",
                         "estimates.json")
@@ -179,7 +238,8 @@ def bench(argv):
     warm = median_ns("ddp_unicycle_warm/N=500")
     row("DDP unicycle solve, N=500, warm (shifted plan in closed loop + terminal-law tail)",
         warm, None, "≤ 2 ms", warm <= 2e6)
-    row("DDP unicycle solve, N=500, cold (u = 0)", median_ns("ddp_unicycle_cold/N=500"))
+    row("DDP unicycle solve, N=500, cold (multi-start on the coarse grid, refined)",
+        median_ns("ddp_unicycle_cold/N=500"))
     row("NE sweep on the unicycle, N=500", median_ns("ne_sweep_unicycle/N=500"))
 
     print("| measure | ours | peer | ours/peer | target | met |")
@@ -189,6 +249,9 @@ def bench(argv):
     print()
     print(open(os.path.join(out, "latency.txt")).read())
     print(open(os.path.join(out, "link.txt")).read())
+    nmpc_path = os.path.join(out, "peer_nmpc.json")
+    if os.path.exists(nmpc_path):
+        nmpc([nmpc_path])
 
 
 def main(argv):
@@ -197,6 +260,8 @@ def main(argv):
         print(" ".join(cyclictest_args(rest[0], rest[1])))
     elif command == "latency":
         latency(rest)
+    elif command == "nmpc":
+        nmpc(rest)
     elif command == "link":
         link(rest)
     elif command == "bench":

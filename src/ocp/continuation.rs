@@ -22,6 +22,7 @@ pub fn coarse_factor(steps: usize) -> Option<usize> {
 }
 
 /// The coarse problem, its solver and buffers.
+#[derive(Clone)]
 struct Coarse<D, C, const NX: usize, const NU: usize> {
     problem: Problem<D, C, NX, NU>,
     solver: DdpSolver<NX, NU>,
@@ -31,6 +32,7 @@ struct Coarse<D, C, const NX: usize, const NU: usize> {
 }
 
 /// A [`DdpSolver`] whose cold solves start on a coarser grid.
+#[derive(Clone)]
 pub struct Continuation<D, C, const NX: usize, const NU: usize> {
     fine: DdpSolver<NX, NU>,
     coarse: Option<Coarse<D, C, NX, NU>>,

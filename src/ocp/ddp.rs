@@ -476,7 +476,8 @@ where
     /// Warm (a previous solution and `warm_shift`): from the previous
     /// solution shifted by one sampling period and rolled out in closed loop
     /// with its own feedback gains, so that it follows the new x₀ to first
-    /// order, its last steps from the tail policy. Cold: [`Self::solve_cold`].
+    /// order, its last steps from the tail policy. Cold: several starts, the
+    /// cheapest kept (see `solve_cold`).
     fn solve(
         &mut self,
         p: &Problem<D, C, NX, NU>,

@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Runs the peer solvers (IPOPT and fatrop through CasADi, pinned in
+# scripts/peer_nmpc.requirements.txt) on the stored cases, in a venv made on
+# first use; writes their costs, u*_0 and times as JSON.
+#
+#   scripts/peer_nmpc.sh OUT.json      (tests/data/peer_nmpc.json was made so)
+#   RHCD_PEER_VENV  the venv (default target/peer-venv)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out=${1:?usage: scripts/peer_nmpc.sh OUT.json}
+venv="${RHCD_PEER_VENV:-target/peer-venv}"
+if [ ! -x "$venv/bin/python" ]; then
+    python3 -m venv "$venv"
+fi
+"$venv/bin/pip" install --quiet -r scripts/peer_nmpc.requirements.txt
+# CasADi's solvers print to stdout; the JSON is the result.
+"$venv/bin/python" scripts/peer_nmpc.py "$out" --times > /dev/null
