@@ -35,6 +35,10 @@ pub const SUMMARY_INTERVAL: (f64, f64) = (0.1, 86_400.0);
 pub const MAX_FAULT_MS: f64 = 3.6e6;
 /// Largest disturbance: `disturbance.amplitude`, `accel`, `std`, m/s².
 pub const MAX_DISTURBANCE: f64 = 1e6;
+/// Range of the unicycle's mass (kg), inertia (kg m²) and L_a (m): a mass of
+/// 1e300 validated and then needed inputs so large that the closed-loop cost
+/// overflowed to inf.
+pub const UNICYCLE_PARAMETER: (f64, f64) = (1e-6, 1e6);
 /// Longest `safety.*` time, s.
 pub const MAX_SAFETY_TIME: f64 = 10.0;
 /// Largest configuration file, bytes.

@@ -139,7 +139,7 @@ fn plant_errors() {
             "kind = \"double_integrator\"",
             &unicycle.replace("mass = 4.0", "mass = -4.0"),
         ),
-        &["plant.mass = -4", "positive"],
+        &["plant.mass = -4", "between 0.000001 and 1000000 kg"],
     );
     refused(
         edited(

@@ -81,6 +81,12 @@ pub(super) fn non_negative(key: &str, v: f64, unit: &str) -> Result<f64, ConfigE
     }
 }
 
+/// A unicycle parameter within [`limits::UNICYCLE_PARAMETER`].
+fn physical(key: &str, v: f64, unit: &str) -> Result<f64, ConfigError> {
+    let (lo, hi) = limits::UNICYCLE_PARAMETER;
+    super::within(key, v, lo, hi, unit)
+}
+
 /// `[plant]`; an external plant is its `[plant.robot]` with `external` set.
 pub(super) fn plant(p: &RawPlant) -> Result<PlantSpec, ConfigError> {
     match p {
@@ -121,9 +127,9 @@ fn simulated(table: &str, p: &RawPlant) -> Result<PlantSpec, ConfigError> {
             *substeps,
             PlantKind::Unicycle {
                 params: UnicycleParams {
-                    mass: positive(&key("mass"), *mass)?,
-                    inertia: positive(&key("inertia"), *inertia)?,
-                    la: positive(&key("la"), *la)?,
+                    mass: physical(&key("mass"), *mass, " kg")?,
+                    inertia: physical(&key("inertia"), *inertia, " kg m^2")?,
+                    la: physical(&key("la"), *la, " m")?,
                 },
                 theta0: finite(&key("theta0"), *theta0)?,
             },
