@@ -6,6 +6,8 @@ use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 
 #[path = "support/lq_qp.rs"]
 mod lq_qp;
+#[path = "support/nmpc_cases.rs"]
+mod nmpc_cases;
 use nalgebra::SVector;
 use rhcd::build::{design, paper, unicycle};
 use rhcd::config::{Config, raw::Overrides};
@@ -190,5 +192,64 @@ fn nonlinear(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, ocp, fast_path, handoff, nonlinear);
+fn nmpc_cases(c: &mut Criterion) {
+    // Every peer case (scripts/peer_nmpc.py times the same two steps): the
+    // cold solve, and the warm MPC step after it — one sampling period on,
+    // from the plan's state there perturbed by δ = (0.1, −0.1, 0.05, 0.1, −0.1).
+    for case in nmpc_cases::cases() {
+        let cfg = &case.config;
+        let d = design(cfg).unwrap();
+        let prob = unicycle::problem(cfg, &d);
+        let x0 = prob
+            .cost
+            .model
+            .from_output(&cfg.plant.initial_state, theta0(cfg));
+        let mut sol = Solution::zeros(prob.steps, prob.dynamics.dt());
+        c.bench_function(&format!("nmpc_cold/{}", case.name), |b| {
+            b.iter_batched(
+                || unicycle::solver(cfg, &d),
+                |mut solver| {
+                    solver
+                        .solve(&prob, black_box(&x0), &mut sol, &|| false)
+                        .unwrap()
+                },
+                BatchSize::LargeInput,
+            )
+        });
+        let mut solver = unicycle::solver(cfg, &d);
+        solver.solve(&prob, &x0, &mut sol, &|| false).unwrap();
+        // What is timed reaches the peers' optimum (as tests/it/peer_nmpc.rs checks).
+        assert!(sol.cost(&prob) <= case.best_cost * 1.001, "{}", case.name);
+        if sol.cost(&prob) <= case.best_cost * (1.0 + 1e-6) {
+            let du = (sol.u[0][0] - case.best_u0[0])
+                .abs()
+                .max((sol.u[0][1] - case.best_u0[1]).abs());
+            assert!(du < 1e-3, "{}: u0", case.name);
+        }
+        let shift = cfg.grid.steps_per_interval();
+        let x1 = sol.x[shift] + SVector::<f64, 5>::from([0.1, -0.1, 0.05, 0.1, -0.1]);
+        let (after, first) = (solver.clone(), sol.clone());
+        c.bench_function(&format!("nmpc_warm/{}", case.name), |b| {
+            b.iter_batched(
+                || (after.clone(), first.clone()),
+                |(mut solver, mut out)| {
+                    solver
+                        .solve(&prob, black_box(&x1), &mut out, &|| false)
+                        .unwrap()
+                },
+                BatchSize::LargeInput,
+            )
+        });
+    }
+}
+
+/// θ(0) of a unicycle plant config.
+fn theta0(cfg: &Config) -> f64 {
+    match cfg.plant.kind {
+        rhcd::config::PlantKind::Unicycle { theta0, .. } => theta0,
+        rhcd::config::PlantKind::DoubleIntegrator => unreachable!("a unicycle case"),
+    }
+}
+
+criterion_group!(benches, ocp, fast_path, handoff, nonlinear, nmpc_cases);
 criterion_main!(benches);

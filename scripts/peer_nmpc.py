@@ -195,7 +195,8 @@ def main():
                 # there perturbed, the optimum shifted (its tail held).
                 shift = round(0.5 / (HORIZON / n))
                 xs, us = best[4], best[5]
-                s1 = (xs[:, shift] + np.array([0.02, -0.02, 0.01, 0.02, -0.02])).tolist()
+                # The same step as rhcd's bench (benches/controller.rs, nmpc_warm).
+                s1 = (xs[:, shift] + np.array([0.1, -0.1, 0.05, 0.1, -0.1])).tolist()
                 gx = np.hstack([xs[:, shift:], np.tile(xs[:, -1:], (1, shift))])
                 gu = np.hstack([us[:, shift:], np.tile(us[:, -1:], (1, shift))])
                 r = solve(opti, x, u, x0, s1, gx, gu)

@@ -12,8 +12,9 @@ and the cyclictest command line that matches the daemon's fast loop.
         config/external.toml in process and over the link (scripts/link_bench.sh):
         tick execution, round trip, misses, trips, cost, side by side.
     rhcd_tables.py nmpc PEER_JSON
-        rhcd's cold `solve` on every case of PEER_JSON (scripts/peer_nmpc.sh)
-        against the peers' costs and cold times, and their warm times.
+        every case of PEER_JSON (scripts/peer_nmpc.sh): rhcd's cost (`rhcd solve`)
+        against the peers' best, and the cold and warm times side by side (rhcd's
+        from `cargo bench --bench controller -- nmpc_`, run first).
     rhcd_tables.py bench OUT_DIR
         the criterion medians (target/criterion), the latency run and the link
         table kept in OUT_DIR, as tables with the targets.
@@ -134,60 +135,54 @@ def link(argv):
         print("| " + " | ".join(r) + " |")
 
 
-def case_config(case, tmp):
-    """The case's config (as tests/it/peer_nmpc.rs builds it), written to tmp."""
-    name = "unicycle-constrained" if case["bounded"] else "unicycle-nonlinear"
-    text = open(os.path.join(ROOT, "config", f"{name}.toml")).read()
-    text = (text.replace("step = 0.05", f"step = {5.0 / case['steps']}")
-            .replace("initial_state = [6.0, 2.0, 5.0, -4.0]",
-                     f"initial_state = {case['initial_output']}")
-            .replace("theta0 = -1.1071487177940904", f"theta0 = {case['theta0']}"))
-    path = os.path.join(tmp, f"{case['name']}.toml")
-    open(path, "w").write(text)
-    return path
-
-
 def median(values):
     values = sorted(values)
     return values[len(values) // 2] if values else float("nan")
 
 
-def nmpc_rows(peer_json, repeats=5):
-    """Per case: rhcd's cold `solve` (median of `repeats`) against the peers'
-    cold solves (median over their initial guesses), and the costs."""
+def nmpc_rows(peer_json):
+    """Per case: rhcd's cold and warm solves (criterion medians, benches
+    nmpc_cold/<case> and nmpc_warm/<case>) against the peers' (cold: the
+    median over their initial guesses; warm: the same step), and the costs
+    (rhcd's from `rhcd solve`)."""
     import subprocess
     import tempfile
     data = json.load(open(peer_json))
     rhcd = os.path.join(ROOT, "target", "release", "rhcd")
     rows = []
-    with tempfile.TemporaryDirectory() as tmp:
-        for case in data["cases"]:
-            config = case_config(case, tmp)
-            runs = [json.loads(subprocess.run([rhcd, "solve", "--config", config, "--format", "json"],
-                                              check=True, capture_output=True).stdout)
-                    for _ in range(repeats)]
-            ours_ms = median(r["solve_time_us"] for r in runs) / 1e3
-            peer_ms = {s: median(r["solve_ms"] for r in case["solvers"][s] if "solve_ms" in r)
-                       for s in ("fatrop", "ipopt")}
-            cost, best = runs[0]["cost"], case["best_cost"]
-            rows.append((case["name"], f"{cost:.6f}", f"{best:.6f}", f"{cost / best:.6f}",
-                         str(runs[0]["iterations"]), f"{ours_ms:.1f}", f"{peer_ms['fatrop']:.1f}",
-                         f"{peer_ms['ipopt']:.1f}", f"{ours_ms / peer_ms['fatrop']:.3f}"))
-    return data, rows
+    for case in data["cases"]:
+        name = case["name"]
+        config_name = "unicycle-constrained" if case["bounded"] else "unicycle-nonlinear"
+        text = open(os.path.join(ROOT, "config", f"{config_name}.toml")).read()
+        text = (text.replace("step = 0.05", f"step = {5.0 / case['steps']}")
+                .replace("initial_state = [6.0, 2.0, 5.0, -4.0]",
+                         f"initial_state = {case['initial_output']}")
+                .replace("theta0 = -1.1071487177940904", f"theta0 = {case['theta0']}"))
+        with tempfile.NamedTemporaryFile("w", suffix=".toml") as f:
+            f.write(text)
+            f.flush()
+            solved = json.loads(subprocess.run([rhcd, "solve", "--config", f.name, "--format", "json"],
+                                               check=True, capture_output=True).stdout)
+        cold, warm = median_ns(f"nmpc_cold/{name}") / 1e6, median_ns(f"nmpc_warm/{name}") / 1e6
+        peers = case["solvers"]
+        fatrop_cold = median(r["solve_ms"] for r in peers["fatrop"] if "solve_ms" in r)
+        ipopt_cold = median(r["solve_ms"] for r in peers["ipopt"] if "solve_ms" in r)
+        fatrop_warm = peers.get("fatrop_warm_ms", float("nan"))
+        cost, best = solved["cost"], case["best_cost"]
+        rows.append((name, f"{cost:.6f}", f"{best:.6f}", f"{cost / best:.6f}", str(solved["iterations"]),
+                     f"{cold:.2f}", f"{fatrop_cold:.1f}", f"{ipopt_cold:.1f}", f"{cold / fatrop_cold:.3f}",
+                     f"{warm:.2f}", f"{fatrop_warm:.1f}", f"{peers.get('ipopt_warm_ms', float('nan')):.1f}",
+                     f"{warm / fatrop_warm:.3f}"))
+    return rows
 
 
 def nmpc(argv):
-    data, rows = nmpc_rows(argv[0])
-    print("| case | rhcd cost | peers' best | ratio | rhcd iterations | rhcd cold ms | "
-          "fatrop cold ms | IPOPT cold ms | rhcd/fatrop |")
-    print("|---|---|---|---|---|---|---|---|---|")
-    for r in rows:
+    print("| case | rhcd cost | peers' best | ratio | rhcd iterations | rhcd cold ms | fatrop cold ms | "
+          "IPOPT cold ms | cold rhcd/fatrop | rhcd warm ms | fatrop warm ms | IPOPT warm ms | "
+          "warm rhcd/fatrop |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for r in nmpc_rows(argv[0]):
         print("| " + " | ".join(r) + " |")
-    warm = {c["name"]: c["solvers"] for c in data["cases"]}["paper-N500"]
-    print()
-    print(f"Warm, paper-N500 (one period on, perturbed): fatrop {warm.get('fatrop_warm_ms', float('nan')):.1f} ms, "
-          f"IPOPT {warm.get('ipopt_warm_ms', float('nan')):.1f} ms; rhcd: the criterion bench "
-          "ddp_unicycle_warm/N=500 in the table above.")
 
 
 def median_ns(bench):

@@ -6,74 +6,36 @@
 
 use crate::common::*;
 use rhcd::build::{design, unicycle};
-use rhcd::config::{Config, raw::Overrides};
 use rhcd::ocp::{KKT_TOLERANCE, Solution};
 
-/// The case's config: unicycle-nonlinear.toml (or -constrained.toml, with
-/// |F| ≤ 4, |τ| ≤ 1) from the case's initial state on a grid of its N.
-fn case_config(case: &serde_json::Value) -> Config {
-    let file = if case["bounded"].as_bool().unwrap() {
-        "config/unicycle-constrained.toml"
-    } else {
-        "config/unicycle-nonlinear.toml"
-    };
-    let p: Vec<f64> = case["initial_output"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_f64().unwrap())
-        .collect();
-    let n = case["steps"].as_u64().unwrap();
-    let text = std::fs::read_to_string(repo_file(file)).unwrap();
-    for needle in [
-        "step = 0.05",
-        "initial_state = [6.0, 2.0, 5.0, -4.0]",
-        "theta0 = -1.1071487177940904",
-    ] {
-        assert!(text.contains(needle), "{file} has no {needle:?}");
-    }
-    let text = text
-        .replace("step = 0.05", &format!("step = {}", 5.0 / n as f64))
-        .replace(
-            "initial_state = [6.0, 2.0, 5.0, -4.0]",
-            &format!("initial_state = {p:?}"),
-        )
-        .replace(
-            "theta0 = -1.1071487177940904",
-            &format!("theta0 = {}", case["theta0"].as_f64().unwrap()),
-        );
-    Config::parse(&text, file, &Overrides::default()).unwrap()
-}
+#[path = "../../benches/support/nmpc_cases.rs"]
+mod nmpc_cases;
 
 #[test]
 fn cold_solves_reach_the_peers_best_costs_within_a_tenth_of_a_percent() {
-    let data: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(repo_file("tests/data/peer_nmpc.json")).unwrap(),
-    )
-    .unwrap();
-    let cases = data["cases"].as_array().unwrap();
+    let cases = nmpc_cases::cases();
     assert!(
         cases.len() >= 8,
         "the four cases of the issue and four more"
     );
     let mut misses = Vec::new();
-    for case in cases {
-        let name = case["name"].as_str().unwrap();
-        let best = case["best_cost"].as_f64().unwrap();
-        let s = rhcd::solve::run(&case_config(case)).unwrap();
+    for case in &cases {
+        let (name, best) = (&case.name, case.best_cost);
+        let s = rhcd::solve::run(&case.config).unwrap();
         if s.cost > best * 1.001 || !s.converged || s.kkt.max() > KKT_TOLERANCE {
             misses.push(format!("{name}: {} against {best} ({:?})", s.cost, s.kkt));
         }
         // The first input agrees where the optimum is the peers'.
-        let u0: Vec<f64> = case["best_u0"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|v| v.as_f64().unwrap())
-            .collect();
         if s.cost <= best * (1.0 + 1e-6) {
-            let du = (s.u0[0] - u0[0]).abs().max((s.u0[1] - u0[1]).abs());
-            assert!(du < 1e-3, "{name}: u0 {:?} against {u0:?}", s.u0);
+            let du = (s.u0[0] - case.best_u0[0])
+                .abs()
+                .max((s.u0[1] - case.best_u0[1]).abs());
+            assert!(
+                du < 1e-3,
+                "{name}: u0 {:?} against {:?}",
+                s.u0,
+                case.best_u0
+            );
         }
     }
     assert!(misses.is_empty(), "{}", misses.join("\n"));
