@@ -100,6 +100,7 @@ pub fn table() -> Vec<(&'static str, String)> {
         ("faults.failure_rate", NO_FAULT.to_string()),
         ("faults.nan_rate", NO_FAULT.to_string()),
         ("faults.sensor_dropout_rate", NO_FAULT.to_string()),
+        ("faults.fast_stall_ms", NO_FAULT.to_string()),
         ("faults.start", NO_FAULT.to_string()),
         (
             "faults.stop",

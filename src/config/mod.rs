@@ -208,6 +208,9 @@ pub struct FaultSpec {
     pub nan_rate: f64,
     /// Probability that a plant sample is not delivered.
     pub sensor_dropout_rate: f64,
+    /// Once, at the first tick at or after `start`, the fast thread stalls
+    /// this long, seconds (0: never): what a liveness check must notice.
+    pub fast_stall: f64,
     /// Faults start at this time, seconds.
     pub start: f64,
     /// Faults stop at this time, seconds.

@@ -49,6 +49,23 @@ pub struct FastThread<const NX: usize, const NU: usize> {
     pub dropped_reports: Arc<AtomicU64>,
     /// The tick last run, for the supervisor's liveness check.
     pub heartbeat: Arc<AtomicU64>,
+    /// What the supervisor's watchdog reads: new samples, plans, the stop.
+    pub progress: Arc<Progress>,
+    /// An injected stall (`faults.fast_stall_ms`): at this tick, for this
+    /// many ns, once.
+    pub stall: Option<(u64, u64)>,
+}
+
+/// The fast loop's progress, beyond its tick, in atomics it only stores:
+/// what tells a live controller from a hung one.
+#[derive(Debug, Default)]
+pub struct Progress {
+    /// Ticks that found a new sample.
+    pub new_samples: AtomicU64,
+    /// Plans adopted.
+    pub adoptions: AtomicU64,
+    /// The loop is stopped (safe state, or waiting for a fresh plan after it).
+    pub stopped: AtomicBool,
 }
 
 impl<const NX: usize, const NU: usize> FastThread<NX, NU> {
@@ -67,7 +84,15 @@ impl<const NX: usize, const NU: usize> FastThread<NX, NU> {
         let mut last_interval = None;
         let mut last_sample = None;
         let mut n = 0u64;
+        let mut new_samples = 0u64;
         while !stop.load(Ordering::Relaxed) {
+            if let Some((at, ns)) = self.stall
+                && n >= at
+            {
+                // The injected fault: this thread stops ticking for a while.
+                self.stall = None;
+                super::clock::sleep_ns(ns);
+            }
             let deadline = self.timing.fast_deadline(n);
             sleep_until(deadline, self.spin_ns);
             let wake = now_ns();
@@ -84,6 +109,7 @@ impl<const NX: usize, const NU: usize> FastThread<NX, NU> {
             let trips = self.fast.stats().safety_trips;
             let new_sample = last_sample != Some(sample.seq);
             last_sample = Some(sample.seq);
+            new_samples += u64::from(new_sample);
             let (u, retired) = self.fast.tick_sampled(n, &sample.x, new_sample);
             let u = self.actuator.apply(&u, self.fast.stopped(), &sample);
             if let Some(plan) = retired {
@@ -131,6 +157,11 @@ impl<const NX: usize, const NU: usize> FastThread<NX, NU> {
                 self.dropped_reports.fetch_add(1, Ordering::Relaxed);
             }
             self.heartbeat.store(n, Ordering::Relaxed);
+            let p = &self.progress;
+            p.new_samples.store(new_samples, Ordering::Relaxed);
+            p.adoptions
+                .store(self.fast.stats().adoptions, Ordering::Relaxed);
+            p.stopped.store(self.fast.stopped(), Ordering::Relaxed);
             if let Some(hook) = self.hook {
                 hook(n);
             }

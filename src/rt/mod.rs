@@ -16,6 +16,7 @@ mod fast_thread;
 mod faults;
 mod handoff;
 mod link_thread;
+mod notify;
 mod optimizer_thread;
 mod os;
 pub(crate) mod placement;
@@ -219,6 +220,7 @@ fn run_parts<const NX: usize, const NU: usize>(
     let fatal = Arc::new(AtomicBool::new(false));
     let dropped_reports = Arc::new(AtomicU64::new(0));
     let fast_beat = Arc::new(AtomicU64::new(0));
+    let progress = Arc::new(fast_thread::Progress::default());
     let plant_beat = Arc::new(AtomicU64::new(0));
     // Off the fast thread both: the supervisor writes it, the reporter reads it.
     let thread_trip = Arc::new(parking_lot::Mutex::new(None));
@@ -332,6 +334,13 @@ fn run_parts<const NX: usize, const NU: usize>(
         fatal: fatal.clone(),
         dropped_reports,
         heartbeat: fast_beat.clone(),
+        progress: progress.clone(),
+        stall: (faults.fast_stall > 0.0).then(|| {
+            (
+                (faults.start / grid.tick_period).ceil() as u64,
+                (faults.fast_stall * 1e9) as u64,
+            )
+        }),
     };
     let (n, s) = (notices_tx, halt.clone());
     let fast = spawn("rhcd-fast", move || {
@@ -339,11 +348,13 @@ fn run_parts<const NX: usize, const NU: usize>(
         worker.run(&s)
     })?;
 
-    let watch = supervisor::Watch {
+    let mut notifier = notify::Notifier::from_env(clock::now_ns());
+    let mut watch = supervisor::Watch {
         stop: &stop,
         fatal: &fatal,
         end_ns,
         heartbeats: [&fast_beat, &plant_beat],
+        on_look: &mut |now| notifier.look(now, &fast_beat, &progress),
     };
     let ending = watch.wait(|| {
         !(fast.is_finished()
@@ -354,6 +365,7 @@ fn run_parts<const NX: usize, const NU: usize>(
     if let supervisor::Ending::Fatal(cause) = ending {
         *thread_trip.lock() = Some(cause);
     }
+    notifier.stopping();
     halt.store(true, Ordering::Relaxed);
     // Every thread is joined, whatever happened to the others, so that the
     // reporter still writes the final summary and flushes the record. The

@@ -221,7 +221,9 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
             self.drain(&mut s, &mut last_warn);
             if now_ns() >= next_summary {
                 next_summary += every;
-                self.summary(&s, started).emit("periodic");
+                let summary = self.summary(&s, started);
+                summary.emit("periodic");
+                super::notify::status(&summary.status_line());
             }
             if self.summary_now.swap(false, Ordering::AcqRel) {
                 self.summary(&s, started).emit("requested");

@@ -143,6 +143,21 @@ pub struct Summary {
 }
 
 impl Summary {
+    /// The key counters on one line, for systemd's `STATUS=`.
+    pub fn status_line(&self) -> String {
+        format!(
+            "cycles={} deadline_misses={}/{} safety_trips={} last_trip_cause={} link_losses={} loop_latency_p99_us={:.1} rss_kib={}",
+            self.cycles,
+            self.deadline_misses,
+            self.intervals_due,
+            self.safety_trips,
+            self.last_trip.map_or("none", TripCause::name),
+            self.link_losses,
+            self.loop_latency_p99_us,
+            self.rss_kib
+        )
+    }
+
     /// Emits the summary as one `tracing` event (target `rhcd::summary`).
     pub fn emit(&self, kind: &'static str) {
         tracing::info!(

@@ -41,13 +41,15 @@ pub struct Watch<'a> {
     pub end_ns: Option<u64>,
     /// Counters the timed threads (fast loop, plant) advance every tick.
     pub heartbeats: [&'a AtomicU64; 2],
+    /// Called at every look with the time (systemd's notifications).
+    pub on_look: &'a mut dyn FnMut(u64),
 }
 
 impl Watch<'_> {
     /// Waits until the run must end; `alive` tells whether every thread is
     /// still running. The threads run until the supervisor halts them, so
     /// one that has ended before that died (it panicked).
-    pub fn wait(&self, alive: impl Fn() -> bool) -> Ending {
+    pub fn wait(&mut self, alive: impl Fn() -> bool) -> Ending {
         let mut last_seen = self.heartbeats.map(|h| h.load(Ordering::Relaxed));
         let mut moved_at = [clock::now_ns(); 2];
         let mut looked = clock::now_ns();
@@ -55,6 +57,7 @@ impl Watch<'_> {
             let now = clock::now_ns();
             let late = now.saturating_sub(looked) > LATE_LOOK_NS;
             looked = now;
+            (self.on_look)(now);
             for (i, h) in self.heartbeats.iter().enumerate() {
                 let beat = h.load(Ordering::Relaxed);
                 if beat != last_seen[i] || late {

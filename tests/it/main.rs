@@ -11,6 +11,7 @@ mod lifecycle;
 mod link;
 mod ne_gains;
 mod nonlinear;
+mod notify;
 mod ocp_oracles;
 mod outputs;
 mod paper_claims;

@@ -151,6 +151,7 @@ pub(super) fn faults(f: &RawFaults) -> Result<FaultSpec, ConfigError> {
         failure_rate: rate("faults.failure_rate", f.failure_rate)?,
         nan_rate: rate("faults.nan_rate", f.nan_rate)?,
         sensor_dropout_rate: rate("faults.sensor_dropout_rate", f.sensor_dropout_rate)?,
+        fast_stall: seconds("faults.fast_stall_ms", f.fast_stall_ms)?,
         start,
         stop: f.stop,
         seed: f.seed,
