@@ -9,7 +9,9 @@
 //! per sampling period usually suffice. Box constraints are handled as in
 //! box-DDP: each step's input QP is solved over the box, and the feedback rows
 //! of clamped inputs are zero. Each iteration leaves a feasible trajectory, so
-//! stopping at the deadline returns the best iterate so far.
+//! stopping at the deadline returns the best iterate so far. A cold solve is
+//! a multi-start (`solve_cold`), and every solve ends with the KKT residuals
+//! of its result, which decide whether it converged.
 
 use super::box_qp;
 use super::{
@@ -340,7 +342,6 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
     fn keep_if_best<D, C>(
         &mut self,
         p: &Problem<D, C, NX, NU>,
-        _bounds: Option<&InputBounds<NU>>,
         out: &Solution<NX, NU>,
         best: &mut f64,
     ) where
@@ -385,7 +386,7 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
             match self.iterate(p, None, out, budget, stop) {
                 Ok(taken) if out.is_finite() => {
                     iterations += taken;
-                    self.keep_if_best(p, None, out, &mut best);
+                    self.keep_if_best(p, out, &mut best);
                 }
                 Ok(_) => failure = Some(SolveError::NotFinite),
                 Err(e) => failure = Some(e),
@@ -406,7 +407,7 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
         for guess in [Guess::Shifted(0), Guess::OpenLoop] {
             self.initial_guess(p, Some(bounds), x0, guess, out);
             iterations += self.iterate(p, Some(bounds), out, budget, stop)?;
-            self.keep_if_best(p, Some(bounds), out, &mut best);
+            self.keep_if_best(p, out, &mut best);
         }
         out.copy_from(&self.best);
         self.k_fb.copy_from_slice(&self.best_k);
