@@ -12,7 +12,9 @@
 //! [`build`] and run by one of two drivers that mirror each other: [`sim`]
 //! deterministically in virtual time, [`rt`] on four threads in wall-clock
 //! time. Both score a run the same way ([`score`]) and record the same
-//! columns ([`trace`]).
+//! columns ([`trace`]). [`solve`] runs one cold solve (`rhcd solve`). With an
+//! external plant the daemon talks to a robot over the [`link`]; [`robot`] is
+//! a simulated robot on its other end (`rhcd plant`).
 //!
 //! # Glossary
 //!
@@ -37,6 +39,11 @@
 //! - **loop configuration**: the fast loop's fixed parameters
 //!   ([`control::LoopConfig`], always named `loop_config`).
 //! - **planner**: the optimizer as the drivers see it ([`control::Planner`]).
+//! - **cold solve**: a solve with no previous plan to warm start from (the
+//!   first plan, `rhcd solve`): a multi-start, on a coarser grid when one
+//!   divides the horizon ([`ocp::Continuation`]).
+//! - **converged**: the KKT residuals of the result within tolerance ([`ocp::Kkt`]).
+//! - **link**: the daemon's connection to an external robot ([`link::protocol`]).
 #![deny(missing_docs)]
 
 pub mod build;
