@@ -259,6 +259,19 @@ fn constrained_unicycle_daemon_keeps_inputs_in_u_and_reports_b_h_squared() {
         s.deadline_misses * 100 <= s.intervals_due.max(1) * 10,
         "{s:?}"
     );
+    // DDP reports its KKT residuals with every plan; an adopted plan counts
+    // as unconverged exactly when its residual is above the tolerance, so
+    // the two summary fields agree. (Here a warm solve now and then stops
+    // where its expected decrease vanishes, a little short of 1e-4.)
+    assert!(
+        s.max_kkt_residual.is_finite() && s.max_kkt_residual > 0.0,
+        "{s:?}"
+    );
+    assert_eq!(
+        s.unconverged_plans > 0,
+        s.max_kkt_residual > rhcd::ocp::KKT_TOLERANCE,
+        "{s:?}"
+    );
 }
 
 /// Panics on the fast thread at tick 1000 (a thread that dies).
