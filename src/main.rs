@@ -280,15 +280,7 @@ fn robot(
     duration: Option<f64>,
     record: Option<PathBuf>,
 ) -> anyhow::Result<()> {
-    if let Some(d) = duration
-        && !(d > 0.0 && d <= rhcd::config::limits::MAX_RUN_DURATION)
-    {
-        anyhow::bail!(ConfigError::Invalid {
-            key: "--duration".into(),
-            value: rhcd::config::echo(d.to_string()),
-            reason: "must be a positive number of seconds".into(),
-        });
-    }
+    let duration = rhcd::config::limits::run_duration(duration)?;
     let stop = stop_on_signals()?;
     let opts = RobotOptions {
         daemon: daemon.unwrap_or(cfg.link.listen),

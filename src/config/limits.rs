@@ -46,6 +46,19 @@ pub const MAX_CONFIG_BYTES: u64 = 1 << 20;
 /// Longest value echoed in an error message, characters.
 pub const MAX_ECHO_CHARS: usize = 80;
 
+/// `--duration` of a wall-clock run (`run`, `plant`): a positive number of
+/// seconds, at most [`MAX_RUN_DURATION`].
+pub fn run_duration(d: Option<f64>) -> Result<Option<f64>, super::ConfigError> {
+    match d {
+        Some(d) if !(d > 0.0 && d <= MAX_RUN_DURATION) => Err(super::ConfigError::Invalid {
+            key: "--duration".into(),
+            value: super::echo(d.to_string()),
+            reason: format!("must be a positive number of seconds, at most {MAX_RUN_DURATION:e}"),
+        }),
+        d => Ok(d),
+    }
+}
+
 /// The memory the plan buffers of a horizon of `steps` grid steps take, bytes.
 pub fn plan_memory(steps: usize) -> usize {
     steps

@@ -88,19 +88,7 @@ pub fn run(cfg: &Config, opts: &RunOptions, stop: Arc<AtomicBool>) -> Result<Sum
         }
         .into());
     }
-    if let Some(d) = opts.duration
-        && !(d > 0.0 && d <= limits::MAX_RUN_DURATION)
-    {
-        return Err(ConfigError::Invalid {
-            key: "--duration".into(),
-            value: crate::config::echo(d.to_string()),
-            reason: format!(
-                "must be a positive number of seconds, at most {:e}",
-                limits::MAX_RUN_DURATION
-            ),
-        }
-        .into());
-    }
+    limits::run_duration(opts.duration)?;
     tracing::info!(strategy = %cfg.control.strategy, "rhcd starting");
     if cfg.plant.external {
         tracing::info!(listen = %cfg.link.listen, "external plant: waiting for the robot's first state");

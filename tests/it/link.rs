@@ -65,6 +65,26 @@ fn robot(config: &Path, seconds: &str, record: &Path) -> Child {
     spawn(&["plant", "--config", c, "--duration", seconds, "--record", r])
 }
 
+/// config/external.toml on a free port in `dir`; its daemon for
+/// `daemon_seconds` (recording `daemon.csv`), and once it listens, a robot
+/// for `robot_seconds` recording `<robot_record>.csv`.
+fn daemon_then_robot(
+    dir: &Path,
+    daemon_seconds: &str,
+    robot_seconds: &str,
+    robot_record: &str,
+) -> (PathBuf, Child, Child) {
+    let config = external_config(dir, free_port(), "", "");
+    let d = daemon(&config, daemon_seconds, &dir.join("daemon.csv"));
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    let r = robot(
+        &config,
+        robot_seconds,
+        &dir.join(format!("{robot_record}.csv")),
+    );
+    (config, d, r)
+}
+
 /// Waits for `child` (at most `seconds`) and returns its stderr.
 fn finish(mut child: Child, seconds: f64) -> String {
     assert!(
@@ -153,11 +173,7 @@ fn over_the_link_the_robot_is_controlled_as_well_as_in_process() {
     let out = finish(daemon(&inproc, "8", &dir.join("inproc.csv")), 20.0);
     let local = final_summary(&out);
 
-    let port = free_port();
-    let config = external_config(&dir, port, "", "");
-    let d = daemon(&config, "8", &dir.join("daemon.csv"));
-    std::thread::sleep(std::time::Duration::from_millis(300));
-    let r = robot(&config, "10", &dir.join("robot.csv"));
+    let (_, d, r) = daemon_then_robot(&dir, "8", "10", "robot");
     let out = finish(d, 20.0);
     finish(r, 20.0);
     let link = final_summary(&out);
@@ -187,11 +203,7 @@ fn over_the_link_the_robot_is_controlled_as_well_as_in_process() {
 fn a_killed_robot_trips_the_safe_state_and_a_new_one_is_adopted() {
     let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
     let dir = scratch("kill-robot");
-    let port = free_port();
-    let config = external_config(&dir, port, "", "");
-    let d = daemon(&config, "12", &dir.join("daemon.csv"));
-    std::thread::sleep(std::time::Duration::from_millis(300));
-    let first = robot(&config, "30", &dir.join("first.csv"));
+    let (config, d, first) = daemon_then_robot(&dir, "12", "30", "first");
     std::thread::sleep(std::time::Duration::from_secs(3));
     signal(&first, libc::SIGKILL);
     finish(first, 5.0);
@@ -252,11 +264,7 @@ fn a_killed_robot_trips_the_safe_state_and_a_new_one_is_adopted() {
 fn a_killed_daemon_leaves_the_robot_with_zero_inputs_within_its_timeout() {
     let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
     let dir = scratch("kill-daemon");
-    let port = free_port();
-    let config = external_config(&dir, port, "", "");
-    let d = daemon(&config, "30", &dir.join("daemon.csv"));
-    std::thread::sleep(std::time::Duration::from_millis(300));
-    let r = robot(&config, "5", &dir.join("robot.csv"));
+    let (_, d, r) = daemon_then_robot(&dir, "30", "5", "robot");
     std::thread::sleep(std::time::Duration::from_secs(3));
     signal(&d, libc::SIGKILL);
     finish(d, 5.0);
