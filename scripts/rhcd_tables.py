@@ -98,7 +98,7 @@ def latency(argv):
         print("| daemon | value |")
         print("|---|---|")
         for k in ("cycles", "intervals_due", "deadline_misses", "max_consecutive_misses",
-                  "fallbacks", "solver_failures", "missed_periods", "non_finite_inputs",
+                  "fallbacks", "solver_failures", "missed_periods", "non_finite_inputs", "safety_trips",
                   "loop_exec_p99_us", "solve_time_p99_us"):
             print(f"| {k} | {final[k]} |")
         if len(rss) == 2:

@@ -1,14 +1,24 @@
 #!/usr/bin/env bash
 # Soak the daemon on config/soak.toml for MINUTES, with cyclictest at the same
 # period, priority and core (read from the config) in the same run, optionally beside
-# `stress-ng --cpu 2`; then print one table comparing their wake-up latency.
+# `stress-ng --cpu 2`, optionally with a command on the control socket every second
+# and a reload (SIGHUP) every minute; then print one table comparing their wake-up
+# latency, and the daemon's counters.
 #
-#   scripts/soak.sh MINUTES [--stress]
+#   scripts/soak.sh MINUTES [--stress] [--commands]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-minutes=${1:?usage: scripts/soak.sh MINUTES [--stress]}
-stress=${2:-}
+minutes=${1:?usage: scripts/soak.sh MINUTES [--stress] [--commands]}
+shift
+stress="" commands=""
+for a in "$@"; do
+  case $a in
+    --stress) stress=--stress ;;
+    --commands) commands=--commands ;;
+    *) echo "unknown option $a" >&2; exit 2 ;;
+  esac
+done
 seconds=$(python3 -c "print(int(float('$minutes') * 60))")
 
 need() { command -v "$1" >/dev/null 2>&1 || { apt-get update -qq && apt-get install -y -qq "$2" >/dev/null; }; }
@@ -23,17 +33,34 @@ if [ "$stress" = "--stress" ]; then
   stress-ng --cpu 2 --timeout "${seconds}s" --quiet &
 fi
 config=config/soak.toml
+if [ -n "$commands" ]; then
+  # A copy with a control socket, which the reloads edit.
+  cp "$config" "$out/soak.toml"
+  printf '\n[service]\ncontrol_socket = "%s"\n' "$out/ctl.sock" >> "$out/soak.toml"
+  config=$out/soak.toml
+fi
 # shellcheck disable=SC2046 # the arguments are words
 cyclictest $(python3 scripts/rhcd_tables.py cyclictest-args "$config" "$seconds") > "$out/cyclictest.txt" 2>&1 &
 ct=$!
 ./target/release/rhcd run --config "$config" --duration "$seconds" --log-format json \
   2> "$out/rhcd.log" &
 daemon=$!
+if [ -n "$commands" ]; then
+  python3 scripts/soak_commands.py "$out/ctl.sock" "$config" "$daemon" "$((seconds - 2))" \
+    "$out/commands.json" &
+fi
 rss() { awk '/VmRSS/ {print $2}' "/proc/$daemon/status" 2>/dev/null || echo 0; }
 sleep 10; rss_start=$(rss)
 sleep $((seconds > 12 ? seconds - 12 : 1)); rss_end=$(rss)
 wait $daemon
 wait $ct || true
 
-echo "soak: $config${stress:+ beside stress-ng --cpu 2}"
+echo "soak: config/soak.toml${stress:+ beside stress-ng --cpu 2}${commands:+, a command every second, a reload every minute}"
 python3 scripts/rhcd_tables.py latency "$out/cyclictest.txt" "$out/rhcd.log" --daemon-table "$rss_start" "$rss_end"
+if [ -n "$commands" ]; then
+  wait
+  echo
+  echo "commands: $(cat "$out/commands.json")"
+  echo "reloads applied: $(grep -c 'config reloaded' "$out/rhcd.log" || true)," \
+    "refused: $(grep -c 'reload refused\|reload failed' "$out/rhcd.log" || true)"
+fi

@@ -59,6 +59,7 @@ pub mod rng;
 pub mod robot;
 pub mod rt;
 pub mod score;
+pub mod service;
 pub mod sim;
 pub mod solve;
 pub mod trace;

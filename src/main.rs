@@ -8,7 +8,7 @@ use rhcd::config::{Config, ConfigError, raw::Overrides};
 use rhcd::control::Strategy;
 use rhcd::report::{cost_table, figure_paths, simulation_summary, write_figures};
 use rhcd::robot::{self, RobotOptions};
-use rhcd::rt::{self, RtError};
+use rhcd::rt::{self, LogFilter, RtError};
 use rhcd::sim::{self, SimOptions};
 use rhcd::trace::CsvSink;
 use std::io::{BufWriter, IsTerminal, Write};
@@ -99,6 +99,15 @@ enum Command {
         #[arg(long, value_enum, default_value_t = LogFormat::Pretty)]
         log_format: LogFormat,
     },
+    /// Send one command to a running daemon's control socket and print its
+    /// reply (exit 0: done, 1: refused, 69: no daemon answers).
+    Ctl {
+        /// The daemon's `service.control_socket`.
+        #[arg(long)]
+        socket: PathBuf,
+        #[command(subcommand)]
+        command: CtlCommand,
+    },
     /// Simulate all four strategies, write the paper's Figures 2-5 and print
     /// their closed-loop costs.
     Figures {
@@ -112,6 +121,70 @@ enum Command {
         #[arg(long, allow_negative_numbers = true)]
         duration: Option<f64>,
     },
+}
+
+/// The commands of `rhcd ctl` (docs/protocol.md, "Control socket").
+#[derive(Subcommand)]
+enum CtlCommand {
+    /// Regulate to the point (X, Y) from the next interval boundary on.
+    Setpoint {
+        /// pₓ, m.
+        #[arg(allow_negative_numbers = true)]
+        x: f64,
+        /// p_y, m.
+        #[arg(allow_negative_numbers = true)]
+        y: f64,
+    },
+    /// Visit these points in turn, DWELL seconds each, cycling.
+    Waypoints {
+        /// Seconds at each point.
+        #[arg(long)]
+        dwell: f64,
+        /// Points as X,Y.
+        #[arg(required = true, allow_negative_numbers = true)]
+        points: Vec<String>,
+    },
+    /// Print the current summary (the log's fields) as JSON.
+    Stats,
+    /// Hold the position the robot has at the next interval boundary.
+    Pause,
+    /// Back to the reference held before the pause.
+    Resume,
+    /// Re-read the config file, as SIGHUP does.
+    Reload,
+    /// Stop the daemon cleanly, as SIGTERM does.
+    Stop,
+}
+
+impl CtlCommand {
+    fn into_command(self) -> anyhow::Result<rhcd::service::Command> {
+        use rhcd::service::Command as C;
+        Ok(match self {
+            CtlCommand::Setpoint { x, y } => C::Setpoint { point: [x, y] },
+            CtlCommand::Waypoints { dwell, points } => {
+                let parse = |p: &String| -> anyhow::Result<[f64; 2]> {
+                    let (x, y) = p
+                        .split_once(',')
+                        .with_context(|| format!("point {p:?}: expected X,Y"))?;
+                    let num = |v: &str| {
+                        v.trim()
+                            .parse::<f64>()
+                            .with_context(|| format!("point {p:?}: {v:?} is not a number"))
+                    };
+                    Ok([num(x)?, num(y)?])
+                };
+                C::Waypoints {
+                    waypoints: points.iter().map(parse).collect::<anyhow::Result<_>>()?,
+                    dwell,
+                }
+            }
+            CtlCommand::Stats => C::Stats,
+            CtlCommand::Pause => C::Pause,
+            CtlCommand::Resume => C::Resume,
+            CtlCommand::Reload => C::Reload,
+            CtlCommand::Stop => C::Stop,
+        })
+    }
 }
 
 /// How `solve` prints its result.
@@ -135,8 +208,9 @@ enum LogFormat {
 /// Logs go to stderr through a lossy background writer, so that a slow or
 /// stalled reader of stderr never blocks the reporter (nor, through it, the
 /// fast loop's records or the shutdown); colour only on a terminal. The
-/// guard flushes what is queued when dropped (waiting at most about 1 s).
-fn init_logging(format: LogFormat) -> tracing_appender::non_blocking::WorkerGuard {
+/// guard flushes what is queued when dropped (waiting at most about 1 s);
+/// the filter (`RUST_LOG`, else `info`) can be replaced while running.
+fn init_logging(format: LogFormat) -> (tracing_appender::non_blocking::WorkerGuard, LogFilter) {
     // 4096 queued lines is minutes of summaries; the default queue (128,000
     // lines) would take about 4 MB up front.
     let (writer, guard) = tracing_appender::non_blocking::NonBlockingBuilder::default()
@@ -149,11 +223,33 @@ fn init_logging(format: LogFormat) -> tracing_appender::non_blocking::WorkerGuar
         .with_writer(writer)
         .with_ansi(format == LogFormat::Pretty && std::io::stderr().is_terminal())
         .with_env_filter(filter);
-    match format {
-        LogFormat::Pretty => builder.init(),
-        LogFormat::Json => builder.json().flatten_event(true).init(),
+    fn setter<L, S>(handle: tracing_subscriber::reload::Handle<L, S>) -> LogFilter
+    where
+        L: From<tracing_subscriber::EnvFilter> + Send + Sync + 'static,
+        S: Send + Sync + 'static,
+    {
+        Arc::new(move |level: &str| {
+            let filter = tracing_subscriber::EnvFilter::builder()
+                .parse(level)
+                .map_err(|e| e.to_string())?;
+            handle.reload(filter).map_err(|e| e.to_string())
+        })
     }
-    guard
+    let set = match format {
+        LogFormat::Pretty => {
+            let builder = builder.with_filter_reloading();
+            let set = setter(builder.reload_handle());
+            builder.init();
+            set
+        }
+        LogFormat::Json => {
+            let builder = builder.json().flatten_event(true).with_filter_reloading();
+            let set = setter(builder.reload_handle());
+            builder.init();
+            set
+        }
+    };
+    (guard, set)
 }
 
 /// Prints to stdout; a reader that went away (`rhcd figures | head -1`) is
@@ -177,8 +273,8 @@ fn main() -> ExitCode {
         Command::Run { log_format, .. } | Command::Plant { log_format, .. } => *log_format,
         _ => LogFormat::Pretty,
     };
-    let guard = init_logging(format);
-    let result = run(cli);
+    let (guard, log_filter) = init_logging(format);
+    let result = run(cli, log_filter);
     // The queued log lines (the final summary) go out before the error line.
     drop(guard);
     // Writes to stderr are best effort: with its reader gone there is no one
@@ -187,6 +283,13 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) if e.is::<ReaderGone>() => ExitCode::SUCCESS,
+        Err(e) if e.downcast_ref::<CtlError>().is_some() => {
+            let _ = writeln!(stderr, "rhcd: {e}");
+            match e.downcast_ref::<CtlError>() {
+                Some(CtlError::Unanswered(_)) => ExitCode::from(EXIT_UNAVAILABLE),
+                _ => ExitCode::FAILURE,
+            }
+        }
         Err(e) => {
             if let Some(c) = config_error(&e) {
                 let _ = writeln!(stderr, "rhcd: config error: {c}");
@@ -206,7 +309,7 @@ fn config_error(e: &anyhow::Error) -> Option<&ConfigError> {
         .or_else(|| e.downcast_ref::<RtError>()?.config())
 }
 
-fn run(cli: Cli) -> anyhow::Result<()> {
+fn run(cli: Cli, log_filter: LogFilter) -> anyhow::Result<()> {
     match cli.command {
         Command::Simulate {
             config,
@@ -223,9 +326,21 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             record,
             ..
         } => {
-            let cfg = Config::load(&config, &Overrides::default())?;
-            daemon(&cfg, duration, record)
+            let (cfg, raw) = Config::load_with_raw(&config, &Overrides::default())?;
+            // RUST_LOG, when set, is what the operator asked for at start-up.
+            if std::env::var_os("RUST_LOG").is_none() {
+                log_filter(&cfg.log_level).map_err(anyhow::Error::msg)?;
+            }
+            let opts = rt::RunOptions {
+                duration,
+                record,
+                file: Some((config, raw)),
+                log_filter: Some(log_filter),
+                ..Default::default()
+            };
+            daemon(&cfg, opts)
         }
+        Command::Ctl { socket, command } => ctl(&socket, command),
         Command::Solve {
             config,
             out,
@@ -259,13 +374,17 @@ fn run(cli: Cli) -> anyhow::Result<()> {
     }
 }
 
-/// The flag the stopping signals set: the first SIGINT, SIGTERM, SIGHUP
-/// (until reload exists), SIGQUIT, SIGUSR2 or SIGALRM stops cleanly, a second
+/// The flag the stopping signals set: the first SIGINT, SIGTERM, SIGQUIT,
+/// SIGUSR2, SIGALRM (or SIGHUP, unless it reloads) stops cleanly, a second
 /// one exits at once; none kills the process mid-row.
-fn stop_on_signals() -> anyhow::Result<Arc<AtomicBool>> {
+fn stop_on_signals(hup_stops: bool) -> anyhow::Result<Arc<AtomicBool>> {
     use signal_hook::consts::{SIGALRM, SIGHUP, SIGINT, SIGQUIT, SIGTERM, SIGUSR2};
     let stop = Arc::new(AtomicBool::new(false));
-    for sig in [SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGUSR2, SIGALRM] {
+    let hup = hup_stops.then_some(SIGHUP);
+    for sig in [SIGINT, SIGTERM, SIGQUIT, SIGUSR2, SIGALRM]
+        .into_iter()
+        .chain(hup)
+    {
         // Registered first, so it sees the flag already set by an earlier signal.
         signal_hook::flag::register_conditional_shutdown(sig, 130, Arc::clone(&stop))?;
         signal_hook::flag::register(sig, Arc::clone(&stop))?;
@@ -281,7 +400,7 @@ fn robot(
     record: Option<PathBuf>,
 ) -> anyhow::Result<()> {
     let duration = rhcd::config::limits::run_duration(duration)?;
-    let stop = stop_on_signals()?;
+    let stop = stop_on_signals(true)?;
     let opts = RobotOptions {
         daemon: daemon.unwrap_or(cfg.link.listen),
         duration,
@@ -292,21 +411,41 @@ fn robot(
     Ok(())
 }
 
-/// Runs the daemon until a signal or the duration.
-fn daemon(cfg: &Config, duration: Option<f64>, record: Option<PathBuf>) -> anyhow::Result<()> {
-    use signal_hook::consts::SIGUSR1;
-    let stop = stop_on_signals()?;
-    // SIGUSR1: log a summary now.
-    let summary_now = Arc::new(AtomicBool::new(false));
-    signal_hook::flag::register(SIGUSR1, Arc::clone(&summary_now))?;
-    let opts = rt::RunOptions {
-        duration,
-        record,
-        hook: None,
-        summary_now,
-    };
+/// Runs the daemon until a signal, a `stop` command or the duration.
+fn daemon(cfg: &Config, opts: rt::RunOptions) -> anyhow::Result<()> {
+    use signal_hook::consts::{SIGHUP, SIGUSR1};
+    let stop = stop_on_signals(false)?;
+    // SIGUSR1: log a summary now; SIGHUP: reload the config file.
+    signal_hook::flag::register(SIGUSR1, Arc::clone(&opts.summary_now))?;
+    signal_hook::flag::register(SIGHUP, Arc::clone(&opts.reload_now))?;
     rt::run(cfg, &opts, stop)?;
     Ok(())
+}
+
+/// EX_UNAVAILABLE from sysexits.h: no daemon answered.
+const EXIT_UNAVAILABLE: u8 = 69;
+
+/// `rhcd ctl`'s outcome, for its exit code.
+#[derive(Debug, thiserror::Error)]
+enum CtlError {
+    /// The daemon refused the command (its reply is printed).
+    #[error("{0}")]
+    Refused(String),
+    /// No daemon answered.
+    #[error(transparent)]
+    Unanswered(#[from] rhcd::service::client::Unanswered),
+}
+
+/// Sends one command and prints the reply line.
+fn ctl(socket: &Path, command: CtlCommand) -> anyhow::Result<()> {
+    let cmd = command.into_command()?;
+    let (line, reply) = rhcd::service::client::send(socket, &cmd).map_err(CtlError::from)?;
+    print(&line)?;
+    if reply.ok {
+        Ok(())
+    } else {
+        Err(CtlError::Refused(reply.error.unwrap_or_default()).into())
+    }
 }
 
 fn simulate(cfg: &Config, out: Option<&Path>) -> anyhow::Result<()> {

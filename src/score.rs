@@ -5,10 +5,11 @@
 use nalgebra::{SMatrix, SVector};
 use std::sync::Arc;
 
-/// The integrand ℓ(t, x, u) of the closed-loop cost ∫ ℓ dt a run is scored by
-/// (for the paper: (x − r)ᵀQ(x − r) + uᵀRu).
+/// The integrand ℓ(x, r, u) of the closed-loop cost ∫ ℓ dt a run is scored
+/// by, for the set point r = (pₓ, 0, p_y, 0) the fast loop regulates to at
+/// that tick (for the paper: (x − r)ᵀQ(x − r) + uᵀRu).
 pub type ClosedLoopCost<const NX: usize, const NU: usize> =
-    Arc<dyn Fn(f64, &SVector<f64, NX>, &SVector<f64, NU>) -> f64 + Send + Sync>;
+    Arc<dyn Fn(&SVector<f64, NX>, &nalgebra::Vector4<f64>, &SVector<f64, NU>) -> f64 + Send + Sync>;
 
 /// eᵀQe + uᵀRu for a tracking error e: the integrand of the closed-loop cost
 /// (not the OCP's discretized stage cost, which integrates it over a step).

@@ -3,8 +3,9 @@
 
 use std::io::{self, Write};
 
-/// The trace's header: `t`, the controller's state and input names, then the
-/// plant's own states and actuators.
+/// The trace's header: `t`, the controller's state and input names, the
+/// plant's own states and actuators, then the set point (`r_x`, `r_y`) the
+/// fast loop regulated to.
 pub fn column_names<'a>(
     state_names: &[&'a str],
     input_names: &[&'a str],
@@ -14,6 +15,7 @@ pub fn column_names<'a>(
         .chain(state_names.iter().copied())
         .chain(input_names.iter().copied())
         .chain(plant_own.iter().copied())
+        .chain(["r_x", "r_y"])
         .collect()
 }
 

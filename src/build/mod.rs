@@ -16,7 +16,7 @@ pub mod unicycle;
 pub use design::{Design, design};
 
 use crate::config::{Config, ConfigError, ModelKind};
-use crate::control::{FallbackLaw, LoopConfig, Planner, Strategy, Target};
+use crate::control::{FallbackLaw, Lift, LoopConfig, Planner, Strategy};
 use crate::ocp::{DdpSettings, InputBounds, SolveError};
 use crate::plant::Plant;
 use crate::score::ClosedLoopCost;
@@ -80,7 +80,7 @@ pub fn with_parts<D: Driver>(cfg: &Config, driver: D) -> Result<D::Output, Build
 fn loop_config<const NX: usize, const NU: usize>(
     cfg: &Config,
     fallback: FallbackLaw<NX, NU>,
-    target: Target<NX>,
+    lift: Lift<NX>,
     bounds: Option<InputBounds<NU>>,
 ) -> LoopConfig<NX, NU> {
     let strategy: Strategy = cfg.control.strategy;
@@ -95,7 +95,8 @@ fn loop_config<const NX: usize, const NU: usize>(
         },
         max_consecutive_misses: cfg.control.max_consecutive_misses,
         fallback,
-        target,
+        reference: cfg.reference,
+        lift,
         bounds,
         safety: cfg.safety,
     }

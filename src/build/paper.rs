@@ -5,7 +5,7 @@
 
 use super::{BuildError, Design, Parts, ddp_settings, design, loop_config};
 use crate::config::{Config, PlantKind};
-use crate::control::{FallbackLaw, LoopConfig, Optimizer, Target};
+use crate::control::{FallbackLaw, LoopConfig, Optimizer};
 use crate::model::{DoubleIntegrator, Unicycle};
 use crate::ocp::{
     DdpSolver, LinearDiscretization, Problem, QuadraticCost, RiccatiSolver, Solution, SolveError,
@@ -13,7 +13,7 @@ use crate::ocp::{
 };
 use crate::plant::{DoubleIntegratorPlant, Plant, UnicyclePlant};
 use crate::score::tracking_integrand;
-use nalgebra::SVector;
+use nalgebra::{SVector, Vector4};
 use std::sync::Arc;
 
 /// The paper's solver: exact Riccati, or DDP when U bounds the inputs.
@@ -55,10 +55,9 @@ pub fn problem(cfg: &Config, design: &Design) -> PaperProblem {
     Problem::new(zoh, QuadraticCost { stage, terminal }, cfg.grid.steps).with_bounds(cfg.bounds)
 }
 
-/// The set point r(t) in output coordinates (pₓ, 0, p_y, 0).
-pub fn target(cfg: &Config) -> Target<4> {
-    let reference = cfg.reference.clone();
-    Arc::new(move |t| reference.at(t))
+/// The paper's state is the output point: a set point is its own state.
+fn lift(p: &Vector4<f64>) -> SVector<f64, 4> {
+    *p
 }
 
 /// The paper controller's fast-loop parameters; its terminal law is the LQR
@@ -66,7 +65,7 @@ pub fn target(cfg: &Config) -> Target<4> {
 pub fn paper_loop_config(cfg: &Config, design: &Design) -> LoopConfig<4, 2> {
     let k = design.lqr_gain;
     let fallback: FallbackLaw<4, 2> = Arc::new(move |x, r| -(k * (x - r)));
-    loop_config(cfg, fallback, target(cfg), cfg.bounds)
+    loop_config(cfg, fallback, lift, cfg.bounds)
 }
 
 /// The paper's optimizer, replaying `loop_config` in its prediction.
@@ -91,7 +90,6 @@ pub fn optimizer(
         solver,
         loop_config,
         cfg.control.strategy,
-        target(cfg),
     ))
 }
 
@@ -118,11 +116,11 @@ pub fn plant(cfg: &Config) -> Box<dyn Plant<4, 2> + Send> {
 pub fn parts(cfg: &Config) -> Result<Parts<4, 2>, BuildError> {
     let design = design(cfg)?;
     let loop_config = paper_loop_config(cfg, &design);
-    let (q, r, target) = (cfg.ocp.q, cfg.ocp.r, target(cfg));
+    let (q, r) = (cfg.ocp.q, cfg.ocp.r);
     Ok(Parts {
         planner: Box::new(optimizer(cfg, &design, loop_config.clone())?),
         loop_config,
         plant: plant(cfg),
-        cost: Arc::new(move |t, x, u| tracking_integrand(&q, &r, &(x - target(t)), u)),
+        cost: Arc::new(move |x, p, u| tracking_integrand(&q, &r, &(x - lift(p)), u)),
     })
 }

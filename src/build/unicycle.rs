@@ -4,13 +4,13 @@
 
 use super::{BuildError, Design, Parts, ddp_settings, design, loop_config};
 use crate::config::{Config, PlantKind};
-use crate::control::{FallbackLaw, Optimizer, Target};
+use crate::control::{FallbackLaw, Optimizer};
 use crate::model::{Unicycle, UnicycleParams};
 use crate::ocp::continuation::coarse_factor;
 use crate::ocp::{Continuation, DdpSettings, DdpSolver, OutputCost, Problem, Rk4, TailPolicy};
 use crate::plant::DirectUnicyclePlant;
 use crate::score::tracking_integrand;
-use nalgebra::{SMatrix, SVector, Vector2};
+use nalgebra::{SMatrix, SVector, Vector2, Vector4};
 use std::sync::Arc;
 
 /// The direct unicycle OCP.
@@ -104,12 +104,8 @@ pub fn solver(cfg: &Config, design: &Design) -> UnicycleSolver {
 
 /// The set point of the direct controller: the state whose output point is at
 /// the reference (positions shifted; the cost is translation invariant).
-fn target(cfg: &Config) -> Target<5> {
-    let reference = cfg.reference.clone();
-    Arc::new(move |t| {
-        let p = reference.at(t);
-        SVector::from([p[0], p[2], 0.0, 0.0, 0.0])
-    })
+fn lift(p: &Vector4<f64>) -> SVector<f64, 5> {
+    SVector::from([p[0], p[2], 0.0, 0.0, 0.0])
 }
 
 /// The direct unicycle controller and plant. Its terminal law is the paper's
@@ -117,7 +113,7 @@ fn target(cfg: &Config) -> Target<5> {
 pub fn parts(cfg: &Config) -> Result<Parts<5, 2>, BuildError> {
     let (m, theta0) = robot(cfg);
     let design = design(cfg)?;
-    let loop_config = loop_config(cfg, terminal_law(m, &design), target(cfg), cfg.bounds);
+    let loop_config = loop_config(cfg, terminal_law(m, &design), lift, cfg.bounds);
     let problem = problem(cfg, &design);
     let solver = solver(cfg, &design);
     let planner: UnicycleOptimizer = Optimizer::new(
@@ -126,7 +122,6 @@ pub fn parts(cfg: &Config) -> Result<Parts<5, 2>, BuildError> {
         solver,
         loop_config.clone(),
         cfg.control.strategy,
-        target(cfg),
     );
     let p = &cfg.plant;
     let plant = Box::new(DirectUnicyclePlant::new(
@@ -136,11 +131,11 @@ pub fn parts(cfg: &Config) -> Result<Parts<5, 2>, BuildError> {
         cfg.disturbance,
         p.substeps,
     ));
-    let (q, r, target) = (cfg.ocp.q, cfg.ocp.r, target(cfg));
+    let (q, r) = (cfg.ocp.q, cfg.ocp.r);
     Ok(Parts {
         planner: Box::new(planner),
         loop_config,
         plant,
-        cost: Arc::new(move |t, x, u| tracking_integrand(&q, &r, &m.output(&(x - target(t))), u)),
+        cost: Arc::new(move |x, p, u| tracking_integrand(&q, &r, &m.output(&(x - lift(p))), u)),
     })
 }

@@ -50,6 +50,8 @@ pub const FAULTS_STOP: f64 = f64::INFINITY;
 pub const FAULTS_SEED: u64 = 1;
 /// `report.summary_interval`, seconds.
 pub const SUMMARY_INTERVAL: f64 = 10.0;
+/// `report.log_level`.
+pub const LOG_LEVEL: &str = "info";
 /// `safety.max_sample_age`, seconds.
 pub const MAX_SAMPLE_AGE: f64 = 0.01;
 /// `safety.hold`, seconds: the last input held in the safe state.
@@ -112,6 +114,7 @@ pub fn table() -> Vec<(&'static str, String)> {
         ),
         ("faults.seed", FAULTS_SEED.to_string()),
         ("report.summary_interval", SUMMARY_INTERVAL.to_string()),
+        ("report.log_level", code(LOG_LEVEL)),
         ("safety.max_sample_age", MAX_SAMPLE_AGE.to_string()),
         ("safety.hold", SAFE_HOLD.to_string()),
         ("safety.recovery", SAFE_RECOVERY.to_string()),

@@ -43,6 +43,10 @@ pub const UNICYCLE_PARAMETER: (f64, f64) = (1e-6, 1e6);
 pub const MAX_SAFETY_TIME: f64 = 10.0;
 /// Largest configuration file, bytes.
 pub const MAX_CONFIG_BYTES: u64 = 1 << 20;
+/// Longest `service.control_socket`, bytes (`sun_path` holds 108 with its NUL).
+pub const MAX_SOCKET_PATH: usize = 107;
+/// Longest line of the control socket, bytes.
+pub const MAX_COMMAND_BYTES: usize = 64 << 10;
 /// Longest value echoed in an error message, characters.
 pub const MAX_ECHO_CHARS: usize = 80;
 

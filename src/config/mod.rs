@@ -144,27 +144,6 @@ pub struct SimulationSpec {
     pub plan_delay_ticks: u64,
 }
 
-/// Set points visited in turn, `dwell` seconds each, cycling; none: the origin.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ReferenceSpec {
-    /// Positions (pₓ, p_y) to hold, at rest.
-    pub waypoints: Vec<nalgebra::Vector2<f64>>,
-    /// Seconds at each waypoint.
-    pub dwell: f64,
-}
-
-impl ReferenceSpec {
-    /// The set point (pₓ, 0, p_y, 0) at time `t`.
-    pub fn at(&self, t: f64) -> Vector4<f64> {
-        if self.waypoints.is_empty() {
-            return Vector4::zeros();
-        }
-        let i = ((t / self.dwell).floor().max(0.0) as usize) % self.waypoints.len();
-        let p = self.waypoints[i];
-        Vector4::new(p[0], 0.0, p[1], 0.0)
-    }
-}
-
 /// Thread placement and OS real-time features of the daemon; each degrades
 /// to one warning when the OS refuses.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -246,7 +225,7 @@ pub struct Config {
     /// The simulation.
     pub simulation: SimulationSpec,
     /// The set points.
-    pub reference: ReferenceSpec,
+    pub reference: crate::control::Reference,
     /// The daemon's threads.
     pub realtime: RealtimeSpec,
     /// Injected faults.
@@ -257,6 +236,10 @@ pub struct Config {
     pub safety: SafetyConfig,
     /// The link to an external plant.
     pub link: LinkSpec,
+    /// The log filter (`report.log_level`).
+    pub log_level: String,
+    /// The control socket's path, if any (`service.control_socket`).
+    pub control_socket: Option<std::path::PathBuf>,
 }
 
 impl Config {
@@ -269,6 +252,15 @@ impl Config {
 
     /// Reads, parses and validates the file at `path`.
     pub fn load(path: &Path, overrides: &raw::Overrides) -> Result<Self, ConfigError> {
+        Self::load_with_raw(path, overrides).map(|(cfg, _)| cfg)
+    }
+
+    /// [`Config::load`], with the file as written (defaults filled in), from
+    /// which a reload tells which keys changed.
+    pub fn load_with_raw(
+        path: &Path,
+        overrides: &raw::Overrides,
+    ) -> Result<(Self, raw::RawConfig), ConfigError> {
         let read_err = |source| ConfigError::Read {
             path: path.display().to_string(),
             source,
@@ -285,7 +277,9 @@ impl Config {
             });
         }
         let text = std::fs::read_to_string(path).map_err(read_err)?;
-        Self::parse(&text, &path.display().to_string(), overrides)
+        let mut raw = parse::parse(&text, &path.display().to_string())?;
+        overrides.apply(&mut raw)?;
+        Ok((validate::validate(&raw)?, raw))
     }
 
     /// Parses and validates TOML `text`; `origin` names it in messages.

@@ -6,10 +6,10 @@
 use super::ConfigError;
 use super::defaults as d;
 use crate::control::Strategy;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 /// The whole file.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct RawConfig {
     /// `[model]`.
@@ -45,10 +45,13 @@ pub struct RawConfig {
     /// `[link]`.
     #[serde(default)]
     pub link: RawLink,
+    /// `[service]`.
+    #[serde(default)]
+    pub service: RawService,
 }
 
 /// `[model]`: what the controller plans on.
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum RawModel {
     /// The output point as a double integrator (eq. 20): the paper's controller.
@@ -60,7 +63,7 @@ pub enum RawModel {
 
 /// `[plant]`: the simulated plant, or a robot on the other end of `[link]`;
 /// the unicycle's keys exist only for it.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 #[allow(missing_docs)] // the fields are the keys the README's table documents
 pub enum RawPlant {
@@ -91,7 +94,7 @@ fn substeps() -> u32 {
 }
 
 /// `[disturbance]`: which keys exist depends on `kind`.
-#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 #[allow(missing_docs)] // the fields are the keys the README's table documents
 pub enum RawDisturbance {
@@ -132,7 +135,7 @@ fn gust_seed() -> u64 {
 }
 
 /// `[ocp]`.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct RawOcp {
     /// T, seconds.
@@ -148,7 +151,7 @@ pub struct RawOcp {
 }
 
 /// `[ocp.terminal]`: how P is chosen.
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum RawTerminal {
     /// Chen & Allgöwer's Lyapunov equation with margin κ.
@@ -161,7 +164,7 @@ pub enum RawTerminal {
 }
 
 /// `[control]`.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct RawControl {
     /// The strategy.
@@ -188,7 +191,7 @@ fn max_consecutive_misses() -> u32 {
 }
 
 /// `[simulation]`.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct RawSimulation {
     /// Seconds to simulate.
@@ -207,7 +210,7 @@ impl Default for RawSimulation {
 }
 
 /// `[reference]`: set points visited in turn.
-#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct RawReference {
     /// [pₓ, p_y] pairs.
@@ -217,7 +220,7 @@ pub struct RawReference {
 }
 
 /// `[realtime]`: thread placement and OS real-time features (`run` only).
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 #[allow(missing_docs)] // the fields are the keys the README's table documents
 pub struct RawRealtime {
@@ -251,7 +254,7 @@ impl Default for RawRealtime {
 }
 
 /// `[faults]`: injected faults (`run` only), active for t in [start, stop).
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 #[allow(missing_docs)] // the fields are the keys the README's table documents
 pub struct RawFaults {
@@ -287,23 +290,35 @@ impl Default for RawFaults {
 }
 
 /// `[report]`.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct RawReport {
     /// Seconds between periodic summaries.
     pub summary_interval: f64,
+    /// Which log events are written: a `tracing` filter (`info`,
+    /// `rhcd=debug`, …); `RUST_LOG`, when set, replaces it at start-up.
+    pub log_level: String,
 }
 
 impl Default for RawReport {
     fn default() -> Self {
         Self {
             summary_interval: d::SUMMARY_INTERVAL,
+            log_level: d::LOG_LEVEL.into(),
         }
     }
 }
 
+/// `[service]`: the daemon as a long-running service.
+#[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawService {
+    /// The control socket's path (none: no control socket).
+    pub control_socket: Option<String>,
+}
+
 /// `[safety]`: when the fast loop trips into its safe state, and for how long.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct RawSafety {
     /// No new sample for longer than this (s, counted in fast-loop ticks
@@ -329,7 +344,7 @@ impl Default for RawSafety {
 }
 
 /// `[link]`: the UDP link to an external plant.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct RawLink {
     /// The daemon's address, `host:port`.

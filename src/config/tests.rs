@@ -69,7 +69,7 @@ fn minimal_file_takes_the_documented_defaults() {
     assert_eq!(cfg.simulation.duration, defaults::DURATION);
     assert_eq!(cfg.simulation.duration_ticks, 20_000);
     assert_eq!(cfg.simulation.plan_delay_ticks, defaults::PLAN_DELAY_TICKS);
-    assert!(cfg.reference.waypoints.is_empty() && cfg.bounds.is_none());
+    assert!(cfg.reference.waypoints().is_empty() && cfg.bounds.is_none());
     let rt = cfg.realtime;
     assert_eq!(
         (rt.pin, rt.fast_core, rt.plant_core, rt.optimizer_core),

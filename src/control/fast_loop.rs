@@ -74,8 +74,10 @@ pub struct FastLoop<const NX: usize, const NU: usize> {
 impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
     /// A fast loop with an empty plan buffer of the configured size.
     pub fn new(loop_config: LoopConfig<NX, NU>) -> Self {
+        let mut plan = Box::new(Plan::new(&loop_config.grid));
+        plan.reference = loop_config.reference;
         Self {
-            plan: Box::new(Plan::new(&loop_config.grid)),
+            plan,
             loop_config,
             state: LoopState::initial(),
             pending: None,
@@ -150,7 +152,7 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
         if self.state.mode != Mode::Safe && !u.iter().all(|v| v.is_finite()) {
             self.stats.rejected_plans += 1;
             self.state.mode = Mode::Fallback;
-            u = law::fallback(&self.loop_config, tick, x);
+            u = law::fallback(&self.loop_config, &self.plan, tick, x);
             if !u.iter().all(|v| v.is_finite()) {
                 self.trip(tick, TripCause::NonFiniteInput);
             }
@@ -297,6 +299,17 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
     /// The counters so far.
     pub fn stats(&self) -> &LoopStats {
         &self.stats
+    }
+
+    /// The set point (pₓ, 0, p_y, 0) of `tick` the loop regulates to: its
+    /// plan's reference (before the first plan, the configured one).
+    pub fn reference_point(&self, tick: u64) -> nalgebra::Vector4<f64> {
+        self.plan.reference.at(self.loop_config.grid.time(tick))
+    }
+
+    /// The safe state's limits from the next tick on (a reload).
+    pub fn set_safety(&mut self, safety: super::SafetyConfig) {
+        self.loop_config.safety = safety;
     }
 
     /// The plan followed (or last followed, in fallback).

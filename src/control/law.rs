@@ -4,7 +4,7 @@
 //! which replays the same law against the nominal model: what is predicted is
 //! exactly what the fast loop will apply if the model is right.
 
-use super::{Grid, Plan, SafetyConfig, Target};
+use super::{Grid, Lift, Plan, Reference, SafetyConfig};
 use crate::ne::correction::{self, Correction};
 use crate::ocp::InputBounds;
 use nalgebra::SVector;
@@ -33,9 +33,15 @@ pub struct LoopConfig<const NX: usize, const NU: usize> {
     pub max_consecutive_misses: u32,
     /// The terminal law u = κ(x, r(t)).
     pub fallback: FallbackLaw<NX, NU>,
-    /// The set point r(t) the terminal law regulates to (the same the
-    /// optimizer plans for), so that the fallback follows a moving reference.
-    pub target: Target<NX>,
+    /// The reference until the first plan; from then on the terminal law
+    /// regulates to the reference of the plan held (the one the optimizer
+    /// planned for), so that it follows a moving reference and a reference
+    /// changed while running reaches the fast loop only with a plan.
+    pub reference: Reference,
+    /// A set point's state at rest: r(t) = lift(reference(t)), an
+    /// equilibrium of the model with u = 0, so that regulating x − r is the
+    /// same problem wherever r is.
+    pub lift: Lift<NX>,
     /// U: every input applied is clamped to it.
     pub bounds: Option<InputBounds<NU>>,
     /// When the safe state trips and how it ends.
@@ -172,16 +178,27 @@ fn unclamped<const NX: usize, const NU: usize>(
     }
     match state.mode {
         Mode::Zero | Mode::Safe => SVector::zeros(),
-        Mode::Plan | Mode::Fallback => fallback(loop_config, tick, x),
+        Mode::Plan | Mode::Fallback => fallback(loop_config, plan, tick, x),
     }
 }
 
-/// The terminal law around the set point r(t) of `tick`, inside U.
+/// The terminal law around the set point r(t) of `tick` of `plan`'s
+/// reference, inside U.
 pub fn fallback<const NX: usize, const NU: usize>(
     loop_config: &LoopConfig<NX, NU>,
+    plan: &Plan<NX, NU>,
     tick: u64,
     x: &SVector<f64, NX>,
 ) -> SVector<f64, NU> {
-    let r = (loop_config.target)(loop_config.grid.time(tick));
+    let r = set_point(loop_config, plan, tick);
     loop_config.clamp((loop_config.fallback)(x, &r))
+}
+
+/// r(t) of `tick` in the model's state: `plan`'s reference, lifted.
+pub fn set_point<const NX: usize, const NU: usize>(
+    loop_config: &LoopConfig<NX, NU>,
+    plan: &Plan<NX, NU>,
+    tick: u64,
+) -> SVector<f64, NX> {
+    (loop_config.lift)(&plan.reference.at(loop_config.grid.time(tick)))
 }

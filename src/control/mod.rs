@@ -13,6 +13,7 @@ mod law;
 mod optimizer;
 mod plan;
 mod planner;
+mod reference;
 mod safety;
 mod strategy;
 
@@ -21,6 +22,7 @@ pub use grid::Grid;
 pub use law::{FallbackLaw, LoopConfig, LoopState, Mode};
 pub use optimizer::Optimizer;
 pub use plan::Plan;
-pub use planner::{OptimizerError, Planner, Request, Target};
+pub use planner::{OptimizerError, Planner, Request};
+pub use reference::{Lift, MAX_WAYPOINTS, Reference, TooManyWaypoints};
 pub use safety::{SafetyConfig, TripCause};
 pub use strategy::{Strategy, UnknownStrategy};

@@ -1,7 +1,7 @@
 //! The optimizer component: predict x(t_{k+1}), solve from it, sweep.
 
 use super::law::{self, LoopConfig, Mode};
-use super::{OptimizerError, Plan, Planner, Request, Strategy, Target};
+use super::{OptimizerError, Plan, Planner, Reference, Request, Strategy};
 use crate::model::{Model, rk4_step};
 use crate::ocp::{Cost, Discretization, Kkt, Problem, SolveReport, Solver, sweep};
 use nalgebra::SVector;
@@ -17,7 +17,7 @@ pub struct Optimizer<M, D, C, S, const NX: usize, const NU: usize> {
     solver: S,
     loop_config: LoopConfig<NX, NU>,
     strategy: Strategy,
-    target: Target<NX>,
+    reference: Reference,
     history: [Plan<NX, NU>; HISTORY],
     newest: usize,
 }
@@ -37,16 +37,16 @@ where
         solver: S,
         loop_config: LoopConfig<NX, NU>,
         strategy: Strategy,
-        target: Target<NX>,
     ) -> Self {
         let mut empty = Plan::new(&loop_config.grid);
         empty.seq = u64::MAX; // matches no published plan
+        empty.reference = loop_config.reference;
         Self {
             model,
             solver,
+            reference: loop_config.reference,
             loop_config,
             strategy,
-            target,
             history: std::array::from_fn(|_| empty.clone()),
             newest: 0,
             problem,
@@ -115,7 +115,7 @@ where
         } else {
             (req.k, req.x)
         };
-        let target = (self.target)(self.loop_config.grid.time(start));
+        let target = (self.loop_config.lift)(&self.reference.at(self.loop_config.grid.time(start)));
         let report = self
             .solver
             .solve(&self.problem, &(x0 - target), &mut out.solution, stop)?;
@@ -135,10 +135,19 @@ where
         out.requested_tick = req.tick;
         out.x_pred = x0;
         out.target = target;
+        out.reference = self.reference;
         out.report = report;
         self.newest = (self.newest + 1) % HISTORY;
         self.history[self.newest].copy_from(out);
         Ok(report)
+    }
+
+    fn reference(&self) -> Reference {
+        self.reference
+    }
+
+    fn set_reference(&mut self, reference: Reference) {
+        self.reference = reference;
     }
 
     fn loop_config(&self) -> &LoopConfig<NX, NU> {

@@ -1,6 +1,6 @@
 //! A plan: one OCP solution with its NE gains, ready for the fast loop.
 
-use super::Grid;
+use super::{Grid, Reference};
 use crate::ne::correction;
 use crate::ocp::{Gains, InputBounds, Solution, SolveReport};
 use nalgebra::SVector;
@@ -23,6 +23,9 @@ pub struct Plan<const NX: usize, const NU: usize> {
     /// The set point the plan regulates to (an equilibrium of the model); the
     /// terminal law falls back to it too.
     pub target: SVector<f64, NX>,
+    /// The reference the plan was solved for, r(t) beyond its start too:
+    /// what the fast loop's terminal law regulates to while it holds it.
+    pub reference: Reference,
     /// Monotonic time (ns) at which the plan was published; 0 in virtual time.
     pub published_ns: u64,
     /// x*, u*, λ* from x̂.
@@ -46,6 +49,7 @@ impl<const NX: usize, const NU: usize> Plan<NX, NU> {
             requested_tick: 0,
             x_pred: SVector::zeros(),
             target: SVector::zeros(),
+            reference: Reference::default(),
             published_ns: 0,
             solution: Solution::zeros(steps, grid.grid_step),
             gains: Gains::zeros(steps),
@@ -77,6 +81,7 @@ impl<const NX: usize, const NU: usize> Plan<NX, NU> {
         self.requested_tick = other.requested_tick;
         self.x_pred = other.x_pred;
         self.target = other.target;
+        self.reference = other.reference;
         self.published_ns = other.published_ns;
         self.solution.copy_from(&other.solution);
         self.gains.copy_from(&other.gains);

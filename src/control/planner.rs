@@ -6,15 +6,9 @@
 //! `Box<dyn Planner<NX, NU> + Send>`: one virtual call per sampling period,
 //! while the fast loop, which runs every tick, stays fully static.
 
-use super::{LoopConfig, LoopState, Plan, Strategy};
+use super::{LoopConfig, LoopState, Plan, Reference, Strategy};
 use crate::ocp::{Kkt, SolveError, SolveReport};
 use nalgebra::SVector;
-use std::sync::Arc;
-
-/// The set point r(t) the controller regulates to, as a function of time; it
-/// must be an equilibrium of the model with u = 0 (for the double integrator,
-/// any position at rest), so that regulating x − r is the same problem.
-pub type Target<const NX: usize> = Arc<dyn Fn(f64) -> SVector<f64, NX> + Send + Sync>;
 
 /// What the fast loop hands the optimizer at the start of interval k.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -62,6 +56,12 @@ pub trait Planner<const NX: usize, const NU: usize> {
         };
         self.loop_config().grid.interval_start(k)
     }
+
+    /// The reference the next plans track (each plan carries a copy).
+    fn reference(&self) -> Reference;
+
+    /// Plans solved from now on track `reference`.
+    fn set_reference(&mut self, reference: Reference);
 
     /// The fast loop's parameters, which the prediction replays.
     fn loop_config(&self) -> &LoopConfig<NX, NU>;

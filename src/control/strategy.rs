@@ -5,7 +5,7 @@ use std::fmt;
 use std::str::FromStr;
 
 /// How the controller deals with computation time.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Strategy {
     /// Zero computation time: solve at the measured x(t_k) and apply at once

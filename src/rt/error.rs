@@ -31,6 +31,9 @@ pub enum RtError {
         /// What the OS said.
         source: std::io::Error,
     },
+    /// The control socket could not be opened.
+    #[error(transparent)]
+    Control(#[from] crate::service::SocketError),
     /// A thread could not be started.
     #[error("cannot start a thread: {0}")]
     Spawn(std::io::Error),

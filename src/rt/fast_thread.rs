@@ -10,8 +10,10 @@
 
 use super::actuator::Actuator;
 use super::clock::{now_ns, sleep_until};
+use super::controls::Live;
 use super::handoff::{Report, Sample, ThreadStats, TickRecord};
 use super::timing::Timing;
+use crate::config::FaultSpec;
 use crate::control::{FastLoop, Plan, Request};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -54,6 +56,19 @@ pub struct FastThread<const NX: usize, const NU: usize> {
     /// An injected stall (`faults.fast_stall_ms`): at this tick, for this
     /// many ns, once.
     pub stall: Option<(u64, u64)>,
+    /// Safety limits and faults reloaded while running, read at each
+    /// interval boundary.
+    pub live: triple_buffer::Output<Live>,
+}
+
+/// The stall `faults` injects, ticks of `tick_period` s: (first tick, ns).
+pub fn stall_of(faults: &FaultSpec, tick_period: f64) -> Option<(u64, u64)> {
+    (faults.fast_stall > 0.0).then(|| {
+        (
+            (faults.start / tick_period).ceil() as u64,
+            (faults.fast_stall * 1e9) as u64,
+        )
+    })
 }
 
 /// The fast loop's progress, beyond its tick, in atomics it only stores:
@@ -73,6 +88,20 @@ impl<const NX: usize, const NU: usize> FastThread<NX, NU> {
         if let Err(rtrb::PushError::Full(plan)) = self.retired.push(plan) {
             // Unreachable by the ring's capacity; leaking beats freeing here.
             std::mem::forget(plan);
+        }
+    }
+
+    /// Takes reloaded safety limits and faults, if any: a wait-free look at
+    /// a triple buffer. A changed stall is armed anew.
+    fn reload_live(&mut self, grid: &crate::control::Grid) {
+        let before = *self.live.output_buffer();
+        if self.live.update() {
+            let live = *self.live.output_buffer();
+            self.fast.set_safety(live.safety);
+            let stall = stall_of(&live.faults, grid.tick_period);
+            if stall != stall_of(&before.faults, grid.tick_period) {
+                self.stall = stall;
+            }
         }
     }
 
@@ -128,6 +157,7 @@ impl<const NX: usize, const NU: usize> FastThread<NX, NU> {
             let boundary = last_interval != Some(interval);
             if boundary {
                 last_interval = Some(interval);
+                self.reload_live(&grid);
                 if self.requests.push(self.fast.request(n, sample.x)).is_err() {
                     extra.dropped_requests += 1;
                 }
@@ -152,6 +182,7 @@ impl<const NX: usize, const NU: usize> FastThread<NX, NU> {
                 own: sample.own,
                 own_len: sample.own_len,
                 max_disturbance: sample.max_disturbance,
+                reference: self.fast.reference_point(n),
             };
             if self.reports.push(Report::Tick(record)).is_err() {
                 self.dropped_reports.fetch_add(1, Ordering::Relaxed);

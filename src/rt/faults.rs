@@ -11,6 +11,33 @@ pub struct Faults {
     rng: SplitMix,
 }
 
+/// Faults a reload may replace: each look takes the newest spec from a
+/// triple buffer, without waiting (the plant thread's).
+pub struct LiveFaults {
+    faults: Faults,
+    inlet: triple_buffer::Output<FaultSpec>,
+    stream: u64,
+}
+
+impl LiveFaults {
+    /// Draws for the spec in `inlet`, and for each one written there later.
+    pub fn new(inlet: triple_buffer::Output<FaultSpec>, stream: u64) -> Self {
+        Self {
+            faults: Faults::new(*inlet.output_buffer(), stream),
+            inlet,
+            stream,
+        }
+    }
+
+    /// The faults now in force.
+    pub fn current(&mut self) -> &mut Faults {
+        if self.inlet.update() {
+            self.faults = Faults::new(*self.inlet.output_buffer(), self.stream);
+        }
+        &mut self.faults
+    }
+}
+
 impl Faults {
     /// Draws for `spec`, offset by `stream` so that each thread has its own.
     pub fn new(spec: FaultSpec, stream: u64) -> Self {

@@ -61,6 +61,8 @@ pub struct TickRecord<const NX: usize, const NU: usize> {
     pub own_len: usize,
     /// The sample's largest disturbance norm so far.
     pub max_disturbance: f64,
+    /// The set point (pₓ, 0, p_y, 0) regulated to at this tick.
+    pub reference: nalgebra::Vector4<f64>,
 }
 
 /// Fast thread → reporter.

@@ -11,6 +11,7 @@
 
 mod actuator;
 pub mod clock;
+mod controls;
 mod error;
 mod fast_thread;
 mod faults;
@@ -27,6 +28,7 @@ mod supervisor;
 mod threads;
 mod timing;
 
+pub use controls::LogFilter;
 pub use error::RtError;
 pub use stats::{Durations, Summary};
 
@@ -36,6 +38,7 @@ use crate::control::{FastLoop, Plan, Strategy, TripCause};
 use crate::link::Sequencer;
 use crate::link::udp::UdpLink;
 use crate::plant::Plant;
+use crate::service::ControlSocket;
 use crate::trace::column_names;
 use actuator::{Actuator, LinkActuator, LinkCommand};
 use handoff::{Report, Sample};
@@ -62,7 +65,7 @@ const START_DELAY_NS: u64 = 50_000_000;
 const LINK_SEND_DELAY_NS: u64 = 30_000;
 
 /// Options of one daemon run.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Default)]
 pub struct RunOptions {
     /// Stop after this many seconds (None: only on `stop`).
     pub duration: Option<f64>,
@@ -72,6 +75,13 @@ pub struct RunOptions {
     pub hook: Option<fn(u64)>,
     /// When set (SIGUSR1), the reporter logs a summary at once and clears it.
     pub summary_now: Arc<AtomicBool>,
+    /// The config's file and its keys as written: what a reload re-reads
+    /// and compares with (None: nothing to reload).
+    pub file: Option<(PathBuf, crate::config::raw::RawConfig)>,
+    /// When set (SIGHUP), the supervisor reloads the file and clears it.
+    pub reload_now: Arc<AtomicBool>,
+    /// Sets the log filter on a reload of `report.log_level`.
+    pub log_filter: Option<LogFilter>,
 }
 
 /// Runs the daemon for `cfg` until `stop` is set or the duration has passed;
@@ -177,6 +187,17 @@ fn run_parts<const NX: usize, const NU: usize>(
         tracing::info!("stopped before the robot's first state");
         return Ok(Summary::default());
     };
+    let (controls, inlets) = controls::Controls::new(
+        cfg,
+        opts.file.clone(),
+        stop.clone(),
+        opts.log_filter.clone(),
+    );
+    let control_socket = cfg
+        .control_socket
+        .as_deref()
+        .map(ControlSocket::bind)
+        .transpose()?;
     let (plans_tx, plans_rx) = rtrb::RingBuffer::<Box<Plan<NX, NU>>>::new(PLANS);
     let (retired_tx, retired_rx) = rtrb::RingBuffer::<Box<Plan<NX, NU>>>::new(2 * PLANS);
     let (requests_tx, requests_rx) = rtrb::RingBuffer::new(8);
@@ -226,6 +247,7 @@ fn run_parts<const NX: usize, const NU: usize>(
         summary_now: opts.summary_now.clone(),
         dropped_reports: dropped_reports.clone(),
         link: source.link_counters(),
+        commands: inlets.reporter,
     };
     let placement = place("reporter", rt.optimizer_core, 0, 0);
     let (n, s) = (notices_tx.clone(), reporter_stop.clone());
@@ -245,6 +267,8 @@ fn run_parts<const NX: usize, const NU: usize>(
         records: solves_tx,
         timing,
         faults: faults::Faults::new(faults, 1),
+        commands: inlets.optimizer,
+        paused: None,
     };
     let (n, s) = (notices_tx.clone(), halt.clone());
     let optimizer = spawn("rhcd-optimizer", move || {
@@ -260,7 +284,7 @@ fn run_parts<const NX: usize, const NU: usize>(
                 triple_buffer::triple_buffer(&empty_sample(plant.as_ref()));
             let (actuator_in, actuator_out) =
                 triple_buffer::triple_buffer(&SVector::<f64, NU>::zeros());
-            let plant_faults = faults::Faults::new(faults, 2);
+            let plant_faults = faults::LiveFaults::new(inlets.plant, 2);
             let thread = spawn("rhcd-plant", move || {
                 placement.apply(&n);
                 plant_thread::run(
@@ -323,18 +347,26 @@ fn run_parts<const NX: usize, const NU: usize>(
         dropped_reports,
         heartbeat: fast_beat.clone(),
         progress: progress.clone(),
-        stall: (faults.fast_stall > 0.0).then(|| {
-            (
-                (faults.start / grid.tick_period).ceil() as u64,
-                (faults.fast_stall * 1e9) as u64,
-            )
-        }),
+        stall: fast_thread::stall_of(&faults, grid.tick_period),
+        live: inlets.fast,
     };
-    let (n, s) = (notices_tx, halt.clone());
+    let (n, s) = (notices_tx.clone(), halt.clone());
     let fast = spawn("rhcd-fast", move || {
         placement.apply(&n);
         worker.run(&s)
     })?;
+
+    let controls = Arc::new(controls);
+    let control = control_socket
+        .map(|socket| {
+            let placement = place("control socket", rt.optimizer_core, 0, 0);
+            let (n, s, c) = (notices_tx, halt.clone(), controls.clone());
+            spawn("rhcd-control", move || {
+                placement.apply(&n);
+                socket.serve(&|line| c.handle_line(line), &s);
+            })
+        })
+        .transpose()?;
 
     let mut notifier = notify::Notifier::from_env(clock::now_ns());
     let mut watch = supervisor::Watch {
@@ -342,7 +374,12 @@ fn run_parts<const NX: usize, const NU: usize>(
         fatal: &fatal,
         end_ns,
         heartbeats: [&fast_beat, &plant_beat],
-        on_look: &mut |now| notifier.look(now, &fast_beat, &progress),
+        on_look: &mut |now| {
+            notifier.look(now, &fast_beat, &progress);
+            if opts.reload_now.swap(false, Ordering::AcqRel) {
+                controls.reload();
+            }
+        },
     };
     let ending = watch.wait(|| {
         !(fast.is_finished()
@@ -370,6 +407,11 @@ fn run_parts<const NX: usize, const NU: usize>(
     }
     if matches!(join_within(optimizer, JOIN_GRACE_NS), Some(Err(_))) {
         panicked = panicked.or(Some("optimizer"));
+    }
+    if let Some(control) = control
+        && matches!(join_within(control, JOIN_GRACE_NS), Some(Err(_)))
+    {
+        panicked = panicked.or(Some("control socket"));
     }
     reporter_stop.store(true, Ordering::Release);
     let summary = reporter.join().map_err(|_| RtError::Panicked("reporter"))?;

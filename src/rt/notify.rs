@@ -9,6 +9,8 @@
 //!   (a trip): a liveness proof, not a timer. A hung or tripped controller
 //!   stops the pings, and systemd acts on its own.
 //! - `STATUS=` with the key counters at each summary (from the reporter).
+//! - `RELOADING=1` with `MONOTONIC_USEC` when a reload starts, `READY=1`
+//!   when it is over (`Type=notify-reload`).
 //! - `STOPPING=1` when the run ends.
 
 use super::fast_thread::Progress;
@@ -44,8 +46,7 @@ impl Notifier {
 
     fn send(&self, state: &[NotifyState]) {
         if self.enabled {
-            // Best effort: a service manager that went away is nothing to stop for.
-            let _ = sd_notify::notify(state);
+            send_now(state);
         }
     }
 
@@ -84,9 +85,46 @@ impl Notifier {
     }
 }
 
+/// Sends `state` to `NOTIFY_SOCKET` (if set) without ever waiting. Best
+/// effort: a service manager that went away, or does not read (its queue,
+/// 10 datagrams by default, is full), loses the message, never the
+/// reporter's or the supervisor's time (`sd_notify::notify` sends
+/// blocking, and a full queue held the reporter for good).
+fn send_now(state: &[NotifyState]) {
+    use std::os::linux::net::SocketAddrExt;
+    use std::os::unix::ffi::OsStrExt;
+    use std::os::unix::net::{SocketAddr, UnixDatagram};
+    let Some(path) = std::env::var_os("NOTIFY_SOCKET") else {
+        return;
+    };
+    let msg: String = state.iter().map(|s| format!("{s}\n")).collect();
+    let Ok(sock) = UnixDatagram::unbound() else {
+        return;
+    };
+    if sock.set_nonblocking(true).is_err() {
+        return;
+    }
+    let _ = match path.as_bytes().strip_prefix(b"@") {
+        Some(name) => SocketAddr::from_abstract_name(name)
+            .and_then(|addr| sock.send_to_addr(msg.as_bytes(), &addr)),
+        None => sock.send_to(msg.as_bytes(), &path),
+    };
+}
+
 /// `STATUS=` with `text` (the reporter, at each summary).
 pub fn status(text: &str) {
-    if std::env::var_os("NOTIFY_SOCKET").is_some() {
-        let _ = sd_notify::notify(&[NotifyState::Status(text)]);
+    send_now(&[NotifyState::Status(text)]);
+}
+
+/// `RELOADING=1` with `MONOTONIC_USEC` (systemd's `Type=notify-reload`),
+/// when a reload starts.
+pub fn reloading() {
+    if let Ok(now) = NotifyState::monotonic_usec_now() {
+        send_now(&[NotifyState::Reloading, now]);
     }
+}
+
+/// `READY=1` again when a reload is over (applied or refused).
+pub fn reloaded() {
+    send_now(&[NotifyState::Ready]);
 }

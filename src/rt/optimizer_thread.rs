@@ -6,11 +6,13 @@
 //! never allocated or freed while running.
 
 use super::clock::{now_ns, sleep_ns};
+use super::controls::{OptimizerCommand, ReferenceChange};
 use super::faults::Faults;
 use super::handoff::SolveRecord;
 use super::timing::Timing;
-use crate::control::{Plan, Planner, Request};
-use crossbeam_channel::Sender;
+use crate::control::{Plan, Planner, Reference, Request};
+use crossbeam_channel::{Receiver, Sender};
+use nalgebra::Vector2;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// How long to wait between polls for a request, ns.
@@ -34,6 +36,10 @@ pub struct OptimizerThread<const NX: usize, const NU: usize> {
     pub timing: Timing,
     /// Injected faults.
     pub faults: Faults,
+    /// Changes from the control socket and reloads, applied before each solve.
+    pub commands: Receiver<OptimizerCommand>,
+    /// While paused: the reference to resume.
+    pub paused: Option<Reference>,
 }
 
 impl<const NX: usize, const NU: usize> OptimizerThread<NX, NU> {
@@ -43,6 +49,42 @@ impl<const NX: usize, const NU: usize> OptimizerThread<NX, NU> {
         let end = now_ns() + (seconds * 1e9) as u64;
         while !stop.load(Ordering::Relaxed) && now_ns() < end {
             sleep_ns((end.saturating_sub(now_ns())).min(1_000_000));
+        }
+    }
+
+    /// Applies the queued changes to the plan `req` asks for: a new
+    /// reference starts at that plan's start (the next boundary planned).
+    fn apply_commands(&mut self, req: &Request<NX>) {
+        let start = self.timing.grid.time(self.planner.plan_start(req));
+        while let Ok(c) = self.commands.try_recv() {
+            match c {
+                OptimizerCommand::Faults(spec) => self.faults = Faults::new(spec, 1),
+                OptimizerCommand::Reference(ReferenceChange::Set(r)) => {
+                    let r = r.starting_at(start);
+                    match &mut self.paused {
+                        Some(saved) => *saved = r,
+                        None => self.planner.set_reference(r),
+                    }
+                }
+                OptimizerCommand::Reference(ReferenceChange::Pause) => {
+                    if self.paused.is_none() {
+                        self.paused = Some(self.planner.reference());
+                        let x = if self.planner.strategy().predicts() {
+                            self.planner.predict(req)
+                        } else {
+                            req.x
+                        };
+                        let p = self.planner.output_point(&x);
+                        let hold = Reference::hold(Vector2::new(p[0], p[2]));
+                        self.planner.set_reference(hold.starting_at(start));
+                    }
+                }
+                OptimizerCommand::Reference(ReferenceChange::Resume) => {
+                    if let Some(r) = self.paused.take() {
+                        self.planner.set_reference(r);
+                    }
+                }
+            }
         }
     }
 
@@ -67,6 +109,7 @@ impl<const NX: usize, const NU: usize> OptimizerThread<NX, NU> {
                 continue;
             };
             let taken = now_ns();
+            self.apply_commands(&req);
             let t = self.timing.grid.time(req.tick);
             let deadline = self.timing.fast_deadline(self.planner.plan_start(&req));
             Self::injected_delay(self.faults.solver_delay(t, req.k), stop);

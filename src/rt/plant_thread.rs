@@ -1,7 +1,7 @@
 //! The plant thread: integrates the uncertain plant in wall-clock time.
 
 use super::clock::{now_ns, sleep_until};
-use super::faults::Faults;
+use super::faults::LiveFaults;
 use super::handoff::{OWN_MAX, Sample};
 use super::timing::Timing;
 use crate::plant::Plant;
@@ -33,13 +33,14 @@ fn sample<const NX: usize, const NU: usize>(
 
 /// Runs until `stop`: at each plant tick, integrates over the periods that
 /// have elapsed with the input last written by the fast loop held, then
-/// publishes the sample (unless a dropout fault eats it).
+/// publishes the sample (unless a dropout fault eats it). Faults reloaded
+/// while running arrive through `reloaded`.
 pub fn run<const NX: usize, const NU: usize>(
     mut plant: Box<dyn Plant<NX, NU> + Send>,
     mut sensor: triple_buffer::Input<Sample<NX>>,
     mut actuator: triple_buffer::Output<SVector<f64, NU>>,
     timing: Timing,
-    mut faults: Faults,
+    mut faults: LiveFaults,
     stop: &AtomicBool,
     heartbeat: &AtomicU64,
 ) {
@@ -56,7 +57,7 @@ pub fn run<const NX: usize, const NU: usize>(
         }
         n = due;
         heartbeat.store(n, Ordering::Relaxed);
-        if !faults.drops_sample(grid.time(n)) {
+        if !faults.current().drops_sample(grid.time(n)) {
             sensor.write(sample(plant.as_ref(), n, &mut scratch));
         }
     }

@@ -3,6 +3,7 @@
 //! `--record`, and emits the summaries.
 
 use super::clock::{now_ns, sleep_ns};
+use super::controls::ReporterCommand;
 use super::handoff::{Report, SolveRecord, ThreadStats, TickRecord};
 use super::link_thread::LinkCounters;
 use super::os::{rss_kib, rss_peak_kib};
@@ -47,12 +48,17 @@ pub struct Reporter<const NX: usize, const NU: usize> {
     pub dropped_reports: Arc<AtomicU64>,
     /// The link's counters, with an external plant.
     pub link: Option<Arc<LinkCounters>>,
+    /// From the control socket and reloads.
+    pub commands: Receiver<ReporterCommand>,
 }
 
 #[derive(Default)]
 struct State {
     latency: Durations,
     exec: Durations,
+    /// Tick records drained: the ticks run, fresher than the fast loop's
+    /// counters, which come once an interval.
+    ticks_seen: u64,
     solve: Durations,
     age: Durations,
     fast: LoopStats,
@@ -69,6 +75,7 @@ struct State {
 
 impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
     fn tick(&mut self, s: &mut State, rec: &TickRecord<NX, NU>) {
+        s.ticks_seen += 1;
         s.latency.record(rec.latency_ns);
         s.exec.record(rec.exec_ns);
         if rec.plan_age_ns > 0 {
@@ -84,7 +91,7 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
         if let Some(last) = s.last_tick {
             s.cost += s.last_stage * rec.tick.saturating_sub(last) as f64 * self.grid.tick_period;
         }
-        s.last_stage = (self.cost)(t, &rec.x, &rec.u);
+        s.last_stage = (self.cost)(&rec.x, &rec.reference, &rec.u);
         s.max_stage = s.max_stage.max(s.last_stage);
         s.last_tick = Some(rec.tick);
         if let Some(w) = self.record.as_mut()
@@ -112,7 +119,7 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
             0
         };
         Summary {
-            cycles: f.cycles,
+            cycles: f.cycles.max(s.ticks_seen),
             deadline_misses: f.deadline_misses,
             intervals_due,
             max_consecutive_misses: f.max_consecutive_misses,
@@ -214,7 +221,7 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
         let started = now_ns();
         let mut s = State::default();
         let mut last_warn = 0;
-        let every = (self.summary_interval * 1e9) as u64;
+        let mut every = (self.summary_interval * 1e9) as u64;
         let mut next_summary = started + every;
         while !stop.load(Ordering::Acquire) {
             sleep_ns(DRAIN_NS);
@@ -227,6 +234,17 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
             }
             if self.summary_now.swap(false, Ordering::AcqRel) {
                 self.summary(&s, started).emit("requested");
+            }
+            for c in self.commands.try_iter() {
+                match c {
+                    ReporterCommand::Summary(reply) => {
+                        let _ = reply.try_send(self.summary(&s, started));
+                    }
+                    ReporterCommand::Interval(seconds) => {
+                        every = (seconds * 1e9) as u64;
+                        next_summary = now_ns() + every;
+                    }
+                }
             }
         }
         self.drain(&mut s, &mut last_warn);
@@ -241,7 +259,8 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
     }
 }
 
-/// One CSV row of the record: t, the state, the input, the plant's own values.
+/// One CSV row of the record: t, the state, the input, the plant's own
+/// values, the set point.
 fn write_row<const NX: usize, const NU: usize>(
     w: &mut dyn Write,
     t: f64,
@@ -253,6 +272,7 @@ fn write_row<const NX: usize, const NU: usize>(
         .iter()
         .chain(rec.u.iter())
         .chain(&rec.own[..rec.own_len])
+        .chain([&rec.reference[0], &rec.reference[2]])
     {
         write!(w, ",{v}")?;
     }

@@ -46,7 +46,7 @@ impl Default for Durations {
 /// What the daemon reports, periodically and at shutdown.
 ///
 /// Each field is logged under its own name by [`Summary::emit`].
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct Summary {
     /// Fast-loop ticks run.
     pub cycles: u64,
@@ -103,6 +103,7 @@ pub struct Summary {
     /// The cause of the latest trip, logged as `last_trip_cause` (`none`,
     /// `stale_sample`, `non_finite_state`, `state_out_of_envelope`,
     /// `non_finite_input`, `dead_thread`, `stalled_thread`).
+    #[serde(rename = "last_trip_cause", serialize_with = "trip_name")]
     pub last_trip: Option<TripCause>,
     /// Ticks spent in the safe state.
     pub safe_ticks: u64,
@@ -140,6 +141,11 @@ pub struct Summary {
     pub unconverged_plans: u64,
     /// The largest KKT residual of an adopted plan (0 for a direct solver).
     pub max_kkt_residual: f64,
+}
+
+/// A trip cause by its logged name (`none` for none).
+fn trip_name<S: serde::Serializer>(cause: &Option<TripCause>, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(cause.map_or("none", TripCause::name))
 }
 
 impl Summary {

@@ -89,7 +89,8 @@ pub fn simulate<const NX: usize, const NU: usize>(
         if boundary && predicts {
             solve(n, x, &fast, &mut spare, &mut in_flight);
         }
-        cost += integrand(t, &x, &u) * grid.tick_period;
+        let r = fast.reference_point(n);
+        cost += integrand(&x, &r, &u) * grid.tick_period;
         row.clear();
         row.push(t);
         row.extend_from_slice(x.as_slice());
@@ -97,6 +98,7 @@ pub fn simulate<const NX: usize, const NU: usize>(
         plant.write_own_state(&mut row);
         plant.advance(t, grid.tick_period, &u);
         plant.write_own_input(&mut row);
+        row.extend_from_slice(&[r[0], r[2]]);
         rows.push(&row);
     }
     if fast.stats().last_trip.is_none_or(|c| !c.is_fatal()) {

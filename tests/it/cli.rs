@@ -34,10 +34,11 @@ fn simulate_writes_one_row_per_tick_and_reports_the_library_cost() {
     ]);
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
-    assert_eq!(lines.next(), Some("t,x1,x2,x3,x4,u1,u2"));
+    assert_eq!(lines.next(), Some("t,x1,x2,x3,x4,u1,u2,r_x,r_y"));
     let rows: Vec<&str> = lines.collect();
     assert_eq!(rows.len(), 20_000);
-    assert_eq!(rows[0], "0,6,2,5,-4,0,0");
+    // The paper regulates to the origin.
+    assert_eq!(rows[0], "0,6,2,5,-4,0,0,0,0");
     let last_t: f64 = rows[19_999].split(',').next().unwrap().parse().unwrap();
     assert!((last_t - 19.999).abs() < 1e-9);
     let stdout = String::from_utf8(out.stdout).unwrap();
@@ -70,7 +71,7 @@ fn unicycle_csv_has_output_coordinates_then_its_own_states_and_inputs() {
     let text = std::fs::read_to_string(&csv).unwrap();
     assert_eq!(
         text.lines().next(),
-        Some("t,x1,x2,x3,x4,u1,u2,x,y,theta,v,omega,F,tau")
+        Some("t,x1,x2,x3,x4,u1,u2,x,y,theta,v,omega,F,tau,r_x,r_y")
     );
     assert_eq!(text.lines().count(), 1 + 1000);
     assert!(String::from_utf8_lossy(&out.stdout).contains("strategy: feedback"));

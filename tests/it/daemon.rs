@@ -91,8 +91,11 @@ fn daemon_cost_agrees_with_the_simulator() {
         sim.cost,
         100.0 * rel
     );
-    // The record is the simulate CSV's layout, one row per tick.
-    assert_eq!(run.rows[0], vec![0.0, 6.0, 2.0, 5.0, -4.0, 0.0, 0.0]);
+    // The record is the simulate CSV's layout, one row per tick (set point last).
+    assert_eq!(
+        run.rows[0],
+        vec![0.0, 6.0, 2.0, 5.0, -4.0, 0.0, 0.0, 0.0, 0.0]
+    );
     assert!(run.rows.len() as u64 + s.missed_periods >= s.cycles);
 }
 

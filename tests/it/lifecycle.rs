@@ -246,9 +246,10 @@ fn a_state_out_of_control_stops_the_daemon_with_an_error_and_a_summary() {
 }
 
 #[test]
-fn hup_quit_usr2_and_alrm_stop_cleanly_and_usr1_logs_a_summary() {
+fn quit_usr2_and_alrm_stop_cleanly_and_usr1_logs_a_summary() {
+    // (SIGHUP reloads the config: tests/it/service.rs.)
     let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
-    for sig in [libc::SIGHUP, libc::SIGQUIT, libc::SIGUSR2, libc::SIGALRM] {
+    for sig in [libc::SIGQUIT, libc::SIGUSR2, libc::SIGALRM] {
         let mut child = spawn_daemon("config/paper.toml", &[]);
         std::thread::sleep(std::time::Duration::from_millis(500));
         signal(&child, sig);

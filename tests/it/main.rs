@@ -20,6 +20,7 @@ mod peer_nmpc;
 mod plants;
 mod readme;
 mod safety;
+mod service;
 
 #[global_allocator]
 static ALLOCATOR: alloc_counter::Counting = alloc_counter::Counting;

@@ -9,6 +9,7 @@ mod system;
 use super::raw::{RawConfig, RawControl, RawModel, RawOcp, RawReference};
 use super::*;
 use crate::config::limits;
+use crate::control::{MAX_WAYPOINTS, Reference};
 use nalgebra::Vector2;
 use runtime::{faults, link, realtime, safety};
 use std::fmt::Display;
@@ -184,7 +185,38 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
         )?,
         safety: safety(&raw.safety, grid.tick_period, &plant, &raw.reference)?,
         link: link(&raw.link, grid.tick_period)?,
+        log_level: log_level(&raw.report.log_level)?,
+        control_socket: control_socket(raw.service.control_socket.as_deref())?,
     })
+}
+
+/// A `tracing` filter that parses.
+fn log_level(level: &str) -> Result<String, ConfigError> {
+    tracing_subscriber::EnvFilter::builder()
+        .parse(level)
+        .map(|_| level.to_string())
+        .map_err(|e| invalid("report.log_level", format!("{level:?}"), e.to_string()))
+}
+
+/// A path a Unix socket can be bound at: not empty, short enough for
+/// `sun_path` (108 bytes with its NUL), without a NUL.
+fn control_socket(path: Option<&str>) -> Result<Option<std::path::PathBuf>, ConfigError> {
+    let Some(p) = path else { return Ok(None) };
+    let key = "service.control_socket";
+    if p.is_empty() || p.contains('\0') {
+        return Err(invalid(key, format!("{p:?}"), "must be a file path"));
+    }
+    if p.len() > limits::MAX_SOCKET_PATH {
+        return Err(invalid(
+            key,
+            format!("({} bytes)", p.len()),
+            format!(
+                "a Unix socket path is at most {} bytes",
+                limits::MAX_SOCKET_PATH
+            ),
+        ));
+    }
+    Ok(Some(p.into()))
 }
 
 fn bounds(c: &RawControl) -> Result<Option<crate::ocp::InputBounds<2>>, ConfigError> {
@@ -222,7 +254,7 @@ fn bounds(c: &RawControl) -> Result<Option<crate::ocp::InputBounds<2>>, ConfigEr
     }
 }
 
-fn reference(r: &RawReference) -> Result<ReferenceSpec, ConfigError> {
+pub(crate) fn reference(r: &RawReference) -> Result<Reference, ConfigError> {
     let raw = r.waypoints.clone().unwrap_or_default();
     let mut waypoints = Vec::with_capacity(raw.len());
     for (i, p) in raw.iter().enumerate() {
@@ -241,5 +273,11 @@ fn reference(r: &RawReference) -> Result<ReferenceSpec, ConfigError> {
         (Some(d), true) => return Err(invalid("reference.dwell", d, "needs reference.waypoints")),
         (None, true) => 1.0,
     };
-    Ok(ReferenceSpec { waypoints, dwell })
+    Reference::new(&waypoints, dwell).map_err(|e| {
+        invalid(
+            "reference.waypoints",
+            format!("({} points)", e.0),
+            format!("at most {MAX_WAYPOINTS}"),
+        )
+    })
 }

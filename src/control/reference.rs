@@ -1,0 +1,118 @@
+//! The reference r(t) as data: set points visited in turn, each for a dwell.
+//!
+//! It is a fixed-size `Copy` value, not a closure, so that a new one can
+//! travel inside a plan: the optimizer solves for the reference it holds, the
+//! plan carries it, and the fast loop's terminal law regulates to the
+//! reference of the plan it follows. A reference changed while running (the
+//! control socket, a reload) so reaches the fast thread only with the first
+//! plan solved for it, at an interval boundary, without a lock or an
+//! allocation on the fast thread.
+
+use nalgebra::{SVector, Vector2, Vector4};
+
+/// Most waypoints a reference holds.
+pub const MAX_WAYPOINTS: usize = 32;
+
+/// The map from a set point in output coordinates (pₓ, 0, p_y, 0) to the
+/// model's state at rest there (for the paper's model the identity).
+pub type Lift<const NX: usize> = fn(&Vector4<f64>) -> SVector<f64, NX>;
+
+/// Waypoints held `dwell` seconds each, cycling, from time `start`; none:
+/// the origin.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Reference {
+    points: [Vector2<f64>; MAX_WAYPOINTS],
+    len: usize,
+    dwell: f64,
+    start: f64,
+}
+
+/// More waypoints than a reference holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{0} waypoints; at most {MAX_WAYPOINTS}")]
+pub struct TooManyWaypoints(pub usize);
+
+impl Default for Reference {
+    fn default() -> Self {
+        Self {
+            points: [Vector2::zeros(); MAX_WAYPOINTS],
+            len: 0,
+            dwell: 1.0,
+            start: 0.0,
+        }
+    }
+}
+
+impl Reference {
+    /// `waypoints`, `dwell` seconds each (dwell > 0, checked by the caller),
+    /// from t = 0.
+    pub fn new(waypoints: &[Vector2<f64>], dwell: f64) -> Result<Self, TooManyWaypoints> {
+        if waypoints.len() > MAX_WAYPOINTS {
+            return Err(TooManyWaypoints(waypoints.len()));
+        }
+        let mut r = Self {
+            dwell,
+            len: waypoints.len(),
+            ..Self::default()
+        };
+        r.points[..waypoints.len()].copy_from_slice(waypoints);
+        Ok(r)
+    }
+
+    /// One set point, held for good.
+    pub fn hold(p: Vector2<f64>) -> Self {
+        Self::new(&[p], 1.0).expect("one waypoint fits")
+    }
+
+    /// The same schedule with its first waypoint starting at `start` (s).
+    pub fn starting_at(self, start: f64) -> Self {
+        Self { start, ..self }
+    }
+
+    /// The waypoints.
+    pub fn waypoints(&self) -> &[Vector2<f64>] {
+        &self.points[..self.len]
+    }
+
+    /// Seconds at each waypoint.
+    pub fn dwell(&self) -> f64 {
+        self.dwell
+    }
+
+    /// When waypoint 0 starts, s.
+    pub fn start(&self) -> f64 {
+        self.start
+    }
+
+    /// The set point (pₓ, 0, p_y, 0) at time `t` (before `start`: the first).
+    pub fn at(&self, t: f64) -> Vector4<f64> {
+        if self.len == 0 {
+            return Vector4::zeros();
+        }
+        let i = (((t - self.start) / self.dwell).floor().max(0.0) as usize) % self.len;
+        let p = self.points[i];
+        Vector4::new(p[0], 0.0, p[1], 0.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn waypoints_cycle_from_the_start_time() {
+        let pts = [Vector2::new(1.0, 0.0), Vector2::new(0.0, 2.0)];
+        let r = Reference::new(&pts, 4.0).unwrap().starting_at(10.0);
+        // Before the start: the first waypoint; then 4 s each, cycling.
+        assert_eq!(r.at(3.0), Vector4::new(1.0, 0.0, 0.0, 0.0));
+        assert_eq!(r.at(13.9), Vector4::new(1.0, 0.0, 0.0, 0.0));
+        assert_eq!(r.at(14.0), Vector4::new(0.0, 0.0, 2.0, 0.0));
+        assert_eq!(r.at(18.5), Vector4::new(1.0, 0.0, 0.0, 0.0));
+        assert_eq!(Reference::default().at(5.0), Vector4::zeros());
+        let many = vec![Vector2::zeros(); MAX_WAYPOINTS + 1];
+        assert_eq!(
+            Reference::new(&many, 1.0),
+            Err(TooManyWaypoints(MAX_WAYPOINTS + 1))
+        );
+    }
+}

@@ -1,0 +1,12 @@
+//! The daemon as a long-running service: its control socket and what it
+//! accepts there, `rhcd ctl`, and what a reload may change. The daemon side
+//! that carries the commands out is `rt::controls`; systemd's notify
+//! protocol is `rt::notify`.
+
+pub mod client;
+pub mod command;
+pub mod reload;
+pub mod socket;
+
+pub use command::{Command, Reply};
+pub use socket::{ControlSocket, SocketError};

@@ -1,0 +1,517 @@
+//! `rhcd run` as a service: the control socket (driven by a client written
+//! here from docs/protocol.md's "Control socket" section, and by `rhcd ctl`),
+//! and reloads by SIGHUP with systemd's notify-reload messages seen by a fake
+//! service manager.
+
+use crate::common::*;
+use crate::daemon::RT_LOCK;
+use crate::lifecycle::{final_summary, signal, wait_with_deadline};
+use serde_json::Value;
+use std::io::{BufRead, BufReader, Write};
+use std::os::unix::fs::PermissionsExt;
+use std::os::unix::net::{UnixDatagram, UnixStream};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Stdio};
+use std::time::{Duration, Instant};
+
+/// Tick and sampling period of [`config_text`].
+const TICK: f64 = 0.001;
+const H: f64 = 0.5;
+/// How far `stats`'s tick count may lag the fast loop, s: the reporter
+/// drains its records every 5 ms.
+const STATS_LAG: f64 = 0.02;
+
+/// soak.toml's robot and controller without its gusts, one set point at
+/// (0.5, 0), a summary every second and a control socket at `socket`.
+fn config_text(socket: &Path, horizon: f64, waypoint: [f64; 2]) -> String {
+    format!(
+        r#"[plant]
+kind = "unicycle"
+initial_state = [0.0, 0.0, 0.0, 0.0]
+mass = 4.0
+inertia = 0.08
+la = 0.25
+theta0 = 0.0
+
+[reference]
+waypoints = [[{}, {}]]
+dwell = 100.0
+
+[ocp]
+horizon = {horizon}
+step = 0.05
+q = [1.0, 1.0, 1.0, 1.0]
+r = [1.0, 1.0]
+
+[ocp.terminal]
+kind = "chen_allgower"
+kappa = 0.1
+
+[control]
+strategy = "modified"
+sampling_period = {H}
+tick = {TICK}
+
+[realtime]
+fast_core = 1
+plant_core = 1
+optimizer_core = 0
+fast_priority = 80
+plant_priority = 70
+
+[report]
+summary_interval = 1.0
+
+[service]
+control_socket = "{}"
+"#,
+        waypoint[0],
+        waypoint[1],
+        socket.display()
+    )
+}
+
+/// A fresh directory for one test.
+fn test_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("rhcd-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn spawn(config: &Path, seconds: f64, record: Option<&Path>) -> Child {
+    let mut cmd = rhcd_command();
+    cmd.args([
+        "run",
+        "--config",
+        config.to_str().unwrap(),
+        "--log-format",
+        "json",
+    ])
+    .args(["--duration", &seconds.to_string()]);
+    if let Some(r) = record {
+        cmd.args(["--record", r.to_str().unwrap()]);
+    }
+    cmd.stderr(Stdio::piped())
+        .stdout(Stdio::null())
+        .spawn()
+        .unwrap()
+}
+
+fn stderr_of(child: &mut Child) -> String {
+    let mut s = String::new();
+    std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut s).unwrap();
+    s
+}
+
+/// The protocol page's client: one JSON object per line, one reply per line.
+struct Client {
+    out: UnixStream,
+    replies: BufReader<UnixStream>,
+}
+
+impl Client {
+    /// Connects once the daemon has made its socket (within 5 s).
+    fn connect(path: &Path) -> Self {
+        let start = Instant::now();
+        loop {
+            if let Ok(s) = UnixStream::connect(path) {
+                s.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
+                return Self {
+                    replies: BufReader::new(s.try_clone().unwrap()),
+                    out: s,
+                };
+            }
+            assert!(
+                start.elapsed() < Duration::from_secs(5),
+                "no socket at {path:?}"
+            );
+            std::thread::sleep(Duration::from_millis(10));
+        }
+    }
+
+    fn send_raw(&mut self, bytes: &[u8]) -> Value {
+        self.out.write_all(bytes).unwrap();
+        let mut line = String::new();
+        self.replies.read_line(&mut line).unwrap();
+        assert!(line.ends_with('\n'), "one reply per line: {line:?}");
+        serde_json::from_str(&line).unwrap_or_else(|e| panic!("{e}: {line}"))
+    }
+
+    fn send(&mut self, json: &str) -> Value {
+        self.send_raw(format!("{json}\n").as_bytes())
+    }
+
+    /// Fast-loop ticks run so far (from `stats`).
+    fn cycles(&mut self) -> u64 {
+        let r = self.send(r#"{"cmd":"stats"}"#);
+        assert_eq!(r["ok"], true, "{r}");
+        r["stats"]["cycles"].as_u64().unwrap()
+    }
+}
+
+/// The record: header and rows.
+fn record(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+/// The set points the record shows in turn, each with the time it began.
+fn reference_changes(path: &Path) -> Vec<(f64, [f64; 2])> {
+    let (header, rows) = record(path);
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let (t, rx, ry) = (col("t"), col("r_x"), col("r_y"));
+    let mut changes: Vec<(f64, [f64; 2])> = Vec::new();
+    for row in &rows {
+        let r = [row[rx], row[ry]];
+        if changes.last().is_none_or(|c| c.1 != r) {
+            changes.push((row[t], r));
+        }
+    }
+    changes
+}
+
+/// True when `t` is an interval boundary t_k = k·h.
+fn on_boundary(t: f64) -> bool {
+    ((t / H) - (t / H).round()).abs() < 1e-6
+}
+
+#[test]
+fn setpoint_moves_the_reference_at_the_next_boundary_and_bad_commands_change_nothing() {
+    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = test_dir("ctl-setpoint");
+    let socket = dir.join("ctl.sock");
+    let config = dir.join("c.toml");
+    std::fs::write(&config, config_text(&socket, 5.0, [0.5, 0.0])).unwrap();
+    let rec = dir.join("rec.csv");
+    let mut child = spawn(&config, 10.0, Some(&rec));
+    let mut c = Client::connect(&socket);
+    let mode = std::fs::metadata(&socket).unwrap().permissions().mode() & 0o777;
+    assert_eq!(mode, 0o660, "socket mode {mode:o}");
+    std::thread::sleep(Duration::from_millis(1500));
+    // Refused, each with one line naming what is wrong.
+    for (bad, says) in [
+        (r#"{"cmd":"setpoint","point":[20000,0]}"#, "point"),
+        (r#"{"cmd":"setpoint","point":[1]}"#, "bad command"),
+        (
+            r#"{"cmd":"setpoint","point":[1,2],"speed":1}"#,
+            "unknown field",
+        ),
+        ("setpoint 1 2", "bad command"),
+        (
+            r#"{"cmd":"waypoints","waypoints":[],"dwell":1}"#,
+            "waypoints",
+        ),
+        (
+            r#"{"cmd":"waypoints","waypoints":[[0,0]],"dwell":-1}"#,
+            "dwell",
+        ),
+        (r#"{"cmd":"resume"}"#, "not paused"),
+        (r#"{"cmd":"fly"}"#, "unknown variant"),
+    ] {
+        let r = c.send(bad);
+        assert_eq!(r["ok"], false, "{bad}: {r}");
+        let e = r["error"].as_str().unwrap();
+        assert!(e.contains(says) && !e.contains('\n'), "{bad}: {e}");
+    }
+    // Bytes that are not UTF-8, and a line over 64 KiB: an error, then the
+    // connection is closed; a new one works.
+    let r = Client::connect(&socket).send_raw(b"\xff\xfe{}\n");
+    assert!(r["error"].as_str().unwrap().contains("UTF-8"), "{r}");
+    let mut long = Client::connect(&socket);
+    let r = long.send_raw(&vec![b' '; 70_000]);
+    assert!(r["error"].as_str().unwrap().contains("longer than"), "{r}");
+    // `stats` has the fields of the log's summary.
+    let stats = c.send(r#"{"cmd":"stats"}"#);
+    let stat_keys: Vec<String> = stats["stats"]
+        .as_object()
+        .unwrap()
+        .keys()
+        .cloned()
+        .collect();
+    // The set point, from the tick count just before it is sent.
+    let before = c.cycles();
+    let r = c.send(r#"{"cmd":"setpoint","point":[1.0,-1.0]}"#);
+    assert_eq!(r, serde_json::json!({"ok": true}));
+    let status = wait_with_deadline(&mut child, 15.0).expect("ran its duration");
+    let stderr = stderr_of(&mut child);
+    assert_eq!(status.code(), Some(0), "{stderr}");
+    assert!(!socket.exists(), "the socket is removed at exit");
+
+    let changes = reference_changes(&rec);
+    assert_eq!(changes.len(), 2, "{changes:?}");
+    assert_eq!(changes[0], (0.0, [0.5, 0.0]), "nothing changed before");
+    let (t_new, r_new) = changes[1];
+    assert_eq!(r_new, [1.0, -1.0]);
+    // At a boundary, after the command, and the first one whose plan was
+    // solved after it (the one being solved may have started before).
+    let sent = before as f64 * TICK;
+    assert!(on_boundary(t_new), "changed at t = {t_new}");
+    assert!(
+        t_new > sent && t_new <= sent + 2.0 * H + STATS_LAG,
+        "sent at {sent} s, changed at {t_new} s"
+    );
+    eprintln!("setpoint sent at t = {sent:.3} s, followed from t = {t_new:.3} s");
+    // The robot got there: the output point within 5 cm at the end.
+    let (header, rows) = record(&rec);
+    let last = rows.last().unwrap();
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let miss = (last[col("x1")] - 1.0).hypot(last[col("x3")] + 1.0);
+    assert!(miss < 0.05, "{miss} m from the set point at the end");
+
+    let summary = final_summary(&stderr);
+    let mut log_keys: Vec<String> = summary
+        .as_object()
+        .unwrap()
+        .keys()
+        .filter(|k| !["timestamp", "level", "message", "target", "kind"].contains(&k.as_str()))
+        .cloned()
+        .collect();
+    log_keys.sort();
+    let mut stat_keys = stat_keys;
+    stat_keys.sort();
+    assert_eq!(stat_keys, log_keys);
+    assert_eq!(summary["safety_trips"], 0, "{summary}");
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn a_thousand_commands_at_full_speed_leave_the_fast_loop_alone() {
+    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = test_dir("ctl-flood");
+    let socket = dir.join("ctl.sock");
+    let config = dir.join("c.toml");
+    std::fs::write(&config, config_text(&socket, 5.0, [0.5, 0.0])).unwrap();
+    let mut child = spawn(&config, 8.0, None);
+    let mut c = Client::connect(&socket);
+    std::thread::sleep(Duration::from_millis(1500));
+    let (mut done, mut busy) = (0, 0);
+    let started = Instant::now();
+    for i in 0..1000 {
+        let cmd = match i % 4 {
+            0 => r#"{"cmd":"setpoint","point":[1.0,0.5]}"#,
+            1 => r#"{"cmd":"stats"}"#,
+            2 => r#"{"cmd":"setpoint","point":[0.5,0.0]}"#,
+            _ => r#"{"cmd":"waypoints","waypoints":[[0.5,0.0],[1.0,0.5]],"dwell":2.0}"#,
+        };
+        let r = c.send(cmd);
+        if r["ok"] == true {
+            done += 1;
+        } else {
+            // The optimizer's queue holds 64 changes between boundaries.
+            let e = r["error"].as_str().unwrap();
+            assert!(e.starts_with("busy"), "{cmd}: {e}");
+            busy += 1;
+        }
+    }
+    let took = started.elapsed().as_secs_f64();
+    eprintln!("1000 commands in {took:.3} s: {done} done, {busy} busy");
+    assert!(done >= 250 + 64, "{done} done");
+    let status = wait_with_deadline(&mut child, 15.0).expect("ran its duration");
+    let stderr = stderr_of(&mut child);
+    assert_eq!(status.code(), Some(0), "{stderr}");
+    let s = final_summary(&stderr);
+    let exec_p99 = s["loop_exec_p99_us"].as_f64().unwrap();
+    assert!(exec_p99 <= 10.0, "tick exec p99 {exec_p99} µs: {s}");
+    assert_eq!(s["deadline_misses"], 0, "{s}");
+    // (Periods skipped on a late wake-up happen here without commands too:
+    // the wake-up tail is scripts/soak.sh's business.)
+    assert_eq!(s["safety_trips"], 0, "{s}");
+    assert_eq!(s["non_finite_inputs"], 0, "{s}");
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+/// `rhcd ctl --socket PATH ARGS…`: (exit code, stdout).
+fn ctl(socket: &Path, args: &[&str]) -> (Option<i32>, String) {
+    let out = rhcd_command()
+        .args(["ctl", "--socket", socket.to_str().unwrap()])
+        .args(args)
+        .output()
+        .unwrap();
+    (out.status.code(), String::from_utf8(out.stdout).unwrap())
+}
+
+#[test]
+fn a_live_daemons_socket_is_refused_a_stale_one_taken_over_and_a_file_left_alone() {
+    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = test_dir("ctl-socket");
+    let socket = dir.join("ctl.sock");
+    let config = dir.join("c.toml");
+    std::fs::write(&config, config_text(&socket, 5.0, [0.5, 0.0])).unwrap();
+    // Not a socket: refused, untouched.
+    std::fs::write(&socket, "precious").unwrap();
+    let mut refused = spawn(&config, 5.0, None);
+    let status = wait_with_deadline(&mut refused, 10.0).expect("refused at once");
+    let stderr = stderr_of(&mut refused);
+    assert_eq!(status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("service.control_socket") && stderr.contains("not a socket"),
+        "{stderr}"
+    );
+    assert_eq!(std::fs::read_to_string(&socket).unwrap(), "precious");
+    std::fs::remove_file(&socket).unwrap();
+    // A live daemon's: the second daemon is refused, the first goes on.
+    let mut first = spawn(&config, 20.0, None);
+    Client::connect(&socket);
+    let mut second = spawn(&config, 5.0, None);
+    let status = wait_with_deadline(&mut second, 10.0).expect("refused at once");
+    let stderr = stderr_of(&mut second);
+    assert_eq!(status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("another rhcd listens there"), "{stderr}");
+    let (code, out) = ctl(&socket, &["stats"]);
+    assert_eq!(code, Some(0), "{out}");
+    assert!(out.contains("\"cycles\":"), "{out}");
+    let (code, out) = ctl(&socket, &["setpoint", "20000", "0"]);
+    assert_eq!(code, Some(1), "{out}");
+    assert!(out.contains("\"ok\":false"), "{out}");
+    // Killed: its socket file stays behind, stale; the next daemon takes it.
+    first.kill().unwrap();
+    first.wait().unwrap();
+    assert!(socket.exists());
+    assert_eq!(ctl(&socket, &["stats"]).0, Some(69), "nobody answers");
+    let mut third = spawn(&config, 20.0, None);
+    // Every example line of the protocol page's command table, but `stop`.
+    let page = std::fs::read_to_string(repo_file("docs/protocol.md")).unwrap();
+    let examples: Vec<&str> = page
+        .lines()
+        .filter_map(|l| l.strip_prefix("| `")?.split_once("` |").map(|(cmd, _)| cmd))
+        .filter(|cmd| cmd.starts_with("{\"cmd\"") && !cmd.contains("stop"))
+        .collect();
+    assert_eq!(examples.len(), 6, "{examples:?}");
+    let mut c = Client::connect(&socket);
+    for line in examples {
+        let r = c.send(line);
+        assert_eq!(r["ok"], true, "{line}: {r}");
+    }
+    assert_eq!(ctl(&socket, &["pause"]).0, Some(0));
+    assert_eq!(ctl(&socket, &["pause"]).0, Some(1), "already paused");
+    assert_eq!(ctl(&socket, &["resume"]).0, Some(0));
+    let (code, out) = ctl(&socket, &["stop"]);
+    assert_eq!((code, out.trim()), (Some(0), r#"{"ok":true}"#));
+    let status = wait_with_deadline(&mut third, 5.0).expect("stopped by the command");
+    let stderr = stderr_of(&mut third);
+    assert_eq!(status.code(), Some(0), "{stderr}");
+    assert!(final_summary(&stderr)["elapsed_s"].as_f64().unwrap() < 15.0);
+    assert!(!socket.exists());
+    assert_eq!(ctl(&socket, &["stats"]).0, Some(69));
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn sighup_applies_a_new_reference_refuses_a_new_horizon_and_keeps_the_config_on_a_bad_file() {
+    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = test_dir("reload");
+    let socket = dir.join("ctl.sock");
+    let config = dir.join("c.toml");
+    let notify_path = dir.join("notify.sock");
+    // Read only at the end: its queue (10 datagrams) fills up while the
+    // daemon runs, which must cost the daemon nothing (its sends blocked once,
+    // and `stats` got no answer from the stuck reporter).
+    let notify = UnixDatagram::bind(&notify_path).unwrap();
+    notify.set_nonblocking(true).unwrap();
+    std::fs::write(&config, config_text(&socket, 5.0, [0.5, 0.0])).unwrap();
+    let rec = dir.join("rec.csv");
+    let mut child = rhcd_command()
+        .args([
+            "run",
+            "--config",
+            config.to_str().unwrap(),
+            "--log-format",
+            "json",
+        ])
+        .args(["--duration", "9", "--record", rec.to_str().unwrap()])
+        .env("NOTIFY_SOCKET", &notify_path)
+        .stderr(Stdio::piped())
+        .stdout(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut c = Client::connect(&socket);
+    // Each step: a new file, SIGHUP, and the tick count just before.
+    let mut step = |text: String| -> f64 {
+        std::thread::sleep(Duration::from_millis(1500));
+        std::fs::write(&config, text).unwrap();
+        let at = c.cycles() as f64 * TICK;
+        signal(&child, libc::SIGHUP);
+        at
+    };
+    let applied = step(config_text(&socket, 5.0, [1.0, -1.0]));
+    let _horizon = step(config_text(&socket, 4.0, [0.0, 1.0]));
+    let _bad = step("[plant\nkind = ".into());
+    let again = step(config_text(&socket, 5.0, [0.0, 1.0]));
+    let status = wait_with_deadline(&mut child, 15.0).expect("ran its duration");
+    let stderr = stderr_of(&mut child);
+    assert_eq!(status.code(), Some(0), "{stderr}");
+    let s = final_summary(&stderr);
+    assert!(
+        s["cycles"].as_u64().unwrap() >= 8900,
+        "went on to the end: {s}"
+    );
+
+    // The record: (0.5, 0), then (1, −1) from a boundary after the first
+    // SIGHUP, then (0, 1) only after the last; the refused file's (0, 1)
+    // never.
+    let changes = reference_changes(&rec);
+    assert_eq!(changes.len(), 3, "{changes:?}");
+    assert_eq!(changes[1].1, [1.0, -1.0]);
+    assert_eq!(changes[2].1, [0.0, 1.0]);
+    for ((t, _), sent) in changes[1..].iter().zip([applied, again]) {
+        assert!(on_boundary(*t), "changed at {t}");
+        assert!(
+            *t > sent && *t <= sent + 2.0 * H + STATS_LAG,
+            "SIGHUP at {sent}, changed at {t}"
+        );
+    }
+    // One line for each refusal, naming the key or the file's fault.
+    let errors: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.contains("\"level\":\"ERROR\""))
+        .collect();
+    assert_eq!(errors.len(), 2, "{errors:?}");
+    assert!(
+        errors[0].contains("reload refused: ocp.horizon changed (5.0 -> 4.0)"),
+        "{}",
+        errors[0]
+    );
+    assert!(
+        errors[1].contains("reload failed") && errors[1].contains("c.toml"),
+        "{}",
+        errors[1]
+    );
+    let reloaded: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.contains("config reloaded"))
+        .collect();
+    assert_eq!(reloaded.len(), 2, "{reloaded:?}");
+    assert!(
+        reloaded.iter().all(|l| l.contains("reference.waypoints")),
+        "{reloaded:?}"
+    );
+
+    // systemd's Type=notify-reload: RELOADING=1 with MONOTONIC_USEC, then READY=1.
+    let mut messages = Vec::new();
+    let mut buf = [0u8; 4096];
+    while let Ok(n) = notify.recv(&mut buf) {
+        messages.push(String::from_utf8_lossy(&buf[..n]).to_string());
+    }
+    let reloading: Vec<usize> = (0..messages.len())
+        .filter(|&i| messages[i].contains("RELOADING=1"))
+        .collect();
+    // The queue kept the first 10 messages: three of the four reloads.
+    assert!(reloading.len() >= 3, "{messages:?}");
+    for &i in &reloading {
+        let usec: u64 = messages[i]
+            .lines()
+            .find_map(|l| l.strip_prefix("MONOTONIC_USEC="))
+            .expect("MONOTONIC_USEC")
+            .parse()
+            .unwrap();
+        assert!(usec > 0);
+        assert_eq!(messages[i + 1], "READY=1\n", "{messages:?}");
+    }
+    let _ = std::fs::remove_dir_all(dir);
+}
