@@ -1,10 +1,10 @@
 #!/usr/bin/env python3
 """Command latency, socket to adoption: sends a set point on the control socket at a
-random moment every 1-2 s (two points in turn), notes the daemon's tick count just
-before (from `stats`), and, after the run, finds in the record the tick from which
+random moment every 1-2 s (two points in turn), notes the daemon's time just before
+(`t_s` from `stats`), and, after the run, finds in the record the tick from which
 the fast loop followed each set point. A client written from docs/protocol.md.
 
-    ctl_latency.py SOCKET SECONDS RECORD.csv TICK_SECONDS   (run while the daemon runs;
+    ctl_latency.py SOCKET SECONDS RECORD.csv   (run while the daemon runs;
     it waits for the record to be complete before reading it)
 """
 import csv
@@ -15,7 +15,7 @@ import sys
 import time
 
 
-def main(path, seconds, record, tick):
+def main(path, seconds, record):
     deadline = time.monotonic() + 10
     while True:
         try:
@@ -39,7 +39,7 @@ def main(path, seconds, record, tick):
     time.sleep(2.0)
     while time.monotonic() - start < seconds - 3:
         point = points[len(sent) % 2]
-        before = ask({"cmd": "stats"})["stats"]["cycles"] * tick
+        before = ask({"cmd": "stats"})["stats"]["t_s"]
         assert ask({"cmd": "setpoint", "point": point})["ok"]
         sent.append((before, point))
         time.sleep(rng.uniform(1.0, 2.0))
@@ -66,4 +66,4 @@ def main(path, seconds, record, tick):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1], float(sys.argv[2]), sys.argv[3], float(sys.argv[4]))
+    main(sys.argv[1], float(sys.argv[2]), sys.argv[3])

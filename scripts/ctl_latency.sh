@@ -12,7 +12,6 @@ out=$(mktemp -d)
 trap 'kill $(jobs -p) 2>/dev/null || true; rm -rf "$out"' EXIT
 cp config/soak.toml "$out/soak.toml"
 printf '\n[service]\ncontrol_socket = "%s"\n' "$out/ctl.sock" >> "$out/soak.toml"
-tick=$(python3 -c "import tomllib; print(tomllib.load(open('$out/soak.toml','rb'))['control']['tick'])")
 ./target/release/rhcd run --config "$out/soak.toml" --duration "$seconds" \
   --record "$out/rec.csv" 2> "$out/rhcd.log" &
-python3 scripts/ctl_latency.py "$out/ctl.sock" "$seconds" "$out/rec.csv" "$tick"
+python3 scripts/ctl_latency.py "$out/ctl.sock" "$seconds" "$out/rec.csv"

@@ -120,6 +120,7 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
         };
         Summary {
             cycles: f.cycles.max(s.ticks_seen),
+            t_s: self.grid.time(last),
             deadline_misses: f.deadline_misses,
             intervals_due,
             max_consecutive_misses: f.max_consecutive_misses,

@@ -50,6 +50,10 @@ impl Default for Durations {
 pub struct Summary {
     /// Fast-loop ticks run.
     pub cycles: u64,
+    /// The controller's time t of the latest tick recorded, s (ticks skipped
+    /// on late wake-ups included, unlike `cycles`): the daemon's clock, as
+    /// the record's `t`.
+    pub t_s: f64,
     /// Interval boundaries at which the due plan had not arrived.
     pub deadline_misses: u64,
     /// Intervals that were due a plan.
@@ -171,6 +175,7 @@ impl Summary {
             kind,
             elapsed_s = self.elapsed_s,
             cycles = self.cycles,
+            t_s = self.t_s,
             deadline_misses = self.deadline_misses,
             intervals_due = self.intervals_due,
             max_consecutive_misses = self.max_consecutive_misses,

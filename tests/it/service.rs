@@ -17,8 +17,8 @@ use std::time::{Duration, Instant};
 /// Tick and sampling period of [`config_text`].
 const TICK: f64 = 0.001;
 const H: f64 = 0.5;
-/// How far `stats`'s tick count may lag the fast loop, s: the reporter
-/// drains its records every 5 ms.
+/// How far `stats`'s time may lag the fast loop, s: the reporter drains
+/// its records every 5 ms.
 const STATS_LAG: f64 = 0.02;
 
 /// soak.toml's robot and controller without its gusts, one set point at
@@ -142,11 +142,11 @@ impl Client {
         self.send_raw(format!("{json}\n").as_bytes())
     }
 
-    /// Fast-loop ticks run so far (from `stats`).
-    fn cycles(&mut self) -> u64 {
+    /// The daemon's time t of its latest tick (from `stats`).
+    fn now(&mut self) -> f64 {
         let r = self.send(r#"{"cmd":"stats"}"#);
         assert_eq!(r["ok"], true, "{r}");
-        r["stats"]["cycles"].as_u64().unwrap()
+        r["stats"]["t_s"].as_f64().unwrap()
     }
 }
 
@@ -235,7 +235,7 @@ fn setpoint_moves_the_reference_at_the_next_boundary_and_bad_commands_change_not
         .cloned()
         .collect();
     // The set point, from the tick count just before it is sent.
-    let before = c.cycles();
+    let sent = c.now();
     let r = c.send(r#"{"cmd":"setpoint","point":[1.0,-1.0]}"#);
     assert_eq!(r, serde_json::json!({"ok": true}));
     let status = wait_with_deadline(&mut child, 15.0).expect("ran its duration");
@@ -250,7 +250,6 @@ fn setpoint_moves_the_reference_at_the_next_boundary_and_bad_commands_change_not
     assert_eq!(r_new, [1.0, -1.0]);
     // At a boundary, after the command, and the first one whose plan was
     // solved after it (the one being solved may have started before).
-    let sent = before as f64 * TICK;
     assert!(on_boundary(t_new), "changed at t = {t_new}");
     assert!(
         t_new > sent && t_new <= sent + 2.0 * H + STATS_LAG,
@@ -435,7 +434,7 @@ fn sighup_applies_a_new_reference_refuses_a_new_horizon_and_keeps_the_config_on_
     let mut step = |text: String| -> f64 {
         std::thread::sleep(Duration::from_millis(1500));
         std::fs::write(&config, text).unwrap();
-        let at = c.cycles() as f64 * TICK;
+        let at = c.now();
         signal(&child, libc::SIGHUP);
         at
     };
