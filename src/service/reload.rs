@@ -113,3 +113,69 @@ pub fn check(
     }
     Ok(changed.into_iter().filter(|k| reloadable(k)).collect())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::raw::Overrides;
+
+    const BASE: &str = "[plant]\nkind = \"double_integrator\"\ninitial_state = [1.0, 0.0, 0.0, 0.0]\n\n[ocp]\nhorizon = 2.0\nstep = 0.05\nq = [1.0, 1.0, 1.0, 1.0]\nr = [1.0, 1.0]\n\n[ocp.terminal]\nkind = \"care\"\n\n[control]\nstrategy = \"modified\"\nsampling_period = 0.5\n";
+
+    fn load(text: &str) -> (Config, RawConfig) {
+        let dir = std::env::temp_dir().join(format!("rhcd-reload-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        static FILES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+        let n = FILES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let path = dir.join(format!("{n}.toml"));
+        std::fs::write(&path, text).unwrap();
+        let loaded = Config::load_with_raw(&path, &Overrides::default()).unwrap();
+        let _ = std::fs::remove_file(path);
+        loaded
+    }
+
+    fn check_texts(old: &str, new: &str) -> Result<Vec<String>, Refused> {
+        let (a, b) = (load(old), load(new));
+        check((&a.0, &a.1), (&b.0, &b.1))
+    }
+
+    #[test]
+    fn reloadable_keys_pass_others_are_named_and_written_out_defaults_are_no_change() {
+        assert_eq!(check_texts(BASE, BASE), Ok(vec![]));
+        let moved = format!(
+            "{BASE}\n[reference]\nwaypoints = [[1.0, 2.0]]\ndwell = 3.0\n\n[safety]\nmax_state = 50.0\n"
+        );
+        assert_eq!(
+            check_texts(BASE, &moved),
+            Ok(vec![
+                "reference.dwell".to_string(),
+                "reference.waypoints".into(),
+                "safety.max_state".into()
+            ])
+        );
+        let horizon = BASE.replace("horizon = 2.0", "horizon = 3.0");
+        let refused = check_texts(
+            &moved,
+            &(horizon + "\n[reference]\nwaypoints = [[0.0, 1.0]]\ndwell = 3.0\n"),
+        )
+        .unwrap_err();
+        assert_eq!(
+            (
+                refused.key.as_str(),
+                refused.old.as_str(),
+                refused.new.as_str()
+            ),
+            ("ocp.horizon", "2.0", "3.0")
+        );
+        // Q written as its full matrix instead of its diagonal: the same config.
+        let full = BASE.replace(
+            "q = [1.0, 1.0, 1.0, 1.0]",
+            "q = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]]",
+        );
+        assert_eq!(check_texts(BASE, &full), Ok(vec![]));
+        let socket = format!("{BASE}\n[service]\ncontrol_socket = \"/tmp/x.sock\"\n");
+        assert_eq!(
+            check_texts(BASE, &socket).unwrap_err().key,
+            "service.control_socket"
+        );
+    }
+}
