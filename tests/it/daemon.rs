@@ -227,7 +227,10 @@ fn a_dead_sensor_trips_the_safe_state_within_the_sample_age_and_recovers() {
     assert!(s.safety_trips >= 1, "{s:?}");
     // About 1 s without samples, less the 10 ticks before the trip, plus the
     // 10 fresh ones needed to leave: within a few ticks of the wall clock.
-    assert!((950..=1_050).contains(&s.safe_ticks), "{s:?}");
+    // Periods skipped on late wake-ups are not run, so not counted: a CI
+    // run here skipped 158 (safe_ticks 922).
+    assert!(s.safe_ticks <= 1_050, "{s:?}");
+    assert!(s.safe_ticks + s.missed_periods >= 950, "{s:?}");
     assert_eq!(s.non_finite_inputs, 0);
     // The input is zero from the end of the hold to the end of the dropout.
     assert_eq!(window_max(&run.rows, 5, 1.05, 1.99), 0.0);

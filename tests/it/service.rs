@@ -446,10 +446,8 @@ fn sighup_applies_a_new_reference_refuses_a_new_horizon_and_keeps_the_config_on_
     let stderr = stderr_of(&mut child);
     assert_eq!(status.code(), Some(0), "{stderr}");
     let s = final_summary(&stderr);
-    assert!(
-        s["cycles"].as_u64().unwrap() >= 8900,
-        "went on to the end: {s}"
-    );
+    // t, not cycles: periods skipped on late wake-ups are not run (83 in a CI run).
+    assert!(s["t_s"].as_f64().unwrap() >= 8.9, "went on to the end: {s}");
 
     // The record: (0.5, 0), then (1, −1) from a boundary after the first
     // SIGHUP, then (0, 1) only after the last; the refused file's (0, 1)
