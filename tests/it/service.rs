@@ -79,7 +79,8 @@ fn test_dir(name: &str) -> PathBuf {
     dir
 }
 
-fn spawn(config: &Path, seconds: f64, record: Option<&Path>) -> Child {
+/// `rhcd run` on `config` for `seconds`, JSON logs on a pipe.
+fn daemon(config: &Path, seconds: f64, record: Option<&Path>) -> std::process::Command {
     let mut cmd = rhcd_command();
     cmd.args([
         "run",
@@ -92,10 +93,20 @@ fn spawn(config: &Path, seconds: f64, record: Option<&Path>) -> Child {
     if let Some(r) = record {
         cmd.args(["--record", r.to_str().unwrap()]);
     }
-    cmd.stderr(Stdio::piped())
-        .stdout(Stdio::null())
-        .spawn()
-        .unwrap()
+    cmd.stderr(Stdio::piped()).stdout(Stdio::null());
+    cmd
+}
+
+fn spawn(config: &Path, seconds: f64, record: Option<&Path>) -> Child {
+    daemon(config, seconds, record).spawn().unwrap()
+}
+
+/// A test's directory, its socket path and its config (set point (0.5, 0)).
+fn setup(name: &str) -> (PathBuf, PathBuf, PathBuf) {
+    let dir = test_dir(name);
+    let (socket, config) = (dir.join("ctl.sock"), dir.join("c.toml"));
+    std::fs::write(&config, config_text(&socket, 5.0, [0.5, 0.0])).unwrap();
+    (dir, socket, config)
 }
 
 fn stderr_of(child: &mut Child) -> String {
@@ -184,10 +195,7 @@ fn on_boundary(t: f64) -> bool {
 #[test]
 fn setpoint_moves_the_reference_at_the_next_boundary_and_bad_commands_change_nothing() {
     let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
-    let dir = test_dir("ctl-setpoint");
-    let socket = dir.join("ctl.sock");
-    let config = dir.join("c.toml");
-    std::fs::write(&config, config_text(&socket, 5.0, [0.5, 0.0])).unwrap();
+    let (dir, socket, config) = setup("ctl-setpoint");
     let rec = dir.join("rec.csv");
     let mut child = spawn(&config, 10.0, Some(&rec));
     let mut c = Client::connect(&socket);
@@ -282,10 +290,7 @@ fn setpoint_moves_the_reference_at_the_next_boundary_and_bad_commands_change_not
 #[test]
 fn a_thousand_commands_at_full_speed_leave_the_fast_loop_alone() {
     let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
-    let dir = test_dir("ctl-flood");
-    let socket = dir.join("ctl.sock");
-    let config = dir.join("c.toml");
-    std::fs::write(&config, config_text(&socket, 5.0, [0.5, 0.0])).unwrap();
+    let (dir, socket, config) = setup("ctl-flood");
     let mut child = spawn(&config, 8.0, None);
     let mut c = Client::connect(&socket);
     std::thread::sleep(Duration::from_millis(1500));
@@ -338,10 +343,7 @@ fn ctl(socket: &Path, args: &[&str]) -> (Option<i32>, String) {
 #[test]
 fn a_live_daemons_socket_is_refused_a_stale_one_taken_over_and_a_file_left_alone() {
     let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
-    let dir = test_dir("ctl-socket");
-    let socket = dir.join("ctl.sock");
-    let config = dir.join("c.toml");
-    std::fs::write(&config, config_text(&socket, 5.0, [0.5, 0.0])).unwrap();
+    let (dir, socket, config) = setup("ctl-socket");
     // Not a socket: refused, untouched.
     std::fs::write(&socket, "precious").unwrap();
     let mut refused = spawn(&config, 5.0, None);
@@ -404,29 +406,16 @@ fn a_live_daemons_socket_is_refused_a_stale_one_taken_over_and_a_file_left_alone
 #[test]
 fn sighup_applies_a_new_reference_refuses_a_new_horizon_and_keeps_the_config_on_a_bad_file() {
     let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
-    let dir = test_dir("reload");
-    let socket = dir.join("ctl.sock");
-    let config = dir.join("c.toml");
+    let (dir, socket, config) = setup("reload");
     let notify_path = dir.join("notify.sock");
     // Read only at the end: its queue (10 datagrams) fills up while the
     // daemon runs, which must cost the daemon nothing (its sends blocked once,
     // and `stats` got no answer from the stuck reporter).
     let notify = UnixDatagram::bind(&notify_path).unwrap();
     notify.set_nonblocking(true).unwrap();
-    std::fs::write(&config, config_text(&socket, 5.0, [0.5, 0.0])).unwrap();
     let rec = dir.join("rec.csv");
-    let mut child = rhcd_command()
-        .args([
-            "run",
-            "--config",
-            config.to_str().unwrap(),
-            "--log-format",
-            "json",
-        ])
-        .args(["--duration", "9", "--record", rec.to_str().unwrap()])
+    let mut child = daemon(&config, 9.0, Some(&rec))
         .env("NOTIFY_SOCKET", &notify_path)
-        .stderr(Stdio::piped())
-        .stdout(Stdio::null())
         .spawn()
         .unwrap();
     let mut c = Client::connect(&socket);
