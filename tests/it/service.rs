@@ -453,10 +453,9 @@ fn sighup_applies_a_new_reference_refuses_a_new_horizon_and_keeps_the_config_on_
         );
     }
     // One line for each refusal, naming the key or the file's fault.
-    let errors: Vec<&str> = stderr
-        .lines()
-        .filter(|l| l.contains("\"level\":\"ERROR\""))
-        .collect();
+    let lines_with =
+        |pat: &str| -> Vec<&str> { stderr.lines().filter(|l| l.contains(pat)).collect() };
+    let errors = lines_with("\"level\":\"ERROR\"");
     assert_eq!(errors.len(), 2, "{errors:?}");
     assert!(
         errors[0].contains("reload refused: ocp.horizon changed (5.0 -> 4.0)"),
@@ -468,10 +467,7 @@ fn sighup_applies_a_new_reference_refuses_a_new_horizon_and_keeps_the_config_on_
         "{}",
         errors[1]
     );
-    let reloaded: Vec<&str> = stderr
-        .lines()
-        .filter(|l| l.contains("config reloaded"))
-        .collect();
+    let reloaded = lines_with("config reloaded");
     assert_eq!(reloaded.len(), 2, "{reloaded:?}");
     assert!(
         reloaded.iter().all(|l| l.contains("reference.waypoints")),
