@@ -9,7 +9,7 @@ mod lq_qp;
 #[path = "support/nmpc_cases.rs"]
 mod nmpc_cases;
 use nalgebra::SVector;
-use rhcd::build::{design, paper, unicycle};
+use rhcd::assemble::{design, paper, unicycle};
 use rhcd::config::{Config, raw::Overrides};
 use rhcd::control::{FastLoop, Plan, Planner};
 use rhcd::ne::{Gains, correction, sweep};

@@ -9,7 +9,7 @@
 //!
 //! The control logic is free of threads and clocks: components are plain
 //! structs with step functions ([`control`]), built from a [`config`] by
-//! [`build`] and run by one of two drivers that mirror each other: [`sim`]
+//! [`assemble`] and run by one of two drivers that mirror each other: [`sim`]
 //! deterministically in virtual time, [`rt`] on four threads in wall-clock
 //! time. Both score a run the same way ([`score`]) and record the same
 //! columns ([`trace`]). [`solve`] runs one cold solve (`rhcd solve`). With an
@@ -46,7 +46,7 @@
 //! - **link**: the daemon's connection to an external robot ([`link::protocol`]).
 #![deny(missing_docs)]
 
-pub mod build;
+pub mod assemble;
 pub mod config;
 pub mod control;
 pub mod link;

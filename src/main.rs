@@ -3,7 +3,7 @@
 
 use anyhow::Context;
 use clap::{Parser, Subcommand};
-use rhcd::build::BuildError;
+use rhcd::assemble::AssembleError;
 use rhcd::config::{Config, ConfigError, raw::Overrides};
 use rhcd::control::Strategy;
 use rhcd::report::{cost_table, figure_paths, simulation_summary, write_figures};
@@ -305,7 +305,7 @@ fn main() -> ExitCode {
 /// The configuration error behind `e`, if that is what it is.
 fn config_error(e: &anyhow::Error) -> Option<&ConfigError> {
     e.downcast_ref::<ConfigError>()
-        .or_else(|| e.downcast_ref::<BuildError>()?.config())
+        .or_else(|| e.downcast_ref::<AssembleError>()?.config())
         .or_else(|| e.downcast_ref::<RtError>()?.config())
 }
 
@@ -452,7 +452,7 @@ fn simulate(cfg: &Config, out: Option<&Path>) -> anyhow::Result<()> {
     // A config the builder refuses (κ out of range) is refused before any
     // output exists; the output is opened before the work, so that a bad
     // path fails at once.
-    rhcd::build::design(cfg)?;
+    rhcd::assemble::design(cfg)?;
     let file = out
         .map(|path| {
             std::fs::File::create(path).with_context(|| format!("cannot create {}", path.display()))
@@ -494,7 +494,7 @@ struct SolveSummary {
 }
 
 fn solve(cfg: &Config, out: Option<&Path>, format: SolveFormat) -> anyhow::Result<()> {
-    rhcd::build::design(cfg)?;
+    rhcd::assemble::design(cfg)?;
     // The plan's file is created before the solve, so that a bad path fails at once.
     let file = out
         .map(|path| {
@@ -554,7 +554,7 @@ fn solve(cfg: &Config, out: Option<&Path>, format: SolveFormat) -> anyhow::Resul
 }
 
 fn figures(cfg: &Config, dir: &Path) -> anyhow::Result<()> {
-    rhcd::build::design(cfg)?;
+    rhcd::assemble::design(cfg)?;
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     // The figures' files are created before the four runs, so that a
     // directory we cannot write to fails at once.

@@ -10,7 +10,7 @@
 //! arrival. Like a real robot it keeps its own watchdog: with no input for
 //! the timeout the last input carried, or on a STOP, its actuators are zero.
 
-use crate::build::{self, Driver, Parts};
+use crate::assemble::{self, Driver, Parts};
 use crate::config::Config;
 use crate::link::Sequencer;
 use crate::link::protocol::{InputDatagram, MAX_DATAGRAM, StateDatagram};
@@ -80,7 +80,7 @@ impl RobotSummary {
 pub enum RobotError {
     /// The parts could not be built.
     #[error(transparent)]
-    Build(#[from] build::BuildError),
+    Build(#[from] assemble::AssembleError),
     /// The socket could not be opened.
     #[error("cannot open a socket to the daemon {addr}: {source}")]
     Socket {
@@ -106,7 +106,7 @@ pub fn run(
     opts: &RobotOptions,
     stop: &AtomicBool,
 ) -> Result<RobotSummary, RobotError> {
-    build::with_parts(cfg, Robot { opts, stop })?
+    assemble::with_parts(cfg, Robot { opts, stop })?
 }
 
 struct Robot<'a> {

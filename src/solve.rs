@@ -3,7 +3,7 @@
 //! what a user needs to judge it: the cost, the iterations, whether the KKT
 //! conditions hold and how far off they are, the time, u*₀ and the plan.
 
-use crate::build::{self, BuildError, Driver, Parts};
+use crate::assemble::{self, AssembleError, Driver, Parts};
 use crate::config::Config;
 use crate::control::{FastLoop, OptimizerError, Plan, Strategy};
 use crate::ocp::Kkt;
@@ -36,7 +36,7 @@ pub struct ColdSolve {
 pub enum SolveFailed {
     /// The parts could not be built.
     #[error(transparent)]
-    Build(#[from] BuildError),
+    Build(#[from] AssembleError),
     /// The planner failed.
     #[error("the solve failed: {0}")]
     Planner(#[from] OptimizerError),
@@ -45,7 +45,7 @@ pub enum SolveFailed {
 /// Solves `cfg`'s OCP once, cold, from its initial state (`ideal`: no
 /// prediction).
 pub fn run(cfg: &Config) -> Result<ColdSolve, SolveFailed> {
-    build::with_parts(&cfg.with_strategy(Strategy::Ideal), Once)?
+    assemble::with_parts(&cfg.with_strategy(Strategy::Ideal), Once)?
 }
 
 struct Once;

@@ -120,7 +120,7 @@ pub struct OcpSpec {
     pub q: SMatrix<f64, 4, 4>,
     /// R.
     pub r: SMatrix<f64, 2, 2>,
-    /// How P is chosen (P itself is computed by the builder, `build::design`).
+    /// How P is chosen (P itself is computed by the builder, `assemble::design`).
     pub terminal: TerminalKind,
 }
 

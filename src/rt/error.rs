@@ -1,6 +1,6 @@
 //! Why the daemon could not run, or stopped with an error.
 
-use crate::build::BuildError;
+use crate::assemble::AssembleError;
 use crate::config::ConfigError;
 use crate::control::TripCause;
 use std::path::PathBuf;
@@ -22,7 +22,7 @@ pub enum RtError {
     },
     /// The parts could not be built.
     #[error(transparent)]
-    Build(#[from] BuildError),
+    Build(#[from] AssembleError),
     /// The link's address could not be bound.
     #[error("cannot listen on link.listen = {addr}: {source}")]
     Link {

@@ -32,7 +32,7 @@ pub use controls::LogFilter;
 pub use error::RtError;
 pub use stats::{Durations, Summary};
 
-use crate::build::{self, Driver, Parts};
+use crate::assemble::{self, Driver, Parts};
 use crate::config::{Config, ConfigError, limits};
 use crate::control::{FastLoop, Plan, Strategy, TripCause};
 use crate::link::Sequencer;
@@ -103,7 +103,7 @@ pub fn run(cfg: &Config, opts: &RunOptions, stop: Arc<AtomicBool>) -> Result<Sum
     if cfg.plant.external {
         tracing::info!(listen = %cfg.link.listen, "external plant: waiting for the robot's first state");
     }
-    build::with_parts(cfg, Daemon { opts, stop })?
+    assemble::with_parts(cfg, Daemon { opts, stop })?
 }
 
 /// The daemon as a driver of the built parts.

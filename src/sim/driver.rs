@@ -1,6 +1,6 @@
 //! The virtual-time loop: plant, fast loop and planner on a tick counter.
 
-use crate::build::Parts;
+use crate::assemble::Parts;
 use crate::control::{FastLoop, LoopStats, Plan};
 use crate::trace::{RowSink, column_names};
 use nalgebra::SVector;

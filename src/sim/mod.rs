@@ -11,7 +11,7 @@ mod driver;
 
 pub use crate::trace::Trace;
 
-use crate::build::{self, BuildError, Driver, Parts};
+use crate::assemble::{self, AssembleError, Driver, Parts};
 use crate::config::{Config, ConfigError, limits};
 use crate::control::{LoopStats, TripCause};
 use crate::trace::RowSink;
@@ -98,7 +98,7 @@ impl Driver for Simulation<'_> {
 
 /// Simulates `cfg` (its strategy, duration and plan delay) in virtual time,
 /// keeping every row in memory: at most [`limits::MAX_TRACE_TICKS`] ticks.
-pub fn run(cfg: &Config, opts: &SimOptions) -> Result<SimReport, BuildError> {
+pub fn run(cfg: &Config, opts: &SimOptions) -> Result<SimReport, AssembleError> {
     let ticks = cfg.simulation.duration_ticks;
     if ticks > limits::MAX_TRACE_TICKS {
         return Err(ConfigError::Invalid {
@@ -123,8 +123,8 @@ pub fn run_into(
     cfg: &Config,
     opts: &SimOptions,
     rows: &mut dyn RowSink,
-) -> Result<SimReport, BuildError> {
-    build::with_parts(cfg, Simulation { opts: *opts, rows })
+) -> Result<SimReport, AssembleError> {
+    assemble::with_parts(cfg, Simulation { opts: *opts, rows })
 }
 
 /// The same simulation with the input bounds removed, when `cfg` has any:
@@ -132,7 +132,7 @@ pub fn run_into(
 pub fn run_without_bounds(
     cfg: &Config,
     opts: &SimOptions,
-) -> Result<Option<SimReport>, BuildError> {
+) -> Result<Option<SimReport>, AssembleError> {
     if cfg.bounds.is_none() {
         return Ok(None);
     }

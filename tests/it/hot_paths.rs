@@ -4,7 +4,7 @@
 use crate::alloc_counter::this_thread;
 use crate::common::*;
 use nalgebra::SVector;
-use rhcd::build::{design, paper, unicycle};
+use rhcd::assemble::{design, paper, unicycle};
 use rhcd::control::{FastLoop, Plan, Planner};
 use rhcd::ne::{Gains, correction, sweep};
 use rhcd::ocp::{Discretization, RiccatiSolver, Solution, Solver};

@@ -2,7 +2,7 @@
 
 use crate::common::*;
 use nalgebra::SVector;
-use rhcd::build::{design, paper};
+use rhcd::assemble::{design, paper};
 use rhcd::ne::{Gains, correction, sweep};
 use rhcd::ocp::{Discretization, RiccatiSolver, Solution, Solver};
 

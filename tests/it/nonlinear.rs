@@ -21,7 +21,7 @@ fn tight() -> DdpSettings {
 
 #[test]
 fn ddp_matches_the_exact_lq_solution_on_the_linear_model() {
-    let prob = rhcd::build::paper::problem(&paper(), &rhcd::build::design(&paper()).unwrap());
+    let prob = rhcd::assemble::paper::problem(&paper(), &rhcd::assemble::design(&paper()).unwrap());
     let x0 = SVector::<f64, 4>::from([6.0, 2.0, 5.0, -4.0]);
     let mut exact = Solution::zeros(prob.steps, prob.dynamics.dt());
     RiccatiSolver::new(&prob)
@@ -66,7 +66,7 @@ fn unicycle_problem(bounds: Option<InputBounds<2>>) -> Problem<Rk4<Unicycle>, Ou
         model: m,
         q: cfg.ocp.q,
         r,
-        p: rhcd::build::design(&cfg).unwrap().p,
+        p: rhcd::assemble::design(&cfg).unwrap().p,
         dt,
     };
     Problem::new(Rk4::new(m, dt), cost, steps).with_bounds(bounds)

@@ -44,7 +44,7 @@ fn riccati_solution_matches_the_condensed_quadratic_program() {
     // Independent oracle: write J as a dense quadratic in all inputs U,
     // X = Φx₀ + ΓU, and solve H U = −g directly.
     let cfg = paper();
-    let prob = problem(0.05, 20, rhcd::build::design(&cfg).unwrap().p);
+    let prob = problem(0.05, 20, rhcd::assemble::design(&cfg).unwrap().p);
     let sol = solve(&prob, &x0());
     let (n, nx, nu) = (prob.steps, 4, 2);
     let (a, b) = (prob.dynamics.a, prob.dynamics.b);
@@ -72,7 +72,7 @@ fn riccati_solution_matches_the_condensed_quadratic_program() {
         rbar.view_mut((i * nu, i * nu), (nu, nu)).copy_from(&c.r);
     }
     qbar.view_mut((n * nx, n * nx), (nx, nx))
-        .copy_from(&rhcd::build::design(&cfg).unwrap().p);
+        .copy_from(&rhcd::assemble::design(&cfg).unwrap().p);
     let h = gamma.transpose() * &qbar * &gamma
         + gamma.transpose() * &nbar
         + nbar.transpose() * &gamma
@@ -94,7 +94,7 @@ fn riccati_solution_matches_the_condensed_quadratic_program() {
 #[test]
 fn costates_satisfy_stationarity_and_the_value_is_half_x0_s0_x0() {
     let cfg = paper();
-    let prob = problem(0.05, 100, rhcd::build::design(&cfg).unwrap().p);
+    let prob = problem(0.05, 100, rhcd::assemble::design(&cfg).unwrap().p);
     let sol = solve(&prob, &x0());
     let scale = sol.lambda[0].amax();
     assert!(sol.stationarity_residual(&prob) <= 1e-10 * scale);

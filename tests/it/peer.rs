@@ -9,7 +9,7 @@ mod lq_qp;
 
 #[test]
 fn first_input_matches_clarabel_on_the_papers_problem() {
-    let prob = rhcd::build::paper::problem(&paper(), &rhcd::build::design(&paper()).unwrap());
+    let prob = rhcd::assemble::paper::problem(&paper(), &rhcd::assemble::design(&paper()).unwrap());
     let x0 = [6.0, 2.0, 5.0, -4.0];
     let mut solver = RiccatiSolver::new(&prob).unwrap();
     let mut sol = Solution::zeros(prob.steps, prob.dynamics.dt());

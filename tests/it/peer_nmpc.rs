@@ -5,7 +5,7 @@
 //! within 0.1 % of the peers' best, at a KKT point.
 
 use crate::common::*;
-use rhcd::build::{design, unicycle};
+use rhcd::assemble::{design, unicycle};
 use rhcd::ocp::{KKT_TOLERANCE, Solution};
 
 #[path = "../../benches/support/nmpc_cases.rs"]

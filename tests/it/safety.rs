@@ -4,7 +4,7 @@
 
 use crate::common::*;
 use nalgebra::{SVector, Vector2, Vector4};
-use rhcd::build::{Design, design, paper};
+use rhcd::assemble::{Design, design, paper};
 use rhcd::config::Config;
 use rhcd::control::{FastLoop, Mode, Plan, TripCause};
 

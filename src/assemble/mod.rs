@@ -35,7 +35,7 @@ pub struct Parts<const NX: usize, const NU: usize> {
 
 /// Why the parts could not be built.
 #[derive(Debug, thiserror::Error)]
-pub enum BuildError {
+pub enum AssembleError {
     /// The config's weights admit no design (a κ out of range).
     #[error(transparent)]
     Config(#[from] ConfigError),
@@ -44,12 +44,12 @@ pub enum BuildError {
     Solve(#[from] SolveError),
 }
 
-impl BuildError {
+impl AssembleError {
     /// The configuration error, when that is what it is.
     pub fn config(&self) -> Option<&ConfigError> {
         match self {
-            BuildError::Config(c) => Some(c),
-            BuildError::Solve(_) => None,
+            AssembleError::Config(c) => Some(c),
+            AssembleError::Solve(_) => None,
         }
     }
 }
@@ -67,7 +67,7 @@ pub trait Driver {
 }
 
 /// Builds the parts `cfg` asks for and hands them to `driver`.
-pub fn with_parts<D: Driver>(cfg: &Config, driver: D) -> Result<D::Output, BuildError> {
+pub fn with_parts<D: Driver>(cfg: &Config, driver: D) -> Result<D::Output, AssembleError> {
     Ok(match cfg.model {
         ModelKind::DoubleIntegrator => driver.drive(cfg, paper::parts(cfg)?),
         ModelKind::Unicycle => driver.drive(cfg, unicycle::parts(cfg)?),

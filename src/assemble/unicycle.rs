@@ -2,7 +2,7 @@
 //! inputs F, τ), RK4-discretized, with the paper's cost on the output point
 //! and R on (F, τ), solved by DDP.
 
-use super::{BuildError, Design, Parts, ddp_settings, design, loop_config};
+use super::{AssembleError, Design, Parts, ddp_settings, design, loop_config};
 use crate::config::{Config, PlantKind};
 use crate::control::{FallbackLaw, Optimizer};
 use crate::model::{Unicycle, UnicycleParams};
@@ -110,7 +110,7 @@ fn lift(p: &Vector4<f64>) -> SVector<f64, 5> {
 
 /// The direct unicycle controller and plant. Its terminal law is the paper's
 /// LQR law on the output point, u = −K(y − r), through the feedback linearization.
-pub fn parts(cfg: &Config) -> Result<Parts<5, 2>, BuildError> {
+pub fn parts(cfg: &Config) -> Result<Parts<5, 2>, AssembleError> {
     let (m, theta0) = robot(cfg);
     let design = design(cfg)?;
     let loop_config = loop_config(cfg, terminal_law(m, &design), lift, cfg.bounds);

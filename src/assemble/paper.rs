@@ -3,7 +3,7 @@
 //! the inputs); its plant is eq. 22 or the unicycle through the feedback
 //! linearization (eq. 21).
 
-use super::{BuildError, Design, Parts, ddp_settings, design, loop_config};
+use super::{AssembleError, Design, Parts, ddp_settings, design, loop_config};
 use crate::config::{Config, PlantKind};
 use crate::control::{FallbackLaw, LoopConfig, Optimizer};
 use crate::model::{DoubleIntegrator, Unicycle};
@@ -113,7 +113,7 @@ pub fn plant(cfg: &Config) -> Box<dyn Plant<4, 2> + Send> {
 }
 
 /// The paper's controller and plant.
-pub fn parts(cfg: &Config) -> Result<Parts<4, 2>, BuildError> {
+pub fn parts(cfg: &Config) -> Result<Parts<4, 2>, AssembleError> {
     let design = design(cfg)?;
     let loop_config = paper_loop_config(cfg, &design);
     let (q, r) = (cfg.ocp.q, cfg.ocp.r);
