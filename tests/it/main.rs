@@ -7,6 +7,7 @@ mod daemon;
 mod deadlines;
 mod hostile;
 mod hot_paths;
+mod licence;
 mod lifecycle;
 mod link;
 mod ne_gains;
