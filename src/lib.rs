@@ -53,6 +53,7 @@ pub mod link;
 pub mod model;
 pub mod ne;
 pub mod ocp;
+pub mod os;
 pub mod plant;
 pub mod report;
 pub mod rng;

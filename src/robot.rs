@@ -10,13 +10,14 @@
 //! arrival. Like a real robot it keeps its own watchdog: with no input for
 //! the timeout the last input carried, or on a STOP, its actuators are zero.
 
-use crate::assemble::{self, Driver, Parts};
+use crate::assemble::{self, PlantDriver, PlantParts};
 use crate::config::Config;
 use crate::link::Sequencer;
 use crate::link::protocol::{InputDatagram, MAX_DATAGRAM, StateDatagram};
 use crate::link::udp::wait_readable;
+use crate::os::Placement;
+use crate::os::clock::now_ns;
 use crate::rt::Durations;
-use crate::rt::clock::now_ns;
 use nalgebra::SVector;
 use std::io::Write;
 use std::net::{Ipv4Addr, Ipv6Addr, SocketAddr, UdpSocket};
@@ -78,9 +79,6 @@ impl RobotSummary {
 /// Why the robot side could not run.
 #[derive(Debug, thiserror::Error)]
 pub enum RobotError {
-    /// The parts could not be built.
-    #[error(transparent)]
-    Build(#[from] assemble::AssembleError),
     /// The socket could not be opened.
     #[error("cannot open a socket to the daemon {addr}: {source}")]
     Socket {
@@ -106,7 +104,7 @@ pub fn run(
     opts: &RobotOptions,
     stop: &AtomicBool,
 ) -> Result<RobotSummary, RobotError> {
-    assemble::with_parts(cfg, Robot { opts, stop })?
+    assemble::with_plant(cfg, Robot { opts, stop })
 }
 
 struct Robot<'a> {
@@ -114,12 +112,12 @@ struct Robot<'a> {
     stop: &'a AtomicBool,
 }
 
-impl Driver for Robot<'_> {
+impl PlantDriver for Robot<'_> {
     type Output = Result<RobotSummary, RobotError>;
     fn drive<const NX: usize, const NU: usize>(
         self,
         cfg: &Config,
-        parts: Parts<NX, NU>,
+        parts: PlantParts<NX, NU>,
     ) -> Self::Output {
         let addr = self.opts.daemon;
         let socket_err = |source| RobotError::Socket { addr, source };
@@ -136,7 +134,7 @@ impl Driver for Robot<'_> {
         // keep its period however busy the machine is.
         let rt = cfg.realtime;
         let (notices_tx, notices) = crossbeam_channel::bounded::<String>(4);
-        crate::rt::placement::Placement {
+        Placement {
             name: "robot",
             core: rt.pin.then_some(rt.plant_core),
             priority: rt.plant_priority,
@@ -168,7 +166,7 @@ struct Record {
 impl Record {
     fn create<const NX: usize, const NU: usize>(
         path: &PathBuf,
-        parts: &Parts<NX, NU>,
+        parts: &PlantParts<NX, NU>,
     ) -> Result<Self, RobotError> {
         let err = |source| RobotError::Record {
             path: path.clone(),
@@ -176,8 +174,8 @@ impl Record {
         };
         let mut w = std::io::BufWriter::new(std::fs::File::create(path).map_err(err)?);
         let mut names = vec!["t"];
-        names.extend(parts.planner.state_names());
-        names.extend(parts.planner.input_names());
+        names.extend(parts.state_names);
+        names.extend(parts.input_names);
         names.extend(["input_age", "stop"]);
         writeln!(w, "{}", names.join(",")).map_err(err)?;
         Ok(Self {
@@ -227,7 +225,7 @@ fn step<const NX: usize, const NU: usize>(
     cfg: &Config,
     opts: &RobotOptions,
     stop: &AtomicBool,
-    parts: Parts<NX, NU>,
+    parts: PlantParts<NX, NU>,
     socket: &UdpSocket,
     mut record: Option<&mut Record>,
 ) -> RobotSummary {

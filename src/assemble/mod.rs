@@ -8,6 +8,7 @@
 //! output-point cost, DDP). Their state dimensions differ, so a driver is
 //! written once, generic over (NX, NU), and [`with_parts`] calls it with the
 //! parts the config asks for: the one dispatch on the model kind.
+//! [`with_plant`] is its counterpart for a driver that needs the plant alone.
 
 mod design;
 pub mod paper;
@@ -31,6 +32,19 @@ pub struct Parts<const NX: usize, const NU: usize> {
     pub plant: Box<dyn Plant<NX, NU> + Send>,
     /// The closed-loop cost's integrand.
     pub cost: ClosedLoopCost<NX, NU>,
+}
+
+/// A plant alone, for a driver that simulates one without a controller
+/// (the robot side of the link, `rhcd plant`): it is built without the
+/// design, the OCP or the solver a controller needs.
+pub struct PlantParts<const NX: usize, const NU: usize> {
+    /// The simulated plant, at its initial state (its own states and
+    /// actuators are named by [`Plant::own_names`]).
+    pub plant: Box<dyn Plant<NX, NU> + Send>,
+    /// Names of the controller's states the plant is measured in.
+    pub state_names: [&'static str; NX],
+    /// Names of the controller's inputs the plant is driven by.
+    pub input_names: [&'static str; NU],
 }
 
 /// Why the parts could not be built.
@@ -72,6 +86,28 @@ pub fn with_parts<D: Driver>(cfg: &Config, driver: D) -> Result<D::Output, Assem
         ModelKind::DoubleIntegrator => driver.drive(cfg, paper::parts(cfg)?),
         ModelKind::Unicycle => driver.drive(cfg, unicycle::parts(cfg)?),
     })
+}
+
+/// A driver of a plant alone, generic over the controller's dimensions.
+pub trait PlantDriver {
+    /// What running it produces.
+    type Output;
+    /// Runs the driver on `plant`, built from `cfg`.
+    fn drive<const NX: usize, const NU: usize>(
+        self,
+        cfg: &Config,
+        plant: PlantParts<NX, NU>,
+    ) -> Self::Output;
+}
+
+/// Builds the plant `cfg` asks for, in the coordinates of its controller,
+/// and hands it to `driver`. Building a plant cannot fail: the config was
+/// validated, and no design is needed.
+pub fn with_plant<D: PlantDriver>(cfg: &Config, driver: D) -> D::Output {
+    match cfg.model {
+        ModelKind::DoubleIntegrator => driver.drive(cfg, paper::plant_parts(cfg)),
+        ModelKind::Unicycle => driver.drive(cfg, unicycle::plant_parts(cfg)),
+    }
 }
 
 /// The fast loop's parameters for `cfg`'s strategy: a predicting strategy

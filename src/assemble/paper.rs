@@ -3,10 +3,10 @@
 //! the inputs); its plant is eq. 22 or the unicycle through the feedback
 //! linearization (eq. 21).
 
-use super::{AssembleError, Design, Parts, ddp_settings, design, loop_config};
+use super::{AssembleError, Design, Parts, PlantParts, ddp_settings, design, loop_config};
 use crate::config::{Config, PlantKind};
 use crate::control::{FallbackLaw, LoopConfig, Optimizer};
-use crate::model::{DoubleIntegrator, Unicycle};
+use crate::model::{DoubleIntegrator, Model, Unicycle};
 use crate::ocp::{
     DdpSolver, LinearDiscretization, Problem, QuadraticCost, RiccatiSolver, Solution, SolveError,
     SolveReport, Solver, TerminalCost, ZeroOrderHold,
@@ -109,6 +109,15 @@ pub fn plant(cfg: &Config) -> Box<dyn Plant<4, 2> + Send> {
             cfg.disturbance,
             p.substeps,
         )),
+    }
+}
+
+/// The paper's plant alone, measured in the double integrator's coordinates.
+pub fn plant_parts(cfg: &Config) -> PlantParts<4, 2> {
+    PlantParts {
+        plant: plant(cfg),
+        state_names: DoubleIntegrator.state_names(),
+        input_names: DoubleIntegrator.input_names(),
     }
 }
 

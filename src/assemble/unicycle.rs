@@ -2,13 +2,13 @@
 //! inputs F, τ), RK4-discretized, with the paper's cost on the output point
 //! and R on (F, τ), solved by DDP.
 
-use super::{AssembleError, Design, Parts, ddp_settings, design, loop_config};
+use super::{AssembleError, Design, Parts, PlantParts, ddp_settings, design, loop_config};
 use crate::config::{Config, PlantKind};
 use crate::control::{FallbackLaw, Optimizer};
-use crate::model::{Unicycle, UnicycleParams};
+use crate::model::{Model, Unicycle, UnicycleParams};
 use crate::ocp::continuation::coarse_factor;
 use crate::ocp::{Continuation, DdpSettings, DdpSolver, OutputCost, Problem, Rk4, TailPolicy};
-use crate::plant::DirectUnicyclePlant;
+use crate::plant::{DirectUnicyclePlant, Plant};
 use crate::score::tracking_integrand;
 use nalgebra::{SMatrix, SVector, Vector2, Vector4};
 use std::sync::Arc;
@@ -108,10 +108,33 @@ fn lift(p: &Vector4<f64>) -> SVector<f64, 5> {
     SVector::from([p[0], p[2], 0.0, 0.0, 0.0])
 }
 
+/// The direct controller's plant: the unicycle driven by (F, τ), measured in full.
+pub fn plant(cfg: &Config) -> Box<dyn Plant<5, 2> + Send> {
+    let (m, theta0) = robot(cfg);
+    let p = &cfg.plant;
+    Box::new(DirectUnicyclePlant::new(
+        m,
+        p.initial_state,
+        theta0,
+        cfg.disturbance,
+        p.substeps,
+    ))
+}
+
+/// The direct controller's plant alone, measured in the unicycle's coordinates.
+pub fn plant_parts(cfg: &Config) -> PlantParts<5, 2> {
+    let (m, _) = robot(cfg);
+    PlantParts {
+        plant: plant(cfg),
+        state_names: m.state_names(),
+        input_names: m.input_names(),
+    }
+}
+
 /// The direct unicycle controller and plant. Its terminal law is the paper's
 /// LQR law on the output point, u = −K(y − r), through the feedback linearization.
 pub fn parts(cfg: &Config) -> Result<Parts<5, 2>, AssembleError> {
-    let (m, theta0) = robot(cfg);
+    let (m, _) = robot(cfg);
     let design = design(cfg)?;
     let loop_config = loop_config(cfg, terminal_law(m, &design), lift, cfg.bounds);
     let problem = problem(cfg, &design);
@@ -123,19 +146,11 @@ pub fn parts(cfg: &Config) -> Result<Parts<5, 2>, AssembleError> {
         loop_config.clone(),
         cfg.control.strategy,
     );
-    let p = &cfg.plant;
-    let plant = Box::new(DirectUnicyclePlant::new(
-        m,
-        p.initial_state,
-        theta0,
-        cfg.disturbance,
-        p.substeps,
-    ));
     let (q, r) = (cfg.ocp.q, cfg.ocp.r);
     Ok(Parts {
         planner: Box::new(planner),
         loop_config,
-        plant,
+        plant: plant(cfg),
         cost: Arc::new(move |x, p, u| tracking_integrand(&q, &r, &m.output(&(x - lift(p))), u)),
     })
 }

@@ -3,7 +3,6 @@
 //! all from one thread on one non-blocking socket.
 
 use super::protocol::{MAX_DATAGRAM, Refused, StateDatagram};
-use crate::config::LinkSpec;
 use std::io;
 use std::net::{IpAddr, SocketAddr, UdpSocket};
 use std::os::fd::AsRawFd;
@@ -32,7 +31,7 @@ pub enum Received<const NX: usize> {
     State(StateDatagram<NX>, SocketAddr),
     /// A datagram refused by the protocol's checks.
     Refused(Refused, SocketAddr),
-    /// A datagram from a source not in `link.allow`.
+    /// A datagram from a source not in the allowed list.
     Disallowed(SocketAddr),
     /// No datagram waiting.
     Nothing,
@@ -45,13 +44,14 @@ pub struct UdpLink {
 }
 
 impl UdpLink {
-    /// Binds `spec.listen`, non-blocking.
-    pub fn bind(spec: &LinkSpec) -> io::Result<Self> {
-        let socket = UdpSocket::bind(spec.listen)?;
+    /// Binds `listen`, non-blocking; states are taken from the addresses in
+    /// `allow` only (IPv4 sources seen through an IPv6 socket count as IPv4).
+    pub fn bind(listen: SocketAddr, allow: &[IpAddr]) -> io::Result<Self> {
+        let socket = UdpSocket::bind(listen)?;
         socket.set_nonblocking(true)?;
         Ok(Self {
             socket,
-            allow: spec.allow.clone(),
+            allow: allow.to_vec(),
         })
     }
 

@@ -9,12 +9,12 @@
 //! to the optimizer.
 
 use super::actuator::Actuator;
-use super::clock::{now_ns, sleep_until};
 use super::controls::Live;
 use super::handoff::{Report, Sample, ThreadStats, TickRecord};
 use super::timing::Timing;
 use crate::config::FaultSpec;
 use crate::control::{FastLoop, Plan, Request};
+use crate::os::clock::{self, now_ns, sleep_until};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
@@ -120,7 +120,7 @@ impl<const NX: usize, const NU: usize> FastThread<NX, NU> {
             {
                 // The injected fault: this thread stops ticking for a while.
                 self.stall = None;
-                super::clock::sleep_ns(ns);
+                clock::sleep_ns(ns);
             }
             let deadline = self.timing.fast_deadline(n);
             sleep_until(deadline, self.spin_ns);

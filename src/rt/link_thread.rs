@@ -6,13 +6,13 @@
 //! the newest state. The fast thread itself never touches the socket.
 
 use super::actuator::LinkCommand;
-use super::clock::{now_ns, sleep_ns};
 use super::handoff::{OWN_MAX, Sample};
 use super::stats::Durations;
 use super::timing::Timing;
 use crate::link::Sequencer;
 use crate::link::protocol::{InputDatagram, MAX_DATAGRAM, StateDatagram};
 use crate::link::udp::{Received, UdpLink};
+use crate::os::clock::{now_ns, sleep_ns};
 use std::net::SocketAddr;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};

@@ -10,7 +10,6 @@
 //! the config asks for and runs them, here on threads.
 
 mod actuator;
-pub mod clock;
 mod controls;
 mod error;
 mod fast_thread;
@@ -19,8 +18,6 @@ mod handoff;
 mod link_thread;
 mod notify;
 mod optimizer_thread;
-mod os;
-pub(crate) mod placement;
 mod plant_thread;
 mod reporter;
 mod stats;
@@ -37,6 +34,7 @@ use crate::config::{Config, ConfigError, limits};
 use crate::control::{FastLoop, Plan, Strategy, TripCause};
 use crate::link::Sequencer;
 use crate::link::udp::UdpLink;
+use crate::os::{self, Placement, clock};
 use crate::plant::Plant;
 use crate::service::ControlSocket;
 use crate::trace::column_names;
@@ -44,7 +42,6 @@ use actuator::{Actuator, LinkActuator, LinkCommand};
 use handoff::{Report, Sample};
 use link_thread::{LinkCounters, LinkThread};
 use nalgebra::SVector;
-use placement::Placement;
 use std::io::Write;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -469,10 +466,11 @@ impl<const NX: usize, const NU: usize> Source<NX, NU> {
         if !cfg.plant.external {
             return Ok(Some(Source::Plant(plant)));
         }
-        let link = UdpLink::bind(&cfg.link).map_err(|source| RtError::Link {
-            addr: cfg.link.listen,
-            source,
-        })?;
+        let link =
+            UdpLink::bind(cfg.link.listen, &cfg.link.allow).map_err(|source| RtError::Link {
+                addr: cfg.link.listen,
+                source,
+            })?;
         let counters = Arc::new(LinkCounters::default());
         // A robot silent for the safe state's sample age has been lost; the
         // next state it sends may start its numbers again.

@@ -5,12 +5,12 @@
 //! start-up, refilled by the boxes the fast loop hands back, so plans are
 //! never allocated or freed while running.
 
-use super::clock::{now_ns, sleep_ns};
 use super::controls::{OptimizerCommand, ReferenceChange};
 use super::faults::Faults;
 use super::handoff::SolveRecord;
 use super::timing::Timing;
 use crate::control::{Plan, Planner, Reference, Request};
+use crate::os::clock::{now_ns, sleep_ns};
 use crossbeam_channel::{Receiver, Sender};
 use nalgebra::Vector2;
 use std::sync::atomic::{AtomicBool, Ordering};

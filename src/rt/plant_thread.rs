@@ -1,9 +1,9 @@
 //! The plant thread: integrates the uncertain plant in wall-clock time.
 
-use super::clock::{now_ns, sleep_until};
 use super::faults::LiveFaults;
 use super::handoff::{OWN_MAX, Sample};
 use super::timing::Timing;
+use crate::os::clock::{now_ns, sleep_until};
 use crate::plant::Plant;
 use nalgebra::SVector;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};

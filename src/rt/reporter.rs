@@ -2,13 +2,13 @@
 //! records and the optimizer's solve records, keeps the histograms, writes
 //! `--record`, and emits the summaries.
 
-use super::clock::{now_ns, sleep_ns};
 use super::controls::ReporterCommand;
 use super::handoff::{Report, SolveRecord, ThreadStats, TickRecord};
 use super::link_thread::LinkCounters;
-use super::os::{rss_kib, rss_peak_kib};
 use super::stats::{Durations, Summary};
 use crate::control::{Grid, LoopStats, TripCause};
+use crate::os::clock::{now_ns, sleep_ns};
+use crate::os::{rss_kib, rss_peak_kib};
 use crate::score::ClosedLoopCost;
 use crossbeam_channel::Receiver;
 use std::io::Write;

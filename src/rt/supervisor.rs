@@ -6,8 +6,8 @@
 //! liveness of every thread, the duration and the stop signal, and says why
 //! the run must end.
 
-use super::clock;
 use crate::control::TripCause;
+use crate::os::clock;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 /// How often the supervisor looks, ns.
