@@ -1,7 +1,8 @@
 //! How a closed-loop run is scored, the same way by both drivers: the
 //! simulator integrates it over its trace, the daemon's reporter over the
-//! ticks it records.
+//! ticks it records; and what oscillation a recorded [`Trace`] has left.
 
+use crate::trace::Trace;
 use nalgebra::{SMatrix, SVector};
 use std::sync::Arc;
 
@@ -22,9 +23,16 @@ pub fn tracking_integrand<const NX: usize, const NU: usize>(
     (e.transpose() * q * e)[(0, 0)] + (u.transpose() * r * u)[(0, 0)]
 }
 
-/// max |v| over the samples whose time is within `seconds` of the last one:
-/// the amplitude left at the end of a run (the paper's oscillation criterion).
-pub fn tail_max(t: &[f64], v: &[f64], seconds: f64) -> f64 {
+/// max |`column`| over the last `seconds` of a recorded run: the amplitude
+/// left at its end (the paper's oscillation criterion); None when the trace
+/// has no such column.
+pub fn tail_max(trace: &Trace, column: &str, seconds: f64) -> Option<f64> {
+    let (t, v) = (trace.column("t")?, trace.column(column)?);
+    Some(tail_max_of(&t, &v, seconds))
+}
+
+/// max |v| over the samples whose time is within `seconds` of the last one.
+fn tail_max_of(t: &[f64], v: &[f64], seconds: f64) -> f64 {
     let end = t.last().copied().unwrap_or(0.0);
     t.iter()
         .zip(v)
@@ -47,11 +55,21 @@ mod tests {
     }
 
     #[test]
+    fn a_traces_tail_is_read_from_its_time_column() {
+        let mut trace = Trace::new(vec!["t".into(), "x2".into()], 3);
+        for row in [[0.0, 4.0], [1.0, -0.5], [2.0, 0.25]] {
+            trace.push(&row);
+        }
+        assert_eq!(tail_max(&trace, "x2", 1.0), Some(0.5));
+        assert_eq!(tail_max(&trace, "x4", 1.0), None);
+    }
+
+    #[test]
     fn tail_max_looks_only_at_the_last_seconds() {
         let t = [0.0, 1.0, 2.0, 3.0, 4.0];
         let v = [-9.0, 5.0, -0.5, 0.25, -0.1];
-        assert_eq!(tail_max(&t, &v, 2.0), 0.5);
-        assert_eq!(tail_max(&t, &v, 10.0), 9.0);
-        assert_eq!(tail_max(&[], &[], 1.0), 0.0);
+        assert_eq!(tail_max_of(&t, &v, 2.0), 0.5);
+        assert_eq!(tail_max_of(&t, &v, 10.0), 9.0);
+        assert_eq!(tail_max_of(&[], &[], 1.0), 0.0);
     }
 }

@@ -163,12 +163,6 @@ impl Trace {
         )
     }
 
-    /// max |`column`| over the last `seconds` of the trace, if it has that column.
-    pub fn tail_max(&self, column: &str, seconds: f64) -> Option<f64> {
-        let (t, v) = (self.column("t")?, self.column(column)?);
-        Some(crate::score::tail_max(&t, &v, seconds))
-    }
-
     /// Writes the trace as CSV with a header line.
     pub fn write_csv<W: Write>(&self, w: W) -> io::Result<()> {
         let mut sink = CsvSink::new(w);

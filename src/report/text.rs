@@ -74,7 +74,8 @@ pub fn cost_table(runs: &[(Strategy, SimReport)]) -> String {
         "|------------|------------------|--------------------|--------------------|"
     );
     for (strategy, run) in runs {
-        let tail = |c: &str| run.trace.tail_max(c, TAIL_SECONDS).unwrap_or(f64::NAN);
+        let tail =
+            |c: &str| crate::score::tail_max(&run.trace, c, TAIL_SECONDS).unwrap_or(f64::NAN);
         let _ = writeln!(
             out,
             "| {:<10} | {:>16.4} | {:>18.4} | {:>18.4} |",

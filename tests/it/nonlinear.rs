@@ -195,8 +195,8 @@ fn planning_on_the_unicycle_modified_beats_unmodified_and_settles() {
     // seen, so it is not asserted.)
     for c in ["x2", "x4"] {
         let (m, i) = (
-            modified.trace.tail_max(c, 5.0).unwrap(),
-            ideal.trace.tail_max(c, 5.0).unwrap(),
+            rhcd::score::tail_max(&modified.trace, c, 5.0).unwrap(),
+            rhcd::score::tail_max(&ideal.trace, c, 5.0).unwrap(),
         );
         assert!(m <= 1.5 * i, "{c}: modified {m}, ideal {i}");
     }

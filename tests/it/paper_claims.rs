@@ -47,8 +47,8 @@ fn unmodified_keeps_oscillating_where_modified_settles() {
     let modified = simulate(&cfg, Strategy::Modified);
     for c in ["x2", "x4"] {
         let (u, m) = (
-            unmodified.trace.tail_max(c, 5.0).unwrap(),
-            modified.trace.tail_max(c, 5.0).unwrap(),
+            rhcd::score::tail_max(&unmodified.trace, c, 5.0).unwrap(),
+            rhcd::score::tail_max(&modified.trace, c, 5.0).unwrap(),
         );
         assert!(u >= 10.0 * m, "{c}: unmodified {u}, modified {m}");
     }
