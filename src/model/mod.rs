@@ -6,6 +6,8 @@
 //! vector and matrix on the hot path is stack-allocated.
 
 mod double_integrator;
+#[cfg(test)]
+pub(crate) mod test_support;
 mod unicycle;
 
 pub use double_integrator::DoubleIntegrator;

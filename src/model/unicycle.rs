@@ -217,60 +217,27 @@ impl Model<5, 2> for Unicycle {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn robot() -> Unicycle {
-        Unicycle {
-            params: UnicycleParams {
-                mass: 2.0,
-                inertia: 0.3,
-                la: 0.4,
-            },
-        }
-    }
-
-    fn sample() -> (SVector<f64, 5>, SVector<f64, 2>, SVector<f64, 5>) {
-        (
-            SVector::from([0.3, -1.2, 0.7, 1.5, -0.8]),
-            SVector::from([0.9, -0.4]),
-            SVector::from([0.5, -1.1, 0.2, 0.8, -0.3]),
-        )
-    }
+    use crate::model::test_support::{assert_central_differences, point, robot};
 
     #[test]
     fn jacobians_match_central_differences() {
         let m = robot();
-        let (s, u, _) = sample();
+        let (s, u, _) = point();
         let (f, fx, fu) = m.f_and_jacobians(&s, &u);
         assert_eq!((f, fx, fu), (m.f(&s, &u), m.f_x(&s, &u), m.f_u(&s, &u)));
         let e = 1e-6;
         let (fx, fu) = (m.f_x(&s, &u), m.f_u(&s, &u));
-        for j in 0..5 {
-            let mut d = SVector::<f64, 5>::zeros();
-            d[j] = e;
-            let col = (m.f(&(s + d), &u) - m.f(&(s - d), &u)) / (2.0 * e);
-            assert!((col - fx.column(j)).amax() < 1e-8, "f_x column {j}");
-        }
-        for j in 0..2 {
-            let mut d = SVector::<f64, 2>::zeros();
-            d[j] = e;
-            let col = (m.f(&s, &(u + d)) - m.f(&s, &(u - d))) / (2.0 * e);
-            assert!((col - fu.column(j)).amax() < 1e-8, "f_u column {j}");
-        }
+        assert_central_differences(|s| m.f(s, &u), &s, &fx, e, 1e-8, "f_x");
+        assert_central_differences(|u| m.f(&s, u), &u, &fu, e, 1e-8, "f_u");
     }
 
     #[test]
     fn weighted_hessian_matches_differences_of_the_jacobian() {
         let m = robot();
-        let (s, u, lam) = sample();
+        let (s, u, lam) = point();
         let h = m.weighted_hessian(&s, &u, &lam);
-        let e = 1e-6;
-        for j in 0..5 {
-            let mut d = SVector::<f64, 5>::zeros();
-            d[j] = e;
-            let g = |s: &SVector<f64, 5>| m.f_x(s, &u).transpose() * lam;
-            let col = (g(&(s + d)) - g(&(s - d))) / (2.0 * e);
-            assert!((col - h.xx.column(j)).amax() < 1e-7, "xx column {j}");
-        }
+        let g = |s: &SVector<f64, 5>| m.f_x(s, &u).transpose() * lam;
+        assert_central_differences(g, &s, &h.xx, 1e-6, 1e-7, "xx");
         assert_eq!(h.ux, SMatrix::<f64, 2, 5>::zeros());
         assert_eq!(h.uu, SMatrix::<f64, 2, 2>::zeros());
     }
@@ -278,25 +245,19 @@ mod tests {
     #[test]
     fn output_derivatives_match_central_differences() {
         let m = robot();
-        let (s, _, _) = sample();
+        let (s, _, _) = point();
         let (j, e) = (m.output_jacobian(&s), 1e-6);
         let w = Vector4::new(0.7, -1.3, 0.4, 2.1);
         let h = m.output_weighted_hessian(&s, &w);
-        for k in 0..5 {
-            let mut d = SVector::<f64, 5>::zeros();
-            d[k] = e;
-            let col = (m.output(&(s + d)) - m.output(&(s - d))) / (2.0 * e);
-            assert!((col - j.column(k)).amax() < 1e-8, "jacobian column {k}");
-            let g = |s: &SVector<f64, 5>| m.output_jacobian(s).tr_mul(&w);
-            let hcol = (g(&(s + d)) - g(&(s - d))) / (2.0 * e);
-            assert!((hcol - h.column(k)).amax() < 1e-7, "hessian column {k}");
-        }
+        assert_central_differences(|s| m.output(s), &s, &j, e, 1e-8, "jacobian");
+        let g = |s: &SVector<f64, 5>| m.output_jacobian(s).tr_mul(&w);
+        assert_central_differences(g, &s, &h, e, 1e-7, "hessian");
     }
 
     #[test]
     fn output_map_round_trips_and_linearization_gives_requested_acceleration() {
         let m = robot();
-        let (s, _, _) = sample();
+        let (s, _, _) = point();
         let p = m.output(&s);
         assert!((m.from_output(&p, s[2]) - s).amax() < 1e-12);
         // p̈ by differentiating ṗ(s) along ṡ = f(s, F, τ) must equal u.

@@ -149,49 +149,28 @@ impl<M: Model<NX, NU>, const NX: usize, const NU: usize> Discretization<NX, NU> 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::{DoubleIntegrator, Unicycle, UnicycleParams};
+    use crate::model::test_support::{assert_central_differences, point, robot};
+    use crate::model::{DoubleIntegrator, Unicycle};
     use crate::ocp::ZeroOrderHold;
 
-    fn robot() -> Rk4<Unicycle> {
-        let params = UnicycleParams {
-            mass: 2.0,
-            inertia: 0.3,
-            la: 0.4,
-        };
-        Rk4::new(Unicycle { params }, 0.05)
-    }
-
-    fn point() -> (SVector<f64, 5>, SVector<f64, 2>, SVector<f64, 5>) {
-        (
-            SVector::from([0.3, -1.2, 0.7, 1.5, -0.8]),
-            SVector::from([0.9, -0.4]),
-            SVector::from([0.5, -1.1, 0.2, 0.8, -0.3]),
-        )
+    /// One RK4 step of 50 ms of the test unicycle.
+    fn step() -> Rk4<Unicycle> {
+        Rk4::new(robot(), 0.05)
     }
 
     #[test]
     fn jacobians_match_central_differences_of_the_step() {
-        let d = robot();
+        let d = step();
         let (x, u, _) = point();
         let (a, b) = d.jacobians(&x, &u);
         let e = 1e-6;
-        for j in 0..5 {
-            let mut dx = SVector::<f64, 5>::zeros();
-            dx[j] = e;
-            let col = (d.transition(&(x + dx), &u) - d.transition(&(x - dx), &u)) / (2.0 * e);
-            assert!((col - a.column(j)).amax() < 1e-8, "A column {j}");
-        }
-        for j in 0..2 {
-            let mut du = SVector::<f64, 2>::zeros();
-            du[j] = e;
-            let col = (d.transition(&x, &(u + du)) - d.transition(&x, &(u - du))) / (2.0 * e);
-            assert!((col - b.column(j)).amax() < 1e-8, "B column {j}");
-        }
+        assert_central_differences(|x| d.transition(x, &u), &x, &a, e, 1e-8, "A");
+        assert_central_differences(|u| d.transition(&x, u), &u, &b, e, 1e-8, "B");
     }
 
     #[test]
     fn weighted_hessian_matches_differences_of_the_jacobians() {
-        let d = robot();
+        let d = step();
         let (x, u, lam) = point();
         let h = d.weighted_hessian(&x, &u, &lam);
         let e = 1e-5;
@@ -200,30 +179,9 @@ mod tests {
             let (a, b) = d.jacobians(x, u);
             (a.tr_mul(&lam), b.tr_mul(&lam))
         };
-        for j in 0..5 {
-            let mut dx = SVector::<f64, 5>::zeros();
-            dx[j] = e;
-            let (gp, gup) = grad(&(x + dx), &u);
-            let (gm, gum) = grad(&(x - dx), &u);
-            assert!(
-                ((gp - gm) / (2.0 * e) - h.xx.column(j)).amax() < 1e-7,
-                "xx column {j}"
-            );
-            assert!(
-                ((gup - gum) / (2.0 * e) - h.ux.column(j)).amax() < 1e-7,
-                "ux column {j}"
-            );
-        }
-        for j in 0..2 {
-            let mut du = SVector::<f64, 2>::zeros();
-            du[j] = e;
-            let (_, gup) = grad(&x, &(u + du));
-            let (_, gum) = grad(&x, &(u - du));
-            assert!(
-                ((gup - gum) / (2.0 * e) - h.uu.column(j)).amax() < 1e-7,
-                "uu column {j}"
-            );
-        }
+        assert_central_differences(|x| grad(x, &u).0, &x, &h.xx, e, 1e-7, "xx");
+        assert_central_differences(|x| grad(x, &u).1, &x, &h.ux, e, 1e-7, "ux");
+        assert_central_differences(|u| grad(&x, u).1, &u, &h.uu, e, 1e-7, "uu");
         assert!(
             h.xx.amax() > 1e-3 && h.ux.amax() > 1e-4,
             "the test sees curvature"

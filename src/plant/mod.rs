@@ -11,7 +11,9 @@ mod unicycle;
 
 pub use disturbance::Disturbance;
 pub use double_integrator::DoubleIntegratorPlant;
-pub use unicycle::{DirectUnicyclePlant, UnicyclePlant};
+pub use unicycle::{
+    Direct, DirectUnicyclePlant, Harness, HarnessedUnicycle, Linearized, UnicyclePlant,
+};
 
 use nalgebra::SVector;
 
