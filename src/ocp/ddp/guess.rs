@@ -1,0 +1,56 @@
+//! Where a solve's initial trajectory comes from: the previous plan shifted
+//! (a warm start), its inputs open loop, or a start policy rolled out from x₀.
+
+use super::DdpSolver;
+use crate::ocp::{Cost, Discretization, InputBounds, Problem, Solution};
+use nalgebra::SVector;
+
+/// Where an initial guess comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Guess {
+    /// The previous solution shifted by `shift` steps, in closed loop with
+    /// its own feedback gains, its last steps from the tail policy.
+    Shifted(usize),
+    /// The stored previous solution's inputs, open loop (no gains).
+    OpenLoop,
+    /// The tail policy (the terminal law) from x₀, or u = 0 without one.
+    Tail,
+    /// Another start policy (`starts[j]`) from x₀.
+    Start(usize),
+}
+
+impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
+    /// Rolls the guess out from `x0` into `out`, inputs clamped to `bounds`.
+    pub(super) fn initial_guess<D, C>(
+        &self,
+        p: &Problem<D, C, NX, NU>,
+        bounds: Option<&InputBounds<NU>>,
+        x0: &SVector<f64, NX>,
+        guess: Guess,
+        out: &mut Solution<NX, NU>,
+    ) where
+        D: Discretization<NX, NU>,
+        C: Cost<NX, NU>,
+    {
+        let n = p.steps;
+        out.x[0] = *x0;
+        for i in 0..n {
+            let tail = |x: &SVector<f64, NX>| match &self.tail {
+                Some(tail) => tail(x),
+                None => SVector::zeros(),
+            };
+            let u = match guess {
+                Guess::Shifted(s) if i + s < n => {
+                    self.previous[i + s]
+                        + self.previous_k[i + s] * (out.x[i] - self.previous_x[i + s])
+                }
+                Guess::Shifted(_) if self.tail.is_none() => self.previous[n - 1],
+                Guess::OpenLoop => self.previous[i],
+                Guess::Start(j) => self.starts[j](&out.x[i]),
+                Guess::Shifted(_) | Guess::Tail => tail(&out.x[i]),
+            };
+            out.u[i] = bounds.map_or(u, |bd| bd.clamp(&u));
+            out.x[i + 1] = p.dynamics.transition(&out.x[i], &out.u[i]);
+        }
+    }
+}

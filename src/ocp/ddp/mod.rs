@@ -1,0 +1,239 @@
+//! Differential dynamic programming with the full second-order backward pass
+//! and box input constraints: the nonlinear OCP solver.
+//!
+//! Why DDP rather than multiple-shooting SQP: its backward pass at a converged
+//! solution *is* the NE sweep (S = Vₓₓ, the λ-weighted curvature of F
+//! included), its cost per iteration is O(N) with only small dense matrices —
+//! static nalgebra types, no allocation after construction — and it warm
+//! starts naturally from the shifted previous plan, so one or two iterations
+//! per sampling period usually suffice. Box constraints are handled as in
+//! box-DDP: each step's input QP is solved over the box, and the feedback rows
+//! of clamped inputs are zero. Each iteration leaves a feasible trajectory, so
+//! stopping at the deadline returns the best iterate so far. A cold solve is
+//! a multi-start ([`cold`]), and every solve ends with the KKT residuals
+//! of its result, which decide whether it converged.
+//!
+//! One file per concern: the solver, its workspace and its warm start here;
+//! the Newton iteration ([`newton`]: backward pass, forward roll-outs, line
+//! search); where an initial trajectory comes from ([`guess`]); the cold
+//! multi-start ([`cold`]).
+
+mod cold;
+mod guess;
+mod newton;
+
+use super::{Cost, Discretization, Kkt, Problem, Solution, SolveError, SolveReport, Solver};
+use guess::Guess;
+use nalgebra::{SMatrix, SVector};
+use std::fmt;
+use std::sync::Arc;
+
+/// Stopping rules and warm start of [`DdpSolver`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DdpSettings {
+    /// Iteration limit per solve.
+    pub max_iterations: usize,
+    /// Converged when the expected decrease is below `tolerance · (1 + J)`.
+    pub tolerance: f64,
+    /// Grid steps to shift the previous solution by when warm starting (the
+    /// steps in one sampling period); `None`: a cold start every time.
+    pub warm_shift: Option<usize>,
+    /// A solve has converged when every KKT residual ([`Kkt`]) is at most this.
+    pub kkt_tolerance: f64,
+}
+
+/// The KKT tolerance of the default settings: on ∂H/∂u, in cost per unit of
+/// input (reached to 1e-7 at N = 500 on the unicycle).
+pub const KKT_TOLERANCE: f64 = 1e-4;
+
+impl Default for DdpSettings {
+    fn default() -> Self {
+        Self {
+            max_iterations: 100,
+            tolerance: 1e-12,
+            warm_shift: None,
+            kkt_tolerance: KKT_TOLERANCE,
+        }
+    }
+}
+
+/// The DDP solver and its preallocated workspace.
+#[derive(Clone)]
+pub struct DdpSolver<const NX: usize, const NU: usize> {
+    settings: DdpSettings,
+    k_ff: Vec<SVector<f64, NU>>,
+    k_fb: Vec<SMatrix<f64, NU, NX>>,
+    candidate: Solution<NX, NU>,
+    best: Solution<NX, NU>,
+    best_k: Vec<SMatrix<f64, NU, NX>>,
+    previous: Vec<SVector<f64, NU>>,
+    previous_x: Vec<SVector<f64, NX>>,
+    previous_k: Vec<SMatrix<f64, NU, NX>>,
+    has_previous: bool,
+    tail: Option<TailPolicy<NX, NU>>,
+    starts: Vec<TailPolicy<NX, NU>>,
+}
+
+/// A state-feedback law that extends a shifted warm start past the old
+/// horizon (the terminal law, in the solver's coordinates): a far better tail
+/// than holding the last input, so fewer iterations are needed.
+pub type TailPolicy<const NX: usize, const NU: usize> =
+    Arc<dyn Fn(&SVector<f64, NX>) -> SVector<f64, NU> + Send + Sync>;
+
+impl<const NX: usize, const NU: usize> fmt::Debug for DdpSolver<NX, NU> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("DdpSolver")
+            .field("settings", &self.settings)
+            .field("has_previous", &self.has_previous)
+            .field("tail", &self.tail.is_some())
+            .finish()
+    }
+}
+
+impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
+    /// A solver for problems of `steps` grid steps of `dt`.
+    pub fn new(steps: usize, dt: f64, settings: DdpSettings) -> Self {
+        Self {
+            settings,
+            k_ff: vec![SVector::zeros(); steps],
+            k_fb: vec![SMatrix::zeros(); steps],
+            candidate: Solution::zeros(steps, dt),
+            best: Solution::zeros(steps, dt),
+            best_k: vec![SMatrix::zeros(); steps],
+            previous: vec![SVector::zeros(); steps],
+            previous_x: vec![SVector::zeros(); steps + 1],
+            previous_k: vec![SMatrix::zeros(); steps],
+            has_previous: false,
+            tail: None,
+            starts: Vec::new(),
+        }
+    }
+
+    /// Extends warm starts with `tail` instead of holding the last input.
+    pub fn with_tail(mut self, tail: TailPolicy<NX, NU>) -> Self {
+        self.tail = Some(tail);
+        self
+    }
+
+    /// Cold solves also start from each of `starts` rolled out from x₀
+    /// (besides the tail policy), keeping the cheapest.
+    pub fn with_starts(mut self, starts: Vec<TailPolicy<NX, NU>>) -> Self {
+        self.starts = starts;
+        self
+    }
+
+    /// True when the next solve warm starts from the previous solution.
+    pub fn is_warm(&self) -> bool {
+        self.has_previous && self.settings.warm_shift.is_some()
+    }
+
+    /// Forgets the previous solution: the next solve starts cold.
+    pub fn reset(&mut self) {
+        self.has_previous = false;
+    }
+
+    /// Makes `sol` the previous solution the next solve warm starts from
+    /// (open loop: no feedback gains along it).
+    pub fn set_previous(&mut self, sol: &Solution<NX, NU>) {
+        self.previous.copy_from_slice(&sol.u);
+        self.previous_x.copy_from_slice(&sol.x);
+        self.previous_k
+            .iter_mut()
+            .for_each(|k| *k = SMatrix::zeros());
+        self.has_previous = true;
+    }
+
+    /// Solves from the open-loop inputs `inputs` rolled out from `x0` (a
+    /// guess from elsewhere: a coarser grid's solution, prolonged).
+    pub fn solve_from<D, C>(
+        &mut self,
+        p: &Problem<D, C, NX, NU>,
+        x0: &SVector<f64, NX>,
+        inputs: &[SVector<f64, NU>],
+        out: &mut Solution<NX, NU>,
+        stop: &dyn Fn() -> bool,
+    ) -> Result<SolveReport, SolveError>
+    where
+        D: Discretization<NX, NU>,
+        C: Cost<NX, NU>,
+    {
+        out.dt = p.dynamics.dt();
+        self.previous.copy_from_slice(inputs);
+        self.initial_guess(p, p.bounds.as_ref(), x0, Guess::OpenLoop, out);
+        let iterations = self.iterate(
+            p,
+            p.bounds.as_ref(),
+            out,
+            self.settings.max_iterations,
+            stop,
+        )?;
+        self.finish(p, out, iterations)
+    }
+
+    /// Costates, KKT residuals, the warm start for the next solve.
+    fn finish<D, C>(
+        &mut self,
+        p: &Problem<D, C, NX, NU>,
+        out: &mut Solution<NX, NU>,
+        iterations: usize,
+    ) -> Result<SolveReport, SolveError>
+    where
+        D: Discretization<NX, NU>,
+        C: Cost<NX, NU>,
+    {
+        out.fill_costates(p);
+        if !out.is_finite() {
+            return Err(SolveError::NotFinite);
+        }
+        let kkt: Kkt = out.kkt(p);
+        self.previous.copy_from_slice(&out.u);
+        self.previous_x.copy_from_slice(&out.x);
+        self.previous_k.copy_from_slice(&self.k_fb);
+        self.has_previous = true;
+        Ok(SolveReport {
+            iterations,
+            converged: kkt.max() <= self.settings.kkt_tolerance,
+            kkt: Some(kkt),
+        })
+    }
+}
+
+impl<D, C, const NX: usize, const NU: usize> Solver<D, C, NX, NU> for DdpSolver<NX, NU>
+where
+    D: Discretization<NX, NU>,
+    C: Cost<NX, NU>,
+{
+    /// Warm (a previous solution and `warm_shift`): from the previous
+    /// solution shifted by one sampling period and rolled out in closed loop
+    /// with its own feedback gains, so that it follows the new x₀ to first
+    /// order, its last steps from the tail policy. Cold: several starts, the
+    /// cheapest kept (see `solve_cold`).
+    fn solve(
+        &mut self,
+        p: &Problem<D, C, NX, NU>,
+        x0: &SVector<f64, NX>,
+        out: &mut Solution<NX, NU>,
+        stop: &dyn Fn() -> bool,
+    ) -> Result<SolveReport, SolveError> {
+        assert_eq!(
+            out.steps(),
+            p.steps,
+            "the solution buffer has the problem's N"
+        );
+        out.dt = p.dynamics.dt();
+        let iterations = match self.settings.warm_shift.filter(|_| self.has_previous) {
+            Some(shift) => {
+                self.initial_guess(p, p.bounds.as_ref(), x0, Guess::Shifted(shift), out);
+                self.iterate(
+                    p,
+                    p.bounds.as_ref(),
+                    out,
+                    self.settings.max_iterations,
+                    stop,
+                )?
+            }
+            None => self.solve_cold(p, x0, out, stop)?,
+        };
+        self.finish(p, out, iterations)
+    }
+}

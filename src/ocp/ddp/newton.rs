@@ -1,0 +1,161 @@
+//! The Newton iteration of DDP: the full second-order backward pass with
+//! box-QP steps, forward roll-outs of the resulting policy, and the line
+//! search and regularization around them.
+
+use super::DdpSolver;
+use crate::ocp::box_qp;
+use crate::ocp::{Cost, Discretization, InputBounds, Problem, Solution, SolveError};
+use nalgebra::{SMatrix, SVector};
+
+/// Line-search step sizes tried in turn.
+const ALPHAS: [f64; 8] = [1.0, 0.5, 0.25, 0.125, 0.0625, 0.03125, 0.015625, 0.0078125];
+
+impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
+    /// The backward pass along `sol` with regularization `mu`; returns the
+    /// expected decrease of the cost, or None when a Quu is not positive definite.
+    fn backward<D, C>(
+        &mut self,
+        p: &Problem<D, C, NX, NU>,
+        bounds: Option<&InputBounds<NU>>,
+        sol: &Solution<NX, NU>,
+        mu: f64,
+    ) -> Option<f64>
+    where
+        D: Discretization<NX, NU>,
+        C: Cost<NX, NU>,
+    {
+        let n = sol.steps();
+        let mut v_x = p.cost.terminal_grad(&sol.x[n]);
+        let mut v_xx = p.cost.terminal_hess(&sol.x[n]);
+        let mut expected = 0.0;
+        for i in (0..n).rev() {
+            let (x, u) = (&sol.x[i], &sol.u[i]);
+            let (a, b, curv) = p.dynamics.derivatives(x, u, &v_x);
+            let (l_x, l_u, l2) = p.cost.stage_derivatives(x, u);
+            let q_x = l_x + a.tr_mul(&v_x);
+            let q_u = l_u + b.tr_mul(&v_x);
+            let (va, vb) = (v_xx * a, v_xx * b);
+            let q_xx = l2.xx + curv.xx + a.tr_mul(&va);
+            let q_uu = l2.uu + curv.uu + b.tr_mul(&vb);
+            let q_ux = l2.ux + curv.ux + b.tr_mul(&va);
+            let q_uu_reg = q_uu + SMatrix::<f64, NU, NU>::identity() * mu;
+            let (lo, hi) = match bounds {
+                Some(bd) => (bd.lo - u, bd.hi - u),
+                None => (
+                    SVector::repeat(f64::NEG_INFINITY),
+                    SVector::repeat(f64::INFINITY),
+                ),
+            };
+            let qp = box_qp::solve(&q_uu_reg, &q_u, &lo, &hi)?;
+            let mut qux_free = q_ux;
+            for j in 0..NU {
+                if !qp.free[j] {
+                    qux_free.row_mut(j).fill(0.0);
+                }
+            }
+            let k_fb = -(box_qp::masked(&q_uu_reg, &qp.free)
+                .cholesky()?
+                .solve(&qux_free));
+            let k = qp.d;
+            v_x = q_x + k_fb.tr_mul(&(q_uu * k)) + k_fb.tr_mul(&q_u) + q_ux.tr_mul(&k);
+            let v = q_xx + k_fb.tr_mul(&(q_uu * k_fb)) + k_fb.tr_mul(&q_ux) + q_ux.tr_mul(&k_fb);
+            v_xx = (v + v.transpose()) * 0.5;
+            expected += k.dot(&q_u) + 0.5 * k.dot(&(q_uu * k));
+            self.k_ff[i] = k;
+            self.k_fb[i] = k_fb;
+        }
+        Some(-expected)
+    }
+
+    /// Rolls the policy u = clamp(ū + αk + K(x − x̄)) forward into the
+    /// candidate; returns its cost.
+    fn forward<D, C>(
+        &mut self,
+        p: &Problem<D, C, NX, NU>,
+        bounds: Option<&InputBounds<NU>>,
+        sol: &Solution<NX, NU>,
+        alpha: f64,
+    ) -> f64
+    where
+        D: Discretization<NX, NU>,
+        C: Cost<NX, NU>,
+    {
+        let c = &mut self.candidate;
+        c.x[0] = sol.x[0];
+        for i in 0..sol.steps() {
+            let mut u = sol.u[i] + self.k_ff[i] * alpha + self.k_fb[i] * (c.x[i] - sol.x[i]);
+            if let Some(bd) = bounds {
+                u = bd.clamp(&u);
+            }
+            c.u[i] = u;
+            c.x[i + 1] = p.dynamics.transition(&c.x[i], &u);
+        }
+        c.cost(p)
+    }
+
+    /// Newton iterations (backward pass, line search) from the trajectory in
+    /// `out` until the expected decrease is below the tolerance, the
+    /// iteration budget is spent or `stop`; returns the iterations taken.
+    pub(super) fn iterate<D, C>(
+        &mut self,
+        p: &Problem<D, C, NX, NU>,
+        bounds: Option<&InputBounds<NU>>,
+        out: &mut Solution<NX, NU>,
+        budget: usize,
+        stop: &dyn Fn() -> bool,
+    ) -> Result<usize, SolveError>
+    where
+        D: Discretization<NX, NU>,
+        C: Cost<NX, NU>,
+    {
+        let mut cost = out.cost(p);
+        let (mut mu, mut iterations) = (0.0, 0);
+        while iterations < budget && !stop() {
+            iterations += 1;
+            let Some(expected) = self.backward(p, bounds, out, mu) else {
+                mu = (mu * 10.0).max(1e-6);
+                if mu > 1e8 {
+                    return Err(SolveError::NotPositiveDefinite { step: 0 });
+                }
+                continue;
+            };
+            if expected <= self.settings.tolerance * (1.0 + cost.abs()) {
+                break;
+            }
+            let accepted = ALPHAS.iter().find_map(|&alpha| {
+                let c = self.forward(p, bounds, out, alpha);
+                (c < cost - 1e-4 * alpha * expected).then_some((c, alpha))
+            });
+            match accepted {
+                Some((c, alpha)) => {
+                    // Swap buffers rather than copy: O(1), and nothing is allocated.
+                    std::mem::swap(out, &mut self.candidate);
+                    let decrease = cost - c;
+                    cost = c;
+                    mu = if mu > 1e-6 { mu / 10.0 } else { 0.0 };
+                    // A full Newton step that moved the cost by less than
+                    // √tolerance: stop if the KKT residuals are met (a third
+                    // of a backward pass), rather than spend another backward
+                    // pass to see the expected decrease vanish.
+                    if alpha == 1.0
+                        && decrease <= self.settings.tolerance.sqrt() * (1.0 + cost.abs())
+                    {
+                        out.fill_costates(p);
+                        if out.kkt_within(p, bounds).max() <= self.settings.kkt_tolerance {
+                            break;
+                        }
+                    }
+                }
+                None => {
+                    // No decrease along this step: more regularization; at its
+                    // limit the iterate is as good as this method gets.
+                    mu = (mu * 10.0).max(1e-6);
+                    if mu > 1e8 {
+                        break;
+                    }
+                }
+            }
+        }
+        Ok(iterations)
+    }
+}
