@@ -1,5 +1,6 @@
-//! No allocation on the hot paths after construction (issue: benchmarks'
-//! targets), counted per thread by the test binary's global allocator.
+//! No allocation on the hot paths after construction (the benchmarks in the
+//! README time the same calls), counted per thread by the test binary's
+//! global allocator.
 
 use crate::alloc_counter::this_thread;
 use crate::common::*;

@@ -16,7 +16,7 @@ fn cold_solves_reach_the_peers_best_costs_within_a_tenth_of_a_percent() {
     let cases = nmpc_cases::cases();
     assert!(
         cases.len() >= 8,
-        "the four cases of the issue and four more"
+        "the paper's initial state at N = 100 and 500, with and without bounds, and four more"
     );
     let mut misses = Vec::new();
     for case in &cases {

@@ -29,8 +29,9 @@ fn unicycle_in_output_coordinates_follows_the_double_integrator_plant() {
 
 #[test]
 fn on_the_unicycle_plant_unmodified_keeps_oscillating_where_modified_settles() {
-    // The simulator issue's criterion on the full robot (driven through the
-    // feedback linearization), as the nonlinear-control issue asks.
+    // The paper's criterion (unmodified keeps oscillating, modified settles:
+    // paper_claims.rs) on the full robot, driven through the feedback
+    // linearization instead of being the double integrator.
     let cfg = load("config/unicycle.toml");
     let unmodified = simulate(&cfg, Strategy::Unmodified);
     let modified = simulate(&cfg, Strategy::Modified);
