@@ -14,7 +14,8 @@
 //! time. Both score a run the same way ([`score`]) and record the same
 //! columns ([`trace`]). [`solve`] runs one cold solve (`rhcd solve`). With an
 //! external plant the daemon talks to a robot over the [`link`]; [`robot`] is
-//! a simulated robot on its other end (`rhcd plant`).
+//! a simulated robot on its other end (`rhcd plant`). Both keep wall-clock
+//! time and place their threads through [`os`].
 //!
 //! # Glossary
 //!
