@@ -29,16 +29,17 @@ fn unicycle_in_output_coordinates_follows_the_double_integrator_plant() {
 
 #[test]
 fn on_the_unicycle_plant_unmodified_keeps_oscillating_where_modified_settles() {
-    // The simulator issue's criterion on the full robot (driven through the
-    // feedback linearization), as the nonlinear-control issue asks.
+    // The paper's criterion (unmodified keeps oscillating, modified settles:
+    // paper_claims.rs) on the full robot, driven through the feedback
+    // linearization instead of being the double integrator.
     let cfg = load("config/unicycle.toml");
     let unmodified = simulate(&cfg, Strategy::Unmodified);
     let modified = simulate(&cfg, Strategy::Modified);
     assert!(modified.cost < unmodified.cost);
     for c in ["x2", "x4"] {
         let (u, m) = (
-            unmodified.trace.tail_max(c, 5.0).unwrap(),
-            modified.trace.tail_max(c, 5.0).unwrap(),
+            rhcd::score::tail_max(&unmodified.trace, c, 5.0).unwrap(),
+            rhcd::score::tail_max(&modified.trace, c, 5.0).unwrap(),
         );
         assert!(u >= 10.0 * m, "{c}: unmodified {u}, modified {m}");
     }
