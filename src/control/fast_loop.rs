@@ -4,6 +4,7 @@
 //! with its own and hands back, so dropping (freeing) happens wherever the
 //! caller chooses — in the daemon, off the fast thread.
 
+use super::ladder::{self, Boundaries, Verdict};
 use super::law::{self, LoopConfig, LoopState, Mode};
 use super::{Plan, Request, TripCause};
 use nalgebra::SVector;
@@ -56,7 +57,8 @@ pub struct FastLoop<const NX: usize, const NU: usize> {
     plan: Box<Plan<NX, NU>>,
     pending: Option<Box<Plan<NX, NU>>>,
     stats: LoopStats,
-    last_interval: Option<u64>,
+    /// The interval boundaries passed, for counting deadline misses.
+    boundaries: Boundaries,
     /// The last finite input applied (held in the safe state).
     last_finite: SVector<f64, NU>,
     /// The tick the safe state was entered.
@@ -82,7 +84,7 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
             state: LoopState::initial(),
             pending: None,
             stats: LoopStats::default(),
-            last_interval: None,
+            boundaries: Boundaries::default(),
             last_finite: SVector::zeros(),
             safe_since: 0,
             fresh_streak: 0,
@@ -123,32 +125,37 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
         let before = self.state.mode;
         self.check_sample(tick, x, new_sample);
         let mut retired = None;
-        let safe = self.state.mode == Mode::Safe;
-        if !safe && self.pending.as_ref().is_some_and(|p| p.start_tick <= tick) {
+        let mode = self.state.mode;
+        if self
+            .pending
+            .as_ref()
+            .is_some_and(|p| ladder::due(mode, p.start_tick, tick))
+        {
             let mut plan = self.pending.take().expect("checked above");
-            if plan.requested_tick < self.fresh_since {
-                self.stats.stale_plans += 1;
-            } else if plan.is_valid(self.loop_config.bounds.as_ref()) {
-                self.stats.adoptions += 1;
-                self.stats.unconverged_plans += u64::from(!plan.report.converged);
-                if let Some(kkt) = plan.report.kkt {
-                    self.stats.max_kkt_residual = self.stats.max_kkt_residual.max(kkt.max());
+            let bounds = self.loop_config.bounds.as_ref();
+            match ladder::judge(&plan, tick, self.fresh_since, bounds) {
+                Verdict::Stale => self.stats.stale_plans += 1,
+                Verdict::Invalid => self.stats.rejected_plans += 1,
+                Verdict::Adopt { late } => {
+                    self.stats.adoptions += 1;
+                    self.stats.unconverged_plans += u64::from(!plan.report.converged);
+                    if let Some(kkt) = plan.report.kkt {
+                        self.stats.max_kkt_residual = self.stats.max_kkt_residual.max(kkt.max());
+                    }
+                    self.stats.late_adoptions += u64::from(late);
+                    std::mem::swap(&mut self.plan, &mut plan);
+                    self.stats.consecutive_misses = 0;
+                    self.awaiting_plan = false;
+                    let err = law::adopt(&self.loop_config, &mut self.state, &self.plan, tick, x);
+                    self.stats.pred_error_max = self.stats.pred_error_max.max(err);
                 }
-                if tick > plan.start_tick {
-                    self.stats.late_adoptions += 1;
-                }
-                std::mem::swap(&mut self.plan, &mut plan);
-                self.stats.consecutive_misses = 0;
-                self.awaiting_plan = false;
-                let err = law::adopt(&self.loop_config, &mut self.state, &self.plan, tick, x);
-                self.stats.pred_error_max = self.stats.pred_error_max.max(err);
-            } else {
-                self.stats.rejected_plans += 1;
             }
             retired = Some(plan);
         }
         self.count_deadline(tick);
         let mut u = law::input(&self.loop_config, &mut self.state, &self.plan, tick, x);
+        // A held plan that gives a non-finite input is a solver failure found
+        // late: the terminal law takes over, and if it fails too, the safe state.
         if self.state.mode != Mode::Safe && !u.iter().all(|v| v.is_finite()) {
             self.stats.rejected_plans += 1;
             self.state.mode = Mode::Fallback;
@@ -229,28 +236,15 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
         self.fresh_streak = 0;
     }
 
-    /// At the first tick of each interval from `first_due_tick` on (a driver
-    /// that skips overrun ticks may land past the boundary itself), the plan
-    /// for that interval must be the one followed.
+    /// Counts the deadline misses at `tick` and hands over to the terminal
+    /// law when the [`ladder`] says so.
     fn count_deadline(&mut self, tick: u64) {
-        let grid = self.loop_config.grid;
-        let interval = grid.interval_of(tick);
-        if self.last_interval == Some(interval) {
-            return;
-        }
-        // Boundaries the driver skipped (it woke late, or the process was
-        // stopped) passed without their plan too: each is a miss.
-        let first_unseen = self.last_interval.map_or(interval, |l| l + 1);
-        self.last_interval = Some(interval);
-        let due_from = first_unseen.max(grid.interval_of(self.loop_config.first_due_tick));
-        if due_from > interval {
-            return;
-        }
-        let on_time =
-            self.state.mode == Mode::Plan && self.state.plan_start == grid.interval_start(interval);
-        let misses = interval - due_from + u64::from(!on_time);
+        let c = &self.loop_config;
+        let misses = self
+            .boundaries
+            .misses(&c.grid, c.first_due_tick, tick, &self.state);
         if misses == 0 {
-            return; // its plan arrived in time
+            return;
         }
         let s = &mut self.stats;
         s.deadline_misses += misses;
@@ -258,15 +252,11 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
             .consecutive_misses
             .saturating_add(u32::try_from(misses).unwrap_or(u32::MAX));
         s.max_consecutive_misses = s.max_consecutive_misses.max(s.consecutive_misses);
-        // Without a limit the fallback waits for the held plan's horizon to
-        // run out; before any plan, u = 0 had only the first interval.
-        let limit = self.loop_config.max_consecutive_misses;
-        let run_out = if limit > 0 {
-            s.consecutive_misses >= limit
-        } else {
-            self.state.mode == Mode::Zero
-        };
-        if run_out && matches!(self.state.mode, Mode::Plan | Mode::Zero) {
+        if ladder::hands_over(
+            c.max_consecutive_misses,
+            s.consecutive_misses,
+            self.state.mode,
+        ) {
             self.state.mode = Mode::Fallback;
         }
     }

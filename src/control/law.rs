@@ -4,6 +4,7 @@
 //! which replays the same law against the nominal model: what is predicted is
 //! exactly what the fast loop will apply if the model is right.
 
+use super::ladder::{self, Rung};
 use super::{Grid, Lift, Plan, Reference, SafetyConfig};
 use crate::ne::correction::{self, Correction};
 use crate::ocp::InputBounds;
@@ -135,7 +136,8 @@ pub fn adopt<const NX: usize, const NU: usize>(
 /// The input to apply at `tick` for the measured state `x`, inside U.
 ///
 /// `plan` must be the plan `state` follows when `state.mode` is `Plan`. When
-/// the plan's horizon has run out the state switches to `Mode::Fallback`.
+/// the plan's horizon has run out the state switches to `Mode::Fallback`
+/// ([`ladder::rung`]).
 pub fn input<const NX: usize, const NU: usize>(
     loop_config: &LoopConfig<NX, NU>,
     state: &mut LoopState<NX>,
@@ -146,7 +148,8 @@ pub fn input<const NX: usize, const NU: usize>(
     loop_config.clamp(unclamped(loop_config, state, plan, tick, x))
 }
 
-/// [`input`] before clamping to U: u* + δu, the terminal law, or 0.
+/// [`input`] before clamping to U: u* + δu at the plan's offset, the
+/// terminal law, or 0, as the [`ladder`] decides.
 fn unclamped<const NX: usize, const NU: usize>(
     loop_config: &LoopConfig<NX, NU>,
     state: &mut LoopState<NX>,
@@ -154,31 +157,25 @@ fn unclamped<const NX: usize, const NU: usize>(
     tick: u64,
     x: &SVector<f64, NX>,
 ) -> SVector<f64, NU> {
-    if state.mode == Mode::Plan {
-        let (step, frac) = loop_config.grid.locate(state.plan_start, tick);
-        if step >= loop_config.grid.steps {
-            state.mode = Mode::Fallback;
-        } else {
-            let (sol, gains) = (&plan.solution, &plan.gains);
-            return match loop_config.correction {
-                Correction::None => sol.u[step],
-                Correction::Propagated => {
-                    while state.step < step {
-                        state.dx = correction::propagate(gains, state.step, &state.dx);
-                        state.step += 1;
-                    }
-                    sol.u[step] + correction::delta_u(gains, step, &state.dx)
-                }
-                Correction::Feedback => {
-                    let dx = x - plan.nominal_state(step, frac);
-                    sol.u[step] + correction::delta_u(gains, step, &dx)
-                }
-            };
+    let (step, frac) = match ladder::rung(&loop_config.grid, state, tick) {
+        Rung::Follow { step, frac } | Rung::Hold { step, frac } => (step, frac),
+        Rung::Terminal => return fallback(loop_config, plan, tick, x),
+        Rung::Zero => return SVector::zeros(),
+    };
+    let (sol, gains) = (&plan.solution, &plan.gains);
+    match loop_config.correction {
+        Correction::None => sol.u[step],
+        Correction::Propagated => {
+            while state.step < step {
+                state.dx = correction::propagate(gains, state.step, &state.dx);
+                state.step += 1;
+            }
+            sol.u[step] + correction::delta_u(gains, step, &state.dx)
         }
-    }
-    match state.mode {
-        Mode::Zero | Mode::Safe => SVector::zeros(),
-        Mode::Plan | Mode::Fallback => fallback(loop_config, plan, tick, x),
+        Correction::Feedback => {
+            let dx = x - plan.nominal_state(step, frac);
+            sol.u[step] + correction::delta_u(gains, step, &dx)
+        }
     }
 }
 

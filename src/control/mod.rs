@@ -4,11 +4,12 @@
 //! solves the OCP from the prediction and sweeps for the NE gains, producing a
 //! [`Plan`]. The [`FastLoop`] runs every tick: it adopts the newest plan at its
 //! start time, corrects the precomputed input and falls back to the terminal
-//! law when no usable plan is held. Neither owns a thread or a clock: a driver
+//! law when no usable plan is held, by the rules of the [`ladder`]. Neither owns a thread or a clock: a driver
 //! gives them ticks.
 
 mod fast_loop;
 mod grid;
+pub mod ladder;
 mod law;
 mod optimizer;
 mod plan;

@@ -2,7 +2,7 @@
 
 use super::{Grid, Reference};
 use crate::ne::correction;
-use crate::ocp::{Gains, InputBounds, Solution, SolveReport};
+use crate::ocp::{Gains, Solution, SolveReport};
 use nalgebra::SVector;
 
 /// What the optimizer publishes for interval k: the solution from the
@@ -60,18 +60,6 @@ impl<const NX: usize, const NU: usize> Plan<NX, NU> {
                 kkt: None,
             },
         }
-    }
-
-    /// True when every number the fast loop reads is finite and every u* is in
-    /// U: a plan that fails this is a solver failure and never reaches the plant.
-    pub fn is_valid(&self, bounds: Option<&InputBounds<NU>>) -> bool {
-        self.x_pred
-            .iter()
-            .chain(self.target.iter())
-            .all(|v| v.is_finite())
-            && self.solution.is_finite()
-            && self.gains.is_finite()
-            && bounds.is_none_or(|b| self.solution.u.iter().all(|u| b.contains(u, 1e-9)))
     }
 
     /// Copies `other` into `self` without allocating.
