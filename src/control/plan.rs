@@ -10,6 +10,9 @@ use nalgebra::SVector;
 ///
 /// Its buffers are sized once (N grid steps) and reused, so publishing and
 /// adopting plans never allocates.
+///
+/// Whether it may be adopted at all (every number finite, u* inside U) is
+/// the deadline ladder's call: [`super::ladder::valid`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct Plan<const NX: usize, const NU: usize> {
     /// Sequence number: the interval k whose start this plan was solved for.
