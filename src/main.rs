@@ -326,7 +326,7 @@ fn run(cli: Cli, log_filter: LogFilter) -> anyhow::Result<()> {
             record,
             ..
         } => {
-            let (cfg, raw) = Config::load_with_raw(&config, &Overrides::default())?;
+            let (cfg, file) = Config::load_file(&config, &Overrides::default())?;
             // RUST_LOG, when set, is what the operator asked for at start-up.
             if std::env::var_os("RUST_LOG").is_none() {
                 log_filter(&cfg.log_level).map_err(anyhow::Error::msg)?;
@@ -334,7 +334,7 @@ fn run(cli: Cli, log_filter: LogFilter) -> anyhow::Result<()> {
             let opts = rt::RunOptions {
                 duration,
                 record,
-                file: Some((config, raw)),
+                file: Some(file),
                 log_filter: Some(log_filter),
                 ..Default::default()
             };

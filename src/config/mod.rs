@@ -4,11 +4,15 @@
 //! file has been validated.
 
 pub mod defaults;
+mod file;
 pub mod limits;
 mod parse;
 pub mod raw;
+mod reloadable;
 mod validate;
 
+pub use file::LoadedFile;
+pub use reloadable::{Reloadable, ReloadableKey};
 pub use validate::echo;
 
 use crate::control::{Grid, SafetyConfig, Strategy};
@@ -205,7 +209,9 @@ impl FaultSpec {
     }
 }
 
-/// A validated configuration.
+/// A validated configuration. `reference`, `summary_interval`, `log_level`,
+/// `faults` and `safety` are what a reload may change: [`Reloadable`] is
+/// their declaration, and [`Config::reloadable`] lists them.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Config {
     /// The controller's model.
@@ -252,15 +258,15 @@ impl Config {
 
     /// Reads, parses and validates the file at `path`.
     pub fn load(path: &Path, overrides: &raw::Overrides) -> Result<Self, ConfigError> {
-        Self::load_with_raw(path, overrides).map(|(cfg, _)| cfg)
+        Self::load_file(path, overrides).map(|(cfg, _)| cfg)
     }
 
-    /// [`Config::load`], with the file as written (defaults filled in), from
-    /// which a reload tells which keys changed.
-    pub fn load_with_raw(
+    /// [`Config::load`], with the file as loaded, from which a reload tells
+    /// which keys changed.
+    pub fn load_file(
         path: &Path,
         overrides: &raw::Overrides,
-    ) -> Result<(Self, raw::RawConfig), ConfigError> {
+    ) -> Result<(Self, LoadedFile), ConfigError> {
         let read_err = |source| ConfigError::Read {
             path: path.display().to_string(),
             source,
@@ -279,7 +285,8 @@ impl Config {
         let text = std::fs::read_to_string(path).map_err(read_err)?;
         let mut raw = parse::parse(&text, &path.display().to_string())?;
         overrides.apply(&mut raw)?;
-        Ok((validate::validate(&raw)?, raw))
+        let cfg = validate::validate(&raw)?;
+        Ok((cfg, LoadedFile::new(path, &raw)))
     }
 
     /// Parses and validates TOML `text`; `origin` names it in messages.

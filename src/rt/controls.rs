@@ -8,15 +8,13 @@
 //! next request on, and the fast loop sees it with the first plan solved for
 //! it (the plan carries it, for the terminal law too).
 
+use super::component::{Component, Ended, Ends, Seat};
+use super::handoff::{Live, OptimizerCommand, ReferenceChange, ReporterCommand};
 use super::notify;
-use super::stats::Summary;
-use crate::config::raw::{Overrides, RawConfig};
-use crate::config::{Config, FaultSpec};
-use crate::control::{Reference, SafetyConfig};
-use crate::service::{Command, Reply, command, reload};
+use crate::config::{Config, FaultSpec, LoadedFile, RealtimeSpec, Reloadable};
+use crate::service::{Command, ControlSocket, Reply, command, reload};
 use crossbeam_channel::{Receiver, Sender, TrySendError};
 use parking_lot::Mutex;
-use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
@@ -28,46 +26,6 @@ const STATS_WAIT: Duration = Duration::from_secs(2);
 
 /// Sets the log filter (`report.log_level`); the binary owns the subscriber.
 pub type LogFilter = Arc<dyn Fn(&str) -> Result<(), String> + Send + Sync>;
-
-/// A change of the reference, applied by the optimizer thread to the plans
-/// it solves from its next request on.
-#[derive(Clone, Debug, PartialEq)]
-pub enum ReferenceChange {
-    /// This schedule, its first waypoint from the plan's start (boxed: it
-    /// is the one large change).
-    Set(Box<Reference>),
-    /// Hold the position predicted for the plan's start.
-    Pause,
-    /// Back to the schedule held before the pause (or set during it).
-    Resume,
-}
-
-/// Control → optimizer thread.
-#[derive(Clone, Debug, PartialEq)]
-pub enum OptimizerCommand {
-    /// The reference.
-    Reference(ReferenceChange),
-    /// The injected solver faults.
-    Faults(FaultSpec),
-}
-
-/// Control → reporter.
-#[derive(Debug)]
-pub enum ReporterCommand {
-    /// Send the current summary back.
-    Summary(Sender<Summary>),
-    /// Seconds between periodic summaries from now on.
-    Interval(f64),
-}
-
-/// What the fast thread reads at each interval boundary.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Live {
-    /// The safe state's limits.
-    pub safety: SafetyConfig,
-    /// The faults (the fast thread's own: the injected stall).
-    pub faults: FaultSpec,
-}
 
 /// The receiving ends, one per thread.
 pub struct Inlets {
@@ -84,7 +42,8 @@ pub struct Inlets {
 /// The running configuration, as the last successful load left it.
 struct Running {
     cfg: Config,
-    raw: Option<RawConfig>,
+    /// The file it came from (None: nothing to reload).
+    file: Option<LoadedFile>,
     paused: bool,
 }
 
@@ -95,17 +54,16 @@ pub struct Controls {
     fast: Mutex<triple_buffer::Input<Live>>,
     plant: Mutex<triple_buffer::Input<FaultSpec>>,
     running: Mutex<Running>,
-    path: Option<PathBuf>,
     stop: Arc<AtomicBool>,
     log_filter: Option<LogFilter>,
 }
 
 impl Controls {
-    /// Controls for a daemon running `cfg` (read from `path`, with `raw` as
-    /// written, when there is a file to reload), and the inlets its threads read.
+    /// Controls for a daemon running `cfg` (loaded from `file`, when there
+    /// is one to reload), and the inlets its threads read.
     pub fn new(
         cfg: &Config,
-        file: Option<(PathBuf, RawConfig)>,
+        file: Option<LoadedFile>,
         stop: Arc<AtomicBool>,
         log_filter: Option<LogFilter>,
     ) -> (Self, Inlets) {
@@ -117,7 +75,6 @@ impl Controls {
         };
         let (fast, fast_rx) = triple_buffer::triple_buffer(&live);
         let (plant, plant_rx) = triple_buffer::triple_buffer(&cfg.faults);
-        let (path, raw) = file.unzip();
         let controls = Self {
             optimizer,
             reporter,
@@ -125,10 +82,9 @@ impl Controls {
             plant: Mutex::new(plant),
             running: Mutex::new(Running {
                 cfg: cfg.clone(),
-                raw,
+                file,
                 paused: false,
             }),
-            path,
             stop,
             log_filter,
         };
@@ -242,60 +198,87 @@ impl Controls {
 
     fn try_reload(&self) -> Reply {
         let mut running = self.running.lock();
-        let (Some(path), Some(old_raw)) = (&self.path, &running.raw) else {
+        let Some(old_file) = &running.file else {
             return Reply::error("reload refused: no config file to read");
         };
-        let (cfg, raw) = match Config::load_with_raw(path, &Overrides::default()) {
+        let (cfg, file) = match old_file.reload() {
             Ok(loaded) => loaded,
             Err(e) => {
                 return Reply::error(format!("reload failed: {e}; the running config is kept"));
             }
         };
-        let changed = match reload::check((&running.cfg, old_raw), (&cfg, &raw)) {
+        let changed = match reload::check((&running.cfg, old_file), (&cfg, &file)) {
             Ok(changed) => changed,
             Err(refused) => return Reply::error(refused),
         };
-        let old = &running.cfg;
+        // Every field, without `..`: a new reloadable value does not compile
+        // until it is handed to the thread it concerns.
+        let old = running.cfg.reloadable();
+        let Reloadable {
+            reference,
+            summary_interval,
+            log_level,
+            faults,
+            safety,
+        } = cfg.reloadable();
         let to_optimizer =
-            usize::from(cfg.reference != old.reference) + usize::from(cfg.faults != old.faults);
+            usize::from(reference != old.reference) + usize::from(faults != old.faults);
         if self.optimizer.len() + to_optimizer > QUEUE {
             return Reply::error(format!(
                 "reload refused: busy: {QUEUE} changes already wait for the optimizer"
             ));
         }
-        if cfg.log_level != old.log_level
+        if log_level != old.log_level
             && let Some(set) = &self.log_filter
-            && let Err(e) = set(&cfg.log_level)
+            && let Err(e) = set(&log_level)
         {
             return Reply::error(format!("reload failed: report.log_level: {e}"));
         }
         // Room checked above, and every sender holds `running`.
-        if cfg.reference != old.reference {
-            let change = ReferenceChange::Set(Box::new(cfg.reference));
+        if reference != old.reference {
+            let change = ReferenceChange::Set(Box::new(reference));
             let _ = self.optimizer.try_send(OptimizerCommand::Reference(change));
         }
-        if cfg.faults != old.faults {
-            let _ = self
-                .optimizer
-                .try_send(OptimizerCommand::Faults(cfg.faults));
-            self.plant.lock().write(cfg.faults);
+        if faults != old.faults {
+            let _ = self.optimizer.try_send(OptimizerCommand::Faults(faults));
+            self.plant.lock().write(faults);
         }
-        if cfg.summary_interval != old.summary_interval {
+        if summary_interval != old.summary_interval {
             let _ = self
                 .reporter
-                .try_send(ReporterCommand::Interval(cfg.summary_interval));
+                .try_send(ReporterCommand::Interval(summary_interval));
         }
-        if cfg.safety != old.safety || cfg.faults != old.faults {
-            self.fast.lock().write(Live {
-                safety: cfg.safety,
-                faults: cfg.faults,
-            });
+        if safety != old.safety || faults != old.faults {
+            self.fast.lock().write(Live { safety, faults });
         }
         running.cfg = cfg;
-        running.raw = Some(raw);
+        running.file = Some(file);
         Reply {
             changed: Some(changed),
             ..Reply::done()
         }
+    }
+}
+
+/// The control socket's thread: serves `socket` with `controls` until the halt.
+pub fn component<const NX: usize, const NU: usize>(
+    controls: Arc<Controls>,
+    socket: ControlSocket,
+    rt: &RealtimeSpec,
+) -> Component<NX, NU> {
+    Component {
+        name: "control socket",
+        thread: "rhcd-control",
+        seat: Seat {
+            core: rt.optimizer_core,
+            priority: 0,
+            timer_slack_ns: 0,
+        },
+        vital: false,
+        ends: Ends::OnHalt { join: 3 },
+        body: Box::new(move |stop| {
+            socket.serve(&|line| controls.handle_line(line), stop);
+            Ended::Nothing
+        }),
     }
 }

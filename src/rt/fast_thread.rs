@@ -10,10 +10,10 @@
 
 use super::actuator::Actuator;
 use super::clock::{now_ns, sleep_until};
-use super::controls::Live;
-use super::handoff::{Report, Sample, ThreadStats, TickRecord};
+use super::component::{Component, Ended, Ends, Seat};
+use super::handoff::{Live, Progress, Report, Sample, ThreadStats, TickRecord};
 use super::timing::Timing;
-use crate::config::FaultSpec;
+use crate::config::{FaultSpec, RealtimeSpec};
 use crate::control::{FastLoop, Plan, Request};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -71,19 +71,24 @@ pub fn stall_of(faults: &FaultSpec, tick_period: f64) -> Option<(u64, u64)> {
     })
 }
 
-/// The fast loop's progress, beyond its tick, in atomics it only stores:
-/// what tells a live controller from a hung one.
-#[derive(Debug, Default)]
-pub struct Progress {
-    /// Ticks that found a new sample.
-    pub new_samples: AtomicU64,
-    /// Plans adopted.
-    pub adoptions: AtomicU64,
-    /// The loop is stopped (safe state, or waiting for a fresh plan after it).
-    pub stopped: AtomicBool,
-}
-
 impl<const NX: usize, const NU: usize> FastThread<NX, NU> {
+    /// The fast loop as a component: on its core, at its priority, joined
+    /// first; it hands the control component back to be freed there.
+    pub fn component(self, rt: &RealtimeSpec) -> Component<NX, NU> {
+        Component {
+            name: "fast loop",
+            thread: "rhcd-fast",
+            seat: Seat {
+                core: rt.fast_core,
+                priority: rt.fast_priority,
+                timer_slack_ns: rt.timer_slack_ns,
+            },
+            vital: true,
+            ends: Ends::OnHalt { join: 0 },
+            body: Box::new(move |stop| Ended::FastLoop(self.run(stop))),
+        }
+    }
+
     fn give_back(&mut self, plan: PlanBox<NX, NU>) {
         if let Err(rtrb::PushError::Full(plan)) = self.retired.push(plan) {
             // Unreachable by the ring's capacity; leaking beats freeing here.

@@ -1,8 +1,17 @@
-//! What passes between the daemon's threads. Everything is `Copy` or a
-//! recycled `Box<Plan>`, so moving it through a ring never allocates.
+//! What passes between the daemon's threads, and the flags and counters they
+//! share: every type one thread writes and another reads is here, none in a
+//! thread's file. What moves through a ring is `Copy` or a recycled
+//! `Box<Plan>`, so moving it never allocates; the changes from the control
+//! socket and reloads go through channels and triple buffers off the timed
+//! paths.
 
-use crate::control::LoopStats;
+use super::stats::{Durations, Summary};
+use crate::config::FaultSpec;
+use crate::control::{LoopStats, Reference, SafetyConfig, TripCause};
+use crossbeam_channel::Sender;
 use nalgebra::SVector;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU64};
 
 /// Room for the plant's own states and actuators in a sample.
 pub const OWN_MAX: usize = 8;
@@ -83,4 +92,99 @@ pub struct SolveRecord {
     pub ok: bool,
     /// True when the plan was published after its start time.
     pub late: bool,
+}
+
+/// Control → fast thread, through a triple buffer it reads at each interval
+/// boundary: the reloaded values it uses.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Live {
+    /// The safe state's limits.
+    pub safety: SafetyConfig,
+    /// The faults (the fast thread's own: the injected stall).
+    pub faults: FaultSpec,
+}
+
+/// A change of the reference, applied by the optimizer thread to the plans
+/// it solves from its next request on.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ReferenceChange {
+    /// This schedule, its first waypoint from the plan's start (boxed: it
+    /// is the one large change).
+    Set(Box<Reference>),
+    /// Hold the position predicted for the plan's start.
+    Pause,
+    /// Back to the schedule held before the pause (or set during it).
+    Resume,
+}
+
+/// Control → optimizer thread.
+#[derive(Clone, Debug, PartialEq)]
+pub enum OptimizerCommand {
+    /// The reference.
+    Reference(ReferenceChange),
+    /// The injected solver faults.
+    Faults(FaultSpec),
+}
+
+/// Control → reporter.
+#[derive(Debug)]
+pub enum ReporterCommand {
+    /// Send the current summary back.
+    Summary(Sender<Summary>),
+    /// Seconds between periodic summaries from now on.
+    Interval(f64),
+}
+
+/// The fast loop's progress, beyond its tick, in atomics it only stores:
+/// what tells a live controller from a hung one (read by the supervisor's
+/// notifier).
+#[derive(Debug, Default)]
+pub struct Progress {
+    /// Ticks that found a new sample.
+    pub new_samples: AtomicU64,
+    /// Plans adopted.
+    pub adoptions: AtomicU64,
+    /// The loop is stopped (safe state, or waiting for a fresh plan after it).
+    pub stopped: AtomicBool,
+}
+
+/// Counters of the link, written by the link thread, read by the reporter.
+#[derive(Default)]
+pub struct LinkCounters {
+    /// Datagrams refused: wrong size, magic, version or flags, a non-finite
+    /// number, or a source not in `link.allow`.
+    pub rejected: AtomicU64,
+    /// Valid states not newer than the newest accepted (duplicates, reordering).
+    pub out_of_order: AtomicU64,
+    /// Sends that failed (a full socket buffer, an unreachable address).
+    pub send_errors: AtomicU64,
+    /// The robot's reported round trips (state sent → its input received), ns.
+    pub rtt: parking_lot::Mutex<Durations>,
+}
+
+/// The flags and counters of a run, made once; each component takes clones
+/// of those it reads or writes.
+#[derive(Default)]
+pub struct Shared {
+    /// The threads stop. Only the supervisor sets it: a signal is an input
+    /// of the supervisor, and a thread that has ended before the supervisor
+    /// looked is then never taken for a dead one.
+    pub halt: Arc<AtomicBool>,
+    /// The reporter stops: set once every other thread has been joined, so
+    /// that it drains what they left and writes the final summary.
+    pub drained: Arc<AtomicBool>,
+    /// Fast thread → supervisor: a fatal safety trip.
+    pub fatal: Arc<AtomicBool>,
+    /// Fast thread → supervisor: the tick last run.
+    pub fast_beat: Arc<AtomicU64>,
+    /// Plant or link thread → supervisor: its tick last run.
+    pub plant_beat: Arc<AtomicU64>,
+    /// Fast thread → supervisor: new samples, plans, the stop.
+    pub progress: Arc<Progress>,
+    /// Fast thread → reporter: records the reporter's ring had no room for,
+    /// counted beside the ring so that a full ring cannot lose its own count.
+    pub dropped_reports: Arc<AtomicU64>,
+    /// Supervisor → reporter: a thread died or stalled, a trip the fast loop
+    /// cannot see (off the fast thread both, so a lock is fine).
+    pub thread_trip: Arc<parking_lot::Mutex<Option<TripCause>>>,
 }

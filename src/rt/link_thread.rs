@@ -7,9 +7,10 @@
 
 use super::actuator::LinkCommand;
 use super::clock::{now_ns, sleep_ns};
-use super::handoff::{OWN_MAX, Sample};
-use super::stats::Durations;
+use super::component::{Component, Ended, Ends, Seat};
+use super::handoff::{LinkCounters, OWN_MAX, Sample};
 use super::timing::Timing;
+use crate::config::RealtimeSpec;
 use crate::link::Sequencer;
 use crate::link::protocol::{InputDatagram, MAX_DATAGRAM, StateDatagram};
 use crate::link::udp::{Received, UdpLink};
@@ -17,6 +18,10 @@ use std::net::SocketAddr;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
+/// The link thread starts looking for each tick's input this long after the
+/// fast loop's deadline (its wake-up latency here: median about 30 µs) and
+/// sends it as soon as it is there.
+const SEND_DELAY_NS: u64 = 30_000;
 /// How long the first-state wait sleeps between looks at the stop flag, ns.
 const FIRST_STATE_POLL_NS: u64 = 20_000_000;
 /// How often the link thread looks for the fast tick's input, ns.
@@ -25,20 +30,6 @@ const LATE_POLL_NS: u64 = 20_000;
 const PHASE_STATES: usize = 32;
 /// At most this long is spent timing them, ns.
 const PHASE_WINDOW_NS: u64 = 200_000_000;
-
-/// Counters of the link, read by the reporter.
-#[derive(Default)]
-pub struct LinkCounters {
-    /// Datagrams refused: wrong size, magic, version or flags, a non-finite
-    /// number, or a source not in `link.allow`.
-    pub rejected: AtomicU64,
-    /// Valid states not newer than the newest accepted (duplicates, reordering).
-    pub out_of_order: AtomicU64,
-    /// Sends that failed (a full socket buffer, an unreachable address).
-    pub send_errors: AtomicU64,
-    /// The robot's reported round trips (state sent → its input received), ns.
-    pub rtt: parking_lot::Mutex<Durations>,
-}
 
 /// A sample of the state `d`, taken at tick `tick`.
 fn sample<const NX: usize>(d: &StateDatagram<NX>, tick: u64) -> Sample<NX> {
@@ -68,6 +59,33 @@ pub struct LinkThread<const NX: usize, const NU: usize> {
 }
 
 impl<const NX: usize, const NU: usize> LinkThread<NX, NU> {
+    /// The link as a component, in the plant's seat (it is the plant, seen
+    /// from here): writes `sensor`, reads `commands`, beats `heartbeat`.
+    pub fn component(
+        self: Box<Self>,
+        sensor: triple_buffer::Input<Sample<NX>>,
+        commands: triple_buffer::Output<LinkCommand<NU>>,
+        timing: Timing,
+        heartbeat: Arc<AtomicU64>,
+        rt: &RealtimeSpec,
+    ) -> Component<NX, NU> {
+        Component {
+            name: "plant",
+            thread: "rhcd-link",
+            seat: Seat {
+                core: rt.plant_core,
+                priority: rt.plant_priority,
+                timer_slack_ns: rt.timer_slack_ns,
+            },
+            vital: true,
+            ends: Ends::OnHalt { join: 1 },
+            body: Box::new(move |stop| {
+                self.run(sensor, commands, timing, SEND_DELAY_NS, stop, &heartbeat);
+                Ended::Nothing
+            }),
+        }
+    }
+
     /// Takes one waiting datagram; returns the accepted state and its time.
     fn take(&mut self, buf: &mut [u8; MAX_DATAGRAM + 1]) -> Option<(StateDatagram<NX>, u64)> {
         let c = &self.counters;

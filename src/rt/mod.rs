@@ -11,6 +11,7 @@
 
 mod actuator;
 pub mod clock;
+mod component;
 mod controls;
 mod error;
 mod fast_thread;
@@ -23,6 +24,7 @@ mod os;
 pub(crate) mod placement;
 mod plant_thread;
 mod reporter;
+mod source;
 mod stats;
 mod supervisor;
 mod threads;
@@ -33,23 +35,18 @@ pub use error::RtError;
 pub use stats::{Durations, Summary};
 
 use crate::assemble::{self, Driver, Parts};
-use crate::config::{Config, ConfigError, limits};
+use crate::config::{Config, ConfigError, LoadedFile, limits};
 use crate::control::{FastLoop, Plan, Strategy, TripCause};
-use crate::link::Sequencer;
-use crate::link::udp::UdpLink;
-use crate::plant::Plant;
 use crate::service::ControlSocket;
 use crate::trace::column_names;
-use actuator::{Actuator, LinkActuator, LinkCommand};
-use handoff::{Report, Sample};
-use link_thread::{LinkCounters, LinkThread};
-use nalgebra::SVector;
-use placement::Placement;
+use component::Threads;
+use handoff::{Report, Shared};
+use source::Source;
 use std::io::Write;
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use threads::{JOIN_GRACE_NS, join_within, spawn};
+use std::sync::atomic::AtomicBool;
+use supervisor::{Ending, Supervisor};
 use timing::Timing;
 
 /// Plan boxes in the system: one followed, one pending, one being solved,
@@ -57,12 +54,6 @@ use timing::Timing;
 const PLANS: usize = 5;
 /// Reporter ring: seconds of ticks it can hold before records are dropped.
 const REPORT_RING: usize = 4096;
-/// Delay from start-up to tick 0, so that every thread is waiting by then.
-const START_DELAY_NS: u64 = 50_000_000;
-/// The link thread starts looking for each tick's input this long after the
-/// fast loop's deadline (its wake-up latency here: median about 30 µs) and
-/// sends it as soon as it is there.
-const LINK_SEND_DELAY_NS: u64 = 30_000;
 
 /// Options of one daemon run.
 #[derive(Clone, Default)]
@@ -75,9 +66,9 @@ pub struct RunOptions {
     pub hook: Option<fn(u64)>,
     /// When set (SIGUSR1), the reporter logs a summary at once and clears it.
     pub summary_now: Arc<AtomicBool>,
-    /// The config's file and its keys as written: what a reload re-reads
-    /// and compares with (None: nothing to reload).
-    pub file: Option<(PathBuf, crate::config::raw::RawConfig)>,
+    /// The config's file as loaded: what a reload re-reads and compares
+    /// with (None: nothing to reload).
+    pub file: Option<LoadedFile>,
     /// When set (SIGHUP), the supervisor reloads the file and clears it.
     pub reload_now: Arc<AtomicBool>,
     /// Sets the log filter on a reload of `report.log_level`.
@@ -145,6 +136,9 @@ fn open_record(path: &PathBuf, names: &[&str]) -> Result<Box<dyn Write + Send>, 
     Ok(Box::new(w))
 }
 
+/// Wires the parts into components and runs them: the list below is the
+/// daemon, in start order (`docs/design.md` shows what each reads and
+/// writes); the supervisor watches them on this thread until the run ends.
 fn run_parts<const NX: usize, const NU: usize>(
     cfg: &Config,
     opts: &RunOptions,
@@ -215,24 +209,10 @@ fn run_parts<const NX: usize, const NU: usize>(
         (Source::Link { .. }, Some(d)) => Some(timing.epoch_ns + (d * 1e9) as u64),
         _ => end_ns,
     };
-    let place = |name, core, priority, slack| Placement {
-        name,
-        core: rt.pin.then_some(core),
-        priority,
-        timer_slack_ns: slack,
-    };
-    let reporter_stop = Arc::new(AtomicBool::new(false));
-    // The threads stop on `halt`, which only the supervisor sets: a signal
-    // (`stop`) is an input of the supervisor, and a thread that has ended
-    // before the supervisor looked is then never taken for a dead one.
-    let halt = Arc::new(AtomicBool::new(false));
-    let fatal = Arc::new(AtomicBool::new(false));
-    let dropped_reports = Arc::new(AtomicU64::new(0));
-    let fast_beat = Arc::new(AtomicU64::new(0));
-    let progress = Arc::new(fast_thread::Progress::default());
-    let plant_beat = Arc::new(AtomicU64::new(0));
-    // Off the fast thread both: the supervisor writes it, the reporter reads it.
-    let thread_trip = Arc::new(parking_lot::Mutex::new(None));
+    let shared = Shared::default();
+    let link = source.link_counters();
+    let plant_side = source.wire(timing, inlets.plant, shared.plant_beat.clone(), &rt);
+    let controls = Arc::new(controls);
 
     let reporter = reporter::Reporter {
         reports: reports_rx,
@@ -243,22 +223,13 @@ fn run_parts<const NX: usize, const NU: usize>(
         grid,
         summary_interval: cfg.summary_interval,
         first_due_tick,
-        thread_trip: thread_trip.clone(),
+        thread_trip: shared.thread_trip.clone(),
         summary_now: opts.summary_now.clone(),
-        dropped_reports: dropped_reports.clone(),
-        link: source.link_counters(),
+        dropped_reports: shared.dropped_reports.clone(),
+        link,
         commands: inlets.reporter,
     };
-    let placement = place("reporter", rt.optimizer_core, 0, 0);
-    let (n, s) = (notices_tx.clone(), reporter_stop.clone());
-    let reporter = spawn("rhcd-reporter", move || {
-        placement.apply(&n);
-        reporter.run(&s)
-    })?;
-
-    let faults = cfg.faults;
-    let placement = place("optimizer", rt.optimizer_core, rt.optimizer_priority, 0);
-    let worker = optimizer_thread::OptimizerThread {
+    let optimizer = optimizer_thread::OptimizerThread {
         planner,
         pool,
         requests: requests_rx,
@@ -266,76 +237,14 @@ fn run_parts<const NX: usize, const NU: usize>(
         plans: plans_tx,
         records: solves_tx,
         timing,
-        faults: faults::Faults::new(faults, 1),
+        faults: faults::Faults::new(cfg.faults, 1),
         commands: inlets.optimizer,
         paused: None,
     };
-    let (n, s) = (notices_tx.clone(), halt.clone());
-    let optimizer = spawn("rhcd-optimizer", move || {
-        placement.apply(&n);
-        worker.run(&s)
-    })?;
-
-    let placement = place("plant", rt.plant_core, rt.plant_priority, rt.timer_slack_ns);
-    let (n, s, beat) = (notices_tx.clone(), halt.clone(), plant_beat.clone());
-    let (plant, sensor_out, actuator) = match source {
-        Source::Plant(plant) => {
-            let (sensor_in, sensor_out) =
-                triple_buffer::triple_buffer(&empty_sample(plant.as_ref()));
-            let (actuator_in, actuator_out) =
-                triple_buffer::triple_buffer(&SVector::<f64, NU>::zeros());
-            let plant_faults = faults::LiveFaults::new(inlets.plant, 2);
-            let thread = spawn("rhcd-plant", move || {
-                placement.apply(&n);
-                plant_thread::run(
-                    plant,
-                    sensor_in,
-                    actuator_out,
-                    timing,
-                    plant_faults,
-                    &s,
-                    &beat,
-                )
-            })?;
-            let actuator: Box<dyn Actuator<NX, NU>> = Box::new(actuator_in);
-            (thread, sensor_out, actuator)
-        }
-        Source::Link {
-            thread: worker,
-            first,
-            ..
-        } => {
-            let (sensor_in, sensor_out) = triple_buffer::triple_buffer(&first);
-            let (commands_in, commands_out) = triple_buffer::triple_buffer(&LinkCommand::default());
-            let thread = spawn("rhcd-link", move || {
-                placement.apply(&n);
-                worker.run(
-                    sensor_in,
-                    commands_out,
-                    timing,
-                    LINK_SEND_DELAY_NS,
-                    &s,
-                    &beat,
-                )
-            })?;
-            let actuator: Box<dyn Actuator<NX, NU>> = Box::new(LinkActuator {
-                commands: commands_in,
-                ticks: 0,
-            });
-            (thread, sensor_out, actuator)
-        }
-    };
-
-    let placement = place(
-        "fast loop",
-        rt.fast_core,
-        rt.fast_priority,
-        rt.timer_slack_ns,
-    );
-    let worker = fast_thread::FastThread {
+    let fast = fast_thread::FastThread {
         fast,
-        sensor: sensor_out,
-        actuator,
+        sensor: plant_side.sensor,
+        actuator: plant_side.actuator,
         plans: plans_rx,
         retired: retired_tx,
         requests: requests_tx,
@@ -343,177 +252,33 @@ fn run_parts<const NX: usize, const NU: usize>(
         timing,
         spin_ns: rt.spin_ns,
         hook: opts.hook,
-        fatal: fatal.clone(),
-        dropped_reports,
-        heartbeat: fast_beat.clone(),
-        progress: progress.clone(),
-        stall: fast_thread::stall_of(&faults, grid.tick_period),
+        fatal: shared.fatal.clone(),
+        dropped_reports: shared.dropped_reports.clone(),
+        heartbeat: shared.fast_beat.clone(),
+        progress: shared.progress.clone(),
+        stall: fast_thread::stall_of(&cfg.faults, grid.tick_period),
         live: inlets.fast,
     };
-    let (n, s) = (notices_tx.clone(), halt.clone());
-    let fast = spawn("rhcd-fast", move || {
-        placement.apply(&n);
-        worker.run(&s)
-    })?;
+    let components = [
+        reporter.component(&rt),
+        optimizer.component(&rt),
+        plant_side.component,
+        fast.component(&rt),
+    ]
+    .into_iter()
+    .chain(control_socket.map(|s| controls::component(controls.clone(), s, &rt)));
 
-    let controls = Arc::new(controls);
-    let control = control_socket
-        .map(|socket| {
-            let placement = place("control socket", rt.optimizer_core, 0, 0);
-            let (n, s, c) = (notices_tx, halt.clone(), controls.clone());
-            spawn("rhcd-control", move || {
-                placement.apply(&n);
-                socket.serve(&|line| c.handle_line(line), &s);
-            })
-        })
-        .transpose()?;
-
-    let mut notifier = notify::Notifier::from_env(clock::now_ns());
-    let mut watch = supervisor::Watch {
-        stop: &stop,
-        fatal: &fatal,
-        end_ns,
-        heartbeats: [&fast_beat, &plant_beat],
-        on_look: &mut |now| {
-            notifier.look(now, &fast_beat, &progress);
-            if opts.reload_now.swap(false, Ordering::AcqRel) {
-                controls.reload();
-            }
-        },
-    };
-    let ending = watch.wait(|| {
-        !(fast.is_finished()
-            || plant.is_finished()
-            || optimizer.is_finished()
-            || reporter.is_finished())
-    });
-    if let supervisor::Ending::Fatal(cause) = ending {
-        *thread_trip.lock() = Some(cause);
-    }
-    notifier.stopping();
-    halt.store(true, Ordering::Relaxed);
-    // Every thread is joined, whatever happened to the others, so that the
-    // reporter still writes the final summary and flushes the record. The
-    // fast loop comes back so that its plan buffers are freed here, not on
-    // the fast thread.
-    let mut panicked = None;
-    match join_within(fast, JOIN_GRACE_NS) {
-        Some(Ok(fast)) => drop(fast),
-        Some(Err(_)) => panicked = panicked.or(Some("fast loop")),
-        None => {}
-    }
-    if matches!(join_within(plant, JOIN_GRACE_NS), Some(Err(_))) {
-        panicked = panicked.or(Some("plant"));
-    }
-    if matches!(join_within(optimizer, JOIN_GRACE_NS), Some(Err(_))) {
-        panicked = panicked.or(Some("optimizer"));
-    }
-    if let Some(control) = control
-        && matches!(join_within(control, JOIN_GRACE_NS), Some(Err(_)))
-    {
-        panicked = panicked.or(Some("control socket"));
-    }
-    reporter_stop.store(true, Ordering::Release);
-    let summary = reporter.join().map_err(|_| RtError::Panicked("reporter"))?;
-    if let Some(name) = panicked {
-        return Err(RtError::Panicked(name));
-    }
+    let threads = Threads::start(components, rt.pin, &shared, &notices_tx)?;
+    drop(notices_tx);
+    let mut supervisor = Supervisor::new(&shared, stop, end_ns, opts.reload_now.clone(), controls);
+    let ending = supervisor.wait(|| threads.alive());
+    supervisor.halt(ending);
+    let summary = threads.join(&shared)?;
     match ending {
-        supervisor::Ending::Fatal(cause) => Err(RtError::Tripped(cause)),
-        supervisor::Ending::FastLoopTrip => Err(RtError::Tripped(
+        Ending::Fatal(cause) => Err(RtError::Tripped(cause)),
+        Ending::FastLoopTrip => Err(RtError::Tripped(
             summary.last_trip.unwrap_or(TripCause::NonFiniteState),
         )),
-        supervisor::Ending::Asked => Ok(summary),
-    }
-}
-
-/// The first sample of the in-process plant: its initial state.
-fn empty_sample<const NX: usize, const NU: usize>(plant: &dyn Plant<NX, NU>) -> Sample<NX> {
-    Sample {
-        tick: 0,
-        seq: 0,
-        stamp_ns: 0,
-        x: plant.measure(),
-        own: [0.0; handoff::OWN_MAX],
-        own_len: 0,
-        max_disturbance: 0.0,
-    }
-}
-
-/// Where samples come from and inputs go.
-enum Source<const NX: usize, const NU: usize> {
-    /// The in-process plant, on the plant thread.
-    Plant(Box<dyn Plant<NX, NU> + Send>),
-    /// An external robot, over the link.
-    Link {
-        /// The link thread, not yet started.
-        thread: Box<LinkThread<NX, NU>>,
-        /// The robot's first state.
-        first: Sample<NX>,
-        /// When the robot's states arrive, modulo the tick period (ns).
-        phase_ns: u64,
-        /// The counters, for the reporter.
-        counters: Arc<LinkCounters>,
-    },
-}
-
-impl<const NX: usize, const NU: usize> Source<NX, NU> {
-    /// The plant, or, for an external plant, the link bound and its first
-    /// state received (None: `stop` or the end came first).
-    fn open(
-        cfg: &Config,
-        plant: Box<dyn Plant<NX, NU> + Send>,
-        stop: &AtomicBool,
-        end_ns: Option<u64>,
-    ) -> Result<Option<Self>, RtError> {
-        if !cfg.plant.external {
-            return Ok(Some(Source::Plant(plant)));
-        }
-        let link = UdpLink::bind(&cfg.link).map_err(|source| RtError::Link {
-            addr: cfg.link.listen,
-            source,
-        })?;
-        let counters = Arc::new(LinkCounters::default());
-        // A robot silent for the safe state's sample age has been lost; the
-        // next state it sends may start its numbers again.
-        let gap_ns = cfg.safety.max_sample_age * (cfg.grid.tick_period * 1e9).round() as u64;
-        let mut thread = LinkThread {
-            link,
-            sequencer: Sequencer::new(gap_ns),
-            peer: None,
-            timeout_ns: cfg.link.timeout_ns,
-            counters: counters.clone(),
-        };
-        let period_ns = (cfg.grid.tick_period * 1e9).round() as u64;
-        let Some((first, phase_ns)) = thread.first_state(stop, end_ns, period_ns) else {
-            return Ok(None);
-        };
-        Ok(Some(Source::Link {
-            thread: Box::new(thread),
-            first,
-            phase_ns,
-            counters,
-        }))
-    }
-
-    /// Tick 0, [`START_DELAY_NS`] or a little more from now: for the link,
-    /// on the phase at which the robot's states arrive, so that each arrives
-    /// at a plant deadline and is used at the fast-loop tick half a period
-    /// later (the most jitter either way it can take).
-    fn epoch_ns(&self, period_ns: u64) -> u64 {
-        let earliest = clock::now_ns() + START_DELAY_NS;
-        match self {
-            Source::Plant(_) => earliest,
-            Source::Link { phase_ns, .. } => {
-                earliest + (phase_ns + period_ns - earliest % period_ns) % period_ns
-            }
-        }
-    }
-
-    fn link_counters(&self) -> Option<Arc<LinkCounters>> {
-        match self {
-            Source::Plant(_) => None,
-            Source::Link { counters, .. } => Some(counters.clone()),
-        }
+        Ending::Asked => Ok(summary),
     }
 }

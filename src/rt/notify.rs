@@ -13,7 +13,7 @@
 //!   when it is over (`Type=notify-reload`).
 //! - `STOPPING=1` when the run ends.
 
-use super::fast_thread::Progress;
+use super::handoff::Progress;
 use sd_notify::NotifyState;
 use std::sync::atomic::{AtomicU64, Ordering};
 

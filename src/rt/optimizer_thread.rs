@@ -6,10 +6,11 @@
 //! never allocated or freed while running.
 
 use super::clock::{now_ns, sleep_ns};
-use super::controls::{OptimizerCommand, ReferenceChange};
+use super::component::{Component, Ended, Ends, Seat};
 use super::faults::Faults;
-use super::handoff::SolveRecord;
+use super::handoff::{OptimizerCommand, ReferenceChange, SolveRecord};
 use super::timing::Timing;
+use crate::config::RealtimeSpec;
 use crate::control::{Plan, Planner, Reference, Request};
 use crossbeam_channel::{Receiver, Sender};
 use nalgebra::Vector2;
@@ -43,6 +44,25 @@ pub struct OptimizerThread<const NX: usize, const NU: usize> {
 }
 
 impl<const NX: usize, const NU: usize> OptimizerThread<NX, NU> {
+    /// The optimizer as a component: beside the reporter, at its priority.
+    pub fn component(self, rt: &RealtimeSpec) -> Component<NX, NU> {
+        Component {
+            name: "optimizer",
+            thread: "rhcd-optimizer",
+            seat: Seat {
+                core: rt.optimizer_core,
+                priority: rt.optimizer_priority,
+                timer_slack_ns: 0,
+            },
+            vital: true,
+            ends: Ends::OnHalt { join: 2 },
+            body: Box::new(move |stop| {
+                self.run(stop);
+                Ended::Nothing
+            }),
+        }
+    }
+
     /// Sleeps `seconds` of injected solver time in slices, so that a stop is
     /// still honoured within a millisecond.
     fn injected_delay(seconds: f64, stop: &AtomicBool) {

@@ -1,11 +1,14 @@
 //! The plant thread: integrates the uncertain plant in wall-clock time.
 
 use super::clock::{now_ns, sleep_until};
+use super::component::{Component, Ended, Ends, Seat};
 use super::faults::LiveFaults;
 use super::handoff::{OWN_MAX, Sample};
 use super::timing::Timing;
+use crate::config::RealtimeSpec;
 use crate::plant::Plant;
 use nalgebra::SVector;
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 /// Reads the plant's own values into a sample's fixed array.
@@ -31,34 +34,72 @@ fn sample<const NX: usize, const NU: usize>(
     }
 }
 
-/// Runs until `stop`: at each plant tick, integrates over the periods that
-/// have elapsed with the input last written by the fast loop held, then
-/// publishes the sample (unless a dropout fault eats it). Faults reloaded
-/// while running arrive through `reloaded`.
-pub fn run<const NX: usize, const NU: usize>(
-    mut plant: Box<dyn Plant<NX, NU> + Send>,
-    mut sensor: triple_buffer::Input<Sample<NX>>,
-    mut actuator: triple_buffer::Output<SVector<f64, NU>>,
-    timing: Timing,
-    mut faults: LiveFaults,
-    stop: &AtomicBool,
-    heartbeat: &AtomicU64,
-) {
-    let mut scratch = Vec::with_capacity(4 * OWN_MAX);
-    sensor.write(sample(plant.as_ref(), 0, &mut scratch));
-    let mut n = 0u64;
-    while !stop.load(Ordering::Relaxed) {
-        sleep_until(timing.plant_deadline(n + 1), 0);
-        let due = ((now_ns().saturating_sub(timing.epoch_ns)) / timing.period_ns).max(n + 1);
-        let u = *actuator.read();
-        let grid = &timing.grid;
-        for m in n..due {
-            plant.advance(grid.time(m), grid.tick_period, &u);
+/// Everything the plant thread owns.
+pub struct PlantThread<const NX: usize, const NU: usize> {
+    /// The simulated plant.
+    pub plant: Box<dyn Plant<NX, NU> + Send>,
+    /// Where its samples go (to the fast loop).
+    pub sensor: triple_buffer::Input<Sample<NX>>,
+    /// The input the fast loop last wrote.
+    pub actuator: triple_buffer::Output<SVector<f64, NU>>,
+    /// The time base.
+    pub timing: Timing,
+    /// Its faults (sensor dropout), reloaded while running.
+    pub faults: LiveFaults,
+    /// The tick last run, for the supervisor's liveness check.
+    pub heartbeat: Arc<AtomicU64>,
+}
+
+impl<const NX: usize, const NU: usize> PlantThread<NX, NU> {
+    /// The plant as a component: on its core, at its priority, joined
+    /// right after the fast loop.
+    pub fn component(self, rt: &RealtimeSpec) -> Component<NX, NU> {
+        Component {
+            name: "plant",
+            thread: "rhcd-plant",
+            seat: Seat {
+                core: rt.plant_core,
+                priority: rt.plant_priority,
+                timer_slack_ns: rt.timer_slack_ns,
+            },
+            vital: true,
+            ends: Ends::OnHalt { join: 1 },
+            body: Box::new(move |stop| {
+                self.run(stop);
+                Ended::Nothing
+            }),
         }
-        n = due;
-        heartbeat.store(n, Ordering::Relaxed);
-        if !faults.current().drops_sample(grid.time(n)) {
-            sensor.write(sample(plant.as_ref(), n, &mut scratch));
+    }
+
+    /// Runs until `stop`: at each plant tick, integrates over the periods
+    /// that have elapsed with the input last written by the fast loop held,
+    /// then publishes the sample (unless a dropout fault eats it). Faults
+    /// reloaded while running arrive through `faults`.
+    pub fn run(self, stop: &AtomicBool) {
+        let Self {
+            mut plant,
+            mut sensor,
+            mut actuator,
+            timing,
+            mut faults,
+            heartbeat,
+        } = self;
+        let mut scratch = Vec::with_capacity(4 * OWN_MAX);
+        sensor.write(sample(plant.as_ref(), 0, &mut scratch));
+        let mut n = 0u64;
+        while !stop.load(Ordering::Relaxed) {
+            sleep_until(timing.plant_deadline(n + 1), 0);
+            let due = ((now_ns().saturating_sub(timing.epoch_ns)) / timing.period_ns).max(n + 1);
+            let u = *actuator.read();
+            let grid = &timing.grid;
+            for m in n..due {
+                plant.advance(grid.time(m), grid.tick_period, &u);
+            }
+            n = due;
+            heartbeat.store(n, Ordering::Relaxed);
+            if !faults.current().drops_sample(grid.time(n)) {
+                sensor.write(sample(plant.as_ref(), n, &mut scratch));
+            }
         }
     }
 }

@@ -3,11 +3,11 @@
 //! `--record`, and emits the summaries.
 
 use super::clock::{now_ns, sleep_ns};
-use super::controls::ReporterCommand;
-use super::handoff::{Report, SolveRecord, ThreadStats, TickRecord};
-use super::link_thread::LinkCounters;
+use super::component::{Component, Ended, Ends, Seat};
+use super::handoff::{LinkCounters, Report, ReporterCommand, SolveRecord, ThreadStats, TickRecord};
 use super::os::{rss_kib, rss_peak_kib};
 use super::stats::{Durations, Summary};
+use crate::config::RealtimeSpec;
 use crate::control::{Grid, LoopStats, TripCause};
 use crate::score::ClosedLoopCost;
 use crossbeam_channel::Receiver;
@@ -74,6 +74,23 @@ struct State {
 }
 
 impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
+    /// The reporter as a component: beside the optimizer, at the normal
+    /// scheduler, started first and ended last (with the final summary).
+    pub fn component(self, rt: &RealtimeSpec) -> Component<NX, NU> {
+        Component {
+            name: "reporter",
+            thread: "rhcd-reporter",
+            seat: Seat {
+                core: rt.optimizer_core,
+                priority: 0,
+                timer_slack_ns: 0,
+            },
+            vital: true,
+            ends: Ends::Last,
+            body: Box::new(move |stop| Ended::Summary(self.run(stop))),
+        }
+    }
+
     fn tick(&mut self, s: &mut State, rec: &TickRecord<NX, NU>) {
         s.ticks_seen += 1;
         s.latency.record(rec.latency_ns);

@@ -4,10 +4,16 @@
 //! within a tick (stale or non-finite samples, non-finite inputs) and raises
 //! a flag when the cause is fatal; the supervisor watches that flag, the
 //! liveness of every thread, the duration and the stop signal, and says why
-//! the run must end.
+//! the run must end. It owns what it does between looks: systemd's
+//! notifications and the reload a signal asks for.
 
 use super::clock;
+use super::controls::Controls;
+use super::handoff::{Progress, Shared};
+use super::notify::Notifier;
 use crate::control::TripCause;
+use parking_lot::Mutex;
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 /// How often the supervisor looks, ns.
@@ -30,34 +36,77 @@ pub enum Ending {
     Fatal(TripCause),
 }
 
-/// What the supervisor watches.
-pub struct Watch<'a> {
-    /// Set by a signal handler (or a test).
-    pub stop: &'a AtomicBool,
+/// The daemon's main thread while the components run.
+pub struct Supervisor {
+    /// Set by a signal handler, a `stop` command (or a test).
+    stop: Arc<AtomicBool>,
+    /// CLOCK_MONOTONIC time at which the duration ends, if any.
+    end_ns: Option<u64>,
     /// Set by the fast thread on a fatal trip (a non-finite state, or one
     /// out of the envelope).
-    pub fatal: &'a AtomicBool,
-    /// CLOCK_MONOTONIC time at which the duration ends, if any.
-    pub end_ns: Option<u64>,
-    /// Counters the timed threads (fast loop, plant) advance every tick.
-    pub heartbeats: [&'a AtomicU64; 2],
-    /// Called at every look with the time (systemd's notifications).
-    pub on_look: &'a mut dyn FnMut(u64),
+    fatal: Arc<AtomicBool>,
+    /// Counters the timed threads (fast loop, plant or link) advance every tick.
+    heartbeats: [Arc<AtomicU64>; 2],
+    /// The fast loop's progress, for the notifier.
+    progress: Arc<Progress>,
+    /// What it tells systemd.
+    notifier: Notifier,
+    /// When set (SIGHUP), it reloads the config file and clears it.
+    reload_now: Arc<AtomicBool>,
+    /// Carries the reload out.
+    controls: Arc<Controls>,
+    /// The threads stop.
+    halt: Arc<AtomicBool>,
+    /// Where it leaves a trip the fast loop cannot see, for the reporter.
+    thread_trip: Arc<Mutex<Option<TripCause>>>,
 }
 
-impl Watch<'_> {
-    /// Waits until the run must end; `alive` tells whether every thread is
-    /// still running. The threads run until the supervisor halts them, so
-    /// one that has ended before that died (it panicked).
+impl Supervisor {
+    /// A supervisor of the run whose flags are `shared`.
+    pub fn new(
+        shared: &Shared,
+        stop: Arc<AtomicBool>,
+        end_ns: Option<u64>,
+        reload_now: Arc<AtomicBool>,
+        controls: Arc<Controls>,
+    ) -> Self {
+        Self {
+            stop,
+            end_ns,
+            fatal: shared.fatal.clone(),
+            heartbeats: [shared.fast_beat.clone(), shared.plant_beat.clone()],
+            progress: shared.progress.clone(),
+            notifier: Notifier::from_env(clock::now_ns()),
+            reload_now,
+            controls,
+            halt: shared.halt.clone(),
+            thread_trip: shared.thread_trip.clone(),
+        }
+    }
+
+    /// What it does at every look, at `now`.
+    fn look(&mut self, now: u64) {
+        self.notifier.look(now, &self.heartbeats[0], &self.progress);
+        if self.reload_now.swap(false, Ordering::AcqRel) {
+            self.controls.reload();
+        }
+    }
+
+    /// Waits until the run must end; `alive` tells whether every vital
+    /// thread is still running. The threads run until the supervisor halts
+    /// them, so one that has ended before that died (it panicked).
     pub fn wait(&mut self, alive: impl Fn() -> bool) -> Ending {
-        let mut last_seen = self.heartbeats.map(|h| h.load(Ordering::Relaxed));
+        let mut last_seen = self
+            .heartbeats
+            .each_ref()
+            .map(|h| h.load(Ordering::Relaxed));
         let mut moved_at = [clock::now_ns(); 2];
         let mut looked = clock::now_ns();
         loop {
             let now = clock::now_ns();
             let late = now.saturating_sub(looked) > LATE_LOOK_NS;
             looked = now;
-            (self.on_look)(now);
+            self.look(now);
             for (i, h) in self.heartbeats.iter().enumerate() {
                 let beat = h.load(Ordering::Relaxed);
                 if beat != last_seen[i] || late {
@@ -79,5 +128,15 @@ impl Watch<'_> {
             }
             clock::sleep_ns(POLL_NS);
         }
+    }
+
+    /// Ends the run for `ending`: leaves a trip it saw for the reporter,
+    /// tells systemd, and halts the threads.
+    pub fn halt(&self, ending: Ending) {
+        if let Ending::Fatal(cause) = ending {
+            *self.thread_trip.lock() = Some(cause);
+        }
+        self.notifier.stopping();
+        self.halt.store(true, Ordering::Relaxed);
     }
 }

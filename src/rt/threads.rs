@@ -1,7 +1,7 @@
 //! Starting the daemon's threads, and joining them without waiting forever.
 
-use super::RtError;
 use super::clock;
+use super::error::RtError;
 use std::thread;
 
 /// Stack of each thread.

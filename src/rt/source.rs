@@ -1,0 +1,172 @@
+//! Where samples come from and inputs go: the in-process plant on the plant
+//! thread, or an external robot over the link (whose first state is waited
+//! for before anything starts, and whose phase sets tick 0).
+
+use super::actuator::{Actuator, LinkActuator, LinkCommand};
+use super::clock;
+use super::component::Component;
+use super::error::RtError;
+use super::faults::LiveFaults;
+use super::handoff::{LinkCounters, OWN_MAX, Sample};
+use super::link_thread::LinkThread;
+use super::plant_thread::PlantThread;
+use super::timing::Timing;
+use crate::config::{Config, FaultSpec, RealtimeSpec};
+use crate::link::Sequencer;
+use crate::link::udp::UdpLink;
+use crate::plant::Plant;
+use nalgebra::SVector;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU64};
+
+/// Delay from start-up to tick 0, so that every thread is waiting by then.
+const START_DELAY_NS: u64 = 50_000_000;
+
+/// The plant side of the fast loop, wired: the thread that feeds it, the
+/// samples it reads and where its input goes.
+pub struct Wired<const NX: usize, const NU: usize> {
+    /// The plant or link thread.
+    pub component: Component<NX, NU>,
+    /// Newest sample, for the fast loop.
+    pub sensor: triple_buffer::Output<Sample<NX>>,
+    /// Where the fast loop's input goes.
+    pub actuator: Box<dyn Actuator<NX, NU>>,
+}
+
+/// Where samples come from and inputs go.
+pub enum Source<const NX: usize, const NU: usize> {
+    /// The in-process plant, on the plant thread.
+    Plant(Box<dyn Plant<NX, NU> + Send>),
+    /// An external robot, over the link.
+    Link {
+        /// The link thread, not yet started.
+        thread: Box<LinkThread<NX, NU>>,
+        /// The robot's first state.
+        first: Sample<NX>,
+        /// When the robot's states arrive, modulo the tick period (ns).
+        phase_ns: u64,
+        /// The counters, for the reporter.
+        counters: Arc<LinkCounters>,
+    },
+}
+
+impl<const NX: usize, const NU: usize> Source<NX, NU> {
+    /// The plant, or, for an external plant, the link bound and its first
+    /// state received (None: `stop` or the end came first).
+    pub fn open(
+        cfg: &Config,
+        plant: Box<dyn Plant<NX, NU> + Send>,
+        stop: &AtomicBool,
+        end_ns: Option<u64>,
+    ) -> Result<Option<Self>, RtError> {
+        if !cfg.plant.external {
+            return Ok(Some(Source::Plant(plant)));
+        }
+        let link = UdpLink::bind(&cfg.link).map_err(|source| RtError::Link {
+            addr: cfg.link.listen,
+            source,
+        })?;
+        let counters = Arc::new(LinkCounters::default());
+        // A robot silent for the safe state's sample age has been lost; the
+        // next state it sends may start its numbers again.
+        let gap_ns = cfg.safety.max_sample_age * (cfg.grid.tick_period * 1e9).round() as u64;
+        let mut thread = LinkThread {
+            link,
+            sequencer: Sequencer::new(gap_ns),
+            peer: None,
+            timeout_ns: cfg.link.timeout_ns,
+            counters: counters.clone(),
+        };
+        let period_ns = (cfg.grid.tick_period * 1e9).round() as u64;
+        let Some((first, phase_ns)) = thread.first_state(stop, end_ns, period_ns) else {
+            return Ok(None);
+        };
+        Ok(Some(Source::Link {
+            thread: Box::new(thread),
+            first,
+            phase_ns,
+            counters,
+        }))
+    }
+
+    /// Tick 0, [`START_DELAY_NS`] or a little more from now: for the link,
+    /// on the phase at which the robot's states arrive, so that each arrives
+    /// at a plant deadline and is used at the fast-loop tick half a period
+    /// later (the most jitter either way it can take).
+    pub fn epoch_ns(&self, period_ns: u64) -> u64 {
+        let earliest = clock::now_ns() + START_DELAY_NS;
+        match self {
+            Source::Plant(_) => earliest,
+            Source::Link { phase_ns, .. } => {
+                earliest + (phase_ns + period_ns - earliest % period_ns) % period_ns
+            }
+        }
+    }
+
+    /// The link's counters, for the reporter (None: the in-process plant).
+    pub fn link_counters(&self) -> Option<Arc<LinkCounters>> {
+        match self {
+            Source::Plant(_) => None,
+            Source::Link { counters, .. } => Some(counters.clone()),
+        }
+    }
+
+    /// The plant or link thread with the triple buffers between it and the
+    /// fast loop; the plant reads its reloaded faults from `faults`, and
+    /// either beats `heartbeat`.
+    pub fn wire(
+        self,
+        timing: Timing,
+        faults: triple_buffer::Output<FaultSpec>,
+        heartbeat: Arc<AtomicU64>,
+        rt: &RealtimeSpec,
+    ) -> Wired<NX, NU> {
+        match self {
+            Source::Plant(plant) => {
+                let (sensor_in, sensor) =
+                    triple_buffer::triple_buffer(&first_sample(plant.as_ref()));
+                let (actuator_in, actuator_out) =
+                    triple_buffer::triple_buffer(&SVector::<f64, NU>::zeros());
+                let thread = PlantThread {
+                    plant,
+                    sensor: sensor_in,
+                    actuator: actuator_out,
+                    timing,
+                    faults: LiveFaults::new(faults, 2),
+                    heartbeat,
+                };
+                Wired {
+                    component: thread.component(rt),
+                    sensor,
+                    actuator: Box::new(actuator_in),
+                }
+            }
+            Source::Link { thread, first, .. } => {
+                let (sensor_in, sensor) = triple_buffer::triple_buffer(&first);
+                let (commands_in, commands_out) =
+                    triple_buffer::triple_buffer(&LinkCommand::default());
+                Wired {
+                    component: thread.component(sensor_in, commands_out, timing, heartbeat, rt),
+                    sensor,
+                    actuator: Box::new(LinkActuator {
+                        commands: commands_in,
+                        ticks: 0,
+                    }),
+                }
+            }
+        }
+    }
+}
+
+/// The first sample of the in-process plant: its initial state.
+fn first_sample<const NX: usize, const NU: usize>(plant: &dyn Plant<NX, NU>) -> Sample<NX> {
+    Sample {
+        tick: 0,
+        seq: 0,
+        stamp_ns: 0,
+        x: plant.measure(),
+        own: [0.0; OWN_MAX],
+        own_len: 0,
+        max_disturbance: 0.0,
+    }
+}
