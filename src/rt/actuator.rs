@@ -2,7 +2,7 @@
 //! or the link to an external robot. The fast thread sees only [`Actuator`],
 //! so a new transport adds an implementation here and nothing there.
 
-use super::handoff::Sample;
+use super::handoff::{LinkCommand, Sample};
 use nalgebra::SVector;
 
 /// Delivers each tick's input. Runs on the fast thread: it must not block,
@@ -21,33 +21,6 @@ impl<const NX: usize, const NU: usize> Actuator<NX, NU> for triple_buffer::Input
     fn apply(&mut self, u: &SVector<f64, NU>, _: bool, _: &Sample<NX>) -> SVector<f64, NU> {
         self.write(*u);
         *u
-    }
-}
-
-/// One tick's input for the link thread to send.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LinkCommand<const NU: usize> {
-    /// The fast-loop tick it is from (0: none yet).
-    pub tick: u64,
-    /// The input.
-    pub u: SVector<f64, NU>,
-    /// Tell the robot to zero its actuators.
-    pub stop: bool,
-    /// The robot's `seq` of the state it was computed from.
-    pub answers: u64,
-    /// That state's robot timestamp, echoed.
-    pub stamp_ns: u64,
-}
-
-impl<const NU: usize> Default for LinkCommand<NU> {
-    fn default() -> Self {
-        Self {
-            tick: 0,
-            u: SVector::zeros(),
-            stop: false,
-            answers: 0,
-            stamp_ns: 0,
-        }
     }
 }
 

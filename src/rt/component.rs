@@ -14,7 +14,10 @@ use crossbeam_channel::Sender;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::thread::JoinHandle;
 
-/// What a component's thread hands back when it ends.
+/// What a component's thread hands back when it ends. Returned by value
+/// through the thread's join: boxing the large variant would allocate on the
+/// fast thread.
+#[allow(clippy::large_enum_variant)]
 pub enum Ended<const NX: usize, const NU: usize> {
     /// Nothing to keep.
     Nothing,

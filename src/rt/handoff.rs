@@ -94,6 +94,33 @@ pub struct SolveRecord {
     pub late: bool,
 }
 
+/// Fast thread → link thread, through a triple buffer: one tick's input to send.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LinkCommand<const NU: usize> {
+    /// The fast-loop tick it is from (0: none yet).
+    pub tick: u64,
+    /// The input.
+    pub u: SVector<f64, NU>,
+    /// Tell the robot to zero its actuators.
+    pub stop: bool,
+    /// The robot's `seq` of the state it was computed from.
+    pub answers: u64,
+    /// That state's robot timestamp, echoed.
+    pub stamp_ns: u64,
+}
+
+impl<const NU: usize> Default for LinkCommand<NU> {
+    fn default() -> Self {
+        Self {
+            tick: 0,
+            u: SVector::zeros(),
+            stop: false,
+            answers: 0,
+            stamp_ns: 0,
+        }
+    }
+}
+
 /// Control → fast thread, through a triple buffer it reads at each interval
 /// boundary: the reloaded values it uses.
 #[derive(Clone, Copy, Debug, PartialEq)]

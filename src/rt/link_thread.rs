@@ -5,10 +5,9 @@
 //! tick's input, read from the fast loop's triple buffer, to the source of
 //! the newest state. The fast thread itself never touches the socket.
 
-use super::actuator::LinkCommand;
 use super::clock::{now_ns, sleep_ns};
 use super::component::{Component, Ended, Ends, Seat};
-use super::handoff::{LinkCounters, OWN_MAX, Sample};
+use super::handoff::{LinkCommand, LinkCounters, OWN_MAX, Sample};
 use super::timing::Timing;
 use crate::config::RealtimeSpec;
 use crate::link::Sequencer;
@@ -21,7 +20,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 /// The link thread starts looking for each tick's input this long after the
 /// fast loop's deadline (its wake-up latency here: median about 30 µs) and
 /// sends it as soon as it is there.
-const SEND_DELAY_NS: u64 = 30_000;
+const LINK_SEND_DELAY_NS: u64 = 30_000;
 /// How long the first-state wait sleeps between looks at the stop flag, ns.
 const FIRST_STATE_POLL_NS: u64 = 20_000_000;
 /// How often the link thread looks for the fast tick's input, ns.
@@ -80,7 +79,14 @@ impl<const NX: usize, const NU: usize> LinkThread<NX, NU> {
             vital: true,
             ends: Ends::OnHalt { join: 1 },
             body: Box::new(move |stop| {
-                self.run(sensor, commands, timing, SEND_DELAY_NS, stop, &heartbeat);
+                self.run(
+                    sensor,
+                    commands,
+                    timing,
+                    LINK_SEND_DELAY_NS,
+                    stop,
+                    &heartbeat,
+                );
                 Ended::Nothing
             }),
         }

@@ -1,13 +1,18 @@
 //! The real-time daemon: the control components on threads in wall-clock time.
 //!
-//! Four threads: the **plant** integrates the uncertain plant and publishes
+//! The daemon is a list of components (`component`), one thread each, in
+//! start order: the **reporter** keeps the statistics and is the only one
+//! that logs; the **optimizer** predicts and solves with the deadline
+//! t_{k+1}; the **plant** integrates the uncertain plant and publishes
 //! samples (with an external plant, the **link** thread receives the robot's
 //! states as samples and sends it the inputs instead); the **fast loop**
-//! ticks on absolute deadlines, adopts plans, corrects and applies the input;
-//! the **optimizer** predicts and solves with the deadline t_{k+1}; the
-//! **reporter** keeps the statistics and is the only one that logs. `docs/design.md` gives the fast thread's rules and the
-//! deadline ladder. [`run`] mirrors the simulator's `sim::run`: it builds the parts
-//! the config asks for and runs them, here on threads.
+//! ticks on absolute deadlines, adopts plans, corrects and applies the
+//! input; the **control socket**, when configured, takes commands. What they
+//! pass each other and the flags they share are in `handoff`; the
+//! **supervisor** watches them from the calling thread. `docs/design.md`
+//! gives the fast thread's rules and the deadline ladder. [`run`] mirrors the
+//! simulator's `sim::run`: it builds the parts the config asks for and runs
+//! them, here on threads.
 
 mod actuator;
 pub mod clock;

@@ -2,12 +2,12 @@
 //! thread, or an external robot over the link (whose first state is waited
 //! for before anything starts, and whose phase sets tick 0).
 
-use super::actuator::{Actuator, LinkActuator, LinkCommand};
+use super::actuator::{Actuator, LinkActuator};
 use super::clock;
 use super::component::Component;
 use super::error::RtError;
 use super::faults::LiveFaults;
-use super::handoff::{LinkCounters, OWN_MAX, Sample};
+use super::handoff::{LinkCommand, LinkCounters, OWN_MAX, Sample};
 use super::link_thread::LinkThread;
 use super::plant_thread::PlantThread;
 use super::timing::Timing;

@@ -3,6 +3,7 @@
 mod alloc_counter;
 mod cli;
 mod common;
+mod ctl;
 mod daemon;
 mod deadlines;
 mod hostile;
@@ -19,6 +20,7 @@ mod peer;
 mod peer_nmpc;
 mod plants;
 mod readme;
+mod reload;
 mod safety;
 mod service;
 

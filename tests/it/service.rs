@@ -1,29 +1,30 @@
-//! `rhcd run` as a service: the control socket (driven by a client written
-//! here from docs/protocol.md's "Control socket" section, and by `rhcd ctl`),
-//! and reloads by SIGHUP with systemd's notify-reload messages seen by a fake
-//! service manager.
+//! `rhcd run` as a service: commands on the control socket, driven by a
+//! client written here from docs/protocol.md's "Control socket" section; and
+//! what the service tests share (their config, the daemon's command, the
+//! client, the record). The socket's path and `rhcd ctl` are `ctl`'s tests,
+//! reloads `reload`'s.
 
 use crate::common::*;
 use crate::daemon::RT_LOCK;
-use crate::lifecycle::{final_summary, signal, wait_with_deadline};
+use crate::lifecycle::{final_summary, wait_with_deadline};
 use serde_json::Value;
 use std::io::{BufRead, BufReader, Write};
 use std::os::unix::fs::PermissionsExt;
-use std::os::unix::net::{UnixDatagram, UnixStream};
+use std::os::unix::net::UnixStream;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Stdio};
 use std::time::{Duration, Instant};
 
 /// Tick and sampling period of [`config_text`].
 const TICK: f64 = 0.001;
-const H: f64 = 0.5;
+pub(crate) const H: f64 = 0.5;
 /// How far `stats`'s time may lag the fast loop, s: the reporter drains
 /// its records every 5 ms.
-const STATS_LAG: f64 = 0.02;
+pub(crate) const STATS_LAG: f64 = 0.02;
 
 /// soak.toml's robot and controller without its gusts, one set point at
 /// (0.5, 0), a summary every second and a control socket at `socket`.
-fn config_text(socket: &Path, horizon: f64, waypoint: [f64; 2]) -> String {
+pub(crate) fn config_text(socket: &Path, horizon: f64, waypoint: [f64; 2]) -> String {
     format!(
         r#"[plant]
 kind = "unicycle"
@@ -80,7 +81,7 @@ fn test_dir(name: &str) -> PathBuf {
 }
 
 /// `rhcd run` on `config` for `seconds`, JSON logs on a pipe.
-fn daemon(config: &Path, seconds: f64, record: Option<&Path>) -> std::process::Command {
+pub(crate) fn daemon(config: &Path, seconds: f64, record: Option<&Path>) -> std::process::Command {
     let mut cmd = rhcd_command();
     cmd.args([
         "run",
@@ -97,33 +98,33 @@ fn daemon(config: &Path, seconds: f64, record: Option<&Path>) -> std::process::C
     cmd
 }
 
-fn spawn(config: &Path, seconds: f64, record: Option<&Path>) -> Child {
+pub(crate) fn spawn(config: &Path, seconds: f64, record: Option<&Path>) -> Child {
     daemon(config, seconds, record).spawn().unwrap()
 }
 
 /// A test's directory, its socket path and its config (set point (0.5, 0)).
-fn setup(name: &str) -> (PathBuf, PathBuf, PathBuf) {
+pub(crate) fn setup(name: &str) -> (PathBuf, PathBuf, PathBuf) {
     let dir = test_dir(name);
     let (socket, config) = (dir.join("ctl.sock"), dir.join("c.toml"));
     std::fs::write(&config, config_text(&socket, 5.0, [0.5, 0.0])).unwrap();
     (dir, socket, config)
 }
 
-fn stderr_of(child: &mut Child) -> String {
+pub(crate) fn stderr_of(child: &mut Child) -> String {
     let mut s = String::new();
     std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut s).unwrap();
     s
 }
 
 /// The protocol page's client: one JSON object per line, one reply per line.
-struct Client {
+pub(crate) struct Client {
     out: UnixStream,
     replies: BufReader<UnixStream>,
 }
 
 impl Client {
     /// Connects once the daemon has made its socket (within 5 s).
-    fn connect(path: &Path) -> Self {
+    pub(crate) fn connect(path: &Path) -> Self {
         let start = Instant::now();
         loop {
             if let Ok(s) = UnixStream::connect(path) {
@@ -149,12 +150,12 @@ impl Client {
         serde_json::from_str(&line).unwrap_or_else(|e| panic!("{e}: {line}"))
     }
 
-    fn send(&mut self, json: &str) -> Value {
+    pub(crate) fn send(&mut self, json: &str) -> Value {
         self.send_raw(format!("{json}\n").as_bytes())
     }
 
     /// The daemon's time t of its latest tick (from `stats`).
-    fn now(&mut self) -> f64 {
+    pub(crate) fn now(&mut self) -> f64 {
         let r = self.send(r#"{"cmd":"stats"}"#);
         assert_eq!(r["ok"], true, "{r}");
         r["stats"]["t_s"].as_f64().unwrap()
@@ -173,7 +174,7 @@ fn record(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
 }
 
 /// The set points the record shows in turn, each with the time it began.
-fn reference_changes(path: &Path) -> Vec<(f64, [f64; 2])> {
+pub(crate) fn reference_changes(path: &Path) -> Vec<(f64, [f64; 2])> {
     let (header, rows) = record(path);
     let col = |name: &str| header.iter().position(|h| h == name).unwrap();
     let (t, rx, ry) = (col("t"), col("r_x"), col("r_y"));
@@ -188,7 +189,7 @@ fn reference_changes(path: &Path) -> Vec<(f64, [f64; 2])> {
 }
 
 /// True when `t` is an interval boundary t_k = k·h.
-fn on_boundary(t: f64) -> bool {
+pub(crate) fn on_boundary(t: f64) -> bool {
     ((t / H) - (t / H).round()).abs() < 1e-6
 }
 
@@ -327,173 +328,5 @@ fn a_thousand_commands_at_full_speed_leave_the_fast_loop_alone() {
     // the wake-up tail is scripts/soak.sh's business.)
     assert_eq!(s["safety_trips"], 0, "{s}");
     assert_eq!(s["non_finite_inputs"], 0, "{s}");
-    let _ = std::fs::remove_dir_all(dir);
-}
-
-/// `rhcd ctl --socket PATH ARGS…`: (exit code, stdout).
-fn ctl(socket: &Path, args: &[&str]) -> (Option<i32>, String) {
-    let out = rhcd_command()
-        .args(["ctl", "--socket", socket.to_str().unwrap()])
-        .args(args)
-        .output()
-        .unwrap();
-    (out.status.code(), String::from_utf8(out.stdout).unwrap())
-}
-
-#[test]
-fn a_live_daemons_socket_is_refused_a_stale_one_taken_over_and_a_file_left_alone() {
-    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
-    let (dir, socket, config) = setup("ctl-socket");
-    // Not a socket: refused, untouched.
-    std::fs::write(&socket, "precious").unwrap();
-    let mut refused = spawn(&config, 5.0, None);
-    let status = wait_with_deadline(&mut refused, 10.0).expect("refused at once");
-    let stderr = stderr_of(&mut refused);
-    assert_eq!(status.code(), Some(1), "{stderr}");
-    assert!(
-        stderr.contains("service.control_socket") && stderr.contains("not a socket"),
-        "{stderr}"
-    );
-    assert_eq!(std::fs::read_to_string(&socket).unwrap(), "precious");
-    std::fs::remove_file(&socket).unwrap();
-    // A live daemon's: the second daemon is refused, the first goes on.
-    let mut first = spawn(&config, 20.0, None);
-    Client::connect(&socket);
-    let mut second = spawn(&config, 5.0, None);
-    let status = wait_with_deadline(&mut second, 10.0).expect("refused at once");
-    let stderr = stderr_of(&mut second);
-    assert_eq!(status.code(), Some(1), "{stderr}");
-    assert!(stderr.contains("another rhcd listens there"), "{stderr}");
-    let (code, out) = ctl(&socket, &["stats"]);
-    assert_eq!(code, Some(0), "{out}");
-    assert!(out.contains("\"cycles\":"), "{out}");
-    let (code, out) = ctl(&socket, &["setpoint", "20000", "0"]);
-    assert_eq!(code, Some(1), "{out}");
-    assert!(out.contains("\"ok\":false"), "{out}");
-    // Killed: its socket file stays behind, stale; the next daemon takes it.
-    first.kill().unwrap();
-    first.wait().unwrap();
-    assert!(socket.exists());
-    assert_eq!(ctl(&socket, &["stats"]).0, Some(69), "nobody answers");
-    let mut third = spawn(&config, 20.0, None);
-    // Every example line of the protocol page's command table, but `stop`.
-    let page = std::fs::read_to_string(repo_file("docs/protocol.md")).unwrap();
-    let examples: Vec<&str> = page
-        .lines()
-        .filter_map(|l| l.strip_prefix("| `")?.split_once("` |").map(|(cmd, _)| cmd))
-        .filter(|cmd| cmd.starts_with("{\"cmd\"") && !cmd.contains("stop"))
-        .collect();
-    assert_eq!(examples.len(), 6, "{examples:?}");
-    let mut c = Client::connect(&socket);
-    for line in examples {
-        let r = c.send(line);
-        assert_eq!(r["ok"], true, "{line}: {r}");
-    }
-    assert_eq!(ctl(&socket, &["pause"]).0, Some(0));
-    assert_eq!(ctl(&socket, &["pause"]).0, Some(1), "already paused");
-    assert_eq!(ctl(&socket, &["resume"]).0, Some(0));
-    let (code, out) = ctl(&socket, &["stop"]);
-    assert_eq!((code, out.trim()), (Some(0), r#"{"ok":true}"#));
-    let status = wait_with_deadline(&mut third, 5.0).expect("stopped by the command");
-    let stderr = stderr_of(&mut third);
-    assert_eq!(status.code(), Some(0), "{stderr}");
-    assert!(final_summary(&stderr)["elapsed_s"].as_f64().unwrap() < 15.0);
-    assert!(!socket.exists());
-    assert_eq!(ctl(&socket, &["stats"]).0, Some(69));
-    let _ = std::fs::remove_dir_all(dir);
-}
-
-#[test]
-fn sighup_applies_a_new_reference_refuses_a_new_horizon_and_keeps_the_config_on_a_bad_file() {
-    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
-    let (dir, socket, config) = setup("reload");
-    let notify_path = dir.join("notify.sock");
-    // Read only at the end: its queue (10 datagrams) fills up while the
-    // daemon runs, which must cost the daemon nothing (its sends blocked once,
-    // and `stats` got no answer from the stuck reporter).
-    let notify = UnixDatagram::bind(&notify_path).unwrap();
-    notify.set_nonblocking(true).unwrap();
-    let rec = dir.join("rec.csv");
-    let mut child = daemon(&config, 9.0, Some(&rec))
-        .env("NOTIFY_SOCKET", &notify_path)
-        .spawn()
-        .unwrap();
-    let mut c = Client::connect(&socket);
-    // Each step: a new file, SIGHUP, and the tick count just before.
-    let mut step = |text: String| -> f64 {
-        std::thread::sleep(Duration::from_millis(1500));
-        std::fs::write(&config, text).unwrap();
-        let at = c.now();
-        signal(&child, libc::SIGHUP);
-        at
-    };
-    let applied = step(config_text(&socket, 5.0, [1.0, -1.0]));
-    let _horizon = step(config_text(&socket, 4.0, [0.0, 1.0]));
-    let _bad = step("[plant\nkind = ".into());
-    let again = step(config_text(&socket, 5.0, [0.0, 1.0]));
-    let status = wait_with_deadline(&mut child, 15.0).expect("ran its duration");
-    let stderr = stderr_of(&mut child);
-    assert_eq!(status.code(), Some(0), "{stderr}");
-    let s = final_summary(&stderr);
-    // t, not cycles: periods skipped on late wake-ups are not run (83 in a CI run).
-    assert!(s["t_s"].as_f64().unwrap() >= 8.9, "went on to the end: {s}");
-
-    // The record: (0.5, 0), then (1, −1) from a boundary after the first
-    // SIGHUP, then (0, 1) only after the last; the refused file's (0, 1)
-    // never.
-    let changes = reference_changes(&rec);
-    assert_eq!(changes.len(), 3, "{changes:?}");
-    assert_eq!(changes[1].1, [1.0, -1.0]);
-    assert_eq!(changes[2].1, [0.0, 1.0]);
-    for ((t, _), sent) in changes[1..].iter().zip([applied, again]) {
-        assert!(on_boundary(*t), "changed at {t}");
-        assert!(
-            *t > sent && *t <= sent + 2.0 * H + STATS_LAG,
-            "SIGHUP at {sent}, changed at {t}"
-        );
-    }
-    // One line for each refusal, naming the key or the file's fault.
-    let lines_with =
-        |pat: &str| -> Vec<&str> { stderr.lines().filter(|l| l.contains(pat)).collect() };
-    let errors = lines_with("\"level\":\"ERROR\"");
-    assert_eq!(errors.len(), 2, "{errors:?}");
-    assert!(
-        errors[0].contains("reload refused: ocp.horizon changed (5.0 -> 4.0)"),
-        "{}",
-        errors[0]
-    );
-    assert!(
-        errors[1].contains("reload failed") && errors[1].contains("c.toml"),
-        "{}",
-        errors[1]
-    );
-    let reloaded = lines_with("config reloaded");
-    assert_eq!(reloaded.len(), 2, "{reloaded:?}");
-    assert!(
-        reloaded.iter().all(|l| l.contains("reference.waypoints")),
-        "{reloaded:?}"
-    );
-
-    // systemd's Type=notify-reload: RELOADING=1 with MONOTONIC_USEC, then READY=1.
-    let mut messages = Vec::new();
-    let mut buf = [0u8; 4096];
-    while let Ok(n) = notify.recv(&mut buf) {
-        messages.push(String::from_utf8_lossy(&buf[..n]).to_string());
-    }
-    let reloading: Vec<usize> = (0..messages.len())
-        .filter(|&i| messages[i].contains("RELOADING=1"))
-        .collect();
-    // The queue kept the first 10 messages: three of the four reloads.
-    assert!(reloading.len() >= 3, "{messages:?}");
-    for &i in &reloading {
-        let usec: u64 = messages[i]
-            .lines()
-            .find_map(|l| l.strip_prefix("MONOTONIC_USEC="))
-            .expect("MONOTONIC_USEC")
-            .parse()
-            .unwrap();
-        assert!(usec > 0);
-        assert_eq!(messages[i + 1], "READY=1\n", "{messages:?}");
-    }
     let _ = std::fs::remove_dir_all(dir);
 }
