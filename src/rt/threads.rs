@@ -1,6 +1,6 @@
 //! Starting the daemon's threads, and joining them without waiting forever.
 
-use super::RtError;
+use super::error::RtError;
 use crate::os::clock;
 use std::thread;
 

@@ -3,6 +3,7 @@
 mod alloc_counter;
 mod cli;
 mod common;
+mod ctl;
 mod daemon;
 mod deadlines;
 mod hostile;
@@ -20,6 +21,7 @@ mod peer;
 mod peer_nmpc;
 mod plants;
 mod readme;
+mod reload;
 mod safety;
 mod service;
 
