@@ -12,15 +12,15 @@
 
 use crate::assemble::{self, Driver, Parts};
 use crate::config::Config;
+use crate::csv::{CsvFile, Open};
 use crate::link::Sequencer;
 use crate::link::protocol::{InputDatagram, MAX_DATAGRAM, StateDatagram};
 use crate::link::udp::wait_readable;
 use crate::rt::Durations;
 use crate::rt::clock::now_ns;
 use nalgebra::SVector;
-use std::io::Write;
 use std::net::{Ipv4Addr, Ipv6Addr, SocketAddr, UdpSocket};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Options of one robot run.
@@ -31,7 +31,7 @@ pub struct RobotOptions {
     /// Stop after this many seconds (None: only on `stop`).
     pub duration: Option<f64>,
     /// Write one CSV row per tick here: t, the state sent, the input applied,
-    /// the age of the newest input (s; empty before the first), its STOP flag.
+    /// the age of the newest input (s; NaN before the first), its STOP flag.
     pub record: Option<PathBuf>,
 }
 
@@ -158,62 +158,47 @@ impl Driver for Robot<'_> {
     }
 }
 
-/// The robot's CSV record.
+/// The robot's CSV record: where it goes (for the error) and its writer.
 struct Record {
     path: PathBuf,
-    w: std::io::BufWriter<std::fs::File>,
-    error: Option<std::io::Error>,
+    csv: CsvFile,
 }
 
 impl Record {
+    /// Opened without waiting, as the daemon's record is: the robot keeps its
+    /// period, so a slow reader costs rows (the record stops), never ticks.
     fn create<const NX: usize, const NU: usize>(
-        path: &PathBuf,
+        path: &Path,
         parts: &Parts<NX, NU>,
     ) -> Result<Self, RobotError> {
-        let err = |source| RobotError::Record {
-            path: path.clone(),
-            source,
-        };
-        let mut w = std::io::BufWriter::new(std::fs::File::create(path).map_err(err)?);
         let mut names = vec!["t"];
         names.extend(parts.planner.state_names());
         names.extend(parts.planner.input_names());
         names.extend(["input_age", "stop"]);
-        writeln!(w, "{}", names.join(",")).map_err(err)?;
+        let csv = CsvFile::create_with_header(path, Open::NoWait, &names)
+            .map_err(|source| record_error(path, source))?;
         Ok(Self {
-            path: path.clone(),
-            w,
-            error: None,
+            path: path.to_owned(),
+            csv,
         })
     }
 
     fn row(&mut self, t: f64, values: impl Iterator<Item = f64>, age: Option<f64>, stop: bool) {
-        if self.error.is_some() {
-            return;
-        }
-        let mut line = t.to_string();
-        for v in values {
-            line += &format!(",{v}");
-        }
-        line += &format!(
-            ",{},{}",
-            age.map_or(String::new(), |a| a.to_string()),
-            u8::from(stop)
-        );
-        if let Err(e) = writeln!(self.w, "{line}") {
-            self.error = Some(e);
-        }
+        let tail = [age.unwrap_or(f64::NAN), f64::from(u8::from(stop))];
+        self.csv.row(std::iter::once(t).chain(values).chain(tail));
     }
 
-    fn finish(mut self) -> Result<(), RobotError> {
-        let err = self.error.take().or_else(|| self.w.flush().err());
-        match err {
-            Some(source) => Err(RobotError::Record {
-                path: self.path,
-                source,
-            }),
-            None => Ok(()),
-        }
+    fn finish(self) -> Result<(), RobotError> {
+        self.csv
+            .finish()
+            .map_err(|source| record_error(&self.path, source))
+    }
+}
+
+fn record_error(path: &Path, source: std::io::Error) -> RobotError {
+    RobotError::Record {
+        path: path.to_owned(),
+        source,
     }
 }
 

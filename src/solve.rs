@@ -6,6 +6,7 @@
 use crate::assemble::{self, AssembleError, Driver, Parts};
 use crate::config::Config;
 use crate::control::{FastLoop, OptimizerError, Plan, Strategy};
+use crate::csv::CsvWriter;
 use crate::ocp::Kkt;
 use std::time::Instant;
 
@@ -29,6 +30,17 @@ pub struct ColdSolve {
     pub columns: Vec<&'static str>,
     /// One row per grid node: t, x*ᵢ, u*ᵢ (NaN at the last node), the output point.
     pub rows: Vec<Vec<f64>>,
+}
+
+impl ColdSolve {
+    /// Writes the plan to `csv`: the columns' header, then one row per grid
+    /// node (`solve --out`).
+    pub fn write_plan<W: std::io::Write>(&self, csv: &mut CsvWriter<W>) {
+        csv.header(&self.columns);
+        for row in &self.rows {
+            csv.row(row.iter().copied());
+        }
+    }
 }
 
 /// Why the solve could not be done.

@@ -1,6 +1,7 @@
 //! A recorded run: one row per fast-loop tick, the same columns from the
 //! simulator (`simulate --out`) and the daemon (`run --record`).
 
+use crate::csv::CsvWriter;
 use std::io::{self, Write};
 
 /// The trace's header: `t`, the controller's state and input names, the
@@ -20,7 +21,7 @@ pub fn column_names<'a>(
 }
 
 /// Where a run's rows go: kept in memory ([`Trace`]), streamed to a CSV
-/// ([`CsvSink`]), or dropped (`()`), so that a run's memory does not grow
+/// ([`CsvWriter`]), or dropped (`()`), so that a run's memory does not grow
 /// with its duration unless its rows are wanted in memory.
 pub trait RowSink {
     /// The column names, once, before any row.
@@ -34,54 +35,15 @@ impl RowSink for () {
     fn push(&mut self, _: &[f64]) {}
 }
 
-/// Rows written as CSV as they come. The first write error stops the
-/// writing; [`CsvSink::finish`] reports it.
-pub struct CsvSink<W: Write> {
-    w: W,
-    error: Option<io::Error>,
-}
-
-impl<W: Write> CsvSink<W> {
-    /// A sink writing to `w`.
-    pub fn new(w: W) -> Self {
-        Self { w, error: None }
-    }
-
-    /// Flushes; the first error of the whole run, if any.
-    pub fn finish(mut self) -> io::Result<()> {
-        match self.error.take() {
-            Some(e) => Err(e),
-            None => self.w.flush(),
-        }
-    }
-
-    fn write(&mut self, f: impl FnOnce(&mut W) -> io::Result<()>) {
-        if self.error.is_none()
-            && let Err(e) = f(&mut self.w)
-        {
-            self.error = Some(e);
-        }
-    }
-}
-
-impl<W: Write> RowSink for CsvSink<W> {
+/// Rows streamed to a CSV as they come (`simulate --out`); the first write
+/// error stops the writing, and [`CsvWriter::finish`] reports it.
+impl<W: Write> RowSink for CsvWriter<W> {
     fn header(&mut self, names: &[&str]) {
-        self.write(|w| writeln!(w, "{}", names.join(",")));
+        CsvWriter::header(self, names);
     }
     fn push(&mut self, row: &[f64]) {
-        self.write(|w| write_row(w, row));
+        self.row(row.iter().copied());
     }
-}
-
-/// One CSV row: the values separated by commas.
-fn write_row<W: Write>(w: &mut W, row: &[f64]) -> io::Result<()> {
-    for (i, v) in row.iter().enumerate() {
-        if i > 0 {
-            w.write_all(b",")?;
-        }
-        write!(w, "{v}")?;
-    }
-    w.write_all(b"\n")
 }
 
 impl RowSink for Trace {
@@ -171,12 +133,12 @@ impl Trace {
 
     /// Writes the trace as CSV with a header line.
     pub fn write_csv<W: Write>(&self, w: W) -> io::Result<()> {
-        let mut sink = CsvSink::new(w);
+        let mut csv = CsvWriter::new(w);
         let names: Vec<&str> = self.names.iter().map(String::as_str).collect();
-        sink.header(&names);
+        csv.header(&names);
         for i in 0..self.len() {
-            sink.push(self.row(i));
+            csv.row(self.row(i).iter().copied());
         }
-        sink.finish()
+        csv.finish()
     }
 }

@@ -45,7 +45,6 @@ use handoff::{Report, Sample};
 use link_thread::{LinkCounters, LinkThread};
 use nalgebra::SVector;
 use placement::Placement;
-use std::io::Write;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -127,22 +126,12 @@ impl Driver for Daemon<'_> {
 /// It is opened non-blocking, so that a FIFO without a reader is refused at
 /// once instead of hanging the start (and a slow one costs records, never
 /// control: a write that cannot go through stops the recording).
-fn open_record(path: &PathBuf, names: &[&str]) -> Result<Box<dyn Write + Send>, RtError> {
-    use std::os::unix::fs::OpenOptionsExt;
-    let err = |source| RtError::Record {
-        path: path.clone(),
+fn open_record(path: &std::path::Path, names: &[&str]) -> Result<crate::csv::CsvFile, RtError> {
+    use crate::csv::{CsvFile, Open};
+    CsvFile::create_with_header(path, Open::NoWait, names).map_err(|source| RtError::Record {
+        path: path.to_owned(),
         source,
-    };
-    let file = std::fs::OpenOptions::new()
-        .write(true)
-        .create(true)
-        .truncate(true)
-        .custom_flags(libc::O_NONBLOCK)
-        .open(path)
-        .map_err(err)?;
-    let mut w = std::io::BufWriter::new(file);
-    writeln!(w, "{}", names.join(",")).map_err(err)?;
-    Ok(Box::new(w))
+    })
 }
 
 fn run_parts<const NX: usize, const NU: usize>(

@@ -9,9 +9,9 @@ use super::link_thread::LinkCounters;
 use super::os::{rss_kib, rss_peak_kib};
 use super::stats::{Durations, Summary};
 use crate::control::{Grid, LoopStats, TripCause};
+use crate::csv::CsvFile;
 use crate::score::ClosedLoopCost;
 use crossbeam_channel::Receiver;
-use std::io::Write;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
@@ -29,7 +29,7 @@ pub struct Reporter<const NX: usize, const NU: usize> {
     /// Set-up messages of the threads, logged as warnings.
     pub notices: Receiver<String>,
     /// Where `--record` goes.
-    pub record: Option<Box<dyn Write + Send>>,
+    pub record: Option<CsvFile>,
     /// The closed-loop cost's integrand.
     pub cost: ClosedLoopCost<NX, NU>,
     /// The time grid (tick period; h for Proposition 1's (b·h)²; ticks per
@@ -94,16 +94,28 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
         s.last_stage = (self.cost)(&rec.x, &rec.reference, &rec.u);
         s.max_stage = s.max_stage.max(s.last_stage);
         s.last_tick = Some(rec.tick);
-        if let Some(w) = self.record.as_mut()
-            && let Err(e) = write_row(w, t, rec)
-        {
-            self.record_failed(s, &e);
+        if let Some(w) = self.record.as_mut() {
+            // t, the state, the input, the plant's own values, the set point.
+            w.row(
+                std::iter::once(t).chain(
+                    rec.x
+                        .iter()
+                        .chain(rec.u.iter())
+                        .chain(&rec.own[..rec.own_len])
+                        .chain([&rec.reference[0], &rec.reference[2]])
+                        .copied(),
+                ),
+            );
+            if let Some(e) = w.error() {
+                let e = e.to_string();
+                self.record_failed(s, &e);
+            }
         }
     }
 
     /// A write to the record failed (a full disk, a closed pipe): recording
     /// stops, with one error, and control goes on.
-    fn record_failed(&mut self, s: &mut State, e: &std::io::Error) {
+    fn record_failed(&mut self, s: &mut State, e: &str) {
         s.record_errors += 1;
         self.record = None;
         tracing::error!(error = %e, "cannot write the record; recording stopped, control goes on");
@@ -249,33 +261,13 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
             }
         }
         self.drain(&mut s, &mut last_warn);
-        if let Some(w) = self.record.as_mut()
-            && let Err(e) = w.flush()
+        if let Some(w) = self.record.take()
+            && let Err(e) = w.finish()
         {
-            self.record_failed(&mut s, &e);
+            self.record_failed(&mut s, &e.to_string());
         }
         let summary = self.summary(&s, started);
         summary.emit("final");
         summary
     }
-}
-
-/// One CSV row of the record: t, the state, the input, the plant's own
-/// values, the set point.
-fn write_row<const NX: usize, const NU: usize>(
-    w: &mut dyn Write,
-    t: f64,
-    rec: &TickRecord<NX, NU>,
-) -> std::io::Result<()> {
-    write!(w, "{t}")?;
-    for v in rec
-        .x
-        .iter()
-        .chain(rec.u.iter())
-        .chain(&rec.own[..rec.own_len])
-        .chain([&rec.reference[0], &rec.reference[2]])
-    {
-        write!(w, ",{v}")?;
-    }
-    writeln!(w)
 }

@@ -1,6 +1,7 @@
 //! Where `rhcd` writes (the record, stdout, stderr) meeting a full disk, a
 //! FIFO without a reader, a reader that goes away or stops reading, or a
 //! path that cannot be created: control and shutdown never wait on them.
+//! And what its CSV files spell alike.
 
 use crate::common::*;
 use crate::daemon::RT_LOCK;
@@ -203,4 +204,33 @@ fn logs_off_a_terminal_have_no_colour_and_the_summary_has_the_peak_memory() {
         s["rss_peak_kib"].as_u64().unwrap(),
     );
     assert!(peak >= now && now > 1_000, "{now} KiB now, {peak} KiB peak");
+}
+
+#[test]
+fn the_plan_spells_its_missing_last_inputs_nan_as_every_csv_does() {
+    let dir = std::env::temp_dir().join(format!("rhcd-plan-nan-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let plan = dir.join("plan.csv");
+    let cfg = repo_file("config/paper.toml");
+    let out = rhcd(&[
+        "solve",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        plan.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{out:?}");
+    let text = std::fs::read_to_string(&plan).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    assert_eq!(header, ["t", "x1", "x2", "x3", "x4", "u1", "u2"]);
+    // No input is held after the last node: NaN, where it was an empty cell.
+    let last: Vec<&str> = text.lines().last().unwrap().split(',').collect();
+    assert_eq!(&last[5..], ["NaN", "NaN"], "{last:?}");
+    assert!(
+        last[..5]
+            .iter()
+            .all(|v| v.parse::<f64>().unwrap().is_finite())
+    );
+    assert!(!text.contains(",,") && !text.lines().any(|l| l.ends_with(',')));
+    let _ = std::fs::remove_dir_all(dir);
 }
