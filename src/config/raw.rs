@@ -369,20 +369,18 @@ impl Default for RawLink {
 /// that they are checked (and named in errors) like the file's own.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Overrides {
-    /// `control.strategy`, as typed.
-    pub strategy: Option<String>,
+    /// `control.strategy`.
+    pub strategy: Option<Strategy>,
     /// `simulation.duration`.
     pub duration: Option<f64>,
 }
 
 impl Overrides {
-    /// Writes the overrides into `raw`; a strategy that is not one is refused
-    /// like the file's own.
+    /// Writes the overrides into `raw` (a strategy is one by its type: the
+    /// command line refuses a name that is not).
     pub fn apply(&self, raw: &mut RawConfig) -> Result<(), ConfigError> {
-        if let Some(s) = &self.strategy {
-            raw.control.strategy = s
-                .parse()
-                .map_err(|_| super::parse::unknown_kind("control.strategy", s))?;
+        if let Some(s) = self.strategy {
+            raw.control.strategy = s;
         }
         if let Some(d) = self.duration {
             raw.simulation.duration = d;

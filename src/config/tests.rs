@@ -300,14 +300,6 @@ fn grid_and_strategy_errors() {
         edited("strategy = \"modified\"", "strategy = \"fast\""),
         &["control.strategy = \"fast\"", "unknown strategy"],
     );
-    let overrides = raw::Overrides {
-        strategy: Some("quick".into()),
-        duration: None,
-    };
-    refused(
-        Config::parse(MINIMAL, "test.toml", &overrides),
-        &["control.strategy = \"quick\"", "unknown strategy"],
-    );
 }
 
 /// Values that parse but would overflow, exhaust memory or hang are refused

@@ -5,13 +5,16 @@ use std::fmt;
 use std::str::FromStr;
 
 /// How the controller deals with computation time.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+/// The same names in configs (serde) and on the command line (clap).
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize, clap::ValueEnum,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum Strategy {
     /// Zero computation time: solve at the measured x(t_k) and apply at once
     /// (simulation only).
     Ideal,
-    /// Prediction only (Milam et al., the paper's ref. \[5\]).
+    /// Prediction only (Milam et al., reference 5 of the paper).
     Unmodified,
     /// Algorithm 1: prediction, then the NE correction from δx₀.
     Modified,

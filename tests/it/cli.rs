@@ -225,11 +225,27 @@ fn each_config_error_names_its_key_and_value_and_exits_78() {
             assert!(err.contains(n), "{from:?} -> {to:?}: {err:?} lacks {n:?}");
         }
     }
-    let err = config_error("", "", &["--strategy", "fastest"]);
+    // On the command line a strategy is one of its four names: another is a
+    // usage error (exit 2) that lists them, before anything runs.
+    let csv = temp_dir("config").join("never.csv");
+    let cfg = repo_file("config/paper.toml");
+    let out = rhcd(&[
+        "simulate",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--strategy",
+        "fastest",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert!(
-        err.contains("control.strategy = \"fastest\"") && err.contains("unknown strategy"),
-        "{err}"
+        stderr.contains("'fastest'")
+            && stderr.contains("[possible values: ideal, unmodified, modified, feedback]"),
+        "{stderr}"
     );
+    assert!(!csv.exists());
 }
 
 #[test]
