@@ -7,33 +7,84 @@ use crate::control::{MAX_WAYPOINTS, Reference};
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
-/// One command as sent.
-#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+/// One command: a JSON object on the socket (`{"cmd":"setpoint",…}`, its
+/// fields by the names below) and, derived from the same enum so that the two
+/// cannot drift apart, a subcommand of `rhcd ctl` (`setpoint X Y`).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq, clap::Subcommand)]
 #[serde(tag = "cmd", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Command {
-    /// Regulate to one point from the next interval boundary on.
+    /// Regulate to the point (X, Y) from the next interval boundary on.
     Setpoint {
         /// [pₓ, p_y], m.
-        point: [f64; 2],
+        #[command(flatten)]
+        point: Point,
     },
-    /// Visit `waypoints` in turn, `dwell` seconds each, cycling, from the
+    /// Visit these points in turn, DWELL seconds each, cycling, from the
     /// next interval boundary on.
     Waypoints {
-        /// [pₓ, p_y] pairs, m.
-        waypoints: Vec<[f64; 2]>,
-        /// Seconds at each.
+        /// Points as X,Y (m), in the order visited.
+        #[arg(
+            required = true,
+            allow_negative_numbers = true,
+            value_name = "X,Y",
+            value_parser = Point::parse
+        )]
+        waypoints: Vec<Point>,
+        /// Seconds at each point.
+        #[arg(long)]
         dwell: f64,
     },
-    /// The current summary.
+    /// The current summary (the log's fields), printed as JSON.
     Stats,
     /// Hold the position the robot has at the next interval boundary.
     Pause,
-    /// Back to the reference held before `pause`.
+    /// Back to the reference held before the pause.
     Resume,
-    /// Re-read the config file (what SIGHUP does).
+    /// Re-read the config file, as SIGHUP does.
     Reload,
-    /// Stop the daemon cleanly (what SIGTERM does).
+    /// Stop the daemon cleanly, as SIGTERM does.
     Stop,
+}
+
+/// A point of the output plane: `[pₓ, p_y]` on the socket; on the command
+/// line two numbers (`setpoint X Y`) or one `X,Y` ([`Point::parse`]).
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, clap::Args)]
+#[serde(from = "[f64; 2]", into = "[f64; 2]")]
+pub struct Point {
+    /// pₓ, m.
+    #[arg(allow_negative_numbers = true)]
+    pub x: f64,
+    /// p_y, m.
+    #[arg(allow_negative_numbers = true)]
+    pub y: f64,
+}
+
+impl Point {
+    /// The point written `X,Y`, or why it is not one.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let (x, y) = text.split_once(',').ok_or("expected X,Y")?;
+        let num = |v: &str| {
+            v.trim()
+                .parse::<f64>()
+                .map_err(|_| format!("{v:?} is not a number"))
+        };
+        Ok(Self {
+            x: num(x)?,
+            y: num(y)?,
+        })
+    }
+}
+
+impl From<[f64; 2]> for Point {
+    fn from([x, y]: [f64; 2]) -> Self {
+        Self { x, y }
+    }
+}
+
+impl From<Point> for [f64; 2] {
+    fn from(p: Point) -> Self {
+        [p.x, p.y]
+    }
 }
 
 /// One reply, as sent back.
@@ -97,7 +148,7 @@ pub fn parse(line: &str) -> Result<Command, String> {
 /// the config's `[reference]` is: finite numbers, a positive finite dwell,
 /// at most [`MAX_WAYPOINTS`] points, each inside `safety.max_state`.
 pub fn reference(cmd: &Command, max_state: f64) -> Result<Option<Reference>, ConfigError> {
-    let (points, dwell): (&[[f64; 2]], f64) = match cmd {
+    let (points, dwell): (&[Point], f64) = match cmd {
         Command::Setpoint { point } => (std::slice::from_ref(point), 1.0),
         Command::Waypoints { waypoints, dwell } => (waypoints, *dwell),
         _ => return Ok(None),
@@ -127,11 +178,11 @@ pub fn reference(cmd: &Command, max_state: f64) -> Result<Option<Reference>, Con
     }
     let mut pts = Vec::with_capacity(points.len());
     for (i, p) in points.iter().enumerate() {
-        let v = Vector2::from(*p);
+        let v = Vector2::new(p.x, p.y);
         if v.norm().is_nan() || v.norm() >= max_state {
             return Err(invalid(
                 field(i),
-                format!("{p:?}"),
+                format!("{:?}", <[f64; 2]>::from(*p)),
                 format!("outside safety.max_state = {max_state}"),
             ));
         }
@@ -148,7 +199,9 @@ mod tests {
     fn commands_parse_and_bad_ones_are_refused() {
         assert_eq!(
             parse(r#"{"cmd":"setpoint","point":[1.5,-2]}"#),
-            Ok(Command::Setpoint { point: [1.5, -2.0] })
+            Ok(Command::Setpoint {
+                point: [1.5, -2.0].into()
+            })
         );
         assert_eq!(parse(r#"{"cmd":"stats"}"#), Ok(Command::Stats));
         for bad in [
@@ -163,7 +216,9 @@ mod tests {
         ] {
             assert!(parse(bad).is_err(), "{bad}");
         }
-        let far = Command::Setpoint { point: [3.0, 4.0] };
+        let far = Command::Setpoint {
+            point: [3.0, 4.0].into(),
+        };
         let e = reference(&far, 5.0).unwrap_err().to_string();
         assert!(
             e.contains("point") && e.contains("safety.max_state = 5"),
@@ -172,7 +227,7 @@ mod tests {
         let ok = reference(&far, 5.1).unwrap().unwrap();
         assert_eq!(ok.waypoints(), &[Vector2::new(3.0, 4.0)]);
         let zero_dwell = Command::Waypoints {
-            waypoints: vec![[0.0, 0.0]],
+            waypoints: vec![[0.0, 0.0].into()],
             dwell: 0.0,
         };
         assert!(
@@ -186,5 +241,50 @@ mod tests {
             dwell: 1.0,
         };
         assert!(reference(&none, 5.0).is_err());
+    }
+
+    /// `rhcd ctl`'s subcommands are the commands: each parses to the very
+    /// line the protocol page documents.
+    #[test]
+    fn the_command_line_and_the_socket_speak_the_same_commands() {
+        use clap::Parser;
+        #[derive(clap::Parser)]
+        struct Ctl {
+            #[command(subcommand)]
+            command: Command,
+        }
+        let line = |args: &[&str]| {
+            let ctl = Ctl::try_parse_from(std::iter::once("ctl").chain(args.iter().copied()))
+                .unwrap_or_else(|e| panic!("{args:?}: {e}"));
+            let line = serde_json::to_string(&ctl.command).unwrap();
+            assert_eq!(parse(&line), Ok(ctl.command), "{line}");
+            line
+        };
+        assert_eq!(
+            line(&["setpoint", "1", "-1"]),
+            r#"{"cmd":"setpoint","point":[1.0,-1.0]}"#
+        );
+        assert_eq!(
+            line(&["waypoints", "--dwell", "4", "0,0", "2,-1.5"]),
+            r#"{"cmd":"waypoints","waypoints":[[0.0,0.0],[2.0,-1.5]],"dwell":4.0}"#
+        );
+        for bare in ["stats", "pause", "resume", "reload", "stop"] {
+            assert_eq!(line(&[bare]), format!(r#"{{"cmd":"{bare}"}}"#));
+        }
+        for bad in [
+            &["setpoint", "1"][..],
+            &["setpoint", "1,2"],
+            &["waypoints", "--dwell", "4"],
+            &["waypoints", "--dwell", "4", "1;2"],
+            &["waypoints", "--dwell", "4", "1,y"],
+            &["stats", "1"],
+        ] {
+            assert!(
+                Ctl::try_parse_from(std::iter::once("ctl").chain(bad.iter().copied())).is_err(),
+                "{bad:?}"
+            );
+        }
+        assert_eq!(Point::parse("1;2").unwrap_err(), "expected X,Y");
+        assert_eq!(Point::parse(" 1, y").unwrap_err(), "\" y\" is not a number");
     }
 }
