@@ -47,8 +47,10 @@
 #![deny(missing_docs)]
 
 pub mod assemble;
+pub mod cli;
 pub mod config;
 pub mod control;
+pub mod csv;
 pub mod link;
 pub mod model;
 pub mod ne;

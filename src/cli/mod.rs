@@ -1,0 +1,251 @@
+//! `rhcd`'s command line: the arguments, which library call each command
+//! makes, and what the process prints and exits with. It lives in the
+//! library, not the binary, so that a program that builds on rhcd can offer
+//! the same commands by calling [`main`].
+//!
+//! This is the process's edge, and the one module that uses `anyhow`: the
+//! library's typed errors meet here, get a line on stderr and an exit code
+//! (0 done, 1 failed or refused, 69 no daemon answers `ctl`, 78 the
+//! configuration is wrong; a reader of stdout that went away is not a
+//! failure).
+
+mod ctl;
+mod logging;
+mod offline;
+mod realtime;
+
+pub use logging::LogFormat;
+pub use offline::SolveFormat;
+
+use crate::assemble::AssembleError;
+use crate::config::{Config, ConfigError, raw::Overrides};
+use crate::control::Strategy;
+use crate::rt::{self, LogFilter, RtError};
+use anyhow::Context;
+use clap::Parser;
+use ctl::{CtlError, EXIT_UNAVAILABLE};
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// EX_CONFIG from sysexits.h: the configuration is wrong.
+const EXIT_CONFIG: u8 = 78;
+
+#[derive(Parser)]
+#[command(
+    name = "rhcd",
+    version,
+    about = "Receding-horizon control with non-zero computation time"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(clap::Subcommand)]
+enum Command {
+    /// Simulate one strategy in virtual time and write its trace.
+    Simulate {
+        /// The TOML configuration.
+        #[arg(long)]
+        config: PathBuf,
+        /// Override control.strategy.
+        #[arg(long, value_enum)]
+        strategy: Option<Strategy>,
+        /// Override simulation.duration, in seconds.
+        #[arg(long, allow_negative_numbers = true)]
+        duration: Option<f64>,
+        /// Write the trace (one row per fast-loop tick) as CSV here.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Run the real-time daemon: plant, fast loop, optimizer and reporter
+    /// threads in wall-clock time, until SIGINT/SIGTERM or the duration.
+    #[command(mut_arg("record", |a| a.help(
+        "Write the trace (one row per fast-loop tick, the columns of `simulate --out`) as CSV here"
+    )))]
+    Run {
+        #[command(flatten)]
+        common: LoopArgs,
+    },
+    /// One cold solve of the config's OCP from its initial state (the plan
+    /// the daemon's first interval would get with zero delay).
+    Solve {
+        /// The TOML configuration.
+        #[arg(long)]
+        config: PathBuf,
+        /// Write the whole plan (t, states, inputs, output point) as CSV here.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// How to print the result.
+        #[arg(long, value_enum, default_value_t = SolveFormat::Text)]
+        format: SolveFormat,
+    },
+    /// Be the robot: simulate the config's plant (`[plant.robot]` when it is
+    /// external) in wall-clock time as the other end of a daemon's link.
+    #[command(mut_arg("record", |a| a.help(
+        "Write one row per tick (t, state, input applied, input age, stop) as CSV here"
+    )))]
+    Plant {
+        #[command(flatten)]
+        common: LoopArgs,
+        /// The daemon's address (default: the config's link.listen).
+        #[arg(long)]
+        daemon: Option<std::net::SocketAddr>,
+    },
+    /// Send one command to a running daemon's control socket and print its
+    /// reply (exit 0: done, 1: refused, 69: no daemon answers).
+    Ctl {
+        /// The daemon's `service.control_socket`.
+        #[arg(long)]
+        socket: PathBuf,
+        #[command(subcommand)]
+        command: crate::service::Command,
+    },
+    /// Simulate all four strategies, write the paper's Figures 2-5 and print
+    /// their closed-loop costs.
+    Figures {
+        /// The TOML configuration.
+        #[arg(long)]
+        config: PathBuf,
+        /// Directory for the SVG files (created if missing).
+        #[arg(long)]
+        out_dir: PathBuf,
+        /// Override simulation.duration, in seconds.
+        #[arg(long, allow_negative_numbers = true)]
+        duration: Option<f64>,
+    },
+}
+
+/// What the two wall-clock loops (`run`, `plant`) take alike.
+#[derive(clap::Args)]
+struct LoopArgs {
+    /// The TOML configuration.
+    #[arg(long)]
+    config: PathBuf,
+    /// Stop after this many seconds (default: run until a signal).
+    #[arg(long, allow_negative_numbers = true)]
+    duration: Option<f64>,
+    /// Write one row per tick as CSV here.
+    #[arg(long)]
+    record: Option<PathBuf>,
+    /// Log format on stderr.
+    #[arg(long, value_enum, default_value_t = LogFormat::Pretty)]
+    log_format: LogFormat,
+}
+
+/// Prints to stdout; a reader that went away (`rhcd figures | head -1`) is
+/// not an error of ours: the command ends quietly.
+fn print(text: &str) -> anyhow::Result<()> {
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Err(ReaderGone.into()),
+        other => Ok(other.context("cannot write to stdout")?),
+    }
+}
+
+/// Stdout was closed by its reader.
+#[derive(Debug, thiserror::Error)]
+#[error("stdout closed")]
+struct ReaderGone;
+
+/// `rhcd`'s entry: parses the process's arguments (exiting 2 with clap's
+/// message on bad ones), runs the command, prints its error if any and
+/// returns the exit code.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let format = match &cli.command {
+        Command::Run { common } | Command::Plant { common, .. } => common.log_format,
+        _ => LogFormat::Pretty,
+    };
+    let (guard, log_filter) = logging::init(format);
+    let result = run(cli, log_filter);
+    // The queued log lines (the final summary) go out before the error line.
+    drop(guard);
+    exit(result)
+}
+
+/// The exit code of `result`, its error (if any) written to stderr. Writes
+/// to stderr are best effort: with its reader gone there is no one to tell.
+fn exit(result: anyhow::Result<()>) -> ExitCode {
+    let mut stderr = std::io::stderr();
+    let Err(e) = result else {
+        return ExitCode::SUCCESS;
+    };
+    if e.is::<ReaderGone>() {
+        ExitCode::SUCCESS
+    } else if let Some(ctl) = e.downcast_ref::<CtlError>() {
+        let _ = writeln!(stderr, "rhcd: {e}");
+        match ctl {
+            CtlError::Unanswered(_) => ExitCode::from(EXIT_UNAVAILABLE),
+            CtlError::Refused(_) => ExitCode::FAILURE,
+        }
+    } else if let Some(c) = config_error(&e) {
+        let _ = writeln!(stderr, "rhcd: config error: {c}");
+        ExitCode::from(EXIT_CONFIG)
+    } else {
+        let _ = writeln!(stderr, "rhcd: {e:#}");
+        ExitCode::FAILURE
+    }
+}
+
+/// The configuration error behind `e`, if that is what it is.
+fn config_error(e: &anyhow::Error) -> Option<&ConfigError> {
+    e.downcast_ref::<ConfigError>()
+        .or_else(|| e.downcast_ref::<AssembleError>()?.config())
+        .or_else(|| e.downcast_ref::<RtError>()?.config())
+}
+
+/// Loads the config and hands it to the command.
+fn run(cli: Cli, log_filter: LogFilter) -> anyhow::Result<()> {
+    let load = |path: &PathBuf| Config::load(path, &Overrides::default());
+    match cli.command {
+        Command::Simulate {
+            config,
+            strategy,
+            duration,
+            out,
+        } => {
+            let cfg = Config::load(&config, &Overrides { strategy, duration })?;
+            offline::simulate(&cfg, out.as_deref())
+        }
+        Command::Run { common } => {
+            let (cfg, raw) = Config::load_with_raw(&common.config, &Overrides::default())?;
+            // RUST_LOG, when set, is what the operator asked for at start-up.
+            if std::env::var_os("RUST_LOG").is_none() {
+                log_filter(&cfg.log_level).map_err(anyhow::Error::msg)?;
+            }
+            let opts = rt::RunOptions {
+                duration: common.duration,
+                record: common.record,
+                file: Some((common.config, raw)),
+                log_filter: Some(log_filter),
+                ..Default::default()
+            };
+            realtime::daemon(&cfg, opts)
+        }
+        Command::Ctl { socket, command } => ctl::ctl(&socket, &command),
+        Command::Solve {
+            config,
+            out,
+            format,
+        } => offline::solve(&load(&config)?, out.as_deref(), format),
+        Command::Plant { common, daemon } => realtime::robot(
+            &load(&common.config)?,
+            daemon,
+            common.duration,
+            common.record,
+        ),
+        Command::Figures {
+            config,
+            out_dir,
+            duration,
+        } => {
+            let overrides = Overrides {
+                strategy: None,
+                duration,
+            };
+            offline::figures(&Config::load(&config, &overrides)?, &out_dir)
+        }
+    }
+}

@@ -1,0 +1,103 @@
+//! The commands that run in virtual time and print a report: `simulate`,
+//! `solve` and `figures`. Each opens its outputs before the work, so that a
+//! bad path fails at once, and refuses a config the builder refuses (κ out of
+//! range) before any output exists.
+
+use super::print;
+use crate::config::Config;
+use crate::control::Strategy;
+use crate::csv::{CsvFile, Open};
+use crate::report::{SolveSummary, cost_table, figure_paths, simulation_summary, write_figures};
+use crate::sim::{self, SimOptions};
+use anyhow::Context;
+use std::path::Path;
+
+/// How `solve` prints its result.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum SolveFormat {
+    /// One `key value` line each.
+    Text,
+    /// One JSON object.
+    Json,
+}
+
+/// Creates the CSV file at `path`, if one is asked for. The offline
+/// commands wait for a FIFO's reader: their rows are worth waiting for.
+fn create_csv(path: Option<&Path>) -> anyhow::Result<Option<CsvFile>> {
+    path.map(|path| {
+        CsvFile::create(path, Open::Wait)
+            .with_context(|| format!("cannot create {}", path.display()))
+    })
+    .transpose()
+}
+
+/// Flushes `csv`, naming `path` in its error.
+fn finish_csv(csv: CsvFile, path: &Path) -> anyhow::Result<()> {
+    csv.finish()
+        .with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// `rhcd simulate`: one strategy's run, its trace streamed to `out`.
+pub(super) fn simulate(cfg: &Config, out: Option<&Path>) -> anyhow::Result<()> {
+    crate::assemble::design(cfg)?;
+    let opts = SimOptions::default();
+    // The rows stream to the CSV as they are made: constant memory for any
+    // duration.
+    let run = match (out, create_csv(out)?) {
+        (Some(path), Some(mut csv)) => {
+            let run = sim::run_into(cfg, &opts, &mut csv)?;
+            finish_csv(csv, path)?;
+            run
+        }
+        _ => sim::run_into(cfg, &opts, &mut ())?,
+    };
+    let unbounded = sim::run_without_bounds(cfg, &opts)?;
+    print(&simulation_summary(cfg, &run, unbounded.as_ref()))?;
+    if let Some(cause) = run.fatal_trip() {
+        let t = run.stats.cycles.saturating_sub(1) as f64 * cfg.grid.tick_period;
+        anyhow::bail!("safety trip at t = {t} s: {cause}: {}", cause.explanation());
+    }
+    Ok(())
+}
+
+/// `rhcd solve`: one cold solve, its plan written to `out`.
+pub(super) fn solve(cfg: &Config, out: Option<&Path>, format: SolveFormat) -> anyhow::Result<()> {
+    crate::assemble::design(cfg)?;
+    let csv = create_csv(out)?;
+    let s = crate::solve::run(cfg)?;
+    if let (Some(path), Some(mut csv)) = (out, csv) {
+        s.write_plan(&mut csv);
+        finish_csv(csv, path)?;
+    }
+    let summary = SolveSummary::of(&s);
+    print(&match format {
+        SolveFormat::Json => summary.json(),
+        SolveFormat::Text => summary.text(),
+    })
+}
+
+/// `rhcd figures`: the four strategies' runs, the paper's figures and the
+/// cost table.
+pub(super) fn figures(cfg: &Config, dir: &Path) -> anyhow::Result<()> {
+    crate::assemble::design(cfg)?;
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    for path in figure_paths(dir) {
+        std::fs::File::create(&path)
+            .with_context(|| format!("cannot create {}", path.display()))?;
+    }
+    let mut runs = Vec::new();
+    for strategy in Strategy::ALL {
+        let run = sim::run(&cfg.with_strategy(strategy), &SimOptions::default())?;
+        runs.push((strategy, run));
+    }
+    let plotted: Vec<_> = runs
+        .iter()
+        .filter(|(s, _)| *s != Strategy::Feedback)
+        .map(|(s, r)| (*s, &r.trace))
+        .collect();
+    let mut text = String::new();
+    for path in write_figures(dir, &plotted)? {
+        text += &format!("wrote {}\n", path.display());
+    }
+    print(&format!("{text}\n{}", cost_table(&runs)))
+}

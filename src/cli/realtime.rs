@@ -1,0 +1,58 @@
+//! `rhcd run` and `rhcd plant`: the two wall-clock loops, the daemon and the
+//! robot on the other end of its link, and the signals that stop them.
+
+use crate::config::{Config, limits};
+use crate::robot::{self, RobotOptions};
+use crate::rt;
+use std::net::SocketAddr;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+
+/// The flag the stopping signals set: the first SIGINT, SIGTERM, SIGQUIT,
+/// SIGUSR2, SIGALRM (or SIGHUP, unless it reloads) stops cleanly, a second
+/// one exits at once; none kills the process mid-row.
+fn stop_on_signals(hup_stops: bool) -> anyhow::Result<Arc<AtomicBool>> {
+    use signal_hook::consts::{SIGALRM, SIGHUP, SIGINT, SIGQUIT, SIGTERM, SIGUSR2};
+    let stop = Arc::new(AtomicBool::new(false));
+    let hup = hup_stops.then_some(SIGHUP);
+    for sig in [SIGINT, SIGTERM, SIGQUIT, SIGUSR2, SIGALRM]
+        .into_iter()
+        .chain(hup)
+    {
+        // Registered first, so it sees the flag already set by an earlier signal.
+        signal_hook::flag::register_conditional_shutdown(sig, 130, Arc::clone(&stop))?;
+        signal_hook::flag::register(sig, Arc::clone(&stop))?;
+    }
+    Ok(stop)
+}
+
+/// Runs the robot side until a signal or the duration.
+pub(super) fn robot(
+    cfg: &Config,
+    daemon: Option<SocketAddr>,
+    duration: Option<f64>,
+    record: Option<PathBuf>,
+) -> anyhow::Result<()> {
+    let duration = limits::run_duration(duration)?;
+    let stop = stop_on_signals(true)?;
+    let opts = RobotOptions {
+        daemon: daemon.unwrap_or(cfg.link.listen),
+        duration,
+        record,
+    };
+    tracing::info!(daemon = %opts.daemon, "robot side starting");
+    robot::run(cfg, &opts, &stop)?.emit();
+    Ok(())
+}
+
+/// Runs the daemon until a signal, a `stop` command or the duration.
+pub(super) fn daemon(cfg: &Config, opts: rt::RunOptions) -> anyhow::Result<()> {
+    use signal_hook::consts::{SIGHUP, SIGUSR1};
+    let stop = stop_on_signals(false)?;
+    // SIGUSR1: log a summary now; SIGHUP: reload the config file.
+    signal_hook::flag::register(SIGUSR1, Arc::clone(&opts.summary_now))?;
+    signal_hook::flag::register(SIGHUP, Arc::clone(&opts.reload_now))?;
+    rt::run(cfg, &opts, stop)?;
+    Ok(())
+}
