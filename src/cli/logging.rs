@@ -12,7 +12,7 @@ const LOG_QUEUE_LINES: usize = 4096;
 
 /// How log events are written.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum LogFormat {
+pub(super) enum LogFormat {
     /// Human-readable lines.
     Pretty,
     /// One JSON object per line.
@@ -25,7 +25,7 @@ pub enum LogFormat {
 /// shutdown); colour only on a terminal. The guard flushes what is queued
 /// when dropped (waiting at most about 1 s); the filter (`RUST_LOG`, else
 /// `info`) can be replaced while running through the returned setter.
-pub fn init(format: LogFormat) -> (WorkerGuard, LogFilter) {
+pub(super) fn init(format: LogFormat) -> (WorkerGuard, LogFilter) {
     let (writer, guard) = tracing_appender::non_blocking::NonBlockingBuilder::default()
         .lossy(true)
         .buffered_lines_limit(LOG_QUEUE_LINES)

@@ -5,17 +5,14 @@
 //!
 //! This is the process's edge, and the one module that uses `anyhow`: the
 //! library's typed errors meet here, get a line on stderr and an exit code
-//! (0 done, 1 failed or refused, 69 no daemon answers `ctl`, 78 the
-//! configuration is wrong; a reader of stdout that went away is not a
-//! failure).
+//! (0 done, 1 failed or refused, 2 the arguments are wrong (clap's
+//! message), 69 no daemon answers `ctl`, 78 the configuration is wrong; a
+//! reader of stdout that went away is not a failure).
 
 mod ctl;
 mod logging;
 mod offline;
 mod realtime;
-
-pub use logging::LogFormat;
-pub use offline::SolveFormat;
 
 use crate::assemble::AssembleError;
 use crate::config::{Config, ConfigError, raw::Overrides};
@@ -24,6 +21,8 @@ use crate::rt::{self, LogFilter, RtError};
 use anyhow::Context;
 use clap::Parser;
 use ctl::{CtlError, EXIT_UNAVAILABLE};
+use logging::LogFormat;
+use offline::SolveFormat;
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -247,5 +246,24 @@ fn run(cli: Cli, log_filter: LogFilter) -> anyhow::Result<()> {
             };
             offline::figures(&Config::load(&config, &overrides)?, &out_dir)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn the_command_line_is_well_formed_and_run_and_plant_say_what_they_record() {
+        Cli::command().debug_assert();
+        let help = |sub: &str| {
+            let mut cmd = Cli::command();
+            let sub = cmd.find_subcommand_mut(sub).unwrap();
+            let record = sub.get_arguments().find(|a| a.get_id() == "record");
+            record.unwrap().get_help().unwrap().to_string()
+        };
+        assert!(help("run").contains("simulate --out"), "{}", help("run"));
+        assert!(help("plant").contains("input age"), "{}", help("plant"));
     }
 }

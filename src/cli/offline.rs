@@ -14,7 +14,7 @@ use std::path::Path;
 
 /// How `solve` prints its result.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum SolveFormat {
+pub(super) enum SolveFormat {
     /// One `key value` line each.
     Text,
     /// One JSON object.
