@@ -45,7 +45,6 @@ use crate::trace::column_names;
 use component::Threads;
 use handoff::{Report, Shared};
 use source::Source;
-use std::io::Write;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
@@ -121,22 +120,12 @@ impl Driver for Daemon<'_> {
 /// It is opened non-blocking, so that a FIFO without a reader is refused at
 /// once instead of hanging the start (and a slow one costs records, never
 /// control: a write that cannot go through stops the recording).
-fn open_record(path: &PathBuf, names: &[&str]) -> Result<Box<dyn Write + Send>, RtError> {
-    use std::os::unix::fs::OpenOptionsExt;
-    let err = |source| RtError::Record {
-        path: path.clone(),
+fn open_record(path: &std::path::Path, names: &[&str]) -> Result<crate::csv::CsvFile, RtError> {
+    use crate::csv::{CsvFile, Open};
+    CsvFile::create_with_header(path, Open::NoWait, names).map_err(|source| RtError::Record {
+        path: path.to_owned(),
         source,
-    };
-    let file = std::fs::OpenOptions::new()
-        .write(true)
-        .create(true)
-        .truncate(true)
-        .custom_flags(libc::O_NONBLOCK)
-        .open(path)
-        .map_err(err)?;
-    let mut w = std::io::BufWriter::new(file);
-    writeln!(w, "{}", names.join(",")).map_err(err)?;
-    Ok(Box::new(w))
+    })
 }
 
 /// Wires the parts into components and runs them: the list below is the
