@@ -4,6 +4,8 @@
 //! file has been validated.
 
 pub mod defaults;
+pub mod keys;
+mod kinds;
 pub mod limits;
 mod parse;
 pub mod raw;

@@ -2,23 +2,29 @@
 //! position and the key path; an unknown `kind` is named like a bad value.
 
 use super::ConfigError;
-use super::raw::RawConfig;
+use super::kinds::{alternatives, names};
+use super::raw::{RawConfig, RawDisturbance, RawModel, RawPlant, RawTerminal};
+use crate::control::Strategy;
 
-/// What a `kind` (or the strategy) at `key` names, and the names it accepts.
-fn kinds(key: &str) -> Option<(&'static str, &'static str)> {
+/// What a `kind` (or the strategy) at `key` names, and the names its enum
+/// accepts.
+fn kinds(key: &str) -> Option<(&'static str, &'static [&'static str])> {
     Some(match key {
-        "model.kind" => ("model", "double_integrator or unicycle"),
-        "plant.kind" => ("plant", "double_integrator or unicycle"),
-        "disturbance.kind" => ("disturbance", "none, paper, constant, sine or gust"),
-        "ocp.terminal.kind" => ("terminal cost", "chen_allgower or care"),
-        "control.strategy" => ("strategy", "ideal, unmodified, modified or feedback"),
+        "model.kind" => ("model", names::<RawModel>()),
+        "plant.kind" => ("plant", names::<RawPlant>()),
+        "disturbance.kind" => ("disturbance", names::<RawDisturbance>()),
+        "ocp.terminal.kind" => ("terminal cost", names::<RawTerminal>()),
+        "control.strategy" => ("strategy", names::<Strategy>()),
         _ => return None,
     })
 }
 
 /// The one-line error for an unknown name at `key`.
 pub(super) fn unknown_kind(key: &str, value: &str) -> ConfigError {
-    let (noun, expected) = kinds(key).unwrap_or(("value", "see the README"));
+    let (noun, expected) = match kinds(key) {
+        Some((noun, names)) => (noun, alternatives(names)),
+        None => ("value", "see the README".into()),
+    };
     ConfigError::Invalid {
         key: key.into(),
         value: format!("{value:?}"),

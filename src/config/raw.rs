@@ -1,64 +1,61 @@
 //! The configuration file as written: serde structs that refuse unknown keys,
 //! with each `kind` a serde enum tagged by that key (so a key that does not
 //! apply to the chosen kind is an unknown key) and every default taken from
-//! [`super::defaults`].
+//! the key's declaration in [`super::keys`].
 
 use super::ConfigError;
-use super::defaults as d;
+use super::keys::{
+    control, disturbance, faults, link, plant, realtime, report, safety, simulation,
+};
 use crate::control::Strategy;
 use serde::{Deserialize, Serialize};
 
 /// The whole file.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
+#[allow(missing_docs)] // the fields are the sections of the README's key table
 pub struct RawConfig {
-    /// `[model]`.
     #[serde(default)]
     pub model: RawModel,
-    /// `[plant]`.
     pub plant: RawPlant,
-    /// `[disturbance]`.
     #[serde(default)]
     pub disturbance: RawDisturbance,
-    /// `[ocp]`.
     pub ocp: RawOcp,
-    /// `[control]`.
     pub control: RawControl,
-    /// `[simulation]`.
     #[serde(default)]
     pub simulation: RawSimulation,
-    /// `[reference]`.
     #[serde(default)]
     pub reference: RawReference,
-    /// `[realtime]`.
     #[serde(default)]
     pub realtime: RawRealtime,
-    /// `[faults]`.
     #[serde(default)]
     pub faults: RawFaults,
-    /// `[report]`.
     #[serde(default)]
     pub report: RawReport,
-    /// `[safety]`.
     #[serde(default)]
     pub safety: RawSafety,
-    /// `[link]`.
     #[serde(default)]
     pub link: RawLink,
-    /// `[service]`.
     #[serde(default)]
     pub service: RawService,
 }
 
-/// `[model]`: what the controller plans on.
-#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+/// `[model]`: what the controller plans on. Variants without keys are
+/// written `{}` so that serde refuses keys beside their `kind` (a unit
+/// variant of a tagged enum ignores them).
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum RawModel {
     /// The output point as a double integrator (eq. 20): the paper's controller.
-    #[default]
-    DoubleIntegrator,
+    DoubleIntegrator {},
     /// The unicycle itself.
-    Unicycle,
+    Unicycle {},
+}
+
+impl Default for RawModel {
+    fn default() -> Self {
+        Self::DoubleIntegrator {}
+    }
 }
 
 /// `[plant]`: the simulated plant, or a robot on the other end of `[link]`;
@@ -90,17 +87,16 @@ pub enum RawPlant {
 }
 
 fn substeps() -> u32 {
-    d::SUBSTEPS
+    plant::SUBSTEPS.value()
 }
 
 /// `[disturbance]`: which keys exist depends on `kind`.
-#[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 #[allow(missing_docs)] // the fields are the keys the README's table documents
 pub enum RawDisturbance {
-    /// No disturbance.
-    #[default]
-    None,
+    /// No disturbance (`{}`: see [`RawModel`]).
+    None {},
     /// The paper's a·(sin(t x1), sin(t x3)).
     Paper {
         #[serde(default = "paper_amplitude")]
@@ -124,14 +120,20 @@ pub enum RawDisturbance {
     },
 }
 
+impl Default for RawDisturbance {
+    fn default() -> Self {
+        Self::None {}
+    }
+}
+
 fn paper_amplitude() -> f64 {
-    d::PAPER_AMPLITUDE
+    disturbance::AMPLITUDE.value()
 }
 fn sine_phase() -> f64 {
-    d::SINE_PHASE
+    disturbance::PHASE.value()
 }
 fn gust_seed() -> u64 {
-    d::GUST_SEED
+    disturbance::SEED.value()
 }
 
 /// `[ocp]`.
@@ -159,8 +161,8 @@ pub enum RawTerminal {
         /// κ.
         kappa: f64,
     },
-    /// The CARE solution.
-    Care,
+    /// The CARE solution (`{}`: see [`RawModel`]).
+    Care {},
 }
 
 /// `[control]`.
@@ -184,10 +186,10 @@ pub struct RawControl {
 }
 
 fn tick() -> f64 {
-    d::TICK
+    control::TICK.value()
 }
 fn max_consecutive_misses() -> u32 {
-    d::MAX_CONSECUTIVE_MISSES
+    control::MAX_CONSECUTIVE_MISSES.value()
 }
 
 /// `[simulation]`.
@@ -203,8 +205,8 @@ pub struct RawSimulation {
 impl Default for RawSimulation {
     fn default() -> Self {
         Self {
-            duration: d::DURATION,
-            plan_delay_ticks: d::PLAN_DELAY_TICKS,
+            duration: simulation::DURATION.value(),
+            plan_delay_ticks: simulation::PLAN_DELAY_TICKS.value(),
         }
     }
 }
@@ -239,16 +241,16 @@ pub struct RawRealtime {
 impl Default for RawRealtime {
     fn default() -> Self {
         Self {
-            pin: d::PIN,
-            fast_core: d::FAST_CORE,
-            plant_core: d::PLANT_CORE,
-            optimizer_core: d::OPTIMIZER_CORE,
-            fast_priority: d::FAST_PRIORITY,
-            plant_priority: d::PLANT_PRIORITY,
-            optimizer_priority: d::OPTIMIZER_PRIORITY,
-            mlockall: d::MLOCKALL,
-            spin_us: d::SPIN_US,
-            timer_slack_ns: d::TIMER_SLACK_NS,
+            pin: realtime::PIN.value(),
+            fast_core: realtime::FAST_CORE.value(),
+            plant_core: realtime::PLANT_CORE.value(),
+            optimizer_core: realtime::OPTIMIZER_CORE.value(),
+            fast_priority: realtime::FAST_PRIORITY.value(),
+            plant_priority: realtime::PLANT_PRIORITY.value(),
+            optimizer_priority: realtime::OPTIMIZER_PRIORITY.value(),
+            mlockall: realtime::MLOCKALL.value(),
+            spin_us: realtime::SPIN_US.value(),
+            timer_slack_ns: realtime::TIMER_SLACK_NS.value(),
         }
     }
 }
@@ -274,17 +276,17 @@ pub struct RawFaults {
 impl Default for RawFaults {
     fn default() -> Self {
         Self {
-            solver_delay_ms: d::NO_FAULT,
-            solver_jitter_ms: d::NO_FAULT,
-            spike_every: d::NO_FAULT as u64,
-            spike_ms: d::NO_FAULT,
-            failure_rate: d::NO_FAULT,
-            nan_rate: d::NO_FAULT,
-            sensor_dropout_rate: d::NO_FAULT,
-            fast_stall_ms: d::NO_FAULT,
-            start: d::NO_FAULT,
-            stop: d::FAULTS_STOP,
-            seed: d::FAULTS_SEED,
+            solver_delay_ms: faults::SOLVER_DELAY_MS.value(),
+            solver_jitter_ms: faults::SOLVER_JITTER_MS.value(),
+            spike_every: faults::SPIKE_EVERY.value(),
+            spike_ms: faults::SPIKE_MS.value(),
+            failure_rate: faults::FAILURE_RATE.value(),
+            nan_rate: faults::NAN_RATE.value(),
+            sensor_dropout_rate: faults::SENSOR_DROPOUT_RATE.value(),
+            fast_stall_ms: faults::FAST_STALL_MS.value(),
+            start: faults::START.value(),
+            stop: faults::STOP.value(),
+            seed: faults::SEED.value(),
         }
     }
 }
@@ -303,8 +305,8 @@ pub struct RawReport {
 impl Default for RawReport {
     fn default() -> Self {
         Self {
-            summary_interval: d::SUMMARY_INTERVAL,
-            log_level: d::LOG_LEVEL.into(),
+            summary_interval: report::SUMMARY_INTERVAL.value(),
+            log_level: report::LOG_LEVEL.value().into(),
         }
     }
 }
@@ -335,10 +337,10 @@ pub struct RawSafety {
 impl Default for RawSafety {
     fn default() -> Self {
         Self {
-            max_sample_age: d::MAX_SAMPLE_AGE,
-            hold: d::SAFE_HOLD,
-            recovery: d::SAFE_RECOVERY,
-            max_state: d::MAX_STATE,
+            max_sample_age: safety::MAX_SAMPLE_AGE.value(),
+            hold: safety::HOLD.value(),
+            recovery: safety::RECOVERY.value(),
+            max_state: safety::MAX_STATE.value(),
         }
     }
 }
@@ -358,9 +360,9 @@ pub struct RawLink {
 impl Default for RawLink {
     fn default() -> Self {
         Self {
-            listen: d::LINK_LISTEN.into(),
-            allow: d::LINK_ALLOW.iter().map(|a| a.to_string()).collect(),
-            timeout: d::LINK_TIMEOUT,
+            listen: link::LISTEN.value().into(),
+            allow: link::ALLOW.value().iter().map(|a| a.to_string()).collect(),
+            timeout: link::TIMEOUT.value(),
         }
     }
 }

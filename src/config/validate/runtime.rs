@@ -1,9 +1,9 @@
 //! What only the daemon uses: thread placement, injected faults, the safe state, the link.
 
 use super::super::raw::{RawFaults, RawLink, RawRealtime, RawReference, RawSafety};
-use super::super::{FaultSpec, LinkSpec, PlantSpec, RealtimeSpec};
-use super::{ConfigError, echo, invalid, non_negative, positive, within};
-use crate::config::limits;
+use super::super::{ConfigError, FaultSpec, LinkSpec, PlantSpec, RealtimeSpec, limits};
+use super::check::{echo, invalid};
+use crate::config::keys::{self, faults as k, realtime as rt, safety as s};
 use crate::control::SafetyConfig;
 
 /// The safe state's times, in whole ticks, and its envelope, which must hold
@@ -14,7 +14,7 @@ pub(super) fn safety(
     plant: &PlantSpec,
     reference: &RawReference,
 ) -> Result<SafetyConfig, ConfigError> {
-    let max_state = positive("safety.max_state", r.max_state)?;
+    let max_state = s::MAX_STATE.check(r.max_state)?;
     let x0 = plant.initial_state.norm();
     if x0 >= max_state {
         return Err(invalid(
@@ -36,14 +36,12 @@ pub(super) fn safety(
             ));
         }
     }
-    let ticks = |key: &str, v: f64, min_ticks: f64| {
-        within(key, v, min_ticks * tick, limits::MAX_SAFETY_TIME, " s")
-            .map(|v| (v / tick).round() as u64)
-    };
+    let ticks =
+        |key: &keys::Key<f64>, v: f64| key.check_ticks(v, tick).map(|v| (v / tick).round() as u64);
     Ok(SafetyConfig {
-        max_sample_age: ticks("safety.max_sample_age", r.max_sample_age, 1.0)?,
-        hold_ticks: ticks("safety.hold", r.hold, 0.0)?,
-        recovery_ticks: ticks("safety.recovery", r.recovery, 1.0)?,
+        max_sample_age: ticks(&s::MAX_SAMPLE_AGE, r.max_sample_age)?,
+        hold_ticks: ticks(&s::HOLD, r.hold)?,
+        recovery_ticks: ticks(&s::RECOVERY, r.recovery)?,
         max_state,
     })
 }
@@ -74,13 +72,7 @@ pub(super) fn link(r: &RawLink, tick: f64) -> Result<LinkSpec, ConfigError> {
             )
         })?);
     }
-    let timeout = within(
-        "link.timeout",
-        r.timeout,
-        tick,
-        limits::MAX_SAFETY_TIME,
-        " s",
-    )?;
+    let timeout = keys::link::TIMEOUT.check_ticks(r.timeout, tick)?;
     Ok(LinkSpec {
         listen,
         allow,
@@ -88,37 +80,16 @@ pub(super) fn link(r: &RawLink, tick: f64) -> Result<LinkSpec, ConfigError> {
     })
 }
 
-fn priority(key: &str, p: i32) -> Result<i32, ConfigError> {
-    if (0..=99).contains(&p) {
-        Ok(p)
-    } else {
-        Err(invalid(
-            key,
-            p,
-            "must be 0 (normal scheduling) or a SCHED_FIFO priority 1..=99",
-        ))
-    }
-}
-
 pub(super) fn realtime(r: &RawRealtime, tick: f64) -> Result<RealtimeSpec, ConfigError> {
-    let spin_us = non_negative("realtime.spin_us", r.spin_us, "")?;
-    if spin_us * 1e-6 >= tick {
-        return Err(invalid(
-            "realtime.spin_us",
-            spin_us,
-            format!(
-                "must be shorter than control.tick = {tick} s (the spin would starve the plant thread)"
-            ),
-        ));
-    }
+    let spin_us = rt::SPIN_US.check_ticks(r.spin_us, tick)?;
     Ok(RealtimeSpec {
         pin: r.pin,
         fast_core: r.fast_core,
         plant_core: r.plant_core,
         optimizer_core: r.optimizer_core,
-        fast_priority: priority("realtime.fast_priority", r.fast_priority)?,
-        plant_priority: priority("realtime.plant_priority", r.plant_priority)?,
-        optimizer_priority: priority("realtime.optimizer_priority", r.optimizer_priority)?,
+        fast_priority: rt::FAST_PRIORITY.check(r.fast_priority)?,
+        plant_priority: rt::PLANT_PRIORITY.check(r.plant_priority)?,
+        optimizer_priority: rt::OPTIMIZER_PRIORITY.check(r.optimizer_priority)?,
         mlockall: r.mlockall,
         spin_ns: (spin_us * 1e3) as u64,
         timer_slack_ns: r.timer_slack_ns,
@@ -126,16 +97,8 @@ pub(super) fn realtime(r: &RawRealtime, tick: f64) -> Result<RealtimeSpec, Confi
 }
 
 pub(super) fn faults(f: &RawFaults) -> Result<FaultSpec, ConfigError> {
-    let seconds =
-        |key: &str, ms: f64| within(key, ms, 0.0, limits::MAX_FAULT_MS, " ms").map(|ms| ms / 1e3);
-    let rate = |key: &str, p: f64| {
-        if (0.0..=1.0).contains(&p) {
-            Ok(p)
-        } else {
-            Err(invalid(key, p, "must be a probability in [0, 1]"))
-        }
-    };
-    let start = non_negative("faults.start", f.start, " of seconds")?;
+    let seconds = |key: &keys::Key<f64>, ms: f64| key.check(ms).map(|ms| ms / 1e3);
+    let start = k::START.check(f.start)?;
     if f.stop.is_nan() || f.stop < start {
         return Err(invalid(
             "faults.stop",
@@ -144,16 +107,47 @@ pub(super) fn faults(f: &RawFaults) -> Result<FaultSpec, ConfigError> {
         ));
     }
     Ok(FaultSpec {
-        solver_delay: seconds("faults.solver_delay_ms", f.solver_delay_ms)?,
-        solver_jitter: seconds("faults.solver_jitter_ms", f.solver_jitter_ms)?,
+        solver_delay: seconds(&k::SOLVER_DELAY_MS, f.solver_delay_ms)?,
+        solver_jitter: seconds(&k::SOLVER_JITTER_MS, f.solver_jitter_ms)?,
         spike_every: f.spike_every,
-        spike: seconds("faults.spike_ms", f.spike_ms)?,
-        failure_rate: rate("faults.failure_rate", f.failure_rate)?,
-        nan_rate: rate("faults.nan_rate", f.nan_rate)?,
-        sensor_dropout_rate: rate("faults.sensor_dropout_rate", f.sensor_dropout_rate)?,
-        fast_stall: seconds("faults.fast_stall_ms", f.fast_stall_ms)?,
+        spike: seconds(&k::SPIKE_MS, f.spike_ms)?,
+        failure_rate: k::FAILURE_RATE.check(f.failure_rate)?,
+        nan_rate: k::NAN_RATE.check(f.nan_rate)?,
+        sensor_dropout_rate: k::SENSOR_DROPOUT_RATE.check(f.sensor_dropout_rate)?,
+        fast_stall: seconds(&k::FAST_STALL_MS, f.fast_stall_ms)?,
         start,
         stop: f.stop,
         seed: f.seed,
     })
+}
+
+/// A `tracing` filter that parses.
+pub(super) fn log_level(level: &str) -> Result<String, ConfigError> {
+    tracing_subscriber::EnvFilter::builder()
+        .parse(level)
+        .map(|_| level.to_string())
+        .map_err(|e| invalid("report.log_level", format!("{level:?}"), e.to_string()))
+}
+
+/// A path a Unix socket can be bound at: not empty, short enough for
+/// `sun_path` (108 bytes with its NUL), without a NUL.
+pub(super) fn control_socket(
+    path: Option<&str>,
+) -> Result<Option<std::path::PathBuf>, ConfigError> {
+    let Some(p) = path else { return Ok(None) };
+    let key = "service.control_socket";
+    if p.is_empty() || p.contains('\0') {
+        return Err(invalid(key, format!("{p:?}"), "must be a file path"));
+    }
+    if p.len() > limits::MAX_SOCKET_PATH {
+        return Err(invalid(
+            key,
+            format!("({} bytes)", p.len()),
+            format!(
+                "a Unix socket path is at most {} bytes",
+                limits::MAX_SOCKET_PATH
+            ),
+        ));
+    }
+    Ok(Some(p.into()))
 }

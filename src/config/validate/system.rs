@@ -1,9 +1,10 @@
 //! The plant, its disturbance and the OCP's weights.
 
+use super::super::ConfigError;
 use super::super::raw::{RawDisturbance, RawOcp, RawPlant, RawTerminal};
 use super::super::{Disturbance, OcpSpec, PlantKind, PlantSpec, TerminalKind, UnicycleParams};
-use super::{ConfigError, invalid, positive};
-use crate::config::limits;
+use super::check::{invalid, non_negative, numbers};
+use crate::config::keys::{disturbance as dist, ocp as ocp_keys, plant as keys};
 use nalgebra::{SMatrix, Vector2, Vector4};
 
 /// A list (the diagonal) or a list of N rows of N numbers, symmetric positive-definite.
@@ -41,50 +42,6 @@ fn spd_matrix<const N: usize>(
         return Err(invalid(key, v, "must be symmetric positive-definite"));
     }
     Ok(m)
-}
-
-/// `n` finite numbers at `key`, or the one-line error naming `what` they are.
-pub(super) fn numbers<const N: usize>(
-    key: &str,
-    v: &[f64],
-    what: &str,
-) -> Result<[f64; N], ConfigError> {
-    v.try_into()
-        .ok()
-        .filter(|a: &[f64; N]| a.iter().all(|x| x.is_finite()))
-        .ok_or_else(|| {
-            invalid(
-                key,
-                format!("{v:?}"),
-                format!("expected {N} finite numbers ({what})"),
-            )
-        })
-}
-
-fn finite(key: &str, v: f64) -> Result<f64, ConfigError> {
-    if v.is_finite() {
-        Ok(v)
-    } else {
-        Err(invalid(key, v, "must be finite"))
-    }
-}
-
-pub(super) fn non_negative(key: &str, v: f64, unit: &str) -> Result<f64, ConfigError> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(v)
-    } else {
-        Err(invalid(
-            key,
-            v,
-            format!("must be a non-negative number{unit}"),
-        ))
-    }
-}
-
-/// A unicycle parameter within [`limits::UNICYCLE_PARAMETER`].
-fn physical(key: &str, v: f64, unit: &str) -> Result<f64, ConfigError> {
-    let (lo, hi) = limits::UNICYCLE_PARAMETER;
-    super::within(key, v, lo, hi, unit)
 }
 
 /// `[plant]`; an external plant is its `[plant.robot]` with `external` set.
@@ -127,23 +84,17 @@ fn simulated(table: &str, p: &RawPlant) -> Result<PlantSpec, ConfigError> {
             *substeps,
             PlantKind::Unicycle {
                 params: UnicycleParams {
-                    mass: physical(&key("mass"), *mass, " kg")?,
-                    inertia: physical(&key("inertia"), *inertia, " kg m^2")?,
-                    la: physical(&key("la"), *la, " m")?,
+                    mass: keys::MASS.check_as(&key("mass"), *mass)?,
+                    inertia: keys::INERTIA.check_as(&key("inertia"), *inertia)?,
+                    la: keys::LA.check_as(&key("la"), *la)?,
                 },
-                theta0: finite(&key("theta0"), *theta0)?,
+                theta0: keys::THETA0.check_as(&key("theta0"), *theta0)?,
             },
         ),
         RawPlant::External { .. } => unreachable!("handled by plant()"),
     };
     let x0 = numbers::<4>(&key("initial_state"), initial_state, "x1, x2, x3, x4")?;
-    if !(1..=limits::MAX_SUBSTEPS).contains(&substeps) {
-        return Err(invalid(
-            &key("substeps"),
-            substeps,
-            format!("must be between 1 and {}", limits::MAX_SUBSTEPS),
-        ));
-    }
+    keys::SUBSTEPS.check_as(&key("substeps"), substeps)?;
     Ok(PlantSpec {
         kind,
         initial_state: Vector4::from(x0),
@@ -152,17 +103,17 @@ fn simulated(table: &str, p: &RawPlant) -> Result<PlantSpec, ConfigError> {
     })
 }
 
-/// An acceleration within ±[`limits::MAX_DISTURBANCE`].
+/// An acceleration within ±[`crate::config::limits::MAX_DISTURBANCE`] (the
+/// range of `disturbance.amplitude`).
 fn accel(key: &str, v: f64) -> Result<f64, ConfigError> {
-    let cap = limits::MAX_DISTURBANCE;
-    super::within(key, v, -cap, cap, " m/s^2")
+    dist::AMPLITUDE.check_as(key, v)
 }
 
 pub(super) fn disturbance(d: &RawDisturbance) -> Result<Disturbance, ConfigError> {
     Ok(match d {
-        RawDisturbance::None => Disturbance::None,
+        RawDisturbance::None {} => Disturbance::None,
         RawDisturbance::Paper { amplitude } => Disturbance::Paper {
-            amplitude: accel("disturbance.amplitude", *amplitude)?,
+            amplitude: dist::AMPLITUDE.check(*amplitude)?,
         },
         RawDisturbance::Constant { accel: a } => {
             let a = numbers::<2>("disturbance.accel", a, "ax, ay")?;
@@ -178,16 +129,16 @@ pub(super) fn disturbance(d: &RawDisturbance) -> Result<Disturbance, ConfigError
             frequency,
             phase,
         } => Disturbance::Sine {
-            amplitude: accel("disturbance.amplitude", *amplitude)?,
-            frequency: positive("disturbance.frequency", *frequency)?,
-            phase: finite("disturbance.phase", *phase)?,
+            amplitude: dist::AMPLITUDE.check(*amplitude)?,
+            frequency: dist::FREQUENCY.check(*frequency)?,
+            phase: dist::PHASE.check(*phase)?,
         },
         RawDisturbance::Gust { std, hold, seed } => Disturbance::Gust {
             std: accel(
                 "disturbance.std",
                 non_negative("disturbance.std", *std, "")?,
             )?,
-            hold: positive("disturbance.hold", *hold)?,
+            hold: dist::HOLD.check(*hold)?,
             seed: *seed,
         },
     })
@@ -195,9 +146,9 @@ pub(super) fn disturbance(d: &RawDisturbance) -> Result<Disturbance, ConfigError
 
 pub(super) fn ocp(o: &RawOcp) -> Result<OcpSpec, ConfigError> {
     let terminal = match o.terminal {
-        RawTerminal::Care => TerminalKind::Care,
+        RawTerminal::Care {} => TerminalKind::Care,
         RawTerminal::ChenAllgower { kappa } => TerminalKind::ChenAllgower {
-            kappa: finite("ocp.terminal.kappa", kappa)?,
+            kappa: ocp_keys::KAPPA.check(kappa)?,
         },
     };
     Ok(OcpSpec {

@@ -1,0 +1,322 @@
+//! The keys of the control problem: what is controlled, on which grid, with
+//! which weights and for how long.
+
+use super::Declared;
+
+/// `[model]`.
+pub mod model {
+    use super::super::{Absent::*, Key, Range::*};
+    use crate::config::{kinds, raw::RawModel};
+
+    /// `model.kind`.
+    pub const KIND: Key<&str> = Key {
+        name: "model.kind",
+        default: Kind(kinds::default_name::<RawModel>),
+        range: OneOf(kinds::names::<RawModel>),
+        doc: "what the controller plans on: the output point as a double integrator (eq. 20), or the unicycle itself (needs a unicycle plant)",
+    };
+}
+
+/// `[plant]` (and `[plant.robot]`, whose keys are a simulated plant's).
+pub mod plant {
+    use super::super::{Absent::*, Key, Range::*, Structured};
+    use crate::config::{
+        kinds, limits::MAX_SUBSTEPS, limits::UNICYCLE_PARAMETER as P, raw::RawPlant,
+    };
+
+    /// `plant.kind`.
+    pub const KIND: Key<&str> = Key {
+        name: "plant.kind",
+        default: Required,
+        range: OneOf(kinds::names::<RawPlant>),
+        doc: "the double integrator (eq. 22), the unicycle (eqs. 18-19; driven through eq. 21 at every tick, or directly by F and τ when the model is the unicycle), or a robot in another process over `[link]`",
+    };
+    /// `plant.robot`.
+    pub const ROBOT: Key<Structured> = Key {
+        name: "plant.robot",
+        default: RequiredFor("external"),
+        range: Any,
+        doc: "a table with the keys of a `double_integrator` or `unicycle` plant, saying what the robot is (the model takes M, J, L_a from it; `rhcd plant` and `simulate` simulate it)",
+    };
+    /// `plant.initial_state`.
+    pub const INITIAL_STATE: Key<Structured> = Key {
+        name: "plant.initial_state",
+        default: Required,
+        range: Any,
+        doc: "x(0) in output coordinates [pₓ, ṗₓ, p_y, ṗ_y]",
+    };
+    /// `plant.substeps`.
+    pub const SUBSTEPS: Key<u32> = Key {
+        name: "plant.substeps",
+        default: Is(1),
+        range: Between(1.0, MAX_SUBSTEPS as f64, ""),
+        doc: "RK4 steps per tick",
+    };
+    /// `plant.mass`.
+    pub const MASS: Key<f64> = Key {
+        name: "plant.mass",
+        default: RequiredFor("unicycle"),
+        range: Between(P.0, P.1, " kg"),
+        doc: "the unicycle's mass M",
+    };
+    /// `plant.inertia`.
+    pub const INERTIA: Key<f64> = Key {
+        name: "plant.inertia",
+        default: RequiredFor("unicycle"),
+        range: Between(P.0, P.1, " kg m^2"),
+        doc: "the unicycle's moment of inertia J",
+    };
+    /// `plant.la`.
+    pub const LA: Key<f64> = Key {
+        name: "plant.la",
+        default: RequiredFor("unicycle"),
+        range: Between(P.0, P.1, " m"),
+        doc: "the unicycle's L_a: the output point's distance ahead of the axle",
+    };
+    /// `plant.theta0`.
+    pub const THETA0: Key<f64> = Key {
+        name: "plant.theta0",
+        default: RequiredFor("unicycle"),
+        range: Finite,
+        doc: "the unicycle's initial heading θ(0) in rad",
+    };
+}
+
+/// `[disturbance]`.
+pub mod disturbance {
+    use super::super::{Absent::*, Key, Range::*, Structured};
+    use crate::config::{kinds, limits::MAX_DISTURBANCE as CAP, raw::RawDisturbance};
+
+    /// `disturbance.kind`.
+    pub const KIND: Key<&str> = Key {
+        name: "disturbance.kind",
+        default: Kind(kinds::default_name::<RawDisturbance>),
+        range: OneOf(kinds::names::<RawDisturbance>),
+        doc: "acceleration g on the output point: none, the paper's (a·sin(t x1), a·sin(t x3)), constant, a sinusoid or random gusts",
+    };
+    /// `disturbance.amplitude`.
+    pub const AMPLITUDE: Key<f64> = Key {
+        name: "disturbance.amplitude",
+        default: For("paper", 0.5),
+        range: Between(-CAP, CAP, " m/s^2"),
+        doc: "a for `paper` and `sine` (required for `sine`)",
+    };
+    /// `disturbance.accel`.
+    pub const ACCEL: Key<Structured> = Key {
+        name: "disturbance.accel",
+        default: RequiredFor("constant"),
+        range: Any,
+        doc: "[gₓ, g_y] for `constant`, each within ±1e6 m/s^2",
+    };
+    /// `disturbance.frequency`.
+    pub const FREQUENCY: Key<f64> = Key {
+        name: "disturbance.frequency",
+        default: RequiredFor("sine"),
+        range: Positive,
+        doc: "Hz for `sine`",
+    };
+    /// `disturbance.phase`.
+    pub const PHASE: Key<f64> = Key {
+        name: "disturbance.phase",
+        default: Is(0.0),
+        range: Finite,
+        doc: "rad for `sine`",
+    };
+    /// `disturbance.std`.
+    pub const STD: Key<f64> = Key {
+        name: "disturbance.std",
+        default: RequiredFor("gust"),
+        range: Between(0.0, CAP, " m/s^2"),
+        doc: "`gust`: σ of the N(0, σ²) acceleration per axis",
+    };
+    /// `disturbance.hold`.
+    pub const HOLD: Key<f64> = Key {
+        name: "disturbance.hold",
+        default: RequiredFor("gust"),
+        range: Positive,
+        doc: "`gust`: seconds each draw is held",
+    };
+    /// `disturbance.seed`.
+    pub const SEED: Key<u64> = Key {
+        name: "disturbance.seed",
+        default: Is(0),
+        range: Any,
+        doc: "`gust`: seed of the draws",
+    };
+}
+
+/// `[ocp]`.
+pub mod ocp {
+    use super::super::{Absent::*, Key, Range::*, Structured};
+    use crate::config::{kinds, raw::RawTerminal};
+
+    /// `ocp.horizon`.
+    pub const HORIZON: Key<f64> = Key {
+        name: "ocp.horizon",
+        default: Required,
+        range: Positive,
+        doc: "T in s",
+    };
+    /// `ocp.step`.
+    pub const STEP: Key<f64> = Key {
+        name: "ocp.step",
+        default: Required,
+        range: Positive,
+        doc: "grid step Δ in s; T and h must be whole multiples of it",
+    };
+    /// `ocp.q`.
+    pub const Q: Key<Structured> = Key {
+        name: "ocp.q",
+        default: Required,
+        range: Any,
+        doc: "Q (4×4, on the output point): a list (the diagonal) or a list of rows; symmetric positive-definite",
+    };
+    /// `ocp.r`.
+    pub const R: Key<Structured> = Key {
+        name: "ocp.r",
+        default: Required,
+        range: Any,
+        doc: "R (2×2, on the inputs): a list (the diagonal) or a list of rows; symmetric positive-definite",
+    };
+    /// `ocp.terminal.kind`.
+    pub const TERMINAL_KIND: Key<&str> = Key {
+        name: "ocp.terminal.kind",
+        default: Required,
+        range: OneOf(kinds::names::<RawTerminal>),
+        doc: "how P is chosen: the Lyapunov equation with margin κ, or the CARE solution",
+    };
+    /// `ocp.terminal.kappa`.
+    pub const KAPPA: Key<f64> = Key {
+        name: "ocp.terminal.kappa",
+        default: RequiredFor("chen_allgower"),
+        range: Finite,
+        doc: "κ, 0 ≤ κ < −max Re λ(A − BK) (0.866 for the paper)",
+    };
+}
+
+/// `[control]`.
+pub mod control {
+    use super::super::{Absent::*, Key, Range::*, Structured};
+    use crate::config::{kinds, limits};
+    use crate::control::Strategy;
+
+    /// `control.strategy`.
+    pub const STRATEGY: Key<&str> = Key {
+        name: "control.strategy",
+        default: Required,
+        range: OneOf(kinds::names::<Strategy>),
+        doc: "how computation time is dealt with",
+    };
+    /// `control.sampling_period`.
+    pub const SAMPLING_PERIOD: Key<f64> = Key {
+        name: "control.sampling_period",
+        default: Required,
+        range: Positive,
+        doc: "h in s, ≤ T, a whole multiple of Δ",
+    };
+    /// `control.tick`.
+    pub const TICK: Key<f64> = Key {
+        name: "control.tick",
+        default: Is(0.001),
+        range: Between(limits::MIN_TICK, limits::MAX_TICK, " s"),
+        doc: "fast-loop period in s; Δ must be a whole multiple of it",
+    };
+    /// `control.input_min`.
+    pub const INPUT_MIN: Key<Structured> = Key {
+        name: "control.input_min",
+        default: Unset,
+        range: Any,
+        doc: "lower bounds on the inputs ([u1, u2], or [F, τ] for the unicycle model); U must contain 0",
+    };
+    /// `control.input_max`.
+    pub const INPUT_MAX: Key<Structured> = Key {
+        name: "control.input_max",
+        default: Unset,
+        range: Any,
+        doc: "upper bounds on the inputs, given with `control.input_min`",
+    };
+    /// `control.max_consecutive_misses`.
+    pub const MAX_CONSECUTIVE_MISSES: Key<u32> = Key {
+        name: "control.max_consecutive_misses",
+        default: Is(3),
+        range: Any,
+        doc: "interval boundaries without a new plan before the terminal law u = −Kx takes over (0: only when the held plan's horizon runs out)",
+    };
+}
+
+/// `[simulation]`.
+pub mod simulation {
+    use super::super::{Absent::*, Key, Range::*};
+
+    /// `simulation.duration`.
+    pub const DURATION: Key<f64> = Key {
+        name: "simulation.duration",
+        default: Is(20.0),
+        range: Positive,
+        doc: "seconds to simulate",
+    };
+    /// `simulation.plan_delay_ticks`.
+    pub const PLAN_DELAY_TICKS: Key<u64> = Key {
+        name: "simulation.plan_delay_ticks",
+        default: Is(0),
+        range: Any,
+        doc: "deliver each plan this many ticks after t_{k+1} (exercises the deadline logic)",
+    };
+}
+
+/// `[reference]`.
+pub mod reference {
+    use super::super::{Absent::*, Key, Range::*, Structured};
+
+    /// `reference.waypoints`.
+    pub const WAYPOINTS: Key<Structured> = Key {
+        name: "reference.waypoints",
+        default: Unset,
+        range: Any,
+        doc: "set points [pₓ, p_y] (at most 32) visited in turn, cycling; none: the origin",
+    };
+    /// `reference.dwell`.
+    pub const DWELL: Key<f64> = Key {
+        name: "reference.dwell",
+        default: Unset,
+        range: Positive,
+        doc: "seconds at each set point, given with `reference.waypoints`",
+    };
+}
+
+/// In the README's order.
+pub(super) const KEYS: &[&dyn Declared] = &[
+    &model::KIND,
+    &plant::KIND,
+    &plant::ROBOT,
+    &plant::INITIAL_STATE,
+    &plant::SUBSTEPS,
+    &plant::MASS,
+    &plant::INERTIA,
+    &plant::LA,
+    &plant::THETA0,
+    &disturbance::KIND,
+    &disturbance::AMPLITUDE,
+    &disturbance::ACCEL,
+    &disturbance::FREQUENCY,
+    &disturbance::PHASE,
+    &disturbance::STD,
+    &disturbance::HOLD,
+    &disturbance::SEED,
+    &ocp::HORIZON,
+    &ocp::STEP,
+    &ocp::Q,
+    &ocp::R,
+    &ocp::TERMINAL_KIND,
+    &ocp::KAPPA,
+    &control::STRATEGY,
+    &control::SAMPLING_PERIOD,
+    &control::TICK,
+    &control::INPUT_MIN,
+    &control::INPUT_MAX,
+    &control::MAX_CONSECUTIVE_MISSES,
+    &simulation::DURATION,
+    &simulation::PLAN_DELAY_TICKS,
+    &reference::WAYPOINTS,
+    &reference::DWELL,
+];

@@ -1,0 +1,100 @@
+//! Each declared range is what validation enforces: a value at its edge is
+//! accepted, one just outside is refused with an error naming the key.
+
+use super::super::keys::{self, Range};
+use super::samples::{self, dotted, set};
+use super::*;
+use crate::config::limits::MAX_TICK;
+use toml::{Table, Value};
+
+/// Values on either side of `range`'s edges, each with whether it is
+/// accepted, for a key of tick period `tick`.
+fn probes(range: Range, integer: bool, tick: f64) -> Vec<(f64, bool)> {
+    let below = |v: f64| if integer { v - 1.0 } else { v.next_down() };
+    let above = |v: f64| if integer { v + 1.0 } else { v.next_up() };
+    let edges = |lo: f64, hi: f64| {
+        vec![
+            (lo, true),
+            (hi, true),
+            (below(lo), false),
+            (above(hi), false),
+        ]
+    };
+    match range {
+        Range::Any | Range::OneOf(_) => vec![],
+        Range::Finite => vec![(1.0, true), (f64::INFINITY, false), (f64::NAN, false)],
+        Range::Positive => vec![(0.0, false), (-1.0, false), (f64::INFINITY, false)],
+        Range::NonNegative(_) => vec![(0.0, true), (below(0.0), false), (f64::INFINITY, false)],
+        Range::Between(lo, hi, _) => edges(lo, hi),
+        Range::Ticks(min, max) => edges(min * tick, max),
+        Range::Probability => edges(0.0, 1.0),
+        Range::Priority => edges(0.0, 99.0),
+        Range::BelowTick => vec![
+            (0.0, true),
+            (999.0, true),
+            (tick * 1e6, false),
+            (below(0.0), false),
+        ],
+    }
+}
+
+/// `doc` as `Config::parse` takes it.
+fn validated(doc: &Table) -> Result<Config, ConfigError> {
+    parse(&toml::to_string(doc).unwrap())
+}
+
+/// The document in which `key` is probed: the first whose kinds have it.
+/// The tick's upper edge needs a grid step, safe-state times and a link
+/// timeout of at least that tick.
+fn context(key: &str) -> Table {
+    let mut doc = samples::variants()
+        .into_iter()
+        .map(|v| v.doc)
+        .find(|doc| dotted(doc).contains_key(key))
+        .unwrap_or_else(|| panic!("no document has {key}"));
+    if key == "control.tick" {
+        for k in [
+            "ocp.step",
+            "safety.max_sample_age",
+            "safety.recovery",
+            "link.timeout",
+        ] {
+            set(&mut doc, k, Value::Float(MAX_TICK));
+        }
+    }
+    doc
+}
+
+#[test]
+fn validation_enforces_each_declared_range() {
+    let mut probed = 0;
+    for key in keys::all() {
+        let name = key.name();
+        let doc = context(name);
+        if let Err(e) = validated(&doc) {
+            panic!("the document for {name} is refused: {e}");
+        }
+        let tick = dotted(&doc)["control.tick"].as_float().unwrap();
+        for (v, accepted) in probes(key.range(), key.integer(), tick) {
+            let mut doc = doc.clone();
+            let value = if key.integer() {
+                Value::Integer(v as i64)
+            } else {
+                Value::Float(v)
+            };
+            set(&mut doc, name, value);
+            match validated(&doc) {
+                Ok(_) if accepted => {}
+                Err(e) if !accepted => {
+                    let e = e.to_string();
+                    assert!(e.starts_with(&format!("{name} = ")), "{name} = {v}: {e}");
+                }
+                Ok(_) => panic!("{name} = {v} is accepted, outside {:?}", key.range()),
+                Err(e) => panic!("{name} = {v} is refused, inside {:?}: {e}", key.range()),
+            }
+            probed += 1;
+        }
+    }
+    // Every range but Any was probed.
+    assert!(probed > 100, "{probed}");
+}

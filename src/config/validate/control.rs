@@ -1,0 +1,120 @@
+//! The time grid, the input bounds and the set points.
+
+use super::super::raw::{RawControl, RawOcp, RawReference};
+use super::super::{ConfigError, limits};
+use super::check::{echo, invalid, numbers, ratio};
+use crate::config::keys::{control, ocp, reference as keys};
+use crate::control::{Grid, MAX_WAYPOINTS, Reference};
+use nalgebra::Vector2;
+
+/// T, Δ, h and the tick, each a whole multiple of the next.
+pub(super) fn grid(o: &RawOcp, c: &RawControl) -> Result<Grid, ConfigError> {
+    let horizon = ocp::HORIZON.check(o.horizon)?;
+    let step = ocp::STEP.check(o.step)?;
+    if step > horizon {
+        return Err(invalid(
+            "ocp.step",
+            step,
+            format!("must not exceed ocp.horizon = {horizon}"),
+        ));
+    }
+    let steps = ratio("ocp.horizon", horizon, step, "ocp.step")?;
+    let steps = usize::try_from(steps).unwrap_or(usize::MAX);
+    let memory = limits::plan_memory(steps);
+    if memory > limits::MAX_PLAN_MEMORY {
+        return Err(invalid(
+            "ocp.horizon",
+            horizon,
+            format!(
+                "{} grid steps of ocp.step = {step} need about {} MiB of plan buffers (at most {} MiB)",
+                echo(steps.to_string()),
+                echo((memory >> 20).to_string()),
+                limits::MAX_PLAN_MEMORY >> 20
+            ),
+        ));
+    }
+    let h = control::SAMPLING_PERIOD.check(c.sampling_period)?;
+    if h > horizon {
+        return Err(invalid(
+            "control.sampling_period",
+            h,
+            format!("must not exceed ocp.horizon = {horizon}"),
+        ));
+    }
+    ratio("control.sampling_period", h, step, "ocp.step")?;
+    let tick = control::TICK.check(c.tick)?;
+    Ok(Grid {
+        tick_period: tick,
+        grid_step: step,
+        sampling_period: h,
+        horizon,
+        ticks_per_step: ratio("ocp.step", step, tick, "control.tick")?,
+        ticks_per_interval: ratio("control.sampling_period", h, tick, "control.tick")?,
+        steps,
+    })
+}
+
+/// `control.input_min` and `control.input_max`: both or neither, around u = 0.
+pub(super) fn bounds(c: &RawControl) -> Result<Option<crate::ocp::InputBounds<2>>, ConfigError> {
+    match (&c.input_min, &c.input_max) {
+        (None, None) => Ok(None),
+        (Some(lo), Some(hi)) => {
+            let lo_v = Vector2::from(numbers::<2>("control.input_min", lo, "one per input")?);
+            let hi_v = Vector2::from(numbers::<2>("control.input_max", hi, "one per input")?);
+            if (0..2).any(|i| lo_v[i] >= hi_v[i]) {
+                return Err(invalid(
+                    "control.input_max",
+                    format!("{hi:?}"),
+                    format!("must exceed control.input_min = {lo:?} in every component"),
+                ));
+            }
+            if (0..2).any(|i| lo_v[i] > 0.0 || hi_v[i] < 0.0) {
+                return Err(invalid(
+                    "control.input_min",
+                    format!("{lo:?}"),
+                    "U must contain u = 0 (the set point's input)",
+                ));
+            }
+            Ok(Some(crate::ocp::InputBounds { lo: lo_v, hi: hi_v }))
+        }
+        (Some(_), None) => Err(invalid(
+            "control.input_max",
+            "(missing)",
+            "required with control.input_min",
+        )),
+        (None, Some(_)) => Err(invalid(
+            "control.input_min",
+            "(missing)",
+            "required with control.input_max",
+        )),
+    }
+}
+
+/// `[reference]`: the waypoints and the time each is held.
+pub(super) fn reference(r: &RawReference) -> Result<Reference, ConfigError> {
+    let raw = r.waypoints.clone().unwrap_or_default();
+    let mut waypoints = Vec::with_capacity(raw.len());
+    for (i, p) in raw.iter().enumerate() {
+        let key = format!("reference.waypoints[{i}]");
+        waypoints.push(Vector2::from(numbers::<2>(&key, p, "p_x, p_y")?));
+    }
+    let dwell = match (r.dwell, waypoints.is_empty()) {
+        (Some(d), false) => keys::DWELL.check(d)?,
+        (None, false) => {
+            return Err(invalid(
+                "reference.dwell",
+                "(missing)",
+                "required with reference.waypoints",
+            ));
+        }
+        (Some(d), true) => return Err(invalid("reference.dwell", d, "needs reference.waypoints")),
+        (None, true) => 1.0,
+    };
+    Reference::new(&waypoints, dwell).map_err(|e| {
+        invalid(
+            "reference.waypoints",
+            format!("({} points)", e.0),
+            format!("at most {MAX_WAYPOINTS}"),
+        )
+    })
+}
