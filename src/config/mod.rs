@@ -5,6 +5,8 @@
 
 pub mod defaults;
 mod file;
+pub mod keys;
+mod kinds;
 pub mod limits;
 mod parse;
 pub mod raw;
