@@ -114,6 +114,16 @@ enum Command {
         #[arg(long, allow_negative_numbers = true)]
         duration: Option<f64>,
     },
+    /// Draw a recorded run (`simulate --out`, `run --record`, `plant
+    /// --record`): the regulated point's path with its set points, and every
+    /// column against time.
+    Plot {
+        /// The record (CSV).
+        record: PathBuf,
+        /// The picture, .png or .svg (default: the record's name with .svg).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
 }
 
 /// What the two wall-clock loops (`run`, `plant`) take alike.
@@ -245,6 +255,11 @@ fn run(cli: Cli, log_filter: LogFilter) -> anyhow::Result<()> {
                 duration,
             };
             offline::figures(&Config::load(&config, &overrides)?, &out_dir)
+        }
+        Command::Plot { record, out } => {
+            let out = out.unwrap_or_else(|| record.with_extension("svg"));
+            crate::report::plot_record(&record, &out)?;
+            print(&format!("wrote {}\n", out.display()))
         }
     }
 }

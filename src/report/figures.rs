@@ -1,6 +1,6 @@
 //! The paper's Figures 2-5: x1..x4 against time, `modified` and `unmodified`,
-//! with `ideal` as a thin reference line. Written as SVG (no system fonts or
-//! libraries needed to build or render).
+//! with `ideal` as a thin reference line. Written as SVG, with the text's
+//! font compiled in (no system fonts or libraries needed to build or render).
 
 use crate::control::Strategy;
 use crate::sim::Trace;
@@ -59,6 +59,7 @@ pub fn figure_paths(dir: &Path) -> Vec<PathBuf> {
 /// Writes `fig2_x1.svg` … `fig5_x4.svg` into `dir`, one line per run.
 /// Returns the files written.
 pub fn write_figures(dir: &Path, runs: &[(Strategy, &Trace)]) -> Result<Vec<PathBuf>, FigureError> {
+    super::fonts();
     let mut written = Vec::new();
     for (fig, state) in FIGURES {
         let path = figure_path(dir, fig, state);

@@ -20,6 +20,7 @@ mod paper_claims;
 mod peer;
 mod peer_nmpc;
 mod plants;
+mod plot;
 mod readme;
 mod reload;
 mod safety;
