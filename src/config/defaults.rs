@@ -2,11 +2,12 @@
 //! it, taken from the key declarations ([`super::keys`]); a test compares the
 //! two.
 
+use super::catalogue;
 use super::keys::{self, Fill};
 
 /// (key, default) for every key that has a default, in the README's order.
 pub fn table() -> Vec<(&'static str, String)> {
-    keys::all()
+    catalogue::all()
         .filter_map(|k| {
             let fill = k.fill();
             matches!(fill, Fill::Value(..)).then(|| (k.name(), keys::default_cell(&fill)))

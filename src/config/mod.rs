@@ -3,6 +3,7 @@
 //! message names the key and the value at fault; nothing runs before the whole
 //! file has been validated.
 
+pub mod catalogue;
 pub mod defaults;
 mod file;
 pub mod keys;

@@ -1,8 +1,6 @@
 //! The keys only the daemon (`run`) reads: thread placement, injected
 //! faults, reports, the safe state, the link and the service.
 
-use super::Declared;
-
 /// `[realtime]`: each feature the OS refuses degrades to one warning.
 pub mod realtime {
     use super::super::{Absent::*, Key, Range::*};
@@ -259,38 +257,3 @@ pub mod service {
         doc: "path of the control socket (`rhcd ctl`; at most 107 bytes)",
     };
 }
-
-/// In the README's order.
-pub(super) const KEYS: &[&dyn Declared] = &[
-    &realtime::PIN,
-    &realtime::FAST_CORE,
-    &realtime::PLANT_CORE,
-    &realtime::OPTIMIZER_CORE,
-    &realtime::FAST_PRIORITY,
-    &realtime::PLANT_PRIORITY,
-    &realtime::OPTIMIZER_PRIORITY,
-    &realtime::MLOCKALL,
-    &realtime::SPIN_US,
-    &realtime::TIMER_SLACK_NS,
-    &faults::SOLVER_DELAY_MS,
-    &faults::SOLVER_JITTER_MS,
-    &faults::SPIKE_EVERY,
-    &faults::SPIKE_MS,
-    &faults::FAILURE_RATE,
-    &faults::NAN_RATE,
-    &faults::SENSOR_DROPOUT_RATE,
-    &faults::FAST_STALL_MS,
-    &faults::START,
-    &faults::STOP,
-    &faults::SEED,
-    &report::SUMMARY_INTERVAL,
-    &report::LOG_LEVEL,
-    &safety::MAX_SAMPLE_AGE,
-    &safety::HOLD,
-    &safety::RECOVERY,
-    &safety::MAX_STATE,
-    &link::LISTEN,
-    &link::ALLOW,
-    &link::TIMEOUT,
-    &service::CONTROL_SOCKET,
-];

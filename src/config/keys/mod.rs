@@ -2,8 +2,10 @@
 //! type (the `T` of [`Key`]), its default, the range validation enforces and
 //! the line the README's key table shows. The raw structs take their defaults
 //! from here, validation checks ranges through [`Key::check`], and the
-//! README's table is [`readme_table`]; the tests tie each to what serde and
-//! validation do, so a key added in one place only is caught.
+//! README's table is made from them; the tests tie each to what serde and
+//! validation do, so a key added in one place only is caught. The `kind`
+//! keys, whose names are asked of the raw enums, and the list of every key
+//! sit above both the keys and the raw structs, in [`super::catalogue`].
 
 mod daemon;
 mod problem;
@@ -11,7 +13,7 @@ mod range;
 mod value;
 
 pub use daemon::{faults, link, realtime, report, safety, service};
-pub use problem::{control, disturbance, model, ocp, plant, reference, simulation};
+pub use problem::{control, disturbance, ocp, plant, reference, simulation};
 pub use range::Range;
 pub use value::{KeyType, Structured};
 
@@ -137,16 +139,6 @@ impl<T: KeyType> Declared for Key<T> {
     }
 }
 
-/// Every key, in the README's order.
-pub fn all() -> impl Iterator<Item = &'static dyn Declared> {
-    problem::KEYS.iter().chain(daemon::KEYS).copied()
-}
-
-/// The key named `name`, if declared.
-pub fn find(name: &str) -> Option<&'static dyn Declared> {
-    all().find(|k| k.name() == name)
-}
-
 /// A default as the README's table writes it.
 pub fn default_cell(fill: &Fill) -> String {
     match fill {
@@ -161,21 +153,4 @@ pub fn default_cell(fill: &Fill) -> String {
             }
         }
     }
-}
-
-/// The README's key table: its header and one row per key.
-pub fn readme_table() -> String {
-    let mut out = String::from("| key | meaning | default |\n|---|---|---|\n");
-    for k in all() {
-        let meaning = match k.range().describe() {
-            Some(range) => format!("{}; {range}", k.doc()),
-            None => k.doc().to_string(),
-        };
-        out.push_str(&format!(
-            "| `{}` | {meaning} | {} |\n",
-            k.name(),
-            default_cell(&k.fill())
-        ));
-    }
-    out
 }

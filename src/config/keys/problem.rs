@@ -1,36 +1,11 @@
 //! The keys of the control problem: what is controlled, on which grid, with
 //! which weights and for how long.
 
-use super::Declared;
-
-/// `[model]`.
-pub mod model {
-    use super::super::{Absent::*, Key, Range::*};
-    use crate::config::{kinds, raw::RawModel};
-
-    /// `model.kind`.
-    pub const KIND: Key<&str> = Key {
-        name: "model.kind",
-        default: Kind(kinds::default_name::<RawModel>),
-        range: OneOf(kinds::names::<RawModel>),
-        doc: "what the controller plans on: the output point as a double integrator (eq. 20), or the unicycle itself (needs a unicycle plant)",
-    };
-}
-
 /// `[plant]` (and `[plant.robot]`, whose keys are a simulated plant's).
 pub mod plant {
     use super::super::{Absent::*, Key, Range::*, Structured};
-    use crate::config::{
-        kinds, limits::MAX_SUBSTEPS, limits::UNICYCLE_PARAMETER as P, raw::RawPlant,
-    };
+    use crate::config::limits::{MAX_SUBSTEPS, UNICYCLE_PARAMETER as P};
 
-    /// `plant.kind`.
-    pub const KIND: Key<&str> = Key {
-        name: "plant.kind",
-        default: Required,
-        range: OneOf(kinds::names::<RawPlant>),
-        doc: "the double integrator (eq. 22), the unicycle (eqs. 18-19; driven through eq. 21 at every tick, or directly by F and τ when the model is the unicycle), or a robot in another process over `[link]`",
-    };
     /// `plant.robot`.
     pub const ROBOT: Key<Structured> = Key {
         name: "plant.robot",
@@ -85,15 +60,8 @@ pub mod plant {
 /// `[disturbance]`.
 pub mod disturbance {
     use super::super::{Absent::*, Key, Range::*, Structured};
-    use crate::config::{kinds, limits::MAX_DISTURBANCE as CAP, raw::RawDisturbance};
+    use crate::config::limits::MAX_DISTURBANCE as CAP;
 
-    /// `disturbance.kind`.
-    pub const KIND: Key<&str> = Key {
-        name: "disturbance.kind",
-        default: Kind(kinds::default_name::<RawDisturbance>),
-        range: OneOf(kinds::names::<RawDisturbance>),
-        doc: "acceleration g on the output point: none, the paper's (a·sin(t x1), a·sin(t x3)), constant, a sinusoid or random gusts",
-    };
     /// `disturbance.amplitude`.
     pub const AMPLITUDE: Key<f64> = Key {
         name: "disturbance.amplitude",
@@ -148,7 +116,6 @@ pub mod disturbance {
 /// `[ocp]`.
 pub mod ocp {
     use super::super::{Absent::*, Key, Range::*, Structured};
-    use crate::config::{kinds, raw::RawTerminal};
 
     /// `ocp.horizon`.
     pub const HORIZON: Key<f64> = Key {
@@ -177,13 +144,6 @@ pub mod ocp {
         default: Required,
         range: Any,
         doc: "R (2×2, on the inputs): a list (the diagonal) or a list of rows; symmetric positive-definite",
-    };
-    /// `ocp.terminal.kind`.
-    pub const TERMINAL_KIND: Key<&str> = Key {
-        name: "ocp.terminal.kind",
-        default: Required,
-        range: OneOf(kinds::names::<RawTerminal>),
-        doc: "how P is chosen: the Lyapunov equation with margin κ, or the CARE solution",
     };
     /// `ocp.terminal.kappa`.
     pub const KAPPA: Key<f64> = Key {
@@ -283,40 +243,3 @@ pub mod reference {
         doc: "seconds at each set point, given with `reference.waypoints`",
     };
 }
-
-/// In the README's order.
-pub(super) const KEYS: &[&dyn Declared] = &[
-    &model::KIND,
-    &plant::KIND,
-    &plant::ROBOT,
-    &plant::INITIAL_STATE,
-    &plant::SUBSTEPS,
-    &plant::MASS,
-    &plant::INERTIA,
-    &plant::LA,
-    &plant::THETA0,
-    &disturbance::KIND,
-    &disturbance::AMPLITUDE,
-    &disturbance::ACCEL,
-    &disturbance::FREQUENCY,
-    &disturbance::PHASE,
-    &disturbance::STD,
-    &disturbance::HOLD,
-    &disturbance::SEED,
-    &ocp::HORIZON,
-    &ocp::STEP,
-    &ocp::Q,
-    &ocp::R,
-    &ocp::TERMINAL_KIND,
-    &ocp::KAPPA,
-    &control::STRATEGY,
-    &control::SAMPLING_PERIOD,
-    &control::TICK,
-    &control::INPUT_MIN,
-    &control::INPUT_MAX,
-    &control::MAX_CONSECUTIVE_MISSES,
-    &simulation::DURATION,
-    &simulation::PLAN_DELAY_TICKS,
-    &reference::WAYPOINTS,
-    &reference::DWELL,
-];

@@ -4,7 +4,7 @@
 //! is the declarations'.
 
 use super::super::raw::{RawDisturbance, RawModel, RawPlant, RawTerminal};
-use super::super::{keys, kinds};
+use super::super::{catalogue, keys, kinds};
 use super::samples::{self, Variant, dotted, filled, raw, remove};
 use super::*;
 use crate::control::Strategy;
@@ -23,16 +23,20 @@ fn kind_of(v: &Variant, key: &str) -> Option<String> {
 
 #[test]
 fn serde_accepts_exactly_the_declared_keys_with_their_types() {
-    let declared: BTreeSet<&str> = keys::all().map(|k| k.name()).collect();
-    assert_eq!(declared.len(), keys::all().count(), "a key declared twice");
+    let declared: BTreeSet<&str> = catalogue::all().map(|k| k.name()).collect();
+    assert_eq!(
+        declared.len(),
+        catalogue::all().count(),
+        "a key declared twice"
+    );
     let mut accepted = BTreeSet::new();
     for v in samples::variants() {
         let raw = raw(&v.doc).unwrap();
         let written = dotted(&v.doc);
         let filled = filled(&raw);
         for (key, value) in &filled {
-            let decl =
-                keys::find(key).unwrap_or_else(|| panic!("{key} is accepted but not declared"));
+            let decl = catalogue::find(key)
+                .unwrap_or_else(|| panic!("{key} is accepted but not declared"));
             assert!(
                 decl.admits(value),
                 "{key} = {value}: not of its declared type"
@@ -59,7 +63,7 @@ fn serde_fills_in_the_declared_defaults_and_requires_the_required_keys() {
     let mut checked = BTreeSet::new();
     for v in samples::variants() {
         for key in dotted(&v.doc).keys() {
-            let decl = keys::find(key).unwrap();
+            let decl = catalogue::find(key).unwrap();
             let kind = kind_of(&v, key);
             let mut doc = v.doc.clone();
             let leaf = key.rsplit('.').next().unwrap();
@@ -94,7 +98,7 @@ fn serde_fills_in_the_declared_defaults_and_requires_the_required_keys() {
             checked.insert(key.clone());
         }
     }
-    assert_eq!(checked.len(), keys::all().count());
+    assert_eq!(checked.len(), catalogue::all().count());
 }
 
 #[test]
@@ -136,7 +140,7 @@ fn readme_key_table_is_the_declared_one() {
         .take_while(|l| l.starts_with('|'))
         .map(|l| format!("{l}\n"))
         .collect();
-    let declared = keys::readme_table();
+    let declared = catalogue::readme_table();
     assert!(
         table == declared,
         "README.md's key table differs from the declarations; it should read:\n{declared}"

@@ -1,7 +1,8 @@
 //! Each declared range is what validation enforces: a value at its edge is
 //! accepted, one just outside is refused with an error naming the key.
 
-use super::super::keys::{self, Range};
+use super::super::catalogue;
+use super::super::keys::Range;
 use super::samples::{self, dotted, set};
 use super::*;
 use crate::config::limits::MAX_TICK;
@@ -68,7 +69,7 @@ fn context(key: &str) -> Table {
 #[test]
 fn validation_enforces_each_declared_range() {
     let mut probed = 0;
-    for key in keys::all() {
+    for key in catalogue::all() {
         let name = key.name();
         let doc = context(name);
         if let Err(e) = validated(&doc) {

@@ -3,7 +3,7 @@
 //! none), and which keys each `kind` accepts is found by asking serde.
 
 use super::super::raw::{RawConfig, RawDisturbance, RawModel, RawPlant, RawTerminal};
-use super::super::{ConfigError, keys, kinds, parse};
+use super::super::{ConfigError, catalogue, keys, kinds, parse};
 use toml::{Table, Value};
 
 /// A valid value for every key that has no default.
@@ -159,7 +159,7 @@ fn reduced(mut doc: Table) -> Table {
 /// Every declared key written, each kinded table with its base kind.
 fn full() -> Table {
     let mut doc = Table::new();
-    for key in keys::all() {
+    for key in catalogue::all() {
         set(&mut doc, key.name(), sample(key));
     }
     doc

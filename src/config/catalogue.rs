@@ -1,0 +1,135 @@
+//! Every key in the README's order, and the `kind` keys. A `kind` key's
+//! accepted names and default kind are asked of its raw serde enum, and the
+//! raw structs take their defaults from [`super::keys`]; so the `kind` keys,
+//! and the list that holds them with the others, sit here, above both.
+
+use super::keys::{
+    Absent::*, Declared, Key, Range::*, control, default_cell, disturbance, faults, link, ocp,
+    plant, realtime, reference, report, safety, service, simulation,
+};
+use super::kinds;
+use super::raw::{RawDisturbance, RawModel, RawPlant, RawTerminal};
+
+/// `model.kind`.
+pub const MODEL_KIND: Key<&str> = Key {
+    name: "model.kind",
+    default: Kind(kinds::default_name::<RawModel>),
+    range: OneOf(kinds::names::<RawModel>),
+    doc: "what the controller plans on: the output point as a double integrator (eq. 20), or the unicycle itself (needs a unicycle plant)",
+};
+/// `plant.kind`.
+pub const PLANT_KIND: Key<&str> = Key {
+    name: "plant.kind",
+    default: Required,
+    range: OneOf(kinds::names::<RawPlant>),
+    doc: "the double integrator (eq. 22), the unicycle (eqs. 18-19; driven through eq. 21 at every tick, or directly by F and τ when the model is the unicycle), or a robot in another process over `[link]`",
+};
+/// `disturbance.kind`.
+pub const DISTURBANCE_KIND: Key<&str> = Key {
+    name: "disturbance.kind",
+    default: Kind(kinds::default_name::<RawDisturbance>),
+    range: OneOf(kinds::names::<RawDisturbance>),
+    doc: "acceleration g on the output point: none, the paper's (a·sin(t x1), a·sin(t x3)), constant, a sinusoid or random gusts",
+};
+/// `ocp.terminal.kind`.
+pub const TERMINAL_KIND: Key<&str> = Key {
+    name: "ocp.terminal.kind",
+    default: Required,
+    range: OneOf(kinds::names::<RawTerminal>),
+    doc: "how P is chosen: the Lyapunov equation with margin κ, or the CARE solution",
+};
+
+/// In the README's order.
+const KEYS: &[&dyn Declared] = &[
+    &MODEL_KIND,
+    &PLANT_KIND,
+    &plant::ROBOT,
+    &plant::INITIAL_STATE,
+    &plant::SUBSTEPS,
+    &plant::MASS,
+    &plant::INERTIA,
+    &plant::LA,
+    &plant::THETA0,
+    &DISTURBANCE_KIND,
+    &disturbance::AMPLITUDE,
+    &disturbance::ACCEL,
+    &disturbance::FREQUENCY,
+    &disturbance::PHASE,
+    &disturbance::STD,
+    &disturbance::HOLD,
+    &disturbance::SEED,
+    &ocp::HORIZON,
+    &ocp::STEP,
+    &ocp::Q,
+    &ocp::R,
+    &TERMINAL_KIND,
+    &ocp::KAPPA,
+    &control::STRATEGY,
+    &control::SAMPLING_PERIOD,
+    &control::TICK,
+    &control::INPUT_MIN,
+    &control::INPUT_MAX,
+    &control::MAX_CONSECUTIVE_MISSES,
+    &simulation::DURATION,
+    &simulation::PLAN_DELAY_TICKS,
+    &reference::WAYPOINTS,
+    &reference::DWELL,
+    &realtime::PIN,
+    &realtime::FAST_CORE,
+    &realtime::PLANT_CORE,
+    &realtime::OPTIMIZER_CORE,
+    &realtime::FAST_PRIORITY,
+    &realtime::PLANT_PRIORITY,
+    &realtime::OPTIMIZER_PRIORITY,
+    &realtime::MLOCKALL,
+    &realtime::SPIN_US,
+    &realtime::TIMER_SLACK_NS,
+    &faults::SOLVER_DELAY_MS,
+    &faults::SOLVER_JITTER_MS,
+    &faults::SPIKE_EVERY,
+    &faults::SPIKE_MS,
+    &faults::FAILURE_RATE,
+    &faults::NAN_RATE,
+    &faults::SENSOR_DROPOUT_RATE,
+    &faults::FAST_STALL_MS,
+    &faults::START,
+    &faults::STOP,
+    &faults::SEED,
+    &report::SUMMARY_INTERVAL,
+    &report::LOG_LEVEL,
+    &safety::MAX_SAMPLE_AGE,
+    &safety::HOLD,
+    &safety::RECOVERY,
+    &safety::MAX_STATE,
+    &link::LISTEN,
+    &link::ALLOW,
+    &link::TIMEOUT,
+    &service::CONTROL_SOCKET,
+];
+
+/// Every key, in the README's order.
+pub fn all() -> impl Iterator<Item = &'static dyn Declared> {
+    KEYS.iter().copied()
+}
+
+/// The key named `name`, if declared.
+pub fn find(name: &str) -> Option<&'static dyn Declared> {
+    all().find(|k| k.name() == name)
+}
+
+/// The README's key table: its header and one row per key.
+pub fn readme_table() -> String {
+    let mut out = String::from("| key | meaning | default |\n|---|---|---|\n");
+    for k in all() {
+        let meaning = match k.range().describe() {
+            Some(range) => format!("{}; {range}", k.doc()),
+            None => k.doc().to_string(),
+        };
+        out.push_str(&format!(
+            "| `{}` | {meaning} | {} |\n",
+            k.name(),
+            default_cell(&k.fill())
+        ));
+    }
+    out
+}
