@@ -11,12 +11,11 @@
 //! the timeout the last input carried, or on a STOP, its actuators are zero.
 
 use crate::assemble::{self, PlantDriver, PlantParts};
-use crate::config::Config;
+use crate::config::{Config, Role};
 use crate::csv::{CsvFile, Open};
 use crate::link::Sequencer;
 use crate::link::protocol::{InputDatagram, MAX_DATAGRAM, StateDatagram};
 use crate::link::udp::wait_readable;
-use crate::os::Placement;
 use crate::os::clock::now_ns;
 use crate::rt::Durations;
 use nalgebra::SVector;
@@ -132,15 +131,8 @@ impl PlantDriver for Robot<'_> {
         socket.set_nonblocking(true).map_err(socket_err)?;
         // Placed like the daemon's own plant thread: a simulated robot must
         // keep its period however busy the machine is.
-        let rt = cfg.realtime;
         let (notices_tx, notices) = crossbeam_channel::bounded::<String>(4);
-        Placement {
-            name: "robot",
-            core: rt.pin.then_some(rt.plant_core),
-            priority: rt.plant_priority,
-            timer_slack_ns: rt.timer_slack_ns,
-        }
-        .apply(&notices_tx);
+        cfg.realtime.seat("robot", Role::Plant).apply(&notices_tx);
         for notice in notices.try_iter() {
             tracing::warn!("{notice}");
         }

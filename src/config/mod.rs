@@ -12,10 +12,12 @@ pub mod limits;
 mod parse;
 pub mod raw;
 mod reloadable;
+mod seat;
 mod validate;
 
 pub use file::LoadedFile;
 pub use reloadable::{Reloadable, ReloadableKey};
+pub use seat::Role;
 pub use validate::echo;
 
 use crate::control::{Grid, SafetyConfig, Strategy};

@@ -48,25 +48,13 @@ pub enum Ends {
     Last,
 }
 
-/// Where a component's thread runs (the core only when `realtime.pin`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Seat {
-    /// Core to pin to.
-    pub core: usize,
-    /// SCHED_FIFO priority (0: the normal scheduler).
-    pub priority: i32,
-    /// Timer slack, ns (0: left as is).
-    pub timer_slack_ns: u64,
-}
-
 /// One thread of the daemon.
 pub struct Component<const NX: usize, const NU: usize> {
-    /// Its name in messages (placement notices, [`RtError::Panicked`]).
-    pub name: &'static str,
     /// The OS thread's name.
     pub thread: &'static str,
-    /// Where it runs.
-    pub seat: Seat,
+    /// Where it runs ([`crate::config::RealtimeSpec::seat`]), under its name
+    /// in messages (placement notices, [`RtError::Panicked`]).
+    pub seat: Placement,
     /// The control path needs it: ending before the halt is a dead thread,
     /// a trip (the control socket is not: it only ever ends on a panic,
     /// reported at the end).
@@ -94,18 +82,12 @@ impl<const NX: usize, const NU: usize> Threads<NX, NU> {
     /// running are told to end.
     pub fn start(
         components: impl IntoIterator<Item = Component<NX, NU>>,
-        pin: bool,
         shared: &Shared,
         notices: &Sender<String>,
     ) -> Result<Self, RtError> {
         let mut running = Vec::new();
         for c in components {
-            let placement = Placement {
-                name: c.name,
-                core: pin.then_some(c.seat.core),
-                priority: c.seat.priority,
-                timer_slack_ns: c.seat.timer_slack_ns,
-            };
+            let placement = c.seat;
             let flag = match c.ends {
                 Ends::OnHalt { .. } => shared.halt.clone(),
                 Ends::Last => shared.drained.clone(),
@@ -117,7 +99,7 @@ impl<const NX: usize, const NU: usize> Threads<NX, NU> {
             });
             match spawned {
                 Ok(handle) => running.push(Running {
-                    name: c.name,
+                    name: c.seat.name,
                     vital: c.vital,
                     ends: c.ends,
                     handle,

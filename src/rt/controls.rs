@@ -8,10 +8,10 @@
 //! next request on, and the fast loop sees it with the first plan solved for
 //! it (the plan carries it, for the terminal law too).
 
-use super::component::{Component, Ended, Ends, Seat};
+use super::component::{Component, Ended, Ends};
 use super::handoff::{Live, OptimizerCommand, ReferenceChange, ReporterCommand};
 use super::notify;
-use crate::config::{Config, FaultSpec, LoadedFile, RealtimeSpec, Reloadable};
+use crate::config::{Config, FaultSpec, LoadedFile, RealtimeSpec, Reloadable, Role};
 use crate::service::{Command, ControlSocket, Reply, command, reload};
 use crossbeam_channel::{Receiver, Sender, TrySendError};
 use parking_lot::Mutex;
@@ -267,13 +267,8 @@ pub fn component<const NX: usize, const NU: usize>(
     rt: &RealtimeSpec,
 ) -> Component<NX, NU> {
     Component {
-        name: "control socket",
         thread: "rhcd-control",
-        seat: Seat {
-            core: rt.optimizer_core,
-            priority: 0,
-            timer_slack_ns: 0,
-        },
+        seat: rt.seat("control socket", Role::Background),
         vital: false,
         ends: Ends::OnHalt { join: 3 },
         body: Box::new(move |stop| {

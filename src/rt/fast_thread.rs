@@ -9,10 +9,10 @@
 //! to the optimizer.
 
 use super::actuator::Actuator;
-use super::component::{Component, Ended, Ends, Seat};
+use super::component::{Component, Ended, Ends};
 use super::handoff::{Live, Progress, Report, Sample, ThreadStats, TickRecord};
 use super::timing::Timing;
-use crate::config::{FaultSpec, RealtimeSpec};
+use crate::config::{FaultSpec, RealtimeSpec, Role};
 use crate::control::{FastLoop, Plan, Request};
 use crate::os::clock::{self, now_ns, sleep_until};
 use std::sync::Arc;
@@ -76,13 +76,8 @@ impl<const NX: usize, const NU: usize> FastThread<NX, NU> {
     /// first; it hands the control component back to be freed there.
     pub fn component(self, rt: &RealtimeSpec) -> Component<NX, NU> {
         Component {
-            name: "fast loop",
             thread: "rhcd-fast",
-            seat: Seat {
-                core: rt.fast_core,
-                priority: rt.fast_priority,
-                timer_slack_ns: rt.timer_slack_ns,
-            },
+            seat: rt.seat("fast loop", Role::Fast),
             vital: true,
             ends: Ends::OnHalt { join: 0 },
             body: Box::new(move |stop| Ended::FastLoop(self.run(stop))),

@@ -5,10 +5,10 @@
 //! tick's input, read from the fast loop's triple buffer, to the source of
 //! the newest state. The fast thread itself never touches the socket.
 
-use super::component::{Component, Ended, Ends, Seat};
+use super::component::{Component, Ended, Ends};
 use super::handoff::{LinkCommand, LinkCounters, OWN_MAX, Sample};
 use super::timing::Timing;
-use crate::config::RealtimeSpec;
+use crate::config::{RealtimeSpec, Role};
 use crate::link::Sequencer;
 use crate::link::protocol::{InputDatagram, MAX_DATAGRAM, StateDatagram};
 use crate::link::udp::{Received, UdpLink};
@@ -69,13 +69,8 @@ impl<const NX: usize, const NU: usize> LinkThread<NX, NU> {
         rt: &RealtimeSpec,
     ) -> Component<NX, NU> {
         Component {
-            name: "plant",
             thread: "rhcd-link",
-            seat: Seat {
-                core: rt.plant_core,
-                priority: rt.plant_priority,
-                timer_slack_ns: rt.timer_slack_ns,
-            },
+            seat: rt.seat("plant", Role::Plant),
             vital: true,
             ends: Ends::OnHalt { join: 1 },
             body: Box::new(move |stop| {

@@ -260,7 +260,7 @@ fn run_parts<const NX: usize, const NU: usize>(
     .into_iter()
     .chain(control_socket.map(|s| controls::component(controls.clone(), s, &rt)));
 
-    let threads = Threads::start(components, rt.pin, &shared, &notices_tx)?;
+    let threads = Threads::start(components, &shared, &notices_tx)?;
     drop(notices_tx);
     let mut supervisor = Supervisor::new(&shared, stop, end_ns, opts.reload_now.clone(), controls);
     let ending = supervisor.wait(|| threads.alive());

@@ -5,11 +5,11 @@
 //! start-up, refilled by the boxes the fast loop hands back, so plans are
 //! never allocated or freed while running.
 
-use super::component::{Component, Ended, Ends, Seat};
+use super::component::{Component, Ended, Ends};
 use super::faults::Faults;
 use super::handoff::{OptimizerCommand, ReferenceChange, SolveRecord};
 use super::timing::Timing;
-use crate::config::RealtimeSpec;
+use crate::config::{RealtimeSpec, Role};
 use crate::control::{Plan, Planner, Reference, Request};
 use crate::os::clock::{now_ns, sleep_ns};
 use crossbeam_channel::{Receiver, Sender};
@@ -47,13 +47,8 @@ impl<const NX: usize, const NU: usize> OptimizerThread<NX, NU> {
     /// The optimizer as a component: beside the reporter, at its priority.
     pub fn component(self, rt: &RealtimeSpec) -> Component<NX, NU> {
         Component {
-            name: "optimizer",
             thread: "rhcd-optimizer",
-            seat: Seat {
-                core: rt.optimizer_core,
-                priority: rt.optimizer_priority,
-                timer_slack_ns: 0,
-            },
+            seat: rt.seat("optimizer", Role::Optimizer),
             vital: true,
             ends: Ends::OnHalt { join: 2 },
             body: Box::new(move |stop| {

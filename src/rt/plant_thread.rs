@@ -1,10 +1,10 @@
 //! The plant thread: integrates the uncertain plant in wall-clock time.
 
-use super::component::{Component, Ended, Ends, Seat};
+use super::component::{Component, Ended, Ends};
 use super::faults::LiveFaults;
 use super::handoff::{OWN_MAX, Sample};
 use super::timing::Timing;
-use crate::config::RealtimeSpec;
+use crate::config::{RealtimeSpec, Role};
 use crate::os::clock::{now_ns, sleep_until};
 use crate::plant::Plant;
 use nalgebra::SVector;
@@ -55,13 +55,8 @@ impl<const NX: usize, const NU: usize> PlantThread<NX, NU> {
     /// right after the fast loop.
     pub fn component(self, rt: &RealtimeSpec) -> Component<NX, NU> {
         Component {
-            name: "plant",
             thread: "rhcd-plant",
-            seat: Seat {
-                core: rt.plant_core,
-                priority: rt.plant_priority,
-                timer_slack_ns: rt.timer_slack_ns,
-            },
+            seat: rt.seat("plant", Role::Plant),
             vital: true,
             ends: Ends::OnHalt { join: 1 },
             body: Box::new(move |stop| {

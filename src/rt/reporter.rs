@@ -2,10 +2,10 @@
 //! records and the optimizer's solve records, keeps the histograms, writes
 //! `--record`, and emits the summaries.
 
-use super::component::{Component, Ended, Ends, Seat};
+use super::component::{Component, Ended, Ends};
 use super::handoff::{LinkCounters, Report, ReporterCommand, SolveRecord, ThreadStats, TickRecord};
 use super::stats::{Durations, Summary};
-use crate::config::RealtimeSpec;
+use crate::config::{RealtimeSpec, Role};
 use crate::control::{Grid, LoopStats, TripCause};
 use crate::csv::CsvFile;
 use crate::os::clock::{now_ns, sleep_ns};
@@ -78,13 +78,8 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
     /// scheduler, started first and ended last (with the final summary).
     pub fn component(self, rt: &RealtimeSpec) -> Component<NX, NU> {
         Component {
-            name: "reporter",
             thread: "rhcd-reporter",
-            seat: Seat {
-                core: rt.optimizer_core,
-                priority: 0,
-                timer_slack_ns: 0,
-            },
+            seat: rt.seat("reporter", Role::Background),
             vital: true,
             ends: Ends::Last,
             body: Box::new(move |stop| Ended::Summary(self.run(stop))),
