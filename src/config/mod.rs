@@ -3,6 +3,7 @@
 //! message names the key and the value at fault; nothing runs before the whole
 //! file has been validated.
 
+pub mod catalogue;
 pub mod defaults;
 mod file;
 pub mod keys;
@@ -11,10 +12,12 @@ pub mod limits;
 mod parse;
 pub mod raw;
 mod reloadable;
+mod seat;
 mod validate;
 
 pub use file::LoadedFile;
 pub use reloadable::{Reloadable, ReloadableKey};
+pub use seat::Role;
 pub use validate::echo;
 
 use crate::control::{Grid, SafetyConfig, Strategy};
