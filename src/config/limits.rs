@@ -8,6 +8,17 @@
 pub const MIN_TICK: f64 = 50e-6;
 /// Longest tick period, s: stopping waits up to one tick.
 pub const MAX_TICK: f64 = 0.1;
+/// Longest `ocp.horizon`, s: twenty times the paper's 5 s. A horizon is
+/// re-planned every h ≤ T on a fast loop of at most 0.1 s a tick, and no
+/// plant such a loop controls needs a plan minutes ahead; a horizon written
+/// in milliseconds, on the other hand (500 for 0.5 s, 5000 for 5 s), lands
+/// beyond it unless it was under 0.1 s. A bound on grid steps would not
+/// catch it: a file written all in milliseconds (T = 5000, Δ = 50) has the
+/// paper's 100 steps. The memory cap below bounds T/Δ separately.
+pub const MAX_HORIZON: f64 = 100.0;
+/// Longest `ocp.step`, s: a tenth of [`MAX_HORIZON`] (and Δ ≤ T besides),
+/// so that 50 for a 50 ms step is refused as milliseconds.
+pub const MAX_GRID_STEP: f64 = 10.0;
 /// Memory the plan buffers may take, bytes (plans in flight, the optimizer's
 /// history and the solver's work arrays).
 pub const MAX_PLAN_MEMORY: usize = 256 << 20;

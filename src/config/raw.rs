@@ -323,8 +323,8 @@ pub struct RawService {
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct RawSafety {
-    /// No new sample for longer than this (s, counted in fast-loop ticks
-    /// run) trips the safe state.
+    /// Seconds; validation turns it into round(s / tick) ticks, and more
+    /// fast-loop ticks than that run without a new sample trip the safe state.
     pub max_sample_age: f64,
     /// Seconds the last finite input is held in the safe state before u = 0.
     pub hold: f64,

@@ -194,27 +194,27 @@ pub mod safety {
         name: "safety.max_sample_age",
         default: Is(0.01),
         range: Ticks(1.0, MAX),
-        doc: "no new plant sample for longer than this (s, in fast-loop ticks run) trips the safe state",
+        doc: "seconds, converted to n = round(s / `control.tick`) ticks (to the nearest whole tick: 10 at the default 1 ms tick, 2 at 5 ms): more than n fast-loop ticks run in a row without a new plant sample trip the safe state",
     };
     /// `safety.hold`.
     pub const HOLD: Key<f64> = Key {
         name: "safety.hold",
         default: Is(0.02),
         range: Ticks(0.0, MAX),
-        doc: "seconds the last finite input is held in the safe state, then u = 0",
+        doc: "seconds the last finite input is held in the safe state (rounded to the nearest whole tick), then u = 0",
     };
     /// `safety.recovery`.
     pub const RECOVERY: Key<f64> = Key {
         name: "safety.recovery",
         default: Is(0.01),
         range: Ticks(1.0, MAX),
-        doc: "seconds of fresh samples that end the safe state",
+        doc: "seconds of fresh samples that end the safe state (rounded to the nearest whole tick)",
     };
     /// `safety.max_state`.
     pub const MAX_STATE: Key<f64> = Key {
         name: "safety.max_state",
         default: Is(10_000.0),
-        range: Positive,
+        range: Positive(""),
         doc: "the envelope: a measured state whose norm (controller coordinates) exceeds it stops the run; the initial state and every waypoint must lie inside",
     };
 }

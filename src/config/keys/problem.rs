@@ -92,7 +92,7 @@ pub mod disturbance {
         name: "disturbance.kind",
         default: Kind(kinds::default_name::<RawDisturbance>),
         range: OneOf(kinds::names::<RawDisturbance>),
-        doc: "acceleration g on the output point: none, the paper's (a·sin(t x1), a·sin(t x3)), constant, a sinusoid or random gusts",
+        doc: "acceleration g on the output point: none, the paper's (a·sin(t x1), a·sin(t x3)), constant, a sinusoid or random gusts (the paper's vanishes only at the origin: a set point elsewhere is held with an offset, 0.71 m after 20 s of config/unicycle.toml with its waypoint at (3, 1))",
     };
     /// `disturbance.amplitude`.
     pub const AMPLITUDE: Key<f64> = Key {
@@ -112,7 +112,7 @@ pub mod disturbance {
     pub const FREQUENCY: Key<f64> = Key {
         name: "disturbance.frequency",
         default: RequiredFor("sine"),
-        range: Positive,
+        range: Positive(" of Hz"),
         doc: "Hz for `sine`",
     };
     /// `disturbance.phase`.
@@ -133,7 +133,7 @@ pub mod disturbance {
     pub const HOLD: Key<f64> = Key {
         name: "disturbance.hold",
         default: RequiredFor("gust"),
-        range: Positive,
+        range: Positive(" of seconds"),
         doc: "`gust`: seconds each draw is held",
     };
     /// `disturbance.seed`.
@@ -154,15 +154,15 @@ pub mod ocp {
     pub const HORIZON: Key<f64> = Key {
         name: "ocp.horizon",
         default: Required,
-        range: Positive,
-        doc: "T in s",
+        range: Seconds(crate::config::limits::MAX_HORIZON, "horizon"),
+        doc: "T in s (a longer one than 100 s is refused as a likely slip of milliseconds)",
     };
     /// `ocp.step`.
     pub const STEP: Key<f64> = Key {
         name: "ocp.step",
         default: Required,
-        range: Positive,
-        doc: "grid step Δ in s; T and h must be whole multiples of it",
+        range: Seconds(crate::config::limits::MAX_GRID_STEP, "grid step"),
+        doc: "grid step Δ in s, ≤ T; T and h must be whole multiples of it",
     };
     /// `ocp.q`.
     pub const Q: Key<Structured> = Key {
@@ -211,8 +211,8 @@ pub mod control {
     pub const SAMPLING_PERIOD: Key<f64> = Key {
         name: "control.sampling_period",
         default: Required,
-        range: Positive,
-        doc: "h in s, ≤ T, a whole multiple of Δ",
+        range: Positive(" of seconds"),
+        doc: "h in s, ≤ T (so at most 100 s), a whole multiple of Δ",
     };
     /// `control.tick`.
     pub const TICK: Key<f64> = Key {
@@ -252,8 +252,8 @@ pub mod simulation {
     pub const DURATION: Key<f64> = Key {
         name: "simulation.duration",
         default: Is(20.0),
-        range: Positive,
-        doc: "seconds to simulate",
+        range: Positive(" of seconds"),
+        doc: "seconds to simulate (at most 1e10 ticks)",
     };
     /// `simulation.plan_delay_ticks`.
     pub const PLAN_DELAY_TICKS: Key<u64> = Key {
@@ -279,8 +279,8 @@ pub mod reference {
     pub const DWELL: Key<f64> = Key {
         name: "reference.dwell",
         default: Unset,
-        range: Positive,
-        doc: "seconds at each set point, given with `reference.waypoints`",
+        range: Positive(" of seconds"),
+        doc: "seconds at each set point: required with two or more `reference.waypoints`, not needed with one (it is held for good); no upper bound, since a daemon may hold each set point for hours",
     };
 }
 

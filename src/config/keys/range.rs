@@ -1,7 +1,9 @@
 //! What validation accepts for one key, and how the README says it.
 
 use super::super::ConfigError;
-use super::super::validate::check::{finite, invalid, non_negative, positive, within};
+use super::super::validate::check::{
+    finite, invalid, non_negative, plausible_seconds, positive, within,
+};
 
 /// The values a key accepts. Ranges that depend on another key are checked
 /// where both are known: [`Range::Ticks`] and [`Range::BelowTick`] on the
@@ -13,8 +15,13 @@ pub enum Range {
     Any,
     /// A finite number.
     Finite,
-    /// A finite number above 0.
-    Positive,
+    /// A finite number above 0; the message says what it counts
+    /// (`" of seconds"`, or `""`).
+    Positive(&'static str),
+    /// Seconds above 0 and at most the bound, the longest plausible value
+    /// of the key named (`"horizon"`): a value beyond it is most likely
+    /// written in milliseconds, and the message says so.
+    Seconds(f64, &'static str),
     /// A finite number of at least 0; the message says what it counts.
     NonNegative(&'static str),
     /// lo ≤ v ≤ hi, in the unit named.
@@ -42,7 +49,8 @@ impl Range {
         match *self {
             Range::Any | Range::OneOf(_) => Ok(v),
             Range::Finite => finite(key, v),
-            Range::Positive => positive(key, v),
+            Range::Positive(unit) => positive(key, v, unit),
+            Range::Seconds(max, what) => plausible_seconds(key, v, max, what),
             Range::NonNegative(unit) => non_negative(key, v, unit),
             Range::Between(lo, hi, unit) => within(key, v, lo, hi, unit),
             Range::Ticks(min, max) => within(key, v, min * tick(), max, " s"),
@@ -65,12 +73,12 @@ impl Range {
                 }
             }
             Range::BelowTick => {
-                let v = non_negative(key, v, "")?;
+                let v = non_negative(key, v, " of µs")?;
                 let tick = tick();
                 if v * 1e-6 >= tick {
                     return Err(invalid(
                         key,
-                        v,
+                        format!("{v} µs"),
                         format!(
                             "must be shorter than control.tick = {tick} s (the spin would starve the plant thread)"
                         ),
@@ -86,7 +94,8 @@ impl Range {
         Some(match *self {
             Range::Any => return None,
             Range::Finite => "finite".into(),
-            Range::Positive => "> 0".into(),
+            Range::Positive(_) => "> 0".into(),
+            Range::Seconds(max, _) => format!("> 0 and at most {max} s"),
             Range::NonNegative(_) => "≥ 0".into(),
             Range::Between(lo, hi, unit) => format!("between {lo} and {hi}{unit}"),
             Range::Ticks(0.0, max) => format!("between 0 and {max} s"),

@@ -6,16 +6,29 @@ use super::*;
 /// by what they imply (each of these crashed, aborted or hung before).
 #[test]
 fn values_are_refused_by_their_consequences() {
+    // Horizons past 100 s are refused as a slip of units (see `units`);
+    // within it, a fine grid step can still ask for too much memory.
+    let grid = |horizon: &str, step: &str| {
+        parse(
+            &MINIMAL
+                .replacen("horizon = 5.0", &format!("horizon = {horizon}"), 1)
+                .replacen("step = 0.05", &format!("step = {step}"), 1),
+        )
+    };
     refused(
-        edited("horizon = 5.0", "horizon = 1e300"),
-        &["ocp.horizon = 1.00000e300", "MiB of plan buffers"],
+        grid("100.0", "1e-12"),
+        &["ocp.horizon = 100 s", "MiB of plan buffers"],
     );
     refused(
-        edited("horizon = 5.0", "horizon = 8e10"),
-        &["ocp.horizon = 80000000000", "at most 256 MiB"],
+        grid("100.0", "1e-4"),
+        &[
+            "ocp.horizon = 100 s",
+            "1000000 grid steps of ocp.step = 0.0001 s",
+            "at most 256 MiB",
+        ],
     );
-    // 1000 s at 50 ms: 20,000 steps, about 115 MiB: still allowed.
-    assert!(edited("horizon = 5.0", "horizon = 1000.0").is_ok());
+    // 100 s at 5 ms: 20,000 steps, about 115 MiB: still allowed.
+    assert!(grid("100.0", "0.005").is_ok());
     for tick in ["1e-10", "1.4e-15", "1e-300", "10.0"] {
         refused(
             edited("[control]", &format!("[control]\ntick = {tick}")),
@@ -25,8 +38,8 @@ fn values_are_refused_by_their_consequences() {
     refused(
         with("[simulation]\nduration = 1e300"),
         &[
-            "simulation.duration = 1.00000e300",
-            "at most 10000000000 ticks",
+            "simulation.duration = 1.00000e300 s",
+            "at most 10000000000 ticks of control.tick = 0.001 s",
         ],
     );
     // A long simulation streams its rows: allowed (`figures`, which keeps
@@ -51,7 +64,10 @@ fn values_are_refused_by_their_consequences() {
     );
     refused(
         with("[realtime]\nspin_us = 1000.0"),
-        &["realtime.spin_us = 1000", "shorter than control.tick"],
+        &[
+            "realtime.spin_us = 1000 µs",
+            "shorter than control.tick = 0.001 s",
+        ],
     );
     assert!(with("[realtime]\nspin_us = 999.0").is_ok());
 }

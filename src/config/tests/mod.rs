@@ -12,6 +12,7 @@ mod minimal;
 mod problem;
 mod ranges;
 mod samples;
+mod units;
 
 /// The smallest valid file: only the required keys.
 pub(super) const MINIMAL: &str = r#"

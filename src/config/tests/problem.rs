@@ -93,10 +93,10 @@ fn bounds_errors() {
 #[test]
 fn reference_errors() {
     refused(
-        with("[reference]\nwaypoints = [[1.0, 2.0]]"),
+        with("[reference]\nwaypoints = [[1.0, 2.0], [3.0, 4.0]]"),
         &[
             "reference.dwell = (missing)",
-            "required with reference.waypoints",
+            "required with two or more reference.waypoints",
         ],
     );
     refused(
@@ -130,7 +130,7 @@ fn disturbance_errors() {
     );
     refused(
         with("[disturbance]\nkind = \"gust\"\nstd = -1.0\nhold = 0.2"),
-        &["disturbance.std = -1", "non-negative"],
+        &["disturbance.std = -1", "between 0 and 1000000 m/s^2"],
     );
     refused(
         with("[disturbance]\nkind = \"sine\"\namplitude = 1.0\nfrequency = 0.0"),

@@ -23,7 +23,14 @@ fn probes(range: Range, integer: bool, tick: f64) -> Vec<(f64, bool)> {
     match range {
         Range::Any | Range::OneOf(_) => vec![],
         Range::Finite => vec![(1.0, true), (f64::INFINITY, false), (f64::NAN, false)],
-        Range::Positive => vec![(0.0, false), (-1.0, false), (f64::INFINITY, false)],
+        Range::Positive(_) => vec![(0.0, false), (-1.0, false), (f64::INFINITY, false)],
+        Range::Seconds(max, _) => vec![
+            (0.0, false),
+            (-1.0, false),
+            (f64::INFINITY, false),
+            (max, true),
+            (above(max), false),
+        ],
         Range::NonNegative(_) => vec![(0.0, true), (below(0.0), false), (f64::INFINITY, false)],
         Range::Between(lo, hi, _) => edges(lo, hi),
         Range::Ticks(min, max) => edges(min * tick, max),
@@ -35,6 +42,18 @@ fn probes(range: Range, integer: bool, tick: f64) -> Vec<(f64, bool)> {
             (tick * 1e6, false),
             (below(0.0), false),
         ],
+    }
+}
+
+/// The unit a refusal of `range` must name, if it has one.
+fn unit(range: Range) -> Option<&'static str> {
+    match range {
+        Range::Seconds(..) | Range::Ticks(..) => Some(" s"),
+        Range::BelowTick => Some(" µs"),
+        Range::Between(_, _, u) | Range::Positive(u) | Range::NonNegative(u) if !u.is_empty() => {
+            Some(u.trim_start_matches(" of"))
+        }
+        _ => None,
     }
 }
 
@@ -52,6 +71,13 @@ fn context(key: &str) -> Table {
         .map(|v| v.doc)
         .find(|doc| dotted(doc).contains_key(key))
         .unwrap_or_else(|| panic!("no document has {key}"));
+    if key == "ocp.step" {
+        // The step's upper edge needs a horizon and a sampling period that
+        // are whole multiples of it.
+        let max = crate::config::limits::MAX_GRID_STEP;
+        set(&mut doc, "ocp.horizon", Value::Float(2.0 * max));
+        set(&mut doc, "control.sampling_period", Value::Float(max));
+    }
     if key == "control.tick" {
         for k in [
             "ocp.step",
@@ -88,6 +114,9 @@ fn validation_enforces_each_declared_range() {
                 Err(e) if !accepted => {
                     let e = e.to_string();
                     assert!(e.starts_with(&format!("{name} = ")), "{name} = {v}: {e}");
+                    if let Some(unit) = unit(key.range()) {
+                        assert!(e.contains(unit), "{name} = {v}: {e} lacks {unit:?}");
+                    }
                 }
                 Ok(_) => panic!("{name} = {v} is accepted, outside {:?}", key.range()),
                 Err(e) => panic!("{name} = {v} is refused, inside {:?}: {e}", key.range()),

@@ -41,23 +41,70 @@ pub(in crate::config) fn within(
     unit: &str,
 ) -> Result<f64, ConfigError> {
     if v >= lo && v <= hi {
-        Ok(v)
-    } else {
-        Err(invalid(
-            key,
-            v,
-            format!("must be between {lo} and {hi}{unit}"),
-        ))
+        return Ok(v);
     }
+    let hint = if unit == " s" && v > hi {
+        milliseconds_hint(v, |s| s >= lo && s <= hi)
+    } else {
+        String::new()
+    };
+    Err(invalid(
+        key,
+        v,
+        format!("must be between {lo} and {hi}{unit}{hint}"),
+    ))
 }
 
-/// `v` when it is a finite number above 0.
-pub(in crate::config) fn positive(key: &str, v: f64) -> Result<f64, ConfigError> {
+/// `v` when it is a finite number above 0; `unit` ends the message.
+pub(in crate::config) fn positive(key: &str, v: f64, unit: &str) -> Result<f64, ConfigError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
-        Err(invalid(key, v, "must be a positive number"))
+        Err(invalid(key, v, format!("must be a positive number{unit}")))
     }
+}
+
+/// `v` seconds when it is above 0 and at most `max`, the longest plausible
+/// `what`; beyond it, the message suspects milliseconds.
+pub(in crate::config) fn plausible_seconds(
+    key: &str,
+    v: f64,
+    max: f64,
+    what: &str,
+) -> Result<f64, ConfigError> {
+    let v = positive(key, v, " of seconds")?;
+    if v <= max {
+        return Ok(v);
+    }
+    Err(invalid(
+        key,
+        v,
+        format!(
+            "{} s is a long {what} (at most {max} s){}",
+            echo(v.to_string()),
+            milliseconds_hint(v, |s| s <= max)
+        ),
+    ))
+}
+
+/// `; times are in seconds (did you mean v/1000?)` when `v` read as
+/// milliseconds would be `fits`, else `; times are in seconds`: the slip a
+/// time far too long most likely is.
+pub(in crate::config) fn milliseconds_hint(v: f64, fits: impl Fn(f64) -> bool) -> String {
+    let s = v / 1e3;
+    if fits(s) {
+        format!(
+            "; times are in seconds (did you mean {}?)",
+            echo(s.to_string())
+        )
+    } else {
+        "; times are in seconds".into()
+    }
+}
+
+/// A time in seconds as messages write it: `5 s`.
+pub(in crate::config) fn seconds(v: f64) -> String {
+    format!("{} s", echo(v.to_string()))
 }
 
 /// `v` when it is a finite number of at least 0; `unit` ends the message.
@@ -82,8 +129,8 @@ pub(in crate::config) fn finite(key: &str, v: f64) -> Result<f64, ConfigError> {
     }
 }
 
-/// `whole / part` when it is a whole number (to 1e-9 relative), else an error
-/// naming `key`.
+/// `whole / part` (both in seconds) when it is a whole number (to 1e-9
+/// relative), else an error naming `key`.
 pub(super) fn ratio(key: &str, whole: f64, part: f64, what: &str) -> Result<u64, ConfigError> {
     let n = (whole / part).round();
     if n >= 1.0 && (n * part - whole).abs() <= 1e-9 * whole {
@@ -91,8 +138,8 @@ pub(super) fn ratio(key: &str, whole: f64, part: f64, what: &str) -> Result<u64,
     } else {
         Err(invalid(
             key,
-            whole,
-            format!("must be a whole multiple of {what} = {part}"),
+            seconds(whole),
+            format!("must be a whole multiple of {what} = {}", seconds(part)),
         ))
     }
 }

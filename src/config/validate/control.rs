@@ -2,7 +2,7 @@
 
 use super::super::raw::{RawControl, RawOcp, RawReference};
 use super::super::{ConfigError, limits};
-use super::check::{echo, invalid, numbers, ratio};
+use super::check::{echo, invalid, milliseconds_hint, numbers, ratio, seconds};
 use crate::config::keys::{control, ocp, reference as keys};
 use crate::control::{Grid, MAX_WAYPOINTS, Reference};
 use nalgebra::Vector2;
@@ -14,8 +14,8 @@ pub(super) fn grid(o: &RawOcp, c: &RawControl) -> Result<Grid, ConfigError> {
     if step > horizon {
         return Err(invalid(
             "ocp.step",
-            step,
-            format!("must not exceed ocp.horizon = {horizon}"),
+            seconds(step),
+            format!("must not exceed ocp.horizon = {}", seconds(horizon)),
         ));
     }
     let steps = ratio("ocp.horizon", horizon, step, "ocp.step")?;
@@ -24,10 +24,11 @@ pub(super) fn grid(o: &RawOcp, c: &RawControl) -> Result<Grid, ConfigError> {
     if memory > limits::MAX_PLAN_MEMORY {
         return Err(invalid(
             "ocp.horizon",
-            horizon,
+            seconds(horizon),
             format!(
-                "{} grid steps of ocp.step = {step} need about {} MiB of plan buffers (at most {} MiB)",
+                "{} grid steps of ocp.step = {} need about {} MiB of plan buffers (at most {} MiB)",
                 echo(steps.to_string()),
+                seconds(step),
                 echo((memory >> 20).to_string()),
                 limits::MAX_PLAN_MEMORY >> 20
             ),
@@ -35,10 +36,16 @@ pub(super) fn grid(o: &RawOcp, c: &RawControl) -> Result<Grid, ConfigError> {
     }
     let h = control::SAMPLING_PERIOD.check(c.sampling_period)?;
     if h > horizon {
+        // A ratio of 10 or more suggests milliseconds (which make it 1000).
+        let hint = if h >= 10.0 * horizon {
+            milliseconds_hint(h, |s| s <= horizon)
+        } else {
+            String::new()
+        };
         return Err(invalid(
             "control.sampling_period",
-            h,
-            format!("must not exceed ocp.horizon = {horizon}"),
+            seconds(h),
+            format!("must not exceed ocp.horizon = {}{hint}", seconds(horizon)),
         ));
     }
     ratio("control.sampling_period", h, step, "ocp.step")?;
@@ -90,7 +97,8 @@ pub(super) fn bounds(c: &RawControl) -> Result<Option<crate::ocp::InputBounds<2>
     }
 }
 
-/// `[reference]`: the waypoints and the time each is held.
+/// `[reference]`: the waypoints and the time each is held. A lone waypoint
+/// is held for good, so it needs no dwell.
 pub(super) fn reference(r: &RawReference) -> Result<Reference, ConfigError> {
     let raw = r.waypoints.clone().unwrap_or_default();
     let mut waypoints = Vec::with_capacity(raw.len());
@@ -98,17 +106,24 @@ pub(super) fn reference(r: &RawReference) -> Result<Reference, ConfigError> {
         let key = format!("reference.waypoints[{i}]");
         waypoints.push(Vector2::from(numbers::<2>(&key, p, "p_x, p_y")?));
     }
-    let dwell = match (r.dwell, waypoints.is_empty()) {
-        (Some(d), false) => keys::DWELL.check(d)?,
-        (None, false) => {
+    let dwell = match (r.dwell, waypoints.len()) {
+        (Some(d), 1..) => keys::DWELL.check(d)?,
+        (None, 2..) => {
             return Err(invalid(
                 "reference.dwell",
                 "(missing)",
-                "required with reference.waypoints",
+                "required with two or more reference.waypoints (the seconds each is held)",
             ));
         }
-        (Some(d), true) => return Err(invalid("reference.dwell", d, "needs reference.waypoints")),
-        (None, true) => 1.0,
+        (Some(d), 0) => {
+            return Err(invalid(
+                "reference.dwell",
+                seconds(d),
+                "needs reference.waypoints",
+            ));
+        }
+        // No waypoint or one: the schedule never moves on, whatever its dwell.
+        (None, _) => Reference::default().dwell(),
     };
     Reference::new(&waypoints, dwell).map_err(|e| {
         invalid(

@@ -19,7 +19,7 @@ pub use check::echo;
 use super::raw::{RawConfig, RawModel};
 use super::*;
 use crate::config::{keys, limits};
-use check::{invalid, within};
+use check::{invalid, seconds, within};
 use control::{bounds, grid, reference};
 use runtime::{control_socket, faults, link, log_level, realtime, safety};
 use system::{disturbance, ocp, plant};
@@ -47,11 +47,11 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
     if duration_ticks.round() > limits::MAX_SIMULATION_TICKS as f64 {
         return Err(invalid(
             "simulation.duration",
-            duration,
+            seconds(duration),
             format!(
                 "at most {} ticks of control.tick = {}",
                 limits::MAX_SIMULATION_TICKS,
-                grid.tick_period
+                seconds(grid.tick_period)
             ),
         ));
     }

@@ -2,12 +2,15 @@
 
 use super::super::raw::{RawFaults, RawLink, RawRealtime, RawReference, RawSafety};
 use super::super::{ConfigError, FaultSpec, LinkSpec, PlantSpec, RealtimeSpec, limits};
-use super::check::{echo, invalid};
+use super::check::{echo, invalid, seconds};
 use crate::config::keys::{self, faults as k, realtime as rt, safety as s};
 use crate::control::SafetyConfig;
 
 /// The safe state's times, in whole ticks, and its envelope, which must hold
-/// the initial state and every set point.
+/// the initial state and every set point. Each time is given in seconds and
+/// becomes `round(seconds / control.tick)` ticks, to the nearest whole tick
+/// (halves away from zero); its range keeps `max_sample_age` and
+/// `recovery` at one tick or more.
 pub(super) fn safety(
     r: &RawSafety,
     tick: f64,
@@ -97,24 +100,24 @@ pub(super) fn realtime(r: &RawRealtime, tick: f64) -> Result<RealtimeSpec, Confi
 }
 
 pub(super) fn faults(f: &RawFaults) -> Result<FaultSpec, ConfigError> {
-    let seconds = |key: &keys::Key<f64>, ms: f64| key.check(ms).map(|ms| ms / 1e3);
+    let in_seconds = |key: &keys::Key<f64>, ms: f64| key.check(ms).map(|ms| ms / 1e3);
     let start = k::START.check(f.start)?;
     if f.stop.is_nan() || f.stop < start {
         return Err(invalid(
             "faults.stop",
-            f.stop,
-            format!("must not be before faults.start = {start}"),
+            seconds(f.stop),
+            format!("must not be before faults.start = {}", seconds(start)),
         ));
     }
     Ok(FaultSpec {
-        solver_delay: seconds(&k::SOLVER_DELAY_MS, f.solver_delay_ms)?,
-        solver_jitter: seconds(&k::SOLVER_JITTER_MS, f.solver_jitter_ms)?,
+        solver_delay: in_seconds(&k::SOLVER_DELAY_MS, f.solver_delay_ms)?,
+        solver_jitter: in_seconds(&k::SOLVER_JITTER_MS, f.solver_jitter_ms)?,
         spike_every: f.spike_every,
-        spike: seconds(&k::SPIKE_MS, f.spike_ms)?,
+        spike: in_seconds(&k::SPIKE_MS, f.spike_ms)?,
         failure_rate: k::FAILURE_RATE.check(f.failure_rate)?,
         nan_rate: k::NAN_RATE.check(f.nan_rate)?,
         sensor_dropout_rate: k::SENSOR_DROPOUT_RATE.check(f.sensor_dropout_rate)?,
-        fast_stall: seconds(&k::FAST_STALL_MS, f.fast_stall_ms)?,
+        fast_stall: in_seconds(&k::FAST_STALL_MS, f.fast_stall_ms)?,
         start,
         stop: f.stop,
         seed: f.seed,

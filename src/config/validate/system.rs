@@ -3,7 +3,7 @@
 use super::super::ConfigError;
 use super::super::raw::{RawDisturbance, RawOcp, RawPlant, RawTerminal};
 use super::super::{Disturbance, OcpSpec, PlantKind, PlantSpec, TerminalKind, UnicycleParams};
-use super::check::{invalid, non_negative, numbers};
+use super::check::{invalid, numbers};
 use crate::config::keys::{disturbance as dist, ocp as ocp_keys, plant as keys};
 use nalgebra::{SMatrix, Vector2, Vector4};
 
@@ -134,10 +134,7 @@ pub(super) fn disturbance(d: &RawDisturbance) -> Result<Disturbance, ConfigError
             phase: dist::PHASE.check(*phase)?,
         },
         RawDisturbance::Gust { std, hold, seed } => Disturbance::Gust {
-            std: accel(
-                "disturbance.std",
-                non_negative("disturbance.std", *std, "")?,
-            )?,
+            std: dist::STD.check(*std)?,
             hold: dist::HOLD.check(*hold)?,
             seed: *seed,
         },
