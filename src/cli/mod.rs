@@ -8,14 +8,19 @@
 //! (0 done, 1 failed or refused, 2 the arguments are wrong (clap's
 //! message), 69 no daemon answers `ctl`, 78 the configuration is wrong; a
 //! reader of stdout that went away is not a failure).
+//!
+//! `--config` is always a path; a command without it runs a shipped
+//! config (see [`source`]), so that `rhcd figures --out-dir /tmp/f` works
+//! from any directory.
 
 mod ctl;
 mod logging;
 mod offline;
 mod realtime;
+mod source;
 
 use crate::assemble::AssembleError;
-use crate::config::{Config, ConfigError, raw::Overrides};
+use crate::config::{ConfigError, raw::Overrides, shipped::UnknownName};
 use crate::control::Strategy;
 use crate::rt::{self, LogFilter, RtError};
 use anyhow::Context;
@@ -23,6 +28,7 @@ use clap::Parser;
 use ctl::{CtlError, EXIT_UNAVAILABLE};
 use logging::LogFormat;
 use offline::SolveFormat;
+use source::{ConfigCommand, Source, default};
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -45,9 +51,9 @@ struct Cli {
 enum Command {
     /// Simulate one strategy in virtual time and write its trace.
     Simulate {
-        /// The TOML configuration.
+        /// The TOML configuration file [default: the shipped "paper"].
         #[arg(long)]
-        config: PathBuf,
+        config: Option<PathBuf>,
         /// Override control.strategy.
         #[arg(long, value_enum)]
         strategy: Option<Strategy>,
@@ -60,9 +66,14 @@ enum Command {
     },
     /// Run the real-time daemon: plant, fast loop, optimizer and reporter
     /// threads in wall-clock time, until SIGINT/SIGTERM or the duration.
-    #[command(mut_arg("record", |a| a.help(
-        "Write the trace (one row per fast-loop tick, the columns of `simulate --out`) as CSV here"
-    )))]
+    #[command(
+        mut_arg("config", |a| a.help(
+            "The TOML configuration file [default: the shipped \"soak\" schedule, which has no file to reload]"
+        )),
+        mut_arg("record", |a| a.help(
+            "Write the trace (one row per fast-loop tick, the columns of `simulate --out`) as CSV here"
+        ))
+    )]
     Run {
         #[command(flatten)]
         common: LoopArgs,
@@ -70,9 +81,10 @@ enum Command {
     /// One cold solve of the config's OCP from its initial state (the plan
     /// the daemon's first interval would get with zero delay).
     Solve {
-        /// The TOML configuration.
+        /// The TOML configuration file [default: the shipped
+        /// "unicycle-constrained", whose bounds are active].
         #[arg(long)]
-        config: PathBuf,
+        config: Option<PathBuf>,
         /// Write the whole plan (t, states, inputs, output point) as CSV here.
         #[arg(long)]
         out: Option<PathBuf>,
@@ -82,9 +94,14 @@ enum Command {
     },
     /// Be the robot: simulate the config's plant (`[plant.robot]` when it is
     /// external) in wall-clock time as the other end of a daemon's link.
-    #[command(mut_arg("record", |a| a.help(
-        "Write one row per tick (t, state, input applied, input age, stop) as CSV here"
-    )))]
+    #[command(
+        mut_arg("config", |a| a.help(
+            "The TOML configuration file [default: the shipped \"external\", the robot of a daemon run on it]"
+        )),
+        mut_arg("record", |a| a.help(
+            "Write one row per tick (t, state, input applied, input age, stop) as CSV here"
+        ))
+    )]
     Plant {
         #[command(flatten)]
         common: LoopArgs,
@@ -104,9 +121,9 @@ enum Command {
     /// Simulate all four strategies, write the paper's Figures 2-5 and print
     /// their closed-loop costs.
     Figures {
-        /// The TOML configuration.
+        /// The TOML configuration file [default: the shipped "paper"].
         #[arg(long)]
-        config: PathBuf,
+        config: Option<PathBuf>,
         /// Directory for the SVG files (created if missing).
         #[arg(long)]
         out_dir: PathBuf,
@@ -114,14 +131,20 @@ enum Command {
         #[arg(long, allow_negative_numbers = true)]
         duration: Option<f64>,
     },
+    /// The configs built into rhcd, one per file of the repository's
+    /// config/: list them, or print one to start a file from.
+    Config {
+        #[command(subcommand)]
+        command: ConfigCommand,
+    },
 }
 
 /// What the two wall-clock loops (`run`, `plant`) take alike.
 #[derive(clap::Args)]
 struct LoopArgs {
-    /// The TOML configuration.
+    /// The TOML configuration file.
     #[arg(long)]
-    config: PathBuf,
+    config: Option<PathBuf>,
     /// Stop after this many seconds (default: run until a signal).
     #[arg(long, allow_negative_numbers = true)]
     duration: Option<f64>,
@@ -182,6 +205,9 @@ fn exit(result: anyhow::Result<()>) -> ExitCode {
     } else if let Some(c) = config_error(&e) {
         let _ = writeln!(stderr, "rhcd: config error: {c}");
         ExitCode::from(EXIT_CONFIG)
+    } else if let Some(name) = e.downcast_ref::<UnknownName>() {
+        let _ = writeln!(stderr, "rhcd: config error: {name}");
+        ExitCode::from(EXIT_CONFIG)
     } else {
         let _ = writeln!(stderr, "rhcd: {e:#}");
         ExitCode::FAILURE
@@ -195,9 +221,10 @@ fn config_error(e: &anyhow::Error) -> Option<&ConfigError> {
         .or_else(|| e.downcast_ref::<RtError>()?.config())
 }
 
-/// Loads the config and hands it to the command.
+/// Loads the config (the file `--config` names, or the command's shipped
+/// default) and hands it to the command.
 fn run(cli: Cli, log_filter: LogFilter) -> anyhow::Result<()> {
-    let load = |path: &PathBuf| Config::load(path, &Overrides::default());
+    let plain = Overrides::default();
     match cli.command {
         Command::Simulate {
             config,
@@ -205,11 +232,13 @@ fn run(cli: Cli, log_filter: LogFilter) -> anyhow::Result<()> {
             duration,
             out,
         } => {
-            let cfg = Config::load(&config, &Overrides { strategy, duration })?;
+            let cfg =
+                Source::new(config, default::SIMULATE).load(&Overrides { strategy, duration })?;
             offline::simulate(&cfg, out.as_deref())
         }
         Command::Run { common } => {
-            let (cfg, file) = Config::load_file(&common.config, &Overrides::default())?;
+            let source = Source::new(common.config, default::RUN);
+            let (cfg, file) = source.load_file(&plain)?;
             // RUST_LOG, when set, is what the operator asked for at start-up.
             if std::env::var_os("RUST_LOG").is_none() {
                 log_filter(&cfg.log_level).map_err(anyhow::Error::msg)?;
@@ -217,24 +246,26 @@ fn run(cli: Cli, log_filter: LogFilter) -> anyhow::Result<()> {
             let opts = rt::RunOptions {
                 duration: common.duration,
                 record: common.record,
-                file: Some(file),
+                file,
                 log_filter: Some(log_filter),
                 ..Default::default()
             };
-            realtime::daemon(&cfg, opts)
+            realtime::daemon(&cfg, opts, &source)
         }
         Command::Ctl { socket, command } => ctl::ctl(&socket, &command),
         Command::Solve {
             config,
             out,
             format,
-        } => offline::solve(&load(&config)?, out.as_deref(), format),
-        Command::Plant { common, daemon } => realtime::robot(
-            &load(&common.config)?,
-            daemon,
-            common.duration,
-            common.record,
-        ),
+        } => {
+            let cfg = Source::new(config, default::SOLVE).load(&plain)?;
+            offline::solve(&cfg, out.as_deref(), format)
+        }
+        Command::Plant { common, daemon } => {
+            let source = Source::new(common.config, default::PLANT);
+            let cfg = source.load(&plain)?;
+            realtime::robot(&cfg, &source, daemon, common.duration, common.record)
+        }
         Command::Figures {
             config,
             out_dir,
@@ -244,8 +275,10 @@ fn run(cli: Cli, log_filter: LogFilter) -> anyhow::Result<()> {
                 strategy: None,
                 duration,
             };
-            offline::figures(&Config::load(&config, &overrides)?, &out_dir)
+            let cfg = Source::new(config, default::FIGURES).load(&overrides)?;
+            offline::figures(&cfg, &out_dir)
         }
+        Command::Config { command } => source::config(&command),
     }
 }
 
@@ -265,5 +298,26 @@ mod tests {
         };
         assert!(help("run").contains("simulate --out"), "{}", help("run"));
         assert!(help("plant").contains("input age"), "{}", help("plant"));
+    }
+
+    #[test]
+    fn each_command_names_its_shipped_default_in_its_config_help() {
+        for (sub, name) in [
+            ("simulate", default::SIMULATE),
+            ("figures", default::FIGURES),
+            ("solve", default::SOLVE),
+            ("run", default::RUN),
+            ("plant", default::PLANT),
+        ] {
+            crate::config::shipped::get(name).unwrap();
+            let mut cmd = Cli::command();
+            let sub = cmd.find_subcommand_mut(sub).unwrap();
+            let config = sub.get_arguments().find(|a| a.get_id() == "config");
+            let help = config.unwrap().get_help().unwrap().to_string();
+            assert!(
+                help.contains(&format!("[default: the shipped \"{name}\"")),
+                "{help}"
+            );
+        }
     }
 }

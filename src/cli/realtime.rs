@@ -1,7 +1,9 @@
 //! `rhcd run` and `rhcd plant`: the two wall-clock loops, the daemon and the
 //! robot on the other end of its link, and the signals that stop them.
 
+use super::source::Source;
 use crate::config::{Config, limits};
+use crate::control::Strategy;
 use crate::robot::{self, RobotOptions};
 use crate::rt;
 use std::net::SocketAddr;
@@ -30,12 +32,14 @@ fn stop_on_signals(hup_stops: bool) -> anyhow::Result<Arc<AtomicBool>> {
 /// Runs the robot side until a signal or the duration.
 pub(super) fn robot(
     cfg: &Config,
+    source: &Source,
     daemon: Option<SocketAddr>,
     duration: Option<f64>,
     record: Option<PathBuf>,
 ) -> anyhow::Result<()> {
     let duration = limits::run_duration(duration)?;
     let stop = stop_on_signals(true)?;
+    tracing::info!("config: {source}");
     let opts = RobotOptions {
         daemon: daemon.unwrap_or(cfg.link.listen),
         duration,
@@ -47,8 +51,16 @@ pub(super) fn robot(
 }
 
 /// Runs the daemon until a signal, a `stop` command or the duration.
-pub(super) fn daemon(cfg: &Config, opts: rt::RunOptions) -> anyhow::Result<()> {
+pub(super) fn daemon(cfg: &Config, opts: rt::RunOptions, source: &Source) -> anyhow::Result<()> {
     use signal_hook::consts::{SIGHUP, SIGUSR1};
+    // Said unless rt::run refuses before it starts: a refusal's stderr is
+    // its one error line.
+    if cfg.control.strategy != Strategy::Ideal && limits::run_duration(opts.duration).is_ok() {
+        match source {
+            Source::File(_) => tracing::info!("config: {source}"),
+            Source::Shipped(_) => tracing::info!("config: {source} (no file: a reload is refused)"),
+        }
+    }
     let stop = stop_on_signals(false)?;
     // SIGUSR1: log a summary now; SIGHUP: reload the config file.
     signal_hook::flag::register(SIGUSR1, Arc::clone(&opts.summary_now))?;

@@ -11,6 +11,7 @@ pub mod limits;
 mod parse;
 pub mod raw;
 mod reloadable;
+pub mod shipped;
 mod validate;
 
 pub use file::LoadedFile;

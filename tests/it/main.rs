@@ -6,6 +6,7 @@ mod common;
 mod ctl;
 mod daemon;
 mod deadlines;
+mod embedded;
 mod hostile;
 mod hot_paths;
 mod licence;

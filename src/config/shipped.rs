@@ -1,0 +1,145 @@
+//! The configurations shipped in the repository's `config/` directory,
+//! compiled into the binary: a command with an obvious scenario runs it
+//! from any directory without a file, and `rhcd config show` writes one out
+//! to start a file from. A shipped config is named by its file stem
+//! (`soak` is config/soak.toml); its text is the file's, byte for byte.
+
+use super::{Config, ConfigError, raw::Overrides};
+
+/// One shipped configuration.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shipped {
+    /// The file stem: `paper` for config/paper.toml.
+    pub name: &'static str,
+    /// The file's text.
+    pub text: &'static str,
+}
+
+/// Every shipped configuration, by name.
+pub const ALL: [Shipped; 6] = [
+    shipped("external", include_str!("../../config/external.toml")),
+    shipped("paper", include_str!("../../config/paper.toml")),
+    shipped("soak", include_str!("../../config/soak.toml")),
+    shipped("unicycle", include_str!("../../config/unicycle.toml")),
+    shipped(
+        "unicycle-constrained",
+        include_str!("../../config/unicycle-constrained.toml"),
+    ),
+    shipped(
+        "unicycle-nonlinear",
+        include_str!("../../config/unicycle-nonlinear.toml"),
+    ),
+];
+
+const fn shipped(name: &'static str, text: &'static str) -> Shipped {
+    Shipped { name, text }
+}
+
+/// A name that is not one of [`ALL`]; the message lists the known ones.
+#[derive(Debug, thiserror::Error)]
+#[error("no shipped config is named {name:?}; the shipped configs are: {}", names().join(", "))]
+pub struct UnknownName {
+    /// The name asked for.
+    pub name: String,
+}
+
+/// The shipped configuration called `name`.
+pub fn get(name: &str) -> Result<&'static Shipped, UnknownName> {
+    ALL.iter()
+        .find(|s| s.name == name)
+        .ok_or_else(|| UnknownName { name: name.into() })
+}
+
+/// The names of [`ALL`], in its order.
+pub fn names() -> Vec<&'static str> {
+    ALL.iter().map(|s| s.name).collect()
+}
+
+impl Shipped {
+    /// What the file says it is, in one line: its leading comment up to the
+    /// end of the first clause (the first `: ` or `. `), which every shipped
+    /// file opens with.
+    pub fn description(&self) -> String {
+        let comment: Vec<&str> = self
+            .text
+            .lines()
+            .map_while(|l| l.strip_prefix('#'))
+            .map(str::trim)
+            .collect();
+        let comment = comment.join(" ");
+        let end = [": ", ". "]
+            .iter()
+            .filter_map(|sep| comment.find(sep))
+            .min()
+            .unwrap_or(comment.len());
+        comment[..end].trim_end_matches('.').to_string()
+    }
+
+    /// Parses and validates the text, `overrides` applied; messages name it
+    /// `embedded <name>.toml`.
+    pub fn load(&self, overrides: &Overrides) -> Result<Config, ConfigError> {
+        Config::parse(
+            self.text,
+            &format!("embedded {}.toml", self.name),
+            overrides,
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::BTreeSet;
+
+    #[test]
+    fn every_file_in_config_is_shipped_with_its_exact_text() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("config");
+        let mut stems = BTreeSet::new();
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_some_and(|e| e == "toml") {
+                let stem = path.file_stem().unwrap().to_str().unwrap().to_string();
+                let shipped = get(&stem).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+                assert_eq!(shipped.text, std::fs::read_to_string(&path).unwrap());
+                stems.insert(stem);
+            }
+        }
+        let names: BTreeSet<String> = names().into_iter().map(String::from).collect();
+        assert_eq!(stems, names, "config/ and the shipped table differ");
+    }
+
+    #[test]
+    fn every_shipped_config_validates_and_builds() {
+        for s in &ALL {
+            let cfg = s
+                .load(&Overrides::default())
+                .unwrap_or_else(|e| panic!("{}: {e}", s.name));
+            crate::assemble::design(&cfg).unwrap_or_else(|e| panic!("{}: {e}", s.name));
+        }
+    }
+
+    #[test]
+    fn every_shipped_config_says_what_it_is_in_one_short_line() {
+        for s in &ALL {
+            let d = s.description();
+            assert!(
+                (10..=90).contains(&d.len()) && !d.contains('\n'),
+                "{}: {d:?}",
+                s.name
+            );
+        }
+        assert_eq!(
+            get("soak").unwrap().description(),
+            "Long-running scenario for the daemon"
+        );
+    }
+
+    #[test]
+    fn an_unknown_name_is_refused_with_the_known_ones() {
+        let e = get("paper.toml").unwrap_err().to_string();
+        assert!(e.contains("\"paper.toml\""), "{e}");
+        for name in names() {
+            assert!(e.contains(name), "{e}");
+        }
+    }
+}
