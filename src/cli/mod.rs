@@ -10,7 +10,7 @@
 //! reader of stdout that went away is not a failure).
 //!
 //! `--config` is always a path; a command without it runs a shipped
-//! config (see [`source`]), so that `rhcd figures --out-dir /tmp/f` works
+//! config (the `source` module), so that `rhcd figures --out-dir /tmp/f` works
 //! from any directory.
 
 mod ctl;

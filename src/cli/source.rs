@@ -134,7 +134,11 @@ mod tests {
 
     #[test]
     fn a_missing_file_named_like_a_shipped_config_says_how_to_get_it() {
-        for path in ["nowhere/soak", "nowhere/config/soak.toml", "/nowhere/soak.toml"] {
+        for path in [
+            "nowhere/soak",
+            "nowhere/config/soak.toml",
+            "/nowhere/soak.toml",
+        ] {
             let e = Source::File(path.into())
                 .load(&Overrides::default())
                 .unwrap_err()

@@ -57,8 +57,8 @@ pub fn names() -> Vec<&'static str> {
 
 impl Shipped {
     /// What the file says it is, in one line: its leading comment up to the
-    /// end of the first clause (the first `: ` or `. `), which every shipped
-    /// file opens with.
+    /// first `: ` (every shipped file opens with a title so ended), else its
+    /// first line.
     pub fn description(&self) -> String {
         let comment: Vec<&str> = self
             .text
@@ -66,13 +66,10 @@ impl Shipped {
             .map_while(|l| l.strip_prefix('#'))
             .map(str::trim)
             .collect();
-        let comment = comment.join(" ");
-        let end = [": ", ". "]
-            .iter()
-            .filter_map(|sep| comment.find(sep))
-            .min()
-            .unwrap_or(comment.len());
-        comment[..end].trim_end_matches('.').to_string()
+        match comment.join(" ").split_once(": ") {
+            Some((title, _)) => title.to_string(),
+            None => comment.first().unwrap_or(&"").to_string(),
+        }
     }
 
     /// Parses and validates the text, `overrides` applied; messages name it
@@ -131,6 +128,10 @@ mod tests {
         assert_eq!(
             get("soak").unwrap().description(),
             "Long-running scenario for the daemon"
+        );
+        assert_eq!(
+            get("unicycle").unwrap().description(),
+            "The paper's Section VI example with the full unicycle as the plant (eqs. 18-19)"
         );
     }
 
