@@ -13,6 +13,7 @@ mod parse;
 pub mod raw;
 mod reloadable;
 mod seat;
+pub mod shipped;
 mod validate;
 
 pub use file::LoadedFile;
