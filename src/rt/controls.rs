@@ -101,13 +101,36 @@ impl Controls {
     pub fn handle_line(&self, line: &str) -> String {
         let reply = match command::parse(line) {
             Ok(cmd) => self.handle(&cmd),
-            Err(e) => Reply::error(e),
+            Err(e) => {
+                tracing::warn!(reason = %e, "ctl: refused a line that is no command: {e}");
+                Reply::error(e)
+            }
         };
         reply.to_line()
     }
 
-    /// Carries out `cmd`; a refused command changes nothing.
+    /// Carries out `cmd`; a refused command changes nothing. Each command
+    /// but `stats` is logged with its outcome, so that the log tells what
+    /// the daemon was asked and what it did: an accepted one at info with
+    /// its arguments, a refused one at warn with the reason (`reload` logs
+    /// its own outcome, as for SIGHUP).
     pub fn handle(&self, cmd: &Command) -> Reply {
+        let reply = self.carry_out(cmd);
+        if !matches!(cmd, Command::Stats | Command::Reload) {
+            let what = describe(cmd);
+            match &reply.error {
+                None => tracing::info!(command = what.as_str(), "ctl {what}: accepted"),
+                Some(e) => tracing::warn!(
+                    command = what.as_str(),
+                    reason = e.as_str(),
+                    "ctl {what}: refused: {e}"
+                ),
+            }
+        }
+        reply
+    }
+
+    fn carry_out(&self, cmd: &Command) -> Reply {
         match cmd {
             Command::Setpoint { .. } | Command::Waypoints { .. } => {
                 // Held while sending: the optimizer's queue is written under it.
@@ -144,7 +167,6 @@ impl Controls {
             Command::Stats => self.stats(),
             Command::Reload => self.reload(),
             Command::Stop => {
-                tracing::info!("stop asked on the control socket");
                 self.stop.store(true, Ordering::Relaxed);
                 Reply::done()
             }
@@ -172,7 +194,9 @@ impl Controls {
         }
         match rx.recv_timeout(STATS_WAIT) {
             Ok(summary) => Reply {
-                stats: Some(serde_json::to_value(summary).expect("a summary serializes")),
+                stats: Some(
+                    serde_json::to_value(super::Stats::of(&summary)).expect("a summary serializes"),
+                ),
                 ..Reply::done()
             },
             Err(_) => Reply::error("the reporter did not answer"),
@@ -280,5 +304,25 @@ pub fn component<const NX: usize, const NU: usize>(
             socket.serve(&|line| controls.handle_line(line), stop);
             Ended::Nothing
         }),
+    }
+}
+
+/// A command and its arguments as the log shows them: `setpoint (2, 2)`,
+/// `waypoints (1, 0) (0, 2) dwell 4 s`, `pause`.
+fn describe(cmd: &Command) -> String {
+    match cmd {
+        Command::Setpoint { point } => format!("setpoint ({}, {})", point.x, point.y),
+        Command::Waypoints { waypoints, dwell } => {
+            let points: Vec<String> = waypoints
+                .iter()
+                .map(|p| format!("({}, {})", p.x, p.y))
+                .collect();
+            format!("waypoints {} dwell {dwell} s", points.join(" "))
+        }
+        Command::Stats => "stats".into(),
+        Command::Pause => "pause".into(),
+        Command::Resume => "resume".into(),
+        Command::Reload => "reload".into(),
+        Command::Stop => "stop".into(),
     }
 }

@@ -31,10 +31,12 @@ mod stats;
 mod supervisor;
 mod threads;
 mod timing;
+pub mod verdict;
 
 pub use controls::LogFilter;
 pub use error::RtError;
-pub use stats::{Durations, Summary};
+pub use stats::{Durations, Stats, Summary};
+pub use verdict::Verdict;
 
 use crate::assemble::{self, Driver, Parts};
 use crate::config::{Config, ConfigError, LoadedFile, limits};

@@ -71,6 +71,9 @@ struct State {
     max_disturbance: f64,
     max_stage: f64,
     record_errors: u64,
+    /// The set point (x, y) of the latest tick recorded: what the fast loop
+    /// regulated to, as the record's `r_x, r_y`.
+    set_point: [f64; 2],
 }
 
 impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
@@ -111,6 +114,7 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
         s.last_stage = (self.cost)(&rec.x, &rec.reference, &rec.u);
         s.max_stage = s.max_stage.max(s.last_stage);
         s.last_tick = Some(rec.tick);
+        s.set_point = [rec.reference[0], rec.reference[2]];
         if let Some(w) = self.record.as_mut() {
             // t, the state, the input, the plant's own values, the set point.
             w.row(
@@ -150,6 +154,7 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
         Summary {
             cycles: f.cycles.max(s.ticks_seen),
             t_s: self.grid.time(last),
+            tick_period_us: self.grid.tick_period * 1e6,
             deadline_misses: f.deadline_misses,
             intervals_due,
             max_consecutive_misses: f.max_consecutive_misses,
@@ -184,6 +189,8 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
             elapsed_s: (now_ns() - started) as f64 / 1e9,
             unconverged_plans: f.unconverged_plans,
             max_kkt_residual: f.max_kkt_residual,
+            r_x: s.set_point[0],
+            r_y: s.set_point[1],
             ..self.link_summary(f)
         }
     }

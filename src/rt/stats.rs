@@ -1,5 +1,6 @@
 //! The daemon's statistics: fixed-bound histograms and the summary a user reads.
 
+use super::verdict::{Verdict, verdict};
 use crate::control::TripCause;
 use hdrhistogram::Histogram;
 
@@ -45,15 +46,22 @@ impl Default for Durations {
 
 /// What the daemon reports, periodically and at shutdown.
 ///
-/// Each field is logged under its own name by [`Summary::emit`].
+/// Each field is logged under its own name by [`Summary::emit`], after the
+/// [`verdict`](super::verdict) and in groups (timing, planner, tracking,
+/// safety, link, process); README.md's summary table documents each.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct Summary {
+    // Timing.
+    /// Seconds since start.
+    pub elapsed_s: f64,
     /// Fast-loop ticks run.
     pub cycles: u64,
     /// The controller's time t of the latest tick recorded, s (ticks skipped
     /// on late wake-ups included, unlike `cycles`): the daemon's clock, as
     /// the record's `t`.
     pub t_s: f64,
+    /// The fast loop's period, µs (what the latency is judged against).
+    pub tick_period_us: f64,
     /// Interval boundaries at which the due plan had not arrived.
     pub deadline_misses: u64,
     /// Intervals that were due a plan.
@@ -64,8 +72,10 @@ pub struct Summary {
     pub late_adoptions: u64,
     /// Times the terminal law took over.
     pub fallbacks: u64,
-    /// Failed solves plus plans rejected as invalid by the fast loop.
-    pub solver_failures: u64,
+    /// Periods the fast loop skipped because it woke too late.
+    pub missed_periods: u64,
+    /// Ticks that found no new sample.
+    pub stale_samples: u64,
     /// Fast-loop wake-up time minus its absolute deadline (what cyclictest
     /// measures), median, µs.
     pub loop_latency_p50_us: f64,
@@ -79,6 +89,9 @@ pub struct Summary {
     pub loop_exec_p99_us: f64,
     /// From wake-up to the input written, largest, µs.
     pub loop_exec_max_us: f64,
+    // Planner.
+    /// Failed solves plus plans rejected as invalid by the fast loop.
+    pub solver_failures: u64,
     /// From taking a request to publishing its plan (prediction, solve,
     /// sweep; injected delay included), median, µs.
     pub solve_time_p50_us: f64,
@@ -93,12 +106,24 @@ pub struct Summary {
     pub plan_age_max_us: f64,
     /// The largest |δx₀| at adoption.
     pub pred_error_max: f64,
-    /// Periods the fast loop skipped because it woke too late.
-    pub missed_periods: u64,
-    /// Ticks that found no new sample.
-    pub stale_samples: u64,
-    /// Records the reporter had no room for.
-    pub dropped_reports: u64,
+    /// Plans adopted whose solve had not converged (stopped at the deadline
+    /// with the best iterate, or short of the KKT tolerance).
+    pub unconverged_plans: u64,
+    /// The largest KKT residual of an adopted plan (0 for a direct solver).
+    pub max_kkt_residual: f64,
+    // Tracking.
+    /// The set point in force: what the fast loop regulated to at the latest
+    /// tick recorded (the record's `r_x`), x.
+    pub r_x: f64,
+    /// The set point in force, y (the record's `r_y`).
+    pub r_y: f64,
+    /// ∫ ℓ(t, x, u) dt over the recorded ticks ((x − r)ᵀQ(x − r) + uᵀRu for the paper).
+    pub cost: f64,
+    /// Proposition 1's (b·h)², b the largest disturbance norm seen.
+    pub b_h_squared: f64,
+    /// The largest integrand ℓ(t, x, u) seen: bounded when tracking holds.
+    pub max_stage_cost: f64,
+    // Safety.
     /// Inputs applied that were not finite (must stay 0).
     pub non_finite_inputs: u64,
     /// Times the fast loop entered its safe state (or a fatal cause came on
@@ -111,20 +136,7 @@ pub struct Summary {
     pub last_trip: Option<TripCause>,
     /// Ticks spent in the safe state.
     pub safe_ticks: u64,
-    /// Writes to `--record` that failed (recording stops at the first).
-    pub record_errors: u64,
-    /// ∫ ℓ(t, x, u) dt over the recorded ticks ((x − r)ᵀQ(x − r) + uᵀRu for the paper).
-    pub cost: f64,
-    /// Proposition 1's (b·h)², b the largest disturbance norm seen.
-    pub b_h_squared: f64,
-    /// The largest integrand ℓ(t, x, u) seen: bounded when tracking holds.
-    pub max_stage_cost: f64,
-    /// Resident memory, KiB.
-    pub rss_kib: u64,
-    /// Peak resident memory so far (start-up included), KiB.
-    pub rss_peak_kib: u64,
-    /// Seconds since start.
-    pub elapsed_s: f64,
+    // Link.
     /// External plant only: times the link was lost (no fresh state for
     /// `safety.max_sample_age`: a safe-state trip).
     pub link_losses: u64,
@@ -140,11 +152,35 @@ pub struct Summary {
     pub link_rtt_p50_us: f64,
     /// The robot's round trip, 99th percentile, µs.
     pub link_rtt_p99_us: f64,
-    /// Plans adopted whose solve had not converged (stopped at the deadline
-    /// with the best iterate, or short of the KKT tolerance).
-    pub unconverged_plans: u64,
-    /// The largest KKT residual of an adopted plan (0 for a direct solver).
-    pub max_kkt_residual: f64,
+    // Process.
+    /// Resident memory, KiB.
+    pub rss_kib: u64,
+    /// Peak resident memory so far (start-up included), KiB.
+    pub rss_peak_kib: u64,
+    /// Records the reporter had no room for.
+    pub dropped_reports: u64,
+    /// Writes to `--record` that failed (recording stops at the first).
+    pub record_errors: u64,
+}
+
+/// What `ctl stats` answers: the verdict, then the summary's fields.
+#[derive(serde::Serialize)]
+pub struct Stats<'a> {
+    /// The [`verdict`](super::verdict) on the summary, as logged.
+    pub verdict: String,
+    /// The summary's fields, at the top level.
+    #[serde(flatten)]
+    pub summary: &'a Summary,
+}
+
+impl<'a> Stats<'a> {
+    /// The verdict on `summary`, with it.
+    pub fn of(summary: &'a Summary) -> Self {
+        Self {
+            verdict: summary.verdict().to_string(),
+            summary,
+        }
+    }
 }
 
 /// A trip cause by its logged name (`none` for none).
@@ -153,10 +189,16 @@ fn trip_name<S: serde::Serializer>(cause: &Option<TripCause>, s: S) -> Result<S:
 }
 
 impl Summary {
-    /// The key counters on one line, for systemd's `STATUS=`.
+    /// The verdict on this summary (see [`super::verdict`]).
+    pub fn verdict(&self) -> Verdict {
+        verdict(self)
+    }
+
+    /// The verdict and the key counters on one line, for systemd's `STATUS=`.
     pub fn status_line(&self) -> String {
         format!(
-            "cycles={} deadline_misses={}/{} safety_trips={} last_trip_cause={} link_losses={} loop_latency_p99_us={:.1} rss_kib={}",
+            "{} cycles={} deadline_misses={}/{} safety_trips={} last_trip_cause={} link_losses={} loop_latency_p99_us={:.1} rss_kib={}",
+            self.verdict(),
             self.cycles,
             self.deadline_misses,
             self.intervals_due,
@@ -168,54 +210,61 @@ impl Summary {
         )
     }
 
-    /// Emits the summary as one `tracing` event (target `rhcd::summary`).
+    /// Emits the summary as one `tracing` event (target `rhcd::summary`):
+    /// its message is the verdict, so that a log line starts with it; its
+    /// first field is `verdict` too, for JSON logs; then the fields by group.
     pub fn emit(&self, kind: &'static str) {
+        let verdict = self.verdict().to_string();
         tracing::info!(
             target: "rhcd::summary",
+            verdict = verdict.as_str(),
             kind,
             elapsed_s = self.elapsed_s,
             cycles = self.cycles,
             t_s = self.t_s,
+            tick_period_us = self.tick_period_us,
             deadline_misses = self.deadline_misses,
             intervals_due = self.intervals_due,
             max_consecutive_misses = self.max_consecutive_misses,
             late_adoptions = self.late_adoptions,
             fallbacks = self.fallbacks,
-            solver_failures = self.solver_failures,
+            missed_periods = self.missed_periods,
+            stale_samples = self.stale_samples,
             loop_latency_p50_us = self.loop_latency_p50_us,
             loop_latency_p99_us = self.loop_latency_p99_us,
             loop_latency_p999_us = self.loop_latency_p999_us,
             loop_latency_max_us = self.loop_latency_max_us,
             loop_exec_p99_us = self.loop_exec_p99_us,
             loop_exec_max_us = self.loop_exec_max_us,
+            solver_failures = self.solver_failures,
             solve_time_p50_us = self.solve_time_p50_us,
             solve_time_p99_us = self.solve_time_p99_us,
             solve_time_max_us = self.solve_time_max_us,
             plan_age_p50_us = self.plan_age_p50_us,
             plan_age_max_us = self.plan_age_max_us,
             pred_error_max = self.pred_error_max,
-            missed_periods = self.missed_periods,
-            stale_samples = self.stale_samples,
-            dropped_reports = self.dropped_reports,
+            unconverged_plans = self.unconverged_plans,
+            max_kkt_residual = self.max_kkt_residual,
+            r_x = self.r_x,
+            r_y = self.r_y,
+            cost = self.cost,
+            b_h_squared = self.b_h_squared,
+            max_stage_cost = self.max_stage_cost,
             non_finite_inputs = self.non_finite_inputs,
             safety_trips = self.safety_trips,
             last_trip_cause = self.last_trip.map_or("none", TripCause::name),
             safe_ticks = self.safe_ticks,
-            record_errors = self.record_errors,
-            cost = self.cost,
-            b_h_squared = self.b_h_squared,
-            max_stage_cost = self.max_stage_cost,
-            rss_kib = self.rss_kib,
-            rss_peak_kib = self.rss_peak_kib,
             link_losses = self.link_losses,
             rejected_datagrams = self.rejected_datagrams,
             out_of_order = self.out_of_order,
             link_send_errors = self.link_send_errors,
             link_rtt_p50_us = self.link_rtt_p50_us,
             link_rtt_p99_us = self.link_rtt_p99_us,
-            unconverged_plans = self.unconverged_plans,
-            max_kkt_residual = self.max_kkt_residual,
-            "summary"
+            rss_kib = self.rss_kib,
+            rss_peak_kib = self.rss_peak_kib,
+            dropped_reports = self.dropped_reports,
+            record_errors = self.record_errors,
+            "{verdict}"
         );
     }
 }
