@@ -3,6 +3,7 @@
 use crate::config::Config;
 use crate::control::Strategy;
 use crate::sim::SimReport;
+use crate::sim::tracking::{REGULATED, SET_POINT, TrackingReport};
 use std::fmt::Write;
 
 /// Seconds at the end of a run over which the table measures the amplitude
@@ -11,7 +12,9 @@ pub const TAIL_SECONDS: f64 = 5.0;
 
 /// What `simulate` prints: strategy, duration, closed-loop cost (and, with
 /// input bounds, the cost of the same run without them), final state,
-/// deadline counters, the largest prediction error and Proposition 1's (b·h)².
+/// whether the robot got there (the regulated point's error at the end of
+/// each dwell, and which CSV columns hold it), deadline counters, the largest
+/// prediction error and Proposition 1's (b·h)².
 pub fn simulation_summary(cfg: &Config, run: &SimReport, unbounded: Option<&SimReport>) -> String {
     let s = &run.stats;
     let mut out = String::new();
@@ -37,6 +40,7 @@ pub fn simulation_summary(cfg: &Config, run: &SimReport, unbounded: Option<&SimR
         );
     }
     let _ = writeln!(out, "final state: {}", final_state.join(" "));
+    tracking(&mut out, &run.tracking);
     let _ = writeln!(
         out,
         "deadline misses: {}  late adoptions: {}  fallbacks: {}  solver failures: {}",
@@ -59,6 +63,38 @@ pub fn simulation_summary(cfg: &Config, run: &SimReport, unbounded: Option<&SimR
         s.safe_ticks
     );
     out
+}
+
+/// The tracking lines: which columns are the regulated point, then one line
+/// per dwell end kept, `set point (2, 2): final error 0.012 m` for the last.
+fn tracking(out: &mut String, t: &TrackingReport) {
+    if t.ends.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        out,
+        "regulated point: CSV columns {}, {} (set point: {}, {})",
+        REGULATED[0], REGULATED[1], SET_POINT[0], SET_POINT[1]
+    );
+    if t.earlier > 0 {
+        let _ = writeln!(
+            out,
+            "{} earlier dwells: largest error at their end {:.6} m",
+            t.earlier, t.earlier_max_error
+        );
+    }
+    for end in &t.ends {
+        let [x, y] = end.set_point;
+        if end.last {
+            let _ = writeln!(out, "set point ({x}, {y}): final error {:.6} m", end.error);
+        } else {
+            let _ = writeln!(
+                out,
+                "set point ({x}, {y}) until t = {:.3} s: error {:.6} m",
+                end.t, end.error
+            );
+        }
+    }
 }
 
 /// The markdown table `figures` prints: closed-loop cost and the amplitude of

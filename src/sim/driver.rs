@@ -2,6 +2,7 @@
 
 use crate::assemble::Parts;
 use crate::control::{FastLoop, LoopStats, Plan};
+use super::tracking::{Tracking, TrackingReport};
 use crate::trace::{RowSink, column_names};
 use nalgebra::SVector;
 use std::collections::VecDeque;
@@ -20,6 +21,8 @@ pub struct Outcome<const NX: usize> {
     /// Solves or sweeps that failed: as in the daemon, no plan was published
     /// and the fast loop held its plan or fell back.
     pub optimizer_failures: u64,
+    /// The regulated point's error at the end of each dwell.
+    pub tracking: TrackingReport,
 }
 
 /// Runs `parts` for `duration_ticks` ticks, one row per tick into `rows`;
@@ -43,6 +46,7 @@ pub fn simulate<const NX: usize, const NU: usize>(
         plant.own_names(),
     );
     rows.header(&names);
+    let mut tracking = Tracking::new(&names);
     let predicts = planner.strategy().predicts();
     let first_due_tick = loop_config.first_due_tick;
     let mut fast = FastLoop::new(loop_config);
@@ -100,6 +104,7 @@ pub fn simulate<const NX: usize, const NU: usize>(
         plant.write_own_input(&mut row);
         row.extend_from_slice(&[r[0], r[2]]);
         rows.push(&row);
+        tracking.observe(&row);
     }
     if fast.stats().last_trip.is_none_or(|c| !c.is_fatal()) {
         final_state = plant.measure();
@@ -110,5 +115,6 @@ pub fn simulate<const NX: usize, const NU: usize>(
         stats: *fast.stats(),
         max_disturbance: plant.max_disturbance(),
         optimizer_failures,
+        tracking: tracking.finish(),
     }
 }

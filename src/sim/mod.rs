@@ -8,6 +8,7 @@
 //! deadline logic.
 
 mod driver;
+pub mod tracking;
 
 pub use crate::trace::Trace;
 
@@ -15,6 +16,7 @@ use crate::assemble::{self, AssembleError, Driver, Parts};
 use crate::config::{Config, ConfigError, limits};
 use crate::control::{LoopStats, TripCause};
 use crate::trace::RowSink;
+pub use tracking::{DwellEnd, TrackingReport};
 
 /// How to run a simulation beyond what the config says.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -40,6 +42,8 @@ pub struct SimReport {
     pub max_disturbance: f64,
     /// Failed solves (no plan published for those intervals).
     pub optimizer_failures: u64,
+    /// The regulated point's error at the end of each dwell, from the rows.
+    pub tracking: TrackingReport,
 }
 
 impl SimReport {
@@ -92,6 +96,7 @@ impl Driver for Simulation<'_> {
             stats: run.stats,
             max_disturbance: run.max_disturbance,
             optimizer_failures: run.optimizer_failures,
+            tracking: run.tracking,
         }
     }
 }

@@ -224,6 +224,12 @@ fn a_state_out_of_control_stops_the_daemon_with_an_error_and_a_summary() {
     assert!(started.elapsed().as_secs_f64() < 3.0, "stopped at once");
     let s = final_summary(&stderr);
     assert_eq!(s["last_trip_cause"], "state_out_of_envelope", "{s}");
+    let verdict = s["verdict"].as_str().unwrap();
+    assert!(
+        verdict.starts_with("failed: fatal trip state_out_of_envelope"),
+        "{s}"
+    );
+    assert_eq!(s["message"], verdict, "the log line starts with the verdict");
     assert_eq!(s["non_finite_inputs"], 0, "{s}");
     assert!(s["cost"].as_f64().unwrap().is_finite(), "{s}");
     let last = stderr.lines().last().unwrap();

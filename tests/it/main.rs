@@ -24,6 +24,7 @@ mod readme;
 mod reload;
 mod safety;
 mod service;
+mod verdict;
 
 #[global_allocator]
 static ALLOCATOR: alloc_counter::Counting = alloc_counter::Counting;
