@@ -16,9 +16,14 @@
 //!     of the ticks: each holds the input one more tick than designed;
 //!   - stale samples above [`MAX_STALE_FRACTION`] (1 %) of the ticks: the
 //!     fast loop regulated on states older than a tick;
-//!   - the largest wake-up latency above half a tick
-//!     ([`MAX_LATENCY_TICKS`]): the input was written late by a sizeable
-//!     part of its period, which the virtual-time design does not model;
+//!   - the wake-up latency's 99th percentile above half a tick
+//!     ([`MAX_LATENCY_TICKS`]): one input in a hundred written late by a
+//!     sizeable part of its period, which the virtual-time design does not
+//!     model. The largest latency is not judged: a kernel without
+//!     PREEMPT_RT has outliers of milliseconds (an hour's soak on a 2-core
+//!     VM: 41 ms at a 1 ms tick) that would mark every long run degraded
+//!     without telling anything; a late wake-up that costs a period is
+//!     counted by `missed_periods`, judged above;
 //!   - any safety trip that recovered (a stale-sample or non-finite-input
 //!     trip): the plant spent time in the safe state;
 //!   - any unconverged plan adopted: the fast loop followed a plan short of
@@ -35,7 +40,7 @@ pub const MAX_MISS_FRACTION: f64 = 0.01;
 pub const MAX_SKIP_FRACTION: f64 = 0.01;
 /// Stale samples tolerated, as a fraction of the ticks run.
 pub const MAX_STALE_FRACTION: f64 = 0.01;
-/// The largest wake-up latency tolerated, in ticks.
+/// The 99th percentile of the wake-up latency tolerated, in ticks.
 pub const MAX_LATENCY_TICKS: f64 = 0.5;
 
 /// How a run went, with the reasons when it did not go well.
@@ -111,10 +116,10 @@ fn degradations(s: &Summary) -> Vec<String> {
         ));
     }
     let latency_limit = MAX_LATENCY_TICKS * s.tick_period_us;
-    if s.tick_period_us > 0.0 && s.loop_latency_max_us > latency_limit {
+    if s.tick_period_us > 0.0 && s.loop_latency_p99_us > latency_limit {
         why.push(format!(
-            "loop latency max {:.0} us > half a tick ({latency_limit:.0} us)",
-            s.loop_latency_max_us
+            "loop latency p99 {:.0} us > half a tick ({latency_limit:.0} us)",
+            s.loop_latency_p99_us
         ));
     }
     let fatal = s.last_trip.is_some_and(|c| c.is_fatal());
@@ -161,7 +166,8 @@ mod tests {
             cycles: 10_000,
             intervals_due: 20,
             tick_period_us: 1000.0,
-            loop_latency_max_us: 80.0,
+            loop_latency_p99_us: 80.0,
+            loop_latency_max_us: 40_000.0,
             ..Summary::default()
         }
     }
@@ -200,18 +206,19 @@ mod tests {
 
     #[test]
     fn skipped_periods_above_one_percent_degrade() {
+        // 1 % of the 10,000 ticks run plus the ones skipped.
         let s = Summary {
-            missed_periods: 101,
+            missed_periods: 103,
             ..clean()
         };
         assert_eq!(
             verdict(&Summary {
-                missed_periods: 100,
+                missed_periods: 101,
                 ..s
             }),
             Verdict::Healthy
         );
-        degraded_by(s, "missed periods 101/10101");
+        degraded_by(s, "missed periods 103/10103");
     }
 
     #[test]
@@ -233,15 +240,16 @@ mod tests {
     }
 
     #[test]
-    fn latency_above_half_a_tick_degrades() {
+    fn latency_p99_above_half_a_tick_degrades() {
+        // The largest latency (40 ms here) is not judged, the 99th percentile is.
         let s = Summary {
-            loop_latency_max_us: 500.0,
+            loop_latency_p99_us: 500.0,
             ..clean()
         };
         assert_eq!(verdict(&s), Verdict::Healthy);
         degraded_by(
             Summary {
-                loop_latency_max_us: 501.0,
+                loop_latency_p99_us: 501.0,
                 ..s
             },
             "half a tick (500 us)",

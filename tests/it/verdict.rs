@@ -122,8 +122,8 @@ fn a_short_clean_run_is_healthy() {
     // A 5 ms tick, so that half a tick leaves room for a shared machine's
     // wake-up latency.
     let cfg = paper_edited("tick = 0.001 ", "tick = 0.005 ");
-    let s = run_daemon(&cfg, 2.0);
-    assert!(s.cycles > 300, "{s:?}");
+    let s = run_daemon(&cfg, 4.0);
+    assert!(s.cycles > 600, "{s:?}");
     assert_eq!(s.tick_period_us, 5000.0);
     assert_eq!(s.verdict(), Verdict::Healthy, "{s:?}");
     assert!(s.status_line().starts_with("healthy cycles="), "{}", s.status_line());
