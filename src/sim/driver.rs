@@ -1,8 +1,8 @@
 //! The virtual-time loop: plant, fast loop and planner on a tick counter.
 
+use super::tracking::{Tracking, TrackingReport};
 use crate::assemble::Parts;
 use crate::control::{FastLoop, LoopStats, Plan};
-use super::tracking::{Tracking, TrackingReport};
 use crate::trace::{RowSink, column_names};
 use nalgebra::SVector;
 use std::collections::VecDeque;

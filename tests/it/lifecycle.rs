@@ -229,7 +229,10 @@ fn a_state_out_of_control_stops_the_daemon_with_an_error_and_a_summary() {
         verdict.starts_with("failed: fatal trip state_out_of_envelope"),
         "{s}"
     );
-    assert_eq!(s["message"], verdict, "the log line starts with the verdict");
+    assert_eq!(
+        s["message"], verdict,
+        "the log line starts with the verdict"
+    );
     assert_eq!(s["non_finite_inputs"], 0, "{s}");
     assert!(s["cost"].as_f64().unwrap().is_finite(), "{s}");
     let last = stderr.lines().last().unwrap();

@@ -74,7 +74,11 @@ fn simulate_prints_the_final_error_the_csv_gives() {
         .find(|l| l.starts_with("set point (0, 0): final error "))
         .unwrap_or_else(|| panic!("{stdout}"));
     let printed = number_after(line, "final error ");
-    assert!((printed - ends[0].2).abs() < 1e-6, "{printed} vs {:?}", ends[0]);
+    assert!(
+        (printed - ends[0].2).abs() < 1e-6,
+        "{printed} vs {:?}",
+        ends[0]
+    );
     assert!(line.ends_with(" m"), "{line}");
 }
 
@@ -98,7 +102,10 @@ fn simulate_prints_the_error_at_the_end_of_each_dwell() {
         let key = if line.contains("final error ") {
             "final error "
         } else {
-            assert!((number_after(line, "until t = ") - t).abs() < 1e-3, "{line}");
+            assert!(
+                (number_after(line, "until t = ") - t).abs() < 1e-3,
+                "{line}"
+            );
             "error "
         };
         let e = number_after(line, key);
@@ -126,7 +133,11 @@ fn a_short_clean_run_is_healthy() {
     assert!(s.cycles > 600, "{s:?}");
     assert_eq!(s.tick_period_us, 5000.0);
     assert_eq!(s.verdict(), Verdict::Healthy, "{s:?}");
-    assert!(s.status_line().starts_with("healthy cycles="), "{}", s.status_line());
+    assert!(
+        s.status_line().starts_with("healthy cycles="),
+        "{}",
+        s.status_line()
+    );
 }
 
 #[test]
@@ -137,7 +148,10 @@ fn a_solver_slower_than_h_degrades_the_run() {
     assert!(s.deadline_misses >= 2, "{s:?}");
     match s.verdict() {
         Verdict::Degraded(why) => {
-            assert!(why.iter().any(|w| w.starts_with("deadline misses")), "{why:?}")
+            assert!(
+                why.iter().any(|w| w.starts_with("deadline misses")),
+                "{why:?}"
+            )
         }
         v => panic!("{v} for {s:?}"),
     }
@@ -159,7 +173,9 @@ fn ctl_commands_are_logged_and_stats_carries_the_set_point_in_force() {
     let r = c.send(r#"{"cmd":"setpoint","point":[20000,0]}"#);
     assert_eq!(r["ok"], false, "{r}");
     // Followed from a boundary at most two intervals on.
-    std::thread::sleep(std::time::Duration::from_secs_f64(2.0 * H + 5.0 * STATS_LAG));
+    std::thread::sleep(std::time::Duration::from_secs_f64(
+        2.0 * H + 5.0 * STATS_LAG,
+    ));
     let stats = c.send(r#"{"cmd":"stats"}"#);
     assert_eq!(stats["stats"]["r_x"], 1.0, "{stats}");
     assert_eq!(stats["stats"]["r_y"], -1.0, "{stats}");
@@ -213,5 +229,8 @@ fn readme_documents_every_summary_field_and_no_other() {
         .filter(|f| !serialized.contains(f))
         .collect();
     assert!(missing.is_empty(), "not in README's table: {missing:?}");
-    assert!(extra.is_empty(), "in README's table, not a field: {extra:?}");
+    assert!(
+        extra.is_empty(),
+        "in README's table, not a field: {extra:?}"
+    );
 }
