@@ -56,6 +56,41 @@ pub struct Controls {
     running: Mutex<Running>,
     stop: Arc<AtomicBool>,
     log_filter: Option<LogFilter>,
+    log_budget: Mutex<LogBudget>,
+}
+
+/// Command lines logged per second at most: a client sending commands at
+/// full speed would otherwise flood the lossy log and push out the
+/// summaries; the next line logged counts the ones left out (`suppressed`).
+const LOG_PER_SECOND: u32 = 20;
+
+/// The command lines left to log this second, and those left out.
+#[derive(Default)]
+struct LogBudget {
+    second: Option<std::time::Instant>,
+    logged: u32,
+    suppressed: u64,
+}
+
+impl LogBudget {
+    /// Some(lines left out before this one) when this one may be logged.
+    fn take(&mut self) -> Option<u64> {
+        let now = std::time::Instant::now();
+        if self
+            .second
+            .is_none_or(|s| now.duration_since(s) >= Duration::from_secs(1))
+        {
+            self.second = Some(now);
+            self.logged = 0;
+        }
+        if self.logged < LOG_PER_SECOND {
+            self.logged += 1;
+            Some(std::mem::take(&mut self.suppressed))
+        } else {
+            self.suppressed += 1;
+            None
+        }
+    }
 }
 
 impl Controls {
@@ -87,6 +122,7 @@ impl Controls {
             }),
             stop,
             log_filter,
+            log_budget: Mutex::default(),
         };
         let inlets = Inlets {
             optimizer: optimizer_rx,
@@ -116,13 +152,16 @@ impl Controls {
     /// its own outcome, as for SIGHUP).
     pub fn handle(&self, cmd: &Command) -> Reply {
         let reply = self.carry_out(cmd);
-        if !matches!(cmd, Command::Stats | Command::Reload) {
+        if !matches!(cmd, Command::Stats | Command::Reload)
+            && let Some(suppressed) = self.log_budget.lock().take()
+        {
             let what = describe(cmd);
             match &reply.error {
-                None => tracing::info!(command = what.as_str(), "ctl {what}: accepted"),
+                None => tracing::info!(command = what.as_str(), suppressed, "ctl {what}: accepted"),
                 Some(e) => tracing::warn!(
                     command = what.as_str(),
                     reason = e.as_str(),
+                    suppressed,
                     "ctl {what}: refused: {e}"
                 ),
             }
