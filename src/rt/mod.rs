@@ -28,6 +28,7 @@ mod plant_thread;
 mod reporter;
 mod source;
 mod stats;
+mod summary_log;
 mod supervisor;
 mod threads;
 mod timing;
@@ -35,7 +36,8 @@ pub mod verdict;
 
 pub use controls::LogFilter;
 pub use error::RtError;
-pub use stats::{Durations, Stats, Summary};
+pub use stats::{Durations, Summary};
+pub use summary_log::Stats;
 pub use verdict::Verdict;
 
 use crate::assemble::{self, Driver, Parts};

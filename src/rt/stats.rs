@@ -1,6 +1,5 @@
 //! The daemon's statistics: fixed-bound histograms and the summary a user reads.
 
-use super::verdict::{Verdict, verdict};
 use crate::control::TripCause;
 use hdrhistogram::Histogram;
 
@@ -163,108 +162,7 @@ pub struct Summary {
     pub record_errors: u64,
 }
 
-/// What `ctl stats` answers: the verdict, then the summary's fields.
-#[derive(serde::Serialize)]
-pub struct Stats<'a> {
-    /// The [`verdict`](super::verdict) on the summary, as logged.
-    pub verdict: String,
-    /// The summary's fields, at the top level.
-    #[serde(flatten)]
-    pub summary: &'a Summary,
-}
-
-impl<'a> Stats<'a> {
-    /// The verdict on `summary`, with it.
-    pub fn of(summary: &'a Summary) -> Self {
-        Self {
-            verdict: summary.verdict().to_string(),
-            summary,
-        }
-    }
-}
-
 /// A trip cause by its logged name (`none` for none).
 fn trip_name<S: serde::Serializer>(cause: &Option<TripCause>, s: S) -> Result<S::Ok, S::Error> {
     s.serialize_str(cause.map_or("none", TripCause::name))
-}
-
-impl Summary {
-    /// The verdict on this summary (see [`super::verdict`]).
-    pub fn verdict(&self) -> Verdict {
-        verdict(self)
-    }
-
-    /// The verdict and the key counters on one line, for systemd's `STATUS=`.
-    pub fn status_line(&self) -> String {
-        format!(
-            "{} cycles={} deadline_misses={}/{} safety_trips={} last_trip_cause={} link_losses={} loop_latency_p99_us={:.1} rss_kib={}",
-            self.verdict(),
-            self.cycles,
-            self.deadline_misses,
-            self.intervals_due,
-            self.safety_trips,
-            self.last_trip.map_or("none", TripCause::name),
-            self.link_losses,
-            self.loop_latency_p99_us,
-            self.rss_kib
-        )
-    }
-
-    /// Emits the summary as one `tracing` event (target `rhcd::summary`):
-    /// its message is the verdict, so that a log line starts with it; its
-    /// first field is `verdict` too, for JSON logs; then the fields by group.
-    pub fn emit(&self, kind: &'static str) {
-        let verdict = self.verdict().to_string();
-        tracing::info!(
-            target: "rhcd::summary",
-            verdict = verdict.as_str(),
-            kind,
-            elapsed_s = self.elapsed_s,
-            cycles = self.cycles,
-            t_s = self.t_s,
-            tick_period_us = self.tick_period_us,
-            deadline_misses = self.deadline_misses,
-            intervals_due = self.intervals_due,
-            max_consecutive_misses = self.max_consecutive_misses,
-            late_adoptions = self.late_adoptions,
-            fallbacks = self.fallbacks,
-            missed_periods = self.missed_periods,
-            stale_samples = self.stale_samples,
-            loop_latency_p50_us = self.loop_latency_p50_us,
-            loop_latency_p99_us = self.loop_latency_p99_us,
-            loop_latency_p999_us = self.loop_latency_p999_us,
-            loop_latency_max_us = self.loop_latency_max_us,
-            loop_exec_p99_us = self.loop_exec_p99_us,
-            loop_exec_max_us = self.loop_exec_max_us,
-            solver_failures = self.solver_failures,
-            solve_time_p50_us = self.solve_time_p50_us,
-            solve_time_p99_us = self.solve_time_p99_us,
-            solve_time_max_us = self.solve_time_max_us,
-            plan_age_p50_us = self.plan_age_p50_us,
-            plan_age_max_us = self.plan_age_max_us,
-            pred_error_max = self.pred_error_max,
-            unconverged_plans = self.unconverged_plans,
-            max_kkt_residual = self.max_kkt_residual,
-            r_x = self.r_x,
-            r_y = self.r_y,
-            cost = self.cost,
-            b_h_squared = self.b_h_squared,
-            max_stage_cost = self.max_stage_cost,
-            non_finite_inputs = self.non_finite_inputs,
-            safety_trips = self.safety_trips,
-            last_trip_cause = self.last_trip.map_or("none", TripCause::name),
-            safe_ticks = self.safe_ticks,
-            link_losses = self.link_losses,
-            rejected_datagrams = self.rejected_datagrams,
-            out_of_order = self.out_of_order,
-            link_send_errors = self.link_send_errors,
-            link_rtt_p50_us = self.link_rtt_p50_us,
-            link_rtt_p99_us = self.link_rtt_p99_us,
-            rss_kib = self.rss_kib,
-            rss_peak_kib = self.rss_peak_kib,
-            dropped_reports = self.dropped_reports,
-            record_errors = self.record_errors,
-            "{verdict}"
-        );
-    }
 }
