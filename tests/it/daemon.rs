@@ -280,8 +280,13 @@ fn constrained_unicycle_daemon_keeps_inputs_in_u_and_reports_b_h_squared() {
     );
 }
 
+/// Ticks the fast loop ran in the dying run (its hook runs once a tick,
+/// after the tick's record is handed to the reporter).
+static TICKS_BEFORE_DEATH: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
 /// Panics on the fast thread at tick 1000 (a thread that dies).
 fn die_at_tick_1000(tick: u64) {
+    TICKS_BEFORE_DEATH.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     if tick == 1_000 {
         panic!("injected: the fast thread dies");
     }
@@ -310,9 +315,12 @@ fn a_dead_thread_stops_the_daemon_at_once_with_its_record_flushed() {
         matches!(result, Err(rt::RtError::Panicked("fast loop"))),
         "{result:?}"
     );
-    // Every tick the fast loop ran is in the flushed record.
+    // Every tick the fast loop ran is in the flushed record: as many rows
+    // as ticks, whatever periods a loaded machine made it skip (up to 1001).
     let rows = std::fs::read_to_string(&record).unwrap().lines().count() - 1;
-    assert!((990..=1_001).contains(&rows), "{rows} rows");
+    let ran = TICKS_BEFORE_DEATH.load(std::sync::atomic::Ordering::Relaxed) as usize;
+    assert_eq!(rows, ran, "{rows} rows for {ran} ticks");
+    assert!((900..=1_001).contains(&ran), "{ran} ticks");
     let _ = std::fs::remove_file(record);
 }
 
