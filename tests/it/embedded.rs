@@ -41,6 +41,8 @@ fn config_stems() -> Vec<String> {
 
 #[test]
 fn figures_without_a_config_runs_the_paper_from_any_directory() {
+    // Whole simulations in a child process: not beside a timed daemon test.
+    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
     let dir = elsewhere("figures");
     let out = rhcd_in(&dir, &["figures", "--out-dir", "fig"]);
     let stdout = text(&out.stdout);

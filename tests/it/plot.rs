@@ -3,6 +3,7 @@
 //! with the panels' text; a bad extension or record is one error line.
 
 use crate::common::{repo_file, rhcd};
+use crate::daemon::RT_LOCK;
 use std::path::Path;
 
 /// Pixels of exactly this colour.
@@ -32,6 +33,8 @@ fn simulate_into(dir: &Path) -> std::path::PathBuf {
 
 #[test]
 fn plot_draws_a_record_as_png_and_svg() {
+    // Whole simulations in a child process: not beside a timed daemon test.
+    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
     let dir = std::env::temp_dir().join(format!("rhcd-plot-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let csv = simulate_into(&dir);

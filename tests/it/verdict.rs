@@ -61,6 +61,8 @@ fn number_after(line: &str, key: &str) -> f64 {
 
 #[test]
 fn simulate_prints_the_final_error_the_csv_gives() {
+    // Whole simulations in a child process: not beside a timed daemon test.
+    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
     let (stdout, header, rows) = simulate_with_csv("config/paper.toml");
     assert!(
         stdout.contains("regulated point: CSV columns x1, x3 (set point: r_x, r_y)"),
@@ -84,6 +86,8 @@ fn simulate_prints_the_final_error_the_csv_gives() {
 
 #[test]
 fn simulate_prints_the_error_at_the_end_of_each_dwell() {
+    // Whole simulations in a child process: not beside a timed daemon test.
+    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
     // The unicycle's record: its controller state is the output point, and
     // the plant's own columns follow; four waypoints, 4 s each, over 20 s.
     let (stdout, header, rows) = simulate_with_csv("config/soak.toml");

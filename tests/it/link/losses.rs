@@ -39,14 +39,23 @@ fn a_killed_robot_trips_the_safe_state_and_a_new_one_is_adopted() {
         })
         .expect("the state froze");
     let last_new = rows[frozen_from - 1][0];
-    let trip = rows[frozen_from..]
-        .iter()
-        .find(|r| r[6] == 0.0 && r[7] == 0.0)
-        .expect("zero input after the loss")[0];
-    // max_sample_age = 0.01 s: the trip comes on the 11th tick without a state.
+    let trip_row = frozen_from
+        + rows[frozen_from..]
+            .iter()
+            .position(|r| r[6] == 0.0 && r[7] == 0.0)
+            .expect("zero input after the loss");
+    let trip = rows[trip_row][0];
+    // max_sample_age = 0.01 s: the trip comes on the 11th tick without a
+    // state. Ticks the fast loop ran, one row each: a loaded machine may
+    // skip periods in between, which stretch the wall time, not the count.
+    let ticks_without = trip_row - (frozen_from - 1);
     assert!(
-        trip - last_new <= 0.011 + 1e-9 + dt,
-        "last state at {last_new}, trip at {trip}"
+        ticks_without <= 12,
+        "last state at {last_new}, trip at {trip}: {ticks_without} ticks"
+    );
+    assert!(
+        trip - last_new >= 0.010 - 1e-9 - dt,
+        "tripped before the sample age: last state at {last_new}, trip at {trip}"
     );
     assert!(rows.iter().all(|r| r[6].is_finite() && r[7].is_finite()));
 
