@@ -247,7 +247,7 @@ fn nmpc_cases(c: &mut Criterion) {
 fn theta0(cfg: &Config) -> f64 {
     match cfg.plant.kind {
         rhcd::config::PlantKind::Unicycle { theta0, .. } => theta0,
-        rhcd::config::PlantKind::DoubleIntegrator => unreachable!("a unicycle case"),
+        _ => unreachable!("a unicycle case"),
     }
 }
 

@@ -85,6 +85,7 @@ pub fn with_parts<D: Driver>(cfg: &Config, driver: D) -> Result<D::Output, Assem
     Ok(match cfg.model {
         ModelKind::DoubleIntegrator => driver.drive(cfg, paper::parts(cfg)?),
         ModelKind::Unicycle => driver.drive(cfg, unicycle::parts(cfg)?),
+        ModelKind::Named(_) => todo!("named models"),
     })
 }
 
@@ -107,6 +108,7 @@ pub fn with_plant<D: PlantDriver>(cfg: &Config, driver: D) -> D::Output {
     match cfg.model {
         ModelKind::DoubleIntegrator => driver.drive(cfg, paper::plant_parts(cfg)),
         ModelKind::Unicycle => driver.drive(cfg, unicycle::plant_parts(cfg)),
+        ModelKind::Named(_) => todo!("named models"),
     }
 }
 

@@ -109,6 +109,7 @@ pub fn plant(cfg: &Config) -> Box<dyn Plant<4, 2> + Send> {
             cfg.disturbance,
             p.substeps,
         )),
+        PlantKind::Named => unreachable!("validated: a named plant goes with its named model"),
     }
 }
 

@@ -24,7 +24,7 @@ pub type UnicycleOptimizer = Optimizer<Unicycle, Rk4<Unicycle>, OutputCost, Unic
 fn robot(cfg: &Config) -> (Unicycle, f64) {
     match cfg.plant.kind {
         PlantKind::Unicycle { params, theta0 } => (Unicycle { params }, theta0),
-        PlantKind::DoubleIntegrator => {
+        PlantKind::DoubleIntegrator | PlantKind::Named => {
             unreachable!("validated: model unicycle needs plant unicycle")
         }
     }

@@ -60,7 +60,7 @@ pub enum ConfigError {
 }
 
 /// What the controller plans on.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum ModelKind {
     /// The output point as a double integrator (eq. 20), through the plant's
     /// feedback linearization: the paper's controller, solved exactly.
@@ -68,6 +68,52 @@ pub enum ModelKind {
     /// The unicycle itself (x, y, θ, v, ω; inputs F, τ), solved by DDP: no
     /// feedback linearization, and input bounds apply to F and τ.
     Unicycle,
+    /// A model known by name ([`crate::model::registry`]: the cart-pole, the
+    /// kinematic unicycle, or one a user's program registered), planned on
+    /// directly with automatic derivatives. Its plant is the same model.
+    Named(Box<NamedSpec>),
+}
+
+/// Everything the config says about a named model, validated against its
+/// description: the sizes are the model's (NX states, NU inputs, NY
+/// outputs). The paper-model fields of [`Config`] (`ocp`, `bounds`,
+/// `plant.initial_state`) are not used for it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NamedSpec {
+    /// The model's description.
+    pub info: &'static dyn crate::model::ModelInfo,
+    /// `[model]`'s parameter values, in the description's order.
+    pub model: Vec<f64>,
+    /// The plant's (`[plant]`, or `[plant.robot]` for an external one),
+    /// each defaulting to the model's.
+    pub plant: Vec<f64>,
+    /// `plant.initial_state`: NX numbers, in the model's state.
+    pub initial_state: Vec<f64>,
+    /// `ocp.q`: NY × NY, on the output.
+    pub q: nalgebra::DMatrix<f64>,
+    /// `ocp.r`: NU × NU.
+    pub r: nalgebra::DMatrix<f64>,
+    /// `[ocp.terminal]`.
+    pub terminal: NamedTerminal,
+    /// `control.input_min` and `control.input_max`: NU numbers each.
+    pub bounds: Option<(Vec<f64>, Vec<f64>)>,
+}
+
+/// The terminal cost of a named model.
+#[derive(Clone, Debug, PartialEq)]
+pub enum NamedTerminal {
+    /// Chen and Allgöwer's P (the paper's reference [3]) from the
+    /// linearization at the set point's equilibrium, with state weight
+    /// CᵀQC (C = ∂y/∂x there): `kind = "chen_allgower"`.
+    ChenAllgower {
+        /// κ ≥ 0.
+        kappa: f64,
+    },
+    /// The CARE solution of that linearization: `kind = "lqr"` (or `"care"`).
+    Lqr,
+    /// φ = (y − y_ref)ᵀ P (y − y_ref): `kind = "matrix"`, P (NY × NY,
+    /// symmetric positive semi-definite) given as `p`.
+    Matrix(nalgebra::DMatrix<f64>),
 }
 
 /// Which plant is simulated.
@@ -82,6 +128,9 @@ pub enum PlantKind {
         /// The initial heading θ(0) in radians.
         theta0: f64,
     },
+    /// The named model of [`ModelKind::Named`], with the plant's parameters
+    /// and initial state given there.
+    Named,
 }
 
 /// The simulated plant.

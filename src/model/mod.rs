@@ -5,12 +5,23 @@
 //! differences enter the solver. Dimensions are const generics, so every
 //! vector and matrix on the hot path is stack-allocated.
 
+pub mod auto;
+mod cartpole;
 mod double_integrator;
+mod kinematic_unicycle;
+mod paper_specs;
+pub mod registry;
+pub mod spec;
 #[cfg(test)]
 pub(crate) mod test_support;
 mod unicycle;
 
 pub use double_integrator::DoubleIntegrator;
+pub use auto::Auto;
+pub use cartpole::CartPole;
+pub use kinematic_unicycle::KinematicUnicycle;
+pub use registry::ModelInfo;
+pub use spec::{ModelSpec, Parameter, Scalar, Var};
 pub use unicycle::{Unicycle, UnicycleParams};
 
 use nalgebra::{SMatrix, SVector};
@@ -67,6 +78,11 @@ pub trait Model<const NX: usize, const NU: usize> {
         u: &SVector<f64, NU>,
         lambda: &SVector<f64, NX>,
     ) -> SecondOrder<NX, NU>;
+    /// Moves the coordinates' origin to `origin` (f is then evaluated at
+    /// x + origin), for models planned on relative to a set point that is
+    /// not a translation of the origin; the built-in paper models are
+    /// translation invariant and ignore it.
+    fn set_origin(&mut self, _origin: &SVector<f64, NX>) {}
 }
 
 /// A model that is linear, ẋ = A x + B u; its discretization is exact.
