@@ -10,7 +10,7 @@
 //! arrival. Like a real robot it keeps its own watchdog: with no input for
 //! the timeout the last input carried, or on a STOP, its actuators are zero.
 
-use crate::assemble::{self, PlantDriver, PlantParts};
+use crate::assemble::{self, Models, PlantDriver, PlantParts};
 use crate::config::{Config, Role};
 use crate::csv::{CsvFile, Open};
 use crate::link::Sequencer;
@@ -86,6 +86,9 @@ pub enum RobotError {
         /// What the OS said.
         source: std::io::Error,
     },
+    /// The config's model cannot be built.
+    #[error(transparent)]
+    Assemble(#[from] crate::assemble::AssembleError),
     /// The record could not be written.
     #[error("cannot write the record {path}: {source}")]
     Record {
@@ -103,7 +106,17 @@ pub fn run(
     opts: &RobotOptions,
     stop: &AtomicBool,
 ) -> Result<RobotSummary, RobotError> {
-    assemble::with_plant(cfg, Robot { opts, stop })
+    run_with(&assemble::Builtin, cfg, opts, stop)
+}
+
+/// [`run`] for a model of `models`.
+pub fn run_with(
+    models: &impl Models,
+    cfg: &Config,
+    opts: &RobotOptions,
+    stop: &AtomicBool,
+) -> Result<RobotSummary, RobotError> {
+    models.with_plant(cfg, Robot { opts, stop })?
 }
 
 struct Robot<'a> {

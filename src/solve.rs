@@ -57,7 +57,12 @@ pub enum SolveFailed {
 /// Solves `cfg`'s OCP once, cold, from its initial state (`ideal`: no
 /// prediction).
 pub fn run(cfg: &Config) -> Result<ColdSolve, SolveFailed> {
-    assemble::with_parts(&cfg.with_strategy(Strategy::Ideal), Once)?
+    run_with(&assemble::Builtin, cfg)
+}
+
+/// [`run`] for a model of `models`.
+pub fn run_with(models: &impl assemble::Models, cfg: &Config) -> Result<ColdSolve, SolveFailed> {
+    models.with_parts(&cfg.with_strategy(Strategy::Ideal), Once)?
 }
 
 struct Once;

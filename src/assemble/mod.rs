@@ -11,12 +11,15 @@
 //! [`with_plant`] is its counterpart for a driver that needs the plant alone.
 
 mod design;
+mod models;
+pub mod named;
 pub mod paper;
 pub mod unicycle;
 
 pub use design::{Design, design};
+pub use models::{Builtin, Models, With};
 
-use crate::config::{Config, ConfigError, ModelKind};
+use crate::config::{Config, ConfigError};
 use crate::control::{FallbackLaw, Lift, LoopConfig, Planner, Strategy};
 use crate::ocp::{DdpSettings, InputBounds, SolveError};
 use crate::plant::Plant;
@@ -56,6 +59,9 @@ pub enum AssembleError {
     /// The OCP has no solution the solver can compute.
     #[error(transparent)]
     Solve(#[from] SolveError),
+    /// A named model the config knows but this program was not built with.
+    #[error("model.kind = {0:?} is registered, but this program does not run it (it must be in the models handed to rhcd::cli::main_with)")]
+    UnknownModel(String),
 }
 
 impl AssembleError {
@@ -63,7 +69,7 @@ impl AssembleError {
     pub fn config(&self) -> Option<&ConfigError> {
         match self {
             AssembleError::Config(c) => Some(c),
-            AssembleError::Solve(_) => None,
+            AssembleError::Solve(_) | AssembleError::UnknownModel(_) => None,
         }
     }
 }
@@ -80,13 +86,19 @@ pub trait Driver {
     ) -> Self::Output;
 }
 
-/// Builds the parts `cfg` asks for and hands them to `driver`.
+/// Refuses a config whose paper design is impossible (a κ out of range)
+/// before any output exists; a named model's design is checked as its
+/// parts are built.
+pub fn check(cfg: &Config) -> Result<(), ConfigError> {
+    match cfg.model {
+        crate::config::ModelKind::Named(_) => Ok(()),
+        _ => design(cfg).map(|_| ()),
+    }
+}
+
+/// Builds the parts `cfg` asks for, of a built-in model, and hands them to `driver`.
 pub fn with_parts<D: Driver>(cfg: &Config, driver: D) -> Result<D::Output, AssembleError> {
-    Ok(match cfg.model {
-        ModelKind::DoubleIntegrator => driver.drive(cfg, paper::parts(cfg)?),
-        ModelKind::Unicycle => driver.drive(cfg, unicycle::parts(cfg)?),
-        ModelKind::Named(_) => todo!("named models"),
-    })
+    Builtin.with_parts(cfg, driver)
 }
 
 /// A driver of a plant alone, generic over the controller's dimensions.
@@ -101,15 +113,10 @@ pub trait PlantDriver {
     ) -> Self::Output;
 }
 
-/// Builds the plant `cfg` asks for, in the coordinates of its controller,
-/// and hands it to `driver`. Building a plant cannot fail: the config was
-/// validated, and no design is needed.
-pub fn with_plant<D: PlantDriver>(cfg: &Config, driver: D) -> D::Output {
-    match cfg.model {
-        ModelKind::DoubleIntegrator => driver.drive(cfg, paper::plant_parts(cfg)),
-        ModelKind::Unicycle => driver.drive(cfg, unicycle::plant_parts(cfg)),
-        ModelKind::Named(_) => todo!("named models"),
-    }
+/// Builds the plant `cfg` asks for, of a built-in model, in the
+/// coordinates of its controller, and hands it to `driver`.
+pub fn with_plant<D: PlantDriver>(cfg: &Config, driver: D) -> Result<D::Output, AssembleError> {
+    Builtin.with_plant(cfg, driver)
 }
 
 /// The fast loop's parameters for `cfg`'s strategy: a predicting strategy

@@ -65,7 +65,7 @@ fn lift(p: &Vector4<f64>) -> SVector<f64, 4> {
 pub fn paper_loop_config(cfg: &Config, design: &Design) -> LoopConfig<4, 2> {
     let k = design.lqr_gain;
     let fallback: FallbackLaw<4, 2> = Arc::new(move |x, r| -(k * (x - r)));
-    loop_config(cfg, fallback, lift, cfg.bounds)
+    loop_config(cfg, fallback, Arc::new(lift), cfg.bounds)
 }
 
 /// The paper's optimizer, replaying `loop_config` in its prediction.

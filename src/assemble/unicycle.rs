@@ -136,7 +136,7 @@ pub fn plant_parts(cfg: &Config) -> PlantParts<5, 2> {
 pub fn parts(cfg: &Config) -> Result<Parts<5, 2>, AssembleError> {
     let (m, _) = robot(cfg);
     let design = design(cfg)?;
-    let loop_config = loop_config(cfg, terminal_law(m, &design), lift, cfg.bounds);
+    let loop_config = loop_config(cfg, terminal_law(m, &design), Arc::new(lift), cfg.bounds);
     let problem = problem(cfg, &design);
     let solver = solver(cfg, &design);
     let planner: UnicycleOptimizer = Optimizer::new(

@@ -19,7 +19,7 @@ mod offline;
 mod realtime;
 mod source;
 
-use crate::assemble::AssembleError;
+use crate::assemble::{AssembleError, Builtin, Models};
 use crate::config::{ConfigError, raw::Overrides, shipped::UnknownName};
 use crate::control::Strategy;
 use crate::rt::{self, LogFilter, RtError};
@@ -185,13 +185,21 @@ struct ReaderGone;
 /// message on bad ones), runs the command, prints its error if any and
 /// returns the exit code.
 pub fn main() -> ExitCode {
+    main_with(Builtin)
+}
+
+/// [`main`] for a program that brings models of its own: `models` is
+/// `Builtin.with::<MyModel, NX, NU, NY>()` (more `.with` for more), and
+/// every command runs `model.kind = "<its kind>"`.
+pub fn main_with(models: impl Models) -> ExitCode {
+    models.register();
     let cli = Cli::parse();
     let format = match &cli.command {
         Command::Run { common } | Command::Plant { common, .. } => common.log_format,
         _ => LogFormat::Pretty,
     };
     let (guard, log_filter) = logging::init(format);
-    let result = run(cli, log_filter);
+    let result = run(cli, log_filter, &models);
     // The queued log lines (the final summary) go out before the error line.
     drop(guard);
     exit(result)
@@ -233,7 +241,7 @@ fn config_error(e: &anyhow::Error) -> Option<&ConfigError> {
 
 /// Loads the config (the file `--config` names, or the command's shipped
 /// default) and hands it to the command.
-fn run(cli: Cli, log_filter: LogFilter) -> anyhow::Result<()> {
+fn run(cli: Cli, log_filter: LogFilter, models: &impl Models) -> anyhow::Result<()> {
     let plain = Overrides::default();
     match cli.command {
         Command::Simulate {
@@ -244,7 +252,7 @@ fn run(cli: Cli, log_filter: LogFilter) -> anyhow::Result<()> {
         } => {
             let cfg =
                 Source::new(config, default::SIMULATE).load(&Overrides { strategy, duration })?;
-            offline::simulate(&cfg, out.as_deref())
+            offline::simulate(models, &cfg, out.as_deref())
         }
         Command::Run { common } => {
             let source = Source::new(common.config, default::RUN);
@@ -260,7 +268,7 @@ fn run(cli: Cli, log_filter: LogFilter) -> anyhow::Result<()> {
                 log_filter: Some(log_filter),
                 ..Default::default()
             };
-            realtime::daemon(&cfg, opts, &source)
+            realtime::daemon(models, &cfg, opts, &source)
         }
         Command::Ctl { socket, command } => ctl::ctl(&socket, &command),
         Command::Solve {
@@ -269,12 +277,12 @@ fn run(cli: Cli, log_filter: LogFilter) -> anyhow::Result<()> {
             format,
         } => {
             let cfg = Source::new(config, default::SOLVE).load(&plain)?;
-            offline::solve(&cfg, out.as_deref(), format)
+            offline::solve(models, &cfg, out.as_deref(), format)
         }
         Command::Plant { common, daemon } => {
             let source = Source::new(common.config, default::PLANT);
             let cfg = source.load(&plain)?;
-            realtime::robot(&cfg, &source, daemon, common.duration, common.record)
+            realtime::robot(models, &cfg, &source, daemon, common.duration, common.record)
         }
         Command::Figures {
             config,
@@ -286,7 +294,7 @@ fn run(cli: Cli, log_filter: LogFilter) -> anyhow::Result<()> {
                 duration,
             };
             let cfg = Source::new(config, default::FIGURES).load(&overrides)?;
-            offline::figures(&cfg, &out_dir)
+            offline::figures(models, &cfg, &out_dir)
         }
         Command::Plot { record, out } => {
             let out = out.unwrap_or_else(|| record.with_extension("svg"));

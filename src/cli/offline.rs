@@ -4,6 +4,7 @@
 //! range) before any output exists.
 
 use super::print;
+use crate::assemble::Models;
 use crate::config::Config;
 use crate::control::Strategy;
 use crate::csv::{CsvFile, Open};
@@ -38,18 +39,22 @@ fn finish_csv(csv: CsvFile, path: &Path) -> anyhow::Result<()> {
 }
 
 /// `rhcd simulate`: one strategy's run, its trace streamed to `out`.
-pub(super) fn simulate(cfg: &Config, out: Option<&Path>) -> anyhow::Result<()> {
-    crate::assemble::design(cfg)?;
+pub(super) fn simulate(
+    models: &impl Models,
+    cfg: &Config,
+    out: Option<&Path>,
+) -> anyhow::Result<()> {
+    crate::assemble::check(cfg)?;
     let opts = SimOptions::default();
     // The rows stream to the CSV as they are made: constant memory for any
     // duration.
     let run = match (out, create_csv(out)?) {
         (Some(path), Some(mut csv)) => {
-            let run = sim::run_into(cfg, &opts, &mut csv)?;
+            let run = sim::run_into_with(models, cfg, &opts, &mut csv)?;
             finish_csv(csv, path)?;
             run
         }
-        _ => sim::run_into(cfg, &opts, &mut ())?,
+        _ => sim::run_into_with(models, cfg, &opts, &mut ())?,
     };
     let unbounded = sim::run_without_bounds(cfg, &opts)?;
     print(&simulation_summary(cfg, &run, unbounded.as_ref()))?;
@@ -61,10 +66,15 @@ pub(super) fn simulate(cfg: &Config, out: Option<&Path>) -> anyhow::Result<()> {
 }
 
 /// `rhcd solve`: one cold solve, its plan written to `out`.
-pub(super) fn solve(cfg: &Config, out: Option<&Path>, format: SolveFormat) -> anyhow::Result<()> {
-    crate::assemble::design(cfg)?;
+pub(super) fn solve(
+    models: &impl Models,
+    cfg: &Config,
+    out: Option<&Path>,
+    format: SolveFormat,
+) -> anyhow::Result<()> {
+    crate::assemble::check(cfg)?;
     let csv = create_csv(out)?;
-    let s = crate::solve::run(cfg)?;
+    let s = crate::solve::run_with(models, cfg)?;
     if let (Some(path), Some(mut csv)) = (out, csv) {
         s.write_plan(&mut csv);
         finish_csv(csv, path)?;
@@ -78,8 +88,8 @@ pub(super) fn solve(cfg: &Config, out: Option<&Path>, format: SolveFormat) -> an
 
 /// `rhcd figures`: the four strategies' runs, the paper's figures and the
 /// cost table.
-pub(super) fn figures(cfg: &Config, dir: &Path) -> anyhow::Result<()> {
-    crate::assemble::design(cfg)?;
+pub(super) fn figures(models: &impl Models, cfg: &Config, dir: &Path) -> anyhow::Result<()> {
+    crate::assemble::check(cfg)?;
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     for path in figure_paths(dir) {
         std::fs::File::create(&path)
@@ -87,7 +97,7 @@ pub(super) fn figures(cfg: &Config, dir: &Path) -> anyhow::Result<()> {
     }
     let mut runs = Vec::new();
     for strategy in Strategy::ALL {
-        let run = sim::run(&cfg.with_strategy(strategy), &SimOptions::default())?;
+        let run = sim::run_with(models, &cfg.with_strategy(strategy), &SimOptions::default())?;
         runs.push((strategy, run));
     }
     let plotted: Vec<_> = runs

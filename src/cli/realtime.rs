@@ -2,6 +2,7 @@
 //! robot on the other end of its link, and the signals that stop them.
 
 use super::source::Source;
+use crate::assemble::Models;
 use crate::config::{Config, limits};
 use crate::control::Strategy;
 use crate::robot::{self, RobotOptions};
@@ -31,6 +32,7 @@ fn stop_on_signals(hup_stops: bool) -> anyhow::Result<Arc<AtomicBool>> {
 
 /// Runs the robot side until a signal or the duration.
 pub(super) fn robot(
+    models: &impl Models,
     cfg: &Config,
     source: &Source,
     daemon: Option<SocketAddr>,
@@ -46,12 +48,17 @@ pub(super) fn robot(
         record,
     };
     tracing::info!(daemon = %opts.daemon, "robot side starting");
-    robot::run(cfg, &opts, &stop)?.emit();
+    robot::run_with(models, cfg, &opts, &stop)?.emit();
     Ok(())
 }
 
 /// Runs the daemon until a signal, a `stop` command or the duration.
-pub(super) fn daemon(cfg: &Config, opts: rt::RunOptions, source: &Source) -> anyhow::Result<()> {
+pub(super) fn daemon(
+    models: &impl Models,
+    cfg: &Config,
+    opts: rt::RunOptions,
+    source: &Source,
+) -> anyhow::Result<()> {
     use signal_hook::consts::{SIGHUP, SIGUSR1};
     // Said unless rt::run refuses before it starts: a refusal's stderr is
     // its one error line.
@@ -65,6 +72,6 @@ pub(super) fn daemon(cfg: &Config, opts: rt::RunOptions, source: &Source) -> any
     // SIGUSR1: log a summary now; SIGHUP: reload the config file.
     signal_hook::flag::register(SIGUSR1, Arc::clone(&opts.summary_now))?;
     signal_hook::flag::register(SIGHUP, Arc::clone(&opts.reload_now))?;
-    rt::run(cfg, &opts, stop)?;
+    rt::run_with(models, cfg, &opts, stop)?;
     Ok(())
 }

@@ -67,8 +67,8 @@ where
 impl<M, D, C, S, const NX: usize, const NU: usize> Planner<NX, NU> for Optimizer<M, D, C, S, NX, NU>
 where
     M: Model<NX, NU>,
-    D: Discretization<NX, NU>,
-    C: Cost<NX, NU>,
+    D: Discretization<NX, NU> + Clone,
+    C: Cost<NX, NU> + Clone,
     S: Solver<D, C, NX, NU>,
 {
     fn predict(&self, req: &Request<NX>) -> SVector<f64, NX> {
@@ -116,6 +116,7 @@ where
             (req.k, req.x)
         };
         let target = (self.loop_config.lift)(&self.reference.at(self.loop_config.grid.time(start)));
+        self.problem.retarget(&target);
         let report = self
             .solver
             .solve(&self.problem, &(x0 - target), &mut out.solution, stop)?;
@@ -176,7 +177,9 @@ where
         for x in sol.x.iter_mut() {
             *x -= plan.target;
         }
-        sol.fill_costates(&self.problem);
-        (sol.cost(&self.problem), sol.kkt(&self.problem))
+        let mut problem = self.problem.clone();
+        problem.retarget(&plan.target);
+        sol.fill_costates(&problem);
+        (sol.cost(&problem), sol.kkt(&problem))
     }
 }

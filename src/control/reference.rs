@@ -14,8 +14,10 @@ use nalgebra::{SVector, Vector2, Vector4};
 pub const MAX_WAYPOINTS: usize = 32;
 
 /// The map from a set point in output coordinates (pₓ, 0, p_y, 0) to the
-/// model's state at rest there (for the paper's model the identity).
-pub type Lift<const NX: usize> = fn(&Vector4<f64>) -> SVector<f64, NX>;
+/// model's state at rest there (for the paper's model the identity). Called
+/// on the fast thread: it must not allocate or block.
+pub type Lift<const NX: usize> =
+    std::sync::Arc<dyn Fn(&Vector4<f64>) -> SVector<f64, NX> + Send + Sync>;
 
 /// Waypoints held `dwell` seconds each, cycling, from time `start`; none:
 /// the origin.

@@ -86,7 +86,7 @@ pub fn seeded_hessian<const N: usize>(
 }
 
 /// λᵀf: the costate-weighted sum whose second derivatives the Hamiltonian needs.
-fn weighted<S: Scalar, const N: usize>(f: SVector<S, N>, lambda: &SVector<f64, N>) -> S {
+pub fn weighted<S: Scalar, const N: usize>(f: SVector<S, N>, lambda: &SVector<f64, N>) -> S {
     f.iter()
         .zip(lambda.iter())
         .fold(S::from(0.0), |acc, (fj, l)| acc + *fj * *l)

@@ -32,6 +32,10 @@ pub trait Cost<const NX: usize, const NU: usize> {
     fn terminal_grad(&self, x: &SVector<f64, NX>) -> SVector<f64, NX>;
     /// φₓₓ.
     fn terminal_hess(&self, x: &SVector<f64, NX>) -> SMatrix<f64, NX, NX>;
+    /// Moves the coordinates' origin to the set point's state `x_ref`, for
+    /// costs that are not translation invariant (the paper's are: they
+    /// ignore it).
+    fn retarget(&mut self, _x_ref: &SVector<f64, NX>) {}
 }
 
 /// The paper's cost: quadratic stage cost and terminal weight.

@@ -39,6 +39,10 @@ pub trait Discretization<const NX: usize, const NU: usize> {
         let (a, b) = self.jacobians(x, u);
         (a, b, self.weighted_hessian(x, u, lambda))
     }
+    /// Moves the coordinates' origin to the set point's state `x_ref`, for
+    /// dynamics that are not translation invariant (the paper's are: they
+    /// ignore it).
+    fn retarget(&mut self, _x_ref: &SVector<f64, NX>) {}
 }
 
 /// A discretization whose F is affine in (x, u): its Jacobians are the same

@@ -58,6 +58,13 @@ impl<D: Discretization<NX, NU>, C: Cost<NX, NU>, const NX: usize, const NU: usiz
         }
     }
 
+    /// The same problem in coordinates relative to the set point's state
+    /// `x_ref` (a no-op for a translation-invariant problem).
+    pub fn retarget(&mut self, x_ref: &SVector<f64, NX>) {
+        self.dynamics.retarget(x_ref);
+        self.cost.retarget(x_ref);
+    }
+
     /// The same problem with inputs restricted to `bounds`.
     pub fn with_bounds(mut self, bounds: Option<InputBounds<NU>>) -> Self {
         self.bounds = bounds;

@@ -111,6 +111,9 @@ impl<M: Model<NX, NU>, const NX: usize, const NU: usize> Discretization<NX, NU> 
     ) -> SecondOrder<NX, NU> {
         self.derivatives(x, u, lambda).2
     }
+    fn retarget(&mut self, x_ref: &SVector<f64, NX>) {
+        self.model.set_origin(x_ref);
+    }
     fn derivatives(
         &self,
         x: &SVector<f64, NX>,

@@ -7,10 +7,12 @@
 
 mod disturbance;
 mod double_integrator;
+mod named;
 mod unicycle;
 
 pub use disturbance::Disturbance;
 pub use double_integrator::DoubleIntegratorPlant;
+pub use named::NamedPlant;
 pub use unicycle::{
     Direct, DirectUnicyclePlant, Harness, HarnessedUnicycle, Linearized, UnicyclePlant,
 };

@@ -87,6 +87,16 @@ pub struct RunOptions {
 /// the strategy is `ideal` (it needs zero computation time) or the duration
 /// is not a positive number of seconds.
 pub fn run(cfg: &Config, opts: &RunOptions, stop: Arc<AtomicBool>) -> Result<Summary, RtError> {
+    run_with(&assemble::Builtin, cfg, opts, stop)
+}
+
+/// [`run`] for a model of `models`.
+pub fn run_with(
+    models: &impl assemble::Models,
+    cfg: &Config,
+    opts: &RunOptions,
+    stop: Arc<AtomicBool>,
+) -> Result<Summary, RtError> {
     if cfg.control.strategy == Strategy::Ideal {
         return Err(ConfigError::Invalid {
             key: "control.strategy".into(),
@@ -100,7 +110,7 @@ pub fn run(cfg: &Config, opts: &RunOptions, stop: Arc<AtomicBool>) -> Result<Sum
     if cfg.plant.external {
         tracing::info!(listen = %cfg.link.listen, "external plant: waiting for the robot's first state");
     }
-    assemble::with_parts(cfg, Daemon { opts, stop })?
+    models.with_parts(cfg, Daemon { opts, stop })?
 }
 
 /// The daemon as a driver of the built parts.

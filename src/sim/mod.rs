@@ -12,7 +12,7 @@ pub mod tracking;
 
 pub use crate::trace::Trace;
 
-use crate::assemble::{self, AssembleError, Driver, Parts};
+use crate::assemble::{self, AssembleError, Driver, Models, Parts};
 use crate::config::{Config, ConfigError, limits};
 use crate::control::{LoopStats, TripCause};
 use crate::trace::RowSink;
@@ -104,6 +104,15 @@ impl Driver for Simulation<'_> {
 /// Simulates `cfg` (its strategy, duration and plan delay) in virtual time,
 /// keeping every row in memory: at most [`limits::MAX_TRACE_TICKS`] ticks.
 pub fn run(cfg: &Config, opts: &SimOptions) -> Result<SimReport, AssembleError> {
+    run_with(&assemble::Builtin, cfg, opts)
+}
+
+/// [`run`] for a model of `models`.
+pub fn run_with(
+    models: &impl Models,
+    cfg: &Config,
+    opts: &SimOptions,
+) -> Result<SimReport, AssembleError> {
     let ticks = cfg.simulation.duration_ticks;
     if ticks > limits::MAX_TRACE_TICKS {
         return Err(ConfigError::Invalid {
@@ -117,7 +126,7 @@ pub fn run(cfg: &Config, opts: &SimOptions) -> Result<SimReport, AssembleError> 
         .into());
     }
     let mut trace = Trace::expecting(ticks as usize);
-    let mut report = run_into(cfg, opts, &mut trace)?;
+    let mut report = run_into_with(models, cfg, opts, &mut trace)?;
     report.trace = trace;
     Ok(report)
 }
@@ -129,7 +138,17 @@ pub fn run_into(
     opts: &SimOptions,
     rows: &mut dyn RowSink,
 ) -> Result<SimReport, AssembleError> {
-    assemble::with_parts(cfg, Simulation { opts: *opts, rows })
+    run_into_with(&assemble::Builtin, cfg, opts, rows)
+}
+
+/// [`run_into`] for a model of `models`.
+pub fn run_into_with(
+    models: &impl Models,
+    cfg: &Config,
+    opts: &SimOptions,
+    rows: &mut dyn RowSink,
+) -> Result<SimReport, AssembleError> {
+    models.with_parts(cfg, Simulation { opts: *opts, rows })
 }
 
 /// The same simulation with the input bounds removed, when `cfg` has any:
