@@ -191,6 +191,14 @@ def sqp_iterations(solver):
     return int(np.ravel(solver.get_stats("sqp_iter"))[0])
 
 
+def timed_solve(solver):
+    """Status, wall time around the call, and acados' own time_tot."""
+    t = time.perf_counter()
+    status = solver.solve()
+    wall = time.perf_counter() - t
+    return int(status), wall, float(np.ravel(solver.get_stats("time_tot"))[0])
+
+
 def acados_fix_x0(solver, x0):
     solver.set(0, "lbx", x0)
     solver.set(0, "ubx", x0)
@@ -201,17 +209,15 @@ def acados_open_loop(solver, guess_name, guess):
     if guess is not None:
         acados_set(solver, *guess)
     acados_fix_x0(solver, X0)
-    t = time.perf_counter()
-    status = solver.solve()
-    seconds = time.perf_counter() - t
+    status, seconds, _ = timed_solve(solver)
     xs, us = acados_get(solver)
     return {
         "guess": guess_name,
-        "status": int(status),
+        "status": status,
         "sqp_iterations": sqp_iterations(solver),
         "residuals_stat_eq_ineq_comp": [float(r) for r in solver.get_residuals()],
-        "cost_acados": float(solver.get_cost()),
-        "cost": ocp_cost(xs, us),
+        "cost_acados": float(solver.get_cost()),  # acados' objective ...
+        "cost": ocp_cost(xs, us),  # ... and J evaluated here on its trajectory
         "max_rk4_defect": defect(xs, us),
         "solve_ms": seconds * 1e3,
     }, (xs, us)
@@ -323,14 +329,15 @@ def sqp_closed_loop(solver, cart_mass, plan, zero_first):
         us.append(np.zeros(1))
         plan = shifted(*plan)
     solver.reset()
-    times, statuses, iterations = [], [], []
+    times = {"solve": [], "acados_solve": []}
+    statuses, iterations = [], []
     while len(us) < STEPS:
         acados_set(solver, *plan)
         acados_fix_x0(solver, x)
-        t = time.perf_counter()
-        status = solver.solve()
-        times.append(time.perf_counter() - t)
-        statuses.append(int(status))
+        status, wall, inside = timed_solve(solver)
+        times["solve"].append(wall)
+        times["acados_solve"].append(inside)
+        statuses.append(status)
         iterations.append(sqp_iterations(solver))
         plan = acados_get(solver)
         u = plan[1][0]
@@ -338,16 +345,17 @@ def sqp_closed_loop(solver, cart_mass, plan, zero_first):
         xs.append(x)
         us.append(u)
         plan = shifted(*plan)
-    return closed_loop_summary(xs, us, {"solve": times}, statuses, {
+    return closed_loop_summary(xs, us, times, statuses, {
         "sqp_iterations_median": float(np.median(iterations)),
         "sqp_iterations_max": max(iterations),
     })
 
 
-def rti_closed_loop(solver, cart_mass, zero_first):
+def rti_closed_loop(solver, cart_mass, zero_first, shift):
     """acados' closed-loop example: a few full RTI iterations from the first
     state, then one preparation and one feedback phase per sample, the
-    iterate carried over as it is."""
+    iterate carried over as it is; with shift, the iterate is first moved
+    one interval on, as SQP's warm start is (untimed)."""
     x, xs, us = X0, [X0], []
     if zero_first:
         x = plant(x, np.zeros(1), cart_mass)
@@ -358,27 +366,25 @@ def rti_closed_loop(solver, cart_mass, zero_first):
     for _ in range(RTI_INITIAL_ITERATIONS):
         acados_fix_x0(solver, x)
         solver.solve()
-    prep, feedback, total, statuses = [], [], [], []
+    times = {key: [] for key in ("preparation", "feedback", "total",
+                                 "acados_preparation", "acados_feedback")}
+    statuses = []
     while len(us) < STEPS:
+        if shift and len(statuses) > 0:
+            acados_set(solver, *shifted(*acados_get(solver)))
         solver.options_set("rti_phase", 1)
-        t0 = time.perf_counter()
-        solver.solve()
-        t1 = time.perf_counter()
+        _, prep, acados_prep = timed_solve(solver)
         acados_fix_x0(solver, x)
         solver.options_set("rti_phase", 2)
-        t2 = time.perf_counter()
-        status = solver.solve()
-        t3 = time.perf_counter()
-        prep.append(t1 - t0)
-        feedback.append(t3 - t2)
-        total.append((t1 - t0) + (t3 - t2))
-        statuses.append(int(status))
+        status, feedback, acados_feedback = timed_solve(solver)
+        for key, seconds in zip(times, (prep, feedback, prep + feedback, acados_prep, acados_feedback)):
+            times[key].append(seconds)
+        statuses.append(status)
         u = solver.get(0, "u")
         x = plant(x, u, cart_mass)
         xs.append(x)
         us.append(u)
-    return closed_loop_summary(xs, us, {"preparation": prep, "feedback": feedback, "total": total},
-                               statuses, {})
+    return closed_loop_summary(xs, us, times, statuses, {})
 
 
 # --- report ---------------------------------------------------------------
@@ -388,7 +394,7 @@ def table(result):
     lines = [
         f"open loop J*: acados SQP {ol['acados_best_cost']:.13g}, IPOPT {ol['ipopt_best_cost']:.13g}, "
         f"best {ol['best_cost']:.13g} ({ol['best_solver']})",
-        f"{'plant':<12} {'controller':<16} {'C':>12} {'max|th| 0.5s':>13} {'up':>4} "
+        f"{'plant':<12} {'controller':<22} {'C':>12} {'max|th| 0.5s':>13} {'up':>4} "
         f"{'median us':>10} {'p99 us':>10}",
     ]
     for plant_name, runs in result["closed_loop"].items():
@@ -399,7 +405,7 @@ def table(result):
                 continue
             key = "solve" if "solve_median_us" in run else "total"
             lines.append(
-                f"{plant_name:<12} {name:<16} {run['cost']:12.6g} {run['max_abs_theta_last_0_5_s']:13.3g} "
+                f"{plant_name:<12} {name:<22} {run['cost']:12.6g} {run['max_abs_theta_last_0_5_s']:13.3g} "
                 f"{'yes' if run['swung_up_and_held'] else 'no':>4} "
                 f"{run[key + '_median_us']:10.1f} {run[key + '_p99_us']:10.1f}"
             )
@@ -442,16 +448,32 @@ def run_all(csv):
 
     closed = {
         "controller_model_cart_mass": CART_MASS,
-        "times": "time.perf_counter around the solver calls (us); RTI: preparation, feedback and their sum",
+        "times": "us; time.perf_counter around the solver calls (RTI: preparation, feedback and their sum), "
+                 "and acados_*: acados' own time_tot of the same calls",
         "swung_up_and_held": f"max |theta| over the last {HELD_WINDOW} s below {HELD_THETA} rad",
+        "controllers": {
+            "sqp_ideal": "acados SQP converged from x(t_k) at every t_k, u_0* applied at once over [t_k, t_k + h); "
+                         "first guess the open-loop optimum, then the previous solution shifted",
+            "sqp_zero_first": "the same with u = 0 over [0, h), the first solve from x(t_1) "
+                              "(first guess the open-loop optimum shifted)",
+            "rti": f"acados SQP_RTI as acados' closed-loop example: {RTI_INITIAL_ITERATIONS} full RTI "
+                   "iterations from x(t_0), then one preparation and one feedback per sample, zero delay, "
+                   "the iterate carried over unshifted",
+            "rti_zero_first": f"the same with u = 0 over [0, h), the {RTI_INITIAL_ITERATIONS} iterations "
+                              "and the first feedback from x(t_1)",
+            "rti_shifted": "rti with the iterate shifted one interval before each preparation",
+            "rti_shifted_zero_first": "rti_zero_first, likewise shifted",
+        },
     }
     for plant_name, mass in (("perfect", CART_MASS), ("heavy_cart", HEAVY_CART_MASS)):
         closed[plant_name] = {
             "plant_cart_mass": mass,
             "sqp_ideal": sqp_closed_loop(sqp, mass, (best_xs, best_us), zero_first=False),
             "sqp_zero_first": sqp_closed_loop(sqp, mass, (best_xs, best_us), zero_first=True),
-            "rti": rti_closed_loop(rti, mass, zero_first=False),
-            "rti_zero_first": rti_closed_loop(rti, mass, zero_first=True),
+            "rti": rti_closed_loop(rti, mass, zero_first=False, shift=False),
+            "rti_zero_first": rti_closed_loop(rti, mass, zero_first=True, shift=False),
+            "rti_shifted": rti_closed_loop(rti, mass, zero_first=False, shift=True),
+            "rti_shifted_zero_first": rti_closed_loop(rti, mass, zero_first=True, shift=True),
         }
 
     from importlib.metadata import version
@@ -461,7 +483,7 @@ def run_all(csv):
         "packages": {name: version(name) for name in ("comma-deps-acados", "casadi", "numpy")},
         "acados": "as built in comma-deps-acados, which carries no version of acados' own",
         "machine": platform.processor() or platform.machine(),
-        "load_average_1_5_15_min_at_start": list(os.getloadavg()),
+        "load_average_1_5_15_min_after_run": list(os.getloadavg()),
         "problem": {
             "state": ["p", "theta", "v", "omega"],
             "input": ["F"],
