@@ -27,15 +27,18 @@ import platform
 import sys
 import time
 from datetime import datetime, timezone
+from importlib.metadata import version
 from pathlib import Path
 
 import casadi as ca
 import numpy as np
 
 import acados
+from acados.acados_template import AcadosModel, AcadosOcp, AcadosOcpSolver
 
 CART_MASS, POLE_MASS, LENGTH, GRAVITY = 1.0, 0.1, 0.8, 9.81
 HEAVY_CART_MASS = 1.1
+PLANTS = {"perfect": CART_MASS, "heavy_cart": HEAVY_CART_MASS}  # true cart masses; the model's is 1
 N, DT = 40, 0.02
 F_MAX = 80.0
 Q = np.diag([1e3, 1e3, 1e-2, 1e-2])
@@ -55,7 +58,7 @@ BUILD = ROOT / "target" / "peer-cartpole-acados"
 def ode(x, u, cart_mass):
     """The continuous dynamics, for CasADi symbols and numpy arrays alike."""
     lib = ca if isinstance(x, (ca.SX, ca.MX)) else np
-    p, theta, v, omega = x[0], x[1], x[2], x[3]
+    theta, v, omega = x[1], x[2], x[3]
     f = u[0]
     s, c = lib.sin(theta), lib.cos(theta)
     m, l, g = POLE_MASS, LENGTH, GRAVITY
@@ -122,8 +125,6 @@ def load_acados_libraries():
 
 
 def acados_solver(nlp_solver_type):
-    from acados.acados_template import AcadosModel, AcadosOcp, AcadosOcpSolver
-
     name = "cartpole_" + nlp_solver_type.lower()
     model = AcadosModel()
     model.name = name
@@ -395,14 +396,12 @@ def table(result):
         f"open loop J*: acados SQP {ol['acados_best_cost']:.13g}, IPOPT {ol['ipopt_best_cost']:.13g}, "
         f"best {ol['best_cost']:.13g} ({ol['best_solver']})",
         f"{'plant':<12} {'controller':<22} {'C':>12} {'max|th| 0.5s':>13} {'up':>4} "
-        f"{'median us':>10} {'p99 us':>10}",
+        f"{'median us':>10} {'p99 us':>10}   (SQP: solve; RTI: preparation + feedback)",
     ]
-    for plant_name, runs in result["closed_loop"].items():
-        if not isinstance(runs, dict):
-            continue
-        for name, run in runs.items():
-            if not isinstance(run, dict):
-                continue
+    closed = result["closed_loop"]
+    for plant_name in PLANTS:
+        for name in closed["controllers"]:
+            run = closed[plant_name][name]
             key = "solve" if "solve_median_us" in run else "total"
             lines.append(
                 f"{plant_name:<12} {name:<22} {run['cost']:12.6g} {run['max_abs_theta_last_0_5_s']:13.3g} "
@@ -465,7 +464,7 @@ def run_all(csv):
             "rti_shifted_zero_first": "rti_zero_first, likewise shifted",
         },
     }
-    for plant_name, mass in (("perfect", CART_MASS), ("heavy_cart", HEAVY_CART_MASS)):
+    for plant_name, mass in PLANTS.items():
         closed[plant_name] = {
             "plant_cart_mass": mass,
             "sqp_ideal": sqp_closed_loop(sqp, mass, (best_xs, best_us), zero_first=False),
@@ -476,7 +475,6 @@ def run_all(csv):
             "rti_shifted_zero_first": rti_closed_loop(rti, mass, zero_first=True, shift=True),
         }
 
-    from importlib.metadata import version
     return {
         "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
         "python": platform.python_version(),
