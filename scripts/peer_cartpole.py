@@ -412,6 +412,7 @@ def table(result):
 
 
 def write_csv(path, xs, us):
+    path.parent.mkdir(parents=True, exist_ok=True)
     with open(path, "w") as out:
         out.write("i,p,theta,v,omega,F\n")
         for i, x in enumerate(xs):
@@ -426,6 +427,7 @@ def main():
     with quiet():
         result = run_all(csv)
     result["made_by"] = "scripts/peer_cartpole.sh " + " ".join(sys.argv[1:])
+    out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(result, indent=1) + "\n")
     print(table(result))
 
@@ -500,6 +502,7 @@ def run_all(csv):
             "acados": {
                 "nlp_solver": "SQP, Gauss-Newton Hessian, merit backtracking, PARTIAL_CONDENSING_HPIPM (cond_N = N)",
                 "integrator": "ERK, 4 stages, 1 step",
+                "cost": "LINEAR_LS, W = 2 diag(Q, R) (acados scales it by the time step), W_e = 2 P",
                 "tol_stat_eq_ineq_comp": TOL, "qp_tol": QP_TOL, "max_iter": SQP_MAX_ITER,
                 "runs": acados_runs,
             },
