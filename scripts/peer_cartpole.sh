@@ -16,7 +16,7 @@
 #     downloads nothing) and the acados_template Python interface, which
 #     drives the libraries through ctypes and so works on any CPython;
 #   - casadi/: a slimmed CasADi 3.6.7 whose extension is built for CPython
-#     3.12 and has no IPOPT plugin. This is what ties the package to 3.12.
+#     3.12 and has no IPOPT plugin: the one part tied to a CPython version.
 # So acados goes into a folder of its own (put on the venv's path by a .pth
 # file, after site-packages) with the vendored casadi/ removed, and CasADi
 # comes from its own 3.6.7 wheel for whatever CPython runs the venv.
