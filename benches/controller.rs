@@ -6,6 +6,8 @@ use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 
 #[path = "support/lq_qp.rs"]
 mod lq_qp;
+#[path = "support/named.rs"]
+mod named;
 #[path = "support/nmpc_cases.rs"]
 mod nmpc_cases;
 use nalgebra::SVector;
@@ -251,5 +253,14 @@ fn theta0(cfg: &Config) -> f64 {
     }
 }
 
-criterion_group!(benches, ocp, fast_path, handoff, nonlinear, nmpc_cases);
+criterion_group!(
+    benches,
+    ocp,
+    fast_path,
+    handoff,
+    nonlinear,
+    nmpc_cases,
+    named::cartpole,
+    named::unicycle_derivatives
+);
 criterion_main!(benches);

@@ -60,7 +60,9 @@ pub enum AssembleError {
     #[error(transparent)]
     Solve(#[from] SolveError),
     /// A named model the config knows but this program was not built with.
-    #[error("model.kind = {0:?} is registered, but this program does not run it (it must be in the models handed to rhcd::cli::main_with)")]
+    #[error(
+        "model.kind = {0:?} is registered, but this program does not run it (it must be in the models handed to rhcd::cli::main_with)"
+    )]
     UnknownModel(String),
 }
 

@@ -19,7 +19,11 @@ pub trait Models: Send + Sync + 'static {
     fn with_parts<D: Driver>(&self, cfg: &Config, driver: D) -> Result<D::Output, AssembleError>;
 
     /// Builds the plant `cfg` asks for and hands it to `driver`.
-    fn with_plant<D: PlantDriver>(&self, cfg: &Config, driver: D) -> Result<D::Output, AssembleError>;
+    fn with_plant<D: PlantDriver>(
+        &self,
+        cfg: &Config,
+        driver: D,
+    ) -> Result<D::Output, AssembleError>;
 
     /// Makes the models' kinds known to the config (the built-in ones are).
     fn register(&self) {}
@@ -60,7 +64,11 @@ impl Models for Builtin {
         })
     }
 
-    fn with_plant<D: PlantDriver>(&self, cfg: &Config, driver: D) -> Result<D::Output, AssembleError> {
+    fn with_plant<D: PlantDriver>(
+        &self,
+        cfg: &Config,
+        driver: D,
+    ) -> Result<D::Output, AssembleError> {
         Ok(match &cfg.model {
             ModelKind::DoubleIntegrator => driver.drive(cfg, paper::plant_parts(cfg)),
             ModelKind::Unicycle => driver.drive(cfg, unicycle::plant_parts(cfg)),
@@ -88,8 +96,8 @@ impl<A, M, const NX: usize, const NU: usize, const NY: usize> With<A, M, NX, NU,
     }
 }
 
-impl<A: Models, M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const NY: usize>
-    Models for With<A, M, NX, NU, NY>
+impl<A: Models, M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const NY: usize> Models
+    for With<A, M, NX, NU, NY>
 {
     fn with_parts<D: Driver>(&self, cfg: &Config, driver: D) -> Result<D::Output, AssembleError> {
         if Self::is_mine(cfg) {
@@ -99,7 +107,11 @@ impl<A: Models, M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, cons
         }
     }
 
-    fn with_plant<D: PlantDriver>(&self, cfg: &Config, driver: D) -> Result<D::Output, AssembleError> {
+    fn with_plant<D: PlantDriver>(
+        &self,
+        cfg: &Config,
+        driver: D,
+    ) -> Result<D::Output, AssembleError> {
         if Self::is_mine(cfg) {
             Ok(driver.drive(cfg, named::plant_parts::<M, NX, NU, NY>(cfg)))
         } else {

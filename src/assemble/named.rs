@@ -10,7 +10,7 @@ use crate::control::{FallbackLaw, Lift, Optimizer};
 use crate::model::auto::{jacobians, seeded_jacobian};
 use crate::model::{Auto, Model, ModelSpec};
 use crate::ocp::terminal::{self, TerminalError};
-use crate::ocp::{DdpSolver, InputBounds, ModelCost, Problem, Rk4, TailPolicy, TerminalWeight};
+use crate::ocp::{DdpSettings, DdpSolver, InputBounds, ModelCost, Problem, Rk4, TailPolicy, TerminalWeight};
 use crate::plant::{NamedPlant, Plant};
 use nalgebra::{DMatrix, SMatrix, SVector, Vector2};
 use std::sync::Arc;
@@ -37,7 +37,11 @@ fn invalid(key: &str, value: impl ToString, reason: impl ToString) -> AssembleEr
 
 /// A static matrix from a validated one of the same size.
 fn fixed<const R: usize, const C: usize>(m: &DMatrix<f64>) -> SMatrix<f64, R, C> {
-    assert_eq!(m.shape(), (R, C), "validated against the model's dimensions");
+    assert_eq!(
+        m.shape(),
+        (R, C),
+        "validated against the model's dimensions"
+    );
     SMatrix::from_iterator(m.iter().copied())
 }
 
@@ -190,7 +194,12 @@ pub fn parts<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const N
     // Cold solves also start from rest at the equilibrium input: the fallback
     // law linearized at the set point may diverge from far away.
     let rest: TailPolicy<NX, NU> = Arc::new(move |_| u_ref);
-    let solver = DdpSolver::new(steps, step, ddp_settings(cfg))
+    let settings = DdpSettings {
+        gauss_newton: true,
+        refine: true,
+        ..ddp_settings(cfg)
+    };
+    let solver = DdpSolver::new(steps, step, settings)
         .with_tail(tail)
         .with_starts(vec![rest]);
     let planner = Optimizer::new(
@@ -241,15 +250,34 @@ mod scratch {
     fn scratch_cartpole() {
         let mut cfg = cartpole_cfg();
         if std::env::var("HEAVY").is_ok() {
-            if let ModelKind::Named(ns) = &mut cfg.model { ns.plant[0] = 1.1; }
+            if let ModelKind::Named(ns) = &mut cfg.model {
+                ns.plant[0] = 1.1;
+            }
         }
         let t = std::time::Instant::now();
         let s = crate::solve::run(&cfg).unwrap();
-        eprintln!("cold solve: cost {} it {} conv {} kkt {:?} in {:?}", s.cost, s.iterations, s.converged, s.kkt, t.elapsed());
-        for strategy in [crate::control::Strategy::Ideal, crate::control::Strategy::Unmodified, crate::control::Strategy::Modified, crate::control::Strategy::Feedback] {
+        eprintln!(
+            "cold solve: cost {} it {} conv {} kkt {:?} in {:?}",
+            s.cost,
+            s.iterations,
+            s.converged,
+            s.kkt,
+            t.elapsed()
+        );
+        for strategy in [
+            crate::control::Strategy::Ideal,
+            crate::control::Strategy::Unmodified,
+            crate::control::Strategy::Modified,
+            crate::control::Strategy::Feedback,
+        ] {
             let mut trace = crate::trace::Trace::expecting(2001);
             let t = std::time::Instant::now();
-            let r = crate::sim::run_into(&cfg.with_strategy(strategy), &Default::default(), &mut trace).unwrap();
+            let r = crate::sim::run_into(
+                &cfg.with_strategy(strategy),
+                &Default::default(),
+                &mut trace,
+            )
+            .unwrap();
             // sampled cost at 0.02 s
             let q = [1e3, 1e3, 1e-2, 1e-2];
             let mut c = 0.0;
@@ -262,9 +290,50 @@ mod scratch {
             }
             let xf: Vec<f64> = r.final_state.iter().map(|(_, v)| *v).collect();
             c += (0..4).map(|i| q[i] * xf[i] * xf[i]).sum::<f64>();
-            let last: f64 = (1500..trace.len()).map(|i| trace.row(i)[2].abs()).fold(0.0, f64::max);
+            let last: f64 = (1500..trace.len())
+                .map(|i| trace.row(i)[2].abs())
+                .fold(0.0, f64::max);
             eprintln!("names {:?}", &trace.names()[..7]);
-            eprintln!("{strategy:?}: sampled cost {c:.3}, sim cost {:.3}, max|theta| last 0.5 s {last:.4}, final {:?}, failures {} in {:?}", r.cost, r.final_state, r.optimizer_failures, t.elapsed());
+            eprintln!(
+                "{strategy:?}: sampled cost {c:.3}, sim cost {:.3}, max|theta| last 0.5 s {last:.4}, final {:?}, failures {} in {:?}",
+                r.cost,
+                r.final_state,
+                r.optimizer_failures,
+                t.elapsed()
+            );
         }
+    }
+}
+#[cfg(test)]
+mod scratch2 {
+    #[test]
+    fn scratch_warm() {
+        use crate::model::{Auto, CartPole};
+        use crate::ocp::*;
+        use nalgebra::{SMatrix, SVector};
+        let q = SMatrix::<f64, 4, 4>::from_diagonal(&SVector::from([1e3, 1e3, 1e-2, 1e-2]));
+        let r = SMatrix::<f64, 1, 1>::new(1e-2);
+        let cost = ModelCost::new(CartPole::default(), q, r, TerminalWeight::Output(q), 0.02, &SVector::zeros());
+        let bounds = InputBounds { lo: SVector::from([-80.0]), hi: SVector::from([80.0]) };
+        let prob = Problem::new(Rk4::new(Auto::<CartPole, 4, 4>::new(CartPole::default()), 0.02), cost, 40).with_bounds(Some(bounds));
+        let x0 = SVector::from([0.0, std::f64::consts::PI, 0.0, 0.0]);
+        let settings = DdpSettings { max_iterations: 200, tolerance: 1e-10, warm_shift: Some(1), gauss_newton: std::env::var("GN").is_ok(), refine: std::env::var("REFINE").is_ok(), ..Default::default() };
+        let mut solver = DdpSolver::new(40, 0.02, settings);
+        let mut first = Solution::zeros(40, 0.02);
+        let rep = solver.solve(&prob, &x0, &mut first, &|| false).unwrap();
+        eprintln!("cold {:?} cost {}", rep, first.cost(&prob));
+        let x_next = first.x[1] + SVector::from([0.001, -0.01, 0.01, -0.05]);
+        let mut out = first.clone();
+        for it in [1, 2, 3, 5, 8, 12, 20, 50, 200] {
+            let mut s2 = solver.clone();
+            s2.settings_mut().max_iterations = it;
+            let mut o = first.clone();
+            let t = std::time::Instant::now();
+            let rep = s2.solve(&prob, &x_next, &mut o, &|| false).unwrap();
+            eprintln!("warm {it}: {:?} in {:?} cost {:.12}", rep.kkt, t.elapsed(), o.cost(&prob));
+            out = o;
+        }
+        let u: Vec<f64> = out.u.iter().map(|u| u[0]).collect();
+        eprintln!("u {:?}", &u[..12]);
     }
 }

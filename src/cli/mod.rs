@@ -15,6 +15,7 @@
 
 mod ctl;
 mod logging;
+mod models;
 mod offline;
 mod realtime;
 mod source;
@@ -147,6 +148,9 @@ enum Command {
         #[command(subcommand)]
         command: ConfigCommand,
     },
+    /// Every model `model.kind` can name: its states, inputs, outputs, set
+    /// point and parameters, with units.
+    Models,
 }
 
 /// What the two wall-clock loops (`run`, `plant`) take alike.
@@ -282,7 +286,14 @@ fn run(cli: Cli, log_filter: LogFilter, models: &impl Models) -> anyhow::Result<
         Command::Plant { common, daemon } => {
             let source = Source::new(common.config, default::PLANT);
             let cfg = source.load(&plain)?;
-            realtime::robot(models, &cfg, &source, daemon, common.duration, common.record)
+            realtime::robot(
+                models,
+                &cfg,
+                &source,
+                daemon,
+                common.duration,
+                common.record,
+            )
         }
         Command::Figures {
             config,
@@ -302,6 +313,7 @@ fn run(cli: Cli, log_filter: LogFilter, models: &impl Models) -> anyhow::Result<
             print(&format!("wrote {}\n", out.display()))
         }
         Command::Config { command } => source::config(&command),
+        Command::Models => print(&models::list()),
     }
 }
 

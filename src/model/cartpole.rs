@@ -9,7 +9,7 @@
 use super::spec::{ModelSpec, Parameter, Scalar, Var};
 use nalgebra::{SVector, Vector2, Vector4};
 
-/// The cart-pole with its parameters.
+/// The cart-pole with its parameters ([`Default`]: the acados example's).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CartPole {
     /// Cart mass M, kg.
@@ -29,10 +29,20 @@ const STATES: [Var; 4] = [
     Var::new("omega", "rad/s"),
 ];
 
+impl Default for CartPole {
+    fn default() -> Self {
+        Self {
+            cart_mass: 1.0,
+            pole_mass: 0.1,
+            length: 0.8,
+            gravity: 9.81,
+        }
+    }
+}
+
 impl ModelSpec<4, 1, 4> for CartPole {
     const KIND: &'static str = "cartpole";
-    const SUMMARY: &'static str =
-        "a pole on a cart pushed by a force F (theta = 0 upright): the swing-up of the acados examples";
+    const SUMMARY: &'static str = "a pole on a cart pushed by a force F (theta = 0 upright): the swing-up of the acados examples";
     const STATES: [Var; 4] = STATES;
     const INPUTS: [Var; 1] = [Var::new("F", "N")];
     const OUTPUTS: [Var; 4] = STATES;

@@ -1,6 +1,7 @@
 //! Integration tests, one binary (each extra test binary costs a link).
 
 mod alloc_counter;
+mod cartpole;
 mod cli;
 mod common;
 mod ctl;
@@ -23,6 +24,7 @@ mod peer_nmpc;
 mod plants;
 mod plot;
 mod readme;
+mod user_model;
 mod reload;
 mod safety;
 mod service;

@@ -40,6 +40,14 @@ pub struct DdpSettings {
     pub warm_shift: Option<usize>,
     /// A solve has converged when every KKT residual ([`Kkt`]) is at most this.
     pub kkt_tolerance: f64,
+    /// Newton steps with the dynamics' curvature left out (iLQR, a
+    /// Gauss-Newton method): cheaper per iteration, and a descent direction
+    /// where large costates make the exact Hessian indefinite. The optimum
+    /// is the same; the NE sweep always uses the exact Hessian.
+    pub gauss_newton: bool,
+    /// Keep iterating past the expected-decrease test until the KKT
+    /// residuals are met (or only round-off is left).
+    pub refine: bool,
 }
 
 /// The KKT tolerance of the default settings: on ∂H/∂u, in cost per unit of
@@ -53,6 +61,8 @@ impl Default for DdpSettings {
             tolerance: 1e-12,
             warm_shift: None,
             kkt_tolerance: KKT_TOLERANCE,
+            gauss_newton: false,
+            refine: false,
         }
     }
 }
@@ -120,6 +130,11 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
     pub fn with_starts(mut self, starts: Vec<TailPolicy<NX, NU>>) -> Self {
         self.starts = starts;
         self
+    }
+
+    /// The settings, to change between solves.
+    pub fn settings_mut(&mut self) -> &mut DdpSettings {
+        &mut self.settings
     }
 
     /// True when the next solve warm starts from the previous solution.

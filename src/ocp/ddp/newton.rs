@@ -4,6 +4,7 @@
 
 use super::DdpSolver;
 use crate::ocp::box_qp;
+use crate::model::SecondOrder;
 use crate::ocp::{Cost, Discretization, InputBounds, Problem, Solution, SolveError};
 use nalgebra::{SMatrix, SVector};
 
@@ -30,7 +31,15 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
         let mut expected = 0.0;
         for i in (0..n).rev() {
             let (x, u) = (&sol.x[i], &sol.u[i]);
-            let (a, b, curv) = p.dynamics.derivatives(x, u, &v_x);
+            // Gauss-Newton leaves out the dynamics' curvature: the step is
+            // then a descent direction however large the costates, and its
+            // derivatives cost a first-order pass.
+            let (a, b, curv) = if self.settings.gauss_newton {
+                let (a, b) = p.dynamics.jacobians(x, u);
+                (a, b, SecondOrder::zeros())
+            } else {
+                p.dynamics.derivatives(x, u, &v_x)
+            };
             let (l_x, l_u, l2) = p.cost.stage_derivatives(x, u);
             let q_x = l_x + a.tr_mul(&v_x);
             let q_u = l_u + b.tr_mul(&v_x);
@@ -120,7 +129,15 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
                 continue;
             };
             if expected <= self.settings.tolerance * (1.0 + cost.abs()) {
-                break;
+                // Small steps left: done if the KKT residuals are met, or if
+                // what is left is round-off; otherwise go on refining.
+                out.fill_costates(p);
+                if !self.settings.refine
+                    || out.kkt_within(p, bounds).max() <= self.settings.kkt_tolerance
+                    || expected <= 1e-15 * (1.0 + cost.abs())
+                {
+                    break;
+                }
             }
             let accepted = ALPHAS.iter().find_map(|&alpha| {
                 let c = self.forward(p, bounds, out, alpha);

@@ -1,0 +1,109 @@
+//! The cart-pole swing-up of config/cartpole.toml against acados on the same
+//! problem. The peer's numbers are in tests/data/peer_cartpole.json, made by
+//! `scripts/peer_cartpole.sh` (acados SQP converged to 1e-8 and SQP_RTI, and
+//! IPOPT through CasADi, on the same RK4 OCP, in closed loop with a plant
+//! integrated by RK4 at 1 ms): nothing there comes from rhcd.
+
+use crate::common::{load, repo_file};
+use rhcd::config::{Config, ModelKind};
+use rhcd::control::Strategy;
+use rhcd::sim::{self, SimOptions, SimReport};
+use serde_json::Value;
+
+fn peer() -> Value {
+    let text = std::fs::read_to_string(repo_file("tests/data/peer_cartpole.json")).unwrap();
+    serde_json::from_str(&text).unwrap()
+}
+
+/// Q and R of config/cartpole.toml.
+const Q: [f64; 4] = [1e3, 1e3, 1e-2, 1e-2];
+const R: f64 = 1e-2;
+
+/// The comparison cost of the peer script, at the 0.02 s samples:
+/// Σₖ Δ (xₖᵀQxₖ + uₖᵀRuₖ) + x₁₀₀ᵀQx₁₀₀, uₖ the input applied at tₖ.
+fn sampled_cost(run: &SimReport) -> f64 {
+    let trace = &run.trace;
+    let names = trace.names();
+    assert_eq!(&names[..6], ["t", "p", "theta", "v", "omega", "F"]);
+    let quad = |x: &[f64]| (0..4).map(|i| Q[i] * x[i] * x[i]).sum::<f64>();
+    let stages: f64 = (0..100)
+        .map(|k| {
+            let row = trace.row(k * 20);
+            0.02 * (quad(&row[1..5]) + R * row[5] * row[5])
+        })
+        .sum();
+    let last: Vec<f64> = run.final_state.iter().map(|(_, v)| *v).collect();
+    stages + quad(&last)
+}
+
+/// max |θ| over the last 0.5 s.
+fn theta_tail(run: &SimReport) -> f64 {
+    (1500..run.trace.len())
+        .map(|i| run.trace.row(i)[2].abs())
+        .fold(0.0, f64::max)
+}
+
+fn run(cfg: &Config, strategy: Strategy) -> SimReport {
+    sim::run(&cfg.with_strategy(strategy), &SimOptions::default()).unwrap()
+}
+
+fn heavy() -> Config {
+    let mut cfg = load("config/cartpole.toml");
+    match &mut cfg.model {
+        ModelKind::Named(spec) => spec.plant[0] = 1.1,
+        _ => unreachable!("a named model"),
+    }
+    cfg
+}
+
+#[test]
+fn the_cold_solve_reaches_the_acados_and_ipopt_optimum() {
+    let best = peer()["open_loop"]["best_cost"].as_f64().unwrap();
+    let s = rhcd::solve::run(&load("config/cartpole.toml")).unwrap();
+    assert!(
+        (s.cost - best).abs() <= 1e-3 * best,
+        "rhcd {} against the peers' {best}",
+        s.cost
+    );
+}
+
+#[test]
+fn with_a_perfect_model_modified_recovers_the_zero_delay_closed_loop() {
+    let _lock = crate::daemon::RT_LOCK.lock();
+    let p = &peer()["closed_loop"]["perfect"];
+    let cost = |name: &str| p[name]["cost"].as_f64().unwrap();
+    let cfg = load("config/cartpole.toml");
+    let ideal = run(&cfg, Strategy::Ideal);
+    // Zero delay, converged at every sample: the same closed loop as acados SQP.
+    let c = sampled_cost(&ideal);
+    assert!((c - cost("sqp_ideal")).abs() <= 1e-3 * c, "ideal {c}");
+    // Delayed by one period and corrected: the zero-delay loop with u = 0 on
+    // the first interval, within 1 %, and cheaper than acados' RTI.
+    let modified = run(&cfg, Strategy::Modified);
+    let c = sampled_cost(&modified);
+    let reference = cost("sqp_zero_first");
+    assert!((c - reference).abs() <= 0.01 * reference, "modified {c} vs {reference}");
+    assert!(c < cost("rti"), "modified {c} vs RTI {}", cost("rti"));
+    assert!(theta_tail(&modified) <= 0.1);
+    assert_eq!(modified.optimizer_failures, 0);
+}
+
+#[test]
+fn with_a_heavier_cart_modified_swings_up_and_holds() {
+    let _lock = crate::daemon::RT_LOCK.lock();
+    let p = &peer()["closed_loop"]["heavy_cart"];
+    let cost = |name: &str| p[name]["cost"].as_f64().unwrap();
+    let cfg = heavy();
+    let modified = run(&cfg, Strategy::Modified);
+    assert!(theta_tail(&modified) <= 0.1, "|theta| {}", theta_tail(&modified));
+    let c = sampled_cost(&modified);
+    // Between the zero-delay loop from t0 (the best a sample-and-hold
+    // controller does on this plant) and 2 % above the zero-delay loop with
+    // u = 0 on the first interval: the NE correction, applied every tick,
+    // may beat that reference, but not the loop that starts at once.
+    assert!(c >= cost("sqp_ideal"), "modified {c}");
+    assert!(c <= 1.02 * cost("sqp_zero_first"), "modified {c}");
+    // Without the correction the same plant costs more.
+    let unmodified = sampled_cost(&run(&cfg, Strategy::Unmodified));
+    assert!(unmodified > c, "unmodified {unmodified} vs modified {c}");
+}
