@@ -3,7 +3,8 @@
 # on the same problem, same machine, same process), then 30 s of the daemon
 # beside cyclictest, then the link against the in-process plant (30 s each),
 # then the nonlinear planner against IPOPT and fatrop (scripts/peer_nmpc.sh,
-# same machine, same run); prints markdown tables. Read ratios and medians: the
+# same machine, same run), then the cart-pole swing-up against acados SQP and
+# RTI (scripts/peer_cartpole.sh, same run); prints markdown tables. Read ratios and medians: the
 # absolute figures belong to this machine and this moment.
 #
 #   scripts/bench.sh [LATENCY_SECONDS]
@@ -18,5 +19,6 @@ cargo bench --bench controller -- --warm-up-time 2 --measurement-time 5 > "$out/
 scripts/latency.sh "$seconds" --keep "$out" > "$out/latency.txt"
 scripts/link_bench.sh "$seconds" > "$out/link.txt"
 scripts/peer_nmpc.sh "$out/peer_nmpc.json"
+scripts/peer_cartpole.sh "$out/peer_cartpole.json" > /dev/null
 
 python3 scripts/rhcd_tables.py bench "$out"

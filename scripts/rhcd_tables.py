@@ -185,6 +185,65 @@ def nmpc(argv):
         print("| " + " | ".join(r) + " |")
 
 
+CARTPOLE_Q = (1e3, 1e3, 1e-2, 1e-2)
+CARTPOLE_R = 1e-2
+
+
+def sampled_cost(csv_path):
+    """The peer script's closed-loop cost at the 0.02 s samples of a 1 ms
+    record: sum of 0.02 (x'Qx + u'Ru) over 100 samples, plus x'Qx at 2 s
+    (the last row is at 1.999 s: its state one tick on is not recorded, so
+    the terminal term uses the row at 2 s when present, else the last)."""
+    import csv as csvmod
+    rows = list(csvmod.DictReader(open(csv_path)))
+    quad = lambda r: sum(q * float(r[k]) ** 2 for q, k in zip(CARTPOLE_Q, ("p", "theta", "v", "omega")))
+    stages = sum(0.02 * (quad(rows[20 * k]) + CARTPOLE_R * float(rows[20 * k]["F"]) ** 2)
+                 for k in range(100))
+    return stages + quad(rows[min(2000, len(rows) - 1)])
+
+
+def cartpole_rows(peer_json, out):
+    """Closed-loop costs of rhcd's four strategies on config/cartpole.toml
+    (perfect model, and the cart 10 % heavier) beside acados', and the step
+    times (criterion median of rhcd's warm step against acados' medians in
+    the peer run)."""
+    import subprocess
+    peer = json.load(open(peer_json))["closed_loop"]
+    rhcd = os.path.join(ROOT, "target", "release", "rhcd")
+    text = open(os.path.join(ROOT, "config", "cartpole.toml")).read()
+    rows = []
+    for plant, extra in (("perfect", ""), ("heavy_cart", "cart_mass = 1.1\n")):
+        cfg = os.path.join(out, f"cartpole-{plant}.toml")
+        open(cfg, "w").write(text.replace('[plant]\nkind = "cartpole"\n', '[plant]\nkind = "cartpole"\n' + extra))
+        costs = {}
+        for strategy in ("ideal", "unmodified", "modified", "feedback"):
+            csv_path = os.path.join(out, f"cartpole-{plant}-{strategy}.csv")
+            subprocess.run([rhcd, "simulate", "--config", cfg, "--strategy", strategy, "--out", csv_path],
+                           check=True, capture_output=True)
+            costs[strategy] = sampled_cost(csv_path)
+        p = peer[plant]
+        rows.append((plant, *(f"{costs[s]:.2f}" for s in ("ideal", "unmodified", "modified", "feedback")),
+                     f"{p['sqp_ideal']['cost']:.2f}", f"{p['sqp_zero_first']['cost']:.2f}", f"{p['rti']['cost']:.2f}",
+                     f"{costs['modified'] / p['sqp_zero_first']['cost']:.4f}"))
+    warm = median_ns("cartpole_warm_step/N=40") / 1e3
+    sqp = peer["perfect"]["sqp_ideal"]["solve_median_us"]
+    rti = peer["perfect"]["rti"]["solve_median_us"]
+    return rows, (warm, sqp, rti)
+
+
+def cartpole(argv):
+    rows, (warm, sqp, rti) = cartpole_rows(argv[0], argv[1])
+    print("| plant | rhcd ideal | rhcd unmodified | rhcd modified | rhcd feedback | acados SQP (zero delay) | "
+          "acados SQP (u = 0 first interval) | acados RTI | modified / SQP u = 0 first |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        print("| " + " | ".join(r) + " |")
+    print()
+    print("| step time, µs (median) | rhcd warm step (solve + sweep) | acados SQP | acados RTI | rhcd / SQP | rhcd / RTI |")
+    print("|---|---|---|---|---|---|")
+    print(f"| cart-pole, N = 40 | {warm:.1f} | {sqp:.1f} | {rti:.1f} | {warm / sqp:.3f} | {warm / rti:.3f} |")
+
+
 def median_ns(bench):
     path = os.path.join(ROOT, "target", "criterion", bench.replace("/", "_"), "new",
                         "estimates.json")
@@ -236,6 +295,11 @@ def bench(argv):
     row("DDP unicycle solve, N=500, cold (multi-start on the coarse grid, refined)",
         median_ns("ddp_unicycle_cold/N=500"))
     row("NE sweep on the unicycle, N=500", median_ns("ne_sweep_unicycle/N=500"))
+    hand, auto = median_ns("ddp_unicycle_warm_hand/N=500"), median_ns("ddp_unicycle_warm_auto/N=500")
+    rows.append(("DDP unicycle warm, N=500: automatic derivatives (peer: hand-written, same run)",
+                 fmt(auto), fmt(hand), f"{auto / hand:.3f}", "ratio ≤ 1.3", "yes" if auto <= 1.3 * hand else "**no**"))
+    step = median_ns("cartpole_warm_step/N=40")
+    row("cart-pole warm MPC step (solve + sweep), N=40", step, None, "≤ 0.5 ms", step <= 0.5e6)
 
     print("| measure | ours | peer | ours/peer | target | met |")
     print("|---|---|---|---|---|---|")
@@ -244,6 +308,10 @@ def bench(argv):
     print()
     print(open(os.path.join(out, "latency.txt")).read())
     print(open(os.path.join(out, "link.txt")).read())
+    cartpole_path = os.path.join(out, "peer_cartpole.json")
+    if os.path.exists(cartpole_path):
+        print()
+        cartpole([cartpole_path, out])
     nmpc_path = os.path.join(out, "peer_nmpc.json")
     if os.path.exists(nmpc_path):
         nmpc([nmpc_path])
@@ -257,6 +325,8 @@ def main(argv):
         latency(rest)
     elif command == "nmpc":
         nmpc(rest)
+    elif command == "cartpole":
+        cartpole(rest)
     elif command == "link":
         link(rest)
     elif command == "bench":
