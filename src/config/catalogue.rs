@@ -9,20 +9,22 @@ use super::keys::{
 };
 use super::kinds;
 use super::raw::{RawDisturbance, RawModel, RawPlant, RawTerminal};
+use crate::model::registry;
+use std::sync::OnceLock;
 
 /// `model.kind`.
 pub const MODEL_KIND: Key<&str> = Key {
     name: "model.kind",
     default: Kind(kinds::default_name::<RawModel>),
-    range: OneOf(kinds::names::<RawModel>),
-    doc: "what the controller plans on: the output point as a double integrator (eq. 20), or the unicycle itself (needs a unicycle plant)",
+    range: OneOf(model_kinds),
+    doc: "what the controller plans on: the output point as a double integrator (eq. 20), the unicycle itself (needs a unicycle plant), or a model known by name (built in, or registered by the program rhcd runs in), whose parameters are the other keys of `[model]`, each defaulting to the model's own",
 };
 /// `plant.kind`.
 pub const PLANT_KIND: Key<&str> = Key {
     name: "plant.kind",
     default: Required,
-    range: OneOf(kinds::names::<RawPlant>),
-    doc: "the double integrator (eq. 22), the unicycle (eqs. 18-19; driven through eq. 21 at every tick, or directly by F and τ when the model is the unicycle), or a robot in another process over `[link]`",
+    range: OneOf(plant_kinds),
+    doc: "the double integrator (eq. 22), the unicycle (eqs. 18-19; driven through eq. 21 at every tick, or directly by F and τ when the model is the unicycle), a robot in another process over `[link]`, or the model known by name of `model.kind`, whose keys are `initial_state`, `substeps` and the model's parameters (each defaulting to `[model]`'s)",
 };
 /// `disturbance.kind`.
 pub const DISTURBANCE_KIND: Key<&str> = Key {
@@ -36,8 +38,29 @@ pub const TERMINAL_KIND: Key<&str> = Key {
     name: "ocp.terminal.kind",
     default: Required,
     range: OneOf(kinds::names::<RawTerminal>),
-    doc: "how P is chosen: the Lyapunov equation with margin κ, or the CARE solution",
+    doc: "how P is chosen: the Lyapunov equation with margin κ, the CARE solution (`care`, also written `lqr`), or P as written (`matrix`, for a model known by name; one that brings its own terminal law needs it)",
 };
+
+/// The paper's kinds of `key`'s enum `T`, then the models built in by name
+/// (those a program registers are not known when the README is written).
+fn with_builtin<T: serde::de::DeserializeOwned>(
+    cell: &'static OnceLock<Vec<&'static str>>,
+) -> &'static [&'static str] {
+    cell.get_or_init(|| {
+        let named = registry::builtin().into_iter().map(|m| m.kind());
+        kinds::names::<T>().iter().copied().chain(named).collect()
+    })
+}
+
+fn model_kinds() -> &'static [&'static str] {
+    static CELL: OnceLock<Vec<&'static str>> = OnceLock::new();
+    with_builtin::<RawModel>(&CELL)
+}
+
+fn plant_kinds() -> &'static [&'static str] {
+    static CELL: OnceLock<Vec<&'static str>> = OnceLock::new();
+    with_builtin::<RawPlant>(&CELL)
+}
 
 /// In the README's order.
 const KEYS: &[&dyn Declared] = &[
@@ -64,6 +87,7 @@ const KEYS: &[&dyn Declared] = &[
     &ocp::R,
     &TERMINAL_KIND,
     &ocp::KAPPA,
+    &ocp::P,
     &control::STRATEGY,
     &control::SAMPLING_PERIOD,
     &control::TICK,

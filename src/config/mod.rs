@@ -3,12 +3,14 @@
 //! message names the key and the value at fault; nothing runs before the whole
 //! file has been validated.
 
+mod by_name;
 pub mod catalogue;
 pub mod defaults;
 mod file;
 pub mod keys;
 mod kinds;
 pub mod limits;
+mod overrides;
 mod parse;
 pub mod raw;
 mod reloadable;

@@ -5,16 +5,18 @@ use super::ConfigError;
 use super::kinds::{alternatives, names};
 use super::raw::{RawConfig, RawDisturbance, RawModel, RawPlant, RawTerminal};
 use crate::control::Strategy;
+use crate::model::registry;
 
 /// What a `kind` (or the strategy) at `key` names, and the names its enum
-/// accepts.
-fn kinds(key: &str) -> Option<(&'static str, &'static [&'static str])> {
+/// accepts; a model or plant may also be any model known by name.
+fn kinds(key: &str) -> Option<(&'static str, Vec<&'static str>)> {
+    let named = || registry::all().into_iter().map(|m| m.kind());
     Some(match key {
-        "model.kind" => ("model", names::<RawModel>()),
-        "plant.kind" => ("plant", names::<RawPlant>()),
-        "disturbance.kind" => ("disturbance", names::<RawDisturbance>()),
-        "ocp.terminal.kind" => ("terminal cost", names::<RawTerminal>()),
-        "control.strategy" => ("strategy", names::<Strategy>()),
+        "model.kind" => ("model", names::<RawModel>().iter().copied().chain(named()).collect()),
+        "plant.kind" => ("plant", names::<RawPlant>().iter().copied().chain(named()).collect()),
+        "disturbance.kind" => ("disturbance", names::<RawDisturbance>().to_vec()),
+        "ocp.terminal.kind" => ("terminal cost", names::<RawTerminal>().to_vec()),
+        "control.strategy" => ("strategy", names::<Strategy>().to_vec()),
         _ => return None,
     })
 }
@@ -22,7 +24,7 @@ fn kinds(key: &str) -> Option<(&'static str, &'static [&'static str])> {
 /// The one-line error for an unknown name at `key`.
 pub(super) fn unknown_kind(key: &str, value: &str) -> ConfigError {
     let (noun, expected) = match kinds(key) {
-        Some((noun, names)) => (noun, alternatives(names)),
+        Some((noun, names)) => (noun, alternatives(&names)),
         None => ("value", "see the README".into()),
     };
     ConfigError::Invalid {

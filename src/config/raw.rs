@@ -3,7 +3,9 @@
 //! apply to the chosen kind is an unknown key) and every default taken from
 //! the key's declaration in [`super::keys`].
 
-use super::ConfigError;
+pub use super::by_name::{RawNamedModel, RawNamedPlant};
+pub use super::overrides::Overrides;
+
 use super::keys::{
     control, disturbance, faults, link, plant, realtime, report, safety, simulation,
 };
@@ -40,30 +42,53 @@ pub struct RawConfig {
     pub service: RawService,
 }
 
-/// `[model]`: what the controller plans on. Variants without keys are
-/// written `{}` so that serde refuses keys beside their `kind` (a unit
-/// variant of a tagged enum ignores them).
+/// `[model]`: what the controller plans on, one of the paper's two or a
+/// model known by name ([`crate::model::registry`]), whose kind is looked up
+/// before its keys are read ([`super::by_name`]).
+#[derive(Clone, Debug, Serialize, PartialEq)]
+#[serde(untagged)]
+pub enum RawModel {
+    /// `double_integrator` or `unicycle`.
+    Paper(PaperModel),
+    /// A model known by name, with its parameters.
+    Named(RawNamedModel),
+}
+
+impl Default for RawModel {
+    fn default() -> Self {
+        Self::Paper(PaperModel::DoubleIntegrator {})
+    }
+}
+
+/// The paper's models. Variants without keys are written `{}` so that serde
+/// refuses keys beside their `kind` (a unit variant of a tagged enum
+/// ignores them).
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum RawModel {
+pub enum PaperModel {
     /// The output point as a double integrator (eq. 20): the paper's controller.
     DoubleIntegrator {},
     /// The unicycle itself.
     Unicycle {},
 }
 
-impl Default for RawModel {
-    fn default() -> Self {
-        Self::DoubleIntegrator {}
-    }
+/// `[plant]`: the simulated plant, or a robot on the other end of `[link]`:
+/// one of the paper's, or the named model of `[model]` ([`super::by_name`]).
+#[derive(Clone, Debug, Serialize, PartialEq)]
+#[serde(untagged)]
+pub enum RawPlant {
+    /// `double_integrator`, `unicycle` or `external`.
+    Paper(PaperPlant),
+    /// A model known by name, with its state and parameters.
+    Named(RawNamedPlant),
 }
 
-/// `[plant]`: the simulated plant, or a robot on the other end of `[link]`;
-/// the unicycle's keys exist only for it.
+/// The paper's plants and the external one; the unicycle's keys exist only
+/// for it.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 #[allow(missing_docs)] // the fields are the keys the README's table documents
-pub enum RawPlant {
+pub enum PaperPlant {
     /// Eq. 22.
     DoubleIntegrator {
         initial_state: Vec<f64>,
@@ -86,7 +111,7 @@ pub enum RawPlant {
     External { robot: Box<RawPlant> },
 }
 
-fn substeps() -> u32 {
+pub(super) fn substeps() -> u32 {
     plant::SUBSTEPS.value()
 }
 
@@ -95,7 +120,7 @@ fn substeps() -> u32 {
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 #[allow(missing_docs)] // the fields are the keys the README's table documents
 pub enum RawDisturbance {
-    /// No disturbance (`{}`: see [`RawModel`]).
+    /// No disturbance (`{}`: see [`PaperModel`]).
     None {},
     /// The paper's a·(sin(t x1), sin(t x3)).
     Paper {
@@ -153,7 +178,7 @@ pub struct RawOcp {
 }
 
 /// `[ocp.terminal]`: how P is chosen.
-#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum RawTerminal {
     /// Chen & Allgöwer's Lyapunov equation with margin κ.
@@ -161,8 +186,15 @@ pub enum RawTerminal {
         /// κ.
         kappa: f64,
     },
-    /// The CARE solution (`{}`: see [`RawModel`]).
+    /// The CARE solution (`{}`: see [`PaperModel`]).
     Care {},
+    /// The CARE solution, by the name a named model's file uses for it.
+    Lqr {},
+    /// P as written (a named model's): a list (the diagonal) or a list of rows.
+    Matrix {
+        /// P.
+        p: toml::Value,
+    },
 }
 
 /// `[control]`.
@@ -364,29 +396,5 @@ impl Default for RawLink {
             allow: link::ALLOW.value().iter().map(|a| a.to_string()).collect(),
             timeout: link::TIMEOUT.value(),
         }
-    }
-}
-
-/// Values from the command line that replace the file's before validation, so
-/// that they are checked (and named in errors) like the file's own.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Overrides {
-    /// `control.strategy`.
-    pub strategy: Option<Strategy>,
-    /// `simulation.duration`.
-    pub duration: Option<f64>,
-}
-
-impl Overrides {
-    /// Writes the overrides into `raw` (a strategy is one by its type: the
-    /// command line refuses a name that is not).
-    pub fn apply(&self, raw: &mut RawConfig) -> Result<(), ConfigError> {
-        if let Some(s) = self.strategy {
-            raw.control.strategy = s;
-        }
-        if let Some(d) = self.duration {
-            raw.simulation.duration = d;
-        }
-        Ok(())
     }
 }

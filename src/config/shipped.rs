@@ -16,8 +16,13 @@ pub struct Shipped {
 }
 
 /// Every shipped configuration, by name.
-pub const ALL: [Shipped; 6] = [
+pub const ALL: [Shipped; 8] = [
+    shipped("cartpole", include_str!("../../config/cartpole.toml")),
     shipped("external", include_str!("../../config/external.toml")),
+    shipped(
+        "kinematic_unicycle",
+        include_str!("../../config/kinematic_unicycle.toml"),
+    ),
     shipped("paper", include_str!("../../config/paper.toml")),
     shipped("soak", include_str!("../../config/soak.toml")),
     shipped("unicycle", include_str!("../../config/unicycle.toml")),

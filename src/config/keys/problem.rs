@@ -11,14 +11,14 @@ pub mod plant {
         name: "plant.robot",
         default: RequiredFor("external"),
         range: Any,
-        doc: "a table with the keys of a `double_integrator` or `unicycle` plant, saying what the robot is (the model takes M, J, L_a from it; `rhcd plant` and `simulate` simulate it)",
+        doc: "a table with the keys of a `double_integrator`, `unicycle` or named plant, saying what the robot is (the model takes M, J, L_a from it; `rhcd plant` and `simulate` simulate it)",
     };
     /// `plant.initial_state`.
     pub const INITIAL_STATE: Key<Structured> = Key {
         name: "plant.initial_state",
         default: Required,
         range: Any,
-        doc: "x(0) in output coordinates [pₓ, ṗₓ, p_y, ṗ_y]",
+        doc: "x(0) in output coordinates [pₓ, ṗₓ, p_y, ṗ_y], or a named model's state (one number per state)",
     };
     /// `plant.substeps`.
     pub const SUBSTEPS: Key<u32> = Key {
@@ -136,14 +136,14 @@ pub mod ocp {
         name: "ocp.q",
         default: Required,
         range: Any,
-        doc: "Q (4×4, on the output point): a list (the diagonal) or a list of rows; symmetric positive-definite",
+        doc: "Q (4×4, on the output point; NY×NY on a named model's outputs): a list (the diagonal) or a list of rows; symmetric positive-definite (a named model's: positive semi-definite)",
     };
     /// `ocp.r`.
     pub const R: Key<Structured> = Key {
         name: "ocp.r",
         default: Required,
         range: Any,
-        doc: "R (2×2, on the inputs): a list (the diagonal) or a list of rows; symmetric positive-definite",
+        doc: "R (2×2, on the inputs; NU×NU for a named model): a list (the diagonal) or a list of rows; symmetric positive-definite",
     };
     /// `ocp.terminal.kappa`.
     pub const KAPPA: Key<f64> = Key {
@@ -151,6 +151,13 @@ pub mod ocp {
         default: RequiredFor("chen_allgower"),
         range: Finite,
         doc: "κ, 0 ≤ κ < −max Re λ(A − BK) (0.866 for the paper)",
+    };
+    /// `ocp.terminal.p`.
+    pub const P: Key<Structured> = Key {
+        name: "ocp.terminal.p",
+        default: RequiredFor("matrix"),
+        range: Any,
+        doc: "P of φ = (y − y_ref)ᵀ P (y − y_ref), a named model's (NY×NY, on its outputs): a list (the diagonal) or a list of rows; symmetric positive semi-definite",
     };
 }
 
@@ -186,7 +193,7 @@ pub mod control {
         name: "control.input_min",
         default: Unset,
         range: Any,
-        doc: "lower bounds on the inputs ([u1, u2], or [F, τ] for the unicycle model); U must contain 0",
+        doc: "lower bounds on the inputs ([u1, u2], [F, τ] for the unicycle model, or one per input of a named model); U must contain 0 (for a named model: its set point's input)",
     };
     /// `control.input_max`.
     pub const INPUT_MAX: Key<Structured> = Key {
@@ -233,7 +240,7 @@ pub mod reference {
         name: "reference.waypoints",
         default: Unset,
         range: Any,
-        doc: "set points [pₓ, p_y] (at most 32) visited in turn, cycling; none: the origin",
+        doc: "set points [pₓ, p_y] (a named model's: one number per set-point coordinate) (at most 32) visited in turn, cycling; none: the origin",
     };
     /// `reference.dwell`.
     pub const DWELL: Key<f64> = Key {

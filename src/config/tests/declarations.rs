@@ -115,14 +115,21 @@ fn kind_names_are_the_enums() {
         kinds::names::<RawDisturbance>(),
         ["none", "paper", "constant", "sine", "gust"]
     );
-    assert_eq!(kinds::names::<RawTerminal>(), ["chen_allgower", "care"]);
+    assert_eq!(
+        kinds::names::<RawTerminal>(),
+        ["chen_allgower", "care", "lqr", "matrix"]
+    );
     let strategies: Vec<&str> = Strategy::ALL.iter().map(|s| s.name()).collect();
     assert_eq!(kinds::names::<Strategy>(), strategies);
     assert_eq!(kinds::default_name::<RawModel>(), "double_integrator");
     assert_eq!(kinds::default_name::<RawDisturbance>(), "none");
     refused(
         edited("kind = \"double_integrator\"", "kind = \"boat\""),
-        &["unknown plant (expected double_integrator, unicycle or external)"],
+        // The paper's kinds, then every model known by name.
+        &[
+            "unknown plant (expected double_integrator, unicycle, external, cartpole",
+            "kinematic_unicycle",
+        ],
     );
     refused(
         with("[disturbance]\nkind = \"hurricane\""),

@@ -79,6 +79,18 @@ fn context(key: &str) -> Table {
         set(&mut doc, "ocp.horizon", Value::Float(2.0 * max));
         set(&mut doc, "control.sampling_period", Value::Float(max));
     }
+    if key == "ocp.terminal.p" {
+        // A P as written is a named model's: the cart-pole's, 4×4 like the sample.
+        let mut plant = Table::new();
+        plant.insert("kind".into(), Value::String("cartpole".into()));
+        plant.insert("initial_state".into(), Value::try_from([0.0; 4]).unwrap());
+        set(&mut doc, "model.kind", Value::String("cartpole".into()));
+        doc.insert("plant".into(), Value::Table(plant));
+        set(&mut doc, "ocp.r", Value::try_from([1.0]).unwrap());
+        set(&mut doc, "control.input_min", Value::try_from([-10.0]).unwrap());
+        set(&mut doc, "control.input_max", Value::try_from([10.0]).unwrap());
+        set(&mut doc, "reference.waypoints", Value::try_from([[1.0], [3.0]]).unwrap());
+    }
     if key == "control.tick" {
         for k in [
             "ocp.step",

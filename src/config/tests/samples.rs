@@ -28,6 +28,7 @@ const SAMPLES: &[(&str, &str)] = &[
     ("ocp.r", "[1.0, 1.0]"),
     ("ocp.terminal.kind", "\"chen_allgower\""),
     ("ocp.terminal.kappa", "0.866"),
+    ("ocp.terminal.p", "[1.0, 1.0, 1.0, 1.0]"),
     ("control.strategy", "\"modified\""),
     ("control.sampling_period", "0.5"),
     ("control.input_min", "[-10.0, -10.0]"),

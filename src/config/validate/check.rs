@@ -161,3 +161,21 @@ pub(super) fn numbers<const N: usize>(
             )
         })
 }
+
+/// One finite number per name at `key` (a model's states, inputs or set
+/// point coordinates), or the one-line error naming them.
+pub(super) fn per_name(key: &str, v: &[f64], names: &[&str]) -> Result<Vec<f64>, ConfigError> {
+    if v.len() == names.len() && v.iter().all(|x| x.is_finite()) {
+        return Ok(v.to_vec());
+    }
+    let numbers = if names.len() == 1 { "number" } else { "numbers" };
+    Err(invalid(
+        key,
+        format!("{v:?}"),
+        format!(
+            "expected {} finite {numbers} ({})",
+            names.len(),
+            names.join(", ")
+        ),
+    ))
+}

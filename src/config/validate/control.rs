@@ -2,7 +2,7 @@
 
 use super::super::raw::{RawControl, RawOcp, RawReference};
 use super::super::{ConfigError, limits};
-use super::check::{echo, invalid, milliseconds_hint, numbers, ratio, seconds};
+use super::check::{echo, invalid, milliseconds_hint, numbers, per_name, ratio, seconds};
 use crate::config::keys::{control, ocp, reference as keys};
 use crate::control::{Grid, MAX_WAYPOINTS, Reference};
 use nalgebra::Vector2;
@@ -98,13 +98,16 @@ pub(super) fn bounds(c: &RawControl) -> Result<Option<crate::ocp::InputBounds<2>
 }
 
 /// `[reference]`: the waypoints and the time each is held. A lone waypoint
-/// is held for good, so it needs no dwell.
-pub(super) fn reference(r: &RawReference) -> Result<Reference, ConfigError> {
+/// is held for good, so it needs no dwell. Each has one number per set-point
+/// coordinate (`p_x, p_y`, or a named model's); a set point of one is
+/// stored as (p, 0).
+pub(super) fn reference(r: &RawReference, coordinates: &[&str]) -> Result<Reference, ConfigError> {
     let raw = r.waypoints.clone().unwrap_or_default();
     let mut waypoints = Vec::with_capacity(raw.len());
     for (i, p) in raw.iter().enumerate() {
         let key = format!("reference.waypoints[{i}]");
-        waypoints.push(Vector2::from(numbers::<2>(&key, p, "p_x, p_y")?));
+        let v = per_name(&key, p, coordinates)?;
+        waypoints.push(Vector2::new(v[0], v.get(1).copied().unwrap_or(0.0)));
     }
     let dwell = match (r.dwell, waypoints.len()) {
         (Some(d), 1..) => keys::DWELL.check(d)?,

@@ -11,35 +11,125 @@
 
 pub(super) mod check;
 mod control;
+mod matrix;
+mod named;
 mod runtime;
 mod system;
 
 pub use check::echo;
 
-use super::raw::{RawConfig, RawModel};
+use super::raw::{PaperModel, RawConfig, RawModel, RawPlant};
 use super::*;
 use crate::config::{keys, limits};
 use check::{invalid, seconds, within};
 use control::{bounds, grid, reference};
 use runtime::{control_socket, faults, link, log_level, realtime, safety};
-use system::{disturbance, ocp, plant};
+use system::{disturbance, ocp};
+
+/// The paper's set-point coordinates.
+const POINT: [&str; 2] = ["p_x", "p_y"];
+
+/// The model, the plant and what their kind decides: the OCP's weights,
+/// the input bounds, the initial state as the safety envelope sees it and
+/// the set point's coordinates.
+struct Problem {
+    model: ModelKind,
+    plant: PlantSpec,
+    ocp: OcpSpec,
+    bounds: Option<crate::ocp::InputBounds<2>>,
+    initial_state: Vec<f64>,
+    setpoint: Vec<&'static str>,
+}
+
+/// A kind as the file writes it, quoted.
+fn written_kind(p: &impl serde::Serialize) -> String {
+    toml::Value::try_from(p)
+        .ok()
+        .and_then(|v| Some(format!("{:?}", v.get("kind")?.as_str()?)))
+        .unwrap_or_default()
+}
+
+/// `[model]` and `[plant]`: the paper's two models with their plants, or a
+/// model known by name whose plant is the same model.
+fn problem(raw: &RawConfig) -> Result<Problem, ConfigError> {
+    let (table, robot, external) = system::robot(&raw.plant)?;
+    let kind_key = format!("{table}.kind");
+    match (&raw.model, robot) {
+        (RawModel::Named(m), RawPlant::Named(p)) if m.info.kind() == p.info.kind() => {
+            let model = named::model(m)?;
+            let (params, x0, plant) = named::plant(table, p, &model, external)?;
+            let named = named::problem(m.info, &model, &raw.ocp, &raw.control)?;
+            Ok(Problem {
+                model: ModelKind::Named(Box::new(named::spec(
+                    m.info,
+                    model,
+                    params,
+                    x0.clone(),
+                    named,
+                ))),
+                plant,
+                // Not used for a named model (its weights are in its spec).
+                ocp: OcpSpec {
+                    q: nalgebra::SMatrix::zeros(),
+                    r: nalgebra::SMatrix::zeros(),
+                    terminal: TerminalKind::Care,
+                },
+                bounds: None,
+                initial_state: x0,
+                setpoint: m.info.setpoint().iter().map(|v| v.name).collect(),
+            })
+        }
+        (RawModel::Named(m), other) => Err(invalid(
+            &kind_key,
+            written_kind(other),
+            format!(
+                "model.kind = {:?} needs {kind_key} = {:?}: the true robot is the same model (its parameters may differ)",
+                m.info.kind(),
+                m.info.kind()
+            ),
+        )),
+        (RawModel::Paper(_), RawPlant::Named(p)) => Err(invalid(
+            &kind_key,
+            format!("{:?}", p.info.kind()),
+            format!(
+                "a plant known by name needs model.kind = {:?} (the controller's model of it)",
+                p.info.kind()
+            ),
+        )),
+        (RawModel::Paper(m), RawPlant::Paper(p)) => {
+            let plant = system::plant(table, p, external)?;
+            let model = match m {
+                PaperModel::DoubleIntegrator {} => ModelKind::DoubleIntegrator,
+                PaperModel::Unicycle {} => {
+                    if !matches!(plant.kind, PlantKind::Unicycle { .. }) {
+                        return Err(invalid(
+                            "model.kind",
+                            "\"unicycle\"",
+                            "needs plant.kind = \"unicycle\" (or an external plant whose plant.robot is one: its mass, inertia and la)",
+                        ));
+                    }
+                    ModelKind::Unicycle
+                }
+            };
+            Ok(Problem {
+                model,
+                plant,
+                ocp: OcpSpec {
+                    q: nalgebra::SMatrix::zeros(),
+                    r: nalgebra::SMatrix::zeros(),
+                    terminal: TerminalKind::Care,
+                },
+                bounds: None,
+                initial_state: plant.initial_state.as_slice().to_vec(),
+                setpoint: POINT.to_vec(),
+            })
+        }
+    }
+}
 
 /// Validates a whole raw config.
 pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
-    let plant = plant(&raw.plant)?;
-    let model = match raw.model {
-        RawModel::DoubleIntegrator {} => ModelKind::DoubleIntegrator,
-        RawModel::Unicycle {} => {
-            if !matches!(plant.kind, PlantKind::Unicycle { .. }) {
-                return Err(invalid(
-                    "model.kind",
-                    "\"unicycle\"",
-                    "needs plant.kind = \"unicycle\" (or an external plant whose plant.robot is one: its mass, inertia and la)",
-                ));
-            }
-            ModelKind::Unicycle
-        }
-    };
+    let mut problem = problem(raw)?;
     let grid = grid(&raw.ocp, &raw.control)?;
     let s = &raw.simulation;
     let duration = keys::simulation::DURATION.check(s.duration)?;
@@ -55,13 +145,21 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
             ),
         ));
     }
+    if !matches!(problem.model, ModelKind::Named(_)) {
+        problem.bounds = bounds(&raw.control)?;
+    }
+    let disturbance = disturbance(&raw.disturbance)?;
+    if !matches!(problem.model, ModelKind::Named(_)) {
+        problem.ocp = ocp(&raw.ocp)?;
+    }
+    let plant = problem.plant;
     Ok(Config {
-        model,
-        bounds: bounds(&raw.control)?,
+        model: problem.model,
+        bounds: problem.bounds,
         plant,
-        disturbance: disturbance(&raw.disturbance)?,
+        disturbance,
         grid,
-        ocp: ocp(&raw.ocp)?,
+        ocp: problem.ocp,
         control: ControlSpec {
             strategy: raw.control.strategy,
             max_consecutive_misses: raw.control.max_consecutive_misses,
@@ -71,7 +169,7 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
             duration_ticks: duration_ticks.round() as u64,
             plan_delay_ticks: s.plan_delay_ticks,
         },
-        reference: reference(&raw.reference)?,
+        reference: reference(&raw.reference, &problem.setpoint)?,
         realtime: realtime(&raw.realtime, grid.tick_period)?,
         faults: faults(&raw.faults)?,
         summary_interval: within(
@@ -81,7 +179,12 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
             limits::SUMMARY_INTERVAL.1,
             " s",
         )?,
-        safety: safety(&raw.safety, grid.tick_period, &plant, &raw.reference)?,
+        safety: safety(
+            &raw.safety,
+            grid.tick_period,
+            &problem.initial_state,
+            &raw.reference,
+        )?,
         link: link(&raw.link, grid.tick_period)?,
         log_level: log_level(&raw.report.log_level)?,
         control_socket: control_socket(raw.service.control_socket.as_deref())?,

@@ -1,7 +1,7 @@
 //! What only the daemon uses: thread placement, injected faults, the safe state, the link.
 
 use super::super::raw::{RawFaults, RawLink, RawRealtime, RawReference, RawSafety};
-use super::super::{ConfigError, FaultSpec, LinkSpec, PlantSpec, RealtimeSpec, limits};
+use super::super::{ConfigError, FaultSpec, LinkSpec, RealtimeSpec, limits};
 use super::check::{echo, invalid, seconds};
 use crate::config::keys::{self, faults as k, realtime as rt, safety as s};
 use crate::control::SafetyConfig;
@@ -14,15 +14,15 @@ use crate::control::SafetyConfig;
 pub(super) fn safety(
     r: &RawSafety,
     tick: f64,
-    plant: &PlantSpec,
+    initial_state: &[f64],
     reference: &RawReference,
 ) -> Result<SafetyConfig, ConfigError> {
     let max_state = s::MAX_STATE.check(r.max_state)?;
-    let x0 = plant.initial_state.norm();
+    let x0 = initial_state.iter().map(|v| v * v).sum::<f64>().sqrt();
     if x0 >= max_state {
         return Err(invalid(
             "plant.initial_state",
-            echo(format!("{:?}", plant.initial_state.as_slice())),
+            echo(format!("{initial_state:?}")),
             format!(
                 "its norm {} is outside safety.max_state = {max_state}",
                 echo(x0.to_string())

@@ -1,9 +1,10 @@
 //! The plant, its disturbance and the OCP's weights.
 
 use super::super::ConfigError;
-use super::super::raw::{RawDisturbance, RawOcp, RawPlant, RawTerminal};
+use super::super::raw::{PaperPlant, RawDisturbance, RawOcp, RawPlant, RawTerminal};
 use super::super::{Disturbance, OcpSpec, PlantKind, PlantSpec, TerminalKind, UnicycleParams};
 use super::check::{invalid, numbers};
+use super::matrix::{positive_definite, square};
 use crate::config::keys::{disturbance as dist, ocp as ocp_keys, plant as keys};
 use nalgebra::{SMatrix, Vector2, Vector4};
 
@@ -12,67 +13,37 @@ fn spd_matrix<const N: usize>(
     key: &str,
     v: &toml::Value,
 ) -> Result<SMatrix<f64, N, N>, ConfigError> {
-    let number = |x: &toml::Value| x.as_float().or_else(|| x.as_integer().map(|i| i as f64));
-    let shape = || {
-        invalid(
-            key,
-            v,
-            format!("expected {N} numbers (the diagonal) or {N} rows of {N}"),
-        )
-    };
-    let list = v.as_array().ok_or_else(shape)?;
-    let mut m = SMatrix::<f64, N, N>::zeros();
-    if list.len() != N {
-        return Err(shape());
-    }
-    if list.iter().all(|x| number(x).is_some()) {
-        for (i, x) in list.iter().enumerate() {
-            m[(i, i)] = number(x).expect("checked");
-        }
-    } else {
-        for (i, row) in list.iter().enumerate() {
-            let row = row.as_array().filter(|r| r.len() == N).ok_or_else(shape)?;
-            for (j, x) in row.iter().enumerate() {
-                m[(i, j)] = number(x).ok_or_else(shape)?;
-            }
-        }
-    }
-    let symmetric = (m - m.transpose()).amax() <= 1e-12 * m.amax().max(1.0);
-    if !m.iter().all(|x| x.is_finite()) || !symmetric || m.cholesky().is_none() {
-        return Err(invalid(key, v, "must be symmetric positive-definite"));
-    }
-    Ok(m)
+    let m = positive_definite(key, v, square(key, v, N, None)?)?;
+    Ok(SMatrix::from_iterator(m.iter().copied()))
 }
 
-/// `[plant]`; an external plant is its `[plant.robot]` with `external` set.
-pub(super) fn plant(p: &RawPlant) -> Result<PlantSpec, ConfigError> {
+/// The plant rhcd simulates: `[plant]`, or the `[plant.robot]` of an
+/// external one; with its table's name and whether it is external.
+pub(super) fn robot(p: &RawPlant) -> Result<(&'static str, &RawPlant, bool), ConfigError> {
     match p {
-        RawPlant::External { robot } => {
-            if matches!(**robot, RawPlant::External { .. }) {
+        RawPlant::Paper(PaperPlant::External { robot }) => {
+            if matches!(**robot, RawPlant::Paper(PaperPlant::External { .. })) {
                 return Err(invalid(
                     "plant.robot.kind",
                     "\"external\"",
-                    "the robot must be a plant rhcd can simulate (double_integrator or unicycle)",
+                    "the robot must be a plant rhcd can simulate (double_integrator, unicycle or a model known by name)",
                 ));
             }
-            Ok(PlantSpec {
-                external: true,
-                ..simulated("plant.robot", robot)?
-            })
+            Ok(("plant.robot", robot, true))
         }
-        p => simulated("plant", p),
+        p => Ok(("plant", p, false)),
     }
 }
 
-/// A simulated plant's keys, under `table` (`plant` or `plant.robot`).
-fn simulated(table: &str, p: &RawPlant) -> Result<PlantSpec, ConfigError> {
+/// A simulated paper plant's keys, under `table` (`plant` or `plant.robot`).
+pub(super) fn plant(table: &str, p: &PaperPlant, external: bool) -> Result<PlantSpec, ConfigError> {
     let key = |k: &str| format!("{table}.{k}");
     let (initial_state, substeps, kind) = match p {
-        RawPlant::DoubleIntegrator {
+        PaperPlant::DoubleIntegrator {
             initial_state,
             substeps,
         } => (initial_state, *substeps, PlantKind::DoubleIntegrator),
-        RawPlant::Unicycle {
+        PaperPlant::Unicycle {
             initial_state,
             substeps,
             theta0,
@@ -91,7 +62,7 @@ fn simulated(table: &str, p: &RawPlant) -> Result<PlantSpec, ConfigError> {
                 theta0: keys::THETA0.check_as(&key("theta0"), *theta0)?,
             },
         ),
-        RawPlant::External { .. } => unreachable!("handled by plant()"),
+        PaperPlant::External { .. } => unreachable!("handled by robot()"),
     };
     let x0 = numbers::<4>(&key("initial_state"), initial_state, "x1, x2, x3, x4")?;
     keys::SUBSTEPS.check_as(&key("substeps"), substeps)?;
@@ -99,7 +70,7 @@ fn simulated(table: &str, p: &RawPlant) -> Result<PlantSpec, ConfigError> {
         kind,
         initial_state: Vector4::from(x0),
         substeps,
-        external: false,
+        external,
     })
 }
 
@@ -141,12 +112,20 @@ pub(super) fn disturbance(d: &RawDisturbance) -> Result<Disturbance, ConfigError
     })
 }
 
+/// `[ocp]` of the paper's models, whose P is computed.
 pub(super) fn ocp(o: &RawOcp) -> Result<OcpSpec, ConfigError> {
     let terminal = match o.terminal {
-        RawTerminal::Care {} => TerminalKind::Care,
+        RawTerminal::Care {} | RawTerminal::Lqr {} => TerminalKind::Care,
         RawTerminal::ChenAllgower { kappa } => TerminalKind::ChenAllgower {
             kappa: ocp_keys::KAPPA.check(kappa)?,
         },
+        RawTerminal::Matrix { .. } => {
+            return Err(invalid(
+                "ocp.terminal.kind",
+                "\"matrix\"",
+                "a P as written is for a model known by name; the paper's models compute theirs (chen_allgower, or care, also written lqr)",
+            ));
+        }
     };
     Ok(OcpSpec {
         q: spd_matrix::<4>("ocp.q", &o.q)?,
