@@ -12,8 +12,14 @@ use crate::model::registry;
 fn kinds(key: &str) -> Option<(&'static str, Vec<&'static str>)> {
     let named = || registry::all().into_iter().map(|m| m.kind());
     Some(match key {
-        "model.kind" => ("model", names::<RawModel>().iter().copied().chain(named()).collect()),
-        "plant.kind" => ("plant", names::<RawPlant>().iter().copied().chain(named()).collect()),
+        "model.kind" => (
+            "model",
+            names::<RawModel>().iter().copied().chain(named()).collect(),
+        ),
+        "plant.kind" | "plant.robot.kind" => (
+            "plant",
+            names::<RawPlant>().iter().copied().chain(named()).collect(),
+        ),
         "disturbance.kind" => ("disturbance", names::<RawDisturbance>().to_vec()),
         "ocp.terminal.kind" => ("terminal cost", names::<RawTerminal>().to_vec()),
         "control.strategy" => ("strategy", names::<Strategy>().to_vec()),
@@ -66,10 +72,15 @@ pub fn parse(text: &str, origin: &str) -> Result<RawConfig, ConfigError> {
             .strip_prefix("unknown variant `")
             .and_then(|m| m.split_once('`'))
             .map(|(v, _)| v);
+        // The only kind read inside `[plant]` as a whole is its robot's.
+        let kind_key = match path.as_str() {
+            "plant" => "plant.robot.kind",
+            p => p,
+        };
         if let Some(v) = variant
-            && kinds(&path).is_some()
+            && kinds(kind_key).is_some()
         {
-            return unknown_kind(&path, v);
+            return unknown_kind(kind_key, v);
         }
         let key = if path == "." {
             String::new()

@@ -116,7 +116,11 @@ mod tests {
             let cfg = s
                 .load(&Overrides::default())
                 .unwrap_or_else(|e| panic!("{}: {e}", s.name));
-            crate::assemble::design(&cfg).unwrap_or_else(|e| panic!("{}: {e}", s.name));
+            // `design` is the paper's models' terminal design; a model known
+            // by name is designed when its controller is assembled.
+            if !matches!(cfg.model, crate::config::ModelKind::Named(_)) {
+                crate::assemble::design(&cfg).unwrap_or_else(|e| panic!("{}: {e}", s.name));
+            }
         }
     }
 

@@ -9,8 +9,10 @@ mod consequences;
 mod daemon;
 mod declarations;
 mod minimal;
+mod named;
 mod problem;
 mod ranges;
+mod registered;
 mod samples;
 mod units;
 

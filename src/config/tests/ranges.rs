@@ -87,9 +87,21 @@ fn context(key: &str) -> Table {
         set(&mut doc, "model.kind", Value::String("cartpole".into()));
         doc.insert("plant".into(), Value::Table(plant));
         set(&mut doc, "ocp.r", Value::try_from([1.0]).unwrap());
-        set(&mut doc, "control.input_min", Value::try_from([-10.0]).unwrap());
-        set(&mut doc, "control.input_max", Value::try_from([10.0]).unwrap());
-        set(&mut doc, "reference.waypoints", Value::try_from([[1.0], [3.0]]).unwrap());
+        set(
+            &mut doc,
+            "control.input_min",
+            Value::try_from([-10.0]).unwrap(),
+        );
+        set(
+            &mut doc,
+            "control.input_max",
+            Value::try_from([10.0]).unwrap(),
+        );
+        set(
+            &mut doc,
+            "reference.waypoints",
+            Value::try_from([[1.0], [3.0]]).unwrap(),
+        );
     }
     if key == "control.tick" {
         for k in [

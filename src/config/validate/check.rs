@@ -168,7 +168,11 @@ pub(super) fn per_name(key: &str, v: &[f64], names: &[&str]) -> Result<Vec<f64>,
     if v.len() == names.len() && v.iter().all(|x| x.is_finite()) {
         return Ok(v.to_vec());
     }
-    let numbers = if names.len() == 1 { "number" } else { "numbers" };
+    let numbers = if names.len() == 1 {
+        "number"
+    } else {
+        "numbers"
+    };
     Err(invalid(
         key,
         format!("{v:?}"),

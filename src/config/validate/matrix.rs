@@ -18,12 +18,11 @@ pub(super) fn square(
     let number = |x: &toml::Value| x.as_float().or_else(|| x.as_integer().map(|i| i as f64));
     let shape = || {
         let on = on.map_or(String::new(), |names| format!(", on {}", names.join(", ")));
-        let numbers = if n == 1 { "number" } else { "numbers" };
-        invalid(
-            key,
-            v,
-            format!("expected {n} {numbers} (the diagonal) or {n} rows of {n}{on}"),
-        )
+        let shape = match n {
+            1 => "1 number (or 1 row of 1)".to_string(),
+            n => format!("{n} numbers (the diagonal) or {n} rows of {n}"),
+        };
+        invalid(key, v, format!("expected {shape}{on}"))
     };
     let list = v.as_array().ok_or_else(shape)?;
     let mut m = DMatrix::<f64>::zeros(n, n);
@@ -47,8 +46,7 @@ pub(super) fn square(
 
 /// Finite and symmetric (to rounding).
 fn symmetric(m: &DMatrix<f64>) -> bool {
-    m.iter().all(|x| x.is_finite())
-        && (m - m.transpose()).amax() <= 1e-12 * m.amax().max(1.0)
+    m.iter().all(|x| x.is_finite()) && (m - m.transpose()).amax() <= 1e-12 * m.amax().max(1.0)
 }
 
 /// `m` (written `v` at `key`) when it is symmetric positive-definite.

@@ -52,7 +52,10 @@ fn accepted(table: &str, info: &dyn ModelInfo, values: &[f64]) -> Result<(), Con
             invalid(
                 table,
                 format!("{{ {} }}", written.join(", ")),
-                format!("the {} model refuses these parameters: {reason}", info.kind()),
+                format!(
+                    "the {} model refuses these parameters: {reason}",
+                    info.kind()
+                ),
             )
         }
     })
