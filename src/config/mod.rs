@@ -104,7 +104,7 @@ pub struct NamedSpec {
 /// The terminal cost of a named model.
 #[derive(Clone, Debug, PartialEq)]
 pub enum NamedTerminal {
-    /// Chen and Allgöwer's P (the paper's reference [3]) from the
+    /// Chen and Allgöwer's P (the paper's reference \[3\]) from the
     /// linearization at the set point's equilibrium, with state weight
     /// CᵀQC (C = ∂y/∂x there): `kind = "chen_allgower"`.
     ChenAllgower {

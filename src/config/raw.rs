@@ -44,7 +44,7 @@ pub struct RawConfig {
 
 /// `[model]`: what the controller plans on, one of the paper's two or a
 /// model known by name ([`crate::model::registry`]), whose kind is looked up
-/// before its keys are read ([`super::by_name`]).
+/// before its keys are read.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 #[serde(untagged)]
 pub enum RawModel {
@@ -73,7 +73,7 @@ pub enum PaperModel {
 }
 
 /// `[plant]`: the simulated plant, or a robot on the other end of `[link]`:
-/// one of the paper's, or the named model of `[model]` ([`super::by_name`]).
+/// one of the paper's, or the named model of `[model]`, its kind looked up first.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 #[serde(untagged)]
 pub enum RawPlant {

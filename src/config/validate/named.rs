@@ -145,10 +145,13 @@ fn terminal(
     })
 }
 
+/// The lower and upper input bounds, one number per input each.
+type Bounds = (Vec<f64>, Vec<f64>);
+
 /// `control.input_min` and `control.input_max`: both or neither, one number
 /// per input each, the lower below the upper. Whether they hold the set
 /// point's input is for the model's equilibrium to say, when it is built.
-fn bounds(c: &RawControl, inputs: &[&str]) -> Result<Option<(Vec<f64>, Vec<f64>)>, ConfigError> {
+fn bounds(c: &RawControl, inputs: &[&str]) -> Result<Option<Bounds>, ConfigError> {
     match (&c.input_min, &c.input_max) {
         (None, None) => Ok(None),
         (Some(lo), Some(hi)) => {
@@ -185,7 +188,7 @@ pub(super) struct Problem {
     /// `[ocp.terminal]`.
     pub terminal: NamedTerminal,
     /// The input bounds.
-    pub bounds: Option<(Vec<f64>, Vec<f64>)>,
+    pub bounds: Option<Bounds>,
 }
 
 /// Q (NY × NY, positive semi-definite: it may leave outputs unweighted), R
