@@ -3,12 +3,14 @@
 //! message names the key and the value at fault; nothing runs before the whole
 //! file has been validated.
 
+mod by_name;
 pub mod catalogue;
 pub mod defaults;
 mod file;
 pub mod keys;
 mod kinds;
 pub mod limits;
+mod overrides;
 mod parse;
 pub mod raw;
 mod reloadable;
@@ -102,7 +104,7 @@ pub struct NamedSpec {
 /// The terminal cost of a named model.
 #[derive(Clone, Debug, PartialEq)]
 pub enum NamedTerminal {
-    /// Chen and Allgöwer's P (the paper's reference [3]) from the
+    /// Chen and Allgöwer's P (the paper's reference \[3\]) from the
     /// linearization at the set point's equilibrium, with state weight
     /// CᵀQC (C = ∂y/∂x there): `kind = "chen_allgower"`.
     ChenAllgower {

@@ -16,8 +16,13 @@ pub struct Shipped {
 }
 
 /// Every shipped configuration, by name.
-pub const ALL: [Shipped; 6] = [
+pub const ALL: [Shipped; 8] = [
+    shipped("cartpole", include_str!("../../config/cartpole.toml")),
     shipped("external", include_str!("../../config/external.toml")),
+    shipped(
+        "kinematic_unicycle",
+        include_str!("../../config/kinematic_unicycle.toml"),
+    ),
     shipped("paper", include_str!("../../config/paper.toml")),
     shipped("soak", include_str!("../../config/soak.toml")),
     shipped("unicycle", include_str!("../../config/unicycle.toml")),
@@ -111,7 +116,11 @@ mod tests {
             let cfg = s
                 .load(&Overrides::default())
                 .unwrap_or_else(|e| panic!("{}: {e}", s.name));
-            crate::assemble::design(&cfg).unwrap_or_else(|e| panic!("{}: {e}", s.name));
+            // `design` is the paper's models' terminal design; a model known
+            // by name is designed when its controller is assembled.
+            if !matches!(cfg.model, crate::config::ModelKind::Named(_)) {
+                crate::assemble::design(&cfg).unwrap_or_else(|e| panic!("{}: {e}", s.name));
+            }
         }
     }
 
