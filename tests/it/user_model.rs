@@ -37,7 +37,7 @@ fn a_users_own_model_flies_to_its_waypoints_through_rhcds_commands() {
         "{header}"
     );
     // At the end of each 4 s dwell the drone is near its waypoint, (1, 1)
-    // then (-1, 0.5), through a 10 % heavier body and gusts.
+    // then (-1, 0.5), through gusts and a body harder to turn than the model.
     let rows: Vec<Vec<f64>> = text
         .lines()
         .skip(1)
