@@ -75,3 +75,32 @@ fn warm_ddp_solve_and_sweep_on_the_unicycle_do_not_allocate() {
     assert!(report.iterations >= 1 && u.iter().all(|v| v.is_finite()));
     assert_eq!(before, after, "(allocations, frees) around a warm DDP plan");
 }
+
+#[test]
+fn the_cart_poles_warm_plan_and_fast_ticks_do_not_allocate() {
+    // A named model: automatic derivatives, Gauss-Newton DDP, output cost,
+    // the LQR fallback law, all on the stack.
+    use rhcd::model::CartPole;
+    let cfg = load("config/cartpole.toml");
+    let parts = rhcd::assemble::named::parts::<CartPole, 4, 1, 4>(&cfg).unwrap();
+    let mut opt = parts.planner;
+    let mut fast = FastLoop::new(parts.loop_config.clone());
+    let mut plan = Box::new(Plan::new(&cfg.grid));
+    let x0 = nalgebra::SVector::<f64, 4>::from([0.0, std::f64::consts::PI, 0.0, 0.0]);
+    // A first (cold) plan, adopted; then count a warm plan and the ticks of
+    // the interval that follows it.
+    let req = fast.request(0, x0);
+    opt.plan(&req, &mut plan, &|| false).unwrap();
+    let mut x = x0;
+    let before = this_thread();
+    let req = fast.request(20, x);
+    let report = opt.plan(&req, &mut plan, &|| false).unwrap();
+    for n in 20..40 {
+        let (u, _) = fast.tick(n, &x);
+        assert!(u.iter().all(|v| v.is_finite()));
+        x[0] += 1e-4;
+    }
+    let after = this_thread();
+    assert!(report.iterations >= 1 && report.converged, "{report:?}");
+    assert_eq!(before, after, "(allocations, frees) around a warm cart-pole plan and its ticks");
+}
