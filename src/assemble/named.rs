@@ -222,3 +222,96 @@ pub fn parts<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const N
     })
 }
 
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::raw::Overrides;
+    use crate::model::{CartPole, KinematicUnicycle, rk4_step};
+
+    fn config(name: &str, replace: &[(&str, &str)]) -> Config {
+        let mut text = crate::config::shipped::get(name)
+            .expect("a shipped config")
+            .text
+            .to_string();
+        for (from, to) in replace {
+            assert!(text.contains(from), "{name} has no {from:?}");
+            text = text.replace(from, to);
+        }
+        Config::parse(&text, name, &Overrides::default()).unwrap()
+    }
+
+    /// `law` alone, held for each 1 ms tick, on the model itself from `x0`
+    /// for `seconds`, inputs clamped to `bound`: the final state.
+    fn closed_loop<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const NY: usize>(
+        m: &M,
+        law: &FallbackLaw<NX, NU>,
+        x_ref: SVector<f64, NX>,
+        x0: SVector<f64, NX>,
+        seconds: f64,
+        bound: f64,
+    ) -> SVector<f64, NX> {
+        let mut x = x0;
+        for _ in 0..(seconds * 1000.0) as usize {
+            let u = law(&x, &x_ref).map(|v| v.clamp(-bound, bound));
+            x = rk4_step(|_, x| m.f(x, &u), 0.0, &x, 1e-3);
+        }
+        x
+    }
+
+    /// The LQR of the linearization at the upright equilibrium catches the
+    /// pole from 0.2 rad and brings the cart to its set point: the fallback
+    /// law is a stabilizing design, not just a formula.
+    #[test]
+    fn the_lqr_fallback_law_balances_the_cart_pole() {
+        let cfg = config("cartpole", &[]);
+        let parts = parts::<CartPole, 4, 1, 4>(&cfg).unwrap();
+        let x_ref = SVector::from([0.5, 0.0, 0.0, 0.0]);
+        let x0 = SVector::from([0.0, 0.2, 0.0, 0.0]);
+        let x = closed_loop(&CartPole::default(), &parts.loop_config.fallback, x_ref, x0, 6.0, 80.0);
+        assert!((x - x_ref).amax() < 1e-3, "after 6 s: {x}");
+    }
+
+    /// The kinematic unicycle's own law steers the point ahead onto the set
+    /// point from behind and to the side.
+    #[test]
+    fn the_kinematic_unicycles_own_law_steers_its_point_home() {
+        let cfg = config("kinematic_unicycle", &[]);
+        let m = KinematicUnicycle {
+            la: 0.25,
+            law_gain: 1.0,
+        };
+        let parts = parts::<KinematicUnicycle, 3, 2, 2>(&cfg).unwrap();
+        let x_ref = m.equilibrium(&Vector2::new(1.0, 1.0));
+        let x = closed_loop(&m, &parts.loop_config.fallback, x_ref, SVector::from([-2.0, 0.0, 2.5]), 10.0, 10.0);
+        let miss = (m.output(&x) - Vector2::new(1.0, 1.0)).norm();
+        assert!(miss < 1e-3, "the point is {miss} m from the set point");
+    }
+
+    /// A κ beyond the LQR closed loop's decay rate is refused, naming the
+    /// key; one within it is designed.
+    #[test]
+    fn designs_the_linearization_cannot_give_are_refused_naming_the_key() {
+        let cfg = config(
+            "cartpole",
+            &[
+                ("kind = \"matrix\"", "kind = \"chen_allgower\""),
+                ("p = [1e3, 1e3, 1e-2, 1e-2]", "kappa = 1000.0"),
+            ],
+        );
+        let e = parts::<CartPole, 4, 1, 4>(&cfg).err().unwrap().to_string();
+        assert!(e.starts_with("ocp.terminal.kappa = 1000: out of range"), "{e}");
+        let cfg = config(
+            "cartpole",
+            &[
+                ("kind = \"matrix\"", "kind = \"chen_allgower\""),
+                ("p = [1e3, 1e3, 1e-2, 1e-2]", "kappa = 0.5"),
+            ],
+        );
+        let parts = parts::<CartPole, 4, 1, 4>(&cfg).unwrap();
+        assert!(matches!(
+            parts.planner.loop_config().bounds,
+            Some(b) if b.hi[0] == 80.0
+        ));
+    }
+}

@@ -165,3 +165,61 @@ impl<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const NY: usize
         self.origin = *origin;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::test_support::assert_central_differences;
+    use crate::model::{CartPole, KinematicUnicycle};
+
+    /// f_x, f_u against central differences of f, and each block of the
+    /// weighted Hessian against central differences of the weighted
+    /// Jacobians: an independent check of what num-dual computes, on a model
+    /// with products of trigonometric terms and a quotient (the cart-pole).
+    fn check<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const NY: usize>(
+        m: &M,
+        x: SVector<f64, NX>,
+        u: SVector<f64, NU>,
+        lambda: SVector<f64, NX>,
+    ) {
+        let (_, fx, fu) = jacobians(m, &x, &u);
+        assert_central_differences(|x| m.f(x, &u), &x, &fx, 1e-6, 1e-7, "f_x");
+        assert_central_differences(|u| m.f(&x, u), &u, &fu, 1e-6, 1e-7, "f_u");
+        let h = weighted_hessian(m, &x, &u, &lambda);
+        // ∂/∂x of λᵀf_x (a row per x) is the xx block; of λᵀf_u, the ux block.
+        let gx = |x: &SVector<f64, NX>, u: &SVector<f64, NU>| jacobians(m, x, u).1.tr_mul(&lambda);
+        let gu = |x: &SVector<f64, NX>, u: &SVector<f64, NU>| jacobians(m, x, u).2.tr_mul(&lambda);
+        assert_central_differences(|x| gx(x, &u), &x, &h.xx, 1e-6, 1e-6, "xx");
+        assert_central_differences(|x| gu(x, &u), &x, &h.ux, 1e-6, 1e-6, "ux");
+        assert_central_differences(|u| gu(&x, u), &u, &h.uu, 1e-6, 1e-6, "uu");
+    }
+
+    #[test]
+    fn automatic_derivatives_match_central_differences() {
+        check(
+            &CartPole::default(),
+            SVector::from([0.3, 2.1, -0.7, 1.3]),
+            SVector::from([4.0]),
+            SVector::from([0.5, -1.1, 0.2, 0.8]),
+        );
+        check(
+            &KinematicUnicycle {
+                la: 0.3,
+                law_gain: 1.0,
+            },
+            SVector::from([0.3, -1.2, 0.7]),
+            SVector::from([0.9, -0.4]),
+            SVector::from([0.5, -1.1, 0.2]),
+        );
+    }
+
+    /// The shifted model is the model at x + origin.
+    #[test]
+    fn the_origin_shifts_the_state() {
+        let mut m = Auto::<CartPole, 4, 4>::new(CartPole::default());
+        let (x, u) = (SVector::from([0.1, 0.2, 0.3, 0.4]), SVector::from([1.0]));
+        let origin = SVector::from([1.0, -0.5, 0.0, 0.25]);
+        m.set_origin(&origin);
+        assert_eq!(Model::f(&m, &x, &u), m.spec.f(&(x + origin), &u));
+    }
+}

@@ -12,6 +12,7 @@ mod hostile;
 mod hot_paths;
 mod licence;
 mod lifecycle;
+mod named_models;
 mod link;
 mod ne_gains;
 mod nonlinear;
