@@ -10,7 +10,9 @@ use crate::control::{FallbackLaw, Lift, Optimizer};
 use crate::model::auto::{jacobians, seeded_jacobian};
 use crate::model::{Auto, Model, ModelSpec};
 use crate::ocp::terminal::{self, TerminalError};
-use crate::ocp::{DdpSettings, DdpSolver, InputBounds, ModelCost, Problem, Rk4, TailPolicy, TerminalWeight};
+use crate::ocp::{
+    DdpSettings, DdpSolver, InputBounds, ModelCost, Problem, Rk4, TailPolicy, TerminalWeight,
+};
 use crate::plant::{NamedPlant, Plant};
 use nalgebra::{DMatrix, SMatrix, SVector, Vector2};
 use std::sync::Arc;
@@ -222,7 +224,6 @@ pub fn parts<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const N
     })
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -268,7 +269,14 @@ mod tests {
         let parts = parts::<CartPole, 4, 1, 4>(&cfg).unwrap();
         let x_ref = SVector::from([0.5, 0.0, 0.0, 0.0]);
         let x0 = SVector::from([0.0, 0.2, 0.0, 0.0]);
-        let x = closed_loop(&CartPole::default(), &parts.loop_config.fallback, x_ref, x0, 6.0, 80.0);
+        let x = closed_loop(
+            &CartPole::default(),
+            &parts.loop_config.fallback,
+            x_ref,
+            x0,
+            6.0,
+            80.0,
+        );
         assert!((x - x_ref).amax() < 1e-3, "after 6 s: {x}");
     }
 
@@ -283,7 +291,14 @@ mod tests {
         };
         let parts = parts::<KinematicUnicycle, 3, 2, 2>(&cfg).unwrap();
         let x_ref = m.equilibrium(&Vector2::new(1.0, 1.0));
-        let x = closed_loop(&m, &parts.loop_config.fallback, x_ref, SVector::from([-2.0, 0.0, 2.5]), 10.0, 10.0);
+        let x = closed_loop(
+            &m,
+            &parts.loop_config.fallback,
+            x_ref,
+            SVector::from([-2.0, 0.0, 2.5]),
+            10.0,
+            10.0,
+        );
         let miss = (m.output(&x) - Vector2::new(1.0, 1.0)).norm();
         assert!(miss < 1e-3, "the point is {miss} m from the set point");
     }
@@ -300,7 +315,10 @@ mod tests {
             ],
         );
         let e = parts::<CartPole, 4, 1, 4>(&cfg).err().unwrap().to_string();
-        assert!(e.starts_with("ocp.terminal.kappa = 1000: out of range"), "{e}");
+        assert!(
+            e.starts_with("ocp.terminal.kappa = 1000: out of range"),
+            "{e}"
+        );
         let cfg = config(
             "cartpole",
             &[

@@ -306,6 +306,15 @@ pub struct Config {
 }
 
 impl Config {
+    /// The names of the set point's coordinates: (p_x, p_y) for the paper's
+    /// models, the named model's own otherwise (the cart-pole's p alone).
+    pub fn setpoint_names(&self) -> Vec<&'static str> {
+        match &self.model {
+            ModelKind::Named(spec) => spec.info.setpoint().iter().map(|v| v.name).collect(),
+            _ => vec!["p_x", "p_y"],
+        }
+    }
+
     /// The same configuration with another strategy (for comparing them).
     pub fn with_strategy(&self, strategy: Strategy) -> Self {
         let mut cfg = self.clone();

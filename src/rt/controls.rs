@@ -174,7 +174,8 @@ impl Controls {
             Command::Setpoint { .. } | Command::Waypoints { .. } => {
                 // Held while sending: the optimizer's queue is written under it.
                 let running = self.running.lock();
-                match command::reference(cmd, running.cfg.safety.max_state) {
+                let cfg = &running.cfg;
+                match command::reference(cmd, cfg.safety.max_state, &cfg.setpoint_names()) {
                     Ok(Some(r)) => self.to_optimizer(OptimizerCommand::Reference(
                         ReferenceChange::Set(Box::new(r)),
                     )),

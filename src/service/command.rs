@@ -146,8 +146,14 @@ pub fn parse(line: &str) -> Result<Command, String> {
 
 /// The reference a `setpoint` or `waypoints` command asks for, checked as
 /// the config's `[reference]` is: finite numbers, a positive finite dwell,
-/// at most [`MAX_WAYPOINTS`] points, each inside `safety.max_state`.
-pub fn reference(cmd: &Command, max_state: f64) -> Result<Option<Reference>, ConfigError> {
+/// at most [`MAX_WAYPOINTS`] points, each inside `safety.max_state`. A model
+/// whose set point has one coordinate (`coordinates`, its names) takes 0 as
+/// each point's second number.
+pub fn reference(
+    cmd: &Command,
+    max_state: f64,
+    coordinates: &[&str],
+) -> Result<Option<Reference>, ConfigError> {
     let (points, dwell): (&[Point], f64) = match cmd {
         Command::Setpoint { point } => (std::slice::from_ref(point), 1.0),
         Command::Waypoints { waypoints, dwell } => (waypoints, *dwell),
@@ -186,6 +192,15 @@ pub fn reference(cmd: &Command, max_state: f64) -> Result<Option<Reference>, Con
                 format!("outside safety.max_state = {max_state}"),
             ));
         }
+        if let [only] = coordinates
+            && p.y != 0.0
+        {
+            return Err(invalid(
+                field(i),
+                format!("{:?}", <[f64; 2]>::from(*p)),
+                format!("the model's set point is {only} alone: its second number must be 0"),
+            ));
+        }
         pts.push(v);
     }
     Ok(Some(Reference::new(&pts, dwell).expect("count checked")))
@@ -219,19 +234,27 @@ mod tests {
         let far = Command::Setpoint {
             point: [3.0, 4.0].into(),
         };
-        let e = reference(&far, 5.0).unwrap_err().to_string();
+        let plane = ["p_x", "p_y"];
+        let e = reference(&far, 5.0, &plane).unwrap_err().to_string();
         assert!(
             e.contains("point") && e.contains("safety.max_state = 5"),
             "{e}"
         );
-        let ok = reference(&far, 5.1).unwrap().unwrap();
+        let ok = reference(&far, 5.1, &plane).unwrap().unwrap();
         assert_eq!(ok.waypoints(), &[Vector2::new(3.0, 4.0)]);
+        // A cart's set point is its position alone.
+        let e = reference(&far, 5.1, &["p"]).unwrap_err().to_string();
+        assert!(e.contains("set point is p alone"), "{e}");
+        let cart = Command::Setpoint {
+            point: [0.5, 0.0].into(),
+        };
+        assert!(reference(&cart, 5.1, &["p"]).unwrap().is_some());
         let zero_dwell = Command::Waypoints {
             waypoints: vec![[0.0, 0.0].into()],
             dwell: 0.0,
         };
         assert!(
-            reference(&zero_dwell, 5.0)
+            reference(&zero_dwell, 5.0, &plane)
                 .unwrap_err()
                 .to_string()
                 .contains("dwell")
@@ -240,7 +263,7 @@ mod tests {
             waypoints: vec![],
             dwell: 1.0,
         };
-        assert!(reference(&none, 5.0).is_err());
+        assert!(reference(&none, 5.0, &plane).is_err());
     }
 
     /// `rhcd ctl`'s subcommands are the commands: each parses to the very

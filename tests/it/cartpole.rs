@@ -82,7 +82,10 @@ fn with_a_perfect_model_modified_recovers_the_zero_delay_closed_loop() {
     let modified = run(&cfg, Strategy::Modified);
     let c = sampled_cost(&modified);
     let reference = cost("sqp_zero_first");
-    assert!((c - reference).abs() <= 0.01 * reference, "modified {c} vs {reference}");
+    assert!(
+        (c - reference).abs() <= 0.01 * reference,
+        "modified {c} vs {reference}"
+    );
     assert!(c < cost("rti"), "modified {c} vs RTI {}", cost("rti"));
     assert!(theta_tail(&modified) <= 0.1);
     assert_eq!(modified.optimizer_failures, 0);
@@ -95,7 +98,11 @@ fn with_a_heavier_cart_modified_swings_up_and_holds() {
     let cost = |name: &str| p[name]["cost"].as_f64().unwrap();
     let cfg = heavy();
     let modified = run(&cfg, Strategy::Modified);
-    assert!(theta_tail(&modified) <= 0.1, "|theta| {}", theta_tail(&modified));
+    assert!(
+        theta_tail(&modified) <= 0.1,
+        "|theta| {}",
+        theta_tail(&modified)
+    );
     let c = sampled_cost(&modified);
     // Between the zero-delay loop from t0 (the best a sample-and-hold
     // controller does on this plant) and 2 % above the zero-delay loop with

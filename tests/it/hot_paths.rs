@@ -102,5 +102,8 @@ fn the_cart_poles_warm_plan_and_fast_ticks_do_not_allocate() {
     }
     let after = this_thread();
     assert!(report.iterations >= 1 && report.converged, "{report:?}");
-    assert_eq!(before, after, "(allocations, frees) around a warm cart-pole plan and its ticks");
+    assert_eq!(
+        before, after,
+        "(allocations, frees) around a warm cart-pole plan and its ticks"
+    );
 }

@@ -208,9 +208,19 @@ fn the_cart_pole_swings_up_over_the_link() {
     let port = free_port();
     let text = std::fs::read_to_string(repo_file("config/cartpole.toml"))
         .unwrap()
-        .replacen("[plant]\n", "[plant]\nkind = \"external\"\n[plant.robot]\n", 1)
-        .replace("[simulation]", &format!("[link]\nlisten = \"127.0.0.1:{port}\"\n[simulation]"));
-    let kinds: Vec<&str> = text.lines().filter(|l| l.starts_with("kind = \"")).collect();
+        .replacen(
+            "[plant]\n",
+            "[plant]\nkind = \"external\"\n[plant.robot]\n",
+            1,
+        )
+        .replace(
+            "[simulation]",
+            &format!("[link]\nlisten = \"127.0.0.1:{port}\"\n[simulation]"),
+        );
+    let kinds: Vec<&str> = text
+        .lines()
+        .filter(|l| l.starts_with("kind = \""))
+        .collect();
     assert_eq!(kinds[1], "kind = \"external\"", "{kinds:?}");
     let config = dir.join("cartpole-external.toml");
     std::fs::write(&config, &text).unwrap();
@@ -219,14 +229,20 @@ fn the_cart_pole_swings_up_over_the_link() {
     let r = robot(&config, "3.5", &dir.join("robot.csv"));
     let daemon_log = finish(d, 20.0);
     finish(r, 20.0);
-    assert!(daemon_log.contains("\"verdict\":\"healthy\""), "{daemon_log}");
+    assert!(
+        daemon_log.contains("\"verdict\":\"healthy\""),
+        "{daemon_log}"
+    );
     let (header, rows) = csv(&dir.join("robot.csv"));
     assert_eq!(header[..6], ["t", "p", "theta", "v", "omega", "F"]);
     let theta = column(&header, "theta");
     // The robot started hanging (θ = π); 2 s after the daemon's first
     // input it is upright and stays there.
     assert!((rows[0][theta] - std::f64::consts::PI).abs() < 1e-12);
-    let upright = rows[2300..2900].iter().map(|r| r[theta].abs()).fold(0.0, f64::max);
+    let upright = rows[2300..2900]
+        .iter()
+        .map(|r| r[theta].abs())
+        .fold(0.0, f64::max);
     assert!(upright < 0.05, "max |theta| from 2.3 s to 2.9 s: {upright}");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -12,8 +12,8 @@ mod hostile;
 mod hot_paths;
 mod licence;
 mod lifecycle;
-mod named_models;
 mod link;
+mod named_models;
 mod ne_gains;
 mod nonlinear;
 mod notify;
@@ -25,10 +25,10 @@ mod peer_nmpc;
 mod plants;
 mod plot;
 mod readme;
-mod user_model;
 mod reload;
 mod safety;
 mod service;
+mod user_model;
 mod verdict;
 
 #[global_allocator]

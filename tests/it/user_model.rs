@@ -28,7 +28,11 @@ fn a_users_own_model_flies_to_its_waypoints_through_rhcds_commands() {
         .output()
         .expect("the example is built with the tests");
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     // The record names the model's own states and inputs.
     let text = std::fs::read_to_string(&csv).unwrap();
     let header = text.lines().next().unwrap();
@@ -49,7 +53,10 @@ fn a_users_own_model_flies_to_its_waypoints_through_rhcds_commands() {
             .find(|r| (r[0] - t).abs() < 5e-4)
             .expect("a row at that time");
         let miss = ((row[1] - px).powi(2) + (row[2] - py).powi(2)).sqrt();
-        assert!(miss < 0.1, "at t = {t} s the drone is {miss} m from ({px}, {py})");
+        assert!(
+            miss < 0.1,
+            "at t = {t} s the drone is {miss} m from ({px}, {py})"
+        );
     }
     // `solve` and `models` know it too.
     let solve = Command::new(example())
@@ -57,9 +64,16 @@ fn a_users_own_model_flies_to_its_waypoints_through_rhcds_commands() {
         .arg(&config)
         .output()
         .unwrap();
-    assert!(solve.status.success(), "{}", String::from_utf8_lossy(&solve.stderr));
+    assert!(
+        solve.status.success(),
+        "{}",
+        String::from_utf8_lossy(&solve.stderr)
+    );
     let models = Command::new(example()).arg("models").output().unwrap();
     let listing = String::from_utf8_lossy(&models.stdout);
-    assert!(listing.contains("planar_quadrotor: a drone in the vertical plane"), "{listing}");
+    assert!(
+        listing.contains("planar_quadrotor: a drone in the vertical plane"),
+        "{listing}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

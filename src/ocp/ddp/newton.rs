@@ -3,8 +3,8 @@
 //! search and regularization around them.
 
 use super::DdpSolver;
-use crate::ocp::box_qp;
 use crate::model::SecondOrder;
+use crate::ocp::box_qp;
 use crate::ocp::{Cost, Discretization, InputBounds, Problem, Solution, SolveError};
 use nalgebra::{SMatrix, SVector};
 
