@@ -5,9 +5,11 @@
 //!
 //! This file is the order in which the sections are validated (a section
 //! that needs another's value, such as the tick, comes after it); the
-//! sections are in [`system`] (the plant, its disturbance, the OCP's weights),
-//! [`control`] (the grid, the bounds, the set points) and [`runtime`] (what
-//! only the daemon uses), and the checks they are made of in [`check`].
+//! sections are in [`system`] (the paper's plants, the disturbance, the
+//! paper's weights), [`named`] (a model known by name: its parameters, its
+//! plant, its weights and bounds), [`control`] (the grid, the bounds, the set
+//! points) and [`runtime`] (what only the daemon uses), and the checks they
+//! are made of in [`check`] and [`matrix`].
 
 pub(super) mod check;
 mod control;
@@ -29,16 +31,23 @@ use system::{disturbance, ocp};
 /// The paper's set-point coordinates.
 const POINT: [&str; 2] = ["p_x", "p_y"];
 
-/// The model, the plant and what their kind decides: the OCP's weights,
-/// the input bounds, the initial state as the safety envelope sees it and
-/// the set point's coordinates.
+/// The model, the plant and what their kind decides: the initial state as
+/// the safety envelope sees it and the set point's coordinates.
 struct Problem {
     model: ModelKind,
     plant: PlantSpec,
-    ocp: OcpSpec,
-    bounds: Option<crate::ocp::InputBounds<2>>,
     initial_state: Vec<f64>,
     setpoint: Vec<&'static str>,
+}
+
+/// The paper's weights of a named model's config, which has its own (in
+/// its [`NamedSpec`]) and never reads these.
+fn unused_ocp() -> OcpSpec {
+    OcpSpec {
+        q: nalgebra::SMatrix::zeros(),
+        r: nalgebra::SMatrix::zeros(),
+        terminal: TerminalKind::Care,
+    }
 }
 
 /// A kind as the file writes it, quoted.
@@ -68,13 +77,6 @@ fn problem(raw: &RawConfig) -> Result<Problem, ConfigError> {
                     named,
                 ))),
                 plant,
-                // Not used for a named model (its weights are in its spec).
-                ocp: OcpSpec {
-                    q: nalgebra::SMatrix::zeros(),
-                    r: nalgebra::SMatrix::zeros(),
-                    terminal: TerminalKind::Care,
-                },
-                bounds: None,
                 initial_state: x0,
                 setpoint: m.info.setpoint().iter().map(|v| v.name).collect(),
             })
@@ -114,12 +116,6 @@ fn problem(raw: &RawConfig) -> Result<Problem, ConfigError> {
             Ok(Problem {
                 model,
                 plant,
-                ocp: OcpSpec {
-                    q: nalgebra::SMatrix::zeros(),
-                    r: nalgebra::SMatrix::zeros(),
-                    terminal: TerminalKind::Care,
-                },
-                bounds: None,
                 initial_state: plant.initial_state.as_slice().to_vec(),
                 setpoint: POINT.to_vec(),
             })
@@ -129,7 +125,7 @@ fn problem(raw: &RawConfig) -> Result<Problem, ConfigError> {
 
 /// Validates a whole raw config.
 pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
-    let mut problem = problem(raw)?;
+    let problem = problem(raw)?;
     let grid = grid(&raw.ocp, &raw.control)?;
     let s = &raw.simulation;
     let duration = keys::simulation::DURATION.check(s.duration)?;
@@ -145,21 +141,18 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
             ),
         ));
     }
-    if !matches!(problem.model, ModelKind::Named(_)) {
-        problem.bounds = bounds(&raw.control)?;
-    }
+    // A named model's bounds and weights are in its spec, validated with it.
+    let paper = !matches!(problem.model, ModelKind::Named(_));
+    let bounds = if paper { bounds(&raw.control)? } else { None };
     let disturbance = disturbance(&raw.disturbance)?;
-    if !matches!(problem.model, ModelKind::Named(_)) {
-        problem.ocp = ocp(&raw.ocp)?;
-    }
-    let plant = problem.plant;
+    let ocp = if paper { ocp(&raw.ocp)? } else { unused_ocp() };
     Ok(Config {
         model: problem.model,
-        bounds: problem.bounds,
-        plant,
+        bounds,
+        plant: problem.plant,
         disturbance,
         grid,
-        ocp: problem.ocp,
+        ocp,
         control: ControlSpec {
             strategy: raw.control.strategy,
             max_consecutive_misses: raw.control.max_consecutive_misses,
