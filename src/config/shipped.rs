@@ -116,11 +116,18 @@ mod tests {
             let cfg = s
                 .load(&Overrides::default())
                 .unwrap_or_else(|e| panic!("{}: {e}", s.name));
-            // `design` is the paper's models' terminal design; a model known
-            // by name is designed when its controller is assembled.
-            if !matches!(cfg.model, crate::config::ModelKind::Named(_)) {
-                crate::assemble::design(&cfg).unwrap_or_else(|e| panic!("{}: {e}", s.name));
+            // The whole controller and plant, as every command builds them.
+            struct Build;
+            impl crate::assemble::Driver for Build {
+                type Output = ();
+                fn drive<const NX: usize, const NU: usize>(
+                    self,
+                    _: &Config,
+                    _: crate::assemble::Parts<NX, NU>,
+                ) {
+                }
             }
+            crate::assemble::with_parts(&cfg, Build).unwrap_or_else(|e| panic!("{}: {e}", s.name));
         }
     }
 

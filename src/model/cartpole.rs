@@ -42,8 +42,7 @@ impl Default for CartPole {
 
 impl ModelSpec<4, 1, 4> for CartPole {
     const KIND: &'static str = "cartpole";
-    const SUMMARY: &'static str =
-        "a pole on a cart pushed by a force F (theta = 0 upright): the swing-up of the acados examples";
+    const SUMMARY: &'static str = "a pole on a cart pushed by a force F (theta = 0 upright): the swing-up of the acados examples";
     const STATES: [Var; 4] = STATES;
     const INPUTS: [Var; 1] = [Var::new("F", "N")];
     const OUTPUTS: [Var; 4] = STATES;

@@ -91,6 +91,9 @@ impl ModelSpec<3, 2, 2> for KinematicUnicycle {
         let e = self.ahead(x) - self.ahead(x_ref);
         let a = -self.law_gain * e;
         let (s, c) = x[2].sin_cos();
-        Some(SVector::from([c * a[0] + s * a[1], (-s * a[0] + c * a[1]) / self.la]))
+        Some(SVector::from([
+            c * a[0] + s * a[1],
+            (-s * a[0] + c * a[1]) / self.la,
+        ]))
     }
 }

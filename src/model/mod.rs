@@ -16,9 +16,9 @@ pub mod spec;
 pub(crate) mod test_support;
 mod unicycle;
 
-pub use double_integrator::DoubleIntegrator;
 pub use auto::Auto;
 pub use cartpole::CartPole;
+pub use double_integrator::DoubleIntegrator;
 pub use kinematic_unicycle::KinematicUnicycle;
 pub use registry::ModelInfo;
 pub use spec::{ModelSpec, Parameter, Scalar, Var};

@@ -92,8 +92,7 @@ impl ModelSpec<5, 2, 4> for Unicycle {
 
 impl ModelSpec<4, 2, 4> for DoubleIntegrator {
     const KIND: &'static str = "double_integrator";
-    const SUMMARY: &'static str =
-        "the paper's planar double integrator (eq. 20): the output point of a feedback-linearized unicycle";
+    const SUMMARY: &'static str = "the paper's planar double integrator (eq. 20): the output point of a feedback-linearized unicycle";
     const STATES: [Var; 4] = [
         Var::new("x1", "m"),
         Var::new("x2", "m/s"),
@@ -147,7 +146,12 @@ mod tests {
         assert!((fu - hfu).amax() < 1e-10, "f_u: {fu} vs {hfu}");
         let auto = weighted_hessian(&m, &x, &u, &lambda);
         let hand = Model::weighted_hessian(&m, &x, &u, &lambda);
-        assert!((auto.xx - hand.xx).amax() < 1e-10, "{} vs {}", auto.xx, hand.xx);
+        assert!(
+            (auto.xx - hand.xx).amax() < 1e-10,
+            "{} vs {}",
+            auto.xx,
+            hand.xx
+        );
         assert!((auto.ux - hand.ux).amax() < 1e-10);
         assert!((auto.uu - hand.uu).amax() < 1e-10);
         // The output map and its Jacobian, against the unicycle's own.
