@@ -14,7 +14,7 @@ seconds=${1:-30}
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 
-cargo bench --bench controller -- --warm-up-time 2 --measurement-time 5 > "$out/criterion.txt" 2>&1 \
+cargo bench --bench controller -- --warm-up-time 2 --measurement-time 5 --noplot > "$out/criterion.txt" 2>&1 \
   || { cat "$out/criterion.txt"; exit 1; }
 scripts/latency.sh "$seconds" --keep "$out" > "$out/latency.txt"
 scripts/link_bench.sh "$seconds" > "$out/link.txt"

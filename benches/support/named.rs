@@ -4,12 +4,16 @@
 
 use criterion::{BatchSize, Criterion};
 use nalgebra::{SMatrix, SVector};
-use rhcd::model::{Auto, CartPole, Unicycle, UnicycleParams};
+use rhcd::assemble::{design, unicycle};
+use rhcd::config::{Config, raw::Overrides};
+use rhcd::model::{Auto, CartPole, Unicycle};
 use rhcd::ne::{Gains, sweep};
 use rhcd::ocp::{
-    DdpSettings, DdpSolver, ModelCost, OutputCost, Problem, Rk4, Solution, Solver, TerminalWeight,
+    DdpSettings, DdpSolver, Discretization, ModelCost, Problem, Rk4, Solution, Solver,
+    TerminalWeight,
 };
 use std::hint::black_box;
+use std::path::Path;
 
 /// The daemon's DDP settings for a plan every `shift` grid steps.
 fn settings(shift: usize) -> DdpSettings {
@@ -44,7 +48,14 @@ pub fn cartpole(c: &mut Criterion) {
     )
     .with_bounds(Some(bounds));
     let x0 = SVector::from([0.0, std::f64::consts::PI, 0.0, 0.0]);
-    let mut solver = DdpSolver::new(40, 0.02, settings(1));
+    // As src/assemble/named.rs builds it: Gauss-Newton steps, refined to
+    // the KKT tolerance.
+    let named = DdpSettings {
+        gauss_newton: true,
+        refine: true,
+        ..settings(1)
+    };
+    let mut solver = DdpSolver::new(40, 0.02, named);
     let mut first = Solution::zeros(40, 0.02);
     solver.solve(&prob, &x0, &mut first, &|| false).unwrap();
     let after_first = solver.clone();
@@ -65,37 +76,37 @@ pub fn cartpole(c: &mut Criterion) {
     });
 }
 
-/// The unicycle's warm DDP at N = 500 with its hand-written derivatives and
-/// with automatic ones, on the same problem from the same warm start.
+/// The unicycle's warm DDP at N = 500 (config/unicycle-nonlinear.toml at
+/// Δ = 0.01 s, as `ddp_unicycle_warm/N=500`) with its hand-written
+/// derivatives and with automatic ones, on the same problem from the same
+/// warm start.
 pub fn unicycle_derivatives(c: &mut Criterion) {
-    let m = Unicycle {
-        params: UnicycleParams {
-            mass: 4.0,
-            inertia: 0.08,
-            la: 0.25,
-        },
-    };
-    let cost = OutputCost {
-        model: m,
-        q: SMatrix::identity(),
-        r: SMatrix::identity(),
-        p: SMatrix::identity() * 5.0,
-        dt: 0.01,
-    };
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("config/unicycle-nonlinear.toml");
+    let text = std::fs::read_to_string(path)
+        .unwrap()
+        .replace("step = 0.05", "step = 0.01");
+    let cfg = Config::parse(&text, "unicycle-nonlinear.toml", &Overrides::default()).unwrap();
+    let d = design(&cfg).unwrap();
+    let hand = unicycle::problem(&cfg, &d);
+    let m = hand.cost.model;
+    let auto = Problem::new(
+        Rk4::new(Auto::<Unicycle, 5, 4>::new(m), hand.dynamics.dt()),
+        hand.cost,
+        hand.steps,
+    );
     let x0 = m.from_output(
         &nalgebra::Vector4::new(6.0, 2.0, 5.0, -4.0),
         -1.1071487177940904,
     );
-    let hand = Problem::new(Rk4::new(m, 0.01), cost, 500);
-    let auto = Problem::new(Rk4::new(Auto::<Unicycle, 5, 4>::new(m), 0.01), cost, 500);
-    let mut solver = DdpSolver::new(500, 0.01, settings(50));
-    let mut first = Solution::zeros(500, 0.01);
-    solver.solve(&hand, &x0, &mut first, &|| false).unwrap();
-    let after_first = solver.clone();
+    // A cold solve on the fine grid leaves the solver as the daemon's is
+    // after its first plan: previous inputs, states and feedback gains.
+    let mut first = Solution::zeros(hand.steps, hand.dynamics.dt());
+    let mut warm = unicycle::fine_solver(&cfg, &d);
+    warm.solve(&hand, &x0, &mut first, &|| false).unwrap();
     let x_next = first.x[50] + SVector::<f64, 5>::from([0.1, -0.1, 0.05, 0.1, -0.1]);
     c.bench_function("ddp_unicycle_warm_hand/N=500", |b| {
         b.iter_batched(
-            || (after_first.clone(), first.clone()),
+            || (warm.clone(), first.clone()),
             |(mut s, mut out)| {
                 s.solve(&hand, black_box(&x_next), &mut out, &|| false)
                     .unwrap()
@@ -105,7 +116,7 @@ pub fn unicycle_derivatives(c: &mut Criterion) {
     });
     c.bench_function("ddp_unicycle_warm_auto/N=500", |b| {
         b.iter_batched(
-            || (after_first.clone(), first.clone()),
+            || (warm.clone(), first.clone()),
             |(mut s, mut out)| {
                 s.solve(&auto, black_box(&x_next), &mut out, &|| false)
                     .unwrap()

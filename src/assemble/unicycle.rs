@@ -60,11 +60,18 @@ fn terminal_law(m: Unicycle, design: &Design) -> FallbackLaw<5, 2> {
     })
 }
 
-/// The solver of [`problem`]: warm starts end with the terminal law (in the
-/// solver's coordinates, relative to the set point), cold solves start from
-/// it, on a coarser grid when N has a divisor that leaves at least
-/// [`crate::ocp::continuation::MIN_COARSE_STEPS`] steps.
-pub fn solver(cfg: &Config, design: &Design) -> UnicycleSolver {
+/// The DDP on [`problem`]'s grid that [`solver`] warm starts with: its tail
+/// the terminal law, its other cold start the reversed law.
+pub fn fine_solver(cfg: &Config, design: &Design) -> DdpSolver<5, 2> {
+    let (tail, reverse) = policies(cfg, design);
+    DdpSolver::new(cfg.grid.steps, cfg.grid.grid_step, ddp_settings(cfg))
+        .with_tail(tail)
+        .with_starts(vec![reverse])
+}
+
+/// The terminal law, and its twin steering a point L_a behind the axle, in
+/// the solver's coordinates (relative to the set point).
+fn policies(cfg: &Config, design: &Design) -> (TailPolicy<5, 2>, TailPolicy<5, 2>) {
     let (m, _) = robot(cfg);
     let law = terminal_law(m, design);
     let zero = SVector::<f64, 5>::zeros();
@@ -81,11 +88,17 @@ pub fn solver(cfg: &Config, design: &Design) -> UnicycleSolver {
         design,
     );
     let reverse: TailPolicy<5, 2> = Arc::new(move |x| reverse(x, &zero));
+    (tail, reverse)
+}
+
+/// The solver of [`problem`]: warm starts end with the terminal law (in the
+/// solver's coordinates, relative to the set point), cold solves start from
+/// it, on a coarser grid when N has a divisor that leaves at least
+/// [`crate::ocp::continuation::MIN_COARSE_STEPS`] steps.
+pub fn solver(cfg: &Config, design: &Design) -> UnicycleSolver {
+    let (tail, reverse) = policies(cfg, design);
     let (step, steps) = (cfg.grid.grid_step, cfg.grid.steps);
-    let fine = DdpSolver::new(steps, step, ddp_settings(cfg))
-        .with_tail(tail.clone())
-        .with_starts(vec![reverse.clone()]);
-    let solver = Continuation::new(fine);
+    let solver = Continuation::new(fine_solver(cfg, design));
     match coarse_factor(steps) {
         Some(k) => {
             let coarse = problem_on(cfg, design, step * k as f64, steps / k);
