@@ -8,7 +8,10 @@ use crate::assemble::Models;
 use crate::config::Config;
 use crate::control::Strategy;
 use crate::csv::{CsvFile, Open};
-use crate::report::{SolveSummary, cost_table, figure_paths, simulation_summary, write_figures};
+use crate::report::{
+    SolveSummary, TAIL_SECONDS, cost_table, figure_paths, figure_states, simulation_summary,
+    write_figures,
+};
 use crate::sim::{self, SimOptions};
 use anyhow::Context;
 use std::path::Path;
@@ -91,7 +94,8 @@ pub(super) fn solve(
 pub(super) fn figures(models: &impl Models, cfg: &Config, dir: &Path) -> anyhow::Result<()> {
     crate::assemble::check(cfg)?;
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    for path in figure_paths(dir) {
+    let states = figure_states(cfg);
+    for path in figure_paths(dir, &states) {
         std::fs::File::create(&path)
             .with_context(|| format!("cannot create {}", path.display()))?;
     }
@@ -106,8 +110,16 @@ pub(super) fn figures(models: &impl Models, cfg: &Config, dir: &Path) -> anyhow:
         .map(|(s, r)| (*s, &r.trace))
         .collect();
     let mut text = String::new();
-    for path in write_figures(dir, &plotted)? {
+    for path in write_figures(dir, &states, &plotted)? {
         text += &format!("wrote {}\n", path.display());
     }
-    print(&format!("{text}\n{}", cost_table(&runs)))
+    // The paper's table: the output point's velocities over the last 5 s; a
+    // named model's: every state over the last quarter of the run, at most 5 s.
+    let (tails, seconds) = match cfg.model {
+        crate::config::ModelKind::Named(_) => {
+            (states, TAIL_SECONDS.min(cfg.simulation.duration / 4.0))
+        }
+        _ => (vec!["x2", "x4"], TAIL_SECONDS),
+    };
+    print(&format!("{text}\n{}", cost_table(&runs, &tails, seconds)))
 }

@@ -1,7 +1,9 @@
 //! The paper's Figures 2-5: x1..x4 against time, `modified` and `unmodified`,
-//! with `ideal` as a thin reference line. Written as SVG, with the text's
+//! with `ideal` as a thin reference line; for a model known by name, one
+//! figure per state in the same style, numbered on from Figure 2. Written as SVG, with the text's
 //! font compiled in (no system fonts or libraries needed to build or render).
 
+use crate::config::{Config, ModelKind};
 use crate::control::Strategy;
 use crate::sim::Trace;
 use plotters::prelude::*;
@@ -42,26 +44,46 @@ fn style(s: Strategy) -> ShapeStyle {
 }
 
 /// The figures: their number and the state each plots.
-const FIGURES: [(u32, &str); 4] = [(2, "x1"), (3, "x2"), (4, "x3"), (5, "x4")];
+/// The paper's states, in its figures' order.
+const PAPER_STATES: [&str; 4] = ["x1", "x2", "x3", "x4"];
+
+/// The states `cfg`'s figures plot: the output point's x1..x4 for the
+/// paper's models (every record of theirs has those columns), a named
+/// model's own states otherwise.
+pub fn figure_states(cfg: &Config) -> Vec<&'static str> {
+    match &cfg.model {
+        ModelKind::Named(spec) => spec.info.states().iter().map(|v| v.name).collect(),
+        _ => PAPER_STATES.to_vec(),
+    }
+}
+
+/// Figure 2 is the first state's.
+fn figures<'a>(states: &[&'a str]) -> impl Iterator<Item = (u32, &'a str)> {
+    states.iter().enumerate().map(|(i, s)| (i as u32 + 2, *s))
+}
 
 fn figure_path(dir: &Path, fig: u32, state: &str) -> PathBuf {
     dir.join(format!("fig{fig}_{state}.svg"))
 }
 
 /// The files [`write_figures`] writes into `dir`.
-pub fn figure_paths(dir: &Path) -> Vec<PathBuf> {
-    FIGURES
-        .iter()
-        .map(|&(fig, state)| figure_path(dir, fig, state))
+pub fn figure_paths(dir: &Path, states: &[&str]) -> Vec<PathBuf> {
+    figures(states)
+        .map(|(fig, state)| figure_path(dir, fig, state))
         .collect()
 }
 
-/// Writes `fig2_x1.svg` … `fig5_x4.svg` into `dir`, one line per run.
+/// Writes `fig2_x1.svg` … `fig5_x4.svg` (or one per state of `states`)
+/// into `dir`, one line per run.
 /// Returns the files written.
-pub fn write_figures(dir: &Path, runs: &[(Strategy, &Trace)]) -> Result<Vec<PathBuf>, FigureError> {
+pub fn write_figures(
+    dir: &Path,
+    states: &[&str],
+    runs: &[(Strategy, &Trace)],
+) -> Result<Vec<PathBuf>, FigureError> {
     super::fonts();
     let mut written = Vec::new();
-    for (fig, state) in FIGURES {
+    for (fig, state) in figures(states) {
         let path = figure_path(dir, fig, state);
         let draw_err = |e: &dyn std::fmt::Display| FigureError::Draw {
             path: path.clone(),

@@ -10,7 +10,7 @@ mod text;
 
 pub use plot::{PlotError, Record, plot_record};
 
-pub use figures::{FigureError, figure_paths, write_figures};
+pub use figures::{FigureError, figure_paths, figure_states, write_figures};
 pub use solve::SolveSummary;
 pub use text::{TAIL_SECONDS, cost_table, simulation_summary};
 

@@ -98,28 +98,29 @@ fn tracking(out: &mut String, t: &TrackingReport) {
 }
 
 /// The markdown table `figures` prints: closed-loop cost and the amplitude of
-/// x2 and x4 over the last [`TAIL_SECONDS`], one row per strategy.
-pub fn cost_table(runs: &[(Strategy, SimReport)]) -> String {
-    let mut out = String::new();
-    let _ = writeln!(
-        out,
-        "| strategy   | closed-loop cost | max |x2|, last 5 s | max |x4|, last 5 s |"
-    );
-    let _ = writeln!(
-        out,
-        "|------------|------------------|--------------------|--------------------|"
-    );
+/// `tails` over the last `seconds` (the paper's: x2 and x4 over the last
+/// [`TAIL_SECONDS`]), one row per strategy.
+pub fn cost_table(runs: &[(Strategy, SimReport)], tails: &[&str], seconds: f64) -> String {
+    let titles: Vec<String> = tails
+        .iter()
+        .map(|c| format!("max |{c}|, last {seconds} s"))
+        .collect();
+    let widths: Vec<usize> = titles.iter().map(|t| t.chars().count().max(18)).collect();
+    let mut out = String::from("| strategy   | closed-loop cost |");
+    let mut rule = String::from("|------------|------------------|");
+    for (t, w) in titles.iter().zip(&widths) {
+        let _ = write!(out, " {t:<w$} |");
+        let _ = write!(rule, "{}|", "-".repeat(w + 2));
+    }
+    let _ = writeln!(out);
+    let _ = writeln!(out, "{rule}");
     for (strategy, run) in runs {
-        let tail =
-            |c: &str| crate::score::tail_max(&run.trace, c, TAIL_SECONDS).unwrap_or(f64::NAN);
-        let _ = writeln!(
-            out,
-            "| {:<10} | {:>16.4} | {:>18.4} | {:>18.4} |",
-            strategy.name(),
-            run.cost,
-            tail("x2"),
-            tail("x4")
-        );
+        let _ = write!(out, "| {:<10} | {:>16.4} |", strategy.name(), run.cost);
+        for (c, w) in tails.iter().zip(&widths) {
+            let tail = crate::score::tail_max(&run.trace, c, seconds).unwrap_or(f64::NAN);
+            let _ = write!(out, " {tail:>w$.4} |");
+        }
+        let _ = writeln!(out);
     }
     out
 }

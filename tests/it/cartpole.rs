@@ -114,3 +114,38 @@ fn with_a_heavier_cart_modified_swings_up_and_holds() {
     let unmodified = sampled_cost(&run(&cfg, Strategy::Unmodified));
     assert!(unmodified > c, "unmodified {unmodified} vs modified {c}");
 }
+
+#[test]
+fn figures_draws_each_state_of_a_named_model_and_tabulates_their_tails() {
+    let _lock = crate::daemon::RT_LOCK.lock();
+    let dir = std::env::temp_dir().join(format!("rhcd-cartpole-figures-{}", std::process::id()));
+    let out = crate::common::rhcd(&[
+        "figures",
+        "--config",
+        repo_file("config/cartpole.toml").to_str().unwrap(),
+        "--out-dir",
+        dir.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}");
+    for name in ["fig2_p", "fig3_theta", "fig4_v", "fig5_omega"] {
+        let svg = std::fs::read_to_string(dir.join(format!("{name}.svg"))).unwrap();
+        assert!(svg.starts_with("<svg"), "{name}");
+    }
+    // Every strategy holds the pole over the last quarter of the run.
+    let row = stdout
+        .lines()
+        .find(|l| l.starts_with("| modified"))
+        .unwrap();
+    let cells: Vec<f64> = row
+        .split('|')
+        .filter_map(|c| c.trim().parse().ok())
+        .collect();
+    assert_eq!(cells.len(), 5, "{row}");
+    assert!(
+        cells[2] <= 0.1,
+        "max |theta| over the last 0.5 s: {}",
+        cells[2]
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
