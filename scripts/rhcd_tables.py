@@ -214,7 +214,8 @@ def cartpole_rows(peer_json, out):
     rows = []
     for plant, extra in (("perfect", ""), ("heavy_cart", "cart_mass = 1.1\n")):
         cfg = os.path.join(out, f"cartpole-{plant}.toml")
-        open(cfg, "w").write(text.replace('[plant]\nkind = "cartpole"\n', '[plant]\nkind = "cartpole"\n' + extra))
+        # The plant's parameters follow its kind line.
+        open(cfg, "w").write(re.sub(r'(\[plant\]\nkind = "cartpole"[^\n]*\n)', lambda m: m.group(1) + extra, text))
         costs = {}
         for strategy in ("ideal", "unmodified", "modified", "feedback"):
             csv_path = os.path.join(out, f"cartpole-{plant}-{strategy}.csv")
@@ -227,7 +228,7 @@ def cartpole_rows(peer_json, out):
                      f"{costs['modified'] / p['sqp_zero_first']['cost']:.4f}"))
     warm = median_ns("cartpole_warm_step/N=40") / 1e3
     sqp = peer["perfect"]["sqp_ideal"]["solve_median_us"]
-    rti = peer["perfect"]["rti"]["solve_median_us"]
+    rti = peer["perfect"]["rti"]["total_median_us"]
     return rows, (warm, sqp, rti)
 
 
