@@ -58,7 +58,27 @@ fn a_users_own_model_flies_to_its_waypoints_through_rhcds_commands() {
             "at t = {t} s the drone is {miss} m from ({px}, {py})"
         );
     }
-    // `solve` and `models` know it too.
+    // `figures`, `run` (the daemon, in real time), `solve` and `models`
+    // know it too.
+    let figures = Command::new(example())
+        .args(["figures", "--duration", "2", "--config"])
+        .arg(&config)
+        .arg("--out-dir")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(figures.status.success(), "{}", String::from_utf8_lossy(&figures.stderr));
+    for name in ["fig2_x", "fig3_y", "fig4_phi", "fig5_vx", "fig6_vy", "fig7_omega"] {
+        assert!(dir.join(format!("{name}.svg")).exists(), "{name}");
+    }
+    let run = Command::new(example())
+        .args(["run", "--duration", "1", "--log-format", "json", "--config"])
+        .arg(&config)
+        .output()
+        .unwrap();
+    let log = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{log}");
+    assert!(log.contains("\"deadline_misses\":0"), "{log}");
     let solve = Command::new(example())
         .args(["solve", "--config"])
         .arg(&config)
