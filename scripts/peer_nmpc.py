@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
-"""Peer solvers on rhcd's direct unicycle OCP: IPOPT and fatrop (CasADi,
-multiple shooting, exact Hessian, tol 1e-8), each from several initial
-guesses; writes the best cost and u*_0 of every case as JSON.
+"""Peer solvers on rhcd's direct unicycle OCP and on the cart-pole's: IPOPT
+and fatrop (CasADi, multiple shooting, exact Hessian, tol 1e-8), each from
+several initial guesses; writes the best cost and u*_0 of every case as JSON.
 
 The OCP is written here from its definition, not from rhcd's code:
   state s = (x, y, theta, v, omega), input u = (F, tau), one RK4 step of the
@@ -11,7 +11,18 @@ The OCP is written here from its definition, not from rhcd's code:
   Allgower's Lyapunov equation on the output point's double integrator
   (the LQR gain from the CARE with the same Q and R), margin kappa.
 
-    python scripts/peer_nmpc.py OUT.json [--times]    (scripts/peer_nmpc.sh makes the venv)
+  The cart-pole (p, theta, v, omega; theta = 0 upright; input F, |F| <= 80):
+  the acados example's dynamics (scripts/peer_cartpole.py), one RK4 step of
+  0.02 s per step, N = 40, J = sum_i 0.02 (x_i' Q x_i + u_i' R u_i) + x_N' Q x_N.
+
+    python scripts/peer_nmpc.py OUT.json [--times] [--set paper|random|cartpole]
+    (scripts/peer_nmpc.sh makes the venv)
+
+--set paper (the default): the eight named unicycle cases; random: 24 unicycle
+cases drawn with a fixed seed (output point in [-8, 8]^2, its velocity in
+[-4, 4]^2, heading uniform; N = 100 and 200, with and without bounds, six of
+each); cartpole: 8 cart-pole cases drawn with a fixed seed around hanging
+(p in [-1, 1], theta in pi +- 1, velocities in [-1, 1]).
 
 Every solve is timed (wall clock around the solve, after one untimed solve
 that absorbs CasADi's set-up); --times adds a warm solve: the best optimum
@@ -44,6 +55,48 @@ CASES = [
     ("away-N200-bounded", [2.0, -1.0, -3.0, 0.0], -2.5, 200, True),
     ("rest-N250", [1.5, 0.0, 1.0, 0.0], 0.0, 250, False),
 ]
+
+
+
+def random_cases(seed=20261216, count=24):
+    """Unicycle cases drawn uniformly: (name, output point, heading, N, bounded)."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for k in range(count):
+        n, bounded = (100, 200)[k % 2], (k // 2) % 2 == 1
+        px, py = rng.uniform(-8.0, 8.0, 2)
+        vx, vy = rng.uniform(-4.0, 4.0, 2)
+        th = rng.uniform(-math.pi, math.pi)
+        name = f"random{k:02}-N{n}" + ("-bounded" if bounded else "")
+        out.append((name, [float(px), float(vx), float(py), float(vy)], float(th), n, bounded))
+    return out
+
+
+CP_MASSES, CP_LENGTH, CP_GRAVITY = (1.0, 0.1), 0.8, 9.81
+CP_Q = np.diag([1e3, 1e3, 1e-2, 1e-2])
+CP_R = np.array([[1e-2]])
+CP_DT, CP_N, CP_FMAX = 0.02, 40, 80.0
+
+
+def cartpole_cases(seed=4040, count=8):
+    """Cart-pole cases around hanging: (name, state, N)."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for k in range(count):
+        p, dth, v, om = rng.uniform(-1.0, 1.0, 4)
+        out.append((f"cartpole{k:02}", [float(p), float(math.pi + dth), float(v), float(om)], CP_N))
+    return out
+
+
+def cartpole_f(s, u):
+    big_m, m = CP_MASSES
+    l, g = CP_LENGTH, CP_GRAVITY
+    th, v, om, force = s[1], s[2], s[3], u[0]
+    sn, c = ca.sin(th), ca.cos(th)
+    d = big_m + m - m * c * c
+    pdd = (-m * l * sn * om * om + m * g * c * sn + force) / d
+    tdd = (-m * l * c * sn * om * om + force * c + (big_m + m) * g * sn) / (l * d)
+    return ca.vertcat(v, om, pdd, tdd)
 
 
 def care(a, b, q, r):
@@ -80,7 +133,7 @@ def f(s, u):
     return ca.vertcat(s[3] * ca.cos(s[2]), s[3] * ca.sin(s[2]), s[4], u[0] / M, u[1] / J)
 
 
-def rk4(s, u, dt):
+def rk4(s, u, dt, f=f):
     k1 = f(s, u)
     k2 = f(s + dt / 2 * k1, u)
     k3 = f(s + dt / 2 * k2, u)
@@ -100,30 +153,68 @@ def from_output(p, th):
     return [p[0] - LA * c, p[2] - LA * s, th, v, omega]
 
 
-def build(n, bounded, solver):
+class Unicycle:
+    """rhcd's direct unicycle OCP."""
+    nx, nu = 5, 2
+    lo, hi = BOUNDS
+    random_scale = [[2.0], [0.5]]
+
+    def __init__(self, n):
+        self.n, self.dt = n, HORIZON / n
+
+    def step(self, s, u):
+        return rk4(s, u, self.dt)
+
+    def stage(self, s, u):
+        y = output(s)
+        return self.dt * (ca.mtimes([y.T, Q, y]) + ca.mtimes([u.T, R, u]))
+
+    def terminal(self, s):
+        y = output(s)
+        return ca.mtimes([y.T, P, y])
+
+
+class CartPole:
+    """The cart-pole's swing-up OCP (bounded always)."""
+    nx, nu = 4, 1
+    lo, hi = [-CP_FMAX], [CP_FMAX]
+    random_scale = [[20.0]]
+
+    def __init__(self, n):
+        self.n, self.dt = n, CP_DT
+
+    def step(self, s, u):
+        return rk4(s, u, self.dt, cartpole_f)
+
+    def stage(self, s, u):
+        return self.dt * (ca.bilin(CP_Q, s) + ca.bilin(CP_R, u))
+
+    def terminal(self, s):
+        return ca.bilin(CP_Q, s)
+
+
+def build(ocp, bounded, solver):
     """The NLP in multiple-shooting form, variables interleaved stage by stage
     (x0, u0, x1, u1, ..., xN) and each stage's constraints in order (its
     dynamics, then its input bounds), which is what fatrop's structure
     detection reads; expanded to SX for both solvers."""
-    dt = HORIZON / n
+    n = ocp.n
     opti = ca.Opti()
     xs, us = [], []
     for i in range(n):
-        xs.append(opti.variable(5))
-        us.append(opti.variable(2))
-    xs.append(opti.variable(5))
-    x0 = opti.parameter(5)
+        xs.append(opti.variable(ocp.nx))
+        us.append(opti.variable(ocp.nu))
+    xs.append(opti.variable(ocp.nx))
+    x0 = opti.parameter(ocp.nx)
     cost = 0
     opti.subject_to(xs[0] == x0)
     for i in range(n):
-        opti.subject_to(xs[i + 1] == rk4(xs[i], us[i], dt))
+        opti.subject_to(xs[i + 1] == ocp.step(xs[i], us[i]))
         if bounded:
-            opti.subject_to(opti.bounded(BOUNDS[0][0], us[i][0], BOUNDS[1][0]))
-            opti.subject_to(opti.bounded(BOUNDS[0][1], us[i][1], BOUNDS[1][1]))
-        y = output(xs[i])
-        cost += dt * (ca.mtimes([y.T, Q, y]) + ca.mtimes([us[i].T, R, us[i]]))
-    y = output(xs[n])
-    opti.minimize(cost + ca.mtimes([y.T, P, y]))
+            for j in range(ocp.nu):
+                opti.subject_to(opti.bounded(ocp.lo[j], us[i][j], ocp.hi[j]))
+        cost += ocp.stage(xs[i], us[i])
+    opti.minimize(cost + ocp.terminal(xs[n]))
     common = {"expand": True, "print_time": False}
     if solver == "ipopt":
         opti.solver("ipopt", common, {"print_level": 0, "tol": 1e-8, "max_iter": 3000})
@@ -133,15 +224,19 @@ def build(n, bounded, solver):
     return opti, ca.horzcat(*xs), ca.horzcat(*us), x0
 
 
-def guesses(s0, n, rng):
-    """Initial guesses: at rest at x0; zero; a straight line to the origin;
-    two random input sequences."""
+def guesses(ocp, s0, rng):
+    """Initial guesses: the states held at x0 (zero inputs); zero; a straight
+    line to the origin; two random input sequences with the states held."""
+    n, nx, nu = ocp.n, ocp.nx, ocp.nu
     hold = np.tile(np.array(s0)[:, None], (1, n + 1))
     line = np.array([np.linspace(v, 0.0, n + 1) for v in s0])
-    out = [("hold", hold, np.zeros((2, n))), ("zero", np.zeros((5, n + 1)), np.zeros((2, n))),
-           ("line", line, np.zeros((2, n)))]
+    out = [("hold", hold, np.zeros((nu, n))), ("zero", np.zeros((nx, n + 1)), np.zeros((nu, n))),
+           ("line", line, np.zeros((nu, n)))]
     for k in range(2):
-        out.append((f"random{k}", hold, rng.normal(0, [[2.0], [0.5]], (2, n))))
+        gu = rng.normal(0, ocp.random_scale, (nu, n))
+        if ocp.nu == 1:
+            gu = np.clip(gu, ocp.lo[0], ocp.hi[0])
+        out.append((f"random{k}", hold, gu))
     return out
 
 
@@ -160,27 +255,38 @@ def solve(opti, x, u, x0, s0, gx, gu):
 
 
 def solved(opti, sol, x, u):
-    return (float(sol.value(opti.f)), np.array(sol.value(u)), np.array(sol.value(x)),
+    return (float(sol.value(opti.f)), np.array(sol.value(u)).reshape(u.shape), np.array(sol.value(x)),
             opti.stats().get("iter_count", -1))
+
+
+def cases(which):
+    """(name, fields for the JSON, the OCP, x0, bounded) of the set `which`."""
+    if which == "cartpole":
+        for name, s0, n in cartpole_cases():
+            yield name, {"initial_state": s0, "steps": n, "bounded": True}, CartPole(n), s0, True
+        return
+    for name, p0, th0, n, bounded in CASES if which == "paper" else random_cases():
+        fields = {"initial_output": p0, "theta0": th0, "steps": n, "bounded": bounded}
+        yield name, fields, Unicycle(n), from_output(p0, th0), bounded
 
 
 def main():
     out_path = sys.argv[1]
     with_times = "--times" in sys.argv
+    which = sys.argv[sys.argv.index("--set") + 1] if "--set" in sys.argv else "paper"
     rng = np.random.default_rng(3)
     results = []
-    for name, p0, th0, n, bounded in CASES:
-        s0 = from_output(p0, th0)
-        case = {"name": name, "initial_output": p0, "theta0": th0, "steps": n, "bounded": bounded,
-                "solvers": {}}
+    for name, fields, ocp, s0, bounded in cases(which):
+        n = ocp.n
+        case = {"name": name, **fields, "solvers": {}}
         best = None
         for solver in ("ipopt", "fatrop"):
-            opti, x, u, x0 = build(n, bounded, solver)
+            opti, x, u, x0 = build(ocp, bounded, solver)
             # One solve first, so that the times below exclude CasADi's
             # one-off set-up (expansion to SX, code generation).
-            solve(opti, x, u, x0, s0, *guesses(s0, n, rng)[0][1:])
+            solve(opti, x, u, x0, s0, *guesses(ocp, s0, rng)[0][1:])
             runs = []
-            for gname, gx, gu in guesses(s0, n, rng):
+            for gname, gx, gu in guesses(ocp, s0, rng):
                 r = solve(opti, x, u, x0, s0, gx, gu)
                 if r is None:
                     runs.append({"guess": gname, "failed": True})
@@ -190,7 +296,7 @@ def main():
                 if best is None or cost < best[0]:
                     best = (cost, us[:, 0].tolist(), solver, gname, xs, us)
             case["solvers"][solver] = runs
-            if with_times and best is not None:
+            if with_times and which == "paper" and best is not None:
                 # Warm: one sampling period (0.5 s) on, from the optimum's state
                 # there perturbed, the optimum shifted (its tail held).
                 shift = round(0.5 / (HORIZON / n))
@@ -206,7 +312,7 @@ def main():
         results.append(case)
         print(f"{name}: best {best[0]:.6f} by {best[2]} from {best[3]}, u0 {best[1]}", file=sys.stderr)
     with open(out_path, "w") as f:
-        json.dump({"casadi": ca.__version__, "tolerance": 1e-8, "cases": results}, f, indent=1)
+        json.dump({"casadi": ca.__version__, "tolerance": 1e-8, "set": which, "cases": results}, f, indent=1)
         f.write("\n")
 
 

@@ -1,9 +1,15 @@
-//! The nonlinear planner's peer cases (tests/data/peer_nmpc.json, made by
-//! scripts/peer_nmpc.sh) as rhcd configs: config/unicycle-nonlinear.toml, or
-//! -constrained.toml for a bounded case, from the case's initial state on a
-//! grid of its N.
+//! The nonlinear planner's peer cases (made by scripts/peer_nmpc.sh) as rhcd
+//! configs. Unicycle cases (tests/data/peer_nmpc.json: the eight named
+//! ones; peer_nmpc_random.json: drawn at random) run
+//! config/unicycle-nonlinear.toml, or -constrained.toml for a bounded case,
+//! from the case's initial state on a grid of its N. Cart-pole cases
+//! (peer_nmpc_cartpole.json) run the acados example's OCP (N = 40,
+//! Δ = 0.02, Q = P = diag(1e3, 1e3, 1e-2, 1e-2), R = 1e-2, |F| ≤ 80) from
+//! the case's state.
 
-use rhcd::config::{Config, raw::Overrides};
+#![allow(dead_code)]
+
+use rhcd::config::{Config, ModelKind, NamedSpec, NamedTerminal, PlantKind, raw::Overrides};
 use std::path::Path;
 
 /// One stored case.
@@ -13,58 +19,106 @@ pub struct Case {
     /// The peers' best cost.
     pub best_cost: f64,
     /// The peers' best u*₀.
-    pub best_u0: [f64; 2],
+    pub best_u0: Vec<f64>,
     /// rhcd's config for it.
     pub config: Config,
 }
 
-/// Every stored case.
+/// The eight named unicycle cases.
 pub fn cases() -> Vec<Case> {
+    load("tests/data/peer_nmpc.json", unicycle)
+}
+
+/// The unicycle cases drawn at random.
+pub fn random_cases() -> Vec<Case> {
+    load("tests/data/peer_nmpc_random.json", unicycle)
+}
+
+/// The cart-pole cases.
+pub fn cartpole_cases() -> Vec<Case> {
+    load("tests/data/peer_nmpc_cartpole.json", cartpole)
+}
+
+fn number(v: &serde_json::Value) -> f64 {
+    v.as_f64().unwrap()
+}
+
+fn numbers(v: &serde_json::Value) -> Vec<f64> {
+    v.as_array().unwrap().iter().map(number).collect()
+}
+
+fn load(file: &str, config: fn(&serde_json::Value) -> Config) -> Vec<Case> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let text = std::fs::read_to_string(root.join("tests/data/peer_nmpc.json")).unwrap();
+    let text = std::fs::read_to_string(root.join(file)).unwrap();
     let data: serde_json::Value = serde_json::from_str(&text).unwrap();
     data["cases"]
         .as_array()
         .unwrap()
         .iter()
-        .map(|case| {
-            let file = if case["bounded"].as_bool().unwrap() {
-                "config/unicycle-constrained.toml"
-            } else {
-                "config/unicycle-nonlinear.toml"
-            };
-            let number = |v: &serde_json::Value| v.as_f64().unwrap();
-            let p: Vec<f64> = case["initial_output"]
-                .as_array()
-                .unwrap()
-                .iter()
-                .map(number)
-                .collect();
-            let n = case["steps"].as_u64().unwrap();
-            let text = std::fs::read_to_string(root.join(file)).unwrap();
-            let edits = [
-                ("step = 0.05", format!("step = {}", 5.0 / n as f64)),
-                (
-                    "initial_state = [6.0, 2.0, 5.0, -4.0]",
-                    format!("initial_state = {p:?}"),
-                ),
-                (
-                    "theta0 = -1.1071487177940904",
-                    format!("theta0 = {}", number(&case["theta0"])),
-                ),
-            ];
-            let mut edited = text.clone();
-            for (from, to) in &edits {
-                assert!(text.contains(from), "{file} has no {from:?}");
-                edited = edited.replace(from, to);
-            }
-            let u0 = case["best_u0"].as_array().unwrap();
-            Case {
-                name: case["name"].as_str().unwrap().to_string(),
-                best_cost: number(&case["best_cost"]),
-                best_u0: [number(&u0[0]), number(&u0[1])],
-                config: Config::parse(&edited, file, &Overrides::default()).unwrap(),
-            }
+        .map(|case| Case {
+            name: case["name"].as_str().unwrap().to_string(),
+            best_cost: number(&case["best_cost"]),
+            best_u0: numbers(&case["best_u0"]),
+            config: config(case),
         })
         .collect()
+}
+
+/// A unicycle case's config.
+fn unicycle(case: &serde_json::Value) -> Config {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let file = if case["bounded"].as_bool().unwrap() {
+        "config/unicycle-constrained.toml"
+    } else {
+        "config/unicycle-nonlinear.toml"
+    };
+    let p = numbers(&case["initial_output"]);
+    let n = case["steps"].as_u64().unwrap();
+    let text = std::fs::read_to_string(root.join(file)).unwrap();
+    let edits = [
+        ("step = 0.05", format!("step = {}", 5.0 / n as f64)),
+        (
+            "initial_state = [6.0, 2.0, 5.0, -4.0]",
+            format!("initial_state = {p:?}"),
+        ),
+        (
+            "theta0 = -1.1071487177940904",
+            format!("theta0 = {}", number(&case["theta0"])),
+        ),
+    ];
+    let mut edited = text.clone();
+    for (from, to) in &edits {
+        assert!(text.contains(from), "{file} has no {from:?}");
+        edited = edited.replace(from, to);
+    }
+    Config::parse(&edited, file, &Overrides::default()).unwrap()
+}
+
+/// A cart-pole case's config: the grid and loop from a minimal file, the
+/// named model's part set directly.
+fn cartpole(case: &serde_json::Value) -> Config {
+    let n = case["steps"].as_u64().unwrap();
+    let text = format!(
+        "[plant]\nkind = \"double_integrator\"\ninitial_state = [0.0, 0.0, 0.0, 0.0]\n\
+         [ocp]\nhorizon = {}\nstep = 0.02\nq = [1.0, 1.0, 1.0, 1.0]\nr = [1.0, 1.0]\n\
+         [ocp.terminal]\nkind = \"care\"\n[control]\nstrategy = \"modified\"\n\
+         sampling_period = 0.02\ntick = 0.001\n[simulation]\nduration = 2.0\n",
+        0.02 * n as f64
+    );
+    let mut cfg = Config::parse(&text, "cartpole", &Overrides::default()).unwrap();
+    let q =
+        nalgebra::DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![1e3, 1e3, 1e-2, 1e-2]));
+    let params = vec![1.0, 0.1, 0.8, 9.81];
+    cfg.model = ModelKind::Named(Box::new(NamedSpec {
+        info: rhcd::model::registry::lookup("cartpole").unwrap(),
+        model: params.clone(),
+        plant: params,
+        initial_state: numbers(&case["initial_state"]),
+        q: q.clone(),
+        r: nalgebra::DMatrix::from_element(1, 1, 1e-2),
+        terminal: NamedTerminal::Matrix(q),
+        bounds: Some((vec![-80.0], vec![80.0])),
+    }));
+    cfg.plant.kind = PlantKind::Named;
+    cfg
 }

@@ -201,7 +201,8 @@ pub fn parts<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const N
     };
     let solver = DdpSolver::new(steps, step, settings)
         .with_tail(tail)
-        .with_starts(vec![rest]);
+        .with_starts(vec![rest])
+        .with_held_start(u_ref);
     let planner = Optimizer::new(
         Auto::<M, NX, NY>::new(m.clone()),
         problem,

@@ -6,7 +6,7 @@ use super::{AssembleError, Design, Parts, PlantParts, ddp_settings, design, loop
 use crate::config::{Config, PlantKind};
 use crate::control::{FallbackLaw, Optimizer};
 use crate::model::{Model, Unicycle, UnicycleParams};
-use crate::ocp::continuation::coarse_factor;
+use crate::ocp::continuation::continued_factor;
 use crate::ocp::{Continuation, DdpSettings, DdpSolver, OutputCost, Problem, Rk4, TailPolicy};
 use crate::plant::{DirectUnicyclePlant, Plant};
 use crate::score::tracking_integrand;
@@ -62,8 +62,8 @@ fn terminal_law(m: Unicycle, design: &Design) -> FallbackLaw<5, 2> {
 
 /// The solver of [`problem`]: warm starts end with the terminal law (in the
 /// solver's coordinates, relative to the set point), cold solves start from
-/// it, on a coarser grid when N has a divisor that leaves at least
-/// [`crate::ocp::continuation::MIN_COARSE_STEPS`] steps.
+/// it, on a coarser grid when N is long enough
+/// ([`crate::ocp::continuation::continued_factor`]).
 pub fn solver(cfg: &Config, design: &Design) -> UnicycleSolver {
     let (m, _) = robot(cfg);
     let law = terminal_law(m, design);
@@ -82,20 +82,26 @@ pub fn solver(cfg: &Config, design: &Design) -> UnicycleSolver {
     );
     let reverse: TailPolicy<5, 2> = Arc::new(move |x| reverse(x, &zero));
     let (step, steps) = (cfg.grid.grid_step, cfg.grid.steps);
-    let fine = DdpSolver::new(steps, step, ddp_settings(cfg))
+    // Refined until the KKT residuals are met, with the exact Hessian:
+    // Gauss-Newton steps missed three of the 40 stored peer cases and took
+    // more iterations on the unicycle, whose costates are small.
+    let tuned = |s: DdpSettings| DdpSettings { refine: true, ..s };
+    let fine = DdpSolver::new(steps, step, tuned(ddp_settings(cfg)))
         .with_tail(tail.clone())
-        .with_starts(vec![reverse.clone()]);
+        .with_starts(vec![reverse.clone()])
+        .with_held_start(SVector::zeros());
     let solver = Continuation::new(fine);
-    match coarse_factor(steps) {
+    match continued_factor(steps) {
         Some(k) => {
             let coarse = problem_on(cfg, design, step * k as f64, steps / k);
-            let cold = DdpSettings {
+            let cold = tuned(DdpSettings {
                 warm_shift: None,
                 ..ddp_settings(cfg)
-            };
+            });
             let coarse_solver = DdpSolver::new(coarse.steps, step * k as f64, cold)
                 .with_tail(tail)
-                .with_starts(vec![reverse]);
+                .with_starts(vec![reverse])
+                .with_held_start(SVector::zeros());
             solver.with_coarse(coarse, coarse_solver, k)
         }
         None => solver,

@@ -13,6 +13,19 @@ use nalgebra::SVector;
 /// The coarse grid has at least this many steps.
 pub const MIN_COARSE_STEPS: usize = 100;
 
+/// Grids of fewer steps are solved on their own: measured on the stored
+/// unicycle cases at N = 200 and 250, the multi-start on the fine grid
+/// itself reached every peer optimum in a few tens of milliseconds, while
+/// the coarse grid's (N = 100) optimum led to poorer local optima of the
+/// fine grid in four of 13.
+pub const MIN_CONTINUED_STEPS: usize = 400;
+
+/// The coarse grid's factor for a problem of `steps` steps: the
+/// [`coarse_factor`] of a grid of at least [`MIN_CONTINUED_STEPS`].
+pub fn continued_factor(steps: usize) -> Option<usize> {
+    coarse_factor(steps).filter(|_| steps >= MIN_CONTINUED_STEPS)
+}
+
 /// The largest factor k ≥ 2 that divides `steps` with at least
 /// [`MIN_COARSE_STEPS`] coarse steps left, if any.
 pub fn coarse_factor(steps: usize) -> Option<usize> {
@@ -112,5 +125,14 @@ mod tests {
         assert_eq!(coarse_factor(250), Some(2));
         assert_eq!(coarse_factor(1000), Some(10));
         assert_eq!(coarse_factor(997), None); // a prime
+    }
+
+    #[test]
+    fn only_long_grids_are_continued() {
+        use super::continued_factor;
+        assert_eq!(continued_factor(200), None);
+        assert_eq!(continued_factor(250), None);
+        assert_eq!(continued_factor(500), Some(5));
+        assert_eq!(continued_factor(1000), Some(10));
     }
 }

@@ -1,8 +1,9 @@
 //! The nonlinear planner against IPOPT and fatrop on the same OCP: every
-//! case stored in tests/data/peer_nmpc.json (made by `scripts/peer_nmpc.sh`,
+//! case stored in tests/data/peer_nmpc*.json (made by `scripts/peer_nmpc.sh`,
 //! CasADi's multiple-shooting NLP written from the OCP's definition, each
 //! solver from five initial guesses) must be reached by rhcd's cold solve
-//! within 0.1 % of the peers' best, at a KKT point.
+//! within 0.1 % of the peers' best, at a KKT point: the eight named unicycle
+//! cases, 24 unicycle cases drawn at random, and eight cart-pole swing-ups.
 
 use crate::common::*;
 use rhcd::assemble::{design, unicycle};
@@ -11,6 +12,41 @@ use rhcd::ocp::{KKT_TOLERANCE, Solution};
 #[path = "../../benches/support/nmpc_cases.rs"]
 mod nmpc_cases;
 
+/// The cases of `cases` that rhcd's cold solve misses: above the peers' best
+/// by more than 0.1 %, or not at a KKT point. Where it reaches the peers'
+/// optimum, u*₀ must be theirs.
+fn misses(cases: &[nmpc_cases::Case]) -> Vec<String> {
+    let mut misses = Vec::new();
+    for case in cases {
+        let (name, best) = (&case.name, case.best_cost);
+        let s = rhcd::solve::run(&case.config).unwrap();
+        eprintln!(
+            "{name}: {:.6} / {best:.6} = {:.6}, converged {}, {} iterations, {:.1} ms",
+            s.cost,
+            s.cost / best,
+            s.converged,
+            s.iterations,
+            s.solve_time_us / 1e3
+        );
+        if s.cost > best * 1.001 || !s.converged || s.kkt.max() > KKT_TOLERANCE {
+            misses.push(format!("{name}: {} against {best} ({:?})", s.cost, s.kkt));
+        }
+        // The first input agrees where the optimum is the peers' (not where
+        // rhcd found a cheaper one).
+        if (s.cost - best).abs() <= best * 1e-6 {
+            let du =
+                s.u0.iter()
+                    .zip(&case.best_u0)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max);
+            if du >= 1e-3 {
+                misses.push(format!("{name}: u0 {:?} against {:?}", s.u0, case.best_u0));
+            }
+        }
+    }
+    misses
+}
+
 #[test]
 fn cold_solves_reach_the_peers_best_costs_within_a_tenth_of_a_percent() {
     let cases = nmpc_cases::cases();
@@ -18,26 +54,30 @@ fn cold_solves_reach_the_peers_best_costs_within_a_tenth_of_a_percent() {
         cases.len() >= 8,
         "the paper's initial state at N = 100 and 500, with and without bounds, and four more"
     );
-    let mut misses = Vec::new();
-    for case in &cases {
-        let (name, best) = (&case.name, case.best_cost);
-        let s = rhcd::solve::run(&case.config).unwrap();
-        if s.cost > best * 1.001 || !s.converged || s.kkt.max() > KKT_TOLERANCE {
-            misses.push(format!("{name}: {} against {best} ({:?})", s.cost, s.kkt));
-        }
-        // The first input agrees where the optimum is the peers'.
-        if s.cost <= best * (1.0 + 1e-6) {
-            let du = (s.u0[0] - case.best_u0[0])
-                .abs()
-                .max((s.u0[1] - case.best_u0[1]).abs());
-            assert!(
-                du < 1e-3,
-                "{name}: u0 {:?} against {:?}",
-                s.u0,
-                case.best_u0
-            );
-        }
+    let misses = misses(&cases);
+    assert!(misses.is_empty(), "{}", misses.join("\n"));
+}
+
+#[test]
+fn cold_solves_from_random_unicycle_states_reach_the_peers_best() {
+    let cases = nmpc_cases::random_cases();
+    assert!(cases.len() >= 24, "six at each N and bounding");
+    for (n, bounded) in [(100, false), (100, true), (200, false), (200, true)] {
+        let count = cases
+            .iter()
+            .filter(|c| c.config.grid.steps == n && c.config.bounds.is_some() == bounded)
+            .count();
+        assert!(count >= 6, "N = {n}, bounded {bounded}: {count} cases");
     }
+    let misses = misses(&cases);
+    assert!(misses.is_empty(), "{}", misses.join("\n"));
+}
+
+#[test]
+fn cold_solves_of_the_cart_pole_from_around_hanging_reach_the_peers_best() {
+    let cases = nmpc_cases::cartpole_cases();
+    assert!(cases.len() >= 8);
+    let misses = misses(&cases);
     assert!(misses.is_empty(), "{}", misses.join("\n"));
 }
 

@@ -1,5 +1,20 @@
-//! The cold solve: a multi-start, first without bounds from every start
-//! policy, then with the bounds from the best unbounded optimum.
+//! The cold solve: a multi-start, first without bounds, then with them.
+//!
+//! Without bounds: from the tail policy rolled out from x₀ (u = 0 without
+//! one), from each other start policy, and (when the solver has a held
+//! start) by multiple shooting from the states held at x₀
+//! ([`super::gaps`]), keeping the cheapest. With bounds:
+//! from that unbounded optimum (in closed loop with its feedback gains, and
+//! open loop), from the tail policy clamped to U, and by multiple shooting
+//! from the held states within the bounds, keeping the cheapest.
+//!
+//! Measured on 40 stored cases (tests/data/peer_nmpc*.json): multiple
+//! shooting alone from the held states reaches every cart-pole optimum but
+//! only half the unicycle's (its tail laws find the rest); with the other
+//! starts it finds cheaper optima in five unicycle cases (26 % cheaper in
+//! one, two below the peers' best). A bounded optimum is not always near the
+//! unbounded one: a unicycle case ends at 1.22 × the peers' best from the
+//! unbounded optimum, at it from the clamped law.
 
 use super::DdpSolver;
 use super::guess::Guess;
@@ -25,13 +40,45 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
             self.best_k.copy_from_slice(&self.k_fb);
         }
     }
-    /// A cold solve: from the terminal law rolled out from x₀ (u = 0 without
-    /// a tail policy) and from each other start policy, first without
-    /// bounds, keeping the cheapest; with bounds, then from that unbounded
-    /// optimum twice — in closed loop with its feedback gains, and
-    /// open loop — each clamped to U, keeping the cheaper. Single shooting
-    /// from u = 0 rolls the robot away from the target into poor basins;
-    /// the terminal law is near-optimal for it and costs one roll-out.
+
+    /// Solves from each of `starts` within the problem's bounds (`bounded`)
+    /// or without, keeping the cheapest in `self.best`; a start that fails
+    /// is dropped. Returns the iterations taken and the last failure.
+    #[allow(clippy::too_many_arguments)] // the solve's own arguments, and the best so far
+    fn multi_start<D, C>(
+        &mut self,
+        p: &Problem<D, C, NX, NU>,
+        x0: &SVector<f64, NX>,
+        starts: impl Iterator<Item = Guess>,
+        bounded: bool,
+        out: &mut Solution<NX, NU>,
+        best: &mut f64,
+        stop: &dyn Fn() -> bool,
+    ) -> (usize, Option<SolveError>)
+    where
+        D: Discretization<NX, NU>,
+        C: Cost<NX, NU>,
+    {
+        let bounds = p.bounds.as_ref().filter(|_| bounded);
+        let (mut iterations, mut failure) = (0, None);
+        for guess in starts {
+            self.initial_guess(p, bounds, x0, guess, out);
+            // A start that leads nowhere (no strict minimum along it) is
+            // dropped; the solve fails only if every start does.
+            match self.iterate(p, bounds, out, self.settings.max_iterations, stop) {
+                Ok(taken) if out.is_finite() => {
+                    iterations += taken;
+                    self.keep_if_best(p, out, best);
+                }
+                Ok(_) => failure = Some(SolveError::NotFinite),
+                Err(e) => failure = Some(e),
+            }
+        }
+        (iterations, failure)
+    }
+
+    /// A cold solve (see the module's documentation): the cheapest result is
+    /// left in `out` and its gains in the workspace.
     pub(super) fn solve_cold<D, C>(
         &mut self,
         p: &Problem<D, C, NX, NU>,
@@ -43,40 +90,30 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
         D: Discretization<NX, NU>,
         C: Cost<NX, NU>,
     {
-        let budget = self.settings.max_iterations;
-        let mut iterations = 0;
         let mut best = f64::INFINITY;
         let starts = (0..self.starts.len()).map(Guess::Start);
-        let mut failure = None;
-        for guess in std::iter::once(Guess::Tail).chain(starts) {
-            self.initial_guess(p, None, x0, guess, out);
-            // A start that leads nowhere (no strict minimum along it) is
-            // dropped; the solve fails only if every start does.
-            match self.iterate(p, None, out, budget, stop) {
-                Ok(taken) if out.is_finite() => {
-                    iterations += taken;
-                    self.keep_if_best(p, out, &mut best);
-                }
-                Ok(_) => failure = Some(SolveError::NotFinite),
-                Err(e) => failure = Some(e),
-            }
-        }
+        let unbounded = std::iter::once(Guess::Tail)
+            .chain(starts)
+            .chain(self.held.map(|_| Guess::Held));
+        let (mut iterations, failure) =
+            self.multi_start(p, x0, unbounded, false, out, &mut best, stop);
         if best == f64::INFINITY {
             return Err(failure.unwrap_or(SolveError::NotFinite));
         }
-        out.copy_from(&self.best);
-        self.k_fb.copy_from_slice(&self.best_k);
-        let Some(bounds) = p.bounds.as_ref() else {
-            return Ok(iterations);
-        };
-        self.previous.copy_from_slice(&out.u);
-        self.previous_x.copy_from_slice(&out.x);
-        self.previous_k.copy_from_slice(&self.k_fb);
-        let mut best = f64::INFINITY;
-        for guess in [Guess::Shifted(0), Guess::OpenLoop] {
-            self.initial_guess(p, Some(bounds), x0, guess, out);
-            iterations += self.iterate(p, Some(bounds), out, budget, stop)?;
-            self.keep_if_best(p, out, &mut best);
+        if p.bounds.is_some() {
+            out.copy_from(&self.best);
+            self.previous.copy_from_slice(&out.u);
+            self.previous_x.copy_from_slice(&out.x);
+            self.previous_k.copy_from_slice(&self.best_k);
+            best = f64::INFINITY;
+            let bounded = [Guess::Shifted(0), Guess::OpenLoop, Guess::Tail]
+                .into_iter()
+                .chain(self.held.map(|_| Guess::Held));
+            let (taken, failure) = self.multi_start(p, x0, bounded, true, out, &mut best, stop);
+            iterations += taken;
+            if best == f64::INFINITY {
+                return Err(failure.unwrap_or(SolveError::NotFinite));
+            }
         }
         out.copy_from(&self.best);
         self.k_fb.copy_from_slice(&self.best_k);

@@ -17,12 +17,15 @@ pub(super) enum Guess {
     Tail,
     /// Another start policy (`starts[j]`) from x₀.
     Start(usize),
+    /// Multiple shooting: every state held at x₀, every input at the hold
+    /// input (the gaps are closed by the iterations, see [`super::gaps`]).
+    Held,
 }
 
 impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
     /// Rolls the guess out from `x0` into `out`, inputs clamped to `bounds`.
     pub(super) fn initial_guess<D, C>(
-        &self,
+        &mut self,
         p: &Problem<D, C, NX, NU>,
         bounds: Option<&InputBounds<NU>>,
         x0: &SVector<f64, NX>,
@@ -34,6 +37,15 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
     {
         let n = p.steps;
         out.x[0] = *x0;
+        self.feasible = guess != Guess::Held;
+        if guess == Guess::Held {
+            let held = self.held.unwrap_or_else(SVector::zeros);
+            let u = bounds.map_or(held, |bd| bd.clamp(&held));
+            out.x.iter_mut().for_each(|x| *x = *x0);
+            out.u.iter_mut().for_each(|v| *v = u);
+            self.measure_gaps(p, out);
+            return;
+        }
         for i in 0..n {
             let tail = |x: &SVector<f64, NX>| match &self.tail {
                 Some(tail) => tail(x),
@@ -47,7 +59,7 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
                 Guess::Shifted(_) if self.tail.is_none() => self.previous[n - 1],
                 Guess::OpenLoop => self.previous[i],
                 Guess::Start(j) => self.starts[j](&out.x[i]),
-                Guess::Shifted(_) | Guess::Tail => tail(&out.x[i]),
+                Guess::Shifted(_) | Guess::Tail | Guess::Held => tail(&out.x[i]),
             };
             out.u[i] = bounds.map_or(u, |bd| bd.clamp(&u));
             out.x[i + 1] = p.dynamics.transition(&out.x[i], &out.u[i]);

@@ -19,6 +19,7 @@
 //! multi-start ([`cold`]).
 
 mod cold;
+mod gaps;
 mod guess;
 mod newton;
 
@@ -82,6 +83,11 @@ pub struct DdpSolver<const NX: usize, const NU: usize> {
     has_previous: bool,
     tail: Option<TailPolicy<NX, NU>>,
     starts: Vec<TailPolicy<NX, NU>>,
+    held: Option<SVector<f64, NU>>,
+    feasible: bool,
+    gaps: Vec<SVector<f64, NX>>,
+    v_x: Vec<SVector<f64, NX>>,
+    v_xx: Vec<SMatrix<f64, NX, NX>>,
 }
 
 /// A state-feedback law that extends a shifted warm start past the old
@@ -116,6 +122,11 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
             has_previous: false,
             tail: None,
             starts: Vec::new(),
+            held: None,
+            feasible: true,
+            gaps: vec![SVector::zeros(); steps + 1],
+            v_x: vec![SVector::zeros(); steps + 1],
+            v_xx: vec![SMatrix::zeros(); steps + 1],
         }
     }
 
@@ -129,6 +140,14 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
     /// (besides the tail policy), keeping the cheapest.
     pub fn with_starts(mut self, starts: Vec<TailPolicy<NX, NU>>) -> Self {
         self.starts = starts;
+        self
+    }
+
+    /// Cold solves also start by multiple shooting from every state held at
+    /// x₀ and every input at `u` (the equilibrium input of a model at rest):
+    /// a start that needs no law of the model's own.
+    pub fn with_held_start(mut self, u: SVector<f64, NU>) -> Self {
+        self.held = Some(u);
         self
     }
 

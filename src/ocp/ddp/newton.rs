@@ -3,8 +3,9 @@
 //! search and regularization around them.
 
 use super::DdpSolver;
-use crate::ocp::box_qp;
+use super::gaps::Expected;
 use crate::model::SecondOrder;
+use crate::ocp::box_qp;
 use crate::ocp::{Cost, Discretization, InputBounds, Problem, Solution, SolveError};
 use nalgebra::{SMatrix, SVector};
 
@@ -13,14 +14,15 @@ const ALPHAS: [f64; 8] = [1.0, 0.5, 0.25, 0.125, 0.0625, 0.03125, 0.015625, 0.00
 
 impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
     /// The backward pass along `sol` with regularization `mu`; returns the
-    /// expected decrease of the cost, or None when a Quu is not positive definite.
+    /// expected decrease of the cost of a full step of a roll-out and the
+    /// terms of its model, or None when a Quu is not positive definite.
     fn backward<D, C>(
         &mut self,
         p: &Problem<D, C, NX, NU>,
         bounds: Option<&InputBounds<NU>>,
         sol: &Solution<NX, NU>,
         mu: f64,
-    ) -> Option<f64>
+    ) -> Option<(f64, Expected)>
     where
         D: Discretization<NX, NU>,
         C: Cost<NX, NU>,
@@ -29,8 +31,19 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
         let mut v_x = p.cost.terminal_grad(&sol.x[n]);
         let mut v_xx = p.cost.terminal_hess(&sol.x[n]);
         let mut expected = 0.0;
+        let mut model = Expected::default();
+        let gaps = !self.feasible;
+        if gaps {
+            self.v_x[n] = v_x;
+            self.v_xx[n] = v_xx;
+        }
         for i in (0..n).rev() {
             let (x, u) = (&sol.x[i], &sol.u[i]);
+            // Across an open gap the value function is expanded at the state
+            // the gap closes to.
+            if gaps {
+                v_x += v_xx * self.gaps[i + 1];
+            }
             // Gauss-Newton leaves out the dynamics' curvature: the step is
             // then a descent direction however large the costates, and its
             // derivatives cost a first-order pass.
@@ -69,15 +82,22 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
             v_x = q_x + k_fb.tr_mul(&(q_uu * k)) + k_fb.tr_mul(&q_u) + q_ux.tr_mul(&k);
             let v = q_xx + k_fb.tr_mul(&(q_uu * k_fb)) + k_fb.tr_mul(&q_ux) + q_ux.tr_mul(&k_fb);
             v_xx = (v + v.transpose()) * 0.5;
-            expected += k.dot(&q_u) + 0.5 * k.dot(&(q_uu * k));
+            let (ku, kqk) = (k.dot(&q_u), k.dot(&(q_uu * k)));
+            expected += ku + 0.5 * kqk;
+            model.linear -= ku;
+            model.quadratic -= kqk;
+            if gaps {
+                self.v_x[i] = v_x;
+                self.v_xx[i] = v_xx;
+            }
             self.k_ff[i] = k;
             self.k_fb[i] = k_fb;
         }
-        Some(-expected)
+        Some((-expected, model))
     }
 
     /// Rolls the policy u = clamp(ū + αk + K(x − x̄)) forward into the
-    /// candidate; returns its cost.
+    /// candidate, leaving (1 − α) of each open gap; returns its cost.
     fn forward<D, C>(
         &mut self,
         p: &Problem<D, C, NX, NU>,
@@ -98,6 +118,9 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
             }
             c.u[i] = u;
             c.x[i + 1] = p.dynamics.transition(&c.x[i], &u);
+            if !self.feasible && alpha < 1.0 {
+                c.x[i + 1] -= self.gaps[i + 1] * (1.0 - alpha);
+            }
         }
         c.cost(p)
     }
@@ -105,6 +128,9 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
     /// Newton iterations (backward pass, line search) from the trajectory in
     /// `out` until the expected decrease is below the tolerance, the
     /// iteration budget is spent or `stop`; returns the iterations taken.
+    /// From a multiple-shooting iterate (see [`super::gaps`]) the gaps close
+    /// on the way; one still open at the end is closed by rolling out the
+    /// inputs, so the result is always a roll-out.
     pub(super) fn iterate<D, C>(
         &mut self,
         p: &Problem<D, C, NX, NU>,
@@ -121,14 +147,15 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
         let (mut mu, mut iterations) = (0.0, 0);
         while iterations < budget && !stop() {
             iterations += 1;
-            let Some(expected) = self.backward(p, bounds, out, mu) else {
+            let Some((expected, model)) = self.backward(p, bounds, out, mu) else {
                 mu = (mu * 10.0).max(1e-6);
                 if mu > 1e8 {
+                    self.feasible = true;
                     return Err(SolveError::NotPositiveDefinite { step: 0 });
                 }
                 continue;
             };
-            if expected <= self.settings.tolerance * (1.0 + cost.abs()) {
+            if self.feasible && expected <= self.settings.tolerance * (1.0 + cost.abs()) {
                 // Small steps left: done if the KKT residuals are met, or if
                 // what is left is round-off; otherwise go on refining.
                 out.fill_costates(p);
@@ -141,9 +168,27 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
             }
             let accepted = ALPHAS.iter().find_map(|&alpha| {
                 let c = self.forward(p, bounds, out, alpha);
-                (c < cost - 1e-4 * alpha * expected).then_some((c, alpha))
+                if self.feasible {
+                    return (c < cost - 1e-4 * alpha * expected).then_some((c, alpha));
+                }
+                // With gaps open the cost may rise as they close: a step is
+                // taken when it rises by less than twice the model's rise,
+                // or falls by a share of the model's fall.
+                let e = self.expected_with_gaps(model, out, alpha);
+                let ok = if e > 0.0 {
+                    cost - c > 1e-4 * e
+                } else {
+                    cost - c > 2.0 * e
+                };
+                (ok && c.is_finite()).then_some((c, alpha))
             });
             match accepted {
+                Some((c, alpha)) if !self.feasible => {
+                    std::mem::swap(out, &mut self.candidate);
+                    cost = c;
+                    mu = if mu > 1e-6 { mu / 10.0 } else { 0.0 };
+                    self.shrink_gaps(alpha);
+                }
                 Some((c, alpha)) => {
                     // Swap buffers rather than copy: O(1), and nothing is allocated.
                     std::mem::swap(out, &mut self.candidate);
@@ -172,6 +217,10 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
                     }
                 }
             }
+        }
+        if !self.feasible {
+            out.roll_out(p);
+            self.feasible = true;
         }
         Ok(iterations)
     }
