@@ -6,7 +6,7 @@ use super::{AssembleError, Design, Parts, PlantParts, ddp_settings, design, loop
 use crate::config::{Config, PlantKind};
 use crate::control::{FallbackLaw, Optimizer};
 use crate::model::{Model, Unicycle, UnicycleParams};
-use crate::ocp::continuation::coarse_factor;
+use crate::ocp::continuation::continued_factor;
 use crate::ocp::{Continuation, DdpSettings, DdpSolver, OutputCost, Problem, Rk4, TailPolicy};
 use crate::plant::{DirectUnicyclePlant, Plant};
 use crate::score::tracking_integrand;
@@ -60,13 +60,22 @@ fn terminal_law(m: Unicycle, design: &Design) -> FallbackLaw<5, 2> {
     })
 }
 
+/// Refined until the KKT residuals are met, with the exact Hessian:
+/// Gauss-Newton steps missed three of the 40 stored peer cases and took
+/// more iterations on the unicycle, whose costates are small.
+fn tuned(s: DdpSettings) -> DdpSettings {
+    DdpSettings { refine: true, ..s }
+}
+
 /// The DDP on [`problem`]'s grid that [`solver`] warm starts with: its tail
-/// the terminal law, its other cold start the reversed law.
+/// the terminal law, its other cold starts the reversed law and the states
+/// held at x₀.
 pub fn fine_solver(cfg: &Config, design: &Design) -> DdpSolver<5, 2> {
     let (tail, reverse) = policies(cfg, design);
-    DdpSolver::new(cfg.grid.steps, cfg.grid.grid_step, ddp_settings(cfg))
+    DdpSolver::new(cfg.grid.steps, cfg.grid.grid_step, tuned(ddp_settings(cfg)))
         .with_tail(tail)
         .with_starts(vec![reverse])
+        .with_held_start(SVector::zeros())
 }
 
 /// The terminal law, and its twin steering a point L_a behind the axle, in
@@ -93,22 +102,23 @@ fn policies(cfg: &Config, design: &Design) -> (TailPolicy<5, 2>, TailPolicy<5, 2
 
 /// The solver of [`problem`]: warm starts end with the terminal law (in the
 /// solver's coordinates, relative to the set point), cold solves start from
-/// it, on a coarser grid when N has a divisor that leaves at least
-/// [`crate::ocp::continuation::MIN_COARSE_STEPS`] steps.
+/// it, on a coarser grid when N is long enough
+/// ([`crate::ocp::continuation::continued_factor`]).
 pub fn solver(cfg: &Config, design: &Design) -> UnicycleSolver {
-    let (tail, reverse) = policies(cfg, design);
     let (step, steps) = (cfg.grid.grid_step, cfg.grid.steps);
     let solver = Continuation::new(fine_solver(cfg, design));
-    match coarse_factor(steps) {
+    match continued_factor(steps) {
         Some(k) => {
+            let (tail, reverse) = policies(cfg, design);
             let coarse = problem_on(cfg, design, step * k as f64, steps / k);
-            let cold = DdpSettings {
+            let cold = tuned(DdpSettings {
                 warm_shift: None,
                 ..ddp_settings(cfg)
-            };
+            });
             let coarse_solver = DdpSolver::new(coarse.steps, step * k as f64, cold)
                 .with_tail(tail)
-                .with_starts(vec![reverse]);
+                .with_starts(vec![reverse])
+                .with_held_start(SVector::zeros());
             solver.with_coarse(coarse, coarse_solver, k)
         }
         None => solver,
