@@ -8,13 +8,19 @@
 //! state), so that a run over the link differs from an in-process run by the
 //! link alone; between deadlines it waits for inputs and times each on
 //! arrival. Like a real robot it keeps its own watchdog: with no input for
-//! the timeout the last input carried, or on a STOP, its actuators are zero.
+//! the timeout the last input carried (capped by its own `link.timeout`: a
+//! daemon cannot keep it pushing longer than its config allows), or on a
+//! STOP, its actuators are zero; and it refuses an input outside the
+//! model's bounds. It draws its own session id at start, follows one daemon
+//! session at a time and takes a new one (a restarted daemon, numbering
+//! from 1 again) after its timeout of silence.
 
 use crate::assemble::{self, Models, PlantDriver, PlantParts};
 use crate::config::{Config, Role};
 use crate::csv::{CsvFile, Open};
-use crate::link::Sequencer;
-use crate::link::protocol::{InputDatagram, MAX_DATAGRAM, StateDatagram};
+use crate::link::protocol::{InputDatagram, MAX_DATAGRAM, StateDatagram, Wire, new_session_id};
+use crate::link::session::{Admit, Peer, SessionLock};
+use crate::link::setup::{input_bounds, inside, wire};
 use crate::link::udp::wait_readable;
 use crate::os::clock::now_ns;
 use crate::rt::Durations;
@@ -42,8 +48,12 @@ pub struct RobotSummary {
     pub ticks: u64,
     /// Inputs accepted.
     pub inputs: u64,
-    /// Datagrams refused (size, magic, version, flags, non-finite).
+    /// Datagrams refused: by the protocol's checks (size, magic, version,
+    /// flags, model, MAC, non-finite), for another robot session, of a
+    /// daemon session other than the one followed, or outside the bounds.
     pub rejected_datagrams: u64,
+    /// Daemon sessions followed (a restarted daemon is a new one).
+    pub daemon_sessions: u64,
     /// Inputs not newer than the newest accepted.
     pub out_of_order: u64,
     /// Ticks with zero input because of a STOP.
@@ -65,6 +75,7 @@ impl RobotSummary {
             ticks = self.ticks,
             inputs = self.inputs,
             rejected_datagrams = self.rejected_datagrams,
+            daemon_sessions = self.daemon_sessions,
             out_of_order = self.out_of_order,
             stop_ticks = self.stop_ticks,
             timeout_ticks = self.timeout_ticks,
@@ -86,6 +97,9 @@ pub enum RobotError {
         /// What the OS said.
         source: std::io::Error,
     },
+    /// The link's key cannot be read.
+    #[error(transparent)]
+    Key(#[from] crate::link::mac::KeyError),
     /// The config's model cannot be built.
     #[error(transparent)]
     Assemble(#[from] crate::assemble::AssembleError),
@@ -138,6 +152,7 @@ impl PlantDriver for Robot<'_> {
         } else {
             (Ipv6Addr::UNSPECIFIED, 0).into()
         };
+        let wire = wire(cfg, NX, NU)?;
         let socket = UdpSocket::bind(any).map_err(socket_err)?;
         // Connected: only the daemon's datagrams are received.
         socket.connect(addr).map_err(socket_err)?;
@@ -153,7 +168,12 @@ impl PlantDriver for Robot<'_> {
             Some(path) => Some(Record::create(path, &parts)?),
             None => None,
         };
-        let out = step(cfg, self.opts, self.stop, parts, &socket, record.as_mut());
+        let link = Link {
+            socket: &socket,
+            wire,
+            session: new_session_id(),
+        };
+        let out = step(cfg, self.opts, self.stop, parts, &link, record.as_mut());
         if let Some(r) = record {
             r.finish()?;
         }
@@ -211,14 +231,24 @@ struct Command<const NU: usize> {
     at_ns: u64,
 }
 
+/// The robot's end of the link.
+struct Link<'a> {
+    socket: &'a UdpSocket,
+    wire: Wire,
+    /// This robot's session id, in every state.
+    session: u64,
+}
+
 fn step<const NX: usize, const NU: usize>(
     cfg: &Config,
     opts: &RobotOptions,
     stop: &AtomicBool,
     parts: PlantParts<NX, NU>,
-    socket: &UdpSocket,
+    link: &Link,
     mut record: Option<&mut Record>,
 ) -> RobotSummary {
+    let socket = link.socket;
+    let bounds = input_bounds(cfg).filter(|(lo, hi)| lo.len() == NU && hi.len() == NU);
     let mut plant = parts.plant;
     let grid = cfg.grid;
     let period_ns = (grid.tick_period * 1e9).round() as u64;
@@ -228,20 +258,23 @@ fn step<const NX: usize, const NU: usize>(
     let mut rtt = Durations::new();
     let mut last_rtt_ns = 0;
     let mut answered = None;
-    // The daemon's numbers only grow; one that restarts is a new daemon.
-    let mut sequencer = Sequencer::new(cfg.link.timeout_ns);
+    // One daemon session at a time, its numbers only growing; after the
+    // timeout's silence another (a restarted daemon) is followed.
+    let own_timeout_ns = cfg.link.timeout_ns;
+    let mut daemons = SessionLock::new(own_timeout_ns);
     let mut command: Option<Command<NU>> = None;
     let mut buf = [0u8; MAX_DATAGRAM + 1];
     let mut n = 0u64;
     let send = |n: u64, x: SVector<f64, NX>, rtt_ns: u64, buf: &mut [u8]| {
         let state = StateDatagram {
+            session: link.session,
             seq: n,
             stamp_ns: now_ns(),
             rtt_ns,
             x,
         };
         // A daemon that is not there yet (or any more) is not an error here.
-        let _ = socket.send(state.encode(buf));
+        let _ = socket.send(link.wire.encode_state(&state, buf));
     };
     send(0, plant.measure(), 0, &mut buf);
     while !stop.load(Ordering::Relaxed) && end.is_none_or(|e| now_ns() < e) {
@@ -256,13 +289,39 @@ fn step<const NX: usize, const NU: usize>(
             wait_readable(socket, deadline - now);
             while let Ok(len) = socket.recv(&mut buf) {
                 let at = now_ns();
-                let Ok(input) = InputDatagram::<NU>::decode(&buf[..len]) else {
+                let input = match link.wire.decode_input::<NU>(&buf[..len]) {
+                    Ok(i) if i.robot_session == link.session => i,
+                    _ => {
+                        s.rejected_datagrams += 1;
+                        continue;
+                    }
+                };
+                if bounds.as_ref().is_some_and(|b| !inside(input.u.as_slice(), b)) {
                     s.rejected_datagrams += 1;
                     continue;
+                }
+                let daemon = Peer {
+                    addr: opts.daemon,
+                    session: input.daemon_session,
                 };
-                if !sequencer.admit(input.seq, at) {
-                    s.out_of_order += 1;
-                    continue;
+                match daemons.admit(daemon, input.seq, input.seq, at) {
+                    Admit::Fresh => {}
+                    Admit::Opened { .. } => {
+                        s.daemon_sessions += 1;
+                        tracing::info!(
+                            target: "rhcd::robot",
+                            "daemon session {:#018x} followed",
+                            input.daemon_session
+                        );
+                    }
+                    Admit::Stale => {
+                        s.out_of_order += 1;
+                        continue;
+                    }
+                    Admit::Foreign | Admit::Retired => {
+                        s.rejected_datagrams += 1;
+                        continue;
+                    }
                 }
                 s.inputs += 1;
                 if answered != Some(input.answers) {
@@ -280,7 +339,7 @@ fn step<const NX: usize, const NU: usize>(
                 s.stop_ticks += 1;
                 SVector::zeros()
             }
-            Some(c) if now - c.at_ns <= c.input.timeout_ns => c.input.u,
+            Some(c) if now - c.at_ns <= c.input.timeout_ns.min(own_timeout_ns) => c.input.u,
             _ => {
                 s.timeout_ticks += 1;
                 SVector::zeros()

@@ -128,6 +128,7 @@ const KEYS: &[&dyn Declared] = &[
     &link::LISTEN,
     &link::ALLOW,
     &link::TIMEOUT,
+    &link::KEY_FILE,
     &service::CONTROL_SOCKET,
 ];
 

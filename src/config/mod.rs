@@ -160,6 +160,8 @@ pub struct LinkSpec {
     /// The robot zeroes its inputs when none has arrived for this long, ns
     /// (sent with every input).
     pub timeout_ns: u64,
+    /// The shared key's file (`link.key_file`): datagrams are signed.
+    pub key_file: Option<std::path::PathBuf>,
 }
 
 /// How the terminal weight P is chosen.

@@ -387,6 +387,8 @@ pub struct RawLink {
     pub allow: Vec<String>,
     /// The robot-side input timeout sent with every input, seconds.
     pub timeout: f64,
+    /// The shared key's file, if datagrams are signed.
+    pub key_file: Option<String>,
 }
 
 impl Default for RawLink {
@@ -395,6 +397,7 @@ impl Default for RawLink {
             listen: link::LISTEN.value().into(),
             allow: link::ALLOW.value().iter().map(|a| a.to_string()).collect(),
             timeout: link::TIMEOUT.value(),
+            key_file: None,
         }
     }
 }

@@ -1,50 +1,68 @@
-//! The wire format of the plant link (`docs/protocol.md` is its user-facing
-//! page): two fixed-size little-endian datagrams, a **state** from the robot
-//! and an **input** from the daemon. Every field sits at a fixed byte offset
-//! so that a client in any language can be written from the page alone.
+//! The wire format of the plant link, version 2 (`docs/protocol.md` is its
+//! user-facing page): two fixed-size little-endian datagrams, a **state**
+//! from the robot and an **input** from the daemon. Every field sits at a
+//! fixed byte offset so that a client in any language can be written from
+//! the page alone.
 //!
-//! Decoding checks everything a datagram claims before anything is used:
-//! its size for this model, its magic, its version, that no reserved flag is
-//! set and that every number is finite. A datagram that fails is refused
-//! whole; nothing of it reaches the controller.
+//! Each datagram says who sent it (a session id drawn at random when a robot
+//! or daemon starts), which model it is for (a hash of `model.kind` and the
+//! dimensions n, m: a cart-pole's state has the double integrator's size, so
+//! the size alone cannot tell them apart) and, with a shared key, carries a
+//! MAC ([`super::mac`]) so that a process without the key cannot speak.
+//!
+//! Decoding checks everything a datagram claims before anything is used: its
+//! magic and version first (so that a version-1 robot is told so, not that
+//! its size is wrong), flags, model and dimensions, size, MAC, and that every
+//! number is finite. A datagram that fails is refused whole.
 
+use super::mac::{MAC_LEN, Mac};
 use nalgebra::SVector;
 
 /// The protocol version both sides must speak.
-pub const VERSION: u16 = 1;
+pub const VERSION: u16 = 2;
 /// Magic of a state datagram (robot → daemon).
 pub const STATE_MAGIC: [u8; 4] = *b"RHCS";
 /// Magic of an input datagram (daemon → robot).
 pub const INPUT_MAGIC: [u8; 4] = *b"RHCU";
-/// Bytes before the state's numbers: magic, version, flags, seq, stamp, rtt.
-pub const STATE_HEADER: usize = 32;
-/// Bytes before the input's numbers: magic, version, flags, seq, answers,
-/// stamp, timeout.
-pub const INPUT_HEADER: usize = 40;
-/// Input flag: stop, zero the actuators now.
+/// Bytes before the state's numbers.
+pub const STATE_HEADER: usize = 56;
+/// Bytes before the input's numbers.
+pub const INPUT_HEADER: usize = 72;
+/// Input flag: stop, zero the actuators now (the input's u is zero too).
 pub const FLAG_STOP: u16 = 1;
-/// The largest datagram of either kind for any model of rhcd (5 states).
-pub const MAX_DATAGRAM: usize = 80;
+/// Either datagram: a MAC of [`MAC_LEN`] bytes follows the numbers.
+pub const FLAG_MAC: u16 = 2;
+/// The most numbers a datagram carries (states or inputs of a model).
+pub const MAX_NUMBERS: usize = 64;
+/// The largest datagram of either kind.
+pub const MAX_DATAGRAM: usize = INPUT_HEADER + 8 * MAX_NUMBERS + MAC_LEN;
 
-/// The size of a state datagram carrying `nx` numbers.
-pub const fn state_len(nx: usize) -> usize {
-    STATE_HEADER + 8 * nx
-}
-
-/// The size of an input datagram carrying `nu` numbers.
-pub const fn input_len(nu: usize) -> usize {
-    INPUT_HEADER + 8 * nu
+/// A 64-bit identity of a model: FNV-1a of its `model.kind` in UTF-8
+/// (offset basis 0xcbf29ce484222325, prime 0x100000001b3), a few lines in
+/// any language.
+pub const fn model_id(kind: &str) -> u64 {
+    let b = kind.as_bytes();
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut i = 0;
+    while i < b.len() {
+        h ^= b[i] as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        i += 1;
+    }
+    h
 }
 
 /// A robot's state, in the controller's coordinates.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StateDatagram<const NX: usize> {
+    /// The robot's session: drawn at random when it starts, never 0.
+    pub session: u64,
     /// The robot's sequence number: newer states have larger numbers.
     pub seq: u64,
-    /// The robot's clock when it measured the state, ns (echoed back).
+    /// The robot's clock when it measured the state, ns (echoed back);
+    /// grows with every state of a session.
     pub stamp_ns: u64,
-    /// The robot's latest measured round trip (its state sent → the input
-    /// answering it received, on its clock), ns; 0: none yet.
+    /// The robot's latest measured round trip, ns; 0: none yet.
     pub rtt_ns: u64,
     /// The state.
     pub x: SVector<f64, NX>,
@@ -53,7 +71,11 @@ pub struct StateDatagram<const NX: usize> {
 /// The daemon's input for the robot.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct InputDatagram<const NU: usize> {
-    /// The daemon's sequence number, one per tick.
+    /// The daemon's session: drawn at random when it starts, never 0.
+    pub daemon_session: u64,
+    /// The robot session this input is for.
+    pub robot_session: u64,
+    /// The daemon's sequence number, one per tick, from 1 in each session.
     pub seq: u64,
     /// The `seq` of the newest state the daemon had when it computed this.
     pub answers: u64,
@@ -61,7 +83,7 @@ pub struct InputDatagram<const NU: usize> {
     pub stamp_ns: u64,
     /// The robot must zero its actuators when no input has arrived for this long, ns.
     pub timeout_ns: u64,
-    /// Zero the actuators now (the daemon is in its safe state).
+    /// Zero the actuators now (the daemon is in its safe state); u is zero.
     pub stop: bool,
     /// The input.
     pub u: SVector<f64, NU>,
@@ -70,7 +92,7 @@ pub struct InputDatagram<const NU: usize> {
 /// Why a datagram was refused.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum Refused {
-    /// Its length is not the one of this kind and model.
+    /// Too short for a header, or not the length its header implies.
     #[error("{got} bytes, expected {expected}")]
     Size {
         /// Bytes received.
@@ -82,11 +104,43 @@ pub enum Refused {
     #[error("bad magic")]
     Magic,
     /// Another protocol version.
-    #[error("protocol version {0}, expected {VERSION}")]
+    #[error("protocol version {0}; this end speaks version {VERSION} only (docs/protocol.md)")]
     Version(u16),
     /// A flag this version does not define is set.
     #[error("undefined flags {0:#06x}")]
     Flags(u16),
+    /// Another model: its identity is not this end's `model.kind`'s.
+    #[error("model id {got:#018x}, expected {expected:#018x} (another model.kind)")]
+    Model {
+        /// The datagram's model id.
+        got: u64,
+        /// This end's.
+        expected: u64,
+    },
+    /// Another model's dimensions.
+    #[error("a model of {n} states and {m} inputs, expected {en} and {em}")]
+    Dimensions {
+        /// The datagram's n.
+        n: u16,
+        /// The datagram's m.
+        m: u16,
+        /// This end's n.
+        en: u16,
+        /// This end's m.
+        em: u16,
+    },
+    /// No MAC, but this end has a key (`link.key_file`).
+    #[error("no MAC, but link.key_file is set")]
+    Unsigned,
+    /// A MAC, but this end has no key.
+    #[error("a MAC, but link.key_file is not set here")]
+    Signed,
+    /// The MAC does not match: another key, or altered bytes.
+    #[error("wrong MAC (another key, or altered bytes)")]
+    Mac,
+    /// A session id of 0.
+    #[error("session id 0")]
+    Session,
     /// A number is NaN or infinite.
     #[error("a non-finite number")]
     NonFinite,
@@ -102,28 +156,6 @@ fn u64_at(b: &[u8], at: usize) -> u64 {
 
 fn put(b: &mut [u8], at: usize, bytes: &[u8]) {
     b[at..at + bytes.len()].copy_from_slice(bytes);
-}
-
-/// Checks size, magic, version and flags; returns the flags.
-fn header(b: &[u8], magic: [u8; 4], len: usize, defined: u16) -> Result<u16, Refused> {
-    if b.len() != len {
-        return Err(Refused::Size {
-            got: b.len(),
-            expected: len,
-        });
-    }
-    if b[0..4] != magic {
-        return Err(Refused::Magic);
-    }
-    let version = u16_at(b, 4);
-    if version != VERSION {
-        return Err(Refused::Version(version));
-    }
-    let flags = u16_at(b, 6);
-    if flags & !defined != 0 {
-        return Err(Refused::Flags(flags & !defined));
-    }
-    Ok(flags)
 }
 
 /// `N` finite f64 from offset `at`.
@@ -142,138 +174,209 @@ fn put_numbers<const N: usize>(b: &mut [u8], at: usize, v: &SVector<f64, N>) {
     }
 }
 
-impl<const NX: usize> StateDatagram<NX> {
-    /// The datagram's size.
-    pub const LEN: usize = state_len(NX);
+/// One end's view of the link: its model (identity and dimensions) and its
+/// key, if any. Both ends build the same from the same config.
+#[derive(Clone, Debug)]
+pub struct Wire {
+    model: u64,
+    n: u16,
+    m: u16,
+    mac: Option<Mac>,
+}
 
-    /// Writes the datagram into `b[..LEN]` and returns that slice.
-    pub fn encode<'a>(&self, b: &'a mut [u8]) -> &'a [u8] {
-        put(b, 0, &STATE_MAGIC);
-        put(b, 4, &VERSION.to_le_bytes());
-        put(b, 6, &0u16.to_le_bytes());
-        put(b, 8, &self.seq.to_le_bytes());
-        put(b, 16, &self.stamp_ns.to_le_bytes());
-        put(b, 24, &self.rtt_ns.to_le_bytes());
-        put_numbers(b, STATE_HEADER, &self.x);
-        &b[..Self::LEN]
+impl Wire {
+    /// The link of a model `kind` of `n` states and `m` inputs, signed with
+    /// `mac` when given.
+    pub fn new(kind: &str, n: usize, m: usize, mac: Option<Mac>) -> Self {
+        assert!(n <= MAX_NUMBERS && m <= MAX_NUMBERS, "a model too large for the link");
+        Self {
+            model: model_id(kind),
+            n: n as u16,
+            m: m as u16,
+            mac,
+        }
     }
 
-    /// Reads a datagram, refusing it whole if any check fails.
-    pub fn decode(b: &[u8]) -> Result<Self, Refused> {
-        header(b, STATE_MAGIC, Self::LEN, 0)?;
-        Ok(Self {
-            seq: u64_at(b, 8),
-            stamp_ns: u64_at(b, 16),
-            rtt_ns: u64_at(b, 24),
+    /// This end's model id.
+    pub fn model_id(&self) -> u64 {
+        self.model
+    }
+
+    /// The size of a state datagram.
+    pub fn state_len(&self) -> usize {
+        STATE_HEADER + 8 * self.n as usize + self.mac_len()
+    }
+
+    /// The size of an input datagram.
+    pub fn input_len(&self) -> usize {
+        INPUT_HEADER + 8 * self.m as usize + self.mac_len()
+    }
+
+    fn mac_len(&self) -> usize {
+        if self.mac.is_some() { MAC_LEN } else { 0 }
+    }
+
+    /// Writes the common header (the MAC flag set when this end signs).
+    fn head(&self, b: &mut [u8], magic: [u8; 4], flags: u16) {
+        put(b, 0, &magic);
+        put(b, 4, &VERSION.to_le_bytes());
+        let mac = if self.mac.is_some() { FLAG_MAC } else { 0 };
+        put(b, 6, &(flags | mac).to_le_bytes());
+        put(b, 8, &self.n.to_le_bytes());
+        put(b, 10, &self.m.to_le_bytes());
+        put(b, 12, &0u32.to_le_bytes());
+        put(b, 16, &self.model.to_le_bytes());
+    }
+
+    /// Signs `b[..body]` into the MAC's place; returns the datagram.
+    fn seal<'a>(&self, b: &'a mut [u8], body: usize) -> &'a [u8] {
+        if let Some(mac) = &self.mac {
+            let tag = mac.tag(&b[..body]);
+            put(b, body, &tag);
+            return &b[..body + MAC_LEN];
+        }
+        &b[..body]
+    }
+
+    /// Checks the header, the size and the MAC; returns the flags.
+    fn open(&self, b: &[u8], magic: [u8; 4], len: usize, defined: u16) -> Result<u16, Refused> {
+        if b.len() < 8 {
+            return Err(Refused::Size {
+                got: b.len(),
+                expected: len,
+            });
+        }
+        if b[0..4] != magic {
+            return Err(Refused::Magic);
+        }
+        let version = u16_at(b, 4);
+        if version != VERSION {
+            return Err(Refused::Version(version));
+        }
+        let flags = u16_at(b, 6);
+        if flags & !(defined | FLAG_MAC) != 0 {
+            return Err(Refused::Flags(flags & !(defined | FLAG_MAC)));
+        }
+        match (flags & FLAG_MAC != 0, self.mac.is_some()) {
+            (false, true) => return Err(Refused::Unsigned),
+            (true, false) => return Err(Refused::Signed),
+            _ => {}
+        }
+        if b.len() < 24 {
+            return Err(Refused::Size {
+                got: b.len(),
+                expected: len,
+            });
+        }
+        let (n, m) = (u16_at(b, 8), u16_at(b, 10));
+        if (n, m) != (self.n, self.m) {
+            return Err(Refused::Dimensions {
+                n,
+                m,
+                en: self.n,
+                em: self.m,
+            });
+        }
+        let model = u64_at(b, 16);
+        if model != self.model {
+            return Err(Refused::Model {
+                got: model,
+                expected: self.model,
+            });
+        }
+        if b.len() != len || u32::from_le_bytes(b[12..16].try_into().expect("4")) != 0 {
+            return Err(Refused::Size {
+                got: b.len(),
+                expected: len,
+            });
+        }
+        if let Some(mac) = &self.mac
+            && !mac.verify(&b[..len - MAC_LEN], &b[len - MAC_LEN..])
+        {
+            return Err(Refused::Mac);
+        }
+        Ok(flags)
+    }
+
+    /// Writes the state `d` into `b` and returns the datagram.
+    pub fn encode_state<'a, const NX: usize>(
+        &self,
+        d: &StateDatagram<NX>,
+        b: &'a mut [u8],
+    ) -> &'a [u8] {
+        self.head(b, STATE_MAGIC, 0);
+        put(b, 24, &d.session.to_le_bytes());
+        put(b, 32, &d.seq.to_le_bytes());
+        put(b, 40, &d.stamp_ns.to_le_bytes());
+        put(b, 48, &d.rtt_ns.to_le_bytes());
+        put_numbers(b, STATE_HEADER, &d.x);
+        self.seal(b, STATE_HEADER + 8 * NX)
+    }
+
+    /// Reads a state, refusing it whole if any check fails.
+    pub fn decode_state<const NX: usize>(&self, b: &[u8]) -> Result<StateDatagram<NX>, Refused> {
+        self.open(b, STATE_MAGIC, self.state_len(), 0)?;
+        let session = u64_at(b, 24);
+        if session == 0 {
+            return Err(Refused::Session);
+        }
+        Ok(StateDatagram {
+            session,
+            seq: u64_at(b, 32),
+            stamp_ns: u64_at(b, 40),
+            rtt_ns: u64_at(b, 48),
             x: numbers(b, STATE_HEADER)?,
         })
     }
-}
 
-impl<const NU: usize> InputDatagram<NU> {
-    /// The datagram's size.
-    pub const LEN: usize = input_len(NU);
-
-    /// Writes the datagram into `b[..LEN]` and returns that slice.
-    pub fn encode<'a>(&self, b: &'a mut [u8]) -> &'a [u8] {
-        put(b, 0, &INPUT_MAGIC);
-        put(b, 4, &VERSION.to_le_bytes());
-        let flags = if self.stop { FLAG_STOP } else { 0 };
-        put(b, 6, &flags.to_le_bytes());
-        put(b, 8, &self.seq.to_le_bytes());
-        put(b, 16, &self.answers.to_le_bytes());
-        put(b, 24, &self.stamp_ns.to_le_bytes());
-        put(b, 32, &self.timeout_ns.to_le_bytes());
-        put_numbers(b, INPUT_HEADER, &self.u);
-        &b[..Self::LEN]
+    /// Writes the input `d` into `b` and returns the datagram. A STOP
+    /// carries zeros whatever `d.u` holds.
+    pub fn encode_input<'a, const NU: usize>(
+        &self,
+        d: &InputDatagram<NU>,
+        b: &'a mut [u8],
+    ) -> &'a [u8] {
+        self.head(b, INPUT_MAGIC, if d.stop { FLAG_STOP } else { 0 });
+        put(b, 24, &d.daemon_session.to_le_bytes());
+        put(b, 32, &d.robot_session.to_le_bytes());
+        put(b, 40, &d.seq.to_le_bytes());
+        put(b, 48, &d.answers.to_le_bytes());
+        put(b, 56, &d.stamp_ns.to_le_bytes());
+        put(b, 64, &d.timeout_ns.to_le_bytes());
+        let u = if d.stop { SVector::zeros() } else { d.u };
+        put_numbers(b, INPUT_HEADER, &u);
+        self.seal(b, INPUT_HEADER + 8 * NU)
     }
 
-    /// Reads a datagram, refusing it whole if any check fails.
-    pub fn decode(b: &[u8]) -> Result<Self, Refused> {
-        let flags = header(b, INPUT_MAGIC, Self::LEN, FLAG_STOP)?;
-        Ok(Self {
-            seq: u64_at(b, 8),
-            answers: u64_at(b, 16),
-            stamp_ns: u64_at(b, 24),
-            timeout_ns: u64_at(b, 32),
+    /// Reads an input, refusing it whole if any check fails.
+    pub fn decode_input<const NU: usize>(&self, b: &[u8]) -> Result<InputDatagram<NU>, Refused> {
+        let flags = self.open(b, INPUT_MAGIC, self.input_len(), FLAG_STOP)?;
+        let daemon_session = u64_at(b, 24);
+        if daemon_session == 0 {
+            return Err(Refused::Session);
+        }
+        Ok(InputDatagram {
+            daemon_session,
+            robot_session: u64_at(b, 32),
+            seq: u64_at(b, 40),
+            answers: u64_at(b, 48),
+            stamp_ns: u64_at(b, 56),
+            timeout_ns: u64_at(b, 64),
             stop: flags & FLAG_STOP != 0,
             u: numbers(b, INPUT_HEADER)?,
         })
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use nalgebra::{SVector, Vector2};
-
-    #[test]
-    fn encode_then_decode_is_the_identity() {
-        let s = StateDatagram {
-            seq: 7,
-            stamp_ns: 123_456_789,
-            rtt_ns: 42,
-            x: SVector::<f64, 5>::from([1.0, -2.0, 0.5, 3.0, -0.25]),
-        };
-        let mut b = [0u8; MAX_DATAGRAM];
-        let bytes = s.encode(&mut b).to_vec();
-        assert_eq!(bytes.len(), 72);
-        assert_eq!(StateDatagram::<5>::decode(&bytes), Ok(s));
-        let i = InputDatagram {
-            seq: 9,
-            answers: 7,
-            stamp_ns: 123_456_789,
-            timeout_ns: 20_000_000,
-            stop: true,
-            u: Vector2::new(4.0, -1.0),
-        };
-        let bytes = i.encode(&mut b).to_vec();
-        assert_eq!(bytes.len(), 56);
-        assert_eq!(InputDatagram::<2>::decode(&bytes), Ok(i));
-    }
-
-    #[test]
-    fn every_check_refuses_the_whole_datagram() {
-        let s = StateDatagram {
-            seq: 1,
-            stamp_ns: 2,
-            rtt_ns: 0,
-            x: SVector::<f64, 4>::from([1.0, 2.0, 3.0, 4.0]),
-        };
-        let mut b = [0u8; MAX_DATAGRAM];
-        let good = s.encode(&mut b).to_vec();
-        let edit = |f: &dyn Fn(&mut Vec<u8>)| {
-            let mut v = good.clone();
-            f(&mut v);
-            StateDatagram::<4>::decode(&v)
-        };
-        assert_eq!(
-            edit(&|v| v.push(0)),
-            Err(Refused::Size {
-                got: 65,
-                expected: 64
-            })
-        );
-        assert_eq!(edit(&|v| v[0] = b'X'), Err(Refused::Magic));
-        assert_eq!(edit(&|v| v[4] = 2), Err(Refused::Version(2)));
-        assert_eq!(edit(&|v| v[6] = 1), Err(Refused::Flags(1)));
-        assert_eq!(
-            edit(&|v| v[40..48].copy_from_slice(&f64::NAN.to_le_bytes())),
-            Err(Refused::NonFinite)
-        );
-        assert_eq!(
-            edit(&|v| v[56..64].copy_from_slice(&f64::NEG_INFINITY.to_le_bytes())),
-            Err(Refused::NonFinite)
-        );
-        // A 5-state datagram is not a 4-state one.
-        assert!(matches!(
-            StateDatagram::<5>::decode(&good),
-            Err(Refused::Size { .. })
-        ));
-        // An input is not a state.
-        assert_eq!(
-            edit(&|v| v[0..4].copy_from_slice(&INPUT_MAGIC)),
-            Err(Refused::Magic)
-        );
+/// A random session id (never 0), from the OS.
+pub fn new_session_id() -> u64 {
+    let mut b = [0u8; 8];
+    loop {
+        // SAFETY: writes at most 8 bytes into `b`.
+        let got = unsafe { libc::getrandom(b.as_mut_ptr().cast(), 8, 0) };
+        let id = u64::from_le_bytes(b);
+        if got == 8 && id != 0 {
+            return id;
+        }
     }
 }

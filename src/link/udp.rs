@@ -2,7 +2,7 @@
 //! from allowed sources and answers the newest one's source with inputs,
 //! all from one thread on one non-blocking socket.
 
-use super::protocol::{MAX_DATAGRAM, Refused, StateDatagram};
+use super::protocol::{MAX_DATAGRAM, Refused, StateDatagram, Wire};
 use std::io;
 use std::net::{IpAddr, SocketAddr, UdpSocket};
 use std::os::fd::AsRawFd;
@@ -63,7 +63,11 @@ impl UdpLink {
     /// Takes one waiting datagram, if any, and checks it. `buf` has room for
     /// one byte more than the largest datagram, so that a longer one shows
     /// as too long instead of being cut to size.
-    pub fn receive<const NX: usize>(&self, buf: &mut [u8; MAX_DATAGRAM + 1]) -> Received<NX> {
+    pub fn receive<const NX: usize>(
+        &self,
+        wire: &Wire,
+        buf: &mut [u8; MAX_DATAGRAM + 1],
+    ) -> Received<NX> {
         let Ok((len, from)) = self.socket.recv_from(buf) else {
             return Received::Nothing;
         };
@@ -74,7 +78,7 @@ impl UdpLink {
         if !self.allow.contains(&ip) {
             return Received::Disallowed(from);
         }
-        match StateDatagram::decode(&buf[..len]) {
+        match wire.decode_state::<NX>(&buf[..len]) {
             Ok(state) => Received::State(state, from),
             Err(why) => Received::Refused(why, from),
         }

@@ -31,6 +31,9 @@ pub enum RtError {
         /// What the OS said.
         source: std::io::Error,
     },
+    /// The link's key could not be read.
+    #[error(transparent)]
+    Key(#[from] crate::link::mac::KeyError),
     /// The control socket could not be opened.
     #[error(transparent)]
     Control(#[from] crate::service::SocketError),

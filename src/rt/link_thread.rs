@@ -1,19 +1,21 @@
 //! The link thread: the daemon's whole conversation with an external robot.
-//! It takes state datagrams, keeps the valid, allowed, newest ones and feeds
-//! them to the fast loop through the same triple buffer the in-process plant
-//! writes; and a fixed delay after each fast-loop deadline it sends the
-//! tick's input, read from the fast loop's triple buffer, to the source of
-//! the newest state. The fast thread itself never touches the socket.
+//! It takes state datagrams, keeps the valid, allowed, newest ones of the
+//! robot session it is locked onto, unwraps their angles and feeds them to
+//! the fast loop through the same triple buffer the in-process plant writes;
+//! and a fixed delay after each fast-loop deadline it signs and sends the
+//! tick's input, read from the fast loop's triple buffer, to that session.
+//! The fast thread itself never touches the socket nor the MAC.
 
 use super::component::{Component, Ended, Ends};
 use super::handoff::{LinkCommand, LinkCounters, OWN_MAX, Sample};
 use super::timing::Timing;
 use crate::config::{RealtimeSpec, Role};
-use crate::link::Sequencer;
-use crate::link::protocol::{InputDatagram, MAX_DATAGRAM, StateDatagram};
+use crate::link::notes::Notes;
+use crate::link::protocol::{InputDatagram, MAX_DATAGRAM, StateDatagram, Wire};
+use crate::link::session::{Admit, Peer, SessionLock};
+use crate::link::setup::Unwrap;
 use crate::link::udp::{Received, UdpLink};
 use crate::os::clock::{now_ns, sleep_ns};
-use std::net::SocketAddr;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
@@ -47,10 +49,17 @@ fn sample<const NX: usize>(d: &StateDatagram<NX>, tick: u64) -> Sample<NX> {
 pub struct LinkThread<const NX: usize, const NU: usize> {
     /// The daemon's socket.
     pub link: UdpLink,
-    /// Which states are new.
-    pub sequencer: Sequencer,
-    /// Where inputs go: the source of the newest accepted state.
-    pub peer: Option<SocketAddr>,
+    /// The model's identity and the key, for every datagram.
+    pub wire: Wire,
+    /// The daemon's session id, in every input.
+    pub session: u64,
+    /// Which robot session holds the link, and which of its states are new;
+    /// inputs go to it.
+    pub lock: SessionLock,
+    /// The robot's angles, made continuous.
+    pub unwrap: Unwrap<NX>,
+    /// What has been logged.
+    pub notes: Notes,
     /// The robot-side timeout sent with every input, ns.
     pub timeout_ns: u64,
     /// Shared with the reporter.
@@ -90,22 +99,45 @@ impl<const NX: usize, const NU: usize> LinkThread<NX, NU> {
     /// Takes one waiting datagram; returns the accepted state and its time.
     fn take(&mut self, buf: &mut [u8; MAX_DATAGRAM + 1]) -> Option<(StateDatagram<NX>, u64)> {
         let c = &self.counters;
-        match self.link.receive::<NX>(buf) {
+        match self.link.receive::<NX>(&self.wire, buf) {
             Received::Nothing => None,
-            Received::Refused(..) | Received::Disallowed(_) => {
+            Received::Refused(why, from) => {
                 c.rejected.fetch_add(1, Ordering::Relaxed);
+                self.notes.refused(&why, from);
                 None
             }
-            Received::State(d, from) => {
+            Received::Disallowed(from) => {
+                c.rejected.fetch_add(1, Ordering::Relaxed);
+                self.notes.disallowed(from);
+                None
+            }
+            Received::State(mut d, addr) => {
                 let now = now_ns();
-                if !self.sequencer.admit(d.seq, now) {
-                    c.out_of_order.fetch_add(1, Ordering::Relaxed);
-                    return None;
+                let peer = Peer {
+                    addr,
+                    session: d.session,
+                };
+                match self.lock.admit(peer, d.seq, d.stamp_ns, now) {
+                    Admit::Fresh => {}
+                    Admit::Opened { replaced } => {
+                        self.unwrap.reset();
+                        self.notes.opened(peer, replaced);
+                    }
+                    Admit::Stale => {
+                        c.out_of_order.fetch_add(1, Ordering::Relaxed);
+                        self.notes.stale(peer);
+                        return None;
+                    }
+                    Admit::Foreign | Admit::Retired => {
+                        c.rejected.fetch_add(1, Ordering::Relaxed);
+                        self.notes.foreign(peer, self.lock.peer());
+                        return None;
+                    }
                 }
+                d.x = self.unwrap.apply(d.x);
                 if d.rtt_ns > 0 {
                     c.rtt.lock().record(d.rtt_ns);
                 }
-                self.peer = Some(from);
                 Some((d, now))
             }
         }
@@ -145,10 +177,13 @@ impl<const NX: usize, const NU: usize> LinkThread<NX, NU> {
         Some((sample(&d, 0), (turn * period_ns as f64) as u64 % period_ns))
     }
 
-    /// Sends `c` to the peer (once per fast-loop tick).
+    /// Sends `c` to the locked session (once per fast-loop tick); a STOP
+    /// carries zeros.
     fn send(&self, seq: u64, c: &LinkCommand<NU>, buf: &mut [u8; MAX_DATAGRAM]) {
-        let Some(peer) = self.peer else { return };
+        let Some(peer) = self.lock.peer() else { return };
         let input = InputDatagram {
+            daemon_session: self.session,
+            robot_session: peer.session,
             seq,
             answers: c.answers,
             stamp_ns: c.stamp_ns,
@@ -156,7 +191,7 @@ impl<const NX: usize, const NU: usize> LinkThread<NX, NU> {
             stop: c.stop,
             u: c.u,
         };
-        if self.link.send(input.encode(buf), peer).is_err() {
+        if self.link.send(self.wire.encode_input(&input, buf), peer.addr).is_err() {
             self.counters.send_errors.fetch_add(1, Ordering::Relaxed);
         }
     }

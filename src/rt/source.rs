@@ -11,7 +11,10 @@ use super::link_thread::LinkThread;
 use super::plant_thread::PlantThread;
 use super::timing::Timing;
 use crate::config::{Config, FaultSpec, RealtimeSpec};
-use crate::link::Sequencer;
+use crate::link::notes::Notes;
+use crate::link::protocol::new_session_id;
+use crate::link::session::SessionLock;
+use crate::link::setup::{Unwrap, angle_mask, wire};
 use crate::link::udp::UdpLink;
 use crate::os::clock;
 use crate::plant::Plant;
@@ -68,13 +71,18 @@ impl<const NX: usize, const NU: usize> Source<NX, NU> {
                 source,
             })?;
         let counters = Arc::new(LinkCounters::default());
-        // A robot silent for the safe state's sample age has been lost; the
-        // next state it sends may start its numbers again.
+        // A robot silent for the safe state's sample age has been lost;
+        // another session may take the link from then on.
         let gap_ns = cfg.safety.max_sample_age * (cfg.grid.tick_period * 1e9).round() as u64;
+        let session = new_session_id();
+        tracing::info!("link session {session:#018x} on {}", cfg.link.listen);
         let mut thread = LinkThread {
             link,
-            sequencer: Sequencer::new(gap_ns),
-            peer: None,
+            wire: wire(cfg, NX, NU)?,
+            session,
+            lock: SessionLock::new(gap_ns),
+            unwrap: Unwrap::new(angle_mask(cfg)),
+            notes: Notes::default(),
             timeout_ns: cfg.link.timeout_ns,
             counters: counters.clone(),
         };

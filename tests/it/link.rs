@@ -7,11 +7,14 @@
 
 mod hostile;
 mod losses;
+mod minimal;
+mod restart;
+mod sessions;
 
 use crate::common::*;
 use crate::daemon::RT_LOCK;
 use crate::lifecycle::{final_summary, wait_with_deadline};
-use rhcd::link::protocol::{InputDatagram, StateDatagram};
+use rhcd::link::protocol::{InputDatagram, Wire, model_id};
 use std::net::UdpSocket;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Stdio};
@@ -114,6 +117,54 @@ fn column(header: &[String], name: &str) -> usize {
     header.iter().position(|h| h == name).unwrap()
 }
 
+/// The unicycle's model id, from the page's table.
+const UNICYCLE: u64 = 0xf4da93fac322a74d;
+
+/// A version-2 state datagram laid out by hand from the protocol page: the
+/// header of model `model` (n = x.len(), m), then session, seq, stamp, rtt
+/// and x, signed with `key` when given.
+fn state_v2(
+    (model, m): (u64, u16),
+    session: u64,
+    seq: u64,
+    stamp: u64,
+    x: &[f64],
+    key: Option<&[u8]>,
+) -> Vec<u8> {
+    let mut b = Vec::with_capacity(128);
+    b.extend(b"RHCS");
+    b.extend(2u16.to_le_bytes());
+    b.extend(if key.is_some() { 2u16 } else { 0 }.to_le_bytes());
+    b.extend((x.len() as u16).to_le_bytes());
+    b.extend(m.to_le_bytes());
+    b.extend(0u32.to_le_bytes());
+    b.extend(model.to_le_bytes());
+    for v in [session, seq, stamp, 0] {
+        b.extend(v.to_le_bytes());
+    }
+    for v in x {
+        b.extend(v.to_le_bytes());
+    }
+    if let Some(k) = key {
+        let tag = rhcd::link::mac::Mac::from_key(k).tag(&b);
+        b.extend(tag);
+    }
+    b
+}
+
+/// The fields of a version-2 input read by offset from the page: (flags,
+/// daemon_session, robot_session, seq, answers, u).
+fn input_v2(b: &[u8], m: usize) -> (u16, u64, u64, u64, u64, Vec<f64>) {
+    let u64_at = |at: usize| u64::from_le_bytes(b[at..at + 8].try_into().unwrap());
+    assert_eq!(&b[0..4], b"RHCU");
+    assert_eq!(u16::from_le_bytes([b[4], b[5]]), 2);
+    let u = (0..m)
+        .map(|i| f64::from_bits(u64_at(72 + 8 * i)))
+        .collect();
+    let flags = u16::from_le_bytes([b[6], b[7]]);
+    (flags, u64_at(24), u64_at(32), u64_at(40), u64_at(48), u)
+}
+
 /// The output point (x + L_a cos θ, y + L_a sin θ) of a unicycle row.
 fn output_point(row: &[f64]) -> (f64, f64) {
     let la = 0.25; // config/external.toml's plant.robot.la
@@ -131,22 +182,48 @@ fn the_protocol_page_example_decodes_and_inputs_sit_at_the_documented_offsets() 
         .split_whitespace()
         .map(|h| u8::from_str_radix(h, 16).unwrap())
         .collect();
-    let s = StateDatagram::<5>::decode(&bytes).unwrap();
-    assert_eq!((s.seq, s.stamp_ns, s.rtt_ns), (1, 1000, 0));
+    assert_eq!(model_id("unicycle"), UNICYCLE, "the page's model id");
+    let wire = Wire::new("unicycle", 5, 2, None);
+    let s = wire.decode_state::<5>(&bytes).unwrap();
+    assert_eq!((s.session, s.seq, s.stamp_ns, s.rtt_ns), (0x0123456789abcdef, 1, 1000, 0));
     assert_eq!(s.x.as_slice(), &[1.0, 2.0, 0.0, 0.5, -1.0]);
+    let by_hand = state_v2(
+        (UNICYCLE, 2),
+        0x0123456789abcdef,
+        1,
+        1000,
+        &[1.0, 2.0, 0.0, 0.5, -1.0],
+        None,
+    );
+    assert_eq!(by_hand, bytes);
+    // Every model id of the page's table.
+    for (kind, id) in [
+        ("double_integrator", 0xff7dc44756b6a3d4),
+        ("cartpole", 0x4de7f6e6349f59c1),
+        ("kinematic_unicycle", 0x7e3e1345990d024f),
+    ] {
+        assert!(page.contains(&format!("`{id:#018x}`")), "{kind}");
+        assert_eq!(model_id(kind), id, "{kind}");
+    }
 
-    // An input, laid out by hand from the page's table.
+    // An input, laid out by hand from the page's table: a STOP carries
+    // zeros, whatever the daemon held.
     let mut want = Vec::new();
     want.extend(b"RHCU");
-    want.extend(1u16.to_le_bytes());
+    want.extend(2u16.to_le_bytes());
     want.extend(1u16.to_le_bytes()); // STOP
-    want.extend(9u64.to_le_bytes());
-    want.extend(7u64.to_le_bytes());
-    want.extend(1000u64.to_le_bytes());
-    want.extend(20_000_000u64.to_le_bytes());
-    want.extend(4.0f64.to_le_bytes());
-    want.extend((-1.5f64).to_le_bytes());
+    want.extend(5u16.to_le_bytes());
+    want.extend(2u16.to_le_bytes());
+    want.extend(0u32.to_le_bytes());
+    want.extend(UNICYCLE.to_le_bytes());
+    for v in [0xd1u64, 0x0123456789abcdef, 9, 7, 1000, 20_000_000] {
+        want.extend(v.to_le_bytes());
+    }
+    want.extend(0.0f64.to_le_bytes());
+    want.extend(0.0f64.to_le_bytes());
     let input = InputDatagram {
+        daemon_session: 0xd1,
+        robot_session: 0x0123456789abcdef,
         seq: 9,
         answers: 7,
         stamp_ns: 1000,
@@ -154,8 +231,10 @@ fn the_protocol_page_example_decodes_and_inputs_sit_at_the_documented_offsets() 
         stop: true,
         u: nalgebra::Vector2::new(4.0, -1.5),
     };
-    let mut buf = [0u8; 80];
-    assert_eq!(input.encode(&mut buf), &want[..]);
+    let mut buf = [0u8; 256];
+    assert_eq!(wire.encode_input(&input, &mut buf), &want[..]);
+    let (flags, .., u) = input_v2(&want, 2);
+    assert_eq!((flags, u), (1, vec![0.0, 0.0]));
 }
 
 #[test]

@@ -243,6 +243,13 @@ pub mod link {
         range: Ticks(1.0, MAX_SAFETY_TIME),
         doc: "s; sent with every input: the robot zeroes its actuators when no input has arrived for this long",
     };
+    /// `link.key_file`.
+    pub const KEY_FILE: Key<&str> = Key {
+        name: "link.key_file",
+        default: Unset,
+        range: Any,
+        doc: "a file whose bytes (at least 16) are a key shared with the robot: every datagram is then signed (HMAC-SHA256) and one without the key's MAC is refused",
+    };
 }
 
 /// `[service]`.

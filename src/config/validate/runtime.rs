@@ -76,10 +76,18 @@ pub(super) fn link(r: &RawLink, tick: f64) -> Result<LinkSpec, ConfigError> {
         })?);
     }
     let timeout = keys::link::TIMEOUT.check_ticks(r.timeout, tick)?;
+    if r.key_file.as_deref() == Some("") {
+        return Err(invalid(
+            "link.key_file",
+            "\"\"",
+            "expected the path of a key file, or no key_file at all",
+        ));
+    }
     Ok(LinkSpec {
         listen,
         allow,
         timeout_ns: (timeout * 1e9).round() as u64,
+        key_file: r.key_file.as_ref().map(Into::into),
     })
 }
 

@@ -3,30 +3,21 @@
 //! counted and none reaches the controller, and the fast thread still never
 //! allocates.
 
-use super::{csv, external_config, free_port, scratch};
+use super::{UNICYCLE, csv, external_config, free_port, scratch, state_v2};
 use crate::alloc_counter;
 use crate::daemon::RT_LOCK;
 use rhcd::config::{Config, raw::Overrides};
-use rhcd::link::protocol::InputDatagram;
+use rhcd::link::protocol::Wire;
 use rhcd::os::clock;
 use rhcd::rt::{self, RunOptions};
 use std::net::UdpSocket;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
-/// A state datagram laid out by hand from the protocol page.
+/// A state datagram of the robot's session, laid out by hand from the
+/// protocol page.
 fn state_bytes(seq: u64, stamp: u64, x: [f64; 5]) -> Vec<u8> {
-    let mut b = Vec::with_capacity(72);
-    b.extend(b"RHCS");
-    b.extend(1u16.to_le_bytes());
-    b.extend(0u16.to_le_bytes());
-    b.extend(seq.to_le_bytes());
-    b.extend(stamp.to_le_bytes());
-    b.extend(0u64.to_le_bytes());
-    for v in x {
-        b.extend(v.to_le_bytes());
-    }
-    b
+    state_v2((UNICYCLE, 2), 0x5eed, seq, stamp, &x, None)
 }
 
 static LINK_WARM: [AtomicU64; 2] = [AtomicU64::new(u64::MAX), AtomicU64::new(0)];
@@ -57,7 +48,8 @@ fn hostile_robot(daemon: u16, stop: &AtomicBool) -> (Vec<u64>, u64, u64) {
     let marked = [100.0, 100.0, 0.0, 0.0, 0.0];
     let (mut answers, mut bad, mut stale) = (Vec::new(), 0, 0);
     let start = clock::now_ns();
-    let mut buf = [0u8; 128];
+    let mut buf = [0u8; 256];
+    let wire = Wire::new("unicycle", 5, 2, None);
     for n in 1u64.. {
         if stop.load(Ordering::Relaxed) {
             break;
@@ -72,8 +64,9 @@ fn hostile_robot(daemon: u16, stop: &AtomicBool) -> (Vec<u64>, u64, u64) {
             short.pop();
             let mut magic = state_bytes(10 * n + 2, now, marked);
             magic[3] = b'U';
+            // A robot of version 1.
             let mut version = state_bytes(10 * n + 3, now, marked);
-            version[4] = 2;
+            version[4] = 1;
             let mut flags = state_bytes(10 * n + 4, now, marked);
             flags[6] = 1;
             let nan = state_bytes(10 * n + 5, now, [f64::NAN, 0.0, 0.0, 0.0, 0.0]);
@@ -94,7 +87,9 @@ fn hostile_robot(daemon: u16, stop: &AtomicBool) -> (Vec<u64>, u64, u64) {
             stale += 2;
         }
         while let Ok(len) = good.recv(&mut buf) {
-            let d = InputDatagram::<2>::decode(&buf[..len]).expect("the daemon's inputs are valid");
+            let d = wire
+                .decode_input::<2>(&buf[..len])
+                .expect("the daemon's inputs are valid");
             answers.push(d.answers);
         }
     }

@@ -1,0 +1,83 @@
+#!/usr/bin/env python3
+"""A minimal robot for rhcd's plant link, version 2 (docs/protocol.md), with
+Python's standard library only: a point of unit mass in the plane (model.kind =
+"double_integrator": state px, vx, py, vy; input the accelerations u1, u2),
+integrated every 1 ms tick. It prints its last state when it ends.
+
+    python3 docs/minimal_robot.py --daemon 127.0.0.1:7600 --duration 5 [--key-file KEY]
+"""
+import argparse, hmac, math, os, select, socket, struct, time
+
+ap = argparse.ArgumentParser()
+ap.add_argument("--daemon", default="127.0.0.1:7600")
+ap.add_argument("--duration", type=float, default=5.0)
+ap.add_argument("--key-file")
+ap.add_argument("--start", default="1.0,0.0,-1.0,0.0", help="px,vx,py,vy")
+a = ap.parse_args()
+key = open(a.key_file, "rb").read() if a.key_file else None
+
+def fnv1a(s):  # the model id: FNV-1a 64 of model.kind
+    h = 0xCBF29CE484222325
+    for b in s.encode():
+        h = ((h ^ b) * 0x100000001B3) % 2**64
+    return h
+
+N, M, MODEL, TICK, TIMEOUT = 4, 2, fnv1a("double_integrator"), 1_000_000, 20_000_000
+HEAD = struct.Struct("<4sHHHHIQ")  # magic, version, flags, n, m, reserved, model
+FLAG_STOP, FLAG_MAC = 1, 2 if key else 0
+
+def seal(body):
+    return body + hmac.new(key, body, "sha256").digest()[:16] if key else body
+
+def decode(d):  # an input's (daemon_session, robot_session, seq, stop, u) or None
+    body, mac = (d[:-16], d[-16:]) if key else (d, b"")
+    if len(body) != HEAD.size + 48 + 8 * M:
+        return None
+    magic, ver, flags, n, m, _, model = HEAD.unpack_from(body)
+    if (magic, ver, n, m, model) != (b"RHCU", 2, N, M, MODEL) or flags & ~FLAG_STOP != FLAG_MAC:
+        return None
+    if key and not hmac.compare_digest(mac, seal(body)[-16:]):
+        return None
+    dsess, rsess, seq, _answers, _stamp, timeout = struct.unpack_from("<6Q", body, 24)
+    u = struct.unpack_from(f"<{M}d", body, 72)
+    if not all(map(math.isfinite, u)):
+        return None
+    return dsess, rsess, seq, bool(flags & FLAG_STOP), u, min(timeout, TIMEOUT)
+
+host, port = a.daemon.rsplit(":", 1)
+sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+sock.connect((host, int(port)))  # only the daemon's datagrams reach us
+session = int.from_bytes(os.urandom(8), "little") | 1  # ours, never 0
+x = [float(v) for v in a.start.split(",")]
+u, got_at, timeout, daemon, newest = (0.0, 0.0), None, TIMEOUT, None, 0
+epoch = time.monotonic_ns()
+for k in range(1, int(a.duration * 1e9 / TICK) + 1):
+    head = HEAD.pack(b"RHCS", 2, FLAG_MAC, N, M, 0, MODEL)
+    state = struct.pack("<4Q4d", session, k, time.monotonic_ns(), 0, *x)
+    try:
+        sock.send(seal(head + state))
+    except OSError:
+        pass  # no daemon yet: go on
+    while (wait := epoch + k * TICK - time.monotonic_ns()) > 0:
+        if not select.select([sock], [], [], wait / 1e9)[0]:
+            break
+        try:
+            i = decode(sock.recv(256))
+        except OSError:
+            continue
+        if i is None or i[1] != session:
+            continue  # malformed, or for another robot
+        now = time.monotonic_ns()
+        if i[0] != daemon:  # another daemon: follow it once ours is silent
+            if daemon is not None and now - got_at <= timeout:
+                continue
+            daemon, newest = i[0], 0
+        if i[2] <= newest:
+            continue  # a duplicate or reordered input
+        newest, got_at, timeout = i[2], now, i[5]
+        u = (0.0, 0.0) if i[3] else i[4]
+    if got_at is None or time.monotonic_ns() - got_at > timeout:
+        u = (0.0, 0.0)  # the daemon is silent: zero the actuators
+    dt = TICK / 1e9
+    x = [x[0] + dt * x[1], x[1] + dt * u[0], x[2] + dt * x[3], x[3] + dt * u[1]]
+print(",".join(f"{v:.6f}" for v in x))

@@ -1,0 +1,104 @@
+//! What the daemon's link thread says in its log about its robots: each
+//! session it adopts, and the first of each kind of refusal (per reason for
+//! refused datagrams, per locked session for intruders and stale states),
+//! so that a refusal is seen once without a flood at the tick rate. The
+//! counters count every one.
+
+use super::protocol::Refused;
+use super::session::Peer;
+use std::net::SocketAddr;
+
+/// Which refusals have been logged.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Notes {
+    refused: u32,
+    disallowed: bool,
+    foreign: bool,
+    stale: bool,
+}
+
+fn bit(why: &Refused) -> u32 {
+    1 << match why {
+        Refused::Size { .. } => 0,
+        Refused::Magic => 1,
+        Refused::Version(_) => 2,
+        Refused::Flags(_) => 3,
+        Refused::Model { .. } => 4,
+        Refused::Dimensions { .. } => 5,
+        Refused::Unsigned => 6,
+        Refused::Signed => 7,
+        Refused::Mac => 8,
+        Refused::Session => 9,
+        Refused::NonFinite => 10,
+    }
+}
+
+impl Notes {
+    /// A robot session taken (after `replaced` fell silent, if any).
+    pub fn opened(&mut self, peer: Peer, replaced: Option<Peer>) {
+        self.foreign = false;
+        self.stale = false;
+        match replaced {
+            None => tracing::info!(
+                "robot session {:#018x} from {} adopted",
+                peer.session,
+                peer.addr
+            ),
+            Some(old) => tracing::warn!(
+                "robot session {:#018x} from {} adopted: session {:#018x} from {} was silent for safety.max_sample_age",
+                peer.session,
+                peer.addr,
+                old.session,
+                old.addr
+            ),
+        }
+    }
+
+    /// A datagram refused by the protocol's checks.
+    pub fn refused(&mut self, why: &Refused, from: SocketAddr) {
+        if self.refused & bit(why) == 0 {
+            self.refused |= bit(why);
+            tracing::warn!(
+                "a datagram from {from} refused: {why} (counted in rejected_datagrams; logged once)"
+            );
+        }
+    }
+
+    /// A datagram from an address not in `link.allow`.
+    pub fn disallowed(&mut self, from: SocketAddr) {
+        if !self.disallowed {
+            self.disallowed = true;
+            tracing::warn!(
+                "a datagram from {from} refused: not in link.allow (counted in rejected_datagrams; logged once)"
+            );
+        }
+    }
+
+    /// A state of another session than `locked`'s.
+    pub fn foreign(&mut self, from: Peer, locked: Option<Peer>) {
+        if self.foreign {
+            return;
+        }
+        self.foreign = true;
+        let Some(l) = locked else { return };
+        tracing::warn!(
+            "states of session {:#018x} from {} refused: the link holds session {:#018x} from {} until it is silent for safety.max_sample_age, and a session given up is never taken back (counted in rejected_datagrams; logged once per session)",
+            from.session,
+            from.addr,
+            l.session,
+            l.addr
+        );
+    }
+
+    /// A state of the locked session not newer than its newest.
+    pub fn stale(&mut self, from: Peer) {
+        if !self.stale {
+            self.stale = true;
+            tracing::warn!(
+                "a state of session {:#018x} from {} refused: its seq or stamp_ns is not above the newest (a duplicate, reordered or replayed state; counted in out_of_order; logged once per session)",
+                from.session,
+                from.addr
+            );
+        }
+    }
+}
