@@ -2,7 +2,8 @@
 """A minimal robot for rhcd's plant link, version 2 (docs/protocol.md), with
 Python's standard library only: a point of unit mass in the plane (model.kind =
 "double_integrator": state px, vx, py, vy; input the accelerations u1, u2),
-integrated every 1 ms tick. It prints its last state when it ends.
+integrated every tick (--tick: control.tick, 1 ms by default). It prints its
+last state when it ends.
 
     python3 docs/minimal_robot.py --daemon 127.0.0.1:7600 --duration 5 [--key-file KEY]
 """
@@ -13,6 +14,7 @@ ap.add_argument("--daemon", default="127.0.0.1:7600")
 ap.add_argument("--duration", type=float, default=5.0)
 ap.add_argument("--key-file")
 ap.add_argument("--start", default="1.0,0.0,-1.0,0.0", help="px,vx,py,vy")
+ap.add_argument("--tick", type=float, default=0.001, help="control.tick, s")
 a = ap.parse_args()
 key = open(a.key_file, "rb").read() if a.key_file else None
 
@@ -22,7 +24,8 @@ def fnv1a(s):  # the model id: FNV-1a 64 of model.kind
         h = ((h ^ b) * 0x100000001B3) % 2**64
     return h
 
-N, M, MODEL, TICK, TIMEOUT = 4, 2, fnv1a("double_integrator"), 1_000_000, 20_000_000
+N, M, MODEL, TIMEOUT = 4, 2, fnv1a("double_integrator"), 20_000_000  # our own limit
+TICK = round(a.tick * 1e9)
 HEAD = struct.Struct("<4sHHHHIQ")  # magic, version, flags, n, m, reserved, model
 FLAG_STOP, FLAG_MAC = 1, 2 if key else 0
 

@@ -296,7 +296,10 @@ fn step<const NX: usize, const NU: usize>(
                         continue;
                     }
                 };
-                if bounds.as_ref().is_some_and(|b| !inside(input.u.as_slice(), b)) {
+                if bounds
+                    .as_ref()
+                    .is_some_and(|b| !inside(input.u.as_slice(), b))
+                {
                     s.rejected_datagrams += 1;
                     continue;
                 }

@@ -1,16 +1,21 @@
 #!/usr/bin/env python3
 """A MuJoCo robot on the other end of rhcd's plant link.
 
-Written from docs/protocol.md alone: every tick (control.tick, 1 ms) it steps
-MuJoCo on absolute deadlines and sends the unicycle's state (x, y, theta, v,
-omega) to the daemon; between deadlines it takes the daemon's inputs (F, tau)
-as they arrive. Like a real robot it zeroes its actuators on STOP and when no
-input has arrived for the timeout the last one carried.
+Written from docs/protocol.md (version 2) alone: every tick (control.tick,
+1 ms) it steps MuJoCo on absolute deadlines and sends the unicycle's state (x,
+y of the axle's midpoint, theta continuous, v, omega) to the daemon under its
+own random session id; between deadlines it takes the daemon's inputs (F, tau)
+as they arrive: for its session, of the daemon session it follows (a new one
+once that one has been silent for its timeout), signed when link.key_file is
+set. Like a real robot it zeroes its actuators on STOP and when no input has
+arrived for the smaller of the input's timeout and its own link.timeout, and
+refuses an input outside control.input_min/input_max.
 
     python mujoco_plant.py --config config/external.toml --duration 20 --record robot.csv
 """
 
 import argparse
+import hmac
 import math
 import os
 import select
@@ -22,11 +27,27 @@ import tomllib
 
 import mujoco
 
-# docs/protocol.md, version 1: little-endian, fixed size.
-STATE = struct.Struct("<4sHHQQQ5d")  # magic, version, flags, seq, stamp_ns, rtt_ns, x[5]
-INPUT = struct.Struct("<4sHHQQQQ2d")  # magic, version, flags, seq, answers, stamp_ns, timeout_ns, u[2]
-VERSION = 1
-FLAG_STOP = 1
+# docs/protocol.md, version 2: little-endian, fixed size.
+# magic, version, flags, n, m, reserved, model, session, seq, stamp_ns, rtt_ns, x[5]
+STATE = struct.Struct("<4sHHHHIQQQQQ5d")
+# magic, version, flags, n, m, reserved, model, daemon_session, robot_session,
+# seq, answers, stamp_ns, timeout_ns, u[2]
+INPUT = struct.Struct("<4sHHHHIQQQQQQQ2d")
+VERSION = 2
+FLAG_STOP, FLAG_MAC = 1, 2
+MAC_LEN = 16
+N, M = 5, 2
+
+
+def fnv1a(text):
+    """The model id: 64-bit FNV-1a of model.kind."""
+    h = 0xCBF29CE484222325
+    for b in text.encode():
+        h = ((h ^ b) * 0x100000001B3) % 2**64
+    return h
+
+
+MODEL = fnv1a("unicycle")
 
 
 def robot_table(cfg):
@@ -61,16 +82,29 @@ def place(rt):
         print(f"mujoco robot: real-time placement refused ({e}); running unplaced", file=sys.stderr)
 
 
-def decode_input(data):
+def sign(key, body):
+    """body with its MAC (HMAC-SHA256, first 16 bytes) when there is a key."""
+    return body + hmac.new(key, body, "sha256").digest()[:MAC_LEN] if key else body
+
+
+def decode_input(data, key):
     """The input datagram's fields, or None when any check of the page fails."""
-    if len(data) != INPUT.size:
+    body = data[:-MAC_LEN] if key else data
+    if len(body) != INPUT.size:
         return None
-    magic, version, flags, seq, answers, stamp, timeout, f, tau = INPUT.unpack(data)
-    if magic != b"RHCU" or version != VERSION or flags & ~FLAG_STOP:
+    fields = INPUT.unpack(body)
+    magic, version, flags, n, m, reserved, model = fields[:7]
+    dsession, rsession, seq, answers, stamp, timeout, f, tau = fields[7:]
+    mac = FLAG_MAC if key else 0
+    if magic != b"RHCU" or version != VERSION or flags & ~FLAG_STOP != mac:
+        return None
+    if (n, m, reserved, model) != (N, M, 0, MODEL):
+        return None
+    if key and not hmac.compare_digest(sign(key, body), data):
         return None
     if not (math.isfinite(f) and math.isfinite(tau)):
         return None
-    return seq, answers, stamp, timeout, bool(flags & FLAG_STOP), (f, tau)
+    return dsession, rsession, seq, answers, stamp, timeout, bool(flags & FLAG_STOP), (f, tau)
 
 
 def main():
@@ -87,6 +121,12 @@ def main():
         cfg = tomllib.load(f)
     robot = robot_table(cfg)
     tick = cfg["control"].get("tick", 0.001)
+    link = cfg.get("link", {})
+    key = open(link["key_file"], "rb").read() if "key_file" in link else None
+    own_timeout = round(link.get("timeout", 0.02) * 1e9)
+    lo = cfg["control"].get("input_min", [-math.inf] * M)
+    hi = cfg["control"].get("input_max", [math.inf] * M)
+    session = int.from_bytes(os.urandom(8), "little") | 1  # this robot's, never 0
     host, port = (args.daemon or cfg.get("link", {}).get("listen", "127.0.0.1:7600")).rsplit(":", 1)
 
     place(cfg.get("realtime", {}))
@@ -111,9 +151,13 @@ def main():
         v = data.qvel[0] * math.cos(th) + data.qvel[1] * math.sin(th)
         return data.qpos[0], data.qpos[1], th, v, data.qvel[2]
 
+    flags = FLAG_MAC if key else 0
+
     def send(seq, rtt_ns):
+        now = time.monotonic_ns()
+        body = STATE.pack(b"RHCS", VERSION, flags, N, M, 0, MODEL, session, seq, now, rtt_ns, *state())
         try:
-            sock.send(STATE.pack(b"RHCS", VERSION, 0, seq, time.monotonic_ns(), rtt_ns, *state()))
+            sock.send(sign(key, body))
         except OSError:
             pass  # no daemon yet, or any more: a robot goes on
 
@@ -124,7 +168,7 @@ def main():
     period = round(tick * 1e9)
     epoch = time.monotonic_ns()
     end = epoch + round(args.duration * 1e9)
-    newest_seq, answered, rtt_ns = None, None, 0
+    daemon, newest_seq, answered, rtt_ns = None, None, None, 0
     command, command_at = None, None  # (answers, stamp, timeout, stop, u), arrival ns
     rejected = out_of_order = stop_ticks = timeout_ticks = 0
     rtts = []
@@ -143,11 +187,20 @@ def main():
                 except (BlockingIOError, ConnectionRefusedError):
                     break
                 at = time.monotonic_ns()
-                fields = decode_input(datagram)
-                if fields is None:
+                fields = decode_input(datagram, key)
+                if fields is None or fields[1] != session:
                     rejected += 1
                     continue
-                seq, answers, stamp, timeout, stop, u = fields
+                dsession, _, seq, answers, stamp, timeout, stop, u = fields
+                if not all(l <= v <= h for l, v, h in zip(lo, u, hi)):
+                    rejected += 1
+                    continue
+                if dsession != daemon:
+                    # Another daemon: followed once the one before is silent.
+                    if daemon is not None and at - command_at <= min(command[0], own_timeout):
+                        rejected += 1
+                        continue
+                    daemon, newest_seq = dsession, None
                 if newest_seq is not None and seq <= newest_seq:
                     out_of_order += 1
                     continue
@@ -157,7 +210,7 @@ def main():
                     rtts.append(rtt_ns)
                 command, command_at = (timeout, stop, u), at
         now = time.monotonic_ns()
-        if command is None or now - command_at > command[0]:
+        if command is None or now - command_at > min(command[0], own_timeout):
             u, timeout_ticks = (0.0, 0.0), timeout_ticks + 1
         elif command[1]:
             u, stop_ticks = (0.0, 0.0), stop_ticks + 1

@@ -45,7 +45,7 @@ impl Notes {
                 peer.addr
             ),
             Some(old) => tracing::warn!(
-                "robot session {:#018x} from {} adopted: session {:#018x} from {} was silent for safety.max_sample_age",
+                "robot session {:#018x} from {} adopted: session {:#018x} from {} was silent for twice safety.max_sample_age",
                 peer.session,
                 peer.addr,
                 old.session,
@@ -82,7 +82,7 @@ impl Notes {
         self.foreign = true;
         let Some(l) = locked else { return };
         tracing::warn!(
-            "states of session {:#018x} from {} refused: the link holds session {:#018x} from {} until it is silent for safety.max_sample_age, and a session given up is never taken back (counted in rejected_datagrams; logged once per session)",
+            "states of session {:#018x} from {} refused: the link holds session {:#018x} from {} until it is silent for twice safety.max_sample_age, and a session given up is never taken back (counted in rejected_datagrams; logged once per session)",
             from.session,
             from.addr,
             l.session,

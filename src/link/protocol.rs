@@ -188,7 +188,10 @@ impl Wire {
     /// The link of a model `kind` of `n` states and `m` inputs, signed with
     /// `mac` when given.
     pub fn new(kind: &str, n: usize, m: usize, mac: Option<Mac>) -> Self {
-        assert!(n <= MAX_NUMBERS && m <= MAX_NUMBERS, "a model too large for the link");
+        assert!(
+            n <= MAX_NUMBERS && m <= MAX_NUMBERS,
+            "a model too large for the link"
+        );
         Self {
             model: model_id(kind),
             n: n as u16,

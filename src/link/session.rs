@@ -137,7 +137,11 @@ mod tests {
         assert_eq!(s.admit(b, 99, 99, 102), Admit::Foreign, "an intruder");
         assert_eq!(s.admit(a, 7, 52, 103), Admit::Fresh);
         assert_eq!(s.admit(b, 100, 100, 113), Admit::Foreign, "10 ns is no gap");
-        assert_eq!(s.admit(a, 3, 40, 200), Admit::Stale, "a replay after silence");
+        assert_eq!(
+            s.admit(a, 3, 40, 200),
+            Admit::Stale,
+            "a replay after silence"
+        );
         assert_eq!(
             s.admit(peer(3, 11), 8, 60, 200),
             Admit::Foreign,
@@ -145,7 +149,11 @@ mod tests {
         );
         assert_eq!(s.admit(b, 1, 1, 200), Admit::Opened { replaced: Some(a) });
         assert_eq!(s.admit(b, 2, 2, 201), Admit::Fresh);
-        assert_eq!(s.admit(a, 9, 90, 400), Admit::Retired, "a's session is over");
+        assert_eq!(
+            s.admit(a, 9, 90, 400),
+            Admit::Retired,
+            "a's session is over"
+        );
         assert_eq!(s.peer(), Some(b));
     }
 }

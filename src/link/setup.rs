@@ -36,7 +36,12 @@ pub fn angle_mask(cfg: &Config) -> u64 {
 /// The link of `cfg` for a model of `nx` states and `nu` inputs, with the
 /// key of `link.key_file` when it is set.
 pub fn wire(cfg: &Config, nx: usize, nu: usize) -> Result<Wire, KeyError> {
-    let mac = cfg.link.key_file.as_deref().map(Mac::from_file).transpose()?;
+    let mac = cfg
+        .link
+        .key_file
+        .as_deref()
+        .map(Mac::from_file)
+        .transpose()?;
     Ok(Wire::new(model_kind(cfg), nx, nu, mac))
 }
 
@@ -45,9 +50,12 @@ pub fn wire(cfg: &Config, nx: usize, nu: usize) -> Result<Wire, KeyError> {
 pub fn input_bounds(cfg: &Config) -> Option<(Vec<f64>, Vec<f64>)> {
     match &cfg.model {
         ModelKind::Named(spec) => spec.bounds.clone(),
-        _ => cfg
-            .bounds
-            .map(|b| (b.lo.iter().copied().collect(), b.hi.iter().copied().collect())),
+        _ => cfg.bounds.map(|b| {
+            (
+                b.lo.iter().copied().collect(),
+                b.hi.iter().copied().collect(),
+            )
+        }),
     }
 }
 

@@ -191,7 +191,11 @@ impl<const NX: usize, const NU: usize> LinkThread<NX, NU> {
             stop: c.stop,
             u: c.u,
         };
-        if self.link.send(self.wire.encode_input(&input, buf), peer.addr).is_err() {
+        if self
+            .link
+            .send(self.wire.encode_input(&input, buf), peer.addr)
+            .is_err()
+        {
             self.counters.send_errors.fetch_add(1, Ordering::Relaxed);
         }
     }

@@ -72,8 +72,10 @@ impl<const NX: usize, const NU: usize> Source<NX, NU> {
             })?;
         let counters = Arc::new(LinkCounters::default());
         // A robot silent for the safe state's sample age has been lost;
-        // another session may take the link from then on.
-        let gap_ns = cfg.safety.max_sample_age * (cfg.grid.tick_period * 1e9).round() as u64;
+        // another session may take the link after twice that: the fast loop
+        // has tripped by then, so a new robot starts under STOP and is
+        // controlled only from a plan solved from its own states.
+        let gap_ns = 2 * cfg.safety.max_sample_age * (cfg.grid.tick_period * 1e9).round() as u64;
         let session = new_session_id();
         tracing::info!("link session {session:#018x} on {}", cfg.link.listen);
         let mut thread = LinkThread {

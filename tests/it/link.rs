@@ -8,6 +8,7 @@
 mod hostile;
 mod losses;
 mod minimal;
+mod refusals;
 mod restart;
 mod sessions;
 
@@ -158,9 +159,7 @@ fn input_v2(b: &[u8], m: usize) -> (u16, u64, u64, u64, u64, Vec<f64>) {
     let u64_at = |at: usize| u64::from_le_bytes(b[at..at + 8].try_into().unwrap());
     assert_eq!(&b[0..4], b"RHCU");
     assert_eq!(u16::from_le_bytes([b[4], b[5]]), 2);
-    let u = (0..m)
-        .map(|i| f64::from_bits(u64_at(72 + 8 * i)))
-        .collect();
+    let u = (0..m).map(|i| f64::from_bits(u64_at(72 + 8 * i))).collect();
     let flags = u16::from_le_bytes([b[6], b[7]]);
     (flags, u64_at(24), u64_at(32), u64_at(40), u64_at(48), u)
 }
@@ -185,7 +184,10 @@ fn the_protocol_page_example_decodes_and_inputs_sit_at_the_documented_offsets() 
     assert_eq!(model_id("unicycle"), UNICYCLE, "the page's model id");
     let wire = Wire::new("unicycle", 5, 2, None);
     let s = wire.decode_state::<5>(&bytes).unwrap();
-    assert_eq!((s.session, s.seq, s.stamp_ns, s.rtt_ns), (0x0123456789abcdef, 1, 1000, 0));
+    assert_eq!(
+        (s.session, s.seq, s.stamp_ns, s.rtt_ns),
+        (0x0123456789abcdef, 1, 1000, 0)
+    );
     assert_eq!(s.x.as_slice(), &[1.0, 2.0, 0.0, 0.5, -1.0]);
     let by_hand = state_v2(
         (UNICYCLE, 2),

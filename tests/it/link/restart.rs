@@ -1,0 +1,121 @@
+//! `rhcd plant` as a robot should be: it follows a restarted daemon (a new
+//! session, numbering from 1 again), and it trusts no daemon beyond its own
+//! config: a timeout longer than its own `link.timeout` is cut to it, and an
+//! input outside the model's bounds or not finite is refused.
+
+use super::{column, csv, daemon, external_config, finish, free_port, robot, scratch};
+use crate::daemon::RT_LOCK;
+use rhcd::link::protocol::{InputDatagram, Wire};
+use rhcd::os::clock;
+use std::net::UdpSocket;
+
+#[test]
+fn rhcd_plant_follows_a_restarted_daemon() {
+    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = scratch("restart");
+    let config = external_config(&dir, free_port(), "", "");
+    let first = daemon(&config, "2", &dir.join("first.csv"));
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    let r = {
+        let c = config.to_str().unwrap();
+        let rec = dir.join("robot.csv");
+        super::spawn(&[
+            "plant",
+            "--config",
+            c,
+            "--duration",
+            "6",
+            "--record",
+            rec.to_str().unwrap(),
+            "--log-format",
+            "json",
+        ])
+    };
+    finish(first, 20.0);
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    let second = daemon(&config, "2", &dir.join("second.csv"));
+    let out = finish(second, 20.0);
+    let robot_log = finish(r, 20.0);
+    assert!(out.contains("\"verdict\":\"healthy\""), "{out}");
+    assert!(robot_log.contains("\"daemon_sessions\":2"), "{robot_log}");
+    // Driven, then zero while no daemon ran, then driven again.
+    let (header, rows) = csv(&dir.join("robot.csv"));
+    let (f, age) = (column(&header, "F"), column(&header, "input_age"));
+    let driven = |r: &Vec<f64>| r[f] != 0.0 && r[age] < 0.002;
+    let end_first = rows
+        .iter()
+        .position(driven)
+        .and_then(|i| rows[i..].iter().position(|r| !driven(r)).map(|j| i + j));
+    let end_first = end_first.expect("driven by the first daemon");
+    let idle = rows[end_first..].iter().position(|r| r[f] == 0.0).unwrap() + end_first;
+    let gap = rows[idle..].iter().take_while(|r| !driven(r)).count();
+    assert!(gap > 200, "no daemon for {gap} ticks");
+    let again = rows[idle + gap..].iter().filter(|r| driven(r)).count();
+    assert!(
+        again > 1000,
+        "driven by the second daemon for {again} ticks"
+    );
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn rhcd_plant_caps_the_daemons_timeout_and_refuses_inputs_beyond_the_bounds() {
+    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = scratch("distrust");
+    let port = free_port();
+    let config = external_config(
+        &dir,
+        port,
+        "max_consecutive_misses = 3",
+        "max_consecutive_misses = 3\ninput_min = [-4.0, -1.0]\ninput_max = [4.0, 1.0]",
+    );
+    // A daemon of our own, written against the library's codec: it answers
+    // the robot's session with F = 3 N and a timeout of 2⁶⁴ − 1 ns for
+    // 0.3 s, then sends inputs beyond the bounds and non-finite ones.
+    let socket = UdpSocket::bind(("127.0.0.1", port)).unwrap();
+    let r = robot(&config, "1.5", &dir.join("robot.csv"));
+    let wire = Wire::new("unicycle", 5, 2, None);
+    let mut buf = [0u8; 512];
+    let (len, from) = socket.recv_from(&mut buf).unwrap();
+    let robot_session = wire.decode_state::<5>(&buf[..len]).unwrap().session;
+    let start = clock::now_ns();
+    for n in 1..=600u64 {
+        clock::sleep_until(start + n * 1_000_000, 0);
+        let u = match n {
+            ..=300 => [3.0, 0.5],
+            301..=450 => [50.0, 0.0],
+            _ => [f64::MAX, 0.0],
+        };
+        let input = InputDatagram {
+            daemon_session: 0xdae,
+            robot_session,
+            seq: n,
+            answers: 0,
+            stamp_ns: 0,
+            timeout_ns: u64::MAX,
+            stop: false,
+            u: u.into(),
+        };
+        socket
+            .send_to(wire.encode_input(&input, &mut buf), from)
+            .unwrap();
+    }
+    let log = finish(r, 10.0);
+    let refused: u64 = log
+        .split("rejected_datagrams=")
+        .nth(1)
+        .and_then(|s| s.split(|c: char| !c.is_ascii_digit()).next())
+        .and_then(|s| s.parse().ok())
+        .expect("the robot's summary");
+    assert!(refused >= 290, "{refused} refused: {log}");
+    let (header, rows) = csv(&dir.join("robot.csv"));
+    let (f, age) = (column(&header, "F"), column(&header, "input_age"));
+    assert!(
+        rows.iter().all(|r| r[f] == 0.0 || r[f] == 3.0),
+        "only F = 3 N was applied"
+    );
+    let last = rows.iter().rposition(|r| r[f] == 3.0).expect("driven");
+    assert!(rows[last][age] <= 0.020 + 1e-9);
+    assert!(rows[last + 1..].iter().all(|r| r[f] == 0.0));
+    let _ = std::fs::remove_dir_all(dir);
+}
