@@ -102,4 +102,23 @@ mod tests {
         assert!(mac.verify(b"what do ya want for nothing?", &want));
         assert!(!mac.verify(b"what do ya want for nothing!", &want));
     }
+
+    #[test]
+    fn signing_and_checking_a_datagram_costs_microseconds_not_a_tick() {
+        let mac = Mac::from_key(&[7u8; 32]);
+        let body = [0x5au8; 96];
+        let n = 20_000;
+        let start = std::time::Instant::now();
+        let mut ok = 0;
+        for i in 0..n {
+            let mut b = body;
+            b[0] = i as u8;
+            let tag = mac.tag(&b);
+            ok += usize::from(mac.verify(&b, &tag));
+        }
+        let each = start.elapsed().as_secs_f64() / n as f64;
+        assert_eq!(ok, n);
+        println!("tag + verify of a 96-byte datagram: {:.2} µs", each * 1e6);
+        assert!(each < 50e-6, "{each} s");
+    }
 }

@@ -383,3 +383,7 @@ pub fn new_session_id() -> u64 {
         }
     }
 }
+
+#[cfg(test)]
+#[path = "protocol_tests.rs"]
+mod tests;

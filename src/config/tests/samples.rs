@@ -36,6 +36,7 @@ const SAMPLES: &[(&str, &str)] = &[
     ("reference.waypoints", "[[1.0, 2.0], [3.0, 4.0]]"),
     ("reference.dwell", "2.0"),
     ("service.control_socket", "\"/tmp/rhcd-test.sock\""),
+    ("link.key_file", "\"/etc/rhcd/link.key\""),
 ];
 
 /// The tables whose keys depend on their `kind`, with the kinds' names.
