@@ -6,9 +6,62 @@
 //! without knowing the file's raw form.
 
 use super::raw::{Overrides, RawConfig};
-use super::{Config, ConfigError};
+use super::{Config, ConfigError, limits};
 use std::collections::BTreeMap;
+use std::io::Read;
 use std::path::{Path, PathBuf};
+
+/// Reads the config file at `path`, whatever is there, within a bounded
+/// time and memory: it is opened without blocking (a FIFO without a writer
+/// would hold the caller, the supervisor on SIGHUP, for good), refused
+/// unless it is a regular file as opened (a FIFO, a device such as
+/// /dev/zero, even when a symlink is swapped between a check and the open),
+/// and at most [`limits::MAX_CONFIG_BYTES`] + 1 bytes are read, so that a
+/// file that grows while it is read is refused, not taken whole.
+pub fn read_capped(path: &Path) -> Result<String, ConfigError> {
+    use std::os::unix::fs::OpenOptionsExt;
+    let read_err = |source| ConfigError::Read {
+        path: path.display().to_string(),
+        source,
+    };
+    let too_large = |what: String| ConfigError::Invalid {
+        key: "--config".into(),
+        value: path.display().to_string(),
+        reason: format!(
+            "{what}; a configuration file is at most {} bytes",
+            limits::MAX_CONFIG_BYTES
+        ),
+    };
+    let file = std::fs::OpenOptions::new()
+        .read(true)
+        .custom_flags(libc::O_NONBLOCK | libc::O_NOCTTY)
+        .open(path)
+        .map_err(read_err)?;
+    let meta = file.metadata().map_err(read_err)?;
+    if !meta.is_file() {
+        return Err(ConfigError::Invalid {
+            key: "--config".into(),
+            value: path.display().to_string(),
+            reason: "not a regular file (a FIFO, a device or a directory is not read)".into(),
+        });
+    }
+    if meta.len() > limits::MAX_CONFIG_BYTES {
+        return Err(too_large(format!("{} bytes", meta.len())));
+    }
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    file.take(limits::MAX_CONFIG_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(read_err)?;
+    if bytes.len() as u64 > limits::MAX_CONFIG_BYTES {
+        return Err(too_large("more bytes than its size said".into()));
+    }
+    String::from_utf8(bytes).map_err(|_| {
+        read_err(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            "stream did not contain valid UTF-8",
+        ))
+    })
+}
 
 /// A config file as it was loaded.
 #[derive(Clone, Debug, PartialEq)]
@@ -67,6 +120,12 @@ impl LoadedFile {
 }
 
 /// The file's keys with their values, dotted.
+///
+/// A TOML value holds a whole number up to 2⁶³ − 1 only, and a config's
+/// counts and seeds are u64: such a key (any key a [`Exact`] serializer
+/// shows as a u64 above that) is kept as its exact decimal text instead,
+/// so that two seeds past 2⁶³ still compare as written, and nothing here
+/// panics on a value start-up accepted.
 fn flatten(raw: &RawConfig) -> BTreeMap<String, toml::Value> {
     fn walk(prefix: &str, v: &toml::Value, out: &mut BTreeMap<String, toml::Value>) {
         match v {
@@ -86,7 +145,8 @@ fn flatten(raw: &RawConfig) -> BTreeMap<String, toml::Value> {
         }
     }
     let mut out = BTreeMap::new();
-    let value = toml::Value::try_from(raw).expect("a parsed config serializes");
-    walk("", &value, &mut out);
+    walk("", &exact::to_value(raw), &mut out);
     out
 }
+
+mod exact;

@@ -50,6 +50,10 @@ pub const MAX_DISTURBANCE: f64 = 1e6;
 /// 1e300 validated and then needed inputs so large that the closed-loop cost
 /// overflowed to inf.
 pub const UNICYCLE_PARAMETER: (f64, f64) = (1e-6, 1e6);
+/// Largest angle of an initial state (`plant.theta0`, a named model's
+/// state in rad), rad: a hundred turns and more is a typo (1e300 passed and
+/// left nothing of sin θ but rounding).
+pub const MAX_ANGLE: f64 = 1_000.0;
 /// Longest `safety.*` time, s.
 pub const MAX_SAFETY_TIME: f64 = 10.0;
 /// Largest configuration file, bytes.

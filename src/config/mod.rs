@@ -333,22 +333,7 @@ impl Config {
         path: &Path,
         overrides: &raw::Overrides,
     ) -> Result<(Self, LoadedFile), ConfigError> {
-        let read_err = |source| ConfigError::Read {
-            path: path.display().to_string(),
-            source,
-        };
-        let size = std::fs::metadata(path).map_err(read_err)?.len();
-        if size > limits::MAX_CONFIG_BYTES {
-            return Err(ConfigError::Invalid {
-                key: "--config".into(),
-                value: path.display().to_string(),
-                reason: format!(
-                    "{size} bytes; a configuration file is at most {} bytes",
-                    limits::MAX_CONFIG_BYTES
-                ),
-            });
-        }
-        let text = std::fs::read_to_string(path).map_err(read_err)?;
+        let text = file::read_capped(path)?;
         let mut raw = parse::parse(&text, &path.display().to_string())?;
         overrides.apply(&mut raw)?;
         let cfg = validate::validate(&raw)?;

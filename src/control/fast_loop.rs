@@ -199,7 +199,7 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
         let fresh = self.ticks_without_sample <= safety.max_sample_age;
         if !finite {
             self.trip(tick, TripCause::NonFiniteState);
-        } else if x.norm() > safety.max_state {
+        } else if safety.envelope_norm(x.as_slice()) > safety.max_state {
             self.trip(tick, TripCause::StateOutOfEnvelope);
         } else if !fresh {
             self.trip(tick, TripCause::StaleSample);

@@ -25,5 +25,5 @@ pub use optimizer::Optimizer;
 pub use plan::Plan;
 pub use planner::{OptimizerError, Planner, Request};
 pub use reference::{Lift, MAX_WAYPOINTS, Reference, TooManyWaypoints};
-pub use safety::{SafetyConfig, TripCause};
+pub use safety::{ANGLE_UNIT, Envelope, SETPOINT_MARGIN, SafetyConfig, TripCause};
 pub use strategy::{Strategy, UnknownStrategy};

@@ -19,6 +19,8 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
+mod envelope;
+
 /// Changes queued for the optimizer before it refuses more.
 const QUEUE: usize = 64;
 /// How long `stats` waits for the reporter (it drains every 5 ms).
@@ -45,6 +47,10 @@ struct Running {
     /// The file it came from (None: nothing to reload).
     file: Option<LoadedFile>,
     paused: bool,
+    /// The points of the last reference `setpoint` or `waypoints` set, in
+    /// force until a reload changes `[reference]`: a new envelope must
+    /// hold them too.
+    commanded: Vec<[f64; 2]>,
 }
 
 /// Carries out commands and reloads.
@@ -57,6 +63,8 @@ pub struct Controls {
     stop: Arc<AtomicBool>,
     log_filter: Option<LogFilter>,
     log_budget: Mutex<LogBudget>,
+    /// The threads run (false while the daemon waits for its robot).
+    running_threads: AtomicBool,
 }
 
 /// Command lines logged per second at most: a client sending commands at
@@ -119,10 +127,12 @@ impl Controls {
                 cfg: cfg.clone(),
                 file,
                 paused: false,
+                commanded: Vec::new(),
             }),
             stop,
             log_filter,
             log_budget: Mutex::default(),
+            running_threads: AtomicBool::new(false),
         };
         let inlets = Inlets {
             optimizer: optimizer_rx,
@@ -173,12 +183,19 @@ impl Controls {
         match cmd {
             Command::Setpoint { .. } | Command::Waypoints { .. } => {
                 // Held while sending: the optimizer's queue is written under it.
-                let running = self.running.lock();
+                let mut running = self.running.lock();
                 let cfg = &running.cfg;
-                match command::reference(cmd, cfg.safety.max_state, &cfg.setpoint_names()) {
-                    Ok(Some(r)) => self.to_optimizer(OptimizerCommand::Reference(
-                        ReferenceChange::Set(Box::new(r)),
-                    )),
+                match command::reference(cmd, &cfg.safety, &cfg.setpoint_names()) {
+                    Ok(Some(r)) => {
+                        let points = r.waypoints().iter().map(|p| [p.x, p.y]).collect();
+                        let reply = self.to_optimizer(OptimizerCommand::Reference(
+                            ReferenceChange::Set(Box::new(r)),
+                        ));
+                        if reply.ok {
+                            running.commanded = points;
+                        }
+                        reply
+                    }
                     Ok(None) => unreachable!("a reference command"),
                     Err(e) => Reply::error(e),
                 }
@@ -223,7 +240,15 @@ impl Controls {
         }
     }
 
+    /// The threads are about to start: `stats` asks the reporter from now on.
+    pub fn started(&self) {
+        self.running_threads.store(true, Ordering::Release);
+    }
+
     fn stats(&self) -> Reply {
+        if !self.running_threads.load(Ordering::Acquire) {
+            return Reply::error("no stats yet: waiting for the robot's first state");
+        }
         let (tx, rx) = crossbeam_channel::bounded(1);
         if self
             .reporter
@@ -285,6 +310,15 @@ impl Controls {
             faults,
             safety,
         } = cfg.reloadable();
+        if safety.max_state < old.safety.max_state {
+            let commanded = (reference == old.reference).then_some(&running.commanded[..]);
+            if let Err(e) = self.envelope_holds(&safety, commanded.unwrap_or_default()) {
+                return Reply::error(format!(
+                    "reload refused: safety.max_state = {}: {e}; the running config is kept",
+                    safety.max_state
+                ));
+            }
+        }
         let to_optimizer =
             usize::from(reference != old.reference) + usize::from(faults != old.faults);
         if self.optimizer.len() + to_optimizer > QUEUE {
@@ -300,6 +334,7 @@ impl Controls {
         }
         // Room checked above, and every sender holds `running`.
         if reference != old.reference {
+            running.commanded.clear();
             let change = ReferenceChange::Set(Box::new(reference));
             let _ = self.optimizer.try_send(OptimizerCommand::Reference(change));
         }
@@ -322,6 +357,30 @@ impl Controls {
             ..Reply::done()
         }
     }
+}
+
+/// Runs `wait` (the wait for the robot) with `socket` served meanwhile, on
+/// a thread of its own that ends with the wait.
+pub fn while_waiting<T>(
+    controls: &Controls,
+    socket: Option<&ControlSocket>,
+    wait: impl FnOnce() -> T,
+) -> T {
+    let Some(socket) = socket else { return wait() };
+    let done = AtomicBool::new(false);
+    std::thread::scope(|scope| {
+        let serving = std::thread::Builder::new()
+            .name("rhcd-control".into())
+            .spawn_scoped(scope, || {
+                socket.serve_until(&|line| controls.handle_line(line), &done)
+            });
+        if let Err(e) = serving {
+            tracing::warn!(error = %e, "control socket: not served while waiting for the robot");
+        }
+        let out = wait();
+        done.store(true, Ordering::Relaxed);
+        out
+    })
 }
 
 /// The control socket's thread: serves `socket` with `controls` until the halt.

@@ -160,6 +160,9 @@ pub enum ReporterCommand {
     Summary(Sender<Summary>),
     /// Seconds between periodic summaries from now on.
     Interval(f64),
+    /// Send back the newest tick's measured state and set point (None
+    /// before the first tick): what a reload's new envelope must hold.
+    Now(Sender<Option<(Vec<f64>, [f64; 2])>>),
 }
 
 /// The fast loop's progress, beyond its tick, in atomics it only stores:

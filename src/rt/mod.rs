@@ -183,21 +183,28 @@ fn run_parts<const NX: usize, const NU: usize>(
     let started = clock::now_ns();
     // At most MAX_RUN_DURATION (validated): no overflow.
     let end_ns = opts.duration.map(|d| started + (d * 1e9) as u64);
-    let Some(source) = Source::open(cfg, plant, &stop, end_ns)? else {
-        tracing::info!("stopped before the robot's first state");
-        return Ok(Summary::default());
-    };
+    // The control socket is bound, and served, before the wait for a
+    // robot: a bad path is told at once, and `stop` works while waiting.
     let (controls, inlets) = controls::Controls::new(
         cfg,
         opts.file.clone(),
         stop.clone(),
         opts.log_filter.clone(),
     );
+    let controls = Arc::new(controls);
     let control_socket = cfg
         .control_socket
         .as_deref()
         .map(ControlSocket::bind)
         .transpose()?;
+    let source = controls::while_waiting(&controls, control_socket.as_ref(), || {
+        Source::open(cfg, plant, &stop, end_ns)
+    });
+    let Some(source) = source? else {
+        tracing::info!("stopped before the robot's first state");
+        return Ok(Summary::default());
+    };
+    controls.started();
     let (plans_tx, plans_rx) = rtrb::RingBuffer::<Box<Plan<NX, NU>>>::new(PLANS);
     let (retired_tx, retired_rx) = rtrb::RingBuffer::<Box<Plan<NX, NU>>>::new(2 * PLANS);
     let (requests_tx, requests_rx) = rtrb::RingBuffer::new(8);
@@ -218,7 +225,6 @@ fn run_parts<const NX: usize, const NU: usize>(
     let shared = Shared::default();
     let link = source.link_counters();
     let plant_side = source.wire(timing, inlets.plant, shared.plant_beat.clone(), &rt);
-    let controls = Arc::new(controls);
 
     let reporter = reporter::Reporter {
         reports: reports_rx,

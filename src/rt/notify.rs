@@ -3,8 +3,10 @@
 //! no-op.
 //!
 //! - `READY=1` once the first plan is adopted: every thread runs, samples
-//!   arrive, and the controller follows a plan.
-//! - `WATCHDOG=1` every half `WATCHDOG_USEC`, but only when, since the last
+//!   arrive, and the controller follows a plan; with a first `STATUS=`, so
+//!   that `systemctl status` says so before the first summary.
+//! - `WATCHDOG=1` every half `WATCHDOG_USEC` (0, or 2⁶⁴ − 1, is systemd's
+//!   "disabled": no pings), but only when, since the last
 //!   one, the fast loop ticked, it found new samples, and it is not stopped
 //!   (a trip): a liveness proof, not a timer. A hung or tripped controller
 //!   stops the pings, and systemd acts on its own.
@@ -16,6 +18,19 @@
 use super::handoff::Progress;
 use sd_notify::NotifyState;
 use std::sync::atomic::{AtomicU64, Ordering};
+
+/// The status sent with the first `READY=1`.
+pub const READY_STATUS: &str = "ready: following a plan; the first summary follows";
+
+/// Half the watchdog period of `WATCHDOG_USEC` = `usec`, ns: None for 0 and
+/// for 2⁶⁴ − 1 (systemd's "infinity"), which mean no watchdog, and for a
+/// period whose half does not fit in u64 nanoseconds.
+pub fn watchdog_every_ns(usec: u128) -> Option<u64> {
+    if usec == 0 || usec >= u128::from(u64::MAX) {
+        return None;
+    }
+    u64::try_from(usec * 1_000 / 2).ok().map(|ns| ns.max(1))
+}
 
 /// What the supervisor tells systemd, and when.
 pub struct Notifier {
@@ -37,7 +52,7 @@ impl Notifier {
             enabled,
             watchdog_every_ns: sd_notify::watchdog_enabled()
                 .filter(|_| enabled)
-                .map(|d| (d.as_nanos() / 2).max(1) as u64),
+                .and_then(|d| watchdog_every_ns(d.as_micros())),
             ready: false,
             last_ping_ns: now_ns,
             seen: (0, 0),
@@ -57,7 +72,7 @@ impl Notifier {
         }
         if !self.ready && progress.adoptions.load(Ordering::Relaxed) > 0 {
             self.ready = true;
-            self.send(&[NotifyState::Ready]);
+            self.send(&[NotifyState::Ready, NotifyState::Status(READY_STATUS)]);
         }
         let Some(every) = self.watchdog_every_ns else {
             return;
@@ -127,4 +142,17 @@ pub fn reloading() {
 /// `READY=1` again when a reload is over (applied or refused).
 pub fn reloaded() {
     send_now(&[NotifyState::Ready]);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_disabled_watchdog_pings_never() {
+        assert_eq!(watchdog_every_ns(0), None);
+        assert_eq!(watchdog_every_ns(u128::from(u64::MAX)), None);
+        assert_eq!(watchdog_every_ns(2_000_000), Some(1_000_000_000));
+        assert_eq!(watchdog_every_ns(1), Some(500));
+    }
 }

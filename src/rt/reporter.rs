@@ -74,6 +74,9 @@ struct State {
     /// The set point (x, y) of the latest tick recorded: what the fast loop
     /// regulated to, as the record's `r_x, r_y`.
     set_point: [f64; 2],
+    /// The measured state of the latest tick recorded (empty before the
+    /// first; its room is taken once).
+    state: Vec<f64>,
 }
 
 impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
@@ -110,6 +113,8 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
         s.max_stage = s.max_stage.max(s.last_stage);
         s.last_tick = Some(rec.tick);
         s.set_point = [rec.reference[0], rec.reference[2]];
+        s.state.clear();
+        s.state.extend_from_slice(rec.x.as_slice());
         if let Some(w) = self.record.as_mut() {
             // t, the state, the input, the plant's own values, the set point.
             w.row(
@@ -259,7 +264,10 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
             sleep_ns(DRAIN_NS);
             self.drain(&mut s, &mut last_warn);
             if now_ns() >= next_summary {
-                next_summary += every;
+                // One summary however late, the next on the schedule.
+                while next_summary <= now_ns() {
+                    next_summary += every;
+                }
                 let summary = self.summary(&s, started);
                 summary.emit("periodic");
                 super::notify::status(&summary.status_line());
@@ -273,8 +281,16 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
                         let _ = reply.try_send(self.summary(&s, started));
                     }
                     ReporterCommand::Interval(seconds) => {
-                        every = (seconds * 1e9) as u64;
-                        next_summary = now_ns() + every;
+                        // The schedule is kept: the next summary is the new
+                        // interval after the last one (or at once when that
+                        // has passed), so that a reload never pushes it off.
+                        let last = next_summary - every;
+                        every = ((seconds * 1e9) as u64).max(1);
+                        next_summary = last + every;
+                    }
+                    ReporterCommand::Now(reply) => {
+                        let now = (!s.state.is_empty()).then(|| (s.state.clone(), s.set_point));
+                        let _ = reply.try_send(now);
                     }
                 }
             }

@@ -3,7 +3,7 @@
 //! fails here changes nothing.
 
 use crate::config::{ConfigError, echo};
-use crate::control::{MAX_WAYPOINTS, Reference};
+use crate::control::{MAX_WAYPOINTS, Reference, SafetyConfig};
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
@@ -146,12 +146,13 @@ pub fn parse(line: &str) -> Result<Command, String> {
 
 /// The reference a `setpoint` or `waypoints` command asks for, checked as
 /// the config's `[reference]` is: finite numbers, a positive finite dwell,
-/// at most [`MAX_WAYPOINTS`] points, each inside `safety.max_state`. A model
+/// at most [`MAX_WAYPOINTS`] points, each inside `safety.max_state` by its
+/// margin ([`SafetyConfig::setpoint_limit`]). A model
 /// whose set point has one coordinate (`coordinates`, its names) takes 0 as
 /// each point's second number.
 pub fn reference(
     cmd: &Command,
-    max_state: f64,
+    safety: &SafetyConfig,
     coordinates: &[&str],
 ) -> Result<Option<Reference>, ConfigError> {
     let (points, dwell): (&[Point], f64) = match cmd {
@@ -185,11 +186,11 @@ pub fn reference(
     let mut pts = Vec::with_capacity(points.len());
     for (i, p) in points.iter().enumerate() {
         let v = Vector2::new(p.x, p.y);
-        if v.norm().is_nan() || v.norm() >= max_state {
+        if !(v.norm() <= safety.setpoint_limit()) {
             return Err(invalid(
                 field(i),
                 format!("{:?}", <[f64; 2]>::from(*p)),
-                format!("outside safety.max_state = {max_state}"),
+                safety.outside_margin(),
             ));
         }
         if let [only] = coordinates
@@ -209,6 +210,17 @@ pub fn reference(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The envelope of radius `max_state` over every state.
+    fn envelope(max_state: f64) -> SafetyConfig {
+        SafetyConfig {
+            max_sample_age: 1,
+            hold_ticks: 1,
+            recovery_ticks: 1,
+            max_state,
+            envelope: crate::control::Envelope::ALL,
+        }
+    }
 
     #[test]
     fn commands_parse_and_bad_ones_are_refused() {
@@ -235,26 +247,35 @@ mod tests {
             point: [3.0, 4.0].into(),
         };
         let plane = ["p_x", "p_y"];
-        let e = reference(&far, 5.0, &plane).unwrap_err().to_string();
+        let e = reference(&far, &envelope(5.0), &plane)
+            .unwrap_err()
+            .to_string();
         assert!(
             e.contains("point") && e.contains("safety.max_state = 5"),
             "{e}"
         );
-        let ok = reference(&far, 5.1, &plane).unwrap().unwrap();
+        // Inside the envelope but within its margin of the edge.
+        let e = reference(&far, &envelope(5.5), &plane)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("margin of 10%"), "{e}");
+        let ok = reference(&far, &envelope(5.6), &plane).unwrap().unwrap();
         assert_eq!(ok.waypoints(), &[Vector2::new(3.0, 4.0)]);
         // A cart's set point is its position alone.
-        let e = reference(&far, 5.1, &["p"]).unwrap_err().to_string();
+        let e = reference(&far, &envelope(5.6), &["p"])
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("set point is p alone"), "{e}");
         let cart = Command::Setpoint {
             point: [0.5, 0.0].into(),
         };
-        assert!(reference(&cart, 5.1, &["p"]).unwrap().is_some());
+        assert!(reference(&cart, &envelope(5.6), &["p"]).unwrap().is_some());
         let zero_dwell = Command::Waypoints {
             waypoints: vec![[0.0, 0.0].into()],
             dwell: 0.0,
         };
         assert!(
-            reference(&zero_dwell, 5.0, &plane)
+            reference(&zero_dwell, &envelope(5.0), &plane)
                 .unwrap_err()
                 .to_string()
                 .contains("dwell")
@@ -263,7 +284,7 @@ mod tests {
             waypoints: vec![],
             dwell: 1.0,
         };
-        assert!(reference(&none, 5.0, &plane).is_err());
+        assert!(reference(&none, &envelope(5.0), &plane).is_err());
     }
 
     /// `rhcd ctl`'s subcommands are the commands: each parses to the very

@@ -17,8 +17,17 @@ use std::time::Duration;
 
 /// Clients served at once; more are told so and closed.
 const MAX_CLIENTS: usize = 8;
+/// Clients beyond [`MAX_CLIENTS`] served for `stop` and `stats` only, so
+/// that clients holding every slot cannot lock an operator out.
+const URGENT_CLIENTS: usize = 2;
 /// How often a waiting accept or read looks at the stop flag.
 const POLL: Duration = Duration::from_millis(50);
+/// A client that sends no complete line for this long is closed: half a
+/// line held open would keep its slot for good.
+pub const IDLE_LIMIT: Duration = Duration::from_secs(5);
+/// A reply not taken by the client within this time closes it: a client
+/// that never reads would otherwise block its thread, and the shutdown.
+pub const WRITE_LIMIT: Duration = Duration::from_secs(1);
 
 /// Why the control socket could not be opened.
 #[derive(Debug, thiserror::Error)]
@@ -84,8 +93,21 @@ impl ControlSocket {
 
     /// Serves clients until `stop`: each line read is handed to `handle`,
     /// whose reply (one line) is written back.
+    ///
+    /// When `stop` is seen the socket file is removed at once, before the
+    /// clients are joined: whatever ends the run after that, the path is free.
     pub fn serve(&self, handle: &(dyn Fn(&str) -> String + Sync), stop: &AtomicBool) {
+        self.serve_until(handle, stop);
+        if stop.load(Ordering::Relaxed) {
+            self.remove();
+        }
+    }
+
+    /// Serves clients until `stop`, leaving the socket bound (it is served
+    /// again, e.g. after the wait for the robot).
+    pub fn serve_until(&self, handle: &(dyn Fn(&str) -> String + Sync), stop: &AtomicBool) {
         let clients = AtomicUsize::new(0);
+        let urgent = AtomicUsize::new(0);
         std::thread::scope(|scope| {
             while !stop.load(Ordering::Relaxed) {
                 let stream = match self.listener.accept() {
@@ -100,34 +122,59 @@ impl ControlSocket {
                         continue;
                     }
                 };
-                if clients.load(Ordering::Relaxed) >= MAX_CLIENTS {
+                let _ = stream.set_write_timeout(Some(WRITE_LIMIT));
+                let (count, only_urgent) = if clients.load(Ordering::Relaxed) < MAX_CLIENTS {
+                    (&clients, false)
+                } else if urgent.load(Ordering::Relaxed) < URGENT_CLIENTS {
+                    (&urgent, true)
+                } else {
                     let _ = (&stream).write_all(b"{\"ok\":false,\"error\":\"too many clients\"}\n");
                     continue;
-                }
-                clients.fetch_add(1, Ordering::Relaxed);
-                let clients = &clients;
+                };
+                count.fetch_add(1, Ordering::Relaxed);
                 let spawned = std::thread::Builder::new()
                     .name("rhcd-ctl-client".into())
                     .spawn_scoped(scope, move || {
-                        client(stream, handle, stop);
-                        clients.fetch_sub(1, Ordering::Relaxed);
+                        if only_urgent {
+                            client(stream, &|line| urgent_only(line, handle), stop);
+                        } else {
+                            client(stream, handle, stop);
+                        }
+                        count.fetch_sub(1, Ordering::Relaxed);
                     });
                 if let Err(e) = spawned {
                     tracing::warn!(error = %e, "control socket: cannot serve a client");
-                    clients.fetch_sub(1, Ordering::Relaxed);
+                    count.fetch_sub(1, Ordering::Relaxed);
                 }
             }
         });
     }
 }
 
-impl Drop for ControlSocket {
-    fn drop(&mut self) {
+impl ControlSocket {
+    /// Removes the socket file if it is still ours (idempotent).
+    fn remove(&self) {
         let ours =
             std::fs::symlink_metadata(&self.path).is_ok_and(|m| (m.dev(), m.ino()) == self.id);
         if ours {
             let _ = std::fs::remove_file(&self.path);
         }
+    }
+}
+
+impl Drop for ControlSocket {
+    fn drop(&mut self) {
+        self.remove();
+    }
+}
+
+/// A client served beyond [`MAX_CLIENTS`]: `stop` and `stats` only.
+fn urgent_only(line: &str, handle: &(dyn Fn(&str) -> String + Sync)) -> String {
+    use super::command::{Command, parse};
+    match parse(line) {
+        Ok(Command::Stop | Command::Stats) => handle(line),
+        _ => "{\"ok\":false,\"error\":\"too many clients: only stop and stats are served now\"}\n"
+            .into(),
     }
 }
 
@@ -140,7 +187,12 @@ fn client(stream: UnixStream, handle: &(dyn Fn(&str) -> String + Sync), stop: &A
     let mut out = &stream;
     let mut reader = BufReader::new(&stream);
     let mut line = Vec::new();
+    let mut since = std::time::Instant::now();
     while !stop.load(Ordering::Relaxed) {
+        if since.elapsed() > IDLE_LIMIT {
+            let _ = out.write_all(b"{\"ok\":false,\"error\":\"idle: no complete line in time\"}\n");
+            return;
+        }
         let room = (MAX_COMMAND_BYTES + 1).saturating_sub(line.len()) as u64;
         match (&mut reader).take(room).read_until(b'\n', &mut line) {
             Ok(0) if line.is_empty() => return, // hung up
@@ -160,6 +212,7 @@ fn client(stream: UnixStream, handle: &(dyn Fn(&str) -> String + Sync), stop: &A
                     return;
                 }
                 line.clear();
+                since = std::time::Instant::now();
             }
             Ok(0) => return, // hung up mid-line
             Ok(_) => {}

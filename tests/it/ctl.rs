@@ -9,7 +9,7 @@ use crate::service::{Client, setup, spawn, stderr_of};
 use std::path::Path;
 
 /// `rhcd ctl --socket PATH ARGS…`: (exit code, stdout).
-fn ctl(socket: &Path, args: &[&str]) -> (Option<i32>, String) {
+pub(crate) fn ctl(socket: &Path, args: &[&str]) -> (Option<i32>, String) {
     let out = rhcd_command()
         .args(["ctl", "--socket", socket.to_str().unwrap()])
         .args(args)

@@ -140,3 +140,61 @@ fn ready_status_watchdog_that_pauses_on_a_stall_and_stopping() {
     );
     let _ = std::fs::remove_dir_all(dir);
 }
+
+/// What `rhcd run` sends in its first 2.5 s with `WATCHDOG_USEC` = `usec`.
+fn first_messages(usec: &str) -> Vec<String> {
+    let dir = std::env::temp_dir().join(format!("rhcd-notify-{usec}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let socket_path = dir.join("notify.sock");
+    let _ = std::fs::remove_file(&socket_path);
+    let socket = UnixDatagram::bind(&socket_path).unwrap();
+    socket
+        .set_read_timeout(Some(Duration::from_millis(50)))
+        .unwrap();
+    let mut child = rhcd_command()
+        .args([
+            "run",
+            "--config",
+            repo_file("config/paper.toml").to_str().unwrap(),
+        ])
+        .args(["--duration", "2.5"])
+        .env("NOTIFY_SOCKET", &socket_path)
+        .env("WATCHDOG_USEC", usec)
+        .stderr(Stdio::null())
+        .stdout(Stdio::null())
+        .spawn()
+        .unwrap();
+    let (started, mut messages, mut buf) = (Instant::now(), Vec::new(), [0u8; 4096]);
+    while started.elapsed() < Duration::from_secs(6) {
+        if let Ok(n) = socket.recv(&mut buf) {
+            let text = String::from_utf8_lossy(&buf[..n]).to_string();
+            let stopping = text.contains("STOPPING=1");
+            messages.push(text);
+            if stopping {
+                break;
+            }
+        }
+    }
+    assert!(wait_with_deadline(&mut child, 5.0).is_some());
+    let _ = std::fs::remove_dir_all(dir);
+    messages
+}
+
+/// READY=1 comes with a STATUS= (the first summary is 10 s away), and a
+/// watchdog systemd reports as disabled (0, or 2⁶⁴ − 1) gets no pings.
+#[test]
+fn ready_has_a_status_and_a_disabled_watchdog_gets_no_pings() {
+    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    for usec in ["0", "18446744073709551615"] {
+        let messages = first_messages(usec);
+        let ready: Vec<&String> = messages.iter().filter(|m| m.contains("READY=1")).collect();
+        assert_eq!(ready.len(), 1, "{messages:?}");
+        assert!(ready[0].contains("STATUS=ready"), "{messages:?}");
+        let pings = messages.iter().filter(|m| m.contains("WATCHDOG=1")).count();
+        assert_eq!(pings, 0, "WATCHDOG_USEC={usec}: {messages:?}");
+        assert!(
+            messages.last().unwrap().contains("STOPPING=1"),
+            "{messages:?}"
+        );
+    }
+}

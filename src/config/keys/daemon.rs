@@ -213,7 +213,7 @@ pub mod safety {
         name: "safety.max_state",
         default: Is(10_000.0),
         range: Positive(""),
-        doc: "the envelope: a measured state whose norm (controller coordinates) exceeds it stops the run; the initial state and every waypoint must lie inside",
+        doc: "the envelope: a measured state whose positions and speeds (the controller's states but its angles, in rad) have a norm above it stops the run; the initial state must lie inside, every set point inside by a margin of 10 %",
     };
 }
 

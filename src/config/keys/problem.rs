@@ -52,7 +52,11 @@ pub mod plant {
     pub const THETA0: Key<f64> = Key {
         name: "plant.theta0",
         default: RequiredFor("unicycle"),
-        range: Finite,
+        range: Between(
+            -crate::config::limits::MAX_ANGLE,
+            crate::config::limits::MAX_ANGLE,
+            " rad",
+        ),
         doc: "the unicycle's initial heading θ(0) in rad",
     };
 }

@@ -347,10 +347,13 @@ fn an_external_robot_may_be_a_named_model() {
 
 #[test]
 fn the_safety_envelope_holds_a_named_models_initial_state() {
+    // Its angle (the pole hanging at pi) is not in the envelope; its position is.
+    assert!(cartpole_with("[safety]\nmax_state = 3.0").is_ok());
+    let text = cartpole().replacen("[0.0, 3.141592653589793", "[3.5, 3.141592653589793", 1);
     refused(
-        cartpole_with("[safety]\nmax_state = 3.0"),
+        parse(&format!("{text}\n[safety]\nmax_state = 3.0")),
         &[
-            "plant.initial_state = [0.0, 3.141592653589793, 0.0, 0.0]",
+            "plant.initial_state = [3.5, 3.141592653589793, 0.0, 0.0]",
             "outside safety.max_state = 3",
         ],
     );

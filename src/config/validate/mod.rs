@@ -23,6 +23,8 @@ pub use check::echo;
 use super::raw::{PaperModel, RawConfig, RawModel, RawPlant};
 use super::*;
 use crate::config::{keys, limits};
+use crate::control::Envelope;
+use crate::model::ModelSpec;
 use check::{invalid, seconds, within};
 use control::{bounds, grid, reference};
 use runtime::{control_socket, faults, link, log_level, realtime, safety};
@@ -37,7 +39,16 @@ struct Problem {
     model: ModelKind,
     plant: PlantSpec,
     initial_state: Vec<f64>,
+    /// The units of `initial_state`'s components (an angle's is "rad").
+    initial_units: Vec<&'static str>,
+    /// The controller's states the envelope covers.
+    envelope: Envelope,
     setpoint: Vec<&'static str>,
+}
+
+/// The units of a model's states.
+fn units(states: &[crate::model::Var]) -> Vec<&'static str> {
+    states.iter().map(|v| v.unit).collect()
 }
 
 /// The paper's weights of a named model's config, which has its own (in
@@ -78,6 +89,8 @@ fn problem(raw: &RawConfig) -> Result<Problem, ConfigError> {
                 ))),
                 plant,
                 initial_state: x0,
+                initial_units: units(&m.info.states()),
+                envelope: Envelope::of_units(units(&m.info.states())),
                 setpoint: m.info.setpoint().iter().map(|v| v.name).collect(),
             })
         }
@@ -100,8 +113,11 @@ fn problem(raw: &RawConfig) -> Result<Problem, ConfigError> {
         )),
         (RawModel::Paper(m), RawPlant::Paper(p)) => {
             let plant = system::plant(table, p, external)?;
-            let model = match m {
-                PaperModel::DoubleIntegrator {} => ModelKind::DoubleIntegrator,
+            let (model, states) = match m {
+                PaperModel::DoubleIntegrator {} => (
+                    ModelKind::DoubleIntegrator,
+                    <crate::model::DoubleIntegrator as ModelSpec<4, 2, 4>>::STATES.to_vec(),
+                ),
                 PaperModel::Unicycle {} => {
                     if !matches!(plant.kind, PlantKind::Unicycle { .. }) {
                         return Err(invalid(
@@ -110,13 +126,21 @@ fn problem(raw: &RawConfig) -> Result<Problem, ConfigError> {
                             "needs plant.kind = \"unicycle\" (or an external plant whose plant.robot is one: its mass, inertia and la)",
                         ));
                     }
-                    ModelKind::Unicycle
+                    (
+                        ModelKind::Unicycle,
+                        <crate::model::Unicycle as ModelSpec<5, 2, 4>>::STATES.to_vec(),
+                    )
                 }
             };
+            // The initial state is the regulated point's (x1..x4), whatever
+            // the model: positions and speeds, all covered.
+            let point = <crate::model::DoubleIntegrator as ModelSpec<4, 2, 4>>::STATES;
             Ok(Problem {
                 model,
                 plant,
                 initial_state: plant.initial_state.as_slice().to_vec(),
+                initial_units: units(&point),
+                envelope: Envelope::of_units(units(&states)),
                 setpoint: POINT.to_vec(),
             })
         }
@@ -175,7 +199,8 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
         safety: safety(
             &raw.safety,
             grid.tick_period,
-            &problem.initial_state,
+            (&problem.initial_state, &problem.initial_units),
+            problem.envelope,
             &raw.reference,
         )?,
         link: link(&raw.link, grid.tick_period)?,

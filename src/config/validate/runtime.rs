@@ -4,49 +4,72 @@ use super::super::raw::{RawFaults, RawLink, RawRealtime, RawReference, RawSafety
 use super::super::{ConfigError, FaultSpec, LinkSpec, RealtimeSpec, limits};
 use super::check::{echo, invalid, seconds};
 use crate::config::keys::{self, faults as k, realtime as rt, safety as s};
-use crate::control::SafetyConfig;
+use crate::control::{ANGLE_UNIT, Envelope, SafetyConfig};
 
 /// The safe state's times, in whole ticks, and its envelope, which must hold
-/// the initial state and every set point. Each time is given in seconds and
-/// becomes `round(seconds / control.tick)` ticks, to the nearest whole tick
-/// (halves away from zero); its range keeps `max_sample_age` and
-/// `recovery` at one tick or more.
+/// the initial state and, with a margin ([`SafetyConfig::setpoint_limit`]),
+/// every set point. Each time is given in seconds and becomes
+/// `round(seconds / control.tick)` ticks, to the nearest whole tick (halves
+/// away from zero); its range keeps `max_sample_age` and `recovery` at one
+/// tick or more. The envelope covers positions and speeds (`envelope`); an
+/// angle of the initial state is bounded on its own
+/// ([`limits::MAX_ANGLE`]).
 pub(super) fn safety(
     r: &RawSafety,
     tick: f64,
-    initial_state: &[f64],
+    (initial_state, units): (&[f64], &[&str]),
+    envelope: Envelope,
     reference: &RawReference,
 ) -> Result<SafetyConfig, ConfigError> {
     let max_state = s::MAX_STATE.check(r.max_state)?;
-    let x0 = initial_state.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let ticks =
+        |key: &keys::Key<f64>, v: f64| key.check_ticks(v, tick).map(|v| (v / tick).round() as u64);
+    let cfg = SafetyConfig {
+        max_sample_age: ticks(&s::MAX_SAMPLE_AGE, r.max_sample_age)?,
+        hold_ticks: ticks(&s::HOLD, r.hold)?,
+        recovery_ticks: ticks(&s::RECOVERY, r.recovery)?,
+        max_state,
+        envelope,
+    };
+    for (i, (v, unit)) in initial_state.iter().zip(units).enumerate() {
+        if *unit == ANGLE_UNIT && !(v.abs() <= limits::MAX_ANGLE) {
+            return Err(invalid(
+                &format!("plant.initial_state[{i}]"),
+                echo(v.to_string()),
+                format!(
+                    "an angle must be finite and within ±{} rad",
+                    limits::MAX_ANGLE
+                ),
+            ));
+        }
+    }
+    let initial = Envelope::of_units(units.iter().copied());
+    let x0 = SafetyConfig {
+        envelope: initial,
+        ..cfg
+    }
+    .envelope_norm(initial_state);
     if x0 >= max_state {
         return Err(invalid(
             "plant.initial_state",
             echo(format!("{initial_state:?}")),
             format!(
-                "its norm {} is outside safety.max_state = {max_state}",
+                "the norm of its positions and speeds {} is outside safety.max_state = {max_state}",
                 echo(x0.to_string())
             ),
         ));
     }
     for (i, p) in reference.waypoints.iter().flatten().enumerate() {
         let norm = p.iter().map(|v| v * v).sum::<f64>().sqrt();
-        if norm >= max_state {
+        if !(norm <= cfg.setpoint_limit()) {
             return Err(invalid(
                 &format!("reference.waypoints[{i}]"),
                 format!("{p:?}"),
-                format!("outside safety.max_state = {max_state}"),
+                cfg.outside_margin(),
             ));
         }
     }
-    let ticks =
-        |key: &keys::Key<f64>, v: f64| key.check_ticks(v, tick).map(|v| (v / tick).round() as u64);
-    Ok(SafetyConfig {
-        max_sample_age: ticks(&s::MAX_SAMPLE_AGE, r.max_sample_age)?,
-        hold_ticks: ticks(&s::HOLD, r.hold)?,
-        recovery_ticks: ticks(&s::RECOVERY, r.recovery)?,
-        max_state,
-    })
+    Ok(cfg)
 }
 
 /// `[link]`: addresses parsed, the timeout at least one tick.
