@@ -122,10 +122,9 @@ impl LoadedFile {
 /// The file's keys with their values, dotted.
 ///
 /// A TOML value holds a whole number up to 2⁶³ − 1 only, and a config's
-/// counts and seeds are u64: such a key (any key a [`Exact`] serializer
-/// shows as a u64 above that) is kept as its exact decimal text instead,
-/// so that two seeds past 2⁶³ still compare as written, and nothing here
-/// panics on a value start-up accepted.
+/// counts and seeds are u64: such a key above that is kept as its exact
+/// decimal text instead ([`exact`]), so that two seeds past 2⁶³ still
+/// compare as written, and nothing here panics on a value start-up accepted.
 fn flatten(raw: &RawConfig) -> BTreeMap<String, toml::Value> {
     fn walk(prefix: &str, v: &toml::Value, out: &mut BTreeMap<String, toml::Value>) {
         match v {

@@ -48,6 +48,12 @@ impl SafetyConfig {
         self.max_state * (1.0 - SETPOINT_MARGIN)
     }
 
+    /// Whether a set point (or a state) of norm `norm` is inside the
+    /// envelope by its margin (a NaN is not).
+    pub fn holds_setpoint(&self, norm: f64) -> bool {
+        norm <= self.setpoint_limit()
+    }
+
     /// Why a set point is refused: it is not inside the envelope by its margin.
     pub fn outside_margin(&self) -> String {
         format!(
@@ -155,6 +161,12 @@ impl TripCause {
     }
 }
 
+impl fmt::Display for TripCause {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -181,11 +193,5 @@ mod tests {
         assert_eq!(all.envelope_norm(&[3.0, 4.0]), 5.0);
         assert!((cfg.setpoint_limit() - 18.0).abs() < 1e-12);
         assert!(cfg.outside_margin().contains("margin of 10%"));
-    }
-}
-
-impl fmt::Display for TripCause {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
     }
 }

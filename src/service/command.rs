@@ -186,7 +186,7 @@ pub fn reference(
     let mut pts = Vec::with_capacity(points.len());
     for (i, p) in points.iter().enumerate() {
         let v = Vector2::new(p.x, p.y);
-        if !(v.norm() <= safety.setpoint_limit()) {
+        if !safety.holds_setpoint(v.norm()) {
             return Err(invalid(
                 field(i),
                 format!("{:?}", <[f64; 2]>::from(*p)),

@@ -32,7 +32,7 @@ pub(super) fn safety(
         envelope,
     };
     for (i, (v, unit)) in initial_state.iter().zip(units).enumerate() {
-        if *unit == ANGLE_UNIT && !(v.abs() <= limits::MAX_ANGLE) {
+        if *unit == ANGLE_UNIT && !(v.is_finite() && v.abs() <= limits::MAX_ANGLE) {
             return Err(invalid(
                 &format!("plant.initial_state[{i}]"),
                 echo(v.to_string()),
@@ -61,7 +61,7 @@ pub(super) fn safety(
     }
     for (i, p) in reference.waypoints.iter().flatten().enumerate() {
         let norm = p.iter().map(|v| v * v).sum::<f64>().sqrt();
-        if !(norm <= cfg.setpoint_limit()) {
+        if !cfg.holds_setpoint(norm) {
             return Err(invalid(
                 &format!("reference.waypoints[{i}]"),
                 format!("{p:?}"),

@@ -31,14 +31,14 @@ impl Controls {
             return self.points_hold(safety, commanded);
         };
         let norm = safety.envelope_norm(&state);
-        if !(norm <= safety.setpoint_limit()) {
+        if !safety.holds_setpoint(norm) {
             return Err(format!(
                 "the robot's state (the norm of its positions and speeds {norm:.6}) is {}",
                 safety.outside_margin()
             ));
         }
         let norm = (set_point[0].powi(2) + set_point[1].powi(2)).sqrt();
-        if !(norm <= safety.setpoint_limit()) {
+        if !safety.holds_setpoint(norm) {
             return Err(format!(
                 "the active set point ({}, {}) is {}",
                 set_point[0],
@@ -53,7 +53,7 @@ impl Controls {
     fn points_hold(&self, safety: &SafetyConfig, commanded: &[[f64; 2]]) -> Result<(), String> {
         match commanded
             .iter()
-            .find(|p| !((p[0].powi(2) + p[1].powi(2)).sqrt() <= safety.setpoint_limit()))
+            .find(|p| !safety.holds_setpoint(p[0].hypot(p[1])))
         {
             Some(p) => Err(format!(
                 "the commanded set point ({}, {}) is {}",
