@@ -197,7 +197,9 @@ fn run_parts<const NX: usize, const NU: usize>(
         .as_deref()
         .map(ControlSocket::bind)
         .transpose()?;
-    let source = controls::while_waiting(&controls, control_socket.as_ref(), || {
+    // Only a robot is waited for: the in-process plant is there at once.
+    let waited_on = control_socket.as_ref().filter(|_| cfg.plant.external);
+    let source = controls::while_waiting(&controls, waited_on, || {
         Source::open(cfg, plant, &stop, end_ns)
     });
     let Some(source) = source? else {
