@@ -313,7 +313,10 @@ fn the_cart_pole_swings_up_over_the_link() {
     // Healthy, or degraded by a plan late under a loaded machine's tests
     // (its first plan is due 20 ms after the first state): never failed.
     assert!(daemon_log.contains("\"kind\":\"final\""), "{daemon_log}");
-    assert!(!daemon_log.contains("\"verdict\":\"failed\""), "{daemon_log}");
+    assert!(
+        !daemon_log.contains("\"verdict\":\"failed\""),
+        "{daemon_log}"
+    );
     let (header, rows) = csv(&dir.join("robot.csv"));
     assert_eq!(header[..6], ["t", "p", "theta", "v", "omega", "F"]);
     let theta = column(&header, "theta");

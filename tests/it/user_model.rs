@@ -67,8 +67,19 @@ fn a_users_own_model_flies_to_its_waypoints_through_rhcds_commands() {
         .arg(&dir)
         .output()
         .unwrap();
-    assert!(figures.status.success(), "{}", String::from_utf8_lossy(&figures.stderr));
-    for name in ["fig2_x", "fig3_y", "fig4_phi", "fig5_vx", "fig6_vy", "fig7_omega"] {
+    assert!(
+        figures.status.success(),
+        "{}",
+        String::from_utf8_lossy(&figures.stderr)
+    );
+    for name in [
+        "fig2_x",
+        "fig3_y",
+        "fig4_phi",
+        "fig5_vx",
+        "fig6_vy",
+        "fig7_omega",
+    ] {
         assert!(dir.join(format!("{name}.svg")).exists(), "{name}");
     }
     let run = Command::new(example())
