@@ -32,10 +32,14 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def defaults():
-    """The daemon's defaults, from the Rust constants themselves."""
-    text = open(os.path.join(ROOT, "src", "config", "defaults.rs")).read()
-    found = re.findall(r"pub const (\w+): \w+ = ([^;]+);", text)
-    return {name: value.strip() for name, value in found}
+    """The daemon's defaults, from the README's key table (a test holds it
+    equal to the key declarations): {"control.tick": "0.001", …}."""
+    found = {}
+    for line in open(os.path.join(ROOT, "README.md")):
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) >= 3 and cells[0].startswith("`") and cells[0].endswith("`"):
+            found[cells[0].strip("`")] = cells[-1]
+    return found
 
 
 def fast_loop_placement(config_path):
@@ -43,9 +47,9 @@ def fast_loop_placement(config_path):
     cfg = tomllib.load(open(config_path, "rb"))
     d = defaults()
     rt = cfg.get("realtime", {})
-    core = int(rt.get("fast_core", d["FAST_CORE"]))
-    priority = int(rt.get("fast_priority", d["FAST_PRIORITY"]))
-    tick = float(cfg.get("control", {}).get("tick", d["TICK"]))
+    core = int(rt.get("fast_core", d["realtime.fast_core"]))
+    priority = int(rt.get("fast_priority", d["realtime.fast_priority"]))
+    tick = float(cfg.get("control", {}).get("tick", d["control.tick"]))
     return core, priority, round(tick * 1e6)
 
 
@@ -110,7 +114,7 @@ def link_rows(inproc_log, link_log):
     """(measure, in process, over the link, link/in process, target, met) rows."""
     local, link = final_summary(inproc_log), final_summary(link_log)
     config = tomllib.load(open(os.path.join(ROOT, "config", "external.toml"), "rb"))
-    tick_us = config["control"].get("tick", float(defaults()["TICK"])) * 1e6
+    tick_us = config["control"].get("tick", float(defaults()["control.tick"])) * 1e6
     rows = []
     e0, e1 = local["loop_exec_p99_us"], link["loop_exec_p99_us"]
     rows.append(("fast-loop tick execution p99", f"{e0:.2f} µs", f"{e1:.2f} µs",
