@@ -13,6 +13,7 @@ pub mod limits;
 mod overrides;
 mod parse;
 pub mod raw;
+mod raw_daemon;
 mod reloadable;
 mod seat;
 pub mod shipped;
