@@ -183,3 +183,40 @@ pub(super) fn per_name(key: &str, v: &[f64], names: &[&str]) -> Result<Vec<f64>,
         ),
     ))
 }
+
+/// The lower and upper input bounds, one number per input each.
+pub(super) type Bounds = (Vec<f64>, Vec<f64>);
+
+/// `control.input_min` and `control.input_max`: both or neither, each read by
+/// `read` (which checks its length), the lower below the upper in every
+/// component.
+pub(super) fn input_bounds(
+    c: &super::super::raw::RawControl,
+    read: impl Fn(&str, &[f64]) -> Result<Vec<f64>, ConfigError>,
+) -> Result<Option<Bounds>, ConfigError> {
+    match (&c.input_min, &c.input_max) {
+        (None, None) => Ok(None),
+        (Some(lo), Some(hi)) => {
+            let lo_v = read("control.input_min", lo)?;
+            let hi_v = read("control.input_max", hi)?;
+            if lo_v.iter().zip(&hi_v).any(|(l, h)| l >= h) {
+                return Err(invalid(
+                    "control.input_max",
+                    format!("{hi:?}"),
+                    format!("must exceed control.input_min = {lo:?} in every component"),
+                ));
+            }
+            Ok(Some((lo_v, hi_v)))
+        }
+        (Some(_), None) => Err(invalid(
+            "control.input_max",
+            "(missing)",
+            "required with control.input_min",
+        )),
+        (None, Some(_)) => Err(invalid(
+            "control.input_min",
+            "(missing)",
+            "required with control.input_max",
+        )),
+    }
+}

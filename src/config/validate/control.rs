@@ -2,7 +2,9 @@
 
 use super::super::raw::{RawControl, RawOcp, RawReference};
 use super::super::{ConfigError, limits};
-use super::check::{echo, invalid, milliseconds_hint, numbers, per_name, ratio, seconds};
+use super::check::{
+    echo, input_bounds, invalid, milliseconds_hint, numbers, per_name, ratio, seconds,
+};
 use crate::config::keys::{control, ocp, reference as keys};
 use crate::control::{Grid, MAX_WAYPOINTS, Reference};
 use nalgebra::Vector2;
@@ -63,38 +65,22 @@ pub(super) fn grid(o: &RawOcp, c: &RawControl) -> Result<Grid, ConfigError> {
 
 /// `control.input_min` and `control.input_max`: both or neither, around u = 0.
 pub(super) fn bounds(c: &RawControl) -> Result<Option<crate::ocp::InputBounds<2>>, ConfigError> {
-    match (&c.input_min, &c.input_max) {
-        (None, None) => Ok(None),
-        (Some(lo), Some(hi)) => {
-            let lo_v = Vector2::from(numbers::<2>("control.input_min", lo, "one per input")?);
-            let hi_v = Vector2::from(numbers::<2>("control.input_max", hi, "one per input")?);
-            if (0..2).any(|i| lo_v[i] >= hi_v[i]) {
-                return Err(invalid(
-                    "control.input_max",
-                    format!("{hi:?}"),
-                    format!("must exceed control.input_min = {lo:?} in every component"),
-                ));
-            }
-            if (0..2).any(|i| lo_v[i] > 0.0 || hi_v[i] < 0.0) {
-                return Err(invalid(
-                    "control.input_min",
-                    format!("{lo:?}"),
-                    "U must contain u = 0 (the set point's input)",
-                ));
-            }
-            Ok(Some(crate::ocp::InputBounds { lo: lo_v, hi: hi_v }))
-        }
-        (Some(_), None) => Err(invalid(
-            "control.input_max",
-            "(missing)",
-            "required with control.input_min",
-        )),
-        (None, Some(_)) => Err(invalid(
+    let read = |key: &str, v: &[f64]| Ok(numbers::<2>(key, v, "one per input")?.to_vec());
+    let Some((lo, hi)) = input_bounds(c, read)? else {
+        return Ok(None);
+    };
+    let (lo_v, hi_v) = (
+        Vector2::from_column_slice(&lo),
+        Vector2::from_column_slice(&hi),
+    );
+    if (0..2).any(|i| lo_v[i] > 0.0 || hi_v[i] < 0.0) {
+        return Err(invalid(
             "control.input_min",
-            "(missing)",
-            "required with control.input_max",
-        )),
+            format!("{lo:?}"),
+            "U must contain u = 0 (the set point's input)",
+        ));
     }
+    Ok(Some(crate::ocp::InputBounds { lo: lo_v, hi: hi_v }))
 }
 
 /// `[reference]`: the waypoints and the time each is held. A lone waypoint

@@ -5,7 +5,7 @@
 
 use super::super::raw::{RawControl, RawNamedModel, RawNamedPlant, RawOcp, RawTerminal};
 use super::super::{ConfigError, NamedSpec, NamedTerminal, PlantKind, PlantSpec};
-use super::check::{finite, invalid, per_name};
+use super::check::{Bounds, finite, input_bounds, invalid, per_name};
 use super::matrix::{positive_definite, positive_semi_definite, square};
 use crate::config::keys::{ocp as ocp_keys, plant as plant_keys};
 use crate::model::ModelInfo;
@@ -145,38 +145,11 @@ fn terminal(
     })
 }
 
-/// The lower and upper input bounds, one number per input each.
-type Bounds = (Vec<f64>, Vec<f64>);
-
 /// `control.input_min` and `control.input_max`: both or neither, one number
 /// per input each, the lower below the upper. Whether they hold the set
 /// point's input is for the model's equilibrium to say, when it is built.
 fn bounds(c: &RawControl, inputs: &[&str]) -> Result<Option<Bounds>, ConfigError> {
-    match (&c.input_min, &c.input_max) {
-        (None, None) => Ok(None),
-        (Some(lo), Some(hi)) => {
-            let lo_v = per_name("control.input_min", lo, inputs)?;
-            let hi_v = per_name("control.input_max", hi, inputs)?;
-            if lo_v.iter().zip(&hi_v).any(|(l, h)| l >= h) {
-                return Err(invalid(
-                    "control.input_max",
-                    format!("{hi:?}"),
-                    format!("must exceed control.input_min = {lo:?} in every component"),
-                ));
-            }
-            Ok(Some((lo_v, hi_v)))
-        }
-        (Some(_), None) => Err(invalid(
-            "control.input_max",
-            "(missing)",
-            "required with control.input_min",
-        )),
-        (None, Some(_)) => Err(invalid(
-            "control.input_min",
-            "(missing)",
-            "required with control.input_max",
-        )),
-    }
+    input_bounds(c, |key, v| per_name(key, v, inputs))
 }
 
 /// Everything of a named model but its plant's parameters and state.
