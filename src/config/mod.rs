@@ -15,6 +15,7 @@ mod parse;
 pub mod raw;
 mod raw_daemon;
 mod reloadable;
+pub mod ros2;
 mod seat;
 pub mod shipped;
 mod validate;
@@ -302,6 +303,9 @@ pub struct Config {
     pub safety: SafetyConfig,
     /// The link to an external plant.
     pub link: LinkSpec,
+    /// `[ros2]`: the robot is a ROS 2 participant (`plant.kind = "ros2"`;
+    /// then `plant.external` is set too).
+    pub ros2: Option<ros2::Ros2Spec>,
     /// The log filter (`report.log_level`).
     pub log_level: String,
     /// The control socket's path, if any (`service.control_socket`).

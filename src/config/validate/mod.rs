@@ -204,6 +204,7 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
             &raw.reference,
         )?,
         link: link(&raw.link, grid.tick_period)?,
+        ros2: None,
         log_level: log_level(&raw.report.log_level)?,
         control_socket: control_socket(raw.service.control_socket.as_deref())?,
     })
