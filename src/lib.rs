@@ -38,6 +38,7 @@ pub mod plant;
 pub mod report;
 pub mod rng;
 pub mod robot;
+pub mod ros2;
 pub mod rt;
 pub mod score;
 pub mod service;

@@ -41,6 +41,16 @@ pub enum StateMessage {
     },
 }
 
+impl StateMessage {
+    /// Its ROS 2 type name.
+    pub fn type_name(&self) -> &'static str {
+        match self {
+            StateMessage::Odometry => "nav_msgs/Odometry",
+            StateMessage::JointState { .. } => "sensor_msgs/JointState",
+        }
+    }
+}
+
 /// The message the daemon's command leaves in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum CommandMessage {

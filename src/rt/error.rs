@@ -34,6 +34,9 @@ pub enum RtError {
     /// The link's key could not be read.
     #[error(transparent)]
     Key(#[from] crate::link::mac::KeyError),
+    /// The ROS 2 node could not be made.
+    #[error(transparent)]
+    Ros2(#[from] crate::ros2::node::NodeError),
     /// The control socket could not be opened.
     #[error(transparent)]
     Control(#[from] crate::service::SocketError),

@@ -188,8 +188,14 @@ pub struct LinkCounters {
     pub out_of_order: AtomicU64,
     /// Sends that failed (a full socket buffer, an unreachable address).
     pub send_errors: AtomicU64,
-    /// The robot's reported round trips (state sent → its input received), ns.
+    /// Over UDP the robot's reported round trips (state sent → its input
+    /// received); over ROS 2 the daemon's own (state arrived → the command
+    /// answering it published), ns.
     pub rtt: parking_lot::Mutex<Durations>,
+    /// States accepted (counted over ROS 2).
+    pub messages_in: AtomicU64,
+    /// The link is ROS 2: its counters are the summary's `ros2_` fields.
+    pub ros2: bool,
 }
 
 /// The flags and counters of a run, made once; each component takes clones

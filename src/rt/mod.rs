@@ -26,12 +26,14 @@ mod notify;
 mod optimizer_thread;
 mod plant_thread;
 mod reporter;
+mod ros2_transport;
 mod source;
 mod stats;
 mod summary_log;
 mod supervisor;
 mod threads;
 mod timing;
+mod udp_transport;
 pub mod verdict;
 
 pub use controls::LogFilter;
@@ -107,8 +109,15 @@ pub fn run_with(
     }
     limits::run_duration(opts.duration)?;
     tracing::info!(strategy = %cfg.control.strategy, "rhcd starting");
-    if cfg.plant.external {
-        tracing::info!(listen = %cfg.link.listen, "external plant: waiting for the robot's first state");
+    match &cfg.ros2 {
+        Some(r) => tracing::info!(
+            topic = r.state_topic.as_str(),
+            "ROS 2 robot: waiting for its first state"
+        ),
+        None if cfg.plant.external => {
+            tracing::info!(listen = %cfg.link.listen, "external plant: waiting for the robot's first state")
+        }
+        None => {}
     }
     models.with_parts(cfg, Daemon { opts, stop })?
 }
@@ -199,8 +208,15 @@ fn run_parts<const NX: usize, const NU: usize>(
         .transpose()?;
     // Only a robot is waited for: the in-process plant is there at once.
     let waited_on = control_socket.as_ref().filter(|_| cfg.plant.external);
+    let shared = Shared::default();
+    let (summaries_tx, summaries) = crossbeam_channel::bounded(2);
+    let outside = source::Outside {
+        controls: controls.clone(),
+        summaries,
+        progress: shared.progress.clone(),
+    };
     let source = controls::while_waiting(&controls, waited_on, || {
-        Source::open(cfg, plant, &stop, end_ns)
+        Source::open(cfg, plant, &stop, end_ns, outside)
     });
     let Some(source) = source? else {
         tracing::info!("stopped before the robot's first state");
@@ -224,7 +240,6 @@ fn run_parts<const NX: usize, const NU: usize>(
         (Source::Link { .. }, Some(d)) => Some(timing.epoch_ns + (d * 1e9) as u64),
         _ => end_ns,
     };
-    let shared = Shared::default();
     let link = source.link_counters();
     let plant_side = source.wire(timing, inlets.plant, shared.plant_beat.clone(), &rt);
 
@@ -242,6 +257,7 @@ fn run_parts<const NX: usize, const NU: usize>(
         dropped_reports: shared.dropped_reports.clone(),
         link,
         commands: inlets.reporter,
+        summaries: cfg.ros2.as_ref().map(|_| summaries_tx),
     };
     let optimizer = optimizer_thread::OptimizerThread {
         planner,

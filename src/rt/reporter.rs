@@ -50,6 +50,9 @@ pub struct Reporter<const NX: usize, const NU: usize> {
     pub link: Option<Arc<LinkCounters>>,
     /// From the control socket and reloads.
     pub commands: Receiver<ReporterCommand>,
+    /// Each periodic summary is offered here too (the ROS 2 link's
+    /// diagnostics); a full channel skips it.
+    pub summaries: Option<crossbeam_channel::Sender<Summary>>,
 }
 
 #[derive(Default)]
@@ -201,14 +204,28 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
             return Summary::default();
         };
         let rtt = c.rtt.lock();
-        Summary {
+        let rejected = c.rejected.load(Ordering::Relaxed);
+        let link = Summary {
             link_losses: f.stale_trips,
-            rejected_datagrams: c.rejected.load(Ordering::Relaxed),
-            out_of_order: c.out_of_order.load(Ordering::Relaxed),
             link_send_errors: c.send_errors.load(Ordering::Relaxed),
-            link_rtt_p50_us: rtt.quantile_us(0.5),
-            link_rtt_p99_us: rtt.quantile_us(0.99),
             ..Summary::default()
+        };
+        if c.ros2 {
+            Summary {
+                ros2_messages_in: c.messages_in.load(Ordering::Relaxed),
+                ros2_rejected: rejected,
+                ros2_round_trip_p50_us: rtt.quantile_us(0.5),
+                ros2_round_trip_p99_us: rtt.quantile_us(0.99),
+                ..link
+            }
+        } else {
+            Summary {
+                rejected_datagrams: rejected,
+                out_of_order: c.out_of_order.load(Ordering::Relaxed),
+                link_rtt_p50_us: rtt.quantile_us(0.5),
+                link_rtt_p99_us: rtt.quantile_us(0.99),
+                ..link
+            }
         }
     }
 
@@ -270,6 +287,9 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
                 }
                 let summary = self.summary(&s, started);
                 summary.emit("periodic");
+                if let Some(to) = &self.summaries {
+                    let _ = to.try_send(summary);
+                }
                 super::notify::status(&summary.status_line());
             }
             if self.summary_now.swap(false, Ordering::AcqRel) {

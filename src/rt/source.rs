@@ -4,12 +4,16 @@
 
 use super::actuator::{Actuator, LinkActuator};
 use super::component::Component;
+use super::controls::Controls;
 use super::error::RtError;
 use super::faults::LiveFaults;
-use super::handoff::{LinkCommand, LinkCounters, OWN_MAX, Sample};
-use super::link_thread::LinkThread;
+use super::handoff::{LinkCommand, LinkCounters, OWN_MAX, Progress, Sample};
+use super::link_thread::{LinkThread, Transport};
 use super::plant_thread::PlantThread;
+use super::ros2_transport::Ros2Transport;
+use super::stats::Summary;
 use super::timing::Timing;
+use super::udp_transport::UdpTransport;
 use crate::config::{Config, FaultSpec, RealtimeSpec};
 use crate::link::notes::Notes;
 use crate::link::protocol::new_session_id;
@@ -18,6 +22,7 @@ use crate::link::setup::{Unwrap, angle_mask, wire};
 use crate::link::udp::UdpLink;
 use crate::os::clock;
 use crate::plant::Plant;
+use crate::ros2::node::Ros2Node;
 use nalgebra::SVector;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64};
@@ -36,6 +41,18 @@ pub struct Wired<const NX: usize, const NU: usize> {
     pub actuator: Box<dyn Actuator<NX, NU>>,
 }
 
+/// What a ROS 2 link takes from the rest of the daemon: where goals go,
+/// the summaries its diagnostics report, and whether the fast loop is in
+/// its safe state.
+pub struct Outside {
+    /// Goals go here, as `ctl setpoint`.
+    pub controls: Arc<Controls>,
+    /// The reporter's periodic summaries.
+    pub summaries: crossbeam_channel::Receiver<Summary>,
+    /// The fast loop's progress.
+    pub progress: Arc<Progress>,
+}
+
 /// Where samples come from and inputs go.
 pub enum Source<const NX: usize, const NU: usize> {
     /// The in-process plant, on the plant thread.
@@ -43,7 +60,7 @@ pub enum Source<const NX: usize, const NU: usize> {
     /// An external robot, over the link.
     Link {
         /// The link thread, not yet started.
-        thread: Box<LinkThread<NX, NU>>,
+        thread: Box<LinkThread<Box<dyn Transport<NX, NU>>>>,
         /// The robot's first state.
         first: Sample<NX>,
         /// When the robot's states arrive, modulo the tick period (ns).
@@ -55,39 +72,71 @@ pub enum Source<const NX: usize, const NU: usize> {
 
 impl<const NX: usize, const NU: usize> Source<NX, NU> {
     /// The plant, or, for an external plant, the link bound and its first
-    /// state received (None: `stop` or the end came first).
+    /// state received (None: `stop` or the end came first). A ROS 2 link
+    /// takes what it needs beside the fast loop from `outside`.
     pub fn open(
         cfg: &Config,
         plant: Box<dyn Plant<NX, NU> + Send>,
         stop: &AtomicBool,
         end_ns: Option<u64>,
+        outside: Outside,
     ) -> Result<Option<Self>, RtError> {
         if !cfg.plant.external {
             return Ok(Some(Source::Plant(plant)));
         }
-        let link =
-            UdpLink::bind(cfg.link.listen, &cfg.link.allow).map_err(|source| RtError::Link {
-                addr: cfg.link.listen,
-                source,
-            })?;
-        let counters = Arc::new(LinkCounters::default());
+        let counters = Arc::new(LinkCounters {
+            ros2: cfg.ros2.is_some(),
+            ..LinkCounters::default()
+        });
         // A robot silent for the safe state's sample age has been lost;
         // another session may take the link after twice that: the fast loop
         // has tripped by then, so a new robot starts under STOP and is
         // controlled only from a plan solved from its own states.
         let gap_ns = 2 * cfg.safety.max_sample_age * (cfg.grid.tick_period * 1e9).round() as u64;
-        let session = new_session_id();
-        tracing::info!("link session {session:#018x} on {}", cfg.link.listen);
-        let mut thread = LinkThread {
-            link,
-            wire: wire(cfg, NX, NU)?,
-            session,
-            lock: SessionLock::new(gap_ns),
-            unwrap: Unwrap::new(angle_mask(cfg)),
-            notes: Notes::default(),
-            timeout_ns: cfg.link.timeout_ns,
-            counters: counters.clone(),
+        let lock = SessionLock::new(gap_ns);
+        let unwrap = Unwrap::new(angle_mask(cfg));
+        let transport: Box<dyn Transport<NX, NU>> = match &cfg.ros2 {
+            Some(spec) => {
+                let node = Ros2Node::open(spec)?;
+                tracing::info!(
+                    "ros2: node {} on domain {}, states from {} ({})",
+                    node.name(),
+                    spec.domain_id,
+                    spec.state_topic,
+                    spec.state.type_name()
+                );
+                Box::new(Ros2Transport::new(
+                    node,
+                    lock,
+                    unwrap,
+                    counters.clone(),
+                    outside.controls,
+                    outside.summaries,
+                    outside.progress,
+                ))
+            }
+            None => {
+                let link = UdpLink::bind(cfg.link.listen, &cfg.link.allow).map_err(|source| {
+                    RtError::Link {
+                        addr: cfg.link.listen,
+                        source,
+                    }
+                })?;
+                let session = new_session_id();
+                tracing::info!("link session {session:#018x} on {}", cfg.link.listen);
+                Box::new(UdpTransport {
+                    link,
+                    wire: wire(cfg, NX, NU)?,
+                    session,
+                    lock,
+                    unwrap,
+                    notes: Notes::default(),
+                    timeout_ns: cfg.link.timeout_ns,
+                    counters: counters.clone(),
+                })
+            }
         };
+        let mut thread = LinkThread { transport };
         let period_ns = (cfg.grid.tick_period * 1e9).round() as u64;
         let Some((first, phase_ns)) = thread.first_state(stop, end_ns, period_ns) else {
             return Ok(None);

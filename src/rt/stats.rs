@@ -151,6 +151,17 @@ pub struct Summary {
     pub link_rtt_p50_us: f64,
     /// The robot's round trip, 99th percentile, µs.
     pub link_rtt_p99_us: f64,
+    /// ROS 2 link only: states accepted.
+    pub ros2_messages_in: u64,
+    /// ROS 2 link only: states and goals refused (wrong frame, a
+    /// non-finite or absurd number, a degenerate quaternion, missing joints,
+    /// a stamp not above the newest, another publisher, undecodable).
+    pub ros2_rejected: u64,
+    /// ROS 2 link only: from a state's arrival to the publication of the
+    /// command computed from it, median, µs.
+    pub ros2_round_trip_p50_us: f64,
+    /// The same, 99th percentile, µs.
+    pub ros2_round_trip_p99_us: f64,
     // Process.
     /// Resident memory, KiB.
     pub rss_kib: u64,

@@ -29,6 +29,7 @@ mod plants;
 mod plot;
 mod readme;
 mod reload;
+mod ros2;
 mod safety;
 mod service;
 mod user_model;

@@ -1,0 +1,82 @@
+//! A summary as a `diagnostic_msgs/DiagnosticArray`: one status named
+//! `rhcd: controller` whose values are the summary's fields by their log
+//! names, and whose level says what an operator should do: OK, WARN (a
+//! deadline miss or an unconverged plan since the summary before) or ERROR
+//! (the safe state, now or since the summary before).
+
+use super::msg::{DiagnosticArray, DiagnosticStatus, Header, KeyValue, Time};
+use crate::rt::Summary;
+
+/// `DiagnosticStatus.OK`.
+pub const OK: u8 = 0;
+/// `DiagnosticStatus.WARN`.
+pub const WARN: u8 = 1;
+/// `DiagnosticStatus.ERROR`.
+pub const ERROR: u8 = 2;
+/// The status's name.
+pub const NAME: &str = "rhcd: controller";
+
+/// The level and its one line, from `s` and the summary before it.
+fn level(s: &Summary, before: Option<&Summary>, stopped: bool) -> (u8, String) {
+    let since = |f: fn(&Summary) -> u64| f(s) - before.map_or(0, f).min(f(s));
+    let trips = since(|s| s.safety_trips);
+    if stopped || trips > 0 {
+        let cause = s.last_trip.map_or("none", |c| c.name());
+        return (
+            ERROR,
+            format!("safe state (last trip: {cause}; {trips} trips since the last summary)"),
+        );
+    }
+    let misses = since(|s| s.deadline_misses);
+    let unconverged = since(|s| s.unconverged_plans);
+    if misses > 0 || unconverged > 0 {
+        return (
+            WARN,
+            format!(
+                "{misses} deadline misses, {unconverged} unconverged plans since the last summary"
+            ),
+        );
+    }
+    (OK, s.verdict().to_string())
+}
+
+/// The diagnostics of `s` (the summary before: `before`; the fast loop in
+/// its safe state now: `stopped`), from the node `hardware_id`.
+pub fn diagnostics(
+    s: &Summary,
+    before: Option<&Summary>,
+    stopped: bool,
+    hardware_id: &str,
+) -> DiagnosticArray {
+    let (level, message) = level(s, before, stopped);
+    let values = match serde_json::to_value(s) {
+        Ok(serde_json::Value::Object(fields)) => fields
+            .into_iter()
+            .map(|(key, v)| KeyValue {
+                key,
+                value: match v {
+                    serde_json::Value::String(t) => t,
+                    other => other.to_string(),
+                },
+            })
+            .collect(),
+        _ => Vec::new(),
+    };
+    DiagnosticArray {
+        header: Header {
+            stamp: Time::from_ns(
+                std::time::SystemTime::now()
+                    .duration_since(std::time::UNIX_EPOCH)
+                    .map_or(0, |d| d.as_nanos() as u64),
+            ),
+            frame_id: String::new(),
+        },
+        status: vec![DiagnosticStatus {
+            level,
+            name: NAME.to_string(),
+            message,
+            hardware_id: hardware_id.to_string(),
+            values,
+        }],
+    }
+}

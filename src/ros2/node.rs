@@ -1,0 +1,277 @@
+//! rhcd's ROS 2 node: one DDS participant on `ros2.domain_id` with the
+//! state subscription, the command publisher and, when configured, the goal
+//! subscription and the diagnostics publisher, each with its message type
+//! and QoS. Every call here is made from the ROS 2 link thread; RustDDS
+//! runs its own event-loop thread beside it.
+
+use super::command::Command;
+use super::msg::{
+    DiagnosticArray, Float64MultiArray, JointState, Odometry, PoseStamped, Twist, TwistStamped,
+    Typed, Wrench,
+};
+use super::state::{Rejected, StateReader, goal};
+use crate::config::ros2::{CommandMessage, Ros2Spec, StateMessage, TopicQos};
+use nalgebra::{SVector, Vector2};
+use ros2_client::qos::{Durability, History, Reliability, WhenFull};
+use ros2_client::{
+    Context, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, QosProfile,
+    Subscription,
+};
+use rustdds::mio1::{Events, Interest, Poll, Token};
+use std::time::Duration;
+
+/// Why the node could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum NodeError {
+    /// The participant, a topic, a reader or a writer.
+    #[error("ROS 2 (domain {domain}): cannot create {what}: {why}")]
+    Create {
+        /// The domain.
+        domain: u16,
+        /// What was being made.
+        what: String,
+        /// What RustDDS said.
+        why: String,
+    },
+}
+
+/// A state, or why it was refused, with its publisher's writer GUID.
+pub enum Taken<const NX: usize> {
+    /// A state and its stamp, ns.
+    State(SVector<f64, NX>, u64, [u8; 16]),
+    /// A message refused (`None`: it could not be decoded).
+    Refused(Option<Rejected>),
+}
+
+enum StateSub {
+    Odometry(Subscription<Odometry>),
+    JointState(Subscription<JointState>),
+}
+
+enum CommandPub {
+    Twist(Publisher<Twist>),
+    TwistStamped(Publisher<TwistStamped>),
+    Float64MultiArray(Publisher<Float64MultiArray>),
+    Wrench(Publisher<Wrench>),
+}
+
+/// The node and its endpoints.
+pub struct Ros2Node<const NX: usize> {
+    node: Node,
+    state: StateSub,
+    reader: StateReader<NX>,
+    command: CommandPub,
+    goals: Option<Subscription<PoseStamped>>,
+    diagnostics: Option<Publisher<DiagnosticArray>>,
+    frame_id: String,
+    child_frame_id: String,
+    poll: Poll,
+    events: Events,
+}
+
+fn qos(q: TopicQos) -> QosProfile {
+    let reliability = if q.reliable {
+        // A full send window is a command lost, never a wait on this thread.
+        Reliability::Reliable {
+            when_full: WhenFull::Fail,
+        }
+    } else {
+        Reliability::BestEffort
+    };
+    QosProfile::publisher_default()
+        .reliability(reliability)
+        .durability(Durability::Volatile)
+        .history(History::KeepLast {
+            depth: q.depth as usize,
+        })
+}
+
+const STATE: Token = Token(0);
+const GOAL: Token = Token(1);
+
+impl<const NX: usize> Ros2Node<NX> {
+    /// Joins the domain and creates the endpoints of `spec`.
+    pub fn open(spec: &Ros2Spec) -> Result<Self, NodeError> {
+        let domain = spec.domain_id;
+        let fail = |what: &str| {
+            let what = what.to_string();
+            move |e: &dyn std::fmt::Debug| NodeError::Create {
+                domain,
+                what: what.clone(),
+                why: format!("{e:?}"),
+            }
+        };
+        let participant = rustdds::DomainParticipantBuilder::new(domain)
+            .build()
+            .map_err(|e| fail("the participant")(&e))?;
+        let context =
+            Context::from_domain_participant(participant).map_err(|e| fail("the context")(&e))?;
+        let namespace = if spec.namespace.is_empty() {
+            "/"
+        } else {
+            &spec.namespace
+        };
+        let name = NodeName::new(namespace, &spec.node_name).map_err(|e| fail("the node")(&e))?;
+        let mut node = context
+            .new_node(name, NodeOptions::new())
+            .map_err(|e| fail("the node")(&e))?;
+        let topic = |name: &str, package: &str, ty: &str, q: TopicQos| {
+            let n = Name::parse(name).map_err(|e| fail(name)(&e))?;
+            node.create_topic(&n, MessageTypeName::new(package, ty), &qos(q))
+                .map_err(|e| fail(name)(&e))
+        };
+        fn typed<M: Typed>() -> (&'static str, &'static str) {
+            (M::PACKAGE, M::NAME)
+        }
+        let (sp, sn) = match spec.state {
+            StateMessage::Odometry => typed::<Odometry>(),
+            StateMessage::JointState { .. } => typed::<JointState>(),
+        };
+        let state_topic = topic(&spec.state_topic, sp, sn, spec.state_qos)?;
+        let (cp, cn) = match spec.command {
+            CommandMessage::Twist => typed::<Twist>(),
+            CommandMessage::TwistStamped => typed::<TwistStamped>(),
+            CommandMessage::Float64MultiArray => typed::<Float64MultiArray>(),
+            CommandMessage::Wrench => typed::<Wrench>(),
+        };
+        let command_topic = topic(&spec.command_topic, cp, cn, spec.command_qos)?;
+        let goal_topic = spec
+            .goal_topic
+            .as_deref()
+            .map(|t| topic(t, "geometry_msgs", "PoseStamped", TopicQos::COMMAND))
+            .transpose()?;
+        let diagnostics_topic = spec
+            .diagnostics_topic
+            .as_deref()
+            .map(|t| topic(t, "diagnostic_msgs", "DiagnosticArray", TopicQos::COMMAND))
+            .transpose()?;
+        let sub_err = |e: &dyn std::fmt::Debug| fail(&spec.state_topic)(e);
+        let state = match spec.state {
+            StateMessage::Odometry => StateSub::Odometry(
+                node.create_subscription(&state_topic, None)
+                    .map_err(|e| sub_err(&e))?,
+            ),
+            StateMessage::JointState { .. } => StateSub::JointState(
+                node.create_subscription(&state_topic, None)
+                    .map_err(|e| sub_err(&e))?,
+            ),
+        };
+        let pub_err = |e: &dyn std::fmt::Debug| fail(&spec.command_topic)(e);
+        let command = match spec.command {
+            CommandMessage::Twist => CommandPub::Twist(
+                node.create_publisher(&command_topic, None)
+                    .map_err(|e| pub_err(&e))?,
+            ),
+            CommandMessage::TwistStamped => CommandPub::TwistStamped(
+                node.create_publisher(&command_topic, None)
+                    .map_err(|e| pub_err(&e))?,
+            ),
+            CommandMessage::Float64MultiArray => CommandPub::Float64MultiArray(
+                node.create_publisher(&command_topic, None)
+                    .map_err(|e| pub_err(&e))?,
+            ),
+            CommandMessage::Wrench => CommandPub::Wrench(
+                node.create_publisher(&command_topic, None)
+                    .map_err(|e| pub_err(&e))?,
+            ),
+        };
+        let mut goals = goal_topic
+            .map(|t| node.create_subscription(&t, None))
+            .transpose()
+            .map_err(|e| fail("the goal subscription")(&e))?;
+        let diagnostics = diagnostics_topic
+            .map(|t| node.create_publisher(&t, None))
+            .transpose()
+            .map_err(|e| fail("the diagnostics publisher")(&e))?;
+        let poll = Poll::new().map_err(|e| fail("a poll")(&e))?;
+        let mut state = state;
+        let registry = poll.registry();
+        match &mut state {
+            StateSub::Odometry(s) => registry.register(s, STATE, Interest::READABLE),
+            StateSub::JointState(s) => registry.register(s, STATE, Interest::READABLE),
+        }
+        .map_err(|e| fail("a poll")(&e))?;
+        if let Some(g) = goals.as_mut() {
+            registry
+                .register(g, GOAL, Interest::READABLE)
+                .map_err(|e| fail("a poll")(&e))?;
+        }
+        Ok(Self {
+            node,
+            state,
+            reader: StateReader::new(spec),
+            command,
+            goals,
+            diagnostics,
+            frame_id: spec.frame_id.clone(),
+            child_frame_id: spec.child_frame_id.clone(),
+            poll,
+            events: Events::with_capacity(8),
+        })
+    }
+
+    /// Waits at most `timeout_ns` for a state or a goal to arrive.
+    pub fn wait(&mut self, timeout_ns: u64) {
+        // Readiness is edge-triggered: the takes that follow drain it.
+        let _ = self
+            .poll
+            .poll(&mut self.events, Some(Duration::from_nanos(timeout_ns)));
+    }
+
+    /// Takes one waiting state message, if any.
+    pub fn take_state(&mut self) -> Option<Taken<NX>> {
+        fn taken<const NX: usize, M>(
+            r: ros2_client::ReadResult<Option<(M, ros2_client::MessageInfo)>>,
+            read: impl Fn(&M) -> Result<(SVector<f64, NX>, u64), Rejected>,
+        ) -> Option<Taken<NX>> {
+            match r {
+                Ok(None) => None,
+                Err(_) => Some(Taken::Refused(None)),
+                Ok(Some((m, info))) => Some(match read(&m) {
+                    Ok((x, stamp)) => Taken::State(x, stamp, info.publisher_gid().to_bytes16()),
+                    Err(why) => Taken::Refused(Some(why)),
+                }),
+            }
+        }
+        let reader = &self.reader;
+        match &self.state {
+            StateSub::Odometry(s) => taken(s.take(), |m| reader.odometry(m)),
+            StateSub::JointState(s) => taken(s.take(), |m| reader.joint_state(m)),
+        }
+    }
+
+    /// Takes one waiting goal, if any: the set point it names, or why not.
+    pub fn take_goal(&mut self) -> Option<Result<Vector2<f64>, Option<Rejected>>> {
+        match self.goals.as_ref()?.take() {
+            Ok(None) => None,
+            Err(_) => Some(Err(None)),
+            Ok(Some((m, _))) => Some(goal(&m, &self.frame_id).map_err(Some)),
+        }
+    }
+
+    /// Publishes the command `u` (answering the state stamped
+    /// `answers_stamp_ns`); false when it could not be sent.
+    pub fn publish(&self, u: &[f64], answers_stamp_ns: u64) -> bool {
+        let c = Command { u };
+        match &self.command {
+            CommandPub::Twist(p) => p.publish(c.twist()).is_ok(),
+            CommandPub::TwistStamped(p) => p
+                .publish(c.twist_stamped(answers_stamp_ns, &self.child_frame_id))
+                .is_ok(),
+            CommandPub::Float64MultiArray(p) => p.publish(c.array()).is_ok(),
+            CommandPub::Wrench(p) => p.publish(c.wrench()).is_ok(),
+        }
+    }
+
+    /// Publishes `d` on the diagnostics topic, if there is one.
+    pub fn publish_diagnostics(&self, d: DiagnosticArray) {
+        if let Some(p) = &self.diagnostics {
+            let _ = p.publish(d);
+        }
+    }
+
+    /// The node's fully qualified name, for the diagnostics' hardware id.
+    pub fn name(&self) -> String {
+        self.node.fully_qualified_name()
+    }
+}

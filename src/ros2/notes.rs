@@ -1,0 +1,91 @@
+//! What the ROS 2 link says in the log: each publisher it adopts, and the
+//! first of each kind of refusal, so that a refusal is seen once without a
+//! flood at the tick rate. `ros2_rejected` counts every one.
+
+use super::state::Rejected;
+
+/// Which refusals have been logged.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Ros2Notes {
+    refused: u32,
+    undecodable: bool,
+    foreign: bool,
+    stale: bool,
+    goals: u32,
+}
+
+/// A writer GUID as text.
+fn hex(guid: &[u8; 16]) -> String {
+    guid.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+const COUNTED: &str = "counted in ros2_rejected; logged once";
+
+impl Ros2Notes {
+    /// The publisher with writer GUID `guid` holds the link (`replaced`:
+    /// after another fell silent).
+    pub fn opened(&mut self, guid: &[u8; 16], replaced: bool) {
+        self.foreign = false;
+        self.stale = false;
+        if replaced {
+            tracing::warn!(
+                "ros2: states from publisher {} adopted: the one before was silent for twice safety.max_sample_age",
+                hex(guid)
+            );
+        } else {
+            tracing::info!("ros2: states from publisher {} adopted", hex(guid));
+        }
+    }
+
+    /// A state refused (None: it could not be decoded as its type).
+    pub fn refused(&mut self, why: Option<&Rejected>) {
+        match why {
+            None if !self.undecodable => {
+                self.undecodable = true;
+                tracing::warn!(
+                    "ros2: a state refused: it does not decode as ros2.state_type ({COUNTED})"
+                );
+            }
+            Some(w) if self.refused & w.bit() == 0 => {
+                self.refused |= w.bit();
+                tracing::warn!("ros2: a state refused: {w} ({COUNTED})");
+            }
+            _ => {}
+        }
+    }
+
+    /// A state of another publisher than the one that holds the link.
+    pub fn foreign(&mut self, guid: &[u8; 16]) {
+        if !self.foreign {
+            self.foreign = true;
+            tracing::warn!(
+                "ros2: states from publisher {} refused: another publisher holds the state topic until it is silent for twice safety.max_sample_age ({COUNTED} per publisher)",
+                hex(guid)
+            );
+        }
+    }
+
+    /// A state whose stamp is not above the newest.
+    pub fn stale(&mut self) {
+        if !self.stale {
+            self.stale = true;
+            tracing::warn!(
+                "ros2: a state refused: its header.stamp is not above the newest (a duplicate, reordered or replayed state, or stamps that do not grow; {COUNTED} per publisher)"
+            );
+        }
+    }
+
+    /// A goal refused before it reached the controls.
+    pub fn goal_refused(&mut self, why: Option<&Rejected>) {
+        let bit = why.map_or(1 << 31, Rejected::bit);
+        if self.goals & bit == 0 {
+            self.goals |= bit;
+            match why {
+                Some(w) => tracing::warn!("ros2: a goal refused: {w} ({COUNTED})"),
+                None => tracing::warn!(
+                    "ros2: a goal refused: it does not decode as geometry_msgs/PoseStamped ({COUNTED})"
+                ),
+            }
+        }
+    }
+}

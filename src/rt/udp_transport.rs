@@ -1,0 +1,122 @@
+//! The UDP link as a [`Transport`]: it takes state datagrams, keeps the
+//! valid, allowed, newest ones of the robot session it is locked onto and
+//! unwraps their angles; it signs and sends each tick's input to that
+//! session.
+
+use super::handoff::{LinkCommand, LinkCounters};
+use super::link_thread::{Accepted, Transport};
+use crate::link::notes::Notes;
+use crate::link::protocol::{InputDatagram, MAX_DATAGRAM, Wire};
+use crate::link::session::{Admit, Peer, SessionLock};
+use crate::link::setup::Unwrap;
+use crate::link::udp::{Received, UdpLink};
+use crate::os::clock::now_ns;
+use std::sync::Arc;
+use std::sync::atomic::Ordering;
+
+/// Refused datagrams one [`Transport::take`] skips before it gives up.
+const REFUSALS_PER_TAKE: usize = 64;
+
+/// Everything the UDP link owns.
+pub struct UdpTransport<const NX: usize> {
+    /// The daemon's socket.
+    pub link: UdpLink,
+    /// The model's identity and the key, for every datagram.
+    pub wire: Wire,
+    /// The daemon's session id, in every input.
+    pub session: u64,
+    /// Which robot session holds the link, and which of its states are new;
+    /// inputs go to it.
+    pub lock: SessionLock,
+    /// The robot's angles, made continuous.
+    pub unwrap: Unwrap<NX>,
+    /// What has been logged.
+    pub notes: Notes,
+    /// The robot-side timeout sent with every input, ns.
+    pub timeout_ns: u64,
+    /// Shared with the reporter.
+    pub counters: Arc<LinkCounters>,
+}
+
+impl<const NX: usize, const NU: usize> Transport<NX, NU> for UdpTransport<NX> {
+    fn wait(&mut self, timeout_ns: u64) {
+        self.link.wait(timeout_ns);
+    }
+
+    fn take(&mut self) -> Option<Accepted<NX>> {
+        let mut buf = [0u8; MAX_DATAGRAM + 1];
+        let c = &self.counters;
+        // Refusals are skipped, a bounded number at a time: a flood must not
+        // keep this thread from its send.
+        for _ in 0..REFUSALS_PER_TAKE {
+            match self.link.receive::<NX>(&self.wire, &mut buf) {
+                Received::Nothing => return None,
+                Received::Refused(why, from) => {
+                    c.rejected.fetch_add(1, Ordering::Relaxed);
+                    self.notes.refused(&why, from);
+                }
+                Received::Disallowed(from) => {
+                    c.rejected.fetch_add(1, Ordering::Relaxed);
+                    self.notes.disallowed(from);
+                }
+                Received::State(d, addr) => {
+                    let now = now_ns();
+                    let peer = Peer {
+                        addr,
+                        session: d.session,
+                    };
+                    match self.lock.admit(peer, d.seq, d.stamp_ns, now) {
+                        Admit::Fresh => {}
+                        Admit::Opened { replaced } => {
+                            self.unwrap.reset();
+                            self.notes.opened(peer, replaced);
+                        }
+                        Admit::Stale => {
+                            c.out_of_order.fetch_add(1, Ordering::Relaxed);
+                            self.notes.stale(peer);
+                            continue;
+                        }
+                        Admit::Foreign | Admit::Retired => {
+                            c.rejected.fetch_add(1, Ordering::Relaxed);
+                            self.notes.foreign(peer, self.lock.peer());
+                            continue;
+                        }
+                    }
+                    if d.rtt_ns > 0 {
+                        c.rtt.lock().record(d.rtt_ns);
+                    }
+                    return Some(Accepted {
+                        x: self.unwrap.apply(d.x),
+                        seq: d.seq,
+                        stamp_ns: d.stamp_ns,
+                        at_ns: now,
+                    });
+                }
+            }
+        }
+        None
+    }
+
+    /// Sends `c` to the locked session; a STOP carries zeros.
+    fn send(&mut self, c: &LinkCommand<NU>) {
+        let Some(peer) = self.lock.peer() else { return };
+        let mut buf = [0u8; MAX_DATAGRAM];
+        let input = InputDatagram {
+            daemon_session: self.session,
+            robot_session: peer.session,
+            seq: c.tick,
+            answers: c.answers,
+            stamp_ns: c.stamp_ns,
+            timeout_ns: self.timeout_ns,
+            stop: c.stop,
+            u: c.u,
+        };
+        if self
+            .link
+            .send(self.wire.encode_input(&input, &mut buf), peer.addr)
+            .is_err()
+        {
+            self.counters.send_errors.fetch_add(1, Ordering::Relaxed);
+        }
+    }
+}
