@@ -164,3 +164,172 @@ pub fn goal(m: &PoseStamped, frame_id: &str) -> Result<Vector2<f64>, Rejected> {
         sane(m.pose.position.y)?,
     ))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{Rejected, StateReader, goal, yaw};
+    use crate::config::ros2::{CommandMessage, Ros2Spec, StateMessage, TopicQos};
+    use crate::ros2::msg::{Header, JointState, Odometry, PoseStamped};
+    use std::f64::consts::PI;
+
+    fn spec(state: StateMessage) -> Ros2Spec {
+        Ros2Spec {
+            domain_id: 0,
+            namespace: String::new(),
+            node_name: "rhcd".into(),
+            state_topic: "odom".into(),
+            state,
+            state_qos: TopicQos::SENSOR_DATA,
+            command_topic: "cmd_vel".into(),
+            command: CommandMessage::Wrench,
+            command_qos: TopicQos::COMMAND,
+            goal_topic: None,
+            diagnostics_topic: None,
+            frame_id: "odom".into(),
+            child_frame_id: "base_link".into(),
+        }
+    }
+
+    /// An odometry at (1, 2) heading `theta` (a rotation about z by the
+    /// axis-angle formula, scaled by `scale`), moving (0.5, -0.25).
+    fn odometry(theta: f64, scale: f64) -> Odometry {
+        let mut m = Odometry {
+            header: Header {
+                frame_id: "odom".into(),
+                ..Header::default()
+            },
+            child_frame_id: "base_link".into(),
+            ..Odometry::default()
+        };
+        m.header.stamp.sec = 3;
+        m.header.stamp.nanosec = 5;
+        let p = &mut m.pose.pose;
+        (p.position.x, p.position.y) = (1.0, 2.0);
+        p.orientation.z = scale * (theta / 2.0).sin();
+        p.orientation.w = scale * (theta / 2.0).cos();
+        (m.twist.twist.linear.x, m.twist.twist.angular.z) = (0.5, -0.25);
+        m
+    }
+
+    #[test]
+    fn the_yaw_is_the_rotation_about_z_whatever_the_quaternions_scale() {
+        for k in -7..=7 {
+            let theta = 0.45 * k as f64;
+            let want = (theta + PI).rem_euclid(2.0 * PI) - PI;
+            for scale in [1.0, 1e-3, 7.0] {
+                let (qz, qw) = (scale * (theta / 2.0).sin(), scale * (theta / 2.0).cos());
+                let got = yaw(0.0, 0.0, qz, qw).unwrap();
+                assert!(
+                    (got - want).abs() < 1e-12,
+                    "θ {theta}, scale {scale}: {got}"
+                );
+            }
+        }
+        // A roll of π/2 about x leaves the heading 0: the robot is on its side.
+        let r = (PI / 4.0).sin();
+        assert!(yaw(r, 0.0, 0.0, r).unwrap().abs() < 1e-12);
+        assert_eq!(yaw(0.0, 0.0, 0.0, 0.0), Err(Rejected::Quaternion));
+        assert_eq!(yaw(0.0, 0.0, 1e-7, 0.0), Err(Rejected::Quaternion));
+        assert_eq!(yaw(f64::NAN, 0.0, 0.0, 1.0), Err(Rejected::Number));
+        assert_eq!(yaw(1e308, 1e308, 0.0, 1.0), Err(Rejected::Number));
+    }
+
+    #[test]
+    fn an_odometry_gives_pose_and_twist_and_its_stamp() {
+        let five = StateReader::<5>::new(&spec(StateMessage::Odometry));
+        let (x, stamp) = five.odometry(&odometry(2.0, 1.0)).unwrap();
+        assert_eq!(stamp, 3_000_000_005);
+        let want = [1.0, 2.0, 2.0, 0.5, -0.25];
+        assert!((0..5).all(|i| (x[i] - want[i]).abs() < 1e-12), "{x}");
+        let three = StateReader::<3>::new(&spec(StateMessage::Odometry));
+        let (x, _) = three.odometry(&odometry(-1.0, 3.0)).unwrap();
+        assert!((x[2] + 1.0).abs() < 1e-12, "{x}");
+    }
+
+    #[test]
+    fn bad_odometry_is_refused_with_its_reason() {
+        let r = StateReader::<5>::new(&spec(StateMessage::Odometry));
+        let mut m = odometry(0.0, 1.0);
+        m.pose.pose.position.x = f64::NAN;
+        assert_eq!(r.odometry(&m).unwrap_err(), Rejected::Number);
+        let mut m = odometry(0.0, 1.0);
+        m.twist.twist.angular.z = 1e308;
+        assert_eq!(r.odometry(&m).unwrap_err(), Rejected::Number);
+        let mut m = odometry(0.0, 1.0);
+        m.twist.twist.linear.x = f64::INFINITY;
+        assert_eq!(r.odometry(&m).unwrap_err(), Rejected::Number);
+        assert_eq!(
+            r.odometry(&odometry(0.0, 0.0)).unwrap_err(),
+            Rejected::Quaternion
+        );
+        let mut m = odometry(0.0, 1.0);
+        m.header.frame_id = "map".into();
+        assert!(matches!(
+            r.odometry(&m),
+            Err(Rejected::Frame {
+                which: "frame_id",
+                ..
+            })
+        ));
+        let mut m = odometry(0.0, 1.0);
+        m.child_frame_id = "x".repeat(100_000);
+        let Err(Rejected::Frame { got, .. }) = r.odometry(&m) else {
+            panic!("the child frame")
+        };
+        assert_eq!(got.len(), 64, "a long frame is cut for the log");
+        let mut m = odometry(0.0, 1.0);
+        m.header.stamp.sec = -1;
+        assert_eq!(r.odometry(&m).unwrap_err(), Rejected::Stamp);
+        // Unused fields may hold anything.
+        let mut m = odometry(0.0, 1.0);
+        m.pose.pose.position.z = f64::NAN;
+        m.twist.twist.linear.y = 1e308;
+        assert!(r.odometry(&m).is_ok());
+    }
+
+    #[test]
+    fn a_joint_state_is_read_by_name_positions_then_velocities() {
+        let joints = vec!["cart".to_string(), "pole".to_string()];
+        let r = StateReader::<4>::new(&spec(StateMessage::JointState { joints }));
+        let m = JointState {
+            name: vec!["wheel".into(), "pole".into(), "cart".into()],
+            position: vec![9.0, 3.0, 0.5],
+            velocity: vec![9.0, -1.0, 0.25],
+            ..JointState::default()
+        };
+        let (x, _) = r.joint_state(&m).unwrap();
+        assert_eq!(x.as_slice(), &[0.5, 3.0, 0.25, -1.0]);
+        let missing = JointState {
+            name: vec!["cart".into()],
+            position: vec![0.0],
+            velocity: vec![0.0],
+            ..JointState::default()
+        };
+        assert_eq!(
+            r.joint_state(&missing).unwrap_err(),
+            Rejected::MissingJoint("pole".into())
+        );
+        let short = JointState {
+            velocity: vec![0.0, 0.0],
+            ..m.clone()
+        };
+        assert_eq!(r.joint_state(&short).unwrap_err(), Rejected::ShortArrays);
+        let nan = JointState {
+            position: vec![9.0, f64::NAN, 0.5],
+            ..m
+        };
+        assert_eq!(r.joint_state(&nan).unwrap_err(), Rejected::Number);
+    }
+
+    #[test]
+    fn a_goal_is_its_position_in_the_configured_frame() {
+        let mut g = PoseStamped::default();
+        g.header.frame_id = "odom".into();
+        (g.pose.position.x, g.pose.position.y) = (1.5, -2.0);
+        assert_eq!(goal(&g, "odom").unwrap(), nalgebra::Vector2::new(1.5, -2.0));
+        assert!(goal(&g, "").is_ok(), "\"\" takes any frame");
+        assert!(matches!(goal(&g, "map"), Err(Rejected::Frame { .. })));
+        g.pose.position.y = f64::NAN;
+        assert_eq!(goal(&g, "odom").unwrap_err(), Rejected::Number);
+    }
+}

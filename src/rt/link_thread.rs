@@ -52,6 +52,8 @@ pub trait Transport<const NX: usize, const NU: usize>: Send {
     fn send(&mut self, c: &LinkCommand<NU>);
     /// Work of the transport's own between sends (goals, diagnostics).
     fn between(&mut self) {}
+    /// The run is over: a last word to the robot, if the transport has one.
+    fn finish(&mut self) {}
 }
 
 impl<const NX: usize, const NU: usize> Transport<NX, NU> for Box<dyn Transport<NX, NU>> {
@@ -66,6 +68,9 @@ impl<const NX: usize, const NU: usize> Transport<NX, NU> for Box<dyn Transport<N
     }
     fn between(&mut self) {
         (**self).between();
+    }
+    fn finish(&mut self) {
+        (**self).finish();
     }
 }
 
@@ -215,6 +220,6 @@ impl<T> LinkThread<T> {
                 .max(n)
                 + 1;
         }
-        self.transport.between();
+        self.transport.finish();
     }
 }

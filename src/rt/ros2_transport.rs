@@ -24,6 +24,8 @@ use std::sync::atomic::Ordering;
 /// Arrivals remembered for the round trip: more than the states that can
 /// arrive between a state and the command that answers it.
 const ARRIVALS: usize = 64;
+/// How long the last zero command is given to leave before the node goes.
+const FINAL_LINGER_MS: u64 = 50;
 /// Refused messages one [`Transport::take`] skips before it gives up.
 const REFUSALS_PER_TAKE: usize = 64;
 
@@ -184,5 +186,13 @@ impl<const NX: usize, const NU: usize> Transport<NX, NU> for Ros2Transport<NX> {
             self.node.publish_diagnostics(d);
             self.last = Some(s);
         }
+    }
+
+    /// A zero command, so that a robot that holds its last command (a
+    /// `forward_command_controller`) stops when the daemon goes.
+    fn finish(&mut self) {
+        self.node.publish(&[0.0; NU], 0);
+        // RustDDS sends from its own thread: give it the moment to.
+        std::thread::sleep(std::time::Duration::from_millis(FINAL_LINGER_MS));
     }
 }

@@ -2,7 +2,7 @@
 //! Odometry every 1 ms on absolute deadlines (stamps its clock's time) and
 //! drives by the newest TwistStamped, zeroing after 20 ms without one.
 
-use rhcd::ros2::msg::{Header, Odometry, Time, TwistStamped};
+use rhcd::ros2::msg::{DiagnosticArray, Header, Odometry, PoseStamped, Time, TwistStamped};
 use ros2_client::{Context, MessageTypeName, Name, NodeName, NodeOptions, QosProfile};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
@@ -15,10 +15,20 @@ pub struct RobotSpec {
     pub x0: [f64; 3],
     /// How long it runs, s.
     pub seconds: f64,
+    /// A goal (x, y) it sends on `goal_pose` at this time, s.
+    pub goal: Option<(f64, [f64; 2])>,
+}
+
+/// What the robot saw.
+pub struct Seen {
+    /// Its path, one state per ms.
+    pub path: Vec<[f64; 3]>,
+    /// Each diagnostics status: its level, message and values' keys.
+    pub diagnostics: Vec<(u8, String, Vec<String>)>,
 }
 
 /// A running robot.
-pub struct Robot(JoinHandle<Vec<[f64; 3]>>);
+pub struct Robot(JoinHandle<Seen>);
 
 fn yaw_quaternion(theta: f64) -> (f64, f64) {
     ((theta / 2.0).sin(), (theta / 2.0).cos())
@@ -30,13 +40,13 @@ impl Robot {
         Self(std::thread::spawn(move || run(spec)))
     }
 
-    /// Its path, one state per ms.
-    pub fn join(self) -> Vec<[f64; 3]> {
+    /// What it saw.
+    pub fn join(self) -> Seen {
         self.0.join().unwrap()
     }
 }
 
-fn run(spec: RobotSpec) -> Vec<[f64; 3]> {
+fn run(spec: RobotSpec) -> Seen {
     let participant = rustdds::DomainParticipantBuilder::new(spec.domain)
         .build()
         .unwrap();
@@ -63,6 +73,24 @@ fn run(spec: RobotSpec) -> Vec<[f64; 3]> {
     let commands = node
         .create_subscription::<TwistStamped>(&cmd, None)
         .unwrap();
+    let topic = |name: &str, pkg: &str, ty: &str| {
+        node.create_topic(
+            &Name::parse(name).unwrap(),
+            MessageTypeName::new(pkg, ty),
+            &qos,
+        )
+        .unwrap()
+    };
+    let goal_topic = topic("goal_pose", "geometry_msgs", "PoseStamped");
+    let diag_topic = topic("/diagnostics", "diagnostic_msgs", "DiagnosticArray");
+    let goals = node
+        .create_publisher::<PoseStamped>(&goal_topic, None)
+        .unwrap();
+    let diagnostics = node
+        .create_subscription::<DiagnosticArray>(&diag_topic, None)
+        .unwrap();
+    let mut seen = Vec::new();
+    let mut goal = spec.goal;
     let (mut x, mut y, mut th) = (spec.x0[0], spec.x0[1], spec.x0[2]);
     let (mut v, mut w) = (0.0, 0.0);
     let mut last_cmd = Instant::now();
@@ -76,6 +104,24 @@ fn run(spec: RobotSpec) -> Vec<[f64; 3]> {
         while let Ok(Some((c, _))) = commands.take() {
             (v, w) = (c.twist.linear.x, c.twist.angular.z);
             last_cmd = Instant::now();
+        }
+        while let Ok(Some((d, _))) = diagnostics.take() {
+            for status in d.status {
+                seen.push((
+                    status.level,
+                    status.message,
+                    status.values.into_iter().map(|kv| kv.key).collect(),
+                ));
+            }
+        }
+        if let Some((at, [gx, gy])) = goal
+            && start.elapsed().as_secs_f64() >= at
+        {
+            let mut g = PoseStamped::default();
+            g.header.frame_id = "odom".into();
+            (g.pose.position.x, g.pose.position.y) = (gx, gy);
+            goals.publish(g).unwrap();
+            goal = None;
         }
         if last_cmd.elapsed() > Duration::from_millis(20) {
             (v, w) = (0.0, 0.0);
@@ -104,5 +150,8 @@ fn run(spec: RobotSpec) -> Vec<[f64; 3]> {
             std::thread::sleep(wait);
         }
     }
-    path
+    Seen {
+        path,
+        diagnostics: seen,
+    }
 }
