@@ -5,7 +5,7 @@
 
 use super::keys::{
     Absent::*, Declared, Key, Range::*, control, default_cell, disturbance, faults, link, ocp,
-    plant, realtime, reference, report, safety, service, simulation,
+    plant, realtime, reference, report, ros2, safety, service, simulation,
 };
 use super::kinds;
 use super::raw::{RawDisturbance, RawModel, RawPlant, RawTerminal};
@@ -24,7 +24,7 @@ pub const PLANT_KIND: Key<&str> = Key {
     name: "plant.kind",
     default: Required,
     range: OneOf(plant_kinds),
-    doc: "the double integrator (eq. 22), the unicycle (eqs. 18-19; driven through eq. 21 at every tick, or directly by F and τ when the model is the unicycle), a robot in another process over `[link]`, or the model known by name of `model.kind`, whose keys are `initial_state`, `substeps` and the model's parameters (each defaulting to `[model]`'s)",
+    doc: "the double integrator (eq. 22), the unicycle (eqs. 18-19; driven through eq. 21 at every tick, or directly by F and τ when the model is the unicycle), a robot in another process over `[link]`, a robot on ROS 2 over `[ros2]` (docs/ros2.md), or the model known by name of `model.kind`, whose keys are `initial_state`, `substeps` and the model's parameters (each defaulting to `[model]`'s)",
 };
 /// `disturbance.kind`.
 pub const DISTURBANCE_KIND: Key<&str> = Key {
@@ -129,6 +129,22 @@ const KEYS: &[&dyn Declared] = &[
     &link::ALLOW,
     &link::TIMEOUT,
     &link::KEY_FILE,
+    &ros2::DOMAIN_ID,
+    &ros2::NAMESPACE,
+    &ros2::NODE_NAME,
+    &ros2::STATE_TOPIC,
+    &ros2::STATE_TYPE,
+    &ros2::STATE_JOINTS,
+    &ros2::STATE_RELIABILITY,
+    &ros2::STATE_DEPTH,
+    &ros2::COMMAND_TOPIC,
+    &ros2::COMMAND_TYPE,
+    &ros2::COMMAND_RELIABILITY,
+    &ros2::COMMAND_DEPTH,
+    &ros2::GOAL_TOPIC,
+    &ros2::DIAGNOSTICS_TOPIC,
+    &ros2::FRAME_ID,
+    &ros2::CHILD_FRAME_ID,
     &service::CONTROL_SOCKET,
 ];
 

@@ -64,6 +64,17 @@ pub const MAX_SOCKET_PATH: usize = 107;
 pub const MAX_COMMAND_BYTES: usize = 64 << 10;
 /// Longest value echoed in an error message, characters.
 pub const MAX_ECHO_CHARS: usize = 80;
+/// Largest `ros2.domain_id`: DDS maps domain d to UDP ports 7400 + 250·d
+/// and up, which leave the 16-bit port range above 232.
+pub const MAX_ROS2_DOMAIN_ID: i32 = 232;
+/// Deepest keep-last history of a ROS 2 topic (`ros2.*_depth`): the daemon
+/// wants the newest message; a deeper queue only holds stale ones.
+pub const MAX_ROS2_DEPTH: u32 = 1000;
+/// Longest ROS 2 topic name with its namespace, characters: ROS 2's limit
+/// (255 less the 8 its DDS layer adds).
+pub const MAX_ROS2_TOPIC: usize = 247;
+/// Longest ROS 2 node name, frame id or joint name, characters.
+pub const MAX_ROS2_NAME: usize = 255;
 
 /// `--duration` of a wall-clock run (`run`, `plant`): a positive number of
 /// seconds, at most [`MAX_RUN_DURATION`].

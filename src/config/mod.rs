@@ -14,6 +14,7 @@ mod overrides;
 mod parse;
 pub mod raw;
 mod raw_daemon;
+mod raw_ros2;
 mod reloadable;
 pub mod ros2;
 mod seat;

@@ -6,6 +6,7 @@
 pub use super::by_name::{RawNamedModel, RawNamedPlant};
 pub use super::overrides::Overrides;
 pub use super::raw_daemon::{RawLink, RawSafety, RawService};
+pub use super::raw_ros2::{CommandType, RawRos2, Reliability, StateType};
 
 use super::keys::{control, disturbance, faults, plant, realtime, report, simulation};
 use crate::control::Strategy;
@@ -35,8 +36,14 @@ pub struct RawConfig {
     pub report: RawReport,
     #[serde(default)]
     pub safety: RawSafety,
-    #[serde(default)]
-    pub link: RawLink,
+    /// `[link]`, None when the file has no such table (then validation
+    /// reads the defaults); written out with its defaults either way, so
+    /// that a table of defaults is no change.
+    #[serde(default, serialize_with = "super::raw_daemon::or_default")]
+    pub link: Option<RawLink>,
+    /// `[ros2]`, None when the file has no such table.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ros2: Option<RawRos2>,
     #[serde(default)]
     pub service: RawService,
 }
@@ -108,6 +115,9 @@ pub enum PaperPlant {
     /// (`[plant.robot]`) says what it is: the controller's model takes its
     /// parameters from it, and `rhcd plant` and `simulate` simulate it.
     External { robot: Box<RawPlant> },
+    /// A robot that is a ROS 2 participant, reached over `[ros2]`; `robot`
+    /// as for `External`.
+    Ros2 { robot: Box<RawPlant> },
 }
 
 pub(super) fn substeps() -> u32 {

@@ -62,3 +62,14 @@ impl Default for RawLink {
         }
     }
 }
+
+/// `[link]` as written, or its defaults when the file has none.
+pub(super) fn or_default<S: serde::Serializer>(
+    link: &Option<RawLink>,
+    s: S,
+) -> Result<S::Ok, S::Error> {
+    match link {
+        Some(l) => l.serialize(s),
+        None => RawLink::default().serialize(s),
+    }
+}

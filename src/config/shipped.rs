@@ -16,7 +16,7 @@ pub struct Shipped {
 }
 
 /// Every shipped configuration, by name.
-pub const ALL: [Shipped; 8] = [
+pub const ALL: [Shipped; 11] = [
     shipped("cartpole", include_str!("../../config/cartpole.toml")),
     shipped("external", include_str!("../../config/external.toml")),
     shipped(
@@ -24,6 +24,15 @@ pub const ALL: [Shipped; 8] = [
         include_str!("../../config/kinematic_unicycle.toml"),
     ),
     shipped("paper", include_str!("../../config/paper.toml")),
+    shipped("ros2", include_str!("../../config/ros2.toml")),
+    shipped(
+        "ros2_cartpole",
+        include_str!("../../config/ros2_cartpole.toml"),
+    ),
+    shipped(
+        "ros2_kinematic",
+        include_str!("../../config/ros2_kinematic.toml"),
+    ),
     shipped("soak", include_str!("../../config/soak.toml")),
     shipped("unicycle", include_str!("../../config/unicycle.toml")),
     shipped(

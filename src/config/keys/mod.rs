@@ -10,6 +10,7 @@
 mod daemon;
 mod problem;
 mod range;
+pub mod ros2;
 mod value;
 
 pub use daemon::{faults, link, realtime, report, safety, service};
@@ -26,6 +27,9 @@ pub enum Absent<T: 'static> {
     Required,
     /// The file must give it for this `kind` (the only one that has it).
     RequiredFor(&'static str),
+    /// The file must give it for each of these `kind`s (the only ones that
+    /// have it).
+    RequiredForEach(&'static [&'static str]),
     /// Absent means none (an `Option` of the raw struct).
     Unset,
     /// This value.
@@ -35,6 +39,9 @@ pub enum Absent<T: 'static> {
     For(&'static str, T),
     /// The name of the section's default `kind`, as serde writes it.
     Kind(fn() -> String),
+    /// Absent (an `Option` of the raw struct), validation chooses it from
+    /// other keys; the README's cell says from what (`by the model`).
+    Chosen(&'static str),
 }
 
 /// One key.
@@ -87,10 +94,12 @@ impl<T: Copy + Into<f64>> Key<T> {
 pub enum Fill {
     /// The file must give the key.
     Required,
-    /// The file must give it for this `kind`.
-    RequiredFor(&'static str),
+    /// The file must give it for these `kind`s.
+    RequiredFor(Vec<&'static str>),
     /// Absent means none.
     Unset,
+    /// Absent, validation chooses it (the README's cell says from what).
+    Chosen(&'static str),
     /// This value (for every kind that has the key, or for the one named).
     Value(Option<&'static str>, toml::Value),
 }
@@ -124,8 +133,10 @@ impl<T: KeyType> Declared for Key<T> {
     fn fill(&self) -> Fill {
         match self.default {
             Absent::Required => Fill::Required,
-            Absent::RequiredFor(kind) => Fill::RequiredFor(kind),
+            Absent::RequiredFor(kind) => Fill::RequiredFor(vec![kind]),
+            Absent::RequiredForEach(kinds) => Fill::RequiredFor(kinds.to_vec()),
             Absent::Unset => Fill::Unset,
+            Absent::Chosen(how) => Fill::Chosen(how),
             Absent::Is(v) => Fill::Value(None, v.toml()),
             Absent::For(kind, v) => Fill::Value(Some(kind), v.toml()),
             Absent::Kind(name) => Fill::Value(None, toml::Value::String(name())),
@@ -143,8 +154,15 @@ impl<T: KeyType> Declared for Key<T> {
 pub fn default_cell(fill: &Fill) -> String {
     match fill {
         Fill::Required => "required".into(),
-        Fill::RequiredFor(kind) => format!("required for `{kind}`"),
+        Fill::RequiredFor(kinds) => {
+            let kinds: Vec<String> = kinds.iter().map(|k| format!("`{k}`")).collect();
+            format!(
+                "required for {}",
+                super::kinds::alternatives(&kinds.iter().map(String::as_str).collect::<Vec<_>>())
+            )
+        }
         Fill::Unset => "none".into(),
+        Fill::Chosen(how) => how.to_string(),
         Fill::Value(kind, v) => {
             let shown = value::shown(v);
             match kind {

@@ -9,9 +9,9 @@ pub mod plant {
     /// `plant.robot`.
     pub const ROBOT: Key<Structured> = Key {
         name: "plant.robot",
-        default: RequiredFor("external"),
+        default: RequiredForEach(&["external", "ros2"]),
         range: Any,
-        doc: "a table with the keys of a `double_integrator`, `unicycle` or named plant, saying what the robot is (the model takes M, J, L_a from it; `rhcd plant` and `simulate` simulate it)",
+        doc: "a table with the keys of a `double_integrator`, `unicycle` or named plant, saying what the robot is, over `[link]` or ROS 2 (the model takes M, J, L_a from it; `rhcd plant` and `simulate` simulate it)",
     };
     /// `plant.initial_state`.
     pub const INITIAL_STATE: Key<Structured> = Key {

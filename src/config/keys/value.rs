@@ -81,6 +81,7 @@ pub(super) fn shown(v: &toml::Value) -> String {
         toml::Value::Float(f) => f.to_string(),
         toml::Value::Integer(i) => i.to_string(),
         toml::Value::Boolean(b) => b.to_string(),
+        toml::Value::String(s) if s.is_empty() => "`\"\"`".into(),
         toml::Value::String(s) => format!("`{s}`"),
         toml::Value::Array(a) => {
             let items: Vec<String> = a

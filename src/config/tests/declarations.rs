@@ -80,10 +80,11 @@ fn serde_fills_in_the_declared_defaults_and_requires_the_required_keys() {
                     assert!(result.unwrap_err().to_string().contains(&missing), "{key}")
                 }
                 keys::Fill::RequiredFor(only) => {
-                    assert_eq!(kind.as_deref(), Some(only), "{key} is not only {only}'s");
+                    let kind = kind.as_deref().unwrap_or_default();
+                    assert!(only.contains(&kind), "{key} is not only {only:?}'s");
                     assert!(result.unwrap_err().to_string().contains(&missing), "{key}");
                 }
-                keys::Fill::Unset => {
+                keys::Fill::Unset | keys::Fill::Chosen(_) => {
                     let raw = result.unwrap_or_else(|e| panic!("{key}: {e}"));
                     assert_eq!(filled(&raw).get(key), None, "{key}");
                 }
@@ -109,7 +110,7 @@ fn kind_names_are_the_enums() {
     );
     assert_eq!(
         kinds::names::<RawPlant>(),
-        ["double_integrator", "unicycle", "external"]
+        ["double_integrator", "unicycle", "external", "ros2"]
     );
     assert_eq!(
         kinds::names::<RawDisturbance>(),
@@ -127,7 +128,7 @@ fn kind_names_are_the_enums() {
         edited("kind = \"double_integrator\"", "kind = \"boat\""),
         // The paper's kinds, then every model known by name.
         &[
-            "unknown plant (expected double_integrator, unicycle, external, cartpole",
+            "unknown plant (expected double_integrator, unicycle, external, ros2, cartpole",
             "kinematic_unicycle",
         ],
     );

@@ -65,13 +65,24 @@ fn validated(doc: &Table) -> Result<Config, ConfigError> {
 
 /// The document in which `key` is probed: the first whose kinds have it.
 /// The tick's upper edge needs a grid step, safe-state times and a link
-/// timeout of at least that tick.
+/// timeout of at least that tick. `[ros2]` is read only for a robot on ROS 2,
+/// where `[link]` is not: a `ros2` key is probed with the plant as its robot.
 fn context(key: &str) -> Table {
     let mut doc = samples::variants()
         .into_iter()
         .map(|v| v.doc)
         .find(|doc| dotted(doc).contains_key(key))
         .unwrap_or_else(|| panic!("no document has {key}"));
+    if key.starts_with("ros2.") {
+        let robot = doc.remove("plant").expect("a plant");
+        let mut plant = Table::new();
+        plant.insert("kind".into(), Value::String("ros2".into()));
+        plant.insert("robot".into(), robot);
+        doc.insert("plant".into(), Value::Table(plant));
+        doc.remove("link");
+    } else {
+        doc.remove("ros2");
+    }
     if key == "ocp.step" {
         // The step's upper edge needs a horizon and a sampling period that
         // are whole multiples of it.

@@ -37,6 +37,9 @@ const SAMPLES: &[(&str, &str)] = &[
     ("reference.dwell", "2.0"),
     ("service.control_socket", "\"/tmp/rhcd-test.sock\""),
     ("link.key_file", "\"/etc/rhcd/link.key\""),
+    ("ros2.state_type", "\"sensor_msgs/JointState\""),
+    ("ros2.state_joints", "[\"cart\", \"pole\"]"),
+    ("ros2.command_type", "\"std_msgs/Float64MultiArray\""),
 ];
 
 /// The tables whose keys depend on their `kind`, with the kinds' names.

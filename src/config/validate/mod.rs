@@ -8,13 +8,15 @@
 //! sections are in [`system`] (the paper's plants, the disturbance, the
 //! paper's weights), [`named`] (a model known by name: its parameters, its
 //! plant, its weights and bounds), [`control`] (the grid, the bounds, the set
-//! points) and [`runtime`] (what only the daemon uses), and the checks they
-//! are made of in [`check`] and [`matrix`].
+//! points), [`runtime`] (what only the daemon uses) and [`ros2`] (a robot
+//! on ROS 2), and the checks they are made of in [`check`] and [`matrix`].
 
 pub(super) mod check;
 mod control;
 mod matrix;
 mod named;
+mod ros2;
+mod ros2_names;
 mod runtime;
 mod system;
 
@@ -170,6 +172,7 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
     let bounds = if paper { bounds(&raw.control)? } else { None };
     let disturbance = disturbance(&raw.disturbance)?;
     let ocp = if paper { ocp(&raw.ocp)? } else { unused_ocp() };
+    let ros2 = ros2::ros2(raw, &problem.model)?;
     Ok(Config {
         model: problem.model,
         bounds,
@@ -203,8 +206,8 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
             problem.envelope,
             &raw.reference,
         )?,
-        link: link(&raw.link, grid.tick_period)?,
-        ros2: None,
+        link: link(&raw.link.clone().unwrap_or_default(), grid.tick_period)?,
+        ros2,
         log_level: log_level(&raw.report.log_level)?,
         control_socket: control_socket(raw.service.control_socket.as_deref())?,
     })

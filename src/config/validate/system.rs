@@ -18,14 +18,18 @@ fn spd_matrix<const N: usize>(
 }
 
 /// The plant rhcd simulates: `[plant]`, or the `[plant.robot]` of an
-/// external one; with its table's name and whether it is external.
+/// external one (over `[link]` or ROS 2); with its table's name and whether
+/// it is external.
 pub(super) fn robot(p: &RawPlant) -> Result<(&'static str, &RawPlant, bool), ConfigError> {
     match p {
-        RawPlant::Paper(PaperPlant::External { robot }) => {
-            if matches!(**robot, RawPlant::Paper(PaperPlant::External { .. })) {
+        RawPlant::Paper(PaperPlant::External { robot } | PaperPlant::Ros2 { robot }) => {
+            if let RawPlant::Paper(
+                inner @ (PaperPlant::External { .. } | PaperPlant::Ros2 { .. }),
+            ) = &**robot
+            {
                 return Err(invalid(
                     "plant.robot.kind",
-                    "\"external\"",
+                    super::written_kind(inner),
                     "the robot must be a plant rhcd can simulate (double_integrator, unicycle or a model known by name)",
                 ));
             }
@@ -33,6 +37,11 @@ pub(super) fn robot(p: &RawPlant) -> Result<(&'static str, &RawPlant, bool), Con
         }
         p => Ok(("plant", p, false)),
     }
+}
+
+/// True for `plant.kind = "ros2"`.
+pub(super) fn over_ros2(p: &RawPlant) -> bool {
+    matches!(p, RawPlant::Paper(PaperPlant::Ros2 { .. }))
 }
 
 /// A simulated paper plant's keys, under `table` (`plant` or `plant.robot`).
@@ -62,7 +71,7 @@ pub(super) fn plant(table: &str, p: &PaperPlant, external: bool) -> Result<Plant
                 theta0: keys::THETA0.check_as(&key("theta0"), *theta0)?,
             },
         ),
-        PaperPlant::External { .. } => unreachable!("handled by robot()"),
+        PaperPlant::External { .. } | PaperPlant::Ros2 { .. } => unreachable!("handled by robot()"),
     };
     let x0 = numbers::<4>(&key("initial_state"), initial_state, "x1, x2, x3, x4")?;
     keys::SUBSTEPS.check_as(&key("substeps"), substeps)?;
