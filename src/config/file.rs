@@ -5,7 +5,7 @@
 //! with the value it had by default is no change. The daemon holds it
 //! without knowing the file's raw form.
 
-use super::raw::{Overrides, RawConfig};
+use super::raw::{Overrides, PaperPlant, RawConfig, RawPlant};
 use super::{Config, ConfigError, limits};
 use std::collections::BTreeMap;
 use std::io::Read;
@@ -143,8 +143,17 @@ fn flatten(raw: &RawConfig) -> BTreeMap<String, toml::Value> {
             }
         }
     }
+    // A robot on ROS 2 reads `[ros2]` whether written or not: its keys are
+    // there, at their defaults, so that a table of defaults is no change.
+    let ros2 = matches!(raw.plant, RawPlant::Paper(PaperPlant::Ros2 { .. }));
     let mut out = BTreeMap::new();
-    walk("", &exact::to_value(raw), &mut out);
+    if ros2 && raw.ros2.is_none() {
+        let mut raw = raw.clone();
+        raw.ros2 = Some(Default::default());
+        walk("", &exact::to_value(&raw), &mut out);
+    } else {
+        walk("", &exact::to_value(raw), &mut out);
+    }
     out
 }
 

@@ -13,6 +13,7 @@ mod named;
 mod problem;
 mod ranges;
 mod registered;
+mod ros2;
 mod samples;
 mod units;
 

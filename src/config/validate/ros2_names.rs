@@ -83,17 +83,18 @@ pub(super) fn topic(key: &str, s: &str, namespace: &str) -> Result<String, Confi
     if s.is_empty() {
         return Err(invalid(key, "\"\"", "a topic name, e.g. \"odom\""));
     }
-    let full = if s.starts_with('/') {
-        s.to_string()
+    let n = if s.starts_with('/') {
+        s.chars().count()
     } else {
-        format!("{namespace}/{s}")
+        namespace.chars().count() + 1 + s.chars().count()
     };
-    short(
-        key,
-        &full,
-        MAX_ROS2_TOPIC,
-        "a topic name with its namespace",
-    )?;
+    if n > MAX_ROS2_TOPIC {
+        return Err(invalid(
+            key,
+            quoted(s),
+            format!("a topic name of {n} characters with its namespace; at most {MAX_ROS2_TOPIC}"),
+        ));
+    }
     tokens(key, s, "a topic name")?;
     Ok(s.to_string())
 }
