@@ -10,31 +10,10 @@ mod robot;
 use crate::alloc_counter;
 use crate::common::*;
 use crate::daemon::RT_LOCK;
-use rhcd::config::ros2::{CommandMessage, Ros2Spec, StateMessage, TopicQos};
 use rhcd::rt::{RunOptions, run};
 use robot::{Robot, RobotSpec};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-
-/// A spec on `domain` (each test its own, so that they cannot hear each
-/// other) for the kinematic unicycle.
-pub fn spec(domain: u16) -> Ros2Spec {
-    Ros2Spec {
-        domain_id: domain,
-        namespace: String::new(),
-        node_name: "rhcd".into(),
-        state_topic: "odom".into(),
-        state: StateMessage::Odometry,
-        state_qos: TopicQos::SENSOR_DATA,
-        command_topic: "cmd_vel".into(),
-        command: CommandMessage::TwistStamped,
-        command_qos: TopicQos::COMMAND,
-        goal_topic: Some("goal_pose".into()),
-        diagnostics_topic: Some("/diagnostics".into()),
-        frame_id: "odom".into(),
-        child_frame_id: "base_link".into(),
-    }
-}
 
 static WARM: [AtomicU64; 2] = [AtomicU64::new(u64::MAX), AtomicU64::new(0)];
 static END: [AtomicU64; 2] = [AtomicU64::new(u64::MAX), AtomicU64::new(u64::MAX)];
@@ -60,9 +39,10 @@ fn point(x: &[f64; 3]) -> (f64, f64) {
 #[test]
 fn a_kinematic_unicycle_over_ros2_reaches_its_goal_and_hears_diagnostics() {
     let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
-    let mut cfg = load("config/kinematic_unicycle.toml");
-    cfg.plant.external = true;
-    cfg.ros2 = Some(spec(41));
+    // config/ros2_kinematic.toml, on a domain of this test's own (so that
+    // no other test hears it), with a summary a second.
+    let mut cfg = load("config/ros2_kinematic.toml");
+    cfg.ros2.as_mut().unwrap().domain_id = 41;
     cfg.summary_interval = 1.0;
     let robot = Robot::start(RobotSpec {
         domain: 41,
