@@ -10,6 +10,12 @@ use tracing_appender::non_blocking::WorkerGuard;
 /// front.
 const LOG_QUEUE_LINES: usize = 4096;
 
+/// Appended to every level the config sets: the DDS stack under the ROS 2
+/// link logs each discovery and endpoint at info (about a hundred lines at
+/// start) and warns that no ROS distribution is installed (none is needed);
+/// its warnings and errors are what an operator needs.
+const QUIET_DEPENDENCIES: &str = "rustdds=warn,ros2_client=error";
+
 /// How log events are written.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub(super) enum LogFormat {
@@ -30,8 +36,8 @@ pub(super) fn init(format: LogFormat) -> (WorkerGuard, LogFilter) {
         .lossy(true)
         .buffered_lines_limit(LOG_QUEUE_LINES)
         .finish(std::io::stderr());
-    let filter =
-        tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info".into());
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| format!("info,{QUIET_DEPENDENCIES}").into());
     let builder = tracing_subscriber::fmt()
         .with_writer(writer)
         .with_ansi(format == LogFormat::Pretty && std::io::stderr().is_terminal())
@@ -62,7 +68,7 @@ where
 {
     Arc::new(move |level: &str| {
         let filter = tracing_subscriber::EnvFilter::builder()
-            .parse(level)
+            .parse(format!("{level},{QUIET_DEPENDENCIES}"))
             .map_err(|e| e.to_string())?;
         handle.reload(filter).map_err(|e| e.to_string())
     })

@@ -1,11 +1,14 @@
 //! A summary as a `diagnostic_msgs/DiagnosticArray`: one status named
 //! `rhcd: controller` whose values are the summary's fields by their log
 //! names, and whose level says what an operator should do: OK, WARN (a
-//! deadline miss or an unconverged plan since the summary before) or ERROR
-//! (the safe state, now or since the summary before).
+//! deadline miss, an unconverged plan or stale samples on more than 1 % of
+//! the ticks since the summary before) or ERROR (the safe state, now or since the summary before). The
+//! level judges the last interval; the run's verdict, which judges the
+//! whole run, is in the message and the values.
 
 use super::msg::{DiagnosticArray, DiagnosticStatus, Header, KeyValue, Time};
 use crate::rt::Summary;
+use crate::rt::verdict::MAX_STALE_FRACTION;
 
 /// `DiagnosticStatus.OK`.
 pub const OK: u8 = 0;
@@ -29,15 +32,26 @@ fn level(s: &Summary, before: Option<&Summary>, stopped: bool) -> (u8, String) {
     }
     let misses = since(|s| s.deadline_misses);
     let unconverged = since(|s| s.unconverged_plans);
-    if misses > 0 || unconverged > 0 {
+    let stale = since(|s| s.stale_samples);
+    let ticks = since(|s| s.cycles);
+    // The verdict's rule, on the interval: a few ticks without a new state
+    // are the robot's jitter, more than 1 % a link in trouble.
+    let stale_too_many = stale as f64 > MAX_STALE_FRACTION * ticks as f64;
+    if misses > 0 || unconverged > 0 || stale_too_many {
         return (
             WARN,
             format!(
-                "{misses} deadline misses, {unconverged} unconverged plans since the last summary"
+                "{misses} deadline misses, {unconverged} unconverged plans, {stale} stale samples in {ticks} ticks since the last summary"
             ),
         );
     }
-    (OK, s.verdict().to_string())
+    (
+        OK,
+        format!(
+            "no deadline miss, unconverged plan, stale sample or trip since the last summary (the run so far: {})",
+            s.verdict()
+        ),
+    )
 }
 
 /// The diagnostics of `s` (the summary before: `before`; the fast loop in

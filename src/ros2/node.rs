@@ -14,8 +14,7 @@ use crate::config::ros2::{CommandMessage, Ros2Spec, StateMessage, TopicQos};
 use nalgebra::{SVector, Vector2};
 use ros2_client::qos::{Durability, History, Reliability, WhenFull};
 use ros2_client::{
-    Context, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, QosProfile,
-    Subscription,
+    Context, MessageTypeName, Node, NodeName, NodeOptions, Publisher, QosProfile, Subscription,
 };
 use rustdds::mio1::{Events, Interest, Poll, Token};
 use std::time::Duration;
@@ -55,14 +54,15 @@ enum CommandPub {
     Wrench(Publisher<Wrench>),
 }
 
-/// The node and its endpoints.
+/// The node and its endpoints. Fields drop in order: the endpoints before
+/// the node, whose participant they are removed from.
 pub struct Ros2Node<const NX: usize> {
-    node: Node,
     state: StateSub,
-    reader: StateReader<NX>,
     command: CommandPub,
     goals: Option<Subscription<PoseStamped>>,
     diagnostics: Option<Publisher<DiagnosticArray>>,
+    node: Node,
+    reader: StateReader<NX>,
     frame_id: String,
     child_frame_id: String,
     poll: Poll,
@@ -84,6 +84,18 @@ fn qos(q: TopicQos) -> QosProfile {
         .history(History::KeepLast {
             depth: q.depth as usize,
         })
+}
+
+/// The DDS topic of the ROS 2 topic `name` in `namespace` ("" or
+/// "/a/b"): `rt` and the name made absolute, as every ROS 2 DDS layer names
+/// them (`odom` in "" is `rt/odom`, in "/r1" `rt/r1/odom`; `/odom` is
+/// `rt/odom` anywhere).
+pub fn dds_topic(namespace: &str, name: &str) -> String {
+    if name.starts_with('/') {
+        format!("rt{name}")
+    } else {
+        format!("rt{namespace}/{name}")
+    }
 }
 
 const STATE: Token = Token(0);
@@ -116,8 +128,12 @@ impl<const NX: usize> Ros2Node<NX> {
             .new_node(name, NodeOptions::new())
             .map_err(|e| fail("the node")(&e))?;
         let topic = |name: &str, package: &str, ty: &str, q: TopicQos| {
-            let n = Name::parse(name).map_err(|e| fail(name)(&e))?;
-            node.create_topic(&n, MessageTypeName::new(package, ty), &qos(q))
+            context
+                .create_topic(
+                    dds_topic(&spec.namespace, name),
+                    MessageTypeName::new(package, ty),
+                    &qos(q),
+                )
                 .map_err(|e| fail(name)(&e))
         };
         fn typed<M: Typed>() -> (&'static str, &'static str) {
@@ -273,5 +289,24 @@ impl<const NX: usize> Ros2Node<NX> {
     /// The node's fully qualified name, for the diagnostics' hardware id.
     pub fn name(&self) -> String {
         self.node.fully_qualified_name()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::dds_topic;
+
+    #[test]
+    fn a_ros2_topic_is_its_absolute_name_under_rt() {
+        // ROS 2's name mapping (design article "Topic and Service name
+        // mapping to DDS"): "rt" + the fully qualified name.
+        assert_eq!(dds_topic("", "odom"), "rt/odom");
+        assert_eq!(dds_topic("", "/odom"), "rt/odom");
+        assert_eq!(dds_topic("/r1", "odom"), "rt/r1/odom");
+        assert_eq!(dds_topic("/r1", "/diagnostics"), "rt/diagnostics");
+        assert_eq!(
+            dds_topic("/a/b", "effort_controller/commands"),
+            "rt/a/b/effort_controller/commands"
+        );
     }
 }

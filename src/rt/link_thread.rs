@@ -153,7 +153,9 @@ impl<T> LinkThread<T> {
         let mut timed = 1;
         while running() && timed < PHASE_STATES && now_ns() < first_at + PHASE_WINDOW_NS {
             self.transport.wait(period_ns);
-            if let Some(next) = self.transport.take() {
+            // Every state waiting, not one: a transport whose wait is
+            // edge-triggered (DDS) would not wake again for those left.
+            while let Some(next) = self.transport.take() {
                 d = next;
                 let (s, c) = angle(d.at_ns).sin_cos();
                 (sin, cos, timed) = (sin + s, cos + c, timed + 1);

@@ -14,12 +14,14 @@ use super::ros2_transport::Ros2Transport;
 use super::stats::Summary;
 use super::timing::Timing;
 use super::udp_transport::UdpTransport;
-use crate::config::{Config, FaultSpec, RealtimeSpec};
+use crate::config::ros2::Ros2Spec;
+use crate::config::{Config, FaultSpec, RealtimeSpec, Role};
 use crate::link::notes::Notes;
 use crate::link::protocol::new_session_id;
 use crate::link::session::SessionLock;
 use crate::link::setup::{Unwrap, angle_mask, wire};
 use crate::link::udp::UdpLink;
+use crate::os::Placement;
 use crate::os::clock;
 use crate::plant::Plant;
 use crate::ros2::node::Ros2Node;
@@ -97,7 +99,7 @@ impl<const NX: usize, const NU: usize> Source<NX, NU> {
         let unwrap = Unwrap::new(angle_mask(cfg));
         let transport: Box<dyn Transport<NX, NU>> = match &cfg.ros2 {
             Some(spec) => {
-                let node = Ros2Node::open(spec)?;
+                let node = open_placed(spec, &cfg.realtime)?;
                 tracing::info!(
                     "ros2: node {} on domain {}, states from {} ({})",
                     node.name(),
@@ -216,6 +218,34 @@ impl<const NX: usize, const NU: usize> Source<NX, NU> {
             }
         }
     }
+}
+
+/// The ROS 2 node, made on a thread in the link's seat: the DDS stack's
+/// own threads (its event loop receives the states) are started from it and
+/// inherit its core and SCHED_FIFO priority, so that a busy host delays them
+/// no more than the link thread; the fast thread's higher priority still
+/// comes first.
+fn open_placed<const NX: usize>(
+    spec: &Ros2Spec,
+    rt: &RealtimeSpec,
+) -> Result<Ros2Node<NX>, RtError> {
+    let seat = Placement {
+        name: "rhcd-dds",
+        ..rt.seat("plant", Role::Plant)
+    };
+    let (notices, told) = crossbeam_channel::bounded(4);
+    let node = std::thread::scope(|s| {
+        s.spawn(|| {
+            seat.apply(&notices);
+            Ros2Node::open(spec)
+        })
+        .join()
+    })
+    .map_err(|_| RtError::Panicked("rhcd-dds"))??;
+    for notice in told.try_iter() {
+        tracing::warn!("{notice}");
+    }
+    Ok(node)
 }
 
 /// The first sample of the in-process plant: its initial state.

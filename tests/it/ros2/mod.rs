@@ -2,7 +2,9 @@
 //! its own DDS participant in this process: a kinematic unicycle that
 //! publishes `nav_msgs/Odometry` at 1 kHz, drives by the
 //! `geometry_msgs/TwistStamped` it is sent, sends a goal and listens to
-//! `/diagnostics`. The independent peer, Eclipse Cyclone DDS, is
+//! `/diagnostics`, each by its absolute name (`/odom` is the DDS topic
+//! `rt/odom`), so that the daemon's relative names must map the same way.
+//! The independent peer, Eclipse Cyclone DDS, is
 //! `scripts/ros2.sh`'s and `scripts/ros2_checks.sh`'s.
 
 mod robot;

@@ -57,14 +57,14 @@ fn run(spec: RobotSpec) -> Seen {
     let qos = QosProfile::publisher_default();
     let odom = node
         .create_topic(
-            &Name::parse("odom").unwrap(),
+            &Name::parse("/odom").unwrap(),
             MessageTypeName::new("nav_msgs", "Odometry"),
             &qos,
         )
         .unwrap();
     let cmd = node
         .create_topic(
-            &Name::parse("cmd_vel").unwrap(),
+            &Name::parse("/cmd_vel").unwrap(),
             MessageTypeName::new("geometry_msgs", "TwistStamped"),
             &qos,
         )
@@ -81,7 +81,7 @@ fn run(spec: RobotSpec) -> Seen {
         )
         .unwrap()
     };
-    let goal_topic = topic("goal_pose", "geometry_msgs", "PoseStamped");
+    let goal_topic = topic("/goal_pose", "geometry_msgs", "PoseStamped");
     let diag_topic = topic("/diagnostics", "diagnostic_msgs", "DiagnosticArray");
     let goals = node
         .create_publisher::<PoseStamped>(&goal_topic, None)
