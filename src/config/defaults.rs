@@ -5,12 +5,14 @@
 use super::catalogue;
 use super::keys::{self, Fill};
 
-/// (key, default) for every key that has a default, in the README's order.
+/// (key, default) for every key that has a default (a value, or what
+/// validation chooses it by), in the README's order.
 pub fn table() -> Vec<(&'static str, String)> {
     catalogue::all()
         .filter_map(|k| {
             let fill = k.fill();
-            matches!(fill, Fill::Value(..)).then(|| (k.name(), keys::default_cell(&fill)))
+            matches!(fill, Fill::Value(..) | Fill::Chosen(_))
+                .then(|| (k.name(), keys::default_cell(&fill)))
         })
         .collect()
 }

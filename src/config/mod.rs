@@ -148,8 +148,9 @@ pub struct PlantSpec {
     /// RK4 steps per fast-loop tick.
     pub substeps: u32,
     /// The plant is a robot in another process, on the other end of
-    /// [`Config::link`] (`plant.kind = "external"`); the fields above are
-    /// then `[plant.robot]`'s: what `rhcd plant` and `simulate` simulate.
+    /// [`Config::link`] (`plant.kind = "external"`) or a ROS 2 participant
+    /// ([`Config::ros2`], `plant.kind = "ros2"`); the fields above are then
+    /// `[plant.robot]`'s: what `rhcd plant` and `simulate` simulate.
     pub external: bool,
 }
 
