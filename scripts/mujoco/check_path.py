@@ -17,8 +17,10 @@ import tomllib
 
 
 def robot_la(cfg):
+    """L_a of the robot: [plant.robot]'s for a robot in another process
+    (over the UDP link or ROS 2), [plant]'s otherwise."""
     plant = cfg["plant"]
-    return (plant["robot"] if plant["kind"] == "external" else plant)["la"]
+    return plant.get("robot", plant)["la"]
 
 
 def final_summary(path):
@@ -104,12 +106,11 @@ def main():
         ok = False
         print("no whole dwell window in the trace")
     s = final_summary(args.log)
-    print(
-        f"safety_trips={s['safety_trips']} deadline_misses={s['deadline_misses']} "
-        f"intervals_due={s['intervals_due']} link_losses={s['link_losses']} "
-        f"link_rtt_p50_us={s['link_rtt_p50_us']} link_rtt_p99_us={s['link_rtt_p99_us']} "
-        f"loop_exec_p99_us={s['loop_exec_p99_us']} cost={s['cost']:.4f}"
-    )
+    # The link's figures: the UDP link's round trip, or ROS 2's.
+    shown = ["safety_trips", "deadline_misses", "intervals_due", "link_losses"]
+    shown += [k for k in ("link_rtt_p50_us", "link_rtt_p99_us") if k in s]
+    shown += [k for k in s if k.startswith("ros2_")]
+    print(" ".join(f"{k}={s[k]}" for k in shown + ["loop_exec_p99_us"]) + f" cost={s['cost']:.4f}")
     ok &= s["safety_trips"] == 0
     svg(args.figure, points, waypoints, args.radius)
     print(f"wrote {args.figure}")

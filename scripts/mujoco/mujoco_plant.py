@@ -23,9 +23,8 @@ import socket
 import struct
 import sys
 import time
-import tomllib
 
-import mujoco
+from unicycle_sim import MODEL_XML, Clock, Trace, UnicycleSim, load_config, place, quantile_us, robot_table
 
 # docs/protocol.md, version 2: little-endian, fixed size.
 # magic, version, flags, n, m, reserved, model, session, seq, stamp_ns, rtt_ns, x[5]
@@ -48,38 +47,6 @@ def fnv1a(text):
 
 
 MODEL = fnv1a("unicycle")
-
-
-def robot_table(cfg):
-    plant = cfg["plant"]
-    robot = plant["robot"] if plant["kind"] == "external" else plant
-    if robot["kind"] != "unicycle" or cfg.get("model", {}).get("kind") != "unicycle":
-        sys.exit("mujoco_plant.py: needs model.kind = unicycle and a unicycle robot")
-    return robot
-
-
-def initial_pose(robot):
-    """The body state (x, y, theta, v, omega) whose output point is initial_state."""
-    px, vx, py, vy = robot["initial_state"]
-    th, la = robot["theta0"], robot["la"]
-    c, s = math.cos(th), math.sin(th)
-    v = vx * c + vy * s
-    omega = (-vx * s + vy * c) / la
-    return px - la * c, py - la * s, th, v, omega
-
-
-def place(rt):
-    """Placed like rhcd's own plant thread ([realtime]'s plant_core and
-    plant_priority, defaults 1 and 70): a robot must keep its period however
-    busy the machine is. What the OS refuses is a warning."""
-    try:
-        if rt.get("pin", True):
-            os.sched_setaffinity(0, {rt.get("plant_core", 1)})
-        priority = rt.get("plant_priority", 70)
-        if priority > 0:
-            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
-    except OSError as e:
-        print(f"mujoco robot: real-time placement refused ({e}); running unplaced", file=sys.stderr)
 
 
 def sign(key, body):
@@ -108,17 +75,15 @@ def decode_input(data, key):
 
 
 def main():
-    here = os.path.dirname(os.path.abspath(__file__))
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--config", required=True)
     ap.add_argument("--daemon", help="host:port (default: the config's link.listen)")
     ap.add_argument("--duration", type=float, required=True)
     ap.add_argument("--record", help="CSV: t, state, input applied, input age, stop")
-    ap.add_argument("--model", default=os.path.join(here, "unicycle.xml"))
+    ap.add_argument("--model", default=MODEL_XML)
     args = ap.parse_args()
 
-    with open(args.config, "rb") as f:
-        cfg = tomllib.load(f)
+    cfg = load_config(args.config)
     robot = robot_table(cfg)
     tick = cfg["control"].get("tick", 0.001)
     link = cfg.get("link", {})
@@ -130,52 +95,31 @@ def main():
     host, port = (args.daemon or cfg.get("link", {}).get("listen", "127.0.0.1:7600")).rsplit(":", 1)
 
     place(cfg.get("realtime", {}))
-    model = mujoco.MjModel.from_xml_path(args.model)
-    model.opt.timestep = tick
-    chassis = model.body("chassis").id
-    model.body_mass[chassis] = robot["mass"]
-    model.body_inertia[chassis][2] = robot["inertia"]
-    data = mujoco.MjData(model)
-    x, y, th, v, omega = initial_pose(robot)
-    data.qpos[:] = [x, y, th]
-    data.qvel[:] = [v * math.cos(th), v * math.sin(th), omega]
-    mujoco.mj_forward(model, data)
-    f_id, tau_id = model.actuator("F").id, model.actuator("tau").id
+    sim = UnicycleSim(robot, tick, args.model)
 
     sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     sock.connect((host, int(port)))
     sock.setblocking(False)
 
-    def state():
-        th = data.qpos[2]
-        v = data.qvel[0] * math.cos(th) + data.qvel[1] * math.sin(th)
-        return data.qpos[0], data.qpos[1], th, v, data.qvel[2]
-
     flags = FLAG_MAC if key else 0
 
     def send(seq, rtt_ns):
         now = time.monotonic_ns()
-        body = STATE.pack(b"RHCS", VERSION, flags, N, M, 0, MODEL, session, seq, now, rtt_ns, *state())
+        body = STATE.pack(b"RHCS", VERSION, flags, N, M, 0, MODEL, session, seq, now, rtt_ns, *sim.state())
         try:
             sock.send(sign(key, body))
         except OSError:
             pass  # no daemon yet, or any more: a robot goes on
 
-    record = open(args.record, "w") if args.record else None
-    if record:
-        record.write("t,x,y,theta,v,omega,F,tau,input_age,stop\n")
-
-    period = round(tick * 1e9)
-    epoch = time.monotonic_ns()
-    end = epoch + round(args.duration * 1e9)
+    trace = Trace(args.record)
+    clock = Clock(tick, args.duration)
     daemon, newest_seq, answered, rtt_ns = None, None, None, 0
-    command, command_at = None, None  # (answers, stamp, timeout, stop, u), arrival ns
+    command, command_at = None, None  # (timeout, stop, u), arrival ns
     rejected = out_of_order = stop_ticks = timeout_ticks = 0
     rtts = []
-    n = 0
     send(0, 0)
-    while time.monotonic_ns() < end:
-        deadline = epoch + (n + 1) * period
+    while clock.running():
+        deadline = clock.deadline()
         while True:
             now = time.monotonic_ns()
             if now >= deadline:
@@ -216,24 +160,17 @@ def main():
             u, stop_ticks = (0.0, 0.0), stop_ticks + 1
         else:
             u = command[2]
-        data.ctrl[f_id], data.ctrl[tau_id] = u
-        due = max((now - epoch) // period, n + 1)
-        for _ in range(due - n):
-            mujoco.mj_step(model, data)
-        n = due
-        send(n, rtt_ns)
-        if record:
-            age = "" if command_at is None else (now - command_at) / 1e9
-            stop = int(command is not None and command[1])
-            record.write(",".join(map(str, (n * tick, *state(), *u, age, stop))) + "\n")
-    if record:
-        record.close()
+        sim.apply(u)
+        sim.step(clock.advance(now))
+        send(clock.n, rtt_ns)
+        age = None if command_at is None else (now - command_at) / 1e9
+        trace.row(clock.n * tick, sim.state(), u, age, command is not None and command[1])
+    trace.close()
     rtts.sort()
-    pick = lambda q: rtts[min(len(rtts) - 1, int(q * len(rtts)))] / 1e3 if rtts else 0.0
     print(
-        f"mujoco robot: ticks={n} rejected_datagrams={rejected} out_of_order={out_of_order} "
+        f"mujoco robot: ticks={clock.n} rejected_datagrams={rejected} out_of_order={out_of_order} "
         f"stop_ticks={stop_ticks} timeout_ticks={timeout_ticks} "
-        f"rtt_p50_us={pick(0.5):.1f} rtt_p99_us={pick(0.99):.1f}",
+        f"rtt_p50_us={quantile_us(rtts, 0.5):.1f} rtt_p99_us={quantile_us(rtts, 0.99):.1f}",
         file=sys.stderr,
     )
 

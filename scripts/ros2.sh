@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# The ROS 2 demo and check: rhcd's daemon, a ROS 2 participant of its own
+# (docs/ros2.md), controls two robots written on Eclipse Cyclone DDS (the C
+# core of ROS 2's rmw_cyclonedds) in other processes:
+#   - the MuJoCo unicycle (scripts/ros2/mujoco_robot.py, config/ros2.toml):
+#     nav_msgs/Odometry in, geometry_msgs/Wrench out; it must come within
+#     0.25 m of every waypoint before the set point moves on;
+#   - a cart-pole (scripts/ros2/cartpole_robot.py, config/ros2_cartpole.toml):
+#     sensor_msgs/JointState in, std_msgs/Float64MultiArray out; it must swing
+#     the pole up and hold it, |theta| <= 0.1 over the last 0.5 s;
+# both with no safety trip. Exits 1 when either fails.
+#
+#   scripts/ros2.sh [SECONDS]       (the unicycle's run, default 20; the cart-pole's is 5)
+#
+# Makes a venv with the pinned Cyclone DDS and MuJoCo (scripts/ros2/
+# requirements.txt) on first use and builds rhcd. Discovery runs over the
+# loopback by unicast (scripts/ros2/cyclonedds.xml), as CI hosts often have
+# no multicast there.
+#   RHCD_ROS2_VENV   the venv (default target/ros2-venv)
+#   RHCD_ROS2_OUT    the outputs (default target/ros2)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+run_s="${1:-20}"
+cartpole_s="${RHCD_ROS2_CARTPOLE_SECONDS:-5}"
+venv="${RHCD_ROS2_VENV:-target/ros2-venv}"
+out="${RHCD_ROS2_OUT:-target/ros2}"
+export CYCLONEDDS_URI="${CYCLONEDDS_URI:-file://$PWD/scripts/ros2/cyclonedds.xml}"
+
+if [ ! -x "$venv/bin/python" ]; then
+    python3 -m venv "$venv"
+fi
+"$venv/bin/pip" install --quiet -r scripts/ros2/requirements.txt
+cargo build --release --quiet
+
+# run NAME CONFIG SECONDS ROBOT: the daemon waits for the robot's first state,
+# then controls for SECONDS; the robot outlives it by 2 s (its watchdog then
+# zeroes its actuators). A daemon that never hears the robot is ended.
+run() {
+    local name=$1 config=$2 seconds=$3 robot=$4 dir="$out/$1"
+    mkdir -p "$dir"
+    timeout --signal=TERM "$((seconds + 30))" \
+        target/release/rhcd run --config "$config" --duration "$seconds" \
+        --record "$dir/daemon.csv" --log-format json 2> "$dir/daemon.log" &
+    local daemon=$!
+    sleep 0.5
+    "$venv/bin/python" "$robot" --config "$config" \
+        --duration "$(python3 -c "print($seconds + 2)")" --record "$dir/robot.csv" 2> "$dir/robot.log" &
+    local plant=$!
+    local status=0
+    wait "$daemon" || status=$?
+    wait "$plant" || true
+    cat "$dir/robot.log" >&2
+    if [ "$status" -ne 0 ]; then
+        echo "ros2.sh: $name: the daemon exited with $status (log: $dir/daemon.log)" >&2
+        tail -n 5 "$dir/daemon.log" >&2
+        return 1
+    fi
+}
+
+failed=0
+echo "== unicycle over ROS 2 (config/ros2.toml, MuJoCo, Odometry in, Wrench out)"
+if run unicycle config/ros2.toml "$run_s" scripts/ros2/mujoco_robot.py; then
+    "$venv/bin/python" scripts/mujoco/check_path.py --config config/ros2.toml \
+        --trace "$out/unicycle/daemon.csv" --log "$out/unicycle/daemon.log" \
+        --figure "$out/unicycle/path.svg" || failed=1
+else
+    failed=1
+fi
+echo "== cart-pole over ROS 2 (config/ros2_cartpole.toml, JointState in, Float64MultiArray out)"
+if run cartpole config/ros2_cartpole.toml "$cartpole_s" scripts/ros2/cartpole_robot.py; then
+    "$venv/bin/python" scripts/ros2/check_cartpole.py \
+        --trace "$out/cartpole/daemon.csv" --log "$out/cartpole/daemon.log" || failed=1
+else
+    failed=1
+fi
+exit "$failed"
