@@ -8,7 +8,11 @@
 #   - a cart-pole (scripts/ros2/cartpole_robot.py, config/ros2_cartpole.toml):
 #     sensor_msgs/JointState in, std_msgs/Float64MultiArray out; it must swing
 #     the pole up and hold it, |theta| <= 0.1 over the last 0.5 s;
-# both with no safety trip. Exits 1 when either fails.
+# both with no safety trip. During the unicycle's run an operator's probe
+# (scripts/ros2/probe.py) checks the /diagnostics statuses against the page;
+# last, a goal sent as RViz's "2D Goal Pose" does must become the set point of
+# a kinematic unicycle (config/ros2_kinematic.toml, scripts/ros2/bench_robot.py).
+# Exits 1 when any fails.
 #
 #   scripts/ros2.sh [SECONDS]       (the unicycle's run, default 20; the cart-pole's is 5)
 #
@@ -32,18 +36,19 @@ fi
 "$venv/bin/pip" install --quiet -r scripts/ros2/requirements.txt
 cargo build --release --quiet
 
-# run NAME CONFIG SECONDS ROBOT: the daemon waits for the robot's first state,
+# run NAME CONFIG SECONDS ROBOT [ARGS...]: the daemon waits for the robot's first state,
 # then controls for SECONDS; the robot outlives it by 2 s (its watchdog then
 # zeroes its actuators). A daemon that never hears the robot is ended.
 run() {
     local name=$1 config=$2 seconds=$3 robot=$4 dir="$out/$1"
+    shift 4
     mkdir -p "$dir"
     timeout --signal=TERM "$((seconds + 30))" \
         target/release/rhcd run --config "$config" --duration "$seconds" \
         --record "$dir/daemon.csv" --log-format json 2> "$dir/daemon.log" &
     local daemon=$!
     sleep 0.5
-    "$venv/bin/python" "$robot" --config "$config" \
+    "$venv/bin/python" "$robot" "$@" --config "$config" \
         --duration "$(python3 -c "print($seconds + 2)")" --record "$dir/robot.csv" 2> "$dir/robot.log" &
     local plant=$!
     local status=0
@@ -59,6 +64,11 @@ run() {
 
 failed=0
 echo "== unicycle over ROS 2 (config/ros2.toml, MuJoCo, Odometry in, Wrench out)"
+mkdir -p "$out/unicycle"
+"$venv/bin/python" scripts/ros2/probe.py --config config/ros2.toml diagnostics \
+    --duration "$(python3 -c "print($run_s + 2)")" --json "$out/unicycle/diagnostics.json" \
+    2> "$out/unicycle/diagnostics.log" &
+probe=$!
 if run unicycle config/ros2.toml "$run_s" scripts/ros2/mujoco_robot.py; then
     "$venv/bin/python" scripts/mujoco/check_path.py --config config/ros2.toml \
         --trace "$out/unicycle/daemon.csv" --log "$out/unicycle/daemon.log" \
@@ -66,6 +76,8 @@ if run unicycle config/ros2.toml "$run_s" scripts/ros2/mujoco_robot.py; then
 else
     failed=1
 fi
+wait "$probe" || failed=1
+cat "$out/unicycle/diagnostics.log"
 echo "== cart-pole over ROS 2 (config/ros2_cartpole.toml, JointState in, Float64MultiArray out)"
 if run cartpole config/ros2_cartpole.toml "$cartpole_s" scripts/ros2/cartpole_robot.py; then
     "$venv/bin/python" scripts/ros2/check_cartpole.py \
@@ -73,4 +85,25 @@ if run cartpole config/ros2_cartpole.toml "$cartpole_s" scripts/ros2/cartpole_ro
 else
     failed=1
 fi
+echo "== a goal over ROS 2 (config/ros2_kinematic.toml, PoseStamped on the goal topic)"
+goal_x=0.5 goal_y=-0.5
+"$venv/bin/python" scripts/ros2/probe.py --config config/ros2_kinematic.toml goal "$goal_x" "$goal_y" \
+    --delay 2 &
+probe=$!
+mkdir -p "$out/goal"
+if run goal config/ros2_kinematic.toml 4 scripts/ros2/bench_robot.py --transport ros2; then
+    python3 - "$out/goal/daemon.log" "$goal_x" "$goal_y" <<'PY' || failed=1
+import json, sys
+final = [json.loads(l) for l in open(sys.argv[1]) if '"kind":"final"' in l][-1]
+want = (float(sys.argv[2]), float(sys.argv[3]))
+got = (final["r_x"], final["r_y"])
+print(f"set point at the end ({got[0]:g}, {got[1]:g}), the goal ({want[0]:g}, {want[1]:g}); "
+      f"ros2_rejected={final.get('ros2_rejected')} safety_trips={final['safety_trips']}")
+if max(abs(a - b) for a, b in zip(got, want)) > 1e-9 or final["safety_trips"] != 0:
+    sys.exit("ros2.sh: the goal did not become the set point (or a safety trip)")
+PY
+else
+    failed=1
+fi
+wait "$probe" || failed=1
 exit "$failed"

@@ -136,7 +136,7 @@ class UdpLink:
                 if self.newest is not None and f[9] <= self.newest:
                     continue
                 self.newest = f[9]
-                out.append(((f[14], f[15]), f[11], now, bool(f[2] & FLAG_STOP)))
+                out.append(((f[13], f[14]), f[11], now, bool(f[2] & FLAG_STOP)))
 
     def counts(self):
         return {"rejected_datagrams": self.rejected}
@@ -148,6 +148,7 @@ def main():
     ap.add_argument("--config", required=True)
     ap.add_argument("--duration", type=float, required=True)
     ap.add_argument("--json", help="the summary, as JSON")
+    ap.add_argument("--record", help="CSV: t, x, y, theta, v, omega applied, input age")
     args = ap.parse_args()
     cfg = load_config(args.config)
     if cfg.get("model", {}).get("kind") != "kinematic_unicycle":
@@ -164,6 +165,9 @@ def main():
     answered, rtts = set(), []
     commands = refused = 0
     u = (0.0, 0.0)
+    record = open(args.record, "w") if args.record else None
+    if record:
+        record.write("t,x,y,theta,v,omega,input_age\n")
     link.send(x, u)
     while clock.running():
         for cmd, stamp, now, stop in link.receive(clock.deadline()):
@@ -182,6 +186,11 @@ def main():
             th = x[2]
             x = [x[0] + tick * u[0] * math.cos(th), x[1] + tick * u[0] * math.sin(th), th + tick * u[1]]
         link.send(x, u)
+        if record:
+            age = watchdog.age_s(now)
+            record.write(",".join(map(str, (clock.n * tick, *x, *u, "" if age is None else age))) + "\n")
+    if record:
+        record.close()
     rtts.sort()
     summary = {
         "transport": args.transport,

@@ -104,13 +104,15 @@ def main():
     if record:
         record.write("t,p,theta,v,omega,F,input_age\n")
     clock = Clock(tick, args.duration)
-    received = rejected = 0
+    received = rejected = laid_out = 0
     publish(0.0)
     while clock.running():
         deadline = clock.deadline()
         while commands.wait(deadline):
             for msg, at in commands.take():
                 u = tuple(msg.data)
+                # docs/ros2.md: "layout empty".
+                laid_out += bool(msg.layout.dim or msg.layout.data_offset)
                 if len(u) != 1 or not rc.acceptable(u, lo, hi):
                     rejected += 1
                     continue
@@ -128,7 +130,8 @@ def main():
         record.close()
     print(
         f"cartpole_robot.py: ticks={clock.n} commands={received} rejected={rejected} "
-        f"timeout_ticks={watchdog.timeout_ticks} final p={x[0]:.3f} theta={x[1]:.3f}",
+        f"timeout_ticks={watchdog.timeout_ticks} nonempty_layouts={laid_out} "
+        f"final p={x[0]:.3f} theta={x[1]:.3f}",
         file=sys.stderr,
     )
 

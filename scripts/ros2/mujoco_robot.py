@@ -66,7 +66,7 @@ def main():
 
     trace = Trace(args.record)
     clock = Clock(tick, args.duration)
-    received = rejected = 0
+    received = rejected = nonzero_rest = 0
     publishers = set()
     publish()
     while clock.running():
@@ -74,6 +74,8 @@ def main():
         while commands.wait(deadline):
             for msg, at in commands.take():
                 u = (msg.force.x, msg.torque.z)
+                # docs/ros2.md: "the rest 0".
+                nonzero_rest += any((msg.force.y, msg.force.z, msg.torque.x, msg.torque.y))
                 if not rc.acceptable(u, lo, hi):
                     rejected += 1
                     continue
@@ -89,7 +91,8 @@ def main():
     trace.close()
     print(
         f"mujoco_robot.py: ticks={clock.n} commands={received} rejected={rejected} "
-        f"command_publishers={len(publishers)} timeout_ticks={watchdog.timeout_ticks}",
+        f"command_publishers={len(publishers)} timeout_ticks={watchdog.timeout_ticks} "
+        f"nonzero_unused_fields={nonzero_rest}",
         file=sys.stderr,
     )
 

@@ -12,6 +12,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "mujoco"))
 
 from cyclonedds.core import Policy, Qos  # noqa: E402
+from unicycle_sim import load_config  # noqa: E402,F401  (re-exported for the scripts here)
 
 import msgs  # noqa: E402
 
