@@ -17,6 +17,8 @@ cd "$(dirname "$0")/.."
 run_s="${1:-20}"
 venv="${RHCD_MUJOCO_VENV:-target/mujoco-venv}"
 out="${RHCD_MUJOCO_OUT:-target/mujoco}"
+# The robots import their shared modules: leave no __pycache__ in the tree.
+export PYTHONDONTWRITEBYTECODE=1
 config=config/external.toml
 mkdir -p "$out"
 

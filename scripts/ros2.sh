@@ -28,6 +28,8 @@ run_s="${1:-20}"
 cartpole_s="${RHCD_ROS2_CARTPOLE_SECONDS:-5}"
 venv="${RHCD_ROS2_VENV:-target/ros2-venv}"
 out="${RHCD_ROS2_OUT:-target/ros2}"
+# The robots import their shared modules: leave no __pycache__ in the tree.
+export PYTHONDONTWRITEBYTECODE=1
 export CYCLONEDDS_URI="${CYCLONEDDS_URI:-file://$PWD/scripts/ros2/cyclonedds.xml}"
 
 if [ ! -x "$venv/bin/python" ]; then

@@ -20,6 +20,8 @@ keep=""
 [ "${2:-}" = "--keep" ] && keep=${3:?--keep needs a directory}
 venv="${RHCD_ROS2_VENV:-target/ros2-venv}"
 config=config/ros2_kinematic.toml
+# The robots import their shared modules: leave no __pycache__ in the tree.
+export PYTHONDONTWRITEBYTECODE=1
 export CYCLONEDDS_URI="${CYCLONEDDS_URI:-file://$PWD/scripts/ros2/cyclonedds.xml}"
 if [ ! -x "$venv/bin/python" ]; then
     python3 -m venv "$venv"
