@@ -10,7 +10,8 @@ publishes sensor_msgs/JointState on the state topic (ros2.state_topic):
 names ros2.state_joints (["cart", "pole"]), position [p, theta], velocity
 [v, omega], effort [F applied, 0], header.stamp from the system clock,
 strictly growing. It applies the newest std_msgs/Float64MultiArray from the
-command topic (ros2.command_topic, "effort_controller/commands"), data = [F],
+command topic (ros2.command_topic: a forward_command_controller's
+"effort_controller/commands" in config/ros2_cartpole.toml), data = [F],
 and zeroes F when none has come for its watchdog's timeout (link.timeout,
 20 ms), or refuses one outside control.input_min/input_max.
 
@@ -80,8 +81,6 @@ def main():
         sys.exit("cartpole_robot.py: needs model.kind = cartpole")
     keys = rc.ros2_keys(cfg)
     keys.setdefault("state_joints", ["cart", "pole"])
-    if "command_topic" not in cfg.get("ros2", {}):
-        keys["command_topic"] = "effort_controller/commands"
     tick = cfg["control"].get("tick", 0.001)
     par, x = parameters(cfg)
     x = tuple(float(v) for v in x)
