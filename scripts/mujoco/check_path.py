@@ -106,10 +106,13 @@ def main():
         ok = False
         print("no whole dwell window in the trace")
     s = final_summary(args.log)
-    # The link's figures: the UDP link's round trip, or ROS 2's.
+    # The link's figures: ROS 2's when the states came over ROS 2, else the
+    # UDP link's round trip.
     shown = ["safety_trips", "deadline_misses", "intervals_due", "link_losses"]
-    shown += [k for k in ("link_rtt_p50_us", "link_rtt_p99_us") if k in s]
-    shown += [k for k in s if k.startswith("ros2_")]
+    if s.get("ros2_messages_in", 0) > 0:
+        shown += [k for k in s if k.startswith("ros2_")]
+    else:
+        shown += ["link_rtt_p50_us", "link_rtt_p99_us"]
     print(" ".join(f"{k}={s[k]}" for k in shown + ["loop_exec_p99_us"]) + f" cost={s['cost']:.4f}")
     ok &= s["safety_trips"] == 0
     svg(args.figure, points, waypoints, args.radius)

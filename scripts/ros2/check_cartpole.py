@@ -44,7 +44,7 @@ def main():
     print("| run (s) | theta at start | max abs theta, last %g s | p at end | safety trips |" % args.window)
     print("|---|---|---|---|---|")
     print(f"| {end:.3f} | {start:.3f} | {max(tail):.4f} | {rows[-1][1]:.3f} | {s['safety_trips']} |")
-    shown = ["deadline_misses", "link_losses"] + [k for k in s if k.startswith("ros2_")]
+    shown = ["deadline_misses", "intervals_due", "link_losses"] + [k for k in s if k.startswith("ros2_")]
     print(" ".join(f"{k}={s[k]}" for k in shown + ["loop_exec_p99_us"]) + f" cost={s['cost']:.4f}")
     if max(tail) > args.theta or s["safety_trips"] != 0:
         sys.exit(f"check_cartpole.py: FAILED (|theta| <= {args.theta} over the last {args.window} s "
