@@ -22,12 +22,14 @@
 # no multicast there.
 #   RHCD_ROS2_VENV   the venv (default target/ros2-venv)
 #   RHCD_ROS2_OUT    the outputs (default target/ros2)
+#   RHCD_ROS2_CONFIGS  where ros2.toml, ros2_cartpole.toml, ros2_kinematic.toml are (default config)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 run_s="${1:-20}"
 cartpole_s="${RHCD_ROS2_CARTPOLE_SECONDS:-5}"
 venv="${RHCD_ROS2_VENV:-target/ros2-venv}"
 out="${RHCD_ROS2_OUT:-target/ros2}"
+configs="${RHCD_ROS2_CONFIGS:-config}"
 # The robots import their shared modules: leave no __pycache__ in the tree.
 export PYTHONDONTWRITEBYTECODE=1
 export CYCLONEDDS_URI="${CYCLONEDDS_URI:-file://$PWD/scripts/ros2/cyclonedds.xml}"
@@ -67,12 +69,12 @@ run() {
 failed=0
 echo "== unicycle over ROS 2 (config/ros2.toml, MuJoCo, Odometry in, Wrench out)"
 mkdir -p "$out/unicycle"
-"$venv/bin/python" scripts/ros2/probe.py --config config/ros2.toml diagnostics \
+"$venv/bin/python" scripts/ros2/probe.py --config "$configs/ros2.toml" diagnostics \
     --duration "$(python3 -c "print($run_s + 2)")" --json "$out/unicycle/diagnostics.json" \
     2> "$out/unicycle/diagnostics.log" &
 probe=$!
-if run unicycle config/ros2.toml "$run_s" scripts/ros2/mujoco_robot.py; then
-    "$venv/bin/python" scripts/mujoco/check_path.py --config config/ros2.toml \
+if run unicycle "$configs/ros2.toml" "$run_s" scripts/ros2/mujoco_robot.py; then
+    "$venv/bin/python" scripts/mujoco/check_path.py --config "$configs/ros2.toml" \
         --trace "$out/unicycle/daemon.csv" --log "$out/unicycle/daemon.log" \
         --figure "$out/unicycle/path.svg" || failed=1
 else
@@ -81,7 +83,7 @@ fi
 wait "$probe" || failed=1
 cat "$out/unicycle/diagnostics.log"
 echo "== cart-pole over ROS 2 (config/ros2_cartpole.toml, JointState in, Float64MultiArray out)"
-if run cartpole config/ros2_cartpole.toml "$cartpole_s" scripts/ros2/cartpole_robot.py; then
+if run cartpole "$configs/ros2_cartpole.toml" "$cartpole_s" scripts/ros2/cartpole_robot.py; then
     "$venv/bin/python" scripts/ros2/check_cartpole.py \
         --trace "$out/cartpole/daemon.csv" --log "$out/cartpole/daemon.log" || failed=1
 else
@@ -89,11 +91,11 @@ else
 fi
 echo "== a goal over ROS 2 (config/ros2_kinematic.toml, PoseStamped on the goal topic)"
 goal_x=0.5 goal_y=-0.5
-"$venv/bin/python" scripts/ros2/probe.py --config config/ros2_kinematic.toml goal "$goal_x" "$goal_y" \
+"$venv/bin/python" scripts/ros2/probe.py --config "$configs/ros2_kinematic.toml" goal "$goal_x" "$goal_y" \
     --delay 2 &
 probe=$!
 mkdir -p "$out/goal"
-if run goal config/ros2_kinematic.toml 4 scripts/ros2/bench_robot.py --transport ros2; then
+if run goal "$configs/ros2_kinematic.toml" 4 scripts/ros2/bench_robot.py --transport ros2; then
     python3 - "$out/goal/daemon.log" "$goal_x" "$goal_y" <<'PY' || failed=1
 import json, sys
 final = [json.loads(l) for l in open(sys.argv[1]) if '"kind":"final"' in l][-1]

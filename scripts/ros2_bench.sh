@@ -13,13 +13,14 @@
 # robot on the same schedule over either link, with their ratio.
 #
 #   scripts/ros2_bench.sh SECONDS [--keep DIR]   (DIR receives the logs and the robots' JSON)
+#   RHCD_ROS2_CONFIG  the scenario (default config/ros2_kinematic.toml)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:?usage: scripts/ros2_bench.sh SECONDS [--keep DIR]}
 keep=""
 [ "${2:-}" = "--keep" ] && keep=${3:?--keep needs a directory}
 venv="${RHCD_ROS2_VENV:-target/ros2-venv}"
-config=config/ros2_kinematic.toml
+config="${RHCD_ROS2_CONFIG:-config/ros2_kinematic.toml}"
 # The robots import their shared modules: leave no __pycache__ in the tree.
 export PYTHONDONTWRITEBYTECODE=1
 export CYCLONEDDS_URI="${CYCLONEDDS_URI:-file://$PWD/scripts/ros2/cyclonedds.xml}"

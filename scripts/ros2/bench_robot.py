@@ -161,6 +161,7 @@ def main():
 
     place(cfg.get("realtime", {}), "bench_robot.py")
     link = Ros2Link(cfg) if args.transport == "ros2" else UdpLink(cfg)
+    rc.realtime_heap()
     clock = Clock(tick, args.duration)
     answered, rtts = set(), []
     commands = refused = 0

@@ -102,6 +102,7 @@ def main():
     record = open(args.record, "w") if args.record else None
     if record:
         record.write("t,p,theta,v,omega,F,input_age\n")
+    rc.realtime_heap()
     clock = Clock(tick, args.duration)
     received = rejected = laid_out = 0
     publish(0.0)

@@ -65,6 +65,7 @@ def main():
         states.write(odometry(sim.state(), stamps.next(), keys))
 
     trace = Trace(args.record)
+    rc.realtime_heap()
     clock = Clock(tick, args.duration)
     received = rejected = nonzero_rest = 0
     publishers = set()

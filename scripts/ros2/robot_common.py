@@ -3,6 +3,7 @@
 the input bounds check, and the command watchdog.
 """
 
+import gc
 import math
 import os
 import sys
@@ -99,3 +100,14 @@ class Watchdog:
 
     def age_s(self, now):
         return None if self.at is None else (now - self.at) / 1e9
+
+
+def realtime_heap():
+    """Before a robot's loop: everything made so far moved out of the cyclic
+    garbage collector's sight and the collector off. A full collection over
+    the objects of cyclonedds and MuJoCo stalls the loop for about 9 ms,
+    long enough for the daemon to trip to its safe state; the loop itself
+    makes no reference cycles, so reference counting frees all it makes."""
+    gc.collect()
+    gc.freeze()
+    gc.disable()
