@@ -14,6 +14,7 @@
 #
 #   scripts/ros2_bench.sh SECONDS [--keep DIR]   (DIR receives the logs and the robots' JSON)
 #   RHCD_ROS2_CONFIG  the scenario (default config/ros2_kinematic.toml)
+#   RHCD_UDP_LISTEN   the UDP runs' link.listen (default 127.0.0.1:7600)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:?usage: scripts/ros2_bench.sh SECONDS [--keep DIR]}
@@ -31,7 +32,7 @@ fi
 cargo build --release -q
 out=$(mktemp -d)
 trap 'kill $(jobs -p) 2>/dev/null || true; rm -rf "$out"' EXIT
-python3 scripts/ros2/udp_config.py "$config" "$out/udp.toml"
+python3 scripts/ros2/udp_config.py "$config" "$out/udp.toml" --listen "${RHCD_UDP_LISTEN:-127.0.0.1:7600}"
 robot_s=$(python3 -c "print($seconds + 2)")
 
 # daemon NAME CONFIG ROBOT...: the daemon waits for the robot's first state,
