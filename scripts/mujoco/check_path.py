@@ -17,8 +17,10 @@ import tomllib
 
 
 def robot_la(cfg):
+    """L_a of the robot: [plant.robot]'s for a robot in another process
+    (over the UDP link or ROS 2), [plant]'s otherwise."""
     plant = cfg["plant"]
-    return (plant["robot"] if plant["kind"] == "external" else plant)["la"]
+    return plant.get("robot", plant)["la"]
 
 
 def final_summary(path):
@@ -104,12 +106,14 @@ def main():
         ok = False
         print("no whole dwell window in the trace")
     s = final_summary(args.log)
-    print(
-        f"safety_trips={s['safety_trips']} deadline_misses={s['deadline_misses']} "
-        f"intervals_due={s['intervals_due']} link_losses={s['link_losses']} "
-        f"link_rtt_p50_us={s['link_rtt_p50_us']} link_rtt_p99_us={s['link_rtt_p99_us']} "
-        f"loop_exec_p99_us={s['loop_exec_p99_us']} cost={s['cost']:.4f}"
-    )
+    # The link's figures: ROS 2's when the states came over ROS 2, else the
+    # UDP link's round trip.
+    shown = ["safety_trips", "deadline_misses", "intervals_due", "link_losses"]
+    if s.get("ros2_messages_in", 0) > 0:
+        shown += [k for k in s if k.startswith("ros2_")]
+    else:
+        shown += ["link_rtt_p50_us", "link_rtt_p99_us"]
+    print(" ".join(f"{k}={s[k]}" for k in shown + ["loop_exec_p99_us"]) + f" cost={s['cost']:.4f}")
     ok &= s["safety_trips"] == 0
     svg(args.figure, points, waypoints, args.radius)
     print(f"wrote {args.figure}")
