@@ -1,0 +1,162 @@
+"""Goals from goal_pose and health on /diagnostics (docs/ros2.md).
+
+- A geometry_msgs/PoseStamped in the configured frame moves the set point:
+  `ctl stats` shows it within two sampling periods of its publication (as a
+  `ctl setpoint` does, docs/protocol.md), the --record trace switches at a
+  sampling boundary t_k = k·h, and the robot reaches it.
+- Goals in another frame, with NaN or inf, or outside `safety.max_state`, are
+  refused: each counted in `ros2_rejected`, the set point unchanged.
+- /diagnostics carries a DiagnosticArray with one status `rhcd: controller`,
+  hardware_id `rhcd`, level OK in steady state, and the summary's keys.
+- At `ctl stop` the last command published is zero.
+"""
+
+import math
+import time
+
+import bus
+import msgs
+import observer
+import scenario
+from common import CheckFailed, main, note, require, wait_for
+
+GOAL1 = (1.0, 0.6)
+GOAL2 = (0.4, -0.5)
+SLACK = 0.03  # s: the stats poll (5 ms), a ctl round trip and DDS delivery
+
+
+def setpoint(d):
+    s = d.stats()
+    return (s["r_x"], s["r_y"])
+
+
+def same(a, b, eps=1e-9):
+    return abs(a[0] - b[0]) <= eps and abs(a[1] - b[1]) <= eps
+
+
+def send_goal(ctx, d, w, keys, goal, h):
+    """Publish a goal; the seconds until ctl stats shows it as the set point."""
+    t0 = time.monotonic()
+    w.write(scenario.goal_msg(keys, *goal))
+    while time.monotonic() - t0 < 2 * h + 1.0:
+        if same(setpoint(d), goal):
+            lat = time.monotonic() - t0
+            note(ctx, f"goal {goal}: set point in ctl stats after {lat * 1e3:.1f} ms (h = {h} s)")
+            require(lat <= 2 * h + SLACK,
+                    f"goal {goal} became the set point {lat * 1e3:.0f} ms after publication, "
+                    f"over 2h + {SLACK * 1e3:.0f} ms = {(2 * h + SLACK) * 1e3:.0f} ms")
+            return lat
+        time.sleep(0.005)
+    raise CheckFailed(f"goal {goal} on goal_pose never became the set point "
+                      f"(ctl stats r = {setpoint(d)})")
+
+
+def bad_goals(ctx, d, w, keys, h, held):
+    cases = [
+        ("frame map", dict(frame="map"), (1.5, -0.5)),
+        ("empty frame", dict(frame=""), (1.5, -0.5)),
+        ("NaN x", {}, (math.nan, 0.3)),
+        ("inf y", {}, (0.3, math.inf)),
+        ("x = 1e308", {}, (1e308, 0.0)),
+    ]
+    for label, kw, (x, y) in cases:
+        before = d.stats()
+        w.write(scenario.goal_msg(keys, x, y, **kw))
+        time.sleep(2.5 * h)
+        after = d.stats()
+        moved = {k: after[k] - before[k] for k in after
+                 if isinstance(after.get(k), int) and isinstance(before.get(k), int)
+                 and k.endswith(("rejected", "refused")) and after[k] != before[k]}
+        require(same((after["r_x"], after["r_y"]), held),
+                f"goal with {label} moved the set point to ({after['r_x']}, {after['r_y']})")
+        dr = after["ros2_rejected"] - before["ros2_rejected"]
+        require(dr == 1, f"goal with {label}: ros2_rejected went up by {dr}, not 1 "
+                         f"(counters that moved: {moved})")
+    note(ctx, f"{len(cases)} bad goals refused, each counted once in ros2_rejected")
+    return len(cases)
+
+
+def values_of(array):
+    return {kv.key: kv.value for kv in array.status[0].values}
+
+
+def diagnostics_ok(ctx, rd, stats_keys):
+    arrays = [s for s in rd.take(N=1000) if s.sample_info.valid_data]
+    require(len(arrays) >= 2, f"{len(arrays)} DiagnosticArray received in the steady state")
+    last = arrays[-1]
+    require(len(last.status) == 1, f"a DiagnosticArray with {len(last.status)} statuses, not 1")
+    st = last.status[0]
+    require(st.name == "rhcd: controller", f"diagnostic status name {st.name!r}")
+    require(st.hardware_id == "rhcd", f"diagnostic hardware_id {st.hardware_id!r}, not the node name")
+    require(st.level == msgs.DiagnosticStatus.OK,
+            f"diagnostic level {st.level} in the steady state ({st.message!r})")
+    require(st.message and "\n" not in st.message, f"diagnostic message {st.message!r}")
+    keys = {kv.key for kv in st.values}
+    want = {"verdict", "ros2_messages_in", "ros2_rejected", "link_losses",
+            "ros2_round_trip_p50_us", "ros2_round_trip_p99_us"}
+    require(want <= keys, f"diagnostic values lack {sorted(want - keys)}")
+    missing = sorted(k for k in stats_keys if k not in keys and k != "kind")
+    require(not missing, f"diagnostic values lack summary keys {missing}")
+    vals = values_of(last)
+    n = [int(float(values_of(a)["ros2_messages_in"])) for a in arrays[-2:]]
+    require(n[1] > n[0], f"ros2_messages_in in /diagnostics did not grow: {n}")
+    note(ctx, f"{len(arrays)} DiagnosticArray; last level {st.level}, message {st.message!r}, "
+              f"{len(keys)} values, round trip p50/p99 {vals['ros2_round_trip_p50_us']}/"
+              f"{vals['ros2_round_trip_p99_us']} us")
+    return len(arrays)
+
+
+def boundary_switch(ctx, d, goal, h, tick):
+    """The record's first tick regulating to goal lies on a boundary k·h."""
+    rows = d.record_rows()
+    hit = [r for r in rows if same((r["r_x"], r["r_y"]), goal)]
+    require(hit, f"the --record trace never shows the set point {goal}")
+    t = hit[0]["t"]
+    k = round(t / h)
+    require(abs(t - k * h) <= tick / 2 + 1e-9,
+            f"the set point {goal} appears in the trace at t = {t:.4f} s, "
+            f"not at a sampling boundary (h = {h} s)")
+    note(ctx, f"trace: set point {goal} from t = {t:.4f} s = {k}·h")
+
+
+def body(ctx):
+    s = scenario.start(ctx, record=True)
+    d, keys, cfg = s["daemon"], s["keys"], s["cfg"]
+    h = cfg["control"]["sampling_period"]
+    tick = cfg["control"].get("tick", 0.001)
+    b = bus.Bus(namespace=keys["namespace"])
+    rd = b.reader(keys["diagnostics_topic"], msgs.DiagnosticArray, bus.RELIABLE_DEEP)
+    w = b.writer(keys["goal_topic"], msgs.PoseStamped, msgs.RELIABLE_LAST)
+    require(bus.wait_matched(w, 10), "the daemon's goal reader did not match a goal_pose writer")
+    require(bus.wait_matched(rd, 10), "no /diagnostics writer matched")
+    time.sleep(3.5)  # steady state: three summaries at rest
+    stats = d.stats()
+    n_diag = diagnostics_ok(ctx, rd, stats.keys())
+
+    send_goal(ctx, d, w, keys, GOAL1, h)
+    scenario.reach(ctx, s["status"], GOAL1, daemon=d)
+    bad = bad_goals(ctx, d, w, keys, h, GOAL1)
+    send_goal(ctx, d, w, keys, GOAL2, h)
+    scenario.reach(ctx, s["status"], GOAL2, daemon=d)
+    boundary_switch(ctx, d, GOAL1, h, tick)
+    boundary_switch(ctx, d, GOAL2, h, tick)
+
+    final = d.stats()
+    require(final["ros2_rejected"] == bad,
+            f"ros2_rejected = {final['ros2_rejected']} with {bad} bad goals and a clean robot")
+    rc = d.stop()
+    require(rc == 0, f"rhcd exited {rc} at ctl stop")
+    time.sleep(0.3)
+    scenario.stop_observer(ctx, s["observer"], s["observer_out"])
+    rows = observer.load(s["observer_out"])
+    require(rows, "the observer saw no command")
+    require(all(r["finite"] for r in rows), "a non-finite command was published")
+    require(rows[-1]["u"] == [0.0, 0.0], f"the last command before exit was {rows[-1]['u']}, not 0")
+    moving = sum(1 for r in rows if r["u"] != [0.0, 0.0])
+    require(moving > 100, f"only {moving} non-zero commands while moving to two goals")
+    return (f"2 goals followed, {bad} bad goals refused, {n_diag} diagnostics OK, "
+            f"{len(rows)} commands observed, zero at exit")
+
+
+if __name__ == "__main__":
+    main("goals_and_diagnostics", body)

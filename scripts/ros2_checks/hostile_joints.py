@@ -1,0 +1,79 @@
+"""Malformed sensor_msgs/JointState for the cart-pole (config/ros2_cartpole.toml's
+mapping, docs/ros2.md "Which messages count"), sent by the locked robot itself
+in place of good states while it swings up and balances:
+
+- refused and counted in `ros2_rejected`: a joint of `state_joints` missing or
+  renamed, position or velocity arrays shorter than the names, NaN, inf or
+  1e308 in a used field, a replayed stamp;
+- accepted and counted in `ros2_messages_in`: an extra joint, the joints in
+  another order (found by name);
+- either: NaN in a field not used (an extra joint's position, the effort).
+
+Control goes on: the pole is brought up and held (cos theta > 0.95 for 1.5 s),
+every observed command is finite and within the force bound, rhcd does not exit.
+Counts allow the best-effort reader of depth 1 a 10 % loss, never an excess.
+"""
+
+import time
+
+import observer
+import scenario
+from cartpole_robot import FMAX, KINDS
+from common import Daemon, main, note, read_json, require, wait_for, write_config
+
+EVERY, COUNT = 20, 10
+
+
+def body(ctx):
+    over = {"safety": {"max_sample_age": scenario.MAX_SAMPLE_AGE},
+            "report": {"summary_interval": 1.0}}
+    path, cfg = write_config(ctx, "ros2_cartpole.toml", over)
+    keys = scenario.ros2_keys(cfg)
+    joints = cfg.get("ros2", {}).get("state_joints", ["cart", "pole"])
+    require(joints == ["cart", "pole"], f"ros2.state_joints = {joints}: the robot names cart, pole")
+    d = Daemon(ctx, path, cfg)
+    d.wait_ready()
+    obs = ctx.path("commands.jsonl")
+    o = scenario.start_observer(ctx, keys, obs, kind="float64_multi_array")
+    status = ctx.path("cartpole.json")
+    ctx.spawn("cartpole_robot.py", "--status", status, "--state-topic", keys["state_topic"],
+              "--command-topic", keys["command_topic"], "--inject", ",".join(KINDS),
+              "--inject-every", EVERY, "--inject-count", COUNT, name="cartpole")
+    n_bad = len(KINDS) * COUNT
+    wait_for("the cart-pole's malformed states sent",
+             lambda: sum((read_json(status) or {"bad": {}})["bad"].values()) >= n_bad,
+             n_bad * EVERY * 0.001 * 3 + 30, poll=0.2)
+    wait_for("the pole up for 1.5 s", lambda: (read_json(status) or {}).get("up_for", 0) >= 1.5
+             and d.alive() is None, 20, poll=0.1)
+    st, rs = d.stats(), read_json(status)
+    by = {v: sum(n for k, n in rs["bad"].items() if KINDS[k] == v)
+          for v in ("refuse", "accept", "either")}
+    rej, inn = st["ros2_rejected"], st["ros2_messages_in"]
+    good = rs["sent"] + by["accept"]
+    note(ctx, f"sent {rs['sent']} good, {by}; ros2_rejected {rej}, ros2_messages_in {inn}; "
+              f"p = {rs['state'][0]:.3f} m, theta = {rs['state'][1]:.3f} rad")
+    require(0.9 * by["refuse"] <= rej <= by["refuse"] + by["either"],
+            f"ros2_rejected = {rej} for {by['refuse']} JointStates to refuse "
+            f"(+{by['either']} either way)")
+    require(0.9 * good <= inn <= good + by["either"],
+            f"ros2_messages_in = {inn} for {good} valid JointStates "
+            f"(+{by['either']} either way)")
+    rc = d.stop()
+    require(rc == 0, f"rhcd exited {rc} at ctl stop")
+    time.sleep(0.2)
+    scenario.stop_observer(ctx, o, obs)
+    rows = observer.load(obs)
+    require(len(rows) > 1000, f"only {len(rows)} commands observed")
+    require(all(len(r["u"]) == 1 for r in rows), "a Float64MultiArray command without 1 value")
+    bad = [r["u"] for r in rows if not r["finite"] or abs(r["u"][0]) > FMAX + 1e-9]
+    require(not bad, f"{len(bad)} non-finite or out-of-bound commands, first {bad[0]}"
+            if bad else "")
+    rs = read_json(status)
+    require(rs["nonfinite_cmds"] == 0 and rs["out_of_bounds"] == 0 and rs["wrong_size"] == 0,
+            f"the robot refused commands: {rs}")
+    return (f"{rej} malformed JointStates refused of {by['refuse']}, {inn} counted in, "
+            f"pole up, {len(rows)} commands finite and bounded")
+
+
+if __name__ == "__main__":
+    main("hostile_joints", body)

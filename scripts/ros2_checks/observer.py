@@ -1,0 +1,88 @@
+"""A bystander on the command topic: it records every command the daemon
+publishes (arrival on this host's monotonic and wall clocks, the DDS source
+timestamp, the values and, for TwistStamped, the stamp it answers) and writes
+them as JSON lines to --out when told to stop (SIGTERM) or every second.
+
+A separate process from the robot, so that what it sees is what any ROS 2
+subscriber would see, whatever the robot does or whether it lives.
+"""
+
+import argparse
+import json
+import math
+import time
+
+import bus
+import msgs
+
+TYPES = {
+    "twist_stamped": msgs.TwistStamped,
+    "twist": msgs.Twist,
+    "float64_multi_array": msgs.Float64MultiArray,
+    "wrench": msgs.Wrench,
+}
+
+
+def values(s, kind):
+    if kind == "twist_stamped":
+        return [s.twist.linear.x, s.twist.angular.z], msgs.ns_from_stamp(s.header.stamp)
+    if kind == "twist":
+        return [s.linear.x, s.angular.z], None
+    if kind == "wrench":
+        return [s.force.x, s.torque.z], None
+    return list(s.data), None
+
+
+def main():
+    p = argparse.ArgumentParser()
+    p.add_argument("--topic", default="cmd_vel")
+    p.add_argument("--type", default="twist_stamped", choices=sorted(TYPES))
+    p.add_argument("--out", required=True)
+    a = p.parse_args()
+    stop = bus.Stop()
+    b = bus.Bus()
+    r = b.reader(a.topic, TYPES[a.type], bus.RELIABLE_DEEP)
+    rows, flushed, last_flush = [], 0, time.monotonic()
+    with open(a.out + ".ready", "w"):
+        pass
+    while not stop:
+        got = r.take(N=1000)
+        if got:
+            mono, wall = time.monotonic(), time.time_ns()
+            for s in got:
+                if not s.sample_info.valid_data:
+                    continue
+                u, stamp = values(s, a.type)
+                rows.append({
+                    "mono": mono, "wall": wall, "src": s.sample_info.source_timestamp,
+                    "pub": s.sample_info.publication_handle, "u": u, "stamp": stamp,
+                    "finite": all(math.isfinite(x) for x in u),
+                })
+        else:
+            time.sleep(0.0003)
+        if time.monotonic() - last_flush > 1.0:
+            with open(a.out, "a") as f:
+                for row in rows[flushed:]:
+                    f.write(json.dumps(row) + "\n")
+            flushed, last_flush = len(rows), time.monotonic()
+    with open(a.out, "a") as f:
+        for row in rows[flushed:]:
+            f.write(json.dumps(row) + "\n")
+    with open(a.out + ".done", "w"):
+        pass
+
+
+def load(path):
+    """The rows an observer wrote (for the checks)."""
+    rows = []
+    with open(path) as f:
+        for line in f:
+            try:
+                rows.append(json.loads(line))
+            except ValueError:
+                pass  # a line cut short by a kill
+    return rows
+
+
+if __name__ == "__main__":
+    main()
