@@ -27,6 +27,7 @@ cargo build --release --quiet
 if [ -z "${CYCLONEDDS_URI:-}" ] && [ -f scripts/ros2/cyclonedds.xml ]; then
     export CYCLONEDDS_URI="file://$PWD/scripts/ros2/cyclonedds.xml"
 fi
+export PYTHONDONTWRITEBYTECODE=1   # no __pycache__ in the tree
 failed=0
 for c in "${checks[@]}"; do
     start=$(date +%s)

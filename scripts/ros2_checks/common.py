@@ -44,6 +44,7 @@ def dds_env():
 
 
 dds_env()
+os.environ["PYTHONDONTWRITEBYTECODE"] = "1"  # the helper processes leave no __pycache__
 
 
 class CheckFailed(Exception):

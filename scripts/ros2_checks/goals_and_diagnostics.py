@@ -152,10 +152,17 @@ def body(ctx):
     require(rows, "the observer saw no command")
     require(all(r["finite"] for r in rows), "a non-finite command was published")
     require(rows[-1]["u"] == [0.0, 0.0], f"the last command before exit was {rows[-1]['u']}, not 0")
-    moving = sum(1 for r in rows if r["u"] != [0.0, 0.0])
-    require(moving > 100, f"only {moving} non-zero commands while moving to two goals")
+    moving = [r for r in rows if r["u"] != [0.0, 0.0]]
+    require(len(moving) > 100, f"only {len(moving)} non-zero commands while moving to two goals")
+    frames = {r["frame"] for r in rows}
+    require(frames == {keys["child_frame_id"]},
+            f"TwistStamped header.frame_id {sorted(frames)}, not {keys['child_frame_id']!r}")
+    require(all(r["rest_zero"] for r in rows), "a Twist field other than linear.x, angular.z not 0")
+    foreign = [r["stamp"] for r in moving if r["stamp"] % 10 != 3 or r["stamp"] > r["src"]]
+    require(not foreign, f"{len(foreign)} commands whose header.stamp is no state the robot "
+                         f"sent before them (first {foreign[:1]})")
     return (f"2 goals followed, {bad} bad goals refused, {n_diag} diagnostics OK, "
-            f"{len(rows)} commands observed, zero at exit")
+            f"{len(rows)} commands observed, stamped with the states they answer, zero at exit")
 
 
 if __name__ == "__main__":

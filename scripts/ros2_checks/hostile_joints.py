@@ -32,13 +32,13 @@ def body(ctx):
     joints = cfg.get("ros2", {}).get("state_joints", ["cart", "pole"])
     require(joints == ["cart", "pole"], f"ros2.state_joints = {joints}: the robot names cart, pole")
     d = Daemon(ctx, path, cfg)
-    d.wait_ready()
     obs = ctx.path("commands.jsonl")
     o = scenario.start_observer(ctx, keys, obs, kind="float64_multi_array")
     status = ctx.path("cartpole.json")
     ctx.spawn("cartpole_robot.py", "--status", status, "--state-topic", keys["state_topic"],
               "--command-topic", keys["command_topic"], "--inject", ",".join(KINDS),
               "--inject-every", EVERY, "--inject-count", COUNT, name="cartpole")
+    d.wait_ready()
     n_bad = len(KINDS) * COUNT
     wait_for("the cart-pole's malformed states sent",
              lambda: sum((read_json(status) or {"bad": {}})["bad"].values()) >= n_bad,

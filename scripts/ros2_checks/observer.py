@@ -24,13 +24,18 @@ TYPES = {
 
 
 def values(s, kind):
-    if kind == "twist_stamped":
-        return [s.twist.linear.x, s.twist.angular.z], msgs.ns_from_stamp(s.header.stamp)
-    if kind == "twist":
-        return [s.linear.x, s.angular.z], None
+    """(the inputs, the stamp answered, the frame, whether the unused fields are 0)."""
+    if kind in ("twist_stamped", "twist"):
+        t = s.twist if kind == "twist_stamped" else s
+        rest = [t.linear.y, t.linear.z, t.angular.x, t.angular.y]
+        stamp, frame = (msgs.ns_from_stamp(s.header.stamp), s.header.frame_id) \
+            if kind == "twist_stamped" else (None, None)
+        return [t.linear.x, t.angular.z], stamp, frame, rest == [0.0] * 4
     if kind == "wrench":
-        return [s.force.x, s.torque.z], None
-    return list(s.data), None
+        rest = [s.force.y, s.force.z, s.torque.x, s.torque.y]
+        return [s.force.x, s.torque.z], None, None, rest == [0.0] * 4
+    empty = not s.layout.dim and s.layout.data_offset == 0
+    return list(s.data), None, None, empty
 
 
 def main():
@@ -52,10 +57,11 @@ def main():
             for s in got:
                 if not s.sample_info.valid_data:
                     continue
-                u, stamp = values(s, a.type)
+                u, stamp, frame, rest_zero = values(s, a.type)
                 rows.append({
                     "mono": mono, "wall": wall, "src": s.sample_info.source_timestamp,
                     "pub": s.sample_info.publication_handle, "u": u, "stamp": stamp,
+                    "frame": frame, "rest_zero": rest_zero,
                     "finite": all(math.isfinite(x) for x in u),
                 })
         else:

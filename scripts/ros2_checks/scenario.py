@@ -76,11 +76,11 @@ def start(ctx, start=(0.0, 0.0, 0.0), over=None, observe=True, record=False, rob
     path, cfg = kinematic_config(ctx, start, over)
     keys = ros2_keys(cfg)
     d = Daemon(ctx, path, cfg, record=record)
-    d.wait_ready()
     obs = ctx.path("commands.jsonl")
     o = start_observer(ctx, keys, obs) if observe else None
     status = ctx.path("robot.json")
     r = start_robot(ctx, keys, status, "--state", ",".join(map(str, start)), *robot_args)
+    d.wait_ready()
     wait_for("1000 robot states counted in ros2_messages_in",
              lambda: d.stats().get("ros2_messages_in", 0) >= 1000, 30, poll=0.2)
     return {"daemon": d, "cfg": cfg, "keys": keys, "observer": o, "observer_out": obs,

@@ -55,6 +55,10 @@ def parse():
     p.add_argument("--child", default="base_link")
     p.add_argument("--timeout", type=float, default=0.05)
     p.add_argument("--umax", default="1,2")
+    p.add_argument("--mass", type=float, default=0.0,
+                   help="> 0: the dynamic unicycle (states x, y, theta, v, omega), "
+                        "driven by a geometry_msgs/Wrench (F, tau)")
+    p.add_argument("--inertia", type=float, default=0.08)
     p.add_argument("--inject", default="", help="comma-separated kinds of KINDS")
     p.add_argument("--inject-after", type=float, default=2.0)
     p.add_argument("--inject-every", type=int, default=25)
@@ -120,6 +124,14 @@ def spoil(m, kind, prev):
     return m
 
 
+def command(s, ctype):
+    """(v, omega), or (F, tau) for a Wrench."""
+    if ctype is msgs.Wrench:
+        return (s.force.x, s.torque.z)
+    tw = s.twist if ctype is msgs.TwistStamped else s
+    return (tw.linear.x, tw.angular.z)
+
+
 def main():
     a = parse()
     stop = bus.Stop()
@@ -128,7 +140,9 @@ def main():
     x, y, th = map(float, a.state.split(","))
     vmax, wmax = map(float, a.umax.split(","))
     b = bus.Bus()
-    ctype = msgs.TwistStamped if a.command_type == "twist_stamped" else msgs.Twist
+    dynamic = a.mass > 0
+    ctype = {"twist_stamped": msgs.TwistStamped, "twist": msgs.Twist,
+             "wrench": msgs.Wrench}[a.command_type]
     w_state = b.writer(a.state_topic, msgs.Odometry, msgs.SENSOR_DATA)
     r_cmd = b.reader(a.command_topic, ctype, bus.RELIABLE_DEEP)
     kinds = [k for k in a.inject.split(",") if k]
@@ -143,26 +157,32 @@ def main():
         s = read_json(a.from_status)
         x, y, th = s["x"], s["y"], s["th"]
     stamps = Stamps(a.stamp_mod)
+    r_cmd.take(N=100000)  # what came while standing by answered another robot
     u, u_at = (0.0, 0.0), -1e9
+    v = w = 0.0  # the dynamic unicycle's speeds
     t0 = last = time.monotonic()
     nxt, tick_i, last_status, prev = t0, 0, 0.0, None
     st["started"] = True
     while not stop:
         now = time.monotonic()
         for s in r_cmd.take(N=1000):
-            tw = s.twist if ctype is msgs.TwistStamped else s
-            v, w = tw.linear.x, tw.angular.z
+            c = command(s, ctype)
             st["cmds"] += 1
-            if not (math.isfinite(v) and math.isfinite(w)):
+            if not (math.isfinite(c[0]) and math.isfinite(c[1])):
                 st["nonfinite_cmds"] += 1
                 continue
-            if abs(v) > vmax + 1e-9 or abs(w) > wmax + 1e-9:
+            if abs(c[0]) > vmax + 1e-9 or abs(c[1]) > wmax + 1e-9:
                 st["out_of_bounds"] += 1
                 continue
-            u, u_at = (v, w), now
-            st["last_cmd"] = [v, w]
-        v, w = u if now - u_at <= a.timeout else (0.0, 0.0)
+            u, u_at = c, now
+            st["last_cmd"] = list(c)
+        uu = u if now - u_at <= a.timeout else (0.0, 0.0)
         dt = now - last
+        if dynamic:  # F and tau accelerate; the pose moves at the new speeds
+            v += uu[0] / a.mass * dt
+            w += uu[1] / a.inertia * dt
+        else:
+            v, w = uu
         st["max_gap_ms"] = max(st["max_gap_ms"], dt * 1e3) if tick_i > 10 else 0.0
         last = now
         # exact integration of the unicycle over dt at constant (v, w)
@@ -188,7 +208,7 @@ def main():
             prev = m
         tick_i += 1
         if now - last_status >= 0.05:
-            st.update(x=x, y=y, th=th, t=now)
+            st.update(x=x, y=y, th=th, v=v, w=w, t=now)
             write_json(a.status, st)
             last_status = now
         nxt += a.tick

@@ -5,7 +5,9 @@ differs only in that key and does start, so a refusal is the pairing's and
 not some other fault of the derived config.
 """
 
+import signal
 import subprocess
+import time
 
 from common import RHCD, Daemon, main, note, require, write_config
 
@@ -47,11 +49,17 @@ def refused(ctx, label, base, ros2, key, i):
 
 
 def starts(ctx, label, base, ros2, i):
+    """The control: still running after 3 s (no robot needed), stopped by SIGTERM."""
     path, cfg = write_config(ctx, base, {"ros2": ros2}, name=f"good{i}.toml")
     d = Daemon(ctx, path, cfg, name=f"control{i}")
-    d.wait_ready(timeout=20)
-    rc = d.stop()
-    require(rc == 0, f"control for {label} ({ros2}): exit {rc} at ctl stop")
+    time.sleep(3.0)
+    d.alive()
+    d.proc.send_signal(signal.SIGTERM)
+    try:
+        rc = d.proc.wait(15)
+    except subprocess.TimeoutExpired:
+        require(False, f"control for {label} ({ros2}): no exit within 15 s of SIGTERM")
+    require(rc == 0, f"control for {label} ({ros2}): exit {rc} at SIGTERM")
 
 
 def body(ctx):
