@@ -7,17 +7,20 @@ Phases, the robot driven to a new set point in each (control must go on):
    of 0. Each refused one is counted in `ros2_rejected`, every good state in
    `ros2_messages_in`.
 2. A second publisher (another process, valid states of another pose, 500 Hz):
-   every state of it refused and counted, none answered by a command.
-3. A flood from another process, as fast as it can write (the aim is 100 000
-   a second; the rate reached is measured and reported).
+   its states refused and counted (at least half: they share the reader's one
+   slot with the robot's, see below), none answered by a command.
+3. A flood from another process for 3 s, aimed at 100 000 states a second
+   (the rate reached is measured and reported).
 4. A publisher given up is never taken back: robot A is frozen (SIGSTOP), B
    takes over after the silence, A thawed (SIGCONT) is refused.
 Throughout: every command observed is finite and inside the input bounds, the
 robot never saw one that was not, and rhcd does not exit.
 
-Counts are compared with what was sent with a margin for the best-effort
-state reader of depth 1, which may lose a state on a busy machine: at least
-90 % of what should be counted, never more than was sent.
+Counts are compared with what was sent, allowing for the best-effort state
+reader of depth 1 (the sensor-data profile), which may lose a state when two
+arrive between the daemon's takes: the share of the good states counted is
+measured, and the bad ones must be counted at that share (less 15 %), never
+more than were sent.
 """
 
 import os
@@ -31,6 +34,7 @@ from unicycle_robot import KINDS
 
 GOALS = [(1.0, 0.5), (0.2, 1.0), (-0.6, 0.2), (0.3, -0.6)]
 EVERY, COUNT = 25, 10
+FLOOD = 100_000  # states a second, aimed at
 
 
 def setpoint(d, goal):
@@ -51,20 +55,26 @@ def phase_inside(ctx, s, d):
              lambda: sum(read_json(status)["bad"].values()) >= n_kinds * COUNT,
              n_kinds * COUNT * EVERY * 0.001 * 3 + 20, poll=0.2)
     time.sleep(0.2)
-    st, rs = d.stats(), read_json(status)
+    st = d.stats()
+    time.sleep(0.12)  # the status file, written every 50 ms, then holds all counted
+    rs = read_json(status)
     must = sum(n for k, n in rs["bad"].items() if KINDS[k])
     maybe = sum(n for k, n in rs["bad"].items() if not KINDS[k])
     rej, inn = st["ros2_rejected"], st["ros2_messages_in"]
     note(ctx, f"inside: {must} bad states that must be refused, {maybe} with a bad unused "
               f"twist; ros2_rejected {rej}, ros2_messages_in {inn} of {rs['sent']} good sent")
-    within(rej, 0.9 * must, must + maybe, "ros2_rejected after the locked robot's bad states")
-    within(inn, 0.9 * rs["sent"], rs["sent"] + maybe, "ros2_messages_in for its good states")
+    kept = inn / rs["sent"]
+    within(inn, 0.5 * rs["sent"], rs["sent"] + maybe, "ros2_messages_in for its good states")
+    within(rej, 0.85 * kept * must, must + maybe,
+           f"ros2_rejected after the locked robot's bad states ({kept:.0%} of its good ones in)")
     scenario.reach(ctx, status, GOALS[0], daemon=d)
     return rej
 
 
 def phase_intruder(ctx, s, d, rate, duration, goal, label):
-    before = d.stats()
+    """Another process publishing; returns (its result, ros2_rejected's rise, the
+    share of the robot's own states counted meanwhile)."""
+    before, sent0 = d.stats(), read_json(s["status"])["sent"]
     out = ctx.path(f"{label}.json")
     start = ctx.path(f"{label}.go")
     p = ctx.spawn("intruder.py", "--topic", s["keys"]["state_topic"], "--rate", rate,
@@ -75,16 +85,15 @@ def phase_intruder(ctx, s, d, rate, duration, goal, label):
     p.wait(duration + 30)
     res = read_json(out)
     require(res and res["matched"], f"the {label}'s writer was never matched by the daemon")
-    after = d.stats()
+    after, sent1 = d.stats(), read_json(s["status"])["sent"]
     dr = after["ros2_rejected"] - before["ros2_rejected"]
     din = after["ros2_messages_in"] - before["ros2_messages_in"]
-    secs = res["seconds"]
-    note(ctx, f"{label}: {res['sent']} states in {secs:.2f} s = {res['rate']:.0f}/s; "
-              f"ros2_rejected +{dr}; robot's states in +{din} ({din / secs:.0f}/s over the "
-              f"{label}'s time and after); link_losses +"
-              f"{after['link_losses'] - before['link_losses']}")
+    kept = din / max(1, sent1 - sent0)
+    note(ctx, f"{label}: {res['sent']} states in {res['seconds']:.2f} s = {res['rate']:.0f}/s; "
+              f"ros2_rejected +{dr}; meanwhile {din} of the robot's {sent1 - sent0} states "
+              f"counted ({kept:.0%}); link_losses +{after['link_losses'] - before['link_losses']}")
     require(dr <= res["sent"], f"{label}: ros2_rejected +{dr} for {res['sent']} states sent")
-    return res, dr, before, after
+    return res, dr, kept
 
 
 def phase_zombie(ctx, s, d):
@@ -118,11 +127,12 @@ def body(ctx):
     s = scenario.start(ctx, robot_args=robot_args)
     d = s["daemon"]
     rej = phase_inside(ctx, s, d)
-    intr, dr_i, _, _ = phase_intruder(ctx, s, d, 500, 2.0, GOALS[1], "intruder")
-    require(dr_i >= 0.9 * intr["sent"],
-            f"second publisher: {dr_i} of its {intr['sent']} states counted in ros2_rejected")
+    intr, dr_i, kept = phase_intruder(ctx, s, d, 500, 2.0, GOALS[1], "intruder")
+    require(dr_i >= 0.5 * intr["sent"],
+            f"second publisher: {dr_i} of its {intr['sent']} states counted in ros2_rejected "
+            f"({kept:.0%} of the robot's counted meanwhile)")
     scenario.reach(ctx, s["status"], GOALS[1], daemon=d)
-    fl, dr_f, fb, fa = phase_intruder(ctx, s, d, 0, 3.0, GOALS[2], "flood")
+    fl, dr_f, _ = phase_intruder(ctx, s, d, FLOOD, 3.0, GOALS[2], "flood")
     require(dr_f > 0, "flood: not one of its states counted in ros2_rejected")
     scenario.reach(ctx, s["status"], GOALS[2], daemon=d, timeout=20)
     t_thaw, status_b = phase_zombie(ctx, s, d)
