@@ -10,19 +10,49 @@ in place of good states while it swings up and balances:
 - either: NaN in a field not used (an extra joint's position, the effort).
 
 Control goes on: the pole is brought up and held (cos theta > 0.95 for 1.5 s),
-every observed command is finite and within the force bound, rhcd does not exit.
+then a goal_pose moves the cart (a goal with y != 0 is refused first, the
+1-coordinate set point takes x only) and the pole stays up; every observed
+command is finite and within the force bound, rhcd does not exit.
 Counts allow for the best-effort reader of depth 1: the refused must be counted
 at the share of the valid ones counted (less 15 %), never above what was sent.
 """
 
 import time
 
+import bus
+import msgs
 import observer
 import scenario
 from cartpole_robot import FMAX, KINDS
 from common import Daemon, main, note, read_json, require, wait_for, write_config
 
 EVERY, COUNT = 20, 10
+CART_GOAL = 0.3  # m
+
+
+def cart_goal(ctx, d, keys, status):
+    """A goal for the 1-coordinate set point: y must be 0 (docs/ros2.md)."""
+    b = bus.Bus(namespace=keys["namespace"])
+    w = b.writer(keys["goal_topic"], msgs.PoseStamped, msgs.RELIABLE_LAST)
+    require(bus.wait_matched(w, 10), "the daemon's goal reader did not match")
+    before = d.stats()
+    w.write(scenario.goal_msg(keys, 0.3, 0.2))
+    time.sleep(0.3)
+    after = d.stats()
+    require(after["r_x"] == before["r_x"], f"a cart goal with y = 0.2 moved r_x to {after['r_x']}")
+    dr = after["ros2_rejected"] - before["ros2_rejected"]
+    require(dr >= 1, "a cart goal with y = 0.2 was not counted in ros2_rejected")
+    w.write(scenario.goal_msg(keys, CART_GOAL, 0.0))
+    wait_for(f"r_x = {CART_GOAL} from the goal", lambda: d.stats()["r_x"] == CART_GOAL, 2.0, 0.01)
+
+    def there():
+        s = read_json(status)
+        return abs(s["state"][0] - CART_GOAL) <= 0.05 and s["up_for"] >= 1.0
+
+    t0 = time.monotonic()
+    wait_for(f"the cart within 0.05 m of p = {CART_GOAL}, pole up", there, 15, poll=0.1)
+    note(ctx, f"cart goal y = 0.2 refused; p = {CART_GOAL} reached in "
+              f"{time.monotonic() - t0:.1f} s with the pole up")
 
 
 def body(ctx):
@@ -62,6 +92,7 @@ def body(ctx):
     require(0.85 * kept * by["refuse"] <= rej <= by["refuse"] + by["either"],
             f"ros2_rejected = {rej} for {by['refuse']} JointStates to refuse "
             f"(+{by['either']} either way; {kept:.0%} of the valid ones counted)")
+    cart_goal(ctx, d, keys, status)
     rc = d.stop()
     require(rc == 0, f"rhcd exited {rc} at ctl stop")
     time.sleep(0.2)

@@ -17,17 +17,17 @@ STATE_KEY, COMMAND_KEY = "state_type", "command_type"
 # (label, base config, [ros2] keys, the key the error must name, control's keys)
 CASES = [
     ("Twist command for the cart-pole", "ros2_cartpole.toml",
-     {COMMAND_KEY: "twist"}, COMMAND_KEY, {COMMAND_KEY: "float64_multi_array"}),
+     {COMMAND_KEY: "geometry_msgs/Twist"}, COMMAND_KEY, {COMMAND_KEY: "std_msgs/Float64MultiArray"}),
     ("TwistStamped command for the cart-pole", "ros2_cartpole.toml",
-     {COMMAND_KEY: "twist_stamped"}, COMMAND_KEY, None),
+     {COMMAND_KEY: "geometry_msgs/TwistStamped"}, COMMAND_KEY, None),
     ("Wrench command for the cart-pole", "ros2_cartpole.toml",
-     {COMMAND_KEY: "wrench"}, COMMAND_KEY, None),
+     {COMMAND_KEY: "geometry_msgs/Wrench"}, COMMAND_KEY, None),
     ("Odometry state for the cart-pole", "ros2_cartpole.toml",
-     {STATE_KEY: "odometry"}, STATE_KEY, {STATE_KEY: "joint_state"}),
+     {STATE_KEY: "nav_msgs/Odometry"}, STATE_KEY, {STATE_KEY: "sensor_msgs/JointState"}),
     ("one joint for the cart-pole's four states", "ros2_cartpole.toml",
      {"state_joints": ["cart"]}, "state_joints", None),
     ("Wrench command for the kinematic unicycle", "ros2_kinematic.toml",
-     {COMMAND_KEY: "wrench"}, COMMAND_KEY, {COMMAND_KEY: "twist"}),
+     {COMMAND_KEY: "geometry_msgs/Wrench"}, COMMAND_KEY, {COMMAND_KEY: "geometry_msgs/Twist"}),
 ]
 
 
