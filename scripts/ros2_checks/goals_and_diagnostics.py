@@ -158,7 +158,7 @@ def body(ctx):
     require(frames == {keys["child_frame_id"]},
             f"TwistStamped header.frame_id {sorted(frames)}, not {keys['child_frame_id']!r}")
     require(all(r["rest_zero"] for r in rows), "a Twist field other than linear.x, angular.z not 0")
-    foreign = [r["stamp"] for r in moving if r["stamp"] % 10 != 3 or r["stamp"] > r["src"]]
+    foreign = [r["stamp"] for r in moving if r["stamp"] % 10 != 3 or r["stamp"] > r["t"]]
     require(not foreign, f"{len(foreign)} commands whose header.stamp is no state the robot "
                          f"sent before them (first {foreign[:1]})")
     return (f"2 goals followed, {bad} bad goals refused, {n_diag} diagnostics OK, "

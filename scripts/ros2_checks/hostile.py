@@ -153,7 +153,7 @@ def body(ctx):
     answered_intruder = [r for r in rows if r["stamp"] is not None and r["stamp"] % 10 == 5]
     require(not answered_intruder,
             f"{len(answered_intruder)} commands answered an intruder's states")
-    zombie = [r for r in rows if r["src"] > t_thaw and r["stamp"] is not None
+    zombie = [r for r in rows if r["t"] > t_thaw and r["stamp"] is not None
               and r["stamp"] % 10 == 3]
     require(not zombie, f"{len(zombie)} commands answered the thawed publisher given up before")
     for st_path in (s["status"], status_b):

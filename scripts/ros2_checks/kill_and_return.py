@@ -18,7 +18,8 @@ loop runs half a tick after the sample's arrival (1 tick with the arrival's
 own DDS delivery), and A's last state may precede the kill by a late Python
 wake-up (A's own gaps are measured and reported; several ms on this VM).
 Times of the daemon's commands are their DDS source timestamps (its clock,
-the same host's CLOCK_REALTIME as t_kill).
+the same host's CLOCK_REALTIME as t_kill; observer.load falls back to the
+arrival time).
 """
 
 import os
@@ -60,13 +61,13 @@ def body(ctx):
     scenario.stop_observer(ctx, s["observer"], s["observer_out"])
     rows = [r for r in observer.load(s["observer_out"])]
     require(all(r["finite"] for r in rows), "a non-finite command was published")
-    pre = [r for r in rows if r["src"] < t_kill]
-    post = [r for r in rows if r["src"] >= t_kill]
+    pre = [r for r in rows if r["t"] < t_kill]
+    post = [r for r in rows if r["t"] >= t_kill]
     require(pre and any(r["u"] != [0.0, 0.0] for r in pre[-200:]),
             "the robot was not being driven before the kill (all commands zero)")
     zero = [r for r in post if r["u"] == [0.0, 0.0]]
     require(zero, "no zero command after the kill: the safe state never came")
-    t_trip = (zero[0]["src"] - t_kill) / 1e9
+    t_trip = (zero[0]["t"] - t_kill) / 1e9
     note(ctx, f"first zero command {t_trip * 1e3:.1f} ms after the kill "
               f"(max_sample_age {age * 1e3:.0f} ms, A's largest gap {gap_a:.1f} ms)")
     require(t_trip <= age + TOL,
@@ -74,7 +75,7 @@ def body(ctx):
             f"max_sample_age + {TOL * 1e3:.0f} ms = {(age + TOL) * 1e3:.0f} ms")
     from_b = [r for r in post if r["stamp"] is not None and r["stamp"] % 10 == 7]
     require(from_b, "no command ever answered robot B's states: B was never adopted")
-    t_adopt = (from_b[0]["src"] - t_kill) / 1e9
+    t_adopt = (from_b[0]["t"] - t_kill) / 1e9
     note(ctx, f"first command answering B {t_adopt * 1e3:.1f} ms after the kill "
               f"(2·max_sample_age = {2 * age * 1e3:.0f} ms)")
     require(t_adopt >= 2 * age - 0.005,
@@ -82,8 +83,8 @@ def body(ctx):
             f"2·max_sample_age = {2 * age * 1e3:.0f} ms of silence")
     moving_b = [r for r in from_b if r["u"] != [0.0, 0.0]]
     require(moving_b, "no non-zero command answering B: control never resumed")
-    t_resume = (moving_b[0]["src"] - t_kill) / 1e9
-    safe = [r for r in post if zero[0]["src"] <= r["src"] < moving_b[0]["src"]]
+    t_resume = (moving_b[0]["t"] - t_kill) / 1e9
+    safe = [r for r in post if zero[0]["t"] <= r["t"] < moving_b[0]["t"]]
     bad = [r for r in safe if r["u"] != [0.0, 0.0]]
     require(not bad, f"{len(bad)} non-zero commands during the safe state, first {bad[0]['u']}"
             if bad else "")
@@ -91,7 +92,7 @@ def body(ctx):
     require(len(safe) >= 0.5 * window / tick,
             f"{len(safe)} zero commands in {window * 1e3:.0f} ms of safe state: "
             f"not one every tick ({tick * 1e3:.0f} ms)")
-    late_a = [r for r in post if r["src"] > zero[0]["src"] and r["stamp"] is not None
+    late_a = [r for r in post if r["t"] > zero[0]["t"] and r["stamp"] is not None
               and r["stamp"] % 10 == 3 and r["u"] != [0.0, 0.0]]
     require(not late_a, f"{len(late_a)} non-zero commands answering dead A after the trip")
     losses = after["link_losses"] - before["link_losses"]
@@ -99,8 +100,7 @@ def body(ctx):
     note(ctx, f"resumed {t_resume * 1e3:.0f} ms after the kill; {len(safe)} zero commands "
               f"in the safe state; ros2_rejected +{after['ros2_rejected'] - before['ros2_rejected']}"
               f" (B's states before adoption)")
-    took = [e for e in d.events() if "publisher" in str(e.get("message", e.get("fields", ""))).lower()
-            or "publisher" in str(e).lower()]
+    took = [e for e in d.events() if "publisher" in str(e).lower()]
     require(took, "the takeover by a new publisher was not logged")
     return (f"trip {t_trip * 1e3:.1f} ms after kill -9 (age {age * 1e3:.0f} ms), zero commands "
             f"for {window * 1e3:.0f} ms, B adopted at {t_adopt * 1e3:.0f} ms, goal reached")

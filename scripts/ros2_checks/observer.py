@@ -79,14 +79,18 @@ def main():
 
 
 def load(path):
-    """The rows an observer wrote (for the checks)."""
+    """The rows an observer wrote (for the checks), each with "t": when the
+    daemon published it, ns of CLOCK_REALTIME: the DDS source timestamp, or the
+    arrival here where the writer sent none (or an implausible one)."""
     rows = []
     with open(path) as f:
         for line in f:
             try:
-                rows.append(json.loads(line))
+                r = json.loads(line)
             except ValueError:
-                pass  # a line cut short by a kill
+                continue  # a line cut short by a kill
+            r["t"] = r["src"] if 0 <= r["wall"] - r["src"] < 1_000_000_000 else r["wall"]
+            rows.append(r)
     return rows
 
 
