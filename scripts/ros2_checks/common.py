@@ -130,13 +130,35 @@ def dump_toml(d, prefix=""):
     return "\n".join(out)
 
 
-def write_config(ctx, base, over, name="rhcd.toml", drop=()):
+TOPIC_KEYS = ("state_topic", "command_topic", "goal_topic", "diagnostics_topic")
+TOPIC_DEFAULTS = ("odom", "cmd_vel", "goal_pose", "/diagnostics")
+
+
+def absolute_topics(cfg):
+    """cfg with every topic name of [ros2] spelled from the root ("odom" ->
+    "/odom"), the same topic under the default namespace "/" (docs/ros2.md).
+    rhcd maps a relative name under "/" to the DDS topic "rt//odom", which no
+    ROS 2 node subscribes to; topic_names.py checks that, the other checks
+    use absolute names so as to test the rest."""
+    r = dict(cfg.get("ros2", {}))
+    if r.get("namespace", "/") != "/":
+        return cfg
+    for k, default in zip(TOPIC_KEYS, TOPIC_DEFAULTS):
+        name = r.get(k, default)
+        r[k] = name if name.startswith("/") else "/" + name
+    return merge(cfg, {"ros2": r})
+
+
+def write_config(ctx, base, over, name="rhcd.toml", drop=(), absolute=True):
     """A config derived from config/<base> with the tables in drop removed and
-    over applied, in the temp dir; its control socket in the temp dir too.
+    over applied, in the temp dir; its control socket in the temp dir too;
+    with absolute, the topic names made absolute (see absolute_topics).
     Returns (path, config dict)."""
     cfg = {k: v for k, v in load_config(base).items() if k not in drop}
     cfg = merge(cfg, over)
     cfg = merge(cfg, {"service": {"control_socket": os.path.join(ctx.tmp, "ctl.sock")}})
+    if absolute:
+        cfg = absolute_topics(cfg)
     path = os.path.join(ctx.tmp, name)
     with open(path, "w") as f:
         f.write(dump_toml(cfg) + "\n")
@@ -294,9 +316,9 @@ class Daemon:
         out = []
         for r in rows:
             try:
-                out.append({k: float(v) for k, v in r.items() if v not in (None, "")})
-            except ValueError:
-                pass
+                out.append({k: float(v) for k, v in r.items()})
+            except (TypeError, ValueError):
+                pass  # a line cut short
         return out
 
     def stop(self):

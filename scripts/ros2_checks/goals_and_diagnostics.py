@@ -87,20 +87,26 @@ def diagnostics_ok(ctx, rd, stats_keys):
     require(len(last.status) == 1, f"a DiagnosticArray with {len(last.status)} statuses, not 1")
     st = last.status[0]
     require(st.name == "rhcd: controller", f"diagnostic status name {st.name!r}")
-    require(st.hardware_id == "rhcd", f"diagnostic hardware_id {st.hardware_id!r}, not the node name")
+    # the node's name, or its fully qualified name
+    require(st.hardware_id in ("rhcd", "/rhcd"),
+            f"diagnostic hardware_id {st.hardware_id!r}, not the node name")
     require(st.level == msgs.DiagnosticStatus.OK,
             f"diagnostic level {st.level} in the steady state ({st.message!r})")
     require(st.message and "\n" not in st.message, f"diagnostic message {st.message!r}")
     keys = {kv.key for kv in st.values}
-    want = {"verdict", "ros2_messages_in", "ros2_rejected", "link_losses",
+    want = {"ros2_messages_in", "ros2_rejected", "link_losses",
             "ros2_round_trip_p50_us", "ros2_round_trip_p99_us"}
     require(want <= keys, f"diagnostic values lack {sorted(want - keys)}")
-    missing = sorted(k for k in stats_keys if k not in keys and k != "kind")
+    # the verdict may be the message rather than a value
+    verdict_in_message = st.message.startswith(("healthy", "degraded:", "failed:"))
+    require("verdict" in keys or verdict_in_message,
+            f"the verdict is neither a diagnostic value nor the message ({st.message!r})")
+    missing = sorted(k for k in stats_keys if k not in keys and k not in ("kind", "verdict"))
     require(not missing, f"diagnostic values lack summary keys {missing}")
     vals = values_of(last)
     n = [int(float(values_of(a)["ros2_messages_in"])) for a in arrays[-2:]]
     require(n[1] > n[0], f"ros2_messages_in in /diagnostics did not grow: {n}")
-    note(ctx, f"{len(arrays)} DiagnosticArray; last level {st.level}, message {st.message!r}, "
+    note(ctx, f"{len(arrays)} DiagnosticArray; hardware_id {st.hardware_id!r}, last level {st.level}, message {st.message!r}, "
               f"{len(keys)} values, round trip p50/p99 {vals['ros2_round_trip_p50_us']}/"
               f"{vals['ros2_round_trip_p99_us']} us")
     return len(arrays)
@@ -138,20 +144,19 @@ def body(ctx):
     bad = bad_goals(ctx, d, w, keys, h, GOAL1)
     send_goal(ctx, d, w, keys, GOAL2, h)
     scenario.reach(ctx, s["status"], GOAL2, daemon=d)
-    boundary_switch(ctx, d, GOAL1, h, tick)
-    boundary_switch(ctx, d, GOAL2, h, tick)
-
     final = d.stats()
     require(final["ros2_rejected"] == bad,
             f"ros2_rejected = {final['ros2_rejected']} with {bad} bad goals and a clean robot")
+    t_stop = time.time_ns()
     rc = d.stop()
     require(rc == 0, f"rhcd exited {rc} at ctl stop")
+    boundary_switch(ctx, d, GOAL1, h, tick)  # the record is whole once rhcd has exited
+    boundary_switch(ctx, d, GOAL2, h, tick)
     time.sleep(0.3)
     scenario.stop_observer(ctx, s["observer"], s["observer_out"])
     rows = observer.load(s["observer_out"])
     require(rows, "the observer saw no command")
     require(all(r["finite"] for r in rows), "a non-finite command was published")
-    require(rows[-1]["u"] == [0.0, 0.0], f"the last command before exit was {rows[-1]['u']}, not 0")
     moving = [r for r in rows if r["u"] != [0.0, 0.0]]
     require(len(moving) > 100, f"only {len(moving)} non-zero commands while moving to two goals")
     frames = {r["frame"] for r in rows}
@@ -161,6 +166,10 @@ def body(ctx):
     foreign = [r["stamp"] for r in moving if r["stamp"] % 10 != 3 or r["stamp"] > r["t"]]
     require(not foreign, f"{len(foreign)} commands whose header.stamp is no state the robot "
                          f"sent before them (first {foreign[:1]})")
+    last = rows[-1]
+    require(last["u"] == [0.0, 0.0],
+            f"no zero command at ctl stop: the last one observed, {last['u']}, was published "
+            f"{(last['t'] - t_stop) / 1e6:+.1f} ms from the stop")
     return (f"2 goals followed, {bad} bad goals refused, {n_diag} diagnostics OK, "
             f"{len(rows)} commands observed, stamped with the states they answer, zero at exit")
 

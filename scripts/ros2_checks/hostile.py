@@ -9,7 +9,7 @@ Phases, the robot driven to a new set point in each (control must go on):
 2. A second publisher (another process, valid states of another pose, 500 Hz):
    its states refused and counted (at least half: they share the reader's one
    slot with the robot's, see below), none answered by a command.
-3. A flood from another process for 3 s, aimed at 100 000 states a second
+3. A flood from another process for 5 s, aimed at 100 000 states a second
    (the rate reached is measured and reported).
 4. A publisher given up is never taken back: robot A is frozen (SIGSTOP), B
    takes over after the silence, A thawed (SIGCONT) is refused.
@@ -29,7 +29,7 @@ import time
 
 import observer
 import scenario
-from common import main, note, read_json, require, wait_for
+from common import CheckFailed, main, note, read_json, require, wait_for
 from unicycle_robot import KINDS
 
 GOALS = [(1.0, 0.5), (0.2, 1.0), (-0.6, 0.2), (0.3, -0.6)]
@@ -71,14 +71,15 @@ def phase_inside(ctx, s, d):
     return rej
 
 
-def phase_intruder(ctx, s, d, rate, duration, goal, label):
+def phase_intruder(ctx, s, d, rate, duration, goal, label, mod):
     """Another process publishing; returns (its result, ros2_rejected's rise, the
-    share of the robot's own states counted meanwhile)."""
+    share of the robot's own states counted meanwhile, what it broke)."""
     before, sent0 = d.stats(), read_json(s["status"])["sent"]
     out = ctx.path(f"{label}.json")
     start = ctx.path(f"{label}.go")
     p = ctx.spawn("intruder.py", "--topic", s["keys"]["state_topic"], "--rate", rate,
-                  "--duration", duration, "--out", out, "--start-file", start, name=label)
+                  "--duration", duration, "--out", out, "--start-file", start,
+                  "--stamp-mod", mod, name=label)
     time.sleep(2.0)  # discovery of the intruder's writer
     setpoint(d, goal)
     open(start, "w").close()
@@ -92,8 +93,13 @@ def phase_intruder(ctx, s, d, rate, duration, goal, label):
     note(ctx, f"{label}: {res['sent']} states in {res['seconds']:.2f} s = {res['rate']:.0f}/s; "
               f"ros2_rejected +{dr}; meanwhile {din} of the robot's {sent1 - sent0} states "
               f"counted ({kept:.0%}); link_losses +{after['link_losses'] - before['link_losses']}")
-    require(dr <= res["sent"], f"{label}: ros2_rejected +{dr} for {res['sent']} states sent")
-    return res, dr, kept
+    problems = []
+    if dr > res["sent"]:
+        problems.append(f"{label}: ros2_rejected +{dr} for {res['sent']} states sent")
+    if din > sent1 - sent0 + 100:  # the robot's status file lags by up to 50 states
+        problems.append(f"{label}: ros2_messages_in +{din} while the robot sent "
+                        f"{sent1 - sent0}: the {label}'s states were taken as the robot's")
+    return res, dr, kept, problems
 
 
 def phase_zombie(ctx, s, d):
@@ -121,21 +127,33 @@ def phase_zombie(ctx, s, d):
     return t_thaw, status_b
 
 
+def phase_flood(ctx, s, d, goal):
+    """The flood, last: what it broke is returned, for after the other verdicts."""
+    fl, dr_f, _, broken = phase_intruder(ctx, s, d, FLOOD, 5.0, goal, "flood", "9")
+    if dr_f == 0:
+        broken.append("flood: not one of its states counted in ros2_rejected")
+    try:
+        scenario.reach(ctx, s["status"], goal, daemon=d, timeout=10)
+    except CheckFailed as e:
+        broken.append(f"after the flood {e}")
+    return fl, dr_f, broken
+
+
 def body(ctx):
     robot_args = ("--inject", ",".join(KINDS), "--inject-after", "1.0",
                   "--inject-every", EVERY, "--inject-count", COUNT)
     s = scenario.start(ctx, robot_args=robot_args)
     d = s["daemon"]
     rej = phase_inside(ctx, s, d)
-    intr, dr_i, kept = phase_intruder(ctx, s, d, 500, 2.0, GOALS[1], "intruder")
+    intr, dr_i, kept, problems = phase_intruder(ctx, s, d, 500, 2.0, GOALS[1], "intruder", "5")
+    require(not problems, "; ".join(problems))
     require(dr_i >= 0.5 * intr["sent"],
             f"second publisher: {dr_i} of its {intr['sent']} states counted in ros2_rejected "
             f"({kept:.0%} of the robot's counted meanwhile)")
     scenario.reach(ctx, s["status"], GOALS[1], daemon=d)
-    fl, dr_f, _ = phase_intruder(ctx, s, d, FLOOD, 3.0, GOALS[2], "flood")
-    require(dr_f > 0, "flood: not one of its states counted in ros2_rejected")
-    scenario.reach(ctx, s["status"], GOALS[2], daemon=d, timeout=20)
-    t_thaw, status_b = phase_zombie(ctx, s, d)
+    status_a = s["status"]
+    t_thaw, s["status"] = phase_zombie(ctx, s, d)
+    fl, dr_f, broken = phase_flood(ctx, s, d, GOALS[2])
     d.alive()
     rc = d.stop()
     require(rc == 0, f"rhcd exited {rc} at ctl stop after the attacks")
@@ -150,17 +168,18 @@ def body(ctx):
     over = [r for r in rows if abs(r["u"][0]) > vmax + 1e-9 or abs(r["u"][1]) > wmax + 1e-9]
     require(not over, f"{len(over)} commands outside the input bounds, first {over[0]['u']}"
             if over else "")
-    answered_intruder = [r for r in rows if r["stamp"] is not None and r["stamp"] % 10 == 5]
-    require(not answered_intruder,
-            f"{len(answered_intruder)} commands answered an intruder's states")
+    for mod, who in ((5, "the second publisher"), (9, "the flood")):
+        n = sum(1 for r in rows if r["stamp"] is not None and r["stamp"] % 10 == mod)
+        require(not n, f"{n} commands answered {who}'s states: it took the robot's place")
     zombie = [r for r in rows if r["t"] > t_thaw and r["stamp"] is not None
               and r["stamp"] % 10 == 3]
     require(not zombie, f"{len(zombie)} commands answered the thawed publisher given up before")
-    for st_path in (s["status"], status_b):
+    for st_path in (status_a, s["status"]):
         rs = read_json(st_path)
         require(rs["nonfinite_cmds"] == 0 and rs["out_of_bounds"] == 0,
                 f"a robot received {rs['nonfinite_cmds']} non-finite and "
                 f"{rs['out_of_bounds']} out-of-bounds commands")
+    require(not broken, "; ".join(broken))
     return (f"{rej} bad states of the locked robot refused, second publisher "
             f"{dr_i}/{intr['sent']} refused, flood {fl['rate']:.0f}/s ({dr_f} counted), "
             f"zombie refused, {len(rows)} commands all finite and bounded")

@@ -47,7 +47,7 @@ def main():
         now = time.monotonic()
         if now - t0 >= a.duration:
             break
-        due = int((now - t0) * a.rate) + 1 if a.rate > 0 else n + 1000
+        due = min(int((now - t0) * a.rate) + 1, n + 1000) if a.rate > 0 else n + 1000
         while n < due:
             ns = time.time_ns() // 10 * 10 + a.stamp_mod
             last_ns = ns if ns > last_ns else last_ns + 10
