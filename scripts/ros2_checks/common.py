@@ -20,7 +20,7 @@ import tomllib
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
-sys.path.insert(0, os.path.join(ROOT, "scripts", "ros2"))
+sys.path.append(os.path.join(ROOT, "scripts", "ros2"))  # msgs; this directory first
 RHCD = os.environ.get("RHCD", os.path.join(ROOT, "target", "release", "rhcd"))
 
 # The loopback-only unicast discovery a Cyclone participant needs to find

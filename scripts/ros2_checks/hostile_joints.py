@@ -23,7 +23,7 @@ import bus
 import msgs
 import observer
 import scenario
-from cartpole_robot import FMAX, KINDS
+from joint_robot import FMAX, KINDS
 from common import Daemon, main, note, read_json, require, wait_for, write_config
 
 EVERY, COUNT = 20, 10
@@ -66,7 +66,7 @@ def body(ctx):
     obs = ctx.path("commands.jsonl")
     o = scenario.start_observer(ctx, keys, obs, kind="float64_multi_array")
     status = ctx.path("cartpole.json")
-    ctx.spawn("cartpole_robot.py", "--status", status, "--state-topic", keys["state_topic"],
+    ctx.spawn("joint_robot.py", "--status", status, "--state-topic", keys["state_topic"],
               "--command-topic", keys["command_topic"], "--inject", ",".join(KINDS),
               "--inject-every", EVERY, "--inject-count", COUNT, name="cartpole")
     d.wait_ready()
