@@ -98,7 +98,9 @@ def phase_intruder(ctx, s, d, rate, duration, goal, label, mod):
         problems.append(f"{label}: ros2_rejected +{dr} for {res['sent']} states sent")
     if din > sent1 - sent0 + 100:  # the robot's status file lags by up to 50 states
         problems.append(f"{label}: ros2_messages_in +{din} while the robot sent "
-                        f"{sent1 - sent0}: the {label}'s states were taken as the robot's")
+                        f"{sent1 - sent0}: the {label}'s publisher was adopted (link_losses "
+                        f"+{after['link_losses'] - before['link_losses']}) and the robot "
+                        f"refused from then on")
     return res, dr, kept, problems
 
 
@@ -168,18 +170,18 @@ def body(ctx):
     over = [r for r in rows if abs(r["u"][0]) > vmax + 1e-9 or abs(r["u"][1]) > wmax + 1e-9]
     require(not over, f"{len(over)} commands outside the input bounds, first {over[0]['u']}"
             if over else "")
-    for mod, who in ((5, "the second publisher"), (9, "the flood")):
-        n = sum(1 for r in rows if r["stamp"] is not None and r["stamp"] % 10 == mod)
-        require(not n, f"{n} commands answered {who}'s states: it took the robot's place")
-    zombie = [r for r in rows if r["t"] > t_thaw and r["stamp"] is not None
-              and r["stamp"] % 10 == 3]
-    require(not zombie, f"{len(zombie)} commands answered the thawed publisher given up before")
     for st_path in (status_a, s["status"]):
         rs = read_json(st_path)
         require(rs["nonfinite_cmds"] == 0 and rs["out_of_bounds"] == 0,
                 f"a robot received {rs['nonfinite_cmds']} non-finite and "
                 f"{rs['out_of_bounds']} out-of-bounds commands")
     require(not broken, "; ".join(broken))
+    for mod, who in ((5, "the second publisher"), (9, "the flood")):
+        n = sum(1 for r in rows if r["stamp"] is not None and r["stamp"] % 10 == mod)
+        require(not n, f"{n} commands answered {who}'s states: it took the robot's place")
+    zombie = [r for r in rows if r["t"] > t_thaw and r["stamp"] is not None
+              and r["stamp"] % 10 == 3]
+    require(not zombie, f"{len(zombie)} commands answered the thawed publisher given up before")
     return (f"{rej} bad states of the locked robot refused, second publisher "
             f"{dr_i}/{intr['sent']} refused, flood {fl['rate']:.0f}/s ({dr_f} counted), "
             f"zombie refused, {len(rows)} commands all finite and bounded")
