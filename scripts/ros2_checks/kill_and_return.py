@@ -11,12 +11,16 @@ at once. From docs/ros2.md ("Which messages count", "Safe state and loss"):
   no command answers a B state (by its stamp) before t_kill + 2·age;
 - then B is adopted, control resumes (non-zero commands answering B's
   states) and the robot reaches the set point; `link_losses` is 1.
+Before that, A is frozen (SIGSTOP) and thawed with no other publisher about:
+its own states are taken again and control resumes.
 
 TOL = 10 ms: the age is counted in whole fast-loop ticks after the last sample
 the loop saw (round(age/tick) ticks, and "more than n" adds one: 2 ticks), the
 loop runs half a tick after the sample's arrival (1 tick with the arrival's
-own DDS delivery), and A's last state may precede the kill by a late Python
-wake-up (A's own gaps are measured and reported; several ms on this VM).
+own DDS delivery), and a few ms for the daemon's own late wake-ups on a
+loaded 2-core machine (its loop latency p99.9 is of that order). A late
+Python wake-up of A only moves its last state before the kill, and the trip
+earlier.
 Times of the daemon's commands are their DDS source timestamps (its clock,
 the same host's CLOCK_REALTIME as t_kill; observer.load falls back to the
 arrival time).
@@ -34,6 +38,29 @@ TOL = 0.010
 GOAL = (1.2, 0.8)
 
 
+def pause_and_return(ctx, s, d, age):
+    """Robot A frozen (SIGSTOP) for 6·max_sample_age with no other publisher,
+    then thawed: the same publisher's states are taken again and control
+    resumes ("When states come again (from the same publisher, ...)")."""
+    r = d.ctl({"cmd": "setpoint", "point": [0.6, -0.4]})
+    require(r.get("ok"), f"ctl setpoint refused: {r}")
+    time.sleep(0.5)
+    before = d.stats()
+    os.kill(s["robot"].pid, signal.SIGSTOP)
+    time.sleep(6 * age)
+    os.kill(s["robot"].pid, signal.SIGCONT)
+    t_thaw = time.time_ns()
+    time.sleep(0.6)
+    after = d.stats()
+    losses = after["link_losses"] - before["link_losses"]
+    require(losses == 1, f"robot frozen for {6 * age:.2f} s: link_losses +{losses}, not 1")
+    din = after["ros2_messages_in"] - before["ros2_messages_in"]
+    require(din > 300, f"the thawed robot's states: ros2_messages_in +{din} in 0.6 s")
+    note(ctx, f"robot frozen {6 * age * 1e3:.0f} ms and thawed: link_losses +1, "
+              f"ros2_messages_in +{din} in the 0.6 s after")
+    return t_thaw
+
+
 def body(ctx):
     s = scenario.start(ctx)
     d, keys, cfg = s["daemon"], s["keys"], s["cfg"]
@@ -44,6 +71,7 @@ def body(ctx):
                               "--from-status", s["status"], name="robot_b")
     wait_for("robot B's writer matched by the daemon",
              lambda: (read_json(status_b) or {}).get("matched"), 15)
+    frozen_back = pause_and_return(ctx, s, d, age)
     r = d.ctl({"cmd": "setpoint", "point": list(GOAL)})
     require(r.get("ok"), f"ctl setpoint refused: {r}")
     time.sleep(0.8)  # moving: the commands are not zero
@@ -52,7 +80,6 @@ def body(ctx):
     os.kill(s["robot"].pid, signal.SIGKILL)
     os.kill(rb.pid, signal.SIGUSR1)
     s["robot"].wait()
-    gap_a = (read_json(s["status"]) or {}).get("max_gap_ms", float("nan"))
     scenario.reach(ctx, status_b, GOAL, daemon=d, timeout=15)
     after = d.stats()
     rc = d.stop()
@@ -69,7 +96,7 @@ def body(ctx):
     require(zero, "no zero command after the kill: the safe state never came")
     t_trip = (zero[0]["t"] - t_kill) / 1e9
     note(ctx, f"first zero command {t_trip * 1e3:.1f} ms after the kill "
-              f"(max_sample_age {age * 1e3:.0f} ms, A's largest gap {gap_a:.1f} ms)")
+              f"(max_sample_age {age * 1e3:.0f} ms)")
     require(t_trip <= age + TOL,
             f"first zero command {t_trip * 1e3:.1f} ms after kill -9, over "
             f"max_sample_age + {TOL * 1e3:.0f} ms = {(age + TOL) * 1e3:.0f} ms")
@@ -92,6 +119,9 @@ def body(ctx):
     require(len(safe) >= 0.5 * window / tick,
             f"{len(safe)} zero commands in {window * 1e3:.0f} ms of safe state: "
             f"not one every tick ({tick * 1e3:.0f} ms)")
+    back = [r for r in rows if frozen_back < r["t"] < t_kill and r["u"] != [0.0, 0.0]
+            and r["stamp"] is not None and r["stamp"] % 10 == 3]
+    require(back, "no non-zero command answered robot A after it was thawed: not taken back")
     late_a = [r for r in post if r["t"] > zero[0]["t"] and r["stamp"] is not None
               and r["stamp"] % 10 == 3 and r["u"] != [0.0, 0.0]]
     require(not late_a, f"{len(late_a)} non-zero commands answering dead A after the trip")
