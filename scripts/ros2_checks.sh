@@ -9,6 +9,7 @@
 # prints one PASS or FAIL line (the numbers it measured go to stderr and to
 # notes.txt in its temp dir). Exits 1 if any check failed.
 #   RHCD_ROS2_VENV  the venv (default target/ros2-venv)
+#   RHCD_ROS2_KEEP  set: keep every check's temp dir (a failed one's is kept anyway)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 venv="${RHCD_ROS2_VENV:-target/ros2-venv}"

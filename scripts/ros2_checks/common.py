@@ -10,6 +10,7 @@ log, never by its source.
 import json
 import math
 import os
+import shutil
 import signal
 import socket
 import subprocess
@@ -57,7 +58,9 @@ def require(cond, why):
 
 
 def main(name, body):
-    """Run a check body(ctx); print `PASS name: ...` or `FAIL name: ...`."""
+    """Run a check body(ctx); print `PASS name: ...` or `FAIL name: ...` (the
+    one line; the numbers measured go to stderr and notes.txt in the temp dir,
+    which is kept after a failure, or always with RHCD_ROS2_KEEP set)."""
     tmp = tempfile.mkdtemp(prefix=f"ros2-{name}-")
     ctx = Context(name, tmp)
 
@@ -77,6 +80,8 @@ def main(name, body):
         sys.exit(1)
     ctx.close()
     print(f"PASS {name}: {summary}", flush=True)
+    if not os.environ.get("RHCD_ROS2_KEEP"):
+        shutil.rmtree(tmp, ignore_errors=True)  # a failure's files are kept
 
 
 def note(ctx, line):

@@ -11,8 +11,9 @@ at once. From docs/ros2.md ("Which messages count", "Safe state and loss"):
   no command answers a B state (by its stamp) before t_kill + 2·age;
 - then B is adopted, control resumes (non-zero commands answering B's
   states) and the robot reaches the set point; `link_losses` is 1.
-Before that, A is frozen (SIGSTOP) and thawed with no other publisher about:
-its own states are taken again and control resumes.
+Before that, A is frozen (SIGSTOP) for 2.5 s and thawed with no other
+publisher about: /diagnostics says ERROR meanwhile, then A's own states are
+taken again and control resumes.
 
 TOL = 10 ms: the age is counted in whole fast-loop ticks after the last sample
 the loop saw (round(age/tick) ticks, and "more than n" adds one: 2 ticks), the
@@ -30,34 +31,47 @@ import os
 import signal
 import time
 
+import bus
+import msgs
 import observer
 import scenario
 from common import main, note, read_json, require, wait_for
 
 TOL = 0.010
+FREEZE = 2.5  # s: two summaries (one a second) fall inside
 GOAL = (1.2, 0.8)
 
 
 def pause_and_return(ctx, s, d, age):
-    """Robot A frozen (SIGSTOP) for 6·max_sample_age with no other publisher,
-    then thawed: the same publisher's states are taken again and control
-    resumes ("When states come again (from the same publisher, ...)")."""
+    """Robot A frozen (SIGSTOP) for FREEZE s with no other publisher, then
+    thawed: the same publisher's states are taken again and control resumes
+    ("When states come again (from the same publisher, ...)"). The summaries
+    published on /diagnostics during the freeze have level ERROR (the safe
+    state)."""
+    b = bus.Bus(namespace=s["keys"]["namespace"])
+    rd = b.reader(s["keys"]["diagnostics_topic"], msgs.DiagnosticArray, bus.RELIABLE_DEEP)
     r = d.ctl({"cmd": "setpoint", "point": [0.6, -0.4]})
     require(r.get("ok"), f"ctl setpoint refused: {r}")
     time.sleep(0.5)
     before = d.stats()
+    rd.take(N=1000)
     os.kill(s["robot"].pid, signal.SIGSTOP)
-    time.sleep(6 * age)
+    time.sleep(FREEZE)
+    during = [a for a in rd.take(N=1000) if a.sample_info.valid_data]
     os.kill(s["robot"].pid, signal.SIGCONT)
     t_thaw = time.time_ns()
     time.sleep(0.6)
     after = d.stats()
     losses = after["link_losses"] - before["link_losses"]
-    require(losses == 1, f"robot frozen for {6 * age:.2f} s: link_losses +{losses}, not 1")
+    require(losses == 1, f"robot frozen for {FREEZE} s: link_losses +{losses}, not 1")
     din = after["ros2_messages_in"] - before["ros2_messages_in"]
     require(din > 300, f"the thawed robot's states: ros2_messages_in +{din} in 0.6 s")
-    note(ctx, f"robot frozen {6 * age * 1e3:.0f} ms and thawed: link_losses +1, "
-              f"ros2_messages_in +{din} in the 0.6 s after")
+    levels = [a.status[0].level for a in during if a.status]
+    require(len(levels) >= 2, f"{len(levels)} diagnostics during a {FREEZE} s freeze")
+    require(all(lv == 2 for lv in levels[1:]),
+            f"diagnostic levels {levels} during the safe state, not ERROR (2)")
+    note(ctx, f"robot frozen {FREEZE} s and thawed: link_losses +1, ros2_messages_in +{din} "
+              f"in the 0.6 s after; diagnostic levels meanwhile {levels}")
     return t_thaw
 
 

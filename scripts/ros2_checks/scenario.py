@@ -3,11 +3,11 @@ derived from config/ros2_kinematic.toml, the Python unicycle as its robot and
 an observer on the command topic.
 
 Derived settings, and why:
-- `safety.max_sample_age` = 0.05 s (the shipped 0.01 s is ten ticks): the
+- `safety.max_sample_age` = 0.1 s (the shipped 0.01 s is ten ticks): the
   robot is a Python loop on a 2-core machine shared with other builds, whose
-  wake-ups are late by several milliseconds now and then; at 10 ms it would
-  trip the safe state by itself and blur what a check measures. The kill
-  check measures the daemon against whatever value is set here.
+  wake-ups were seen late by up to 53 ms; at a shorter age it trips the safe
+  state by itself and blurs what a check counts. The kill check measures the
+  daemon against whatever value is set here.
 - `report.summary_interval` = 1 s, so /diagnostics carries a status a second.
 - one fixed set point where the robot starts, so "steady state" is at rest.
 """
@@ -21,7 +21,7 @@ from common import (
     Daemon, merge, note, read_json, require, unicycle_point, wait_for, write_config,
 )
 
-MAX_SAMPLE_AGE = 0.05
+MAX_SAMPLE_AGE = 0.1
 LA = 0.25  # kinematic_unicycle's default la (`rhcd models`)
 
 

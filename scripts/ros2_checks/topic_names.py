@@ -41,8 +41,9 @@ def body(ctx):
         d.alive()
         for kind, reader in (("reader", subs), ("writer", pubs)):
             for e in reader.take(N=100):
-                if e.participant_key != me and e.topic_name.startswith("rt"):
-                    seen.add((kind, e.topic_name, e.type_name))
+                name = e.topic_name or ""  # built-in endpoints have none
+                if e.participant_key != me and name.startswith("rt"):
+                    seen.add((kind, name, e.type_name))
         time.sleep(0.1)
     matched = bus.wait_matched(w, 1.0)
     note(ctx, f"rhcd's endpoints: {sorted(seen)}; a Cyclone writer on rt/odom "
