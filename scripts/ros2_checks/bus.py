@@ -24,12 +24,6 @@ RELIABLE_DEEP = Qos(
     Policy.Durability.Volatile,
     XCDR1,
 )
-BEST_EFFORT_DEEP = Qos(
-    Policy.Reliability.BestEffort,
-    Policy.History.KeepLast(10000),
-    Policy.Durability.Volatile,
-    XCDR1,
-)
 
 
 class Bus:
@@ -82,7 +76,3 @@ class Stop:
 
     def __bool__(self):
         return self.flag
-
-
-def stamp_ns_of(header):
-    return msgs.ns_from_stamp(header.stamp)

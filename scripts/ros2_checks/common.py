@@ -340,7 +340,3 @@ def unicycle_point(state, la):
     """The regulated point la ahead of the axle (docs/protocol.md)."""
     x, y, th = state[:3]
     return (x + la * math.cos(th), y + la * math.sin(th))
-
-
-def finite(*xs):
-    return all(math.isfinite(x) for x in xs)

@@ -18,7 +18,7 @@ import bus
 import msgs
 import observer
 import scenario
-from common import CheckFailed, main, note, require, wait_for
+from common import CheckFailed, main, note, require
 
 GOAL1 = (1.0, 0.6)
 GOAL2 = (0.4, -0.5)
