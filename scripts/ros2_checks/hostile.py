@@ -9,10 +9,11 @@ Phases, the robot driven to a new set point in each (control must go on):
 2. A second publisher (another process, valid states of another pose, 500 Hz):
    its states refused and counted (at least half: they share the reader's one
    slot with the robot's, see below), none answered by a command.
-3. A flood from another process for 5 s, aimed at 100 000 states a second
-   (the rate reached is measured and reported).
-4. A publisher given up is never taken back: robot A is frozen (SIGSTOP), B
+3. A publisher given up is never taken back: robot A is frozen (SIGSTOP), B
    takes over after the silence, A thawed (SIGCONT) is refused.
+4. Last, a flood from another process for 5 s, aimed at 100 000 states a
+   second (the rate reached is measured and reported): refused and counted,
+   the robot (B) still the one controlled, and it reaches its set point.
 Throughout: every command observed is finite and inside the input bounds, the
 robot never saw one that was not, and rhcd does not exit.
 
