@@ -10,6 +10,7 @@ to --status every 50 ms, with how long the pole has been up.
 """
 
 import argparse
+import gc
 import math
 import time
 
@@ -113,6 +114,7 @@ def main():
     st["matched"] = bus.wait_matched(wr, 10.0)
     write_json(a.status, st)
     F, F_at, last_ns = 0.0, -1e9, 0
+    gc.disable()  # a full collection stalls the loop for milliseconds; refcounts free the rest
     t0 = last = nxt = time.monotonic()
     i, last_status, prev, up_since = 0, 0.0, None, None
     while not stop:

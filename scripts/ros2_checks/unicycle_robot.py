@@ -13,6 +13,7 @@ JSON every 50 ms, so a check can read it even after a kill -9.
 """
 
 import argparse
+import gc
 import math
 import os
 import signal
@@ -163,6 +164,7 @@ def main():
     t0 = last = time.monotonic()
     nxt, tick_i, last_status, prev = t0, 0, 0.0, None
     st["started"] = True
+    gc.disable()  # a full collection stalls the loop for milliseconds; refcounts free the rest
     while not stop:
         now = time.monotonic()
         for s in r_cmd.take(N=1000):
