@@ -10,11 +10,12 @@ use crate::rt;
 use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::sync::atomic::AtomicBool;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// The flag the stopping signals set: the first SIGINT, SIGTERM, SIGQUIT,
 /// SIGUSR2, SIGALRM (or SIGHUP, unless it reloads) stops cleanly, a second
-/// one exits at once; none kills the process mid-row.
+/// one exits at once (exit status 130, the control socket's file removed);
+/// none kills the process mid-row.
 fn stop_on_signals(hup_stops: bool) -> anyhow::Result<Arc<AtomicBool>> {
     use signal_hook::consts::{SIGALRM, SIGHUP, SIGINT, SIGQUIT, SIGTERM, SIGUSR2};
     let stop = Arc::new(AtomicBool::new(false));
@@ -23,8 +24,19 @@ fn stop_on_signals(hup_stops: bool) -> anyhow::Result<Arc<AtomicBool>> {
         .into_iter()
         .chain(hup)
     {
-        // Registered first, so it sees the flag already set by an earlier signal.
-        signal_hook::flag::register_conditional_shutdown(sig, 130, Arc::clone(&stop))?;
+        // Registered first, so it sees the flag already set by an earlier
+        // signal: then it removes the control socket's file (no destructor
+        // runs on this path) and exits.
+        let again = Arc::clone(&stop);
+        let exit_now = move || {
+            if again.load(Ordering::SeqCst) {
+                crate::service::last_resort::remove_bound_socket();
+                signal_hook::low_level::exit(130);
+            }
+        };
+        // SAFETY: the handler does only async-signal-safe things: an atomic
+        // load, lstat, unlink and _exit.
+        unsafe { signal_hook::low_level::register(sig, exit_now) }?;
         signal_hook::flag::register(sig, Arc::clone(&stop))?;
     }
     Ok(stop)
@@ -61,8 +73,10 @@ pub(super) fn daemon(
 ) -> anyhow::Result<()> {
     use signal_hook::consts::{SIGHUP, SIGUSR1};
     // Said unless rt::run refuses before it starts: a refusal's stderr is
-    // its one error line.
+    // its one error line. The parts are built once beforehand, so that a
+    // design they refuse (a κ out of range, of any model) is refused here.
     if cfg.control.strategy != Strategy::Ideal && limits::run_duration(opts.duration).is_ok() {
+        models.with_parts(cfg, Check)?;
         match source {
             Source::File(_) => tracing::info!("config: {source}"),
             Source::Shipped(_) => tracing::info!("config: {source} (no file: a reload is refused)"),
@@ -74,4 +88,17 @@ pub(super) fn daemon(
     signal_hook::flag::register(SIGHUP, Arc::clone(&opts.reload_now))?;
     rt::run_with(models, cfg, &opts, stop)?;
     Ok(())
+}
+
+/// Builds the parts and drops them: whether `with_parts` refuses the config.
+struct Check;
+
+impl crate::assemble::Driver for Check {
+    type Output = ();
+    fn drive<const NX: usize, const NU: usize>(
+        self,
+        _: &Config,
+        _: crate::assemble::Parts<NX, NU>,
+    ) -> Self::Output {
+    }
 }

@@ -7,8 +7,11 @@ use crate::ocp::{Cost, Discretization, Kkt, Problem, SolveReport, Solver, sweep}
 use nalgebra::SVector;
 
 /// Plans kept for replaying the fast loop in the prediction: the plan in use at
-/// t_k may be the latest one published or, after a late delivery, the one before.
-const HISTORY: usize = 2;
+/// t_k may be the latest one published or, after a late delivery, the one before;
+/// a third slot holds a plan solved again for the same boundary (a new
+/// reference arrived after the first was published), which displaces the first
+/// in the fast loop, so that the one before both is still known.
+const HISTORY: usize = 3;
 
 /// Predicts, solves and sweeps; owns its solver and the nominal model.
 pub struct Optimizer<M, D, C, S, const NX: usize, const NU: usize> {
@@ -74,7 +77,11 @@ where
     fn predict(&self, req: &Request<NX>) -> SVector<f64, NX> {
         let mut state = req.state;
         let plan = match state.mode {
-            Mode::Plan => self.history.iter().find(|p| p.seq == state.plan_seq),
+            // Newest first: a plan solved again for the same boundary has the
+            // seq of the one it displaced in the fast loop.
+            Mode::Plan => (0..HISTORY)
+                .map(|back| &self.history[(self.newest + HISTORY - back) % HISTORY])
+                .find(|p| p.seq == state.plan_seq),
             _ => None,
         };
         let plan = match plan {
@@ -141,6 +148,11 @@ where
         self.newest = (self.newest + 1) % HISTORY;
         self.history[self.newest].copy_from(out);
         Ok(report)
+    }
+
+    fn retract(&mut self) {
+        self.history[self.newest].seq = u64::MAX;
+        self.newest = (self.newest + HISTORY - 1) % HISTORY;
     }
 
     fn reference(&self) -> Reference {

@@ -47,6 +47,11 @@ pub trait Planner<const NX: usize, const NU: usize> {
         stop: &dyn Fn() -> bool,
     ) -> Result<SolveReport, OptimizerError>;
 
+    /// Forgets the plan the last [`Planner::plan`] produced: it was not
+    /// published (a trial refused it, or a re-solve came too late), so the
+    /// fast loop never holds it and the prediction must not replay it.
+    fn retract(&mut self);
+
     /// The tick at which the plan asked for by `req` starts.
     fn plan_start(&self, req: &Request<NX>) -> u64 {
         let k = if self.strategy().predicts() {

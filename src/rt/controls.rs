@@ -20,6 +20,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 mod envelope;
+mod trial;
 mod waiting;
 pub use waiting::while_waiting;
 
@@ -167,7 +168,7 @@ impl Controls {
         if !matches!(cmd, Command::Stats | Command::Reload)
             && let Some(suppressed) = self.log_budget.lock().take()
         {
-            let what = describe(cmd);
+            let what = cmd.describe();
             match &reply.error {
                 None => tracing::info!(command = what.as_str(), suppressed, "ctl {what}: accepted"),
                 Some(e) => tracing::warn!(
@@ -190,9 +191,11 @@ impl Controls {
                 match command::reference(cmd, &cfg.safety, &cfg.setpoint_names()) {
                     Ok(Some(r)) => {
                         let points = r.waypoints().iter().map(|p| [p.x, p.y]).collect();
-                        let reply = self.to_optimizer(OptimizerCommand::Reference(
-                            ReferenceChange::Set(Box::new(r)),
+                        let (trial, verdict) = self.trial(&cfg.safety);
+                        let sent = self.to_optimizer(OptimizerCommand::Reference(
+                            ReferenceChange::Set(Box::new(r), trial),
                         ));
+                        let reply = Self::await_trial(cfg, sent, verdict);
                         if reply.ok {
                             running.commanded = points;
                         }
@@ -328,17 +331,23 @@ impl Controls {
                 "reload refused: busy: {QUEUE} changes already wait for the optimizer"
             ));
         }
+        // Room checked above, and every sender holds `running`.
+        if reference != old.reference {
+            // Tried first: a refused one leaves everything as it was.
+            let (trial, verdict) = self.trial(&safety);
+            let change = ReferenceChange::Set(Box::new(reference), trial);
+            let sent = self.to_optimizer(OptimizerCommand::Reference(change));
+            let tried = Self::await_trial(&cfg, sent, verdict);
+            if let Some(e) = tried.error {
+                return Reply::error(format!("reload refused: {e}"));
+            }
+            running.commanded.clear();
+        }
         if log_level != old.log_level
             && let Some(set) = &self.log_filter
             && let Err(e) = set(&log_level)
         {
             return Reply::error(format!("reload failed: report.log_level: {e}"));
-        }
-        // Room checked above, and every sender holds `running`.
-        if reference != old.reference {
-            running.commanded.clear();
-            let change = ReferenceChange::Set(Box::new(reference));
-            let _ = self.optimizer.try_send(OptimizerCommand::Reference(change));
         }
         if faults != old.faults {
             let _ = self.optimizer.try_send(OptimizerCommand::Faults(faults));
@@ -376,25 +385,5 @@ pub fn component<const NX: usize, const NU: usize>(
             socket.serve(&|line| controls.handle_line(line), stop);
             Ended::Nothing
         }),
-    }
-}
-
-/// A command and its arguments as the log shows them: `setpoint (2, 2)`,
-/// `waypoints (1, 0) (0, 2) dwell 4 s`, `pause`.
-fn describe(cmd: &Command) -> String {
-    match cmd {
-        Command::Setpoint { point } => format!("setpoint ({}, {})", point.x, point.y),
-        Command::Waypoints { waypoints, dwell } => {
-            let points: Vec<String> = waypoints
-                .iter()
-                .map(|p| format!("({}, {})", p.x, p.y))
-                .collect();
-            format!("waypoints {} dwell {dwell} s", points.join(" "))
-        }
-        Command::Stats => "stats".into(),
-        Command::Pause => "pause".into(),
-        Command::Resume => "resume".into(),
-        Command::Reload => "reload".into(),
-        Command::Stop => "stop".into(),
     }
 }

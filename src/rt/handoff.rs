@@ -133,11 +133,11 @@ pub struct Live {
 
 /// A change of the reference, applied by the optimizer thread to the plans
 /// it solves from its next request on.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub enum ReferenceChange {
     /// This schedule, its first waypoint from the plan's start (boxed: it
-    /// is the one large change).
-    Set(Box<Reference>),
+    /// is the one large change), with the trial it must pass, if any.
+    Set(Box<Reference>, Option<crate::rt::optimizer_thread::Trial>),
     /// Hold the position predicted for the plan's start.
     Pause,
     /// Back to the schedule held before the pause (or set during it).
@@ -145,7 +145,7 @@ pub enum ReferenceChange {
 }
 
 /// Control → optimizer thread.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub enum OptimizerCommand {
     /// The reference.
     Reference(ReferenceChange),

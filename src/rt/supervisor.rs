@@ -55,6 +55,8 @@ pub struct Supervisor {
     reload_now: Arc<AtomicBool>,
     /// Carries the reload out.
     controls: Arc<Controls>,
+    /// The reload under way, if any.
+    reloading: Option<std::thread::JoinHandle<crate::service::Reply>>,
     /// The threads stop.
     halt: Arc<AtomicBool>,
     /// Where it leaves a trip the fast loop cannot see, for the reporter.
@@ -79,16 +81,33 @@ impl Supervisor {
             notifier: Notifier::from_env(clock::now_ns()),
             reload_now,
             controls,
+            reloading: None,
             halt: shared.halt.clone(),
             thread_trip: shared.thread_trip.clone(),
         }
     }
 
-    /// What it does at every look, at `now`.
+    /// What it does at every look, at `now`. A reload runs on a thread of
+    /// its own: a new reference in it waits for the optimizer's trial (up
+    /// to two sampling periods), which the supervisor's looks must not.
+    /// One at a time: a signal during a reload is taken after it.
     fn look(&mut self, now: u64) {
         self.notifier.look(now, &self.heartbeats[0], &self.progress);
-        if self.reload_now.swap(false, Ordering::AcqRel) {
-            self.controls.reload();
+        if self.reloading.as_ref().is_some_and(|r| r.is_finished()) {
+            let _ = self.reloading.take().map(std::thread::JoinHandle::join);
+        }
+        if self.reloading.is_none() && self.reload_now.swap(false, Ordering::AcqRel) {
+            let controls = self.controls.clone();
+            let spawned = std::thread::Builder::new()
+                .name("rhcd-reload".into())
+                .spawn(move || controls.reload());
+            match spawned {
+                Ok(handle) => self.reloading = Some(handle),
+                Err(e) => {
+                    tracing::warn!(error = %e, "reload: no thread for it; reloading here");
+                    self.controls.reload();
+                }
+            }
         }
     }
 

@@ -87,6 +87,28 @@ impl From<Point> for [f64; 2] {
     }
 }
 
+impl Command {
+    /// The command and its arguments as the log shows them: `setpoint (2, 2)`,
+    /// `waypoints (1, 0) (0, 2) dwell 4 s`, `pause`.
+    pub fn describe(&self) -> String {
+        match self {
+            Command::Setpoint { point } => format!("setpoint ({}, {})", point.x, point.y),
+            Command::Waypoints { waypoints, dwell } => {
+                let points: Vec<String> = waypoints
+                    .iter()
+                    .map(|p| format!("({}, {})", p.x, p.y))
+                    .collect();
+                format!("waypoints {} dwell {dwell} s", points.join(" "))
+            }
+            Command::Stats => "stats".into(),
+            Command::Pause => "pause".into(),
+            Command::Resume => "resume".into(),
+            Command::Reload => "reload".into(),
+            Command::Stop => "stop".into(),
+        }
+    }
+}
+
 /// One reply, as sent back.
 #[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
 pub struct Reply {

@@ -6,6 +6,7 @@
 
 pub mod client;
 pub mod command;
+pub mod last_resort;
 pub mod reload;
 pub mod socket;
 

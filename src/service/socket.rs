@@ -84,6 +84,7 @@ impl ControlSocket {
         std::fs::set_permissions(path, std::fs::Permissions::from_mode(0o660)).map_err(io)?;
         listener.set_nonblocking(true).map_err(io)?;
         let meta = std::fs::symlink_metadata(path).map_err(io)?;
+        super::last_resort::publish(path, (meta.dev(), meta.ino()));
         Ok(Self {
             listener,
             path: path.to_path_buf(),
@@ -154,6 +155,7 @@ impl ControlSocket {
 impl ControlSocket {
     /// Removes the socket file if it is still ours (idempotent).
     fn remove(&self) {
+        super::last_resort::withdraw();
         let ours =
             std::fs::symlink_metadata(&self.path).is_ok_and(|m| (m.dev(), m.ino()) == self.id);
         if ours {

@@ -27,10 +27,14 @@ mod peer;
 mod peer_nmpc;
 mod plants;
 mod plot;
+mod quiet_refusal;
 mod readme;
 mod reload;
 mod safety;
+mod second_signal;
 mod service;
+mod trial;
+
 mod user_model;
 mod verdict;
 

@@ -1,0 +1,177 @@
+//! A commanded reference is tried before it is accepted: the optimizer
+//! solves the plan for the next boundary with it, from the robot's predicted
+//! state, and a set point it cannot plan for is refused with the reason and
+//! the reference in force stays (a reload moving the waypoints too). An
+//! accepted one is followed from the next boundary at which a plan solved
+//! with it can be ready: the pending request is solved again when a command
+//! comes between two.
+
+use crate::common::*;
+use crate::daemon::RT_LOCK;
+use crate::lifecycle::{final_summary, wait_with_deadline};
+use crate::service::{Client, H, STATS_LAG, reference_changes, setup, spawn, stderr_of};
+use std::net::UdpSocket;
+use std::path::Path;
+use std::process::{Child, Stdio};
+use std::time::Duration;
+
+/// The first interval boundary after `t`.
+fn next_boundary(t: f64) -> f64 {
+    ((t / H).floor() + 1.0) * H
+}
+
+/// config/external.toml on a free port with a control socket at `socket`,
+/// its waypoints replaced by `waypoints`.
+fn external_text(port: u16, socket: &Path, waypoints: &str) -> String {
+    let text = std::fs::read_to_string(repo_file("config/external.toml")).unwrap();
+    let old = "waypoints = [[2.0, 0.0], [2.0, 2.0], [0.0, 2.0], [0.0, 0.0]]";
+    assert!(text.contains(old));
+    let text = text
+        .replace("127.0.0.1:7600", &format!("127.0.0.1:{port}"))
+        .replace(old, &format!("waypoints = {waypoints}"));
+    format!(
+        "{text}\n[service]\ncontrol_socket = \"{}\"\n",
+        socket.display()
+    )
+}
+
+/// `rhcd ARGS…` with its stderr on a pipe.
+fn spawn_rhcd(args: &[&str]) -> Child {
+    rhcd_command()
+        .args(args)
+        .stderr(Stdio::piped())
+        .stdout(Stdio::null())
+        .spawn()
+        .unwrap()
+}
+
+/// config/external.toml, its robot in another process (`rhcd plant`): the
+/// unicycle planned with its heading, whose exact-Hessian solve from where
+/// the robot is has no strict minimum for a set point kilometres away.
+#[test]
+fn a_set_point_the_optimizer_cannot_plan_for_is_refused_and_the_reference_stays() {
+    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let (dir, socket, _) = setup("trial");
+    let port = UdpSocket::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let config = dir.join("external.toml");
+    let schedule = "[[2.0, 0.0], [2.0, 2.0], [0.0, 2.0], [0.0, 0.0]]";
+    std::fs::write(&config, external_text(port, &socket, schedule)).unwrap();
+    let (c_path, rec) = (config.to_str().unwrap(), dir.join("rec.csv"));
+    let r_path = rec.to_str().unwrap();
+    let daemon = [
+        "run",
+        "--config",
+        c_path,
+        "--duration",
+        "9",
+        "--record",
+        r_path,
+    ];
+    let mut child = spawn_rhcd(&[&daemon[..], &["--log-format", "json"]].concat());
+    std::thread::sleep(Duration::from_millis(300));
+    let mut robot = spawn_rhcd(&["plant", "--config", c_path, "--duration", "11"]);
+    let mut c = Client::connect(&socket);
+    std::thread::sleep(Duration::from_millis(3000));
+    // Inside the envelope (10 000 less its margin), but 5 km away.
+    let r = c.send(r#"{"cmd":"setpoint","point":[5000.0,0.0]}"#);
+    assert_eq!(r["ok"], false, "{r}");
+    let e = r["error"].as_str().unwrap();
+    assert!(
+        e.contains("trial solve") && e.contains("reference in force stays") && !e.contains('\n'),
+        "{e}"
+    );
+    // The same point among the waypoints of a reloaded file: the whole file refused.
+    let far = "[[5000.0, 0.0], [2.0, 2.0], [0.0, 2.0], [0.0, 0.0]]";
+    std::fs::write(&config, external_text(port, &socket, far)).unwrap();
+    let r = c.send(r#"{"cmd":"reload"}"#);
+    assert_eq!(r["ok"], false, "{r}");
+    let e = r["error"].as_str().unwrap();
+    assert!(
+        e.starts_with("reload refused") && e.contains("trial solve"),
+        "{e}"
+    );
+    // A point within reach is accepted.
+    let sent = c.now();
+    let r = c.send(r#"{"cmd":"setpoint","point":[1.0,-1.0]}"#);
+    assert_eq!(r, serde_json::json!({"ok": true}));
+    let status = wait_with_deadline(&mut child, 15.0).expect("ran its duration");
+    let stderr = stderr_of(&mut child);
+    assert_eq!(status.code(), Some(0), "{stderr}");
+    let _ = wait_with_deadline(&mut robot, 5.0);
+    let changes = reference_changes(&rec);
+    assert!(changes.iter().all(|(_, r)| r[0] < 10.0), "{changes:?}");
+    let (t_new, r_new) = *changes.last().unwrap();
+    assert_eq!(r_new, [1.0, -1.0], "{changes:?}");
+    assert!(
+        t_new > sent && t_new <= sent + H + STATS_LAG,
+        "sent at {sent}, followed from {t_new}"
+    );
+    let s = final_summary(&stderr);
+    // The refused trials cost the control path nothing.
+    assert_eq!(s["fallbacks"], 0, "{s}");
+    assert_eq!(s["safety_trips"], 0, "{s}");
+    assert_eq!(
+        (s["r_x"].as_f64(), s["r_y"].as_f64()),
+        (Some(1.0), Some(-1.0))
+    );
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn a_set_point_sent_mid_interval_is_followed_from_the_next_boundary() {
+    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let (dir, socket, config) = setup("trial-latency");
+    let rec = dir.join("rec.csv");
+    let mut child = spawn(&config, 10.0, Some(&rec));
+    let mut c = Client::connect(&socket);
+    std::thread::sleep(Duration::from_millis(1500));
+    let points = [[1.0, 1.0], [0.5, 1.5]];
+    let mut sent = Vec::new();
+    while sent.len() < 8 {
+        // Between 50 and 300 ms into an interval: the plan for the next
+        // boundary has been published, and there is time to solve it again.
+        let t = c.now();
+        let into = t - (t / H).floor() * H;
+        if !(0.05..0.3).contains(&into) {
+            std::thread::sleep(Duration::from_millis(10));
+            continue;
+        }
+        let point = points[sent.len() % 2];
+        let r = c.send(&format!(
+            r#"{{"cmd":"setpoint","point":[{},{}]}}"#,
+            point[0], point[1]
+        ));
+        assert_eq!(r["ok"], true, "{r}");
+        sent.push((t, point));
+        std::thread::sleep(Duration::from_millis(700));
+    }
+    let status = wait_with_deadline(&mut child, 15.0).expect("ran its duration");
+    let stderr = stderr_of(&mut child);
+    assert_eq!(status.code(), Some(0), "{stderr}");
+    let changes = reference_changes(&rec);
+    assert_eq!(changes.len(), sent.len() + 1, "{changes:?}");
+    let mut delays = Vec::new();
+    for ((t_new, r), (t_sent, point)) in changes[1..].iter().zip(&sent) {
+        assert_eq!(*r, *point);
+        // `stats`'s t lags the fast loop by at most STATS_LAG, which cannot
+        // cross a boundary 200 ms away.
+        let due = next_boundary(*t_sent);
+        assert!(
+            (t_new - due).abs() < 1e-6,
+            "sent at {t_sent} s, followed from {t_new} s, not from {due} s"
+        );
+        delays.push(t_new - t_sent);
+    }
+    eprintln!("set point to boundary: {delays:.3?} s");
+    assert!(delays.iter().all(|d| *d < H - 0.05), "{delays:?}");
+    let s = final_summary(&stderr);
+    assert_eq!(s["deadline_misses"], 0, "{s}");
+    assert_eq!(s["late_adoptions"], 0, "{s}");
+    assert_eq!(s["solver_failures"], 0, "{s}");
+    assert_eq!(s["safety_trips"], 0, "{s}");
+    let _ = std::fs::remove_dir_all(dir);
+}
