@@ -25,6 +25,9 @@ use crate::link::udp::wait_readable;
 use crate::os::clock::now_ns;
 use crate::rt::Durations;
 use nalgebra::SVector;
+
+mod notes;
+use notes::{Notes, Refusal};
 use std::net::{Ipv4Addr, Ipv6Addr, SocketAddr, UdpSocket};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -277,6 +280,7 @@ fn step<const NX: usize, const NU: usize>(
         let _ = socket.send(link.wire.encode_state(&state, buf));
     };
     send(0, plant.measure(), 0, &mut buf);
+    let mut notes = Notes::default();
     while !stop.load(Ordering::Relaxed) && end.is_none_or(|e| now_ns() < e) {
         // Until the next deadline, take inputs as they arrive, each timed
         // on arrival: the round trip is the link's, not the step's.
@@ -291,8 +295,12 @@ fn step<const NX: usize, const NU: usize>(
                 let at = now_ns();
                 let input = match link.wire.decode_input::<NU>(&buf[..len]) {
                     Ok(i) if i.robot_session == link.session => i,
-                    _ => {
+                    refused => {
                         s.rejected_datagrams += 1;
+                        notes.refused(match &refused {
+                            Ok(i) => Refusal::OtherRobot(i.robot_session),
+                            Err(why) => Refusal::Wire(why),
+                        });
                         continue;
                     }
                 };
@@ -301,6 +309,7 @@ fn step<const NX: usize, const NU: usize>(
                     .is_some_and(|b| !inside(input.u.as_slice(), b))
                 {
                     s.rejected_datagrams += 1;
+                    notes.refused(Refusal::OutOfBounds);
                     continue;
                 }
                 let daemon = Peer {
@@ -323,6 +332,7 @@ fn step<const NX: usize, const NU: usize>(
                     }
                     Admit::Foreign | Admit::Retired => {
                         s.rejected_datagrams += 1;
+                        notes.refused(Refusal::OtherDaemon(input.daemon_session));
                         continue;
                     }
                 }

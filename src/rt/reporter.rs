@@ -106,10 +106,13 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
         s.max_disturbance = s.max_disturbance.max(rec.max_disturbance);
         // Each tick's input is held until the next recorded tick (skipped
         // periods included); the last one for one period.
-        if let Some(last) = s.last_tick {
+        // A non-finite stage is a fatal trip's state: the cost stays the one
+        // up to it (the run ends there), not NaN.
+        let stage = (self.cost)(&rec.x, &rec.reference, &rec.u);
+        if let Some(last) = s.last_tick.filter(|_| stage.is_finite()) {
             s.cost += s.last_stage * rec.tick.saturating_sub(last) as f64 * self.grid.tick_period;
         }
-        s.last_stage = (self.cost)(&rec.x, &rec.reference, &rec.u);
+        s.last_stage = if stage.is_finite() { stage } else { 0.0 };
         s.max_stage = s.max_stage.max(s.last_stage);
         s.last_tick = Some(rec.tick);
         s.set_point = [rec.reference[0], rec.reference[2]];

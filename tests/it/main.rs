@@ -31,6 +31,7 @@ mod quiet_refusal;
 mod readme;
 mod reload;
 mod safety;
+mod said_once;
 mod second_signal;
 mod service;
 mod trial;

@@ -1,0 +1,68 @@
+//! What `rhcd plant` says in its log about the inputs it refuses: the first
+//! of each reason, once, as the daemon's link notes do for states
+//! (`link::notes`), so that a refusal is seen without a flood at the tick
+//! rate. `rejected_datagrams` counts every one.
+
+use crate::link::protocol::Refused;
+
+/// Why an input was refused, beyond the protocol's own checks.
+#[derive(Clone, Copy, Debug)]
+pub enum Refusal<'a> {
+    /// The protocol's checks (size, magic, version, flags, model, MAC, …).
+    Wire(&'a Refused),
+    /// Addressed to another robot session.
+    OtherRobot(u64),
+    /// A number outside the actuators' limits.
+    OutOfBounds,
+    /// From a daemon session other than the one followed, or one given up.
+    OtherDaemon(u64),
+}
+
+/// Which reasons have been logged, one bit each.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Notes(u32);
+
+impl Notes {
+    /// Logs `why` if it is the first of its kind.
+    pub fn refused(&mut self, why: Refusal) {
+        let bit = 1
+            << match why {
+                Refusal::Wire(r) => wire_bit(r),
+                Refusal::OtherRobot(_) => 11,
+                Refusal::OutOfBounds => 12,
+                Refusal::OtherDaemon(_) => 13,
+            };
+        if self.0 & bit != 0 {
+            return;
+        }
+        self.0 |= bit;
+        let why = match why {
+            Refusal::Wire(r) => r.to_string(),
+            Refusal::OtherRobot(s) => format!("addressed to robot session {s:#018x}, not ours"),
+            Refusal::OutOfBounds => "an input outside the model's bounds".into(),
+            Refusal::OtherDaemon(s) => {
+                format!("from daemon session {s:#018x}, not the one followed")
+            }
+        };
+        tracing::warn!(
+            target: "rhcd::robot",
+            "an input refused: {why} (counted in rejected_datagrams; logged once)"
+        );
+    }
+}
+
+fn wire_bit(why: &Refused) -> u32 {
+    match why {
+        Refused::Size { .. } => 0,
+        Refused::Magic => 1,
+        Refused::Version(_) => 2,
+        Refused::Flags(_) => 3,
+        Refused::Model { .. } => 4,
+        Refused::Dimensions { .. } => 5,
+        Refused::Unsigned => 6,
+        Refused::Signed => 7,
+        Refused::Mac => 8,
+        Refused::Session => 9,
+        Refused::NonFinite => 10,
+    }
+}
