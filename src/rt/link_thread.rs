@@ -106,8 +106,8 @@ impl<const NX: usize, const NU: usize> LinkThread<NX, NU> {
                 self.notes.refused(&why, from);
                 None
             }
-            Received::Disallowed(from) => {
-                c.rejected.fetch_add(1, Ordering::Relaxed);
+            Received::Disallowed(from, n) => {
+                c.rejected.fetch_add(n, Ordering::Relaxed);
                 self.notes.disallowed(from);
                 None
             }

@@ -16,6 +16,7 @@ mod hot_paths;
 mod licence;
 mod lifecycle;
 mod link;
+mod link_flood;
 mod named_models;
 mod ne_gains;
 mod nonlinear;

@@ -1,0 +1,105 @@
+//! A flood of datagrams from an address not in `link.allow`, as fast as two
+//! threads can send them, while `rhcd plant` drives config/external.toml: the
+//! daemon skips them many to a receive, so the robot's states still get
+//! through and the link is never lost; every one it read is counted.
+
+use crate::common::*;
+use crate::daemon::RT_LOCK;
+use crate::lifecycle::{final_summary, wait_with_deadline};
+use std::net::UdpSocket;
+use std::process::{Child, Stdio};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+fn spawn_rhcd(args: &[&str]) -> Child {
+    rhcd_command()
+        .args(args)
+        .stderr(Stdio::piped())
+        .stdout(Stdio::null())
+        .spawn()
+        .unwrap()
+}
+
+#[test]
+fn a_flood_from_a_disallowed_address_loses_no_state() {
+    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = std::env::temp_dir().join(format!("rhcd-flood-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let port = UdpSocket::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let text = std::fs::read_to_string(repo_file("config/external.toml")).unwrap();
+    let config = dir.join("external.toml");
+    std::fs::write(
+        &config,
+        text.replace("127.0.0.1:7600", &format!("127.0.0.1:{port}")),
+    )
+    .unwrap();
+    let c = config.to_str().unwrap();
+    let mut daemon = spawn_rhcd(&[
+        "run",
+        "--config",
+        c,
+        "--duration",
+        "7",
+        "--log-format",
+        "json",
+    ]);
+    std::thread::sleep(Duration::from_millis(300));
+    let mut robot = spawn_rhcd(&["plant", "--config", c, "--duration", "8"]);
+    std::thread::sleep(Duration::from_millis(1500));
+    // 127.0.0.2 is loopback too, but not in link.allow: a state-sized datagram.
+    let stop = Arc::new(AtomicBool::new(false));
+    // Two senders: one thread alone reaches some 400 000 a second here.
+    let flooders: Vec<_> = (0..2)
+        .map(|_| {
+            let flooding = stop.clone();
+            std::thread::spawn(move || {
+                let s = UdpSocket::bind("127.0.0.2:0").unwrap();
+                s.connect(("127.0.0.1", port)).unwrap();
+                let bytes = [0u8; 80];
+                let (mut sent, start) = (0u64, Instant::now());
+                while !flooding.load(Ordering::Relaxed) {
+                    sent += u64::from(s.send(&bytes).is_ok());
+                }
+                (sent, start.elapsed().as_secs_f64())
+            })
+        })
+        .collect();
+    std::thread::sleep(Duration::from_secs(4));
+    stop.store(true, Ordering::Relaxed);
+    let (mut sent, mut seconds) = (0, 0.0f64);
+    for f in flooders {
+        let (n, s) = f.join().unwrap();
+        (sent, seconds) = (sent + n, seconds.max(s));
+    }
+    let status = wait_with_deadline(&mut daemon, 15.0).expect("ran its duration");
+    let mut stderr = String::new();
+    std::io::Read::read_to_string(daemon.stderr.as_mut().unwrap(), &mut stderr).unwrap();
+    assert_eq!(status.code(), Some(0), "{stderr}");
+    let _ = wait_with_deadline(&mut robot, 5.0);
+    let s = final_summary(&stderr);
+    let rejected = s["rejected_datagrams"].as_u64().unwrap();
+    eprintln!(
+        "flood: {sent} datagrams in {seconds:.2} s ({:.0}/s), {rejected} read and refused",
+        sent as f64 / seconds
+    );
+    assert!(
+        sent as f64 / seconds > 50_000.0,
+        "a flood: {sent} in {seconds} s"
+    );
+    assert_eq!(s["link_losses"], 0, "{s}");
+    assert_eq!(s["safety_trips"], 0, "{s}");
+    assert!(
+        rejected > 0 && rejected <= sent,
+        "{rejected} of {sent}: {s}"
+    );
+    assert!(
+        stderr.contains("127.0.0.2"),
+        "the first one is logged: {stderr}"
+    );
+    let _ = std::fs::remove_dir_all(dir);
+}
