@@ -93,8 +93,12 @@ fn a_flood_from_a_disallowed_address_loses_no_state() {
     );
     assert_eq!(s["link_losses"], 0, "{s}");
     assert_eq!(s["safety_trips"], 0, "{s}");
+    // None lost in a full receive buffer (at most one in a thousand): where
+    // a flood's datagrams are dropped by the kernel, the robot's states are
+    // dropped with them. Read one at a time, with a wait before each, some
+    // 20 000 of 2.3 million were lost here.
     assert!(
-        rejected > 0 && rejected <= sent,
+        rejected <= sent && rejected >= sent - sent / 1000,
         "{rejected} of {sent}: {s}"
     );
     assert!(
