@@ -17,6 +17,7 @@ mod licence;
 mod lifecycle;
 mod link;
 mod link_flood;
+mod long_run;
 mod named_models;
 mod ne_gains;
 mod nonlinear;

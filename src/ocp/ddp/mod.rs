@@ -258,13 +258,27 @@ where
         let iterations = match self.settings.warm_shift.filter(|_| self.has_previous) {
             Some(shift) => {
                 self.initial_guess(p, p.bounds.as_ref(), x0, Guess::Shifted(shift), out);
-                self.iterate(
+                let warm = self.iterate(
                     p,
                     p.bounds.as_ref(),
                     out,
                     self.settings.max_iterations,
                     stop,
-                )?
+                );
+                // The previous solution is left one sampling period staler by
+                // every solve that fails, while each warm start shifts it by
+                // one only: kept, it seeds a run of failures that grows with
+                // the gap. It is dropped, and the solve starts again cold.
+                match warm {
+                    Ok(iterations) => iterations,
+                    Err(e) => {
+                        self.has_previous = false;
+                        if stop() {
+                            return Err(e);
+                        }
+                        self.solve_cold(p, x0, out, stop)?
+                    }
+                }
             }
             None => self.solve_cold(p, x0, out, stop)?,
         };
