@@ -55,8 +55,8 @@ impl<const NX: usize, const NU: usize> Transport<NX, NU> for UdpTransport<NX> {
                     c.rejected.fetch_add(1, Ordering::Relaxed);
                     self.notes.refused(&why, from);
                 }
-                Received::Disallowed(from) => {
-                    c.rejected.fetch_add(1, Ordering::Relaxed);
+                Received::Disallowed(from, n) => {
+                    c.rejected.fetch_add(n, Ordering::Relaxed);
                     self.notes.disallowed(from);
                 }
                 Received::State(d, addr) => {

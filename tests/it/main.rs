@@ -16,6 +16,8 @@ mod hot_paths;
 mod licence;
 mod lifecycle;
 mod link;
+mod link_flood;
+mod long_run;
 mod named_models;
 mod ne_gains;
 mod nonlinear;
@@ -27,11 +29,16 @@ mod peer;
 mod peer_nmpc;
 mod plants;
 mod plot;
+mod quiet_refusal;
 mod readme;
 mod reload;
 mod ros2;
 mod safety;
+mod said_once;
+mod second_signal;
 mod service;
+mod trial;
+
 mod user_model;
 mod verdict;
 
