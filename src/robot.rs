@@ -21,8 +21,8 @@ use crate::csv::{CsvFile, Open};
 use crate::link::protocol::{InputDatagram, MAX_DATAGRAM, StateDatagram, Wire, new_session_id};
 use crate::link::session::{Admit, Peer, SessionLock};
 use crate::link::setup::{input_bounds, inside, wire};
-use crate::link::udp::wait_readable;
 use crate::os::clock::now_ns;
+use crate::os::wait_readable;
 use crate::rt::Durations;
 use nalgebra::SVector;
 

@@ -25,7 +25,7 @@ import dds
 import msgs
 from cyclonedds.core import Policy, Qos
 
-NAME, HARDWARE_ID = "rhcd: controller", "rhcd"
+NAME, HARDWARE_ID = "rhcd: controller", "/rhcd"
 
 
 def diagnostics(args):

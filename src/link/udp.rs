@@ -8,23 +8,6 @@ use std::io;
 use std::net::{IpAddr, SocketAddr, UdpSocket};
 use std::os::fd::AsRawFd;
 
-/// Waits at most `timeout_ns` for `socket` to have a datagram (ppoll: a
-/// high-resolution timeout, where a socket's own receive timeout counts in
-/// scheduler ticks of several ms). Returns early on a signal too.
-pub fn wait_readable(socket: &UdpSocket, timeout_ns: u64) {
-    let mut fd = libc::pollfd {
-        fd: socket.as_raw_fd(),
-        events: libc::POLLIN,
-        revents: 0,
-    };
-    let ts = libc::timespec {
-        tv_sec: (timeout_ns / 1_000_000_000) as libc::time_t,
-        tv_nsec: (timeout_ns % 1_000_000_000) as libc::c_long,
-    };
-    // SAFETY: one valid pollfd, a valid timespec, no signal mask.
-    unsafe { libc::ppoll(&mut fd, 1, &ts, std::ptr::null()) };
-}
-
 /// What one receive brought.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Received<const NX: usize> {
@@ -74,7 +57,7 @@ impl UdpLink {
 
     /// Waits at most `timeout_ns` for a datagram to arrive.
     pub fn wait(&self, timeout_ns: u64) {
-        wait_readable(&self.socket, timeout_ns);
+        crate::os::wait_readable(&self.socket, timeout_ns);
     }
 
     /// Takes one waiting datagram, if any, and checks it. `buf` has room for

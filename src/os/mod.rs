@@ -8,6 +8,8 @@
 pub mod clock;
 mod memory;
 mod placement;
+mod poll;
 
 pub use memory::{lock_memory, rss_kib, rss_peak_kib};
 pub use placement::Placement;
+pub use poll::wait_readable;

@@ -226,12 +226,14 @@ impl<const NX: usize> Ros2Node<NX> {
         })
     }
 
-    /// Waits at most `timeout_ns` for a state or a goal to arrive.
+    /// Waits at most `timeout_ns` for a state or a goal to arrive: on the
+    /// poll's own descriptor with ppoll, since mio's timeout counts in whole
+    /// milliseconds (the send that follows would be up to a tick late), then
+    /// takes its events. Readiness is edge-triggered: the takes that follow
+    /// drain it.
     pub fn wait(&mut self, timeout_ns: u64) {
-        // Readiness is edge-triggered: the takes that follow drain it.
-        let _ = self
-            .poll
-            .poll(&mut self.events, Some(Duration::from_nanos(timeout_ns)));
+        crate::os::wait_readable(&self.poll, timeout_ns);
+        let _ = self.poll.poll(&mut self.events, Some(Duration::ZERO));
     }
 
     /// Takes one waiting state message, if any.

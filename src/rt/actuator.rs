@@ -8,17 +8,23 @@ use nalgebra::SVector;
 /// Delivers each tick's input. Runs on the fast thread: it must not block,
 /// allocate, free, lock or log.
 pub trait Actuator<const NX: usize, const NU: usize>: Send {
-    /// Delivers `u` (finite, inside U), computed from `sample`; with `stop`
-    /// (the safe state, until a plan solved from fresh samples is adopted)
-    /// the plant is told to zero its actuators. Returns the input the plant
-    /// will apply.
-    fn apply(&mut self, u: &SVector<f64, NU>, stop: bool, sample: &Sample<NX>) -> SVector<f64, NU>;
+    /// Delivers `u` (finite, inside U), computed at fast-loop tick `tick`
+    /// from `sample`; with `stop` (the safe state, until a plan solved from
+    /// fresh samples is adopted) the plant is told to zero its actuators.
+    /// Returns the input the plant will apply.
+    fn apply(
+        &mut self,
+        tick: u64,
+        u: &SVector<f64, NU>,
+        stop: bool,
+        sample: &Sample<NX>,
+    ) -> SVector<f64, NU>;
 }
 
 /// The in-process plant: the input goes to its triple buffer. It has no stop
 /// command; the safe state's input (held, then zero) is `u` itself.
 impl<const NX: usize, const NU: usize> Actuator<NX, NU> for triple_buffer::Input<SVector<f64, NU>> {
-    fn apply(&mut self, u: &SVector<f64, NU>, _: bool, _: &Sample<NX>) -> SVector<f64, NU> {
+    fn apply(&mut self, _: u64, u: &SVector<f64, NU>, _: bool, _: &Sample<NX>) -> SVector<f64, NU> {
         self.write(*u);
         *u
     }
@@ -32,15 +38,18 @@ impl<const NX: usize, const NU: usize> Actuator<NX, NU> for triple_buffer::Input
 pub struct LinkActuator<const NU: usize> {
     /// Read by the link thread.
     pub commands: triple_buffer::Input<LinkCommand<NU>>,
-    /// Ticks delivered, numbering the commands.
-    pub ticks: u64,
 }
 
 impl<const NX: usize, const NU: usize> Actuator<NX, NU> for LinkActuator<NU> {
-    fn apply(&mut self, u: &SVector<f64, NU>, stop: bool, sample: &Sample<NX>) -> SVector<f64, NU> {
-        self.ticks += 1;
+    fn apply(
+        &mut self,
+        tick: u64,
+        u: &SVector<f64, NU>,
+        stop: bool,
+        sample: &Sample<NX>,
+    ) -> SVector<f64, NU> {
         self.commands.write(LinkCommand {
-            tick: self.ticks,
+            tick: tick + 1,
             u: *u,
             stop,
             answers: sample.seq,

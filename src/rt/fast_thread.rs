@@ -140,7 +140,7 @@ impl<const NX: usize, const NU: usize> FastThread<NX, NU> {
             last_sample = Some(sample.seq);
             new_samples += u64::from(new_sample);
             let (u, retired) = self.fast.tick_sampled(n, &sample.x, new_sample);
-            let u = self.actuator.apply(&u, self.fast.stopped(), &sample);
+            let u = self.actuator.apply(n, &u, self.fast.stopped(), &sample);
             if let Some(plan) = retired {
                 self.give_back(plan);
             }

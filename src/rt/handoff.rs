@@ -97,7 +97,7 @@ pub struct SolveRecord {
 /// Fast thread → link thread, through a triple buffer: one tick's input to send.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LinkCommand<const NU: usize> {
-    /// The fast-loop tick it is from (0: none yet).
+    /// The fast-loop tick it is from, plus one (0: none yet).
     pub tick: u64,
     /// The input.
     pub u: SVector<f64, NU>,

@@ -201,15 +201,18 @@ impl<T> LinkThread<T> {
             // of µs late, p99 a few hundred on a loaded VM): look every
             // LATE_POLL_NS up to a quarter tick, rather than send its input
             // a whole period late.
+            // The input of tick n itself: one of an earlier tick, not yet
+            // sent, would be sent a tick late, and every one after it too.
             let give_up = send_at + timing.period_ns / 4;
             loop {
                 let c = *commands.read();
-                if c.tick != sent_tick {
+                let late = now_ns() >= give_up;
+                if c.tick != sent_tick && (c.tick > n || late) {
                     sent_tick = c.tick;
                     self.transport.send(&c);
                     break;
                 }
-                if now_ns() >= give_up {
+                if late {
                     break;
                 }
                 sleep_ns(LATE_POLL_NS);

@@ -212,7 +212,6 @@ impl<const NX: usize, const NU: usize> Source<NX, NU> {
                     sensor,
                     actuator: Box::new(LinkActuator {
                         commands: commands_in,
-                        ticks: 0,
                     }),
                 }
             }

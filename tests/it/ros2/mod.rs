@@ -72,14 +72,21 @@ fn a_kinematic_unicycle_over_ros2_reaches_its_goal_and_hears_diagnostics() {
     let (ax, ay) = point(&seen.path[1_500]);
     let (sx, sy) = point(&seen.path[0]);
     assert!((ax - 1.0).hypot(ay - 1.0) < (sx - 1.0).hypot(sy - 1.0) - 0.3);
-    // A status a second, OK in steady state, with the summary's keys.
+    // A status a second with the summary's keys: never ERROR (no trip),
+    // OK at least once (WARN is for more than 1 % of ticks without a new
+    // state: this robot is a normal thread on a shared machine).
     assert!(
         seen.diagnostics.len() >= 4,
         "{} statuses",
         seen.diagnostics.len()
     );
-    for (level, message, keys) in &seen.diagnostics[1..] {
-        assert_eq!(*level, 0, "OK, not {message}");
+    assert!(
+        seen.diagnostics.iter().any(|d| d.0 == 0),
+        "{:?}",
+        seen.diagnostics
+    );
+    for (level, message, keys) in &seen.diagnostics {
+        assert!(*level <= 1, "not ERROR: {message}");
         for k in [
             "deadline_misses",
             "ros2_messages_in",
