@@ -90,7 +90,13 @@ def diagnostics_ok(ctx, rd, stats_keys):
     # the node's name, or its fully qualified name
     require(st.hardware_id in ("rhcd", "/rhcd"),
             f"diagnostic hardware_id {st.hardware_id!r}, not the node name")
-    require(st.level == msgs.DiagnosticStatus.OK,
+    # OK, or WARN for stale samples alone (more than 1 % of ticks without a
+    # new state, docs/ros2.md): this robot is Python at 1 kHz on a shared
+    # machine and may be late itself; a miss, an unconverged plan or ERROR
+    # is the daemon's and fails.
+    stale_only = (st.level == msgs.DiagnosticStatus.WARN
+                  and st.message.startswith("0 deadline misses, 0 unconverged plans,"))
+    require(st.level == msgs.DiagnosticStatus.OK or stale_only,
             f"diagnostic level {st.level} in the steady state ({st.message!r})")
     require(st.message and "\n" not in st.message, f"diagnostic message {st.message!r}")
     keys = {kv.key for kv in st.values}

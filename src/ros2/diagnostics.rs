@@ -1,14 +1,14 @@
 //! A summary as a `diagnostic_msgs/DiagnosticArray`: one status named
-//! `rhcd: controller` whose values are the summary's fields by their log
-//! names, and whose level says what an operator should do: OK, WARN (a
+//! `rhcd: controller` whose values are the summary's fields as `ctl stats`
+//! gives them (the verdict among them), and whose level says what an operator should do: OK, WARN (a
 //! deadline miss, an unconverged plan or stale samples on more than 1 % of
 //! the ticks since the summary before) or ERROR (the safe state, now or since the summary before). The
 //! level judges the last interval; the run's verdict, which judges the
 //! whole run, is in the message and the values.
 
 use super::msg::{DiagnosticArray, DiagnosticStatus, Header, KeyValue, Time};
-use crate::rt::Summary;
 use crate::rt::verdict::MAX_STALE_FRACTION;
+use crate::rt::{Stats, Summary};
 
 /// `DiagnosticStatus.OK`.
 pub const OK: u8 = 0;
@@ -63,7 +63,7 @@ pub fn diagnostics(
     hardware_id: &str,
 ) -> DiagnosticArray {
     let (level, message) = level(s, before, stopped);
-    let values = match serde_json::to_value(s) {
+    let values = match serde_json::to_value(Stats::of(s)) {
         Ok(serde_json::Value::Object(fields)) => fields
             .into_iter()
             .map(|(key, v)| KeyValue {
