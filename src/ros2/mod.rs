@@ -6,7 +6,6 @@
 //! ([`crate::link::session`]), keyed by the publisher's writer GUID.
 
 pub mod command;
-pub mod diagnostics;
 pub mod msg;
 pub mod node;
 pub mod notes;

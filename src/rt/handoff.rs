@@ -137,7 +137,7 @@ pub struct Live {
 pub enum ReferenceChange {
     /// This schedule, its first waypoint from the plan's start (boxed: it
     /// is the one large change), with the trial it must pass, if any.
-    Set(Box<Reference>, Option<crate::rt::optimizer_thread::Trial>),
+    Set(Box<Reference>, Option<super::trial::Trial>),
     /// Hold the position predicted for the plan's start.
     Pause,
     /// Back to the schedule held before the pause (or set during it).

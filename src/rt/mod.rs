@@ -26,6 +26,7 @@ mod notify;
 mod optimizer_thread;
 mod plant_thread;
 mod reporter;
+mod ros2_diagnostics;
 mod ros2_transport;
 mod source;
 mod stats;
@@ -33,6 +34,7 @@ mod summary_log;
 mod supervisor;
 mod threads;
 mod timing;
+mod trial;
 mod udp_transport;
 pub mod verdict;
 

@@ -14,10 +14,9 @@ use crate::control::{Plan, Planner, Reference, Request};
 use crate::os::clock::{now_ns, sleep_ns};
 use crossbeam_channel::{Receiver, Sender};
 
-mod trial;
+use super::trial::Trial;
 use nalgebra::Vector2;
 use std::sync::atomic::{AtomicBool, Ordering};
-pub use trial::Trial;
 
 /// How long to wait between polls for a request, ns.
 const POLL_NS: u64 = 200_000;

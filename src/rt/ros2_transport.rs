@@ -7,11 +7,11 @@
 use super::controls::Controls;
 use super::handoff::{LinkCommand, LinkCounters, Progress};
 use super::link_thread::{Accepted, Transport};
+use super::ros2_diagnostics::diagnostics;
 use super::stats::Summary;
 use crate::link::session::{Admit, Peer, SessionLock};
 use crate::link::setup::Unwrap;
 use crate::os::clock::now_ns;
-use crate::ros2::diagnostics::diagnostics;
 use crate::ros2::node::{Ros2Node, Taken};
 use crate::ros2::notes::Ros2Notes;
 use crate::service::Command;

@@ -1,12 +1,12 @@
 //! A commanded reference waits for its trial: the optimizer solves the plan
 //! for the next boundary with it, from the robot's predicted state, and keeps
 //! it only when that plan is usable and stays inside the envelope
-//! (`rt::optimizer_thread::Trial`). The command's reply is that verdict.
+//! (`rt::trial::Trial`). The command's reply is that verdict.
 
 use super::Controls;
 use crate::config::Config;
 use crate::control::SafetyConfig;
-use crate::rt::optimizer_thread::Trial;
+use crate::rt::trial::Trial;
 use crate::service::Reply;
 use crossbeam_channel::Receiver;
 use std::sync::atomic::Ordering;

@@ -6,9 +6,9 @@
 //! level judges the last interval; the run's verdict, which judges the
 //! whole run, is in the message and the values.
 
-use super::msg::{DiagnosticArray, DiagnosticStatus, Header, KeyValue, Time};
-use crate::rt::verdict::MAX_STALE_FRACTION;
-use crate::rt::{Stats, Summary};
+use super::verdict::MAX_STALE_FRACTION;
+use super::{Stats, Summary};
+use crate::ros2::msg::{DiagnosticArray, DiagnosticStatus, Header, KeyValue, Time};
 
 /// `DiagnosticStatus.OK`.
 pub const OK: u8 = 0;
