@@ -1,7 +1,7 @@
 //! The ROS 2 messages rhcd reads and writes, as serde structs in the field
 //! order of their `.msg` definitions: that order is their CDR encoding, and
 //! the DDS type names (`nav_msgs::msg::dds_::Odometry_`) come from
-//! [`TYPES`]. Only fixed arrays longer than serde's 32 need code of their own
+//! [`Typed`]. Only fixed arrays longer than serde's 32 need code of their own
 //! ([`Covariance`]).
 
 use ros2_client::Message;
