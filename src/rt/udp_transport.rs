@@ -14,8 +14,9 @@ use crate::os::clock::now_ns;
 use std::sync::Arc;
 use std::sync::atomic::Ordering;
 
-/// Refused datagrams one [`Transport::take`] skips before it gives up.
-const REFUSALS_PER_TAKE: usize = 64;
+/// Refused datagrams one [`Transport::take`] skips before it gives up
+/// (the socket's own skipping of disallowed sources counts too).
+const REFUSALS_PER_TAKE: usize = 512;
 
 /// Everything the UDP link owns.
 pub struct UdpTransport<const NX: usize> {
@@ -46,18 +47,21 @@ impl<const NX: usize, const NU: usize> Transport<NX, NU> for UdpTransport<NX> {
     fn take(&mut self) -> Option<Accepted<NX>> {
         let mut buf = [0u8; MAX_DATAGRAM + 1];
         let c = &self.counters;
-        // Refusals are skipped, a bounded number at a time: a flood must not
-        // keep this thread from its send.
-        for _ in 0..REFUSALS_PER_TAKE {
+        // Refusals are skipped, a bounded number of datagrams at a time: a
+        // flood must not keep this thread from its send.
+        let mut budget = REFUSALS_PER_TAKE;
+        while budget > 0 {
             match self.link.receive::<NX>(&self.wire, &mut buf) {
                 Received::Nothing => return None,
                 Received::Refused(why, from) => {
                     c.rejected.fetch_add(1, Ordering::Relaxed);
                     self.notes.refused(&why, from);
+                    budget -= 1;
                 }
                 Received::Disallowed(from, n) => {
                     c.rejected.fetch_add(n, Ordering::Relaxed);
                     self.notes.disallowed(from);
+                    budget = budget.saturating_sub(n as usize);
                 }
                 Received::State(d, addr) => {
                     let now = now_ns();
@@ -74,11 +78,13 @@ impl<const NX: usize, const NU: usize> Transport<NX, NU> for UdpTransport<NX> {
                         Admit::Stale => {
                             c.out_of_order.fetch_add(1, Ordering::Relaxed);
                             self.notes.stale(peer);
+                            budget -= 1;
                             continue;
                         }
                         Admit::Foreign | Admit::Retired => {
                             c.rejected.fetch_add(1, Ordering::Relaxed);
                             self.notes.foreign(peer, self.lock.peer());
+                            budget -= 1;
                             continue;
                         }
                     }

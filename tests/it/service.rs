@@ -163,7 +163,7 @@ impl Client {
 }
 
 /// The record: header and rows.
-fn record(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+pub(crate) fn record(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     let text = std::fs::read_to_string(path).unwrap();
     let mut lines = text.lines();
     let header = lines.next().unwrap().split(',').map(String::from).collect();

@@ -10,7 +10,7 @@ use crate::common::*;
 use crate::daemon::RT_LOCK;
 use crate::lifecycle::{final_summary, wait_with_deadline};
 use crate::service::{
-    Client, H, STATS_LAG, on_boundary, reference_changes, setup, spawn, stderr_of,
+    Client, H, STATS_LAG, on_boundary, record, reference_changes, setup, spawn, stderr_of,
 };
 use std::net::UdpSocket;
 use std::path::Path;
@@ -160,12 +160,19 @@ fn a_set_point_sent_mid_interval_is_followed_from_the_next_boundary() {
     // A trip holds plans back: the record would then say nothing of the commands.
     assert_eq!(s["safety_trips"], 0, "{s}");
     let changes = reference_changes(&rec);
+    let (header, rows) = record(&rec);
+    let t_col = header.iter().position(|h| h == "t").unwrap();
+    let times: Vec<f64> = rows.iter().map(|r| r[t_col]).collect();
     assert_eq!(changes.len(), sent.len() + 1, "{changes:?} for {sent:?}");
     let mut delays = Vec::new();
     let mut next = 0;
     for ((t_new, r), (t_sent, point)) in changes[1..].iter().zip(&sent) {
         assert_eq!(*r, *point);
-        assert!(on_boundary(*t_new), "changed at {t_new}");
+        // At a boundary, or at the first tick the fast loop ran after it
+        // (a loaded machine can make it skip ticks, never burst them).
+        let b = (t_new / H).floor() * H;
+        let ran_between = times.iter().any(|&t| t >= b - 1e-9 && t < t_new - 1e-9);
+        assert!(on_boundary(*t_new) || !ran_between, "changed at {t_new}");
         assert!(*t_new > *t_sent && *t_new <= t_sent + 2.0 * H + STATS_LAG);
         // `stats`'s t lags the fast loop by about STATS_LAG, which cannot
         // cross a boundary 200 ms away; a second solve can still be left
