@@ -1,8 +1,9 @@
 //! The trial a commanded reference must pass before it is accepted: the
 //! plan solved with it for the next boundary, from the state the robot is
 //! predicted to have there. A set point the solver cannot plan for from
-//! where the robot is (a solve that fails, a plan with a non-finite number
-//! or an input outside U), or one whose planned path leaves the envelope, is
+//! where the robot is (a solve that fails or stops short of a KKT point, a
+//! plan with a non-finite number or an input outside U), or one whose
+//! planned path leaves the envelope, is
 //! refused and the reference in force stays: accepting it would leave the
 //! robot under the old reference or the terminal law while every later
 //! solve fails.
@@ -41,6 +42,16 @@ impl Trial {
                 "the trial solve from the robot's predicted state at the next boundary failed ({e})"
             ));
         }
+        // An iterate short of a KKT point is what the solver returns when
+        // the set point is too far for it (a 5 km step: residuals of 1e5
+        // after its iterations); adopted, every later plan is one too.
+        if !plan.report.converged {
+            let kkt = plan.report.kkt.map_or(f64::NAN, |k| k.max());
+            return Err(format!(
+                "the trial solve from the robot's predicted state at the next boundary did not converge (KKT residual {kkt:.3e} after {} iterations)",
+                plan.report.iterations
+            ));
+        }
         if !ladder::valid(plan, bounds) {
             return Err(
                 "the trial plan is not usable (a non-finite number, or an input outside U)".into(),
@@ -69,5 +80,76 @@ impl Trial {
             Ok(()) => verdict,
             Err(_) => Err("the asker gave up waiting for the trial".into()),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::{Envelope, Grid};
+    use crate::ocp::Kkt;
+
+    fn trial(max_state: f64) -> Trial {
+        let (verdict, _) = crossbeam_channel::bounded(0);
+        let envelope = SafetyConfig {
+            max_sample_age: 20,
+            hold_ticks: 0,
+            recovery_ticks: 10,
+            max_state,
+            envelope: Envelope::ALL,
+        };
+        Trial { envelope, verdict }
+    }
+
+    /// A zero plan of 10 steps, converged, whose first planned state is `x0`.
+    fn plan(x0: [f64; 2]) -> Plan<2, 1> {
+        let grid = Grid {
+            tick_period: 0.001,
+            grid_step: 0.01,
+            sampling_period: 0.05,
+            horizon: 0.1,
+            ticks_per_step: 10,
+            ticks_per_interval: 50,
+            steps: 10,
+        };
+        let mut plan = Plan::new(&grid);
+        plan.solution.x[0] = x0.into();
+        plan.report.converged = true;
+        plan
+    }
+
+    #[test]
+    fn a_converged_plan_inside_the_envelope_passes() {
+        assert_eq!(trial(10.0).judge(&Ok(()), &plan([3.0, 4.0]), None), Ok(()));
+    }
+
+    #[test]
+    fn a_failed_solve_an_unconverged_plan_and_a_path_near_the_edge_are_refused() {
+        let t = trial(10.0);
+        let failed = t.judge(&Err("no strict minimum".into()), &plan([0.0; 2]), None);
+        assert!(failed.unwrap_err().contains("failed (no strict minimum)"));
+        let mut short = plan([0.0; 2]);
+        short.report.converged = false;
+        short.report.iterations = 40;
+        short.report.kkt = Some(Kkt {
+            stationarity: 5.46e5,
+            defect: 0.0,
+            complementarity: 0.0,
+        });
+        let e = t.judge(&Ok(()), &short, None).unwrap_err();
+        assert!(
+            e.contains("did not converge (KKT residual 5.460e5 after 40 iterations)"),
+            "{e}"
+        );
+        // A norm of 9.5 is inside max_state = 10, not inside its 10 % margin.
+        let e = t.judge(&Ok(()), &plan([9.5, 0.0]), None).unwrap_err();
+        assert!(e.contains("to a norm of 9.5"), "{e}");
+        let mut nan = plan([0.0; 2]);
+        nan.solution.u[3][0] = f64::NAN;
+        assert!(
+            t.judge(&Ok(()), &nan, None)
+                .unwrap_err()
+                .contains("not usable")
+        );
     }
 }
