@@ -5,17 +5,21 @@
 # and a reload (SIGHUP) every minute; then print one table comparing their wake-up
 # latency, and the daemon's counters.
 #
-#   scripts/soak.sh MINUTES [--stress] [--commands]
+#   scripts/soak.sh MINUTES [--stress] [--commands] [--quiet-core]
+#
+# --quiet-core (root): the kernel threads that may run on any core are kept
+# off the fast core for the run (scripts/quiet_core.py says why).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-minutes=${1:?usage: scripts/soak.sh MINUTES [--stress] [--commands]}
+minutes=${1:?usage: scripts/soak.sh MINUTES [--stress] [--commands] [--quiet-core]}
 shift
-stress="" commands=""
+stress="" commands="" quiet=""
 for a in "$@"; do
   case $a in
     --stress) stress=--stress ;;
     --commands) commands=--commands ;;
+    --quiet-core) quiet=1 ;;
     *) echo "unknown option $a" >&2; exit 2 ;;
   esac
 done
@@ -27,7 +31,8 @@ need cyclictest rt-tests
 
 cargo build --release -q
 out=$(mktemp -d)
-trap 'kill $(jobs -p) 2>/dev/null || true; rm -rf "$out"' EXIT
+trap 'kill $(jobs -p) 2>/dev/null || true; [ -f "$out/moved" ] && python3 scripts/quiet_core.py restore "$out/moved"; rm -rf "$out"' EXIT
+[ -n "$quiet" ] && python3 scripts/quiet_core.py move config/soak.toml > "$out/moved"
 
 if [ "$stress" = "--stress" ]; then
   stress-ng --cpu 2 --timeout "${seconds}s" --quiet &
