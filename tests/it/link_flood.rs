@@ -7,19 +7,9 @@ use crate::common::*;
 use crate::daemon::RT_LOCK;
 use crate::lifecycle::{final_summary, wait_with_deadline};
 use std::net::UdpSocket;
-use std::process::{Child, Stdio};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
-
-fn spawn_rhcd(args: &[&str]) -> Child {
-    rhcd_command()
-        .args(args)
-        .stderr(Stdio::piped())
-        .stdout(Stdio::null())
-        .spawn()
-        .unwrap()
-}
 
 #[test]
 fn a_flood_from_a_disallowed_address_loses_no_state() {
@@ -53,11 +43,16 @@ fn a_flood_from_a_disallowed_address_loses_no_state() {
     std::thread::sleep(Duration::from_millis(1500));
     // 127.0.0.2 is loopback too, but not in link.allow: a state-sized datagram.
     let stop = Arc::new(AtomicBool::new(false));
-    // Two senders: one thread alone reaches some 400 000 a second here.
+    // Two senders, on the core the daemon's background threads share: a
+    // loopback send delivers in the sender's own system call, and on a kernel
+    // without full preemption a sender on the fast core holds it through that
+    // delivery whatever the priorities (docs/design.md, "What the rules cannot
+    // keep off the core"). The daemon still reads and refuses every datagram.
     let flooders: Vec<_> = (0..2)
         .map(|_| {
             let flooding = stop.clone();
             std::thread::spawn(move || {
+                core_affinity::set_for_current(core_affinity::CoreId { id: 0 });
                 let s = UdpSocket::bind("127.0.0.2:0").unwrap();
                 s.connect(("127.0.0.1", port)).unwrap();
                 let bytes = [0u8; 80];
