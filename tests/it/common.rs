@@ -36,6 +36,17 @@ pub fn rhcd_command() -> std::process::Command {
     std::process::Command::new(env!("CARGO_BIN_EXE_rhcd"))
 }
 
+/// `rhcd ARGS…` started, its stderr on a pipe (to be read at its end), its
+/// stdout discarded.
+pub fn spawn_rhcd(args: &[&str]) -> std::process::Child {
+    rhcd_command()
+        .args(args)
+        .stderr(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap()
+}
+
 /// Runs the built binary with `args` to its end.
 pub fn rhcd(args: &[&str]) -> std::process::Output {
     rhcd_command().args(args).output().unwrap()

@@ -18,7 +18,7 @@ use crate::lifecycle::{final_summary, wait_with_deadline};
 use rhcd::link::protocol::{InputDatagram, Wire, model_id};
 use std::net::UdpSocket;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Stdio};
+use std::process::Child;
 
 /// A free UDP port on loopback (the daemon binds it a moment later).
 fn free_port() -> u16 {
@@ -48,24 +48,15 @@ fn external_config(dir: &Path, port: u16, from: &str, to: &str) -> PathBuf {
     path
 }
 
-fn spawn(args: &[&str]) -> Child {
-    rhcd_command()
-        .args(args)
-        .stderr(Stdio::piped())
-        .stdout(Stdio::null())
-        .spawn()
-        .unwrap()
-}
-
 fn daemon(config: &Path, seconds: &str, record: &Path) -> Child {
     let (c, r) = (config.to_str().unwrap(), record.to_str().unwrap());
     let args = ["run", "--config", c, "--duration", seconds, "--record", r];
-    spawn(&[&args[..], &["--log-format", "json"]].concat())
+    spawn_rhcd(&[&args[..], &["--log-format", "json"]].concat())
 }
 
 fn robot(config: &Path, seconds: &str, record: &Path) -> Child {
     let (c, r) = (config.to_str().unwrap(), record.to_str().unwrap());
-    spawn(&["plant", "--config", c, "--duration", seconds, "--record", r])
+    spawn_rhcd(&["plant", "--config", c, "--duration", seconds, "--record", r])
 }
 
 /// config/external.toml on a free port in `dir`; its daemon for

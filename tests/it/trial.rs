@@ -14,7 +14,6 @@ use crate::service::{
 };
 use std::net::UdpSocket;
 use std::path::Path;
-use std::process::{Child, Stdio};
 use std::time::Duration;
 
 /// The first interval boundary after `t`.
@@ -35,16 +34,6 @@ fn external_text(port: u16, socket: &Path, waypoints: &str) -> String {
         "{text}\n[service]\ncontrol_socket = \"{}\"\n",
         socket.display()
     )
-}
-
-/// `rhcd ARGS…` with its stderr on a pipe.
-fn spawn_rhcd(args: &[&str]) -> Child {
-    rhcd_command()
-        .args(args)
-        .stderr(Stdio::piped())
-        .stdout(Stdio::null())
-        .spawn()
-        .unwrap()
 }
 
 /// config/external.toml, its robot in another process (`rhcd plant`): the

@@ -2,8 +2,9 @@
 //! standard library alone) drives the daemon: a double integrator brought
 //! from (1, −1) to the origin over a signed link, with nothing refused.
 
-use super::{finish, free_port, scratch, spawn};
+use super::{finish, free_port, scratch};
 use crate::common::repo_file;
+use crate::common::spawn_rhcd;
 use crate::daemon::RT_LOCK;
 use crate::lifecycle::final_summary;
 use std::process::{Command, Stdio};
@@ -65,7 +66,7 @@ fn the_pages_minimal_robot_drives_the_daemon_over_a_signed_link() {
     std::fs::write(&key, b"0123456789abcdef0123456789abcdef").unwrap();
     let port = free_port();
     let config = double_integrator_config(&dir, port, key.to_str().unwrap());
-    let d = spawn(&[
+    let d = spawn_rhcd(&[
         "run",
         "--config",
         &config,

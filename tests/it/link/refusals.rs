@@ -3,7 +3,8 @@
 //! while the robot with the key is controlled throughout.
 
 use super::minimal::double_integrator_config;
-use super::{finish, free_port, input_v2, scratch, spawn, state_v2};
+use super::{finish, free_port, input_v2, scratch, state_v2};
+use crate::common::spawn_rhcd;
 use crate::daemon::RT_LOCK;
 use crate::lifecycle::final_summary;
 use rhcd::link::protocol::model_id;
@@ -19,7 +20,7 @@ fn a_wrong_mac_another_model_and_version_1_are_refused_with_their_reasons() {
     std::fs::write(&key_file, key).unwrap();
     let port = free_port();
     let config = double_integrator_config(&dir, port, key_file.to_str().unwrap());
-    let d = spawn(&[
+    let d = spawn_rhcd(&[
         "run",
         "--config",
         &config,

@@ -19,7 +19,7 @@ fn rhcd_plant_follows_a_restarted_daemon() {
     let r = {
         let c = config.to_str().unwrap();
         let rec = dir.join("robot.csv");
-        super::spawn(&[
+        crate::common::spawn_rhcd(&[
             "plant",
             "--config",
             c,
