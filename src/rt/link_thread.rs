@@ -14,9 +14,10 @@ use nalgebra::SVector;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
-/// The link thread starts looking for each tick's input this long after the
-/// fast loop's deadline (its wake-up latency here: median about 30 µs) and
-/// sends it as soon as it is there.
+/// On a core of its own, the link thread starts looking for each tick's
+/// input this long after the fast loop's deadline (its wake-up latency here:
+/// median about 30 µs) and sends it as soon as it is there. On the fast
+/// loop's core it wakes at the deadline itself ([`send_delay_ns`]).
 const LINK_SEND_DELAY_NS: u64 = 30_000;
 /// How long the first-state wait sleeps between looks at the stop flag, ns.
 const FIRST_STATE_POLL_NS: u64 = 20_000_000;
@@ -93,6 +94,21 @@ pub struct LinkThread<T> {
     pub transport: T,
 }
 
+/// When the link thread looks for a tick's input, after the fast loop's
+/// deadline. Pinned to the fast loop's core below its priority, it wakes at
+/// the deadline itself: its timer then expires in the same timer interrupt
+/// as the fast loop's, and it runs only once the fast tick has written its
+/// input. Any later, its own timer interrupt would fall into the fast tick's
+/// wake-up or execution (some 8 µs each on this VM, traced in 6 % of ticks
+/// at 30 µs) and lengthen both.
+fn send_delay_ns(rt: &RealtimeSpec) -> u64 {
+    if rt.pin && rt.plant_core == rt.fast_core && rt.plant_priority < rt.fast_priority {
+        0
+    } else {
+        LINK_SEND_DELAY_NS
+    }
+}
+
 impl<T> LinkThread<T> {
     /// The link as a component, in the plant's seat (it is the plant, seen
     /// from here): writes `sensor`, reads `commands`, beats `heartbeat`.
@@ -107,20 +123,14 @@ impl<T> LinkThread<T> {
     where
         T: Transport<NX, NU> + 'static,
     {
+        let send_delay = send_delay_ns(rt);
         Component {
             thread: "rhcd-link",
             seat: rt.seat("plant", Role::Plant),
             vital: true,
             ends: Ends::OnHalt { join: 1 },
             body: Box::new(move |stop| {
-                self.run(
-                    sensor,
-                    commands,
-                    timing,
-                    LINK_SEND_DELAY_NS,
-                    stop,
-                    &heartbeat,
-                );
+                self.run(sensor, commands, timing, send_delay, stop, &heartbeat);
                 Ended::Nothing
             }),
         }
@@ -226,5 +236,46 @@ impl<T> LinkThread<T> {
                 + 1;
         }
         self.transport.finish();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The shipped configs' placement: link and fast loop on core 1.
+    fn realtime(edit: impl FnOnce(&mut RealtimeSpec)) -> RealtimeSpec {
+        let mut rt = RealtimeSpec {
+            pin: true,
+            fast_core: 1,
+            plant_core: 1,
+            optimizer_core: 0,
+            fast_priority: 80,
+            plant_priority: 70,
+            optimizer_priority: 0,
+            mlockall: false,
+            spin_ns: 0,
+            timer_slack_ns: 50_000,
+        };
+        edit(&mut rt);
+        rt
+    }
+
+    #[test]
+    fn the_link_wakes_with_the_fast_loop_only_on_its_core_and_below_it() {
+        assert_eq!(send_delay_ns(&realtime(|_| {})), 0);
+        // Anywhere else the fast tick may not have run at the deadline.
+        assert_eq!(
+            send_delay_ns(&realtime(|rt| rt.plant_core = 0)),
+            LINK_SEND_DELAY_NS
+        );
+        assert_eq!(
+            send_delay_ns(&realtime(|rt| rt.pin = false)),
+            LINK_SEND_DELAY_NS
+        );
+        assert_eq!(
+            send_delay_ns(&realtime(|rt| rt.plant_priority = 80)),
+            LINK_SEND_DELAY_NS
+        );
     }
 }
