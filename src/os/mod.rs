@@ -11,5 +11,5 @@ mod placement;
 mod poll;
 
 pub use memory::{lock_memory, rss_kib, rss_peak_kib};
-pub use placement::Placement;
+pub use placement::{Placement, keep_threads_off};
 pub use poll::wait_readable;

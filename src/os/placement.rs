@@ -45,17 +45,62 @@ impl Placement {
     }
 }
 
-/// Pins the calling thread to `core`.
+/// Moves every thread of this process off `core`, onto the other cores it
+/// may use, and returns how many moved. Threads created later inherit their
+/// creator's cores, and the seated ones pin themselves, so after this call
+/// only the threads placed there run on `core`: for the fast core, the
+/// supervisor's 2 ms poll and the log writer no longer wake on it (traced
+/// before: a third of the supervisor's timers, some 170 a second, fired on
+/// the fast core, each a timer interrupt beside the fast loop's).
+pub fn keep_threads_off(core: usize) -> Result<usize, String> {
+    // SAFETY: cpu_set_t is plain data; all-zero is the empty set.
+    let mut set: libc::cpu_set_t = unsafe { std::mem::zeroed() };
+    let size = std::mem::size_of::<libc::cpu_set_t>();
+    // SAFETY: pid 0 is the calling thread; `set` is valid for `size` bytes.
+    if unsafe { libc::sched_getaffinity(0, size, &mut set) } != 0 {
+        return Err(format!(
+            "cannot read the cores ({})",
+            io::Error::last_os_error()
+        ));
+    }
+    if core >= libc::CPU_SETSIZE as usize {
+        return Err(format!("no core {core}"));
+    }
+    // SAFETY: `core` is below CPU_SETSIZE.
+    unsafe { libc::CPU_CLR(core, &mut set) };
+    // SAFETY: `set` is initialized.
+    if unsafe { libc::CPU_COUNT(&set) } == 0 {
+        return Err(format!("no core but {core} to run them on"));
+    }
+    let tasks =
+        std::fs::read_dir("/proc/self/task").map_err(|e| format!("cannot list threads ({e})"))?;
+    let mut moved = 0;
+    for tid in tasks
+        .flatten()
+        .filter_map(|t| t.file_name().to_str()?.parse::<libc::pid_t>().ok())
+    {
+        // SAFETY: `tid` names a thread of this process (one that ended
+        // since is refused with ESRCH); `set` is valid for `size` bytes.
+        if unsafe { libc::sched_setaffinity(tid, size, &set) } == 0 {
+            moved += 1;
+        }
+    }
+    Ok(moved)
+}
+
+/// Pins the calling thread to `core`, whatever cores it inherited (the
+/// supervisor's, without the fast core, after [`keep_threads_off`]).
 fn pin_to_core(core: usize) -> Result<(), String> {
-    let ids = core_affinity::get_core_ids().ok_or("cannot list cores")?;
-    let id = ids
-        .into_iter()
-        .find(|c| c.id == core)
-        .ok_or_else(|| format!("no core {core}"))?;
-    if core_affinity::set_for_current(id) {
+    if core >= libc::CPU_SETSIZE as usize {
+        return Err(format!("no core {core}"));
+    }
+    if core_affinity::set_for_current(core_affinity::CoreId { id: core }) {
         Ok(())
     } else {
-        Err(format!("cannot pin to core {core}"))
+        Err(format!(
+            "cannot pin to core {core} ({})",
+            io::Error::last_os_error()
+        ))
     }
 }
 

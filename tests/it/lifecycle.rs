@@ -285,3 +285,63 @@ fn quit_usr2_and_alrm_stop_cleanly_and_usr1_logs_a_summary() {
     let s = final_summary(&stderr);
     assert!(s["elapsed_s"].as_f64().unwrap() > 1.4, "{s}");
 }
+
+/// Each thread of process `pid`: its name and the cores it may run on.
+fn thread_cores(pid: u32) -> Vec<(String, String)> {
+    let tasks = std::fs::read_dir(format!("/proc/{pid}/task")).unwrap();
+    tasks
+        .flatten()
+        .filter_map(|t| {
+            let comm = std::fs::read_to_string(t.path().join("comm")).ok()?;
+            let status = std::fs::read_to_string(t.path().join("status")).ok()?;
+            let cores = status
+                .lines()
+                .find(|l| l.starts_with("Cpus_allowed_list:"))?;
+            Some((
+                comm.trim().to_owned(),
+                cores.split_whitespace().nth(1)?.to_owned(),
+            ))
+        })
+        .collect()
+}
+
+#[test]
+fn only_the_threads_seated_on_the_fast_core_may_run_there() {
+    // config/paper.toml: fast loop and plant on core 1, optimizer on core 0.
+    // Whatever else the daemon runs (the supervisor, the log writer, the
+    // control socket's threads) must stay off core 1: each of their wake-ups
+    // there is a timer interrupt beside the fast loop's.
+    if std::thread::available_parallelism().map_or(1, |n| n.get()) < 2 {
+        eprintln!("one core: nothing to keep off it");
+        return;
+    }
+    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let mut child = spawn_daemon("config/paper.toml", &["--duration", "3"]);
+    std::thread::sleep(std::time::Duration::from_secs(1));
+    let threads = thread_cores(child.id());
+    let _ = wait_with_deadline(&mut child, 10.0);
+    let seat = |name: &str| {
+        threads
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, c)| c.as_str())
+    };
+    assert_eq!(seat("rhcd-fast"), Some("1"), "{threads:?}");
+    assert_eq!(seat("rhcd-plant"), Some("1"), "{threads:?}");
+    assert_eq!(seat("rhcd-optimizer"), Some("0"), "{threads:?}");
+    let others: Vec<_> = threads
+        .iter()
+        .filter(|(n, _)| n != "rhcd-fast" && n != "rhcd-plant")
+        .collect();
+    assert!(others.iter().any(|(n, _)| n == "rhcd"), "{threads:?}");
+    for (name, cores) in others {
+        let on_core_1 = cores.split(',').any(|r| match r.split_once('-') {
+            Some((a, b)) => a.parse::<u32>().unwrap() <= 1 && 1 <= b.parse::<u32>().unwrap(),
+            None => r == "1",
+        });
+        assert!(
+            !on_core_1,
+            "{name} may run on the fast core ({cores}): {threads:?}"
+        );
+    }
+}
