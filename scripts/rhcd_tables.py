@@ -8,6 +8,10 @@ and the cyclictest command line that matches the daemon's fast loop.
         src/config/defaults.rs, so there is one source for them).
     rhcd_tables.py latency CYCLICTEST_OUTPUT RHCD_JSON_LOG [--daemon-table [RSS_START RSS_END]]
         wake-up latency of both, measured in the same run, and their ratio.
+    rhcd_tables.py phases CYCLICTEST_OUTPUT...
+        one row per cyclictest output named OFFSET.txt (scripts/timer_phase.sh):
+        the wake-up latency at each phase, and its p99 against the median
+        phase's.
     rhcd_tables.py link INPROC_JSON_LOG LINK_JSON_LOG
         config/external.toml in process and over the link (scripts/link_bench.sh):
         tick execution, round trip, misses, trips, cost, side by side.
@@ -77,6 +81,21 @@ def cyclictest_quantiles(path):
 
     peak = max((us for us, c in hist.items() if c), default=float("nan"))
     return total, [q(0.5), q(0.99), q(0.999), float(peak)]
+
+
+def phases(paths):
+    rows = []
+    for path in paths:
+        offset = int(os.path.basename(path).split(".")[0])
+        total, q = cyclictest_quantiles(path)
+        rows.append((offset, total, q))
+    rows.sort()
+    p99s = sorted(q[1] for _, _, q in rows)
+    typical = p99s[len(p99s) // 2]
+    print("| phase (µs after the whole tick) | samples | p50 | p99 | p99.9 | max | p99 / median phase's |")
+    print("|---|---|---|---|---|---|---|")
+    for offset, total, q in rows:
+        print(f"| {offset} | {total} | " + " | ".join(f"{v:.0f}" for v in q) + f" | {q[1] / typical:.2f} |")
 
 
 def final_summary(path):
@@ -334,6 +353,8 @@ def main(argv):
         cartpole(rest)
     elif command == "link":
         link(rest)
+    elif command == "phases":
+        phases(rest)
     elif command == "bench":
         bench(rest)
     else:
