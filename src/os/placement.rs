@@ -46,13 +46,13 @@ impl Placement {
 }
 
 /// Moves every thread of this process off `core`, onto the other cores it
-/// may use, and returns how many moved. Threads created later inherit their
+/// may use. Threads created later inherit their
 /// creator's cores, and the seated ones pin themselves, so after this call
 /// only the threads placed there run on `core`: for the fast core, the
 /// supervisor's 2 ms poll and the log writer no longer wake on it (traced
 /// before: a third of the supervisor's timers, some 170 a second, fired on
 /// the fast core, each a timer interrupt beside the fast loop's).
-pub fn keep_threads_off(core: usize) -> Result<usize, String> {
+pub fn keep_threads_off(core: usize) -> Result<(), String> {
     // SAFETY: cpu_set_t is plain data; all-zero is the empty set.
     let mut set: libc::cpu_set_t = unsafe { std::mem::zeroed() };
     let size = std::mem::size_of::<libc::cpu_set_t>();
@@ -74,18 +74,16 @@ pub fn keep_threads_off(core: usize) -> Result<usize, String> {
     }
     let tasks =
         std::fs::read_dir("/proc/self/task").map_err(|e| format!("cannot list threads ({e})"))?;
-    let mut moved = 0;
     for tid in tasks
         .flatten()
         .filter_map(|t| t.file_name().to_str()?.parse::<libc::pid_t>().ok())
     {
         // SAFETY: `tid` names a thread of this process (one that ended
-        // since is refused with ESRCH); `set` is valid for `size` bytes.
-        if unsafe { libc::sched_setaffinity(tid, size, &set) } == 0 {
-            moved += 1;
-        }
+        // since is refused with ESRCH, which leaves nothing to move);
+        // `set` is valid for `size` bytes.
+        unsafe { libc::sched_setaffinity(tid, size, &set) };
     }
-    Ok(moved)
+    Ok(())
 }
 
 /// Pins the calling thread to `core`, whatever cores it inherited (the
