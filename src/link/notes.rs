@@ -8,6 +8,9 @@ use super::protocol::Refused;
 use super::session::Peer;
 use std::net::SocketAddr;
 
+/// Bits [`bit`] uses: a caller's own reasons start here.
+pub const REFUSED_BITS: u32 = 11;
+
 /// Which refusals have been logged.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Notes {
@@ -17,7 +20,10 @@ pub struct Notes {
     stale: bool,
 }
 
-fn bit(why: &Refused) -> u32 {
+/// One bit per reason the protocol refuses a datagram for (bits 0 to 10),
+/// for whoever logs the first of each: the daemon here, `rhcd plant` for
+/// its inputs (which numbers its own reasons from [`REFUSED_BITS`] on).
+pub fn bit(why: &Refused) -> u32 {
     1 << match why {
         Refused::Size { .. } => 0,
         Refused::Magic => 1,

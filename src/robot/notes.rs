@@ -3,6 +3,7 @@
 //! (`link::notes`), so that a refusal is seen without a flood at the tick
 //! rate. `rejected_datagrams` counts every one.
 
+use crate::link::notes::{REFUSED_BITS, bit};
 use crate::link::protocol::Refused;
 
 /// Why an input was refused, beyond the protocol's own checks.
@@ -25,17 +26,16 @@ pub struct Notes(u32);
 impl Notes {
     /// Logs `why` if it is the first of its kind.
     pub fn refused(&mut self, why: Refusal) {
-        let bit = 1
-            << match why {
-                Refusal::Wire(r) => wire_bit(r),
-                Refusal::OtherRobot(_) => 11,
-                Refusal::OutOfBounds => 12,
-                Refusal::OtherDaemon(_) => 13,
-            };
-        if self.0 & bit != 0 {
+        let mask = match why {
+            Refusal::Wire(r) => bit(r),
+            Refusal::OtherRobot(_) => 1 << REFUSED_BITS,
+            Refusal::OutOfBounds => 1 << (REFUSED_BITS + 1),
+            Refusal::OtherDaemon(_) => 1 << (REFUSED_BITS + 2),
+        };
+        if self.0 & mask != 0 {
             return;
         }
-        self.0 |= bit;
+        self.0 |= mask;
         let why = match why {
             Refusal::Wire(r) => r.to_string(),
             Refusal::OtherRobot(s) => format!("addressed to robot session {s:#018x}, not ours"),
@@ -48,21 +48,5 @@ impl Notes {
             target: "rhcd::robot",
             "an input refused: {why} (counted in rejected_datagrams; logged once)"
         );
-    }
-}
-
-fn wire_bit(why: &Refused) -> u32 {
-    match why {
-        Refused::Size { .. } => 0,
-        Refused::Magic => 1,
-        Refused::Version(_) => 2,
-        Refused::Flags(_) => 3,
-        Refused::Model { .. } => 4,
-        Refused::Dimensions { .. } => 5,
-        Refused::Unsigned => 6,
-        Refused::Signed => 7,
-        Refused::Mac => 8,
-        Refused::Session => 9,
-        Refused::NonFinite => 10,
     }
 }
