@@ -93,6 +93,15 @@ pub(super) fn daemon(
     // SIGUSR1: log a summary now; SIGHUP: reload the config file.
     signal_hook::flag::register(SIGUSR1, Arc::clone(&opts.summary_now))?;
     signal_hook::flag::register(SIGHUP, Arc::clone(&opts.reload_now))?;
+    // The binary owns its process: this thread (the supervisor), the log
+    // writer and every thread made from them run off the fast core, which is
+    // for the threads seated there. (A program that calls `rt::run` itself
+    // places its own threads.)
+    if cfg.realtime.pin
+        && let Err(e) = crate::os::keep_threads_off(cfg.realtime.fast_core)
+    {
+        tracing::warn!("threads left on the fast core: {e}");
+    }
     rt::run_with(models, cfg, &opts, stop)?;
     Ok(())
 }

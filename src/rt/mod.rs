@@ -169,13 +169,6 @@ fn run_parts<const NX: usize, const NU: usize>(
     {
         let _ = notices_tx.try_send(format!("mlockall refused ({e}); memory may page"));
     }
-    // The fast core is for the threads seated there: the supervisor (this
-    // thread), the log writer and every thread made from them run elsewhere.
-    if rt.pin
-        && let Err(e) = os::keep_threads_off(rt.fast_core)
-    {
-        let _ = notices_tx.try_send(format!("threads left on the fast core: {e}"));
-    }
     let Parts {
         planner,
         loop_config,
