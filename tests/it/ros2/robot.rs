@@ -2,6 +2,7 @@
 //! Odometry every 1 ms on absolute deadlines (stamps its clock's time) and
 //! drives by the newest TwistStamped, zeroing after 20 ms without one.
 
+use rhcd::os::Placement;
 use rhcd::ros2::msg::{DiagnosticArray, Header, Odometry, PoseStamped, Time, TwistStamped};
 use ros2_client::{Context, MessageTypeName, Name, NodeName, NodeOptions, QosProfile};
 use std::thread::JoinHandle;
@@ -47,6 +48,20 @@ impl Robot {
 }
 
 fn run(spec: RobotSpec) -> Seen {
+    // A robot's driver runs in real time on a machine of its own. This one
+    // shares the machine with the whole test suite, whose normal threads
+    // starved it for more than `safety.max_sample_age` under load (a trip
+    // in 2 of 3 runs beside `stress-ng --cpu 3`). So it takes SCHED_FIFO 60
+    // on core 0: below the daemon's fast and DDS threads on core 1, above
+    // every normal thread; the DDS threads started from it inherit both.
+    let (notices, _) = crossbeam_channel::unbounded();
+    Placement {
+        name: "robot",
+        core: Some(0),
+        priority: 60,
+        timer_slack_ns: 0,
+    }
+    .apply(&notices);
     let participant = rustdds::DomainParticipantBuilder::new(spec.domain)
         .build()
         .unwrap();
