@@ -36,7 +36,12 @@ fn rhcd_plant_follows_a_restarted_daemon() {
     let second = daemon(&config, "2", &dir.join("second.csv"));
     let out = finish(second, 20.0);
     let robot_log = finish(r, 20.0);
-    assert!(out.contains("\"verdict\":\"healthy\""), "{out}");
+    // The second daemon controlled the robot it found. (Not its verdict:
+    // beside stress-ng a 2 s run may miss 1 % of its periods to the host,
+    // "degraded", which says nothing about following a restart.)
+    for held in ["\"safety_trips\":0,", "\"link_losses\":0,"] {
+        assert!(out.contains(held), "{held} {out}");
+    }
     assert!(robot_log.contains("\"daemon_sessions\":2"), "{robot_log}");
     // Driven, then zero while no daemon ran, then driven again.
     let (header, rows) = csv(&dir.join("robot.csv"));
