@@ -1,22 +1,28 @@
 #!/usr/bin/env bash
 # The fast loop's wake-up latency against cyclictest at the same period,
-# priority and core (read from the config), side by side in one run.
+# priority and core (read from the config), side by side in one run, on the
+# same deadlines: cyclictest's fall 1 µs before the fast loop's, so that one
+# timer interrupt wakes both and what the host does to it is common to both
+# (scripts/rhcd_tables.py, on_the_fast_loops_deadlines, says why).
 #
-#   scripts/latency.sh SECONDS [--keep DIR] [--quiet-core]
+#   scripts/latency.sh SECONDS [--keep DIR] [--quiet-core] [--self]
 #
 # --keep DIR: DIR receives both raw outputs. --quiet-core (root): the kernel
 # threads that may run on any core are kept off the fast core for the run
-# (scripts/quiet_core.py says why), then given back their cores.
+# (scripts/quiet_core.py says why), then given back their cores. --self: a
+# second cyclictest in the daemon's place, 1 µs after the first: how far two
+# copies of the same program differ on this machine, the comparison's floor.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-usage="usage: scripts/latency.sh SECONDS [--keep DIR] [--quiet-core]"
+usage="usage: scripts/latency.sh SECONDS [--keep DIR] [--quiet-core] [--self]"
 seconds=${1:?$usage}
 shift
-keep="" quiet=""
+keep="" quiet="" self=""
 while [ $# -gt 0 ]; do
   case $1 in
     --keep) keep=${2:?--keep needs a directory}; shift ;;
     --quiet-core) quiet=1 ;;
+    --self) self=1 ;;
     *) echo "$usage" >&2; exit 2 ;;
   esac
   shift
@@ -31,11 +37,28 @@ if [ -n "$quiet" ]; then
   python3 scripts/quiet_core.py move "$config" > "$out/moved"
   echo "kept off the fast core: $(awk '{print $2}' "$out/moved" | tr '\n' ' ')"
 fi
-# shellcheck disable=SC2046 # the arguments are words
-cyclictest $(python3 scripts/rhcd_tables.py cyclictest-args "$config" "$seconds") > "$out/cyclictest.txt" 2>&1 &
-ct=$!
-./target/release/rhcd run --config "$config" --duration "$seconds" --log-format json 2> "$out/rhcd.log"
-wait $ct || true
-python3 scripts/rhcd_tables.py latency "$out/cyclictest.txt" "$out/rhcd.log"
-[ -n "$keep" ] && cp "$out/cyclictest.txt" "$out/rhcd.log" "$keep"/
-true
+if [ -n "$self" ]; then
+  args=$(python3 scripts/rhcd_tables.py cyclictest-args "$config" "$seconds")
+  phase=$((RANDOM % 1000))
+  # shellcheck disable=SC2086 # the arguments are words
+  cyclictest $args --secaligned=$(((phase + 999) % 1000)) > "$out/cyclictest.txt" 2>&1 &
+  # shellcheck disable=SC2086
+  cyclictest $args --secaligned=$phase > "$out/stand_in.txt" 2>&1
+  wait
+  python3 scripts/rhcd_tables.py latency "$out/cyclictest.txt" "$out/stand_in.txt" --self
+  files="cyclictest.txt stand_in.txt"
+else
+  # The daemon first: cyclictest starts on its deadlines at the next whole
+  # second once the daemon has logged them, and stops before it.
+  ./target/release/rhcd run --config "$config" --duration "$((seconds + 2))" --log-format json 2> "$out/rhcd.log" &
+  daemon=$!
+  args=$(python3 scripts/rhcd_tables.py cyclictest-args "$config" "$seconds" "$out/rhcd.log")
+  # shellcheck disable=SC2086
+  cyclictest $args > "$out/cyclictest.txt" 2>&1
+  wait $daemon
+  python3 scripts/rhcd_tables.py latency "$out/cyclictest.txt" "$out/rhcd.log"
+  files="cyclictest.txt rhcd.log"
+fi
+if [ -n "$keep" ]; then
+  for f in $files; do cp "$out/$f" "$keep"/; done
+fi

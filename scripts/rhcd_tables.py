@@ -2,12 +2,17 @@
 """The benchmark and latency tables of scripts/bench.sh, latency.sh and soak.sh,
 and the cyclictest command line that matches the daemon's fast loop.
 
-    rhcd_tables.py cyclictest-args CONFIG SECONDS
+    rhcd_tables.py cyclictest-args CONFIG SECONDS [RHCD_JSON_LOG]
         cyclictest's arguments at the fast loop's period, SCHED_FIFO priority and
         core, read from CONFIG (absent keys: the daemon's defaults, read from
-        src/config/defaults.rs, so there is one source for them).
+        src/config/defaults.rs, so there is one source for them). With the log
+        of a running `rhcd run`, it waits for the fast loop's phase there and
+        puts cyclictest's deadlines 1 µs before the fast loop's (see
+        `on_the_fast_loops_deadlines`).
     rhcd_tables.py latency CYCLICTEST_OUTPUT RHCD_JSON_LOG [--daemon-table [RSS_START RSS_END]]
         wake-up latency of both, measured in the same run, and their ratio.
+    rhcd_tables.py latency CYCLICTEST_OUTPUT CYCLICTEST_OUTPUT --self
+        the same for two cyclictests (scripts/latency.sh --self).
     rhcd_tables.py phases CYCLICTEST_OUTPUT...
         one row per cyclictest output named OFFSET.txt (scripts/timer_phase.sh):
         the wake-up latency at each phase, and its p99 against the median
@@ -30,6 +35,7 @@ import json
 import os
 import re
 import sys
+import time
 import tomllib
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -57,10 +63,41 @@ def fast_loop_placement(config_path):
     return core, priority, round(tick * 1e6)
 
 
-def cyclictest_args(config_path, seconds):
+def cyclictest_args(config_path, seconds, rhcd_log=None):
     core, priority, interval_us = fast_loop_placement(config_path)
-    return ["-m", "-q", "-p", str(priority), "-i", str(interval_us), "-t", "1",
+    args = ["-m", "-q", "-p", str(priority), "-i", str(interval_us), "-t", "1",
             "-a", str(core), "-h", "20000", "-D", f"{seconds}s"]
+    if rhcd_log:
+        args.append(f"--secaligned={on_the_fast_loops_deadlines(rhcd_log, interval_us)}")
+    return args
+
+
+def on_the_fast_loops_deadlines(rhcd_log, interval_us, wait_s=30.0):
+    """cyclictest's --secaligned offset (µs after each whole second of
+    CLOCK_MONOTONIC) that puts its deadlines 1 µs before the fast loop's, read
+    from the daemon's "fast loop deadlines" line.
+
+    The host here delays the guest's timer interrupts in a window that drifts
+    through the millisecond (scripts/timer_phase.sh), and a thread's wake-up
+    tail depends on where its deadline falls in that window: two cyclictests
+    at unrelated phases differed by up to 1.55x at p99 in the same 60 s. On
+    the fast loop's own deadlines both are woken by the same timer
+    interrupt, so what the host does is common to both and the ratio is what
+    the daemon adds. 1 µs early, cyclictest's timer is first in the queue and
+    it runs first: the fast loop's figure includes cyclictest's run, never
+    the other way round.
+    """
+    if 1_000_000 % interval_us:
+        sys.exit(f"a fast loop period of {interval_us} µs does not divide a second")
+    start = time.monotonic()
+    while time.monotonic() - start < wait_s:
+        if os.path.exists(rhcd_log):
+            for line in open(rhcd_log):
+                if '"fast loop deadlines"' in line:
+                    phase_us = json.loads(line)["phase_us"]
+                    return (round(phase_us) - 1) % interval_us
+        time.sleep(0.05)
+    sys.exit(f"no fast loop deadlines line in {rhcd_log} after {wait_s:.0f} s")
 
 
 def cyclictest_quantiles(path):
@@ -105,12 +142,20 @@ def final_summary(path):
 def latency(argv):
     ct_path, log_path, rest = argv[0], argv[1], argv[2:]
     total, ct = cyclictest_quantiles(ct_path)
-    final = final_summary(log_path)
-    ours = [final[k] for k in ("loop_latency_p50_us", "loop_latency_p99_us",
-                               "loop_latency_p999_us", "loop_latency_max_us")]
-    print(f"{final['elapsed_s']:.0f} s of rhcd run; {total} cyclictest samples")
+    if "--self" in rest:
+        # A second cyclictest where the daemon would be: the comparison's
+        # own spread on this machine.
+        _, ours = cyclictest_quantiles(log_path)
+        print(f"cyclictest against itself, 1 µs apart; {total} samples")
+        ours_name = "cyclictest in the fast loop's place"
+    else:
+        final = final_summary(log_path)
+        ours = [final[k] for k in ("loop_latency_p50_us", "loop_latency_p99_us",
+                                   "loop_latency_p999_us", "loop_latency_max_us")]
+        print(f"{final['elapsed_s']:.0f} s of rhcd run; {total} cyclictest samples")
+        ours_name = "rhcd fast loop"
     print()
-    print("| wake-up latency (µs) | rhcd fast loop | cyclictest | ratio |")
+    print(f"| wake-up latency (µs) | {ours_name} | cyclictest | ratio |")
     print("|---|---|---|---|")
     for name, a, b in zip(("p50", "p99", "p99.9", "max"), ours, ct):
         ratio = a / b if b else float("nan")
@@ -344,7 +389,7 @@ def bench(argv):
 def main(argv):
     command, rest = argv[1], argv[2:]
     if command == "cyclictest-args":
-        print(" ".join(cyclictest_args(rest[0], rest[1])))
+        print(" ".join(cyclictest_args(*rest[:3])))
     elif command == "latency":
         latency(rest)
     elif command == "nmpc":

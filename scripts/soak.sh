@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Soak the daemon on config/soak.toml for MINUTES, with cyclictest at the same
-# period, priority and core (read from the config) in the same run, optionally beside
+# period, priority and core (read from the config) on its deadlines in the same run, optionally beside
 # `stress-ng --cpu 2`, optionally with a command on the control socket every second
 # and a reload (SIGHUP) every minute; then print one table comparing their wake-up
 # latency, and the daemon's counters.
@@ -35,7 +35,7 @@ trap 'kill $(jobs -p) 2>/dev/null || true; [ -f "$out/moved" ] && python3 script
 [ -n "$quiet" ] && python3 scripts/quiet_core.py move config/soak.toml > "$out/moved"
 
 if [ "$stress" = "--stress" ]; then
-  stress-ng --cpu 2 --timeout "${seconds}s" --quiet &
+  stress-ng --cpu 2 --timeout "$((seconds + 2))s" --quiet &
 fi
 config=config/soak.toml
 if [ -n "$commands" ]; then
@@ -44,12 +44,16 @@ if [ -n "$commands" ]; then
   printf '\n[service]\ncontrol_socket = "%s"\n' "$out/ctl.sock" >> "$out/soak.toml"
   config=$out/soak.toml
 fi
-# shellcheck disable=SC2046 # the arguments are words
-cyclictest $(python3 scripts/rhcd_tables.py cyclictest-args "$config" "$seconds") > "$out/cyclictest.txt" 2>&1 &
-ct=$!
-./target/release/rhcd run --config "$config" --duration "$seconds" --log-format json \
+# The daemon first: cyclictest starts on its deadlines (1 µs before them, as
+# in scripts/latency.sh) at the next whole second once the daemon has logged
+# them, and stops before it.
+./target/release/rhcd run --config "$config" --duration "$((seconds + 2))" --log-format json \
   2> "$out/rhcd.log" &
 daemon=$!
+args=$(python3 scripts/rhcd_tables.py cyclictest-args "$config" "$seconds" "$out/rhcd.log")
+# shellcheck disable=SC2086 # the arguments are words
+cyclictest $args > "$out/cyclictest.txt" 2>&1 &
+ct=$!
 if [ -n "$commands" ]; then
   python3 scripts/soak_commands.py "$out/ctl.sock" "$config" "$daemon" "$((seconds - 2))" \
     "$out/commands.json" &

@@ -236,6 +236,13 @@ fn run_parts<const NX: usize, const NU: usize>(
         source.epoch_ns((grid.tick_period * 1e9).round() as u64),
         grid,
     );
+    // Where in each period the fast loop wakes, on CLOCK_MONOTONIC: for
+    // placing another real-time thread on the core beside it, as
+    // `scripts/latency.sh` places cyclictest.
+    tracing::info!(
+        phase_us = (timing.fast_deadline(0) % timing.period_ns) as f64 / 1e3,
+        "fast loop deadlines"
+    );
     // The duration bounds the wait for a robot; once it has spoken, it is
     // the duration of control, from tick 0.
     let end_ns = match (&source, opts.duration) {

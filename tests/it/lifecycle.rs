@@ -176,6 +176,15 @@ fn short_soak_lives_keeps_its_memory_and_meets_its_deadlines() {
     let mut stderr = String::new();
     std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut stderr).unwrap();
     let s = final_summary(&stderr);
+    // Where in each 1 ms period the fast loop wakes, which scripts/latency.sh
+    // and soak.sh read to put cyclictest on the same deadlines.
+    let phase = stderr
+        .lines()
+        .filter_map(|l| serde_json::from_str::<serde_json::Value>(l).ok())
+        .find(|v| v["message"] == "fast loop deadlines")
+        .and_then(|v| v["phase_us"].as_f64())
+        .expect("the fast loop's phase is logged");
+    assert!((0.0..1000.0).contains(&phase), "phase {phase} µs");
     let warm = rss[9];
     let peak = *rss[9..].iter().max().unwrap();
     assert!(
