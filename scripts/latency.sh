@@ -11,7 +11,8 @@
 # threads that may run on any core are kept off the fast core for the run
 # (scripts/quiet_core.py says why), then given back their cores. --self: a
 # second cyclictest in the daemon's place, 1 µs after the first: how far two
-# copies of the same program differ on this machine, the comparison's floor.
+# copies of the same program differ on this machine, the comparison's floor
+# (with a third at the plant thread's seat when it shares the fast core).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 usage="usage: scripts/latency.sh SECONDS [--keep DIR] [--quiet-core] [--self]"
@@ -39,9 +40,17 @@ if [ -n "$quiet" ]; then
 fi
 if [ -n "$self" ]; then
   args=$(python3 scripts/rhcd_tables.py cyclictest-args "$config" "$seconds")
-  phase=$((RANDOM % 1000))
+  read -r core _ period_us < <(python3 -c "import sys; sys.path.insert(0, 'scripts'); from rhcd_tables import fast_loop_placement as f; print(*f('$config'))")
+  read -r plant_core plant_priority < <(python3 scripts/rhcd_tables.py plant-seat "$config")
+  phase=$((RANDOM % period_us))
   # shellcheck disable=SC2086 # the arguments are words
-  cyclictest $args --secaligned=$(((phase + 999) % 1000)) > "$out/cyclictest.txt" 2>&1 &
+  cyclictest $args --secaligned=$(((phase + period_us - 1) % period_us)) > "$out/cyclictest.txt" 2>&1 &
+  if [ "$plant_core" = "$core" ] && [ "$plant_priority" -gt 0 ]; then
+    # The plant thread's seat too, half a period before the fast loop: its
+    # timer is the next one due when the two have run, as in the daemon.
+    cyclictest -m -q -p "$plant_priority" -i "$period_us" -t 1 -a "$core" -D "${seconds}s" \
+      --secaligned=$(((phase + period_us / 2) % period_us)) > /dev/null 2>&1 &
+  fi
   # shellcheck disable=SC2086
   cyclictest $args --secaligned=$phase > "$out/stand_in.txt" 2>&1
   wait

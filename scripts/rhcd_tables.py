@@ -11,6 +11,8 @@ and the cyclictest command line that matches the daemon's fast loop.
         `on_the_fast_loops_deadlines`).
     rhcd_tables.py latency CYCLICTEST_OUTPUT RHCD_JSON_LOG [--daemon-table [RSS_START RSS_END]]
         wake-up latency of both, measured in the same run, and their ratio.
+    rhcd_tables.py plant-seat CONFIG
+        the plant thread's core and priority, for scripts/latency.sh --self.
     rhcd_tables.py latency CYCLICTEST_OUTPUT CYCLICTEST_OUTPUT --self
         the same for two cyclictests (scripts/latency.sh --self).
     rhcd_tables.py phases CYCLICTEST_OUTPUT...
@@ -61,6 +63,15 @@ def fast_loop_placement(config_path):
     priority = int(rt.get("fast_priority", d["realtime.fast_priority"]))
     tick = float(cfg.get("control", {}).get("tick", d["control.tick"]))
     return core, priority, round(tick * 1e6)
+
+
+def plant_seat(config_path):
+    """(core, priority) of the plant or link thread under CONFIG."""
+    cfg = tomllib.load(open(config_path, "rb"))
+    d = defaults()
+    rt = cfg.get("realtime", {})
+    return (int(rt.get("plant_core", d["realtime.plant_core"])),
+            int(rt.get("plant_priority", d["realtime.plant_priority"])))
 
 
 def cyclictest_args(config_path, seconds, rhcd_log=None):
@@ -390,6 +401,8 @@ def main(argv):
     command, rest = argv[1], argv[2:]
     if command == "cyclictest-args":
         print(" ".join(cyclictest_args(*rest[:3])))
+    elif command == "plant-seat":
+        print(*plant_seat(rest[0]))
     elif command == "latency":
         latency(rest)
     elif command == "nmpc":
