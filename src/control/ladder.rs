@@ -114,8 +114,12 @@ pub fn judge<const NX: usize, const NU: usize>(
     }
 }
 
-/// True when every number the fast loop reads is finite and every u* is in
-/// U: a plan that fails this is a solver failure and never reaches the plant.
+/// True when the prediction, the target, x*, u* and the gains K are finite
+/// and every u* is in U: a plan that fails this is a solver failure and never
+/// reaches the plant. The Aᵢ, Bᵢ that propagate δx and the slopes that
+/// interpolate x* are not checked here, on the fast thread at adoption (they
+/// would triple its 0.3 µs for the paper's plan): the fast loop reads them
+/// step by step, and a non-finite input they give is a plan rejected there.
 pub fn valid<const NX: usize, const NU: usize>(
     plan: &Plan<NX, NU>,
     bounds: Option<&InputBounds<NU>>,

@@ -205,3 +205,38 @@ fn a_machine_stall_is_not_taken_for_a_dead_sensor() {
     }
     assert_eq!(fast.stats().last_trip, Some(TripCause::StaleSample));
 }
+
+#[test]
+fn a_plan_whose_propagation_is_not_finite_is_caught_where_it_is_read() {
+    // Adoption checks x*, u* and the gains K (on the fast thread, in about
+    // 0.3 µs for this plan); the Aᵢ, Bᵢ that propagate δx are read only as
+    // the loop reaches step i, and a non-finite input from them is a plan
+    // rejected there: the terminal law takes over and no NaN leaves.
+    let cfg = paper();
+    let mut parts = paper::parts(&cfg).unwrap();
+    let grid = cfg.grid;
+    let mut fast = FastLoop::new(parts.loop_config.clone());
+    let x = parts.plant.measure();
+    let req = fast.request(0, x);
+    let mut plan = Box::new(Plan::new(&grid));
+    parts.planner.plan(&req, &mut plan, &|| false).unwrap();
+    let start = parts.planner.plan_start(&req);
+    let step = grid.ticks_per_step;
+    // Step 2's A: its δx is NaN from the start of step 3.
+    plan.gains.a[2][(0, 1)] = f64::NAN;
+    for n in 0..start {
+        fast.tick(n, &x);
+    }
+    fast.offer(plan);
+    for n in start..start + 3 * step {
+        let u = fast.tick(n, &x).0;
+        assert!(u.iter().all(|v| v.is_finite()), "tick {n}: {u}");
+        assert_eq!(fast.state().mode, Mode::Plan, "tick {n}");
+    }
+    assert_eq!(fast.stats().rejected_plans, 0);
+    let u = fast.tick(start + 3 * step, &x).0;
+    assert!(u.iter().all(|v| v.is_finite()), "{u}");
+    assert_eq!(fast.state().mode, Mode::Fallback);
+    assert_eq!(fast.stats().rejected_plans, 1);
+    assert_eq!(fast.stats().safety_trips, 0);
+}
