@@ -40,6 +40,8 @@ import sys
 import time
 import tomllib
 
+from rhcd_log import final_summary
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
@@ -144,10 +146,6 @@ def phases(paths):
     print("|---|---|---|---|---|---|---|")
     for offset, total, q in rows:
         print(f"| {offset} | {total} | " + " | ".join(f"{v:.0f}" for v in q) + f" | {q[1] / typical:.2f} |")
-
-
-def final_summary(path):
-    return [json.loads(l) for l in open(path) if '"kind":"final"' in l][-1]
 
 
 def latency(argv):

@@ -10,10 +10,13 @@ SVG, and exits 1 on a failure.
 
 import argparse
 import csv
-import json
 import math
+import os
 import sys
 import tomllib
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from rhcd_log import final_summary  # noqa: E402
 
 
 def robot_la(cfg):
@@ -21,17 +24,6 @@ def robot_la(cfg):
     (over the UDP link or ROS 2), [plant]'s otherwise."""
     plant = cfg["plant"]
     return plant.get("robot", plant)["la"]
-
-
-def final_summary(path):
-    summary = None
-    with open(path) as f:
-        for line in f:
-            if '"kind":"final"' in line:
-                summary = json.loads(line)
-    if summary is None:
-        sys.exit(f"check_path.py: no final summary in {path}")
-    return summary
 
 
 def svg(path, points, waypoints, radius):

@@ -12,16 +12,8 @@ import json
 import os
 import sys
 
-
-def final_summary(path):
-    summary = None
-    with open(path) as f:
-        for line in f:
-            if '"kind":"final"' in line:
-                summary = json.loads(line)
-    if summary is None:
-        sys.exit(f"bench_table.py: no final summary in {path}")
-    return summary
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from rhcd_log import final_summary  # noqa: E402
 
 
 def fmt(v, digits=1):

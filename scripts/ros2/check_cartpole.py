@@ -9,19 +9,11 @@ to), with no safety trip. Prints one table and exits 1 on a failure.
 
 import argparse
 import csv
-import json
+import os
 import sys
 
-
-def final_summary(path):
-    summary = None
-    with open(path) as f:
-        for line in f:
-            if '"kind":"final"' in line:
-                summary = json.loads(line)
-    if summary is None:
-        sys.exit(f"check_cartpole.py: no final summary in {path}")
-    return summary
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from rhcd_log import final_summary  # noqa: E402
 
 
 def main():
