@@ -2,8 +2,9 @@
 
 - A geometry_msgs/PoseStamped in the configured frame moves the set point:
   `ctl stats` shows it within two sampling periods of its publication (as a
-  `ctl setpoint` does, docs/protocol.md), the --record trace switches at a
-  sampling boundary t_k = k·h, and the robot reaches it.
+  `ctl setpoint` does, docs/protocol.md), the --record trace switches at the
+  first tick run at or after a sampling boundary t_k = k·h, and the robot
+  reaches it.
 - Goals in another frame, with NaN or inf, or outside `safety.max_state`, are
   refused: each counted in `ros2_rejected`, the set point unchanged.
 - /diagnostics carries a DiagnosticArray with one status `rhcd: controller`,
@@ -119,16 +120,22 @@ def diagnostics_ok(ctx, rd, stats_keys):
 
 
 def boundary_switch(ctx, d, goal, h, tick):
-    """The record's first tick regulating to goal lies on a boundary k·h."""
+    """The record's first tick regulating to goal is the first tick the fast
+    loop ran at or after a boundary k·h: a boundary lies between it and the
+    record before it. (The record has a row per tick run; a tick the loop
+    slept through, on a host that stalls it, has none, so the first row after
+    a boundary may come a few ticks after it.)"""
     rows = d.record_rows()
-    hit = [r for r in rows if same((r["r_x"], r["r_y"]), goal)]
-    require(hit, f"the --record trace never shows the set point {goal}")
-    t = hit[0]["t"]
-    k = round(t / h)
-    require(abs(t - k * h) <= tick / 2 + 1e-9,
-            f"the set point {goal} appears in the trace at t = {t:.4f} s, "
-            f"not at a sampling boundary (h = {h} s)")
-    note(ctx, f"trace: set point {goal} from t = {t:.4f} s = {k}·h")
+    first = next((i for i, r in enumerate(rows) if same((r["r_x"], r["r_y"]), goal)), None)
+    require(first is not None, f"the --record trace never shows the set point {goal}")
+    require(first > 0, f"the --record trace shows the set point {goal} from its first row")
+    t, before = rows[first]["t"], rows[first - 1]["t"]
+    k = math.floor(t / h + tick / (2 * h))
+    require(before < k * h - tick / 2 <= t,
+            f"the set point {goal} appears in the trace at t = {t:.4f} s (the row before at "
+            f"{before:.4f} s), with no sampling boundary between them (h = {h} s)")
+    late = round((t - k * h) / tick)
+    note(ctx, f"trace: set point {goal} from t = {t:.4f} s = {k}·h" + (f" + {late} ticks slept through" if late else ""))
 
 
 def body(ctx):
