@@ -253,9 +253,23 @@ fn over_the_link_the_robot_is_controlled_as_well_as_in_process() {
         local["cost"].as_f64().unwrap(),
         link["cost"].as_f64().unwrap(),
     );
+    // On a failure, what each run went through (a host stall, a stale
+    // state, a slow round trip) is in the message.
+    let seen = |s: &serde_json::Value| {
+        [
+            "missed_periods",
+            "stale_samples",
+            "deadline_misses",
+            "link_rtt_p99_us",
+        ]
+        .map(|k| format!("{k} {}", s[k]))
+        .join(", ")
+    };
     assert!(
         (c_link - c_local).abs() <= 0.05 * c_local,
-        "cost over the link {c_link}, in process {c_local}"
+        "cost over the link {c_link} ({}), in process {c_local} ({})",
+        seen(&link),
+        seen(&local)
     );
     assert_eq!(link["link_losses"], 0, "{link}");
     assert_eq!(link["safety_trips"], 0, "{link}");
