@@ -11,7 +11,8 @@ use crate::model::auto::{jacobians, seeded_jacobian};
 use crate::model::{Auto, Model, ModelSpec};
 use crate::ocp::terminal::{self, TerminalError};
 use crate::ocp::{
-    DdpSettings, DdpSolver, InputBounds, ModelCost, Problem, Rk4, TailPolicy, TerminalWeight,
+    ColdStarts, DdpSettings, DdpSolver, InputBounds, ModelCost, Problem, Rk4, TailPolicy,
+    TerminalWeight,
 };
 use crate::plant::{NamedPlant, Plant};
 use nalgebra::{DMatrix, SMatrix, SVector, Vector2};
@@ -199,6 +200,7 @@ pub fn parts<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const N
     let settings = DdpSettings {
         gauss_newton: true,
         refine: true,
+        cold: ColdStarts::TailFirst,
         ..ddp_settings(cfg)
     };
     let solver = DdpSolver::new(steps, step, settings)

@@ -38,6 +38,12 @@ impl<D: LinearDiscretization<4, 2>> Solver<D, QuadraticCost<4, 2>, 4, 2> for Pap
             PaperSolver::Ddp(s) => s.solve(problem, x0, out, stop),
         }
     }
+
+    fn same_start_next(&mut self) {
+        if let PaperSolver::Ddp(s) = self {
+            Solver::<D, QuadraticCost<4, 2>, 4, 2>::same_start_next(s.as_mut());
+        }
+    }
 }
 
 /// The paper's OCP: double integrator, exact discretization.

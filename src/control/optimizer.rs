@@ -150,6 +150,19 @@ where
         Ok(report)
     }
 
+    fn prime(
+        &mut self,
+        req: &Request<NX>,
+        stop: &dyn Fn() -> bool,
+    ) -> Result<SolveReport, OptimizerError> {
+        // Made once, before the run: nothing timed allocates.
+        let mut plan = Plan::new(&self.loop_config.grid);
+        let report = self.plan(req, &mut plan, stop)?;
+        self.retract();
+        self.solver.same_start_next();
+        Ok(report)
+    }
+
     fn retract(&mut self) {
         self.history[self.newest].seq = u64::MAX;
         self.newest = (self.newest + HISTORY - 1) % HISTORY;

@@ -47,6 +47,18 @@ pub trait Planner<const NX: usize, const NU: usize> {
         stop: &dyn Fn() -> bool,
     ) -> Result<SolveReport, OptimizerError>;
 
+    /// Solves the problem of `req`, the first request (at tick 0), before
+    /// the run starts, and publishes nothing: the solver keeps its solution
+    /// as the warm start of the same request when the fast loop makes it,
+    /// unshifted, so that the daemon's first plan is a warm solve within its
+    /// deadline rather than a cold one. The daemon calls it before tick 0
+    /// counts.
+    fn prime(
+        &mut self,
+        req: &Request<NX>,
+        stop: &dyn Fn() -> bool,
+    ) -> Result<SolveReport, OptimizerError>;
+
     /// Forgets the plan the last [`Planner::plan`] produced: it was not
     /// published (a trial refused it, or a re-solve came too late), so the
     /// fast loop never holds it and the prediction must not replay it.

@@ -110,6 +110,10 @@ where
         report.iterations += first.iterations;
         Ok(report)
     }
+
+    fn same_start_next(&mut self) {
+        Solver::<D, C, NX, NU>::same_start_next(&mut self.fine);
+    }
 }
 
 #[cfg(test)]

@@ -26,7 +26,7 @@ pub mod terminal;
 
 pub use continuation::Continuation;
 pub use cost::{Cost, QuadraticCost, StageCost, TerminalCost};
-pub use ddp::{DdpSettings, DdpSolver, KKT_TOLERANCE, TailPolicy};
+pub use ddp::{ColdStarts, DdpSettings, DdpSolver, KKT_TOLERANCE, TailPolicy};
 pub use discrete::{Discretization, LinearDiscretization, ZeroOrderHold};
 pub use kkt::Kkt;
 pub use lq::RiccatiSolver;

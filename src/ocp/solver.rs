@@ -47,4 +47,9 @@ pub trait Solver<D, C, const NX: usize, const NU: usize> {
         out: &mut Solution<NX, NU>,
         stop: &dyn Fn() -> bool,
     ) -> Result<SolveReport, SolveError>;
+
+    /// The next solve poses the last one's problem again (the same start):
+    /// a warm start then takes the last solution as it is, not shifted by a
+    /// sampling period. A solver with no warm start ignores it.
+    fn same_start_next(&mut self) {}
 }

@@ -46,7 +46,7 @@ pub use verdict::Verdict;
 
 use crate::assemble::{self, Driver, Parts};
 use crate::config::{Config, ConfigError, LoadedFile, limits};
-use crate::control::{FastLoop, Plan, Strategy, TripCause};
+use crate::control::{FastLoop, Plan, Planner, Strategy, TripCause};
 use crate::os::{self, clock};
 use crate::service::ControlSocket;
 use crate::trace::column_names;
@@ -55,7 +55,7 @@ use handoff::{Report, Shared};
 use source::Source;
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::sync::atomic::AtomicBool;
+use std::sync::atomic::{AtomicBool, Ordering};
 use supervisor::{Ending, Supervisor};
 use timing::Timing;
 
@@ -153,6 +153,40 @@ fn open_record(path: &std::path::Path, names: &[&str]) -> Result<crate::csv::Csv
     })
 }
 
+/// The first request's problem solved cold before tick 0 counts, from the
+/// first state, with the robot in its safe state (the plant not started, a
+/// robot sent nothing): the first plan is then a warm solve of the same
+/// problem, within its deadline, and
+/// `READY=1`, which follows the first adoption, comes after it. Returns its
+/// time (µs) and iterations for the summary; a failure is logged and leaves
+/// the first plan to start cold.
+fn prime<const NX: usize, const NU: usize>(
+    planner: &mut (dyn Planner<NX, NU> + Send),
+    fast: &FastLoop<NX, NU>,
+    source: &Source<NX, NU>,
+    stop: &AtomicBool,
+) -> (f64, u64) {
+    let started = clock::now_ns();
+    let first = fast.request(0, source.first_state());
+    let solved = planner.prime(&first, &|| stop.load(Ordering::Relaxed));
+    let solve_us = (clock::now_ns() - started) as f64 / 1e3;
+    match solved {
+        Ok(report) => {
+            tracing::info!(
+                solve_ms = solve_us / 1e3,
+                iterations = report.iterations,
+                converged = report.converged,
+                "first plan's cold solve done before tick 0"
+            );
+            (solve_us, report.iterations as u64)
+        }
+        Err(e) => {
+            tracing::warn!(error = %e, solve_ms = solve_us / 1e3, "the cold solve before tick 0 failed: the first plan starts cold");
+            (0.0, 0)
+        }
+    }
+}
+
 /// Wires the parts into components and runs them: the list below is the
 /// daemon, in start order (`docs/design.md` shows what each reads and
 /// writes); the supervisor watches them on this thread until the run ends.
@@ -170,7 +204,7 @@ fn run_parts<const NX: usize, const NU: usize>(
         let _ = notices_tx.try_send(format!("mlockall refused ({e}); memory may page"));
     }
     let Parts {
-        planner,
+        mut planner,
         loop_config,
         plant,
         cost,
@@ -225,6 +259,7 @@ fn run_parts<const NX: usize, const NU: usize>(
         return Ok(Summary::default());
     };
     controls.started();
+    let first_solve = prime(planner.as_mut(), &fast, &source, &stop);
     let (plans_tx, plans_rx) = rtrb::RingBuffer::<Box<Plan<NX, NU>>>::new(PLANS);
     let (retired_tx, retired_rx) = rtrb::RingBuffer::<Box<Plan<NX, NU>>>::new(2 * PLANS);
     let (requests_tx, requests_rx) = rtrb::RingBuffer::new(8);
@@ -261,6 +296,7 @@ fn run_parts<const NX: usize, const NU: usize>(
         grid,
         summary_interval: cfg.summary_interval,
         first_due_tick,
+        first_solve,
         thread_trip: shared.thread_trip.clone(),
         summary_now: opts.summary_now.clone(),
         dropped_reports: shared.dropped_reports.clone(),

@@ -39,6 +39,8 @@ pub struct Reporter<const NX: usize, const NU: usize> {
     pub summary_interval: f64,
     /// The first tick a plan is due (for `intervals_due`).
     pub first_due_tick: u64,
+    /// The cold solve made before tick 0: its time (µs) and iterations.
+    pub first_solve: (f64, u64),
     /// Set by the supervisor when a thread died or stalled: a trip the fast
     /// loop cannot see.
     pub thread_trip: Arc<parking_lot::Mutex<Option<TripCause>>>,
@@ -176,6 +178,8 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
             solve_time_p50_us: s.solve.quantile_us(0.5),
             solve_time_p99_us: s.solve.quantile_us(0.99),
             solve_time_max_us: s.solve.max_us(),
+            first_solve_us: self.first_solve.0,
+            first_solve_iterations: self.first_solve.1,
             plan_age_p50_us: s.age.quantile_us(0.5),
             plan_age_max_us: s.age.max_us(),
             pred_error_max: f.pred_error_max,

@@ -165,6 +165,15 @@ impl<const NX: usize, const NU: usize> Source<NX, NU> {
         }
     }
 
+    /// The state the first plan is solved from: the plant's at rest before
+    /// its thread starts, or the robot's first.
+    pub fn first_state(&self) -> nalgebra::SVector<f64, NX> {
+        match self {
+            Source::Plant(plant) => plant.measure(),
+            Source::Link { first, .. } => first.x,
+        }
+    }
+
     /// The link's counters, for the reporter (None: the in-process plant).
     pub fn link_counters(&self) -> Option<Arc<LinkCounters>> {
         match self {

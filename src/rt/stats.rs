@@ -98,6 +98,11 @@ pub struct Summary {
     pub solve_time_p99_us: f64,
     /// Solve time, largest, µs.
     pub solve_time_max_us: f64,
+    /// The cold solve of the first plan's problem, made before tick 0 so
+    /// that the first plan is a warm solve (0 when it failed), µs.
+    pub first_solve_us: f64,
+    /// Its iterations (every start of a multi-start).
+    pub first_solve_iterations: u64,
     /// From publishing a plan to its adoption, median, µs (≈ h − solve time
     /// when on time).
     pub plan_age_p50_us: f64,

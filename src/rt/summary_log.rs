@@ -79,6 +79,8 @@ impl Summary {
             solve_time_p50_us = self.solve_time_p50_us,
             solve_time_p99_us = self.solve_time_p99_us,
             solve_time_max_us = self.solve_time_max_us,
+            first_solve_us = self.first_solve_us,
+            first_solve_iterations = self.first_solve_iterations,
             plan_age_p50_us = self.plan_age_p50_us,
             plan_age_max_us = self.plan_age_max_us,
             pred_error_max = self.pred_error_max,

@@ -149,3 +149,40 @@ fn figures_draws_each_state_of_a_named_model_and_tabulates_their_tails() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The daemon solves the first request's problem cold before tick 0
+/// (`Planner::prime`), so that the first plan, when the fast loop asks for
+/// it, is a warm solve: it reaches the optimum a cold solve of the same
+/// request reaches, in a few iterations.
+#[test]
+fn a_primed_planner_solves_the_first_plan_warm_to_the_cold_optimum() {
+    use rhcd::control::{FastLoop, Plan};
+    let cfg = load("config/cartpole.toml");
+    let parts = || rhcd::assemble::named::parts::<rhcd::model::CartPole, 4, 1, 4>(&cfg).unwrap();
+    let (mut cold, mut primed) = (parts(), parts());
+    let x0 = nalgebra::SVector::from([0.0, std::f64::consts::PI, 0.0, 0.0]);
+    let req = FastLoop::new(cold.loop_config.clone()).request(0, x0);
+
+    let first = primed.planner.prime(&req, &|| false).unwrap();
+    // Hanging at rest under u = 0 (the first interval's input), the cart-pole
+    // is still at x₀ at t₁: the same cold solve as `rhcd solve` of the config.
+    assert_eq!(first.iterations, rhcd::solve::run(&cfg).unwrap().iterations);
+    let (mut a, mut b) = (Plan::new(&cfg.grid), Plan::new(&cfg.grid));
+    let cold_report = cold.planner.plan(&req, &mut a, &|| false).unwrap();
+    let warm_report = primed.planner.plan(&req, &mut b, &|| false).unwrap();
+    assert!(cold_report.converged && warm_report.converged);
+    assert!(
+        warm_report.iterations * 10 <= cold_report.iterations,
+        "warm {} against cold {} iterations",
+        warm_report.iterations,
+        cold_report.iterations
+    );
+    let du = a
+        .solution
+        .u
+        .iter()
+        .zip(&b.solution.u)
+        .map(|(u, v)| (u - v).amax())
+        .fold(0.0, f64::max);
+    assert!(du < 1e-3, "the two plans' inputs differ by {du} N");
+}

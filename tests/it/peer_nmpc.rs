@@ -81,6 +81,22 @@ fn cold_solves_of_the_cart_pole_from_around_hanging_reach_the_peers_best() {
     assert!(misses.is_empty(), "{}", misses.join("\n"));
 }
 
+/// The same swing-ups take tens of iterations, as the feasibility-driven
+/// DDP of Crocoddyl does (its BoxFDDP from the held states, in
+/// `scripts/peer_ddp.sh`: 23 to 64 on these cases, at a poorer optimum in
+/// two of them): the tail law within the bounds is the one start, the
+/// others only a rescue.
+#[test]
+fn cold_solves_of_the_cart_pole_take_at_most_forty_iterations() {
+    let slow: Vec<String> = nmpc_cases::cartpole_cases()
+        .iter()
+        .map(|case| (&case.name, rhcd::solve::run(&case.config).unwrap()))
+        .filter(|(_, s)| s.iterations > 40)
+        .map(|(name, s)| format!("{name}: {} iterations", s.iterations))
+        .collect();
+    assert!(slow.is_empty(), "{}", slow.join("\n"));
+}
+
 #[test]
 fn the_kkt_gradient_is_the_cost_gradient_by_finite_differences() {
     // ∂J/∂uᵢ from the costates (the stationarity residual of an unbounded

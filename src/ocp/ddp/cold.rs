@@ -1,4 +1,6 @@
-//! The cold solve: a multi-start, first without bounds, then with them.
+//! The cold solve: a multi-start, first without bounds, then with them
+//! ([`ColdStarts::All`]), or the tail policy alone with the others as a
+//! rescue ([`ColdStarts::TailFirst`]).
 //!
 //! Without bounds: from the tail policy rolled out from x₀ (u = 0 without
 //! one), from each other start policy, and (when the solver has a held
@@ -16,8 +18,8 @@
 //! unbounded one: a unicycle case ends at 1.22 × the peers' best from the
 //! unbounded optimum, at it from the clamped law.
 
-use super::DdpSolver;
 use super::guess::Guess;
+use super::{ColdStarts, DdpSolver};
 use crate::ocp::{Cost, Discretization, Problem, Solution, SolveError};
 use nalgebra::SVector;
 
@@ -91,6 +93,9 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
         C: Cost<NX, NU>,
     {
         let mut best = f64::INFINITY;
+        if self.settings.cold == ColdStarts::TailFirst {
+            return self.tail_first(p, x0, out, &mut best, stop);
+        }
         let starts = (0..self.starts.len()).map(Guess::Start);
         let unbounded = std::iter::once(Guess::Tail)
             .chain(starts)
@@ -114,6 +119,45 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
             if best == f64::INFINITY {
                 return Err(failure.unwrap_or(SolveError::NotFinite));
             }
+        }
+        out.copy_from(&self.best);
+        self.k_fb.copy_from_slice(&self.best_k);
+        Ok(iterations)
+    }
+
+    /// [`ColdStarts::TailFirst`]: the tail policy within the bounds; the
+    /// held states and the start policies only when it fails or is not at
+    /// a KKT point.
+    fn tail_first<D, C>(
+        &mut self,
+        p: &Problem<D, C, NX, NU>,
+        x0: &SVector<f64, NX>,
+        out: &mut Solution<NX, NU>,
+        best: &mut f64,
+        stop: &dyn Fn() -> bool,
+    ) -> Result<usize, SolveError>
+    where
+        D: Discretization<NX, NU>,
+        C: Cost<NX, NU>,
+    {
+        let (mut iterations, mut failure) =
+            self.multi_start(p, x0, std::iter::once(Guess::Tail), true, out, best, stop);
+        let converged = *best < f64::INFINITY && {
+            out.fill_costates(p);
+            out.kkt(p).max() <= self.settings.kkt_tolerance
+        };
+        if !converged && !stop() {
+            let rescue = self
+                .held
+                .map(|_| Guess::Held)
+                .into_iter()
+                .chain((0..self.starts.len()).map(Guess::Start));
+            let (taken, failed) = self.multi_start(p, x0, rescue, true, out, best, stop);
+            iterations += taken;
+            failure = failure.or(failed);
+        }
+        if *best == f64::INFINITY {
+            return Err(failure.unwrap_or(SolveError::NotFinite));
         }
         out.copy_from(&self.best);
         self.k_fb.copy_from_slice(&self.best_k);
