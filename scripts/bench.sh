@@ -4,7 +4,8 @@
 # beside cyclictest, then the link against the in-process plant (30 s each),
 # then the nonlinear planner against IPOPT and fatrop (scripts/peer_nmpc.sh,
 # same machine, same run), then the cart-pole swing-up against acados SQP and
-# RTI (scripts/peer_cartpole.sh, same run); prints markdown tables. Read ratios and medians: the
+# RTI (scripts/peer_cartpole.sh, same run), then its cold solves against
+# Crocoddyl's BoxFDDP (scripts/peer_ddp.sh, C++); prints markdown tables. Read ratios and medians: the
 # absolute figures belong to this machine and this moment.
 #
 #   scripts/bench.sh [LATENCY_SECONDS]
@@ -20,5 +21,6 @@ scripts/latency.sh "$seconds" --keep "$out" > "$out/latency.txt"
 scripts/link_bench.sh "$seconds" > "$out/link.txt"
 scripts/peer_nmpc.sh "$out/peer_nmpc.json"
 scripts/peer_cartpole.sh "$out/peer_cartpole.json" > /dev/null
+scripts/peer_ddp.sh "$out/peer_ddp.json"
 
 python3 scripts/rhcd_tables.py bench "$out"

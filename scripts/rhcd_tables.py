@@ -26,6 +26,11 @@ and the cyclictest command line that matches the daemon's fast loop.
         every case of PEER_JSON (scripts/peer_nmpc.sh): rhcd's cost (`rhcd solve`)
         against the peers' best, and the cold and warm times side by side (rhcd's
         from `cargo bench --bench controller -- nmpc_`, run first).
+    rhcd_tables.py ddp PEER_DDP_JSON
+        every cart-pole case of PEER_DDP_JSON (scripts/peer_ddp.sh): rhcd's cold
+        `rhcd solve` (iterations, cost against the stored best, the median
+        solve time of 11 runs) beside Crocoddyl's BoxFDDP from the held states
+        (threshold 1e-9) in the same script.
     rhcd_tables.py bench OUT_DIR
         the criterion medians (target/criterion), the latency run and the link
         table kept in OUT_DIR, as tables with the targets.
@@ -334,6 +339,43 @@ def fmt(ns):
     return f"{ns / 1e3:.2f} µs" if ns >= 1e3 else f"{ns:.1f} ns"
 
 
+def ddp_rows(peer_json, runs=11):
+    """Per case: rhcd's cold solve (`rhcd solve` of config/cartpole.toml from
+    the case's initial state, median time of `runs`) and BoxFDDP's."""
+    import subprocess
+    import tempfile
+    data = json.load(open(peer_json))
+    rhcd = os.path.join(ROOT, "target", "release", "rhcd")
+    base = open(os.path.join(ROOT, "config", "cartpole.toml")).read()
+    start = "initial_state = [0.0, 3.141592653589793, 0.0, 0.0]"
+    assert start in base, "config/cartpole.toml's initial state moved"
+    rows = []
+    for case in data["cases"]:
+        text = base.replace(start, f"initial_state = {json.dumps(case['initial_state'])}")
+        with tempfile.NamedTemporaryFile("w", suffix=".toml") as f:
+            f.write(text)
+            f.flush()
+            solves = [json.loads(subprocess.run([rhcd, "solve", "--config", f.name, "--format", "json"],
+                                                check=True, capture_output=True).stdout)
+                      for _ in range(runs)]
+        ours = solves[0]
+        ms = median(s["solve_time_us"] for s in solves) / 1e3
+        peer = next(r for r in case["solvers"]["boxfddp_th_stop_1e-9"] if r["guess"] == "hold")
+        best = case["reference_cost"]
+        rows.append((case["name"], str(ours["iterations"]), f"{ours['cost'] / best:.6f}", f"{ms:.2f}",
+                     str(peer["iter"]), f"{peer['cost'] / best:.6f}", f"{peer['solve_ms_median']:.2f}",
+                     f"{ms / peer['solve_ms_median']:.2f}"))
+    return rows
+
+
+def ddp(argv):
+    print("| case | rhcd iterations | rhcd cost / best | rhcd cold ms | BoxFDDP iterations | "
+          "BoxFDDP cost / best | BoxFDDP cold ms | rhcd / BoxFDDP time |")
+    print("|---|---|---|---|---|---|---|---|")
+    for r in ddp_rows(argv[0]):
+        print("| " + " | ".join(r) + " |")
+
+
 def bench(argv):
     out = argv[0]
     rows = []
@@ -393,6 +435,10 @@ def bench(argv):
     nmpc_path = os.path.join(out, "peer_nmpc.json")
     if os.path.exists(nmpc_path):
         nmpc([nmpc_path])
+    ddp_path = os.path.join(out, "peer_ddp.json")
+    if os.path.exists(ddp_path):
+        print()
+        ddp([ddp_path])
 
 
 def main(argv):
@@ -405,6 +451,8 @@ def main(argv):
         latency(rest)
     elif command == "nmpc":
         nmpc(rest)
+    elif command == "ddp":
+        ddp(rest)
     elif command == "cartpole":
         cartpole(rest)
     elif command == "link":
