@@ -56,41 +56,80 @@ impl<const NX: usize, const NU: usize> Solution<NX, NU> {
         let mut r = Kkt::default();
         for i in 0..self.steps() {
             let (x, u) = (&self.x[i], &self.u[i]);
-            let next = problem.dynamics.transition(x, u);
-            r.defect = r.defect.max((self.x[i + 1] - next).amax());
             let (_, b) = problem.dynamics.jacobians(x, u);
             let (_, l_u) = problem.cost.stage_grad(x, u);
             let g = l_u + b.transpose() * self.lambda[i + 1];
-            for j in 0..NU {
-                let (gj, uj) = (g[j], u[j]);
-                let (lo, hi) = bounds.map_or((f64::NEG_INFINITY, f64::INFINITY), |bd| {
-                    (bd.lo[j], bd.hi[j])
-                });
-                let tol = ACTIVE_TOL * (1.0 + uj.abs());
-                let stationarity = if uj <= lo + tol {
-                    (-gj).max(0.0)
-                } else if uj >= hi - tol {
-                    gj.max(0.0)
-                } else {
-                    gj.abs()
-                };
-                // Only a bound that exists has a multiplier.
-                let lower = if lo.is_finite() {
-                    gj.max(0.0) * (uj - lo).max(0.0)
-                } else {
-                    0.0
-                };
-                let upper = if hi.is_finite() {
-                    (-gj).max(0.0) * (hi - uj).max(0.0)
-                } else {
-                    0.0
-                };
-                let violation = (lo - uj).max(uj - hi).max(0.0);
-                let complementarity = lower.max(upper).max(violation);
-                r.stationarity = r.stationarity.max(stationarity);
-                r.complementarity = r.complementarity.max(complementarity);
-            }
+            r.add_step(problem, bounds, x, u, &self.x[i + 1], &g);
         }
         r
+    }
+
+    /// Fills the costates ([`Solution::fill_costates`]) and measures the KKT
+    /// residuals within `bounds` ([`Solution::kkt_within`]) in one backward
+    /// pass: one linearization a step where the two take two, which is most
+    /// of what a warm solve's convergence test costs.
+    pub fn fill_costates_and_kkt<D: Discretization<NX, NU>, C: Cost<NX, NU>>(
+        &mut self,
+        problem: &Problem<D, C, NX, NU>,
+        bounds: Option<&InputBounds<NU>>,
+    ) -> Kkt {
+        let n = self.steps();
+        let mut r = Kkt::default();
+        self.lambda[n] = problem.cost.terminal_grad(&self.x[n]);
+        for i in (0..n).rev() {
+            let (x, u) = (&self.x[i], &self.u[i]);
+            let (a, b) = problem.dynamics.jacobians(x, u);
+            let (l_x, l_u) = problem.cost.stage_grad(x, u);
+            let g = l_u + b.transpose() * self.lambda[i + 1];
+            r.add_step(problem, bounds, x, u, &self.x[i + 1], &g);
+            self.lambda[i] = l_x + a.transpose() * self.lambda[i + 1];
+        }
+        r
+    }
+}
+
+impl Kkt {
+    /// Takes in the residuals of one grid step: its dynamics defect, and for
+    /// each input its gradient `g` = ∂H/∂u against its bounds.
+    fn add_step<D: Discretization<NX, NU>, C: Cost<NX, NU>, const NX: usize, const NU: usize>(
+        &mut self,
+        problem: &Problem<D, C, NX, NU>,
+        bounds: Option<&InputBounds<NU>>,
+        x: &nalgebra::SVector<f64, NX>,
+        u: &nalgebra::SVector<f64, NU>,
+        x_next: &nalgebra::SVector<f64, NX>,
+        g: &nalgebra::SVector<f64, NU>,
+    ) {
+        let next = problem.dynamics.transition(x, u);
+        self.defect = self.defect.max((x_next - next).amax());
+        for j in 0..NU {
+            let (gj, uj) = (g[j], u[j]);
+            let (lo, hi) = bounds.map_or((f64::NEG_INFINITY, f64::INFINITY), |bd| {
+                (bd.lo[j], bd.hi[j])
+            });
+            let tol = ACTIVE_TOL * (1.0 + uj.abs());
+            let stationarity = if uj <= lo + tol {
+                (-gj).max(0.0)
+            } else if uj >= hi - tol {
+                gj.max(0.0)
+            } else {
+                gj.abs()
+            };
+            // Only a bound that exists has a multiplier.
+            let lower = if lo.is_finite() {
+                gj.max(0.0) * (uj - lo).max(0.0)
+            } else {
+                0.0
+            };
+            let upper = if hi.is_finite() {
+                (-gj).max(0.0) * (hi - uj).max(0.0)
+            } else {
+                0.0
+            };
+            let violation = (lo - uj).max(uj - hi).max(0.0);
+            let complementarity = lower.max(upper).max(violation);
+            self.stationarity = self.stationarity.max(stationarity);
+            self.complementarity = self.complementarity.max(complementarity);
+        }
     }
 }

@@ -94,7 +94,10 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
     {
         let mut best = f64::INFINITY;
         if self.settings.cold == ColdStarts::TailFirst {
-            return self.tail_first(p, x0, out, &mut best, stop);
+            let taken = self.tail_first(p, x0, out, &mut best, stop);
+            // `out` is now the cheapest start's, not the last one measured.
+            self.checked = None;
+            return taken;
         }
         let starts = (0..self.starts.len()).map(Guess::Start);
         let unbounded = std::iter::once(Guess::Tail)
@@ -122,6 +125,8 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
         }
         out.copy_from(&self.best);
         self.k_fb.copy_from_slice(&self.best_k);
+        // `out` is now the cheapest start's, not the last one measured.
+        self.checked = None;
         Ok(iterations)
     }
 
@@ -142,10 +147,8 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
     {
         let (mut iterations, mut failure) =
             self.multi_start(p, x0, std::iter::once(Guess::Tail), true, out, best, stop);
-        let converged = *best < f64::INFINITY && {
-            out.fill_costates(p);
-            out.kkt(p).max() <= self.settings.kkt_tolerance
-        };
+        let converged = *best < f64::INFINITY
+            && out.fill_costates_and_kkt(p, p.bounds.as_ref()).max() <= self.settings.kkt_tolerance;
         if !converged && !stop() {
             let rescue = self
                 .held

@@ -112,6 +112,9 @@ pub struct DdpSolver<const NX: usize, const NU: usize> {
     gaps: Vec<SVector<f64, NX>>,
     v_x: Vec<SVector<f64, NX>>,
     v_xx: Vec<SMatrix<f64, NX, NX>>,
+    /// The KKT residuals of the iterate the last `iterate` left (with or
+    /// without the bounds), its costates filled; None when not measured.
+    checked: Option<(Kkt, bool)>,
 }
 
 /// A state-feedback law that extends a shifted warm start past the old
@@ -152,6 +155,7 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
             gaps: vec![SVector::zeros(); steps + 1],
             v_x: vec![SVector::zeros(); steps + 1],
             v_xx: vec![SMatrix::zeros(); steps + 1],
+            checked: None,
         }
     }
 
@@ -240,11 +244,15 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
         D: Discretization<NX, NU>,
         C: Cost<NX, NU>,
     {
-        out.fill_costates(p);
         if !out.is_finite() {
             return Err(SolveError::NotFinite);
         }
-        let kkt: Kkt = out.kkt(p);
+        // The iteration's own last test, when it measured this iterate
+        // within the problem's bounds.
+        let kkt = match self.checked.take() {
+            Some((kkt, bounded)) if bounded == p.bounds.is_some() => kkt,
+            _ => out.fill_costates_and_kkt(p, p.bounds.as_ref()),
+        };
         self.previous.copy_from_slice(&out.u);
         self.previous_x.copy_from_slice(&out.x);
         self.previous_k.copy_from_slice(&self.k_fb);

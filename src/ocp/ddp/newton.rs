@@ -130,7 +130,9 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
     /// iteration budget is spent or `stop`; returns the iterations taken.
     /// From a multiple-shooting iterate (see [`super::gaps`]) the gaps close
     /// on the way; one still open at the end is closed by rolling out the
-    /// inputs, so the result is always a roll-out.
+    /// inputs, so the result is always a roll-out. When it stops on its KKT
+    /// test, the residuals it measured (and the costates) are left for
+    /// [`DdpSolver::finish`].
     pub(super) fn iterate<D, C>(
         &mut self,
         p: &Problem<D, C, NX, NU>,
@@ -145,6 +147,7 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
     {
         let mut cost = out.cost(p);
         let (mut mu, mut iterations) = (0.0, 0);
+        self.checked = None;
         while iterations < budget && !stop() {
             iterations += 1;
             let Some((expected, model)) = self.backward(p, bounds, out, mu) else {
@@ -158,11 +161,15 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
             if self.feasible && expected <= self.settings.tolerance * (1.0 + cost.abs()) {
                 // Small steps left: done if the KKT residuals are met, or if
                 // what is left is round-off; otherwise go on refining.
-                out.fill_costates(p);
-                if !self.settings.refine
-                    || out.kkt_within(p, bounds).max() <= self.settings.kkt_tolerance
+                if !self.settings.refine {
+                    out.fill_costates(p);
+                    break;
+                }
+                let kkt = out.fill_costates_and_kkt(p, bounds);
+                if kkt.max() <= self.settings.kkt_tolerance
                     || expected <= 1e-15 * (1.0 + cost.abs())
                 {
+                    self.checked = Some((kkt, bounds.is_some()));
                     break;
                 }
             }
@@ -202,8 +209,9 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
                     if alpha == 1.0
                         && decrease <= self.settings.tolerance.sqrt() * (1.0 + cost.abs())
                     {
-                        out.fill_costates(p);
-                        if out.kkt_within(p, bounds).max() <= self.settings.kkt_tolerance {
+                        let kkt = out.fill_costates_and_kkt(p, bounds);
+                        if kkt.max() <= self.settings.kkt_tolerance {
+                            self.checked = Some((kkt, bounds.is_some()));
                             break;
                         }
                     }
@@ -221,6 +229,7 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
         if !self.feasible {
             out.roll_out(p);
             self.feasible = true;
+            self.checked = None;
         }
         Ok(iterations)
     }
