@@ -200,7 +200,7 @@ pub fn parts<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const N
     let settings = DdpSettings {
         gauss_newton: true,
         refine: true,
-        cold: ColdStarts::TailFirst,
+        cold: ColdStarts::TailAndHeld,
         ..ddp_settings(cfg)
     };
     let solver = DdpSolver::new(steps, step, settings)

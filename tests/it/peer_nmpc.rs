@@ -81,17 +81,17 @@ fn cold_solves_of_the_cart_pole_from_around_hanging_reach_the_peers_best() {
     assert!(misses.is_empty(), "{}", misses.join("\n"));
 }
 
-/// The same swing-ups take tens of iterations, as the feasibility-driven
-/// DDP of Crocoddyl does (its BoxFDDP from the held states, in
-/// `scripts/peer_ddp.sh`: 23 to 64 on these cases, at a poorer optimum in
-/// two of them): the tail law within the bounds is the one start, the
-/// others only a rescue.
+/// The same swing-ups take tens of iterations: two starts within the
+/// bounds (the tail law, 16 to 37 iterations each; the held states, 25 to
+/// 56), against 247 to 524 for the multi-start that ran unbounded starts
+/// first. Crocoddyl's BoxFDDP from the held states alone takes 23 to 64
+/// (`scripts/peer_ddp.sh`) and ends at a poorer optimum in two of them.
 #[test]
-fn cold_solves_of_the_cart_pole_take_at_most_forty_iterations() {
+fn cold_solves_of_the_cart_pole_take_tens_of_iterations() {
     let slow: Vec<String> = nmpc_cases::cartpole_cases()
         .iter()
         .map(|case| (&case.name, rhcd::solve::run(&case.config).unwrap()))
-        .filter(|(_, s)| s.iterations > 40)
+        .filter(|(_, s)| s.iterations > 90)
         .map(|(name, s)| format!("{name}: {} iterations", s.iterations))
         .collect();
     assert!(slow.is_empty(), "{}", slow.join("\n"));

@@ -1,6 +1,6 @@
 //! The cold solve: a multi-start, first without bounds, then with them
-//! ([`ColdStarts::All`]), or the tail policy alone with the others as a
-//! rescue ([`ColdStarts::TailFirst`]).
+//! ([`ColdStarts::All`]), or the tail policy and the held states within the
+//! bounds with the other starts as a rescue ([`ColdStarts::TailAndHeld`]).
 //!
 //! Without bounds: from the tail policy rolled out from x₀ (u = 0 without
 //! one), from each other start policy, and (when the solver has a held
@@ -93,8 +93,8 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
         C: Cost<NX, NU>,
     {
         let mut best = f64::INFINITY;
-        if self.settings.cold == ColdStarts::TailFirst {
-            let taken = self.tail_first(p, x0, out, &mut best, stop);
+        if self.settings.cold == ColdStarts::TailAndHeld {
+            let taken = self.tail_and_held(p, x0, out, &mut best, stop);
             // `out` is now the cheapest start's, not the last one measured.
             self.checked = None;
             return taken;
@@ -130,10 +130,10 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
         Ok(iterations)
     }
 
-    /// [`ColdStarts::TailFirst`]: the tail policy within the bounds; the
-    /// held states and the start policies only when it fails or is not at
-    /// a KKT point.
-    fn tail_first<D, C>(
+    /// [`ColdStarts::TailAndHeld`]: the tail policy and the held states
+    /// within the bounds, the cheapest kept; the start policies only when
+    /// neither succeeds at a KKT point.
+    fn tail_and_held<D, C>(
         &mut self,
         p: &Problem<D, C, NX, NU>,
         x0: &SVector<f64, NX>,
@@ -145,16 +145,14 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
         D: Discretization<NX, NU>,
         C: Cost<NX, NU>,
     {
-        let (mut iterations, mut failure) =
-            self.multi_start(p, x0, std::iter::once(Guess::Tail), true, out, best, stop);
-        let converged = *best < f64::INFINITY
-            && out.fill_costates_and_kkt(p, p.bounds.as_ref()).max() <= self.settings.kkt_tolerance;
+        let pair = std::iter::once(Guess::Tail).chain(self.held.map(|_| Guess::Held));
+        let (mut iterations, mut failure) = self.multi_start(p, x0, pair, true, out, best, stop);
+        let converged = *best < f64::INFINITY && {
+            out.copy_from(&self.best);
+            out.fill_costates_and_kkt(p, p.bounds.as_ref()).max() <= self.settings.kkt_tolerance
+        };
         if !converged && !stop() {
-            let rescue = self
-                .held
-                .map(|_| Guess::Held)
-                .into_iter()
-                .chain((0..self.starts.len()).map(Guess::Start));
+            let rescue = (0..self.starts.len()).map(Guess::Start);
             let (taken, failed) = self.multi_start(p, x0, rescue, true, out, best, stop);
             iterations += taken;
             failure = failure.or(failed);

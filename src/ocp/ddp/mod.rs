@@ -61,15 +61,18 @@ pub enum ColdStarts {
     /// states miss (see `cold`).
     #[default]
     All,
-    /// The tail policy rolled out within the bounds, alone; the other
-    /// starts (the held states, each start policy) only when it fails or
-    /// stops short of a KKT point, the cheapest kept. Measured on the
-    /// cart-pole's nine stored swing-ups: 16 to 37 iterations to the
-    /// peers' best in every case, where the held states alone end at a
-    /// poorer optimum in two (2.15 and 1.88 times the best) and the whole
-    /// multi-start took 247 to 524 iterations, most of them in unbounded
-    /// starts that stop at the iteration limit.
-    TailFirst,
+    /// Two starts within the bounds, the cheapest kept: the tail policy
+    /// rolled out from x₀, and every state held at x₀ (multiple shooting);
+    /// each start policy only when neither ends at a KKT point. Measured
+    /// with the bounds on, each start alone: on the cart-pole's nine
+    /// stored swing-ups the tail law reached the peers' best in all nine
+    /// (16 to 37 iterations), the held states in seven (2.15 and 1.88 times
+    /// the best in two); on 24 states of a kinematic bicycle written from
+    /// the README, with its own law, the held states found a cheaper
+    /// optimum than the tail law in three (by 0.7, 2.2 and 58 %). The whole
+    /// multi-start took 247 to 524 iterations on the cart-pole, most of
+    /// them in unbounded starts that stop at the iteration limit.
+    TailAndHeld,
 }
 
 /// The KKT tolerance of the default settings: on ∂H/∂u, in cost per unit of
