@@ -44,6 +44,12 @@ impl<D: LinearDiscretization<4, 2>> Solver<D, QuadraticCost<4, 2>, 4, 2> for Pap
             Solver::<D, QuadraticCost<4, 2>, 4, 2>::same_start_next(s.as_mut());
         }
     }
+
+    fn forget(&mut self) {
+        if let PaperSolver::Ddp(s) = self {
+            s.reset();
+        }
+    }
 }
 
 /// The paper's OCP: double integrator, exact discretization.

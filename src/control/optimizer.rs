@@ -127,6 +127,17 @@ where
         let report = self
             .solver
             .solve(&self.problem, &(x0 - target), &mut out.solution, stop)?;
+        // A cold solve stopped by its deadline short of its KKT point may be
+        // far from any plan (one at a residual of 6.83e3 was adopted before
+        // the first plan was solved ahead of tick 0): not a plan. The fast
+        // loop's held plan goes on, and the next solve starts cold again,
+        // with a deadline of its own, rather than warm from this iterate.
+        if report.cold && !report.converged && stop() {
+            self.solver.forget();
+            return Err(OptimizerError::StoppedCold {
+                residual: report.kkt.map_or(f64::INFINITY, |k| k.max()),
+            });
+        }
         sweep(&self.problem, &out.solution, &mut out.gains)?;
         for x in out.solution.x.iter_mut() {
             *x += target;

@@ -61,6 +61,7 @@ impl<const NX: usize, const NU: usize> Plan<NX, NU> {
                 iterations: 0,
                 converged: false,
                 kkt: None,
+                cold: false,
             },
         }
     }

@@ -29,6 +29,14 @@ pub enum OptimizerError {
     /// The solver or the sweep failed.
     #[error(transparent)]
     Solve(#[from] SolveError),
+    /// A cold solve was stopped at its deadline short of a KKT point.
+    #[error(
+        "a cold solve stopped at its deadline short of a KKT point (largest KKT residual {residual:.3e}): its iterate is no plan"
+    )]
+    StoppedCold {
+        /// The largest KKT residual of the iterate.
+        residual: f64,
+    },
 }
 
 /// Predicts, solves and sweeps: one plan per request.

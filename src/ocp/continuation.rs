@@ -114,6 +114,10 @@ where
     fn same_start_next(&mut self) {
         Solver::<D, C, NX, NU>::same_start_next(&mut self.fine);
     }
+
+    fn forget(&mut self) {
+        self.fine.reset();
+    }
 }
 
 #[cfg(test)]

@@ -65,6 +65,7 @@ impl<D: LinearDiscretization<NX, NU>, const NX: usize, const NU: usize>
             iterations: 1,
             converged: true,
             kkt: None,
+            cold: false,
         })
     }
 }

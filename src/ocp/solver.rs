@@ -15,6 +15,11 @@ pub struct SolveReport {
     /// The KKT residuals of the solution returned; None from a direct
     /// solver, exact by construction, which does not spend the time on them.
     pub kkt: Option<Kkt>,
+    /// True when the solve had no warm start: the first plan's, one after
+    /// a failed warm solve, `rhcd solve`'s. A cold iterate stopped short of
+    /// its KKT point may be far from any plan; a warm one is no worse than
+    /// the plan it started from.
+    pub cold: bool,
 }
 
 /// Why a solve produced no usable solution.
@@ -52,4 +57,6 @@ pub trait Solver<D, C, const NX: usize, const NU: usize> {
     /// a warm start then takes the last solution as it is, not shifted by a
     /// sampling period. A solver with no warm start ignores it.
     fn same_start_next(&mut self) {}
+    /// Drops the warm start: the next solve starts cold.
+    fn forget(&mut self) {}
 }

@@ -89,7 +89,8 @@ pub struct Summary {
     /// From wake-up to the input written, largest, µs.
     pub loop_exec_max_us: f64,
     // Planner.
-    /// Failed solves plus plans rejected as invalid by the fast loop.
+    /// Failed solves (a cold solve stopped at its deadline short of a KKT
+    /// point among them) plus plans rejected as invalid by the fast loop.
     pub solver_failures: u64,
     /// From taking a request to publishing its plan (prediction, solve,
     /// sweep; injected delay included), median, µs.

@@ -186,3 +186,37 @@ fn a_primed_planner_solves_the_first_plan_warm_to_the_cold_optimum() {
         .fold(0.0, f64::max);
     assert!(du < 1e-3, "the two plans' inputs differ by {du} N");
 }
+
+/// A cold solve that its deadline stops short of a KKT point is no plan:
+/// the planner refuses it (the fast loop's held plan goes on) and starts
+/// its next solve cold again rather than warm from that iterate. (Measured in `simulate`, every fifth solve made cold and
+/// stopped after 1 to 3 iterations: adopted, the heavier cart's closed-loop
+/// cost rose from 2635.36 to 5775.58 and 6578.00; refused, it stayed at
+/// 2635.36.)
+#[test]
+fn a_cold_solve_stopped_at_its_deadline_is_no_plan_and_the_next_starts_cold() {
+    use rhcd::control::{FastLoop, OptimizerError, Plan};
+    use std::cell::Cell;
+    let cfg = load("config/cartpole.toml");
+    let mut parts = rhcd::assemble::named::parts::<rhcd::model::CartPole, 4, 1, 4>(&cfg).unwrap();
+    let x0 = nalgebra::SVector::from([0.0, std::f64::consts::PI, 0.0, 0.0]);
+    let req = FastLoop::new(parts.loop_config.clone()).request(0, x0);
+    let mut plan = Plan::new(&cfg.grid);
+    // A deadline that comes after the solver has looked at it `n` times.
+    let after = |n: u32| {
+        let calls = Cell::new(0);
+        move || {
+            calls.set(calls.get() + 1);
+            calls.get() > n
+        }
+    };
+
+    let e = parts.planner.plan(&req, &mut plan, &after(3)).unwrap_err();
+    assert!(
+        matches!(e, OptimizerError::StoppedCold { residual } if residual > 1.0),
+        "{e}"
+    );
+    let again = parts.planner.plan(&req, &mut plan, &|| false).unwrap();
+    assert!(again.cold && again.converged, "{again:?}");
+    assert_eq!(again.iterations, rhcd::solve::run(&cfg).unwrap().iterations);
+}

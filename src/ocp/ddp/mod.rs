@@ -233,15 +233,17 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
             self.settings.max_iterations,
             stop,
         )?;
-        self.finish(p, out, iterations)
+        self.finish(p, out, iterations, true)
     }
 
-    /// Costates, KKT residuals, the warm start for the next solve.
+    /// Costates, KKT residuals, the warm start for the next solve; `cold`:
+    /// the solve had no warm start.
     fn finish<D, C>(
         &mut self,
         p: &Problem<D, C, NX, NU>,
         out: &mut Solution<NX, NU>,
         iterations: usize,
+        cold: bool,
     ) -> Result<SolveReport, SolveError>
     where
         D: Discretization<NX, NU>,
@@ -264,6 +266,7 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
             iterations,
             converged: kkt.max() <= self.settings.kkt_tolerance,
             kkt: Some(kkt),
+            cold,
         })
     }
 }
@@ -294,6 +297,7 @@ where
         let warm_shift = self.settings.warm_shift.filter(|_| self.has_previous);
         let warm_shift = warm_shift.map(|s| if self.unshifted { 0 } else { s });
         self.unshifted = false;
+        let mut cold = true;
         let iterations = match warm_shift {
             Some(shift) => {
                 self.initial_guess(p, p.bounds.as_ref(), x0, Guess::Shifted(shift), out);
@@ -309,7 +313,10 @@ where
                 // one only: kept, it seeds a run of failures that grows with
                 // the gap. It is dropped, and the solve starts again cold.
                 match warm {
-                    Ok(iterations) => iterations,
+                    Ok(iterations) => {
+                        cold = false;
+                        iterations
+                    }
                     Err(e) => {
                         self.has_previous = false;
                         if stop() {
@@ -321,10 +328,13 @@ where
             }
             None => self.solve_cold(p, x0, out, stop)?,
         };
-        self.finish(p, out, iterations)
+        self.finish(p, out, iterations, cold)
     }
 
     fn same_start_next(&mut self) {
         self.unshifted = true;
+    }
+    fn forget(&mut self) {
+        self.has_previous = false;
     }
 }
