@@ -334,7 +334,8 @@ where
     fn same_start_next(&mut self) {
         self.unshifted = true;
     }
+
     fn forget(&mut self) {
-        self.has_previous = false;
+        self.reset();
     }
 }
