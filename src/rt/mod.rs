@@ -156,10 +156,9 @@ fn open_record(path: &std::path::Path, names: &[&str]) -> Result<crate::csv::Csv
 /// The first request's problem solved cold before tick 0 counts, from the
 /// first state, with the robot in its safe state (the plant not started, a
 /// robot sent nothing): the first plan is then a warm solve of the same
-/// problem, within its deadline, and
-/// `READY=1`, which follows the first adoption, comes after it. Returns its
-/// time (µs) and iterations for the summary; a failure is logged and leaves
-/// the first plan to start cold.
+/// problem within its deadline, and `READY=1`, which follows the first
+/// adoption, comes after it. Returns its time (µs) and iterations for the
+/// summary; a failure is logged and leaves the first plan to start cold.
 fn prime<const NX: usize, const NU: usize>(
     planner: &mut (dyn Planner<NX, NU> + Send),
     fast: &FastLoop<NX, NU>,
