@@ -36,6 +36,11 @@ fn external_text(port: u16, socket: &Path, waypoints: &str) -> String {
     )
 }
 
+/// How long before a boundary a new reference still gets a second solve
+/// for it: the optimizer's 20 ms guard and three solves of about 10 ms at
+/// the most here.
+const SECOND_SOLVE_GUARD: f64 = 0.05;
+
 /// config/external.toml, its robot in another process (`rhcd plant`): the
 /// unicycle planned with its heading, whose exact-Hessian solve from where
 /// the robot is has no strict minimum for a set point kilometres away.
@@ -99,8 +104,18 @@ fn a_set_point_the_optimizer_cannot_plan_for_is_refused_and_the_reference_stays(
     assert!(changes.iter().all(|(_, r)| r[0] < 10.0), "{changes:?}");
     let (t_new, r_new) = *changes.last().unwrap();
     assert_eq!(r_new, [1.0, -1.0], "{changes:?}");
+    // From the next boundary, or from the one after when the command came
+    // too close before it for a second solve (20 ms and three solve times,
+    // docs/design.md, "A command between two requests"; the run's start
+    // and so its boundaries fall anywhere in the test's own time).
+    let next = (sent / H).ceil() * H;
+    let due = if next - sent > SECOND_SOLVE_GUARD {
+        next
+    } else {
+        next + H
+    };
     assert!(
-        t_new > sent && t_new <= sent + H + STATS_LAG,
+        t_new > sent && t_new <= due + STATS_LAG,
         "sent at {sent}, followed from {t_new}"
     );
     let s = final_summary(&stderr);
