@@ -6,8 +6,11 @@
 //! bounds lo ≤ u ≤ hi and multipliers ν_lo, ν_hi ≥ 0 the conditions are
 //! g − ν_lo + ν_hi = 0, ν_lo·(u − lo) = 0, ν_hi·(hi − u) = 0, plus the
 //! dynamics x_{i+1} = F(xᵢ, uᵢ). The multipliers are taken from g itself
-//! (ν_lo = g⁺ on the lower bound, ν_hi = g⁻ on the upper), so each residual
-//! is a number a reader can check without the solver's internals.
+//! (ν_lo = g⁺ on the lower bound, ν_hi = g⁻ on the upper, zero off both),
+//! so each residual is a number a reader can check without the solver's
+//! internals. State bounds add their own residual ([`Kkt::state_bounds`]);
+//! their multipliers are the penalty's slopes, which enter λ through ℓₓ
+//! (see [`super::StateBounds`]).
 
 use super::{Cost, Discretization, InputBounds, Problem, Solution};
 
@@ -21,15 +24,27 @@ pub struct Kkt {
     /// The dynamics defect |x_{i+1} − F(xᵢ, uᵢ)| (single shooting keeps it
     /// at rounding level; a multiple-shooting iterate need not).
     pub defect: f64,
-    /// Complementarity: g⁺·(u − lo) and g⁻·(hi − u), the multiplier the
-    /// gradient asks for times the distance to the bound it belongs to,
-    /// plus any bound violation.
+    /// Complementarity: the bound violation. The multipliers are taken so
+    /// that ν·(u − lo) = 0 and ν·(hi − u) = 0 hold exactly (zero off a
+    /// bound), which leaves what they cannot absorb to the stationarity.
     pub complementarity: f64,
+    /// The state bounds' residual: how far the multiplier update would move
+    /// them, divided by the penalty ρ (in the states' units: a hard bound's
+    /// violation, or the slack of a bound whose multiplier is not yet zero).
+    /// Zero without state bounds.
+    pub state_bounds: f64,
 }
 
 impl Kkt {
-    /// The largest of the three.
+    /// The largest of the four.
     pub fn max(&self) -> f64 {
+        self.subproblem().max(self.state_bounds)
+    }
+
+    /// The largest but the state bounds': the KKT residual of J plus the
+    /// bounds' penalty at fixed multipliers, which the Newton iterations
+    /// drive to zero between multiplier updates.
+    pub fn subproblem(&self) -> f64 {
         self.stationarity.max(self.defect).max(self.complementarity)
     }
 }
@@ -61,6 +76,7 @@ impl<const NX: usize, const NU: usize> Solution<NX, NU> {
             let g = l_u + b.transpose() * self.lambda[i + 1];
             r.add_step(problem, bounds, x, u, &self.x[i + 1], &g);
         }
+        r.state_bounds = self.bounds_residual(problem);
         r
     }
 
@@ -75,15 +91,17 @@ impl<const NX: usize, const NU: usize> Solution<NX, NU> {
     ) -> Kkt {
         let n = self.steps();
         let mut r = Kkt::default();
-        self.lambda[n] = problem.cost.terminal_grad(&self.x[n]);
+        self.lambda[n] = self.terminal_grad(problem);
         for i in (0..n).rev() {
             let (x, u) = (&self.x[i], &self.u[i]);
             let (a, b) = problem.dynamics.jacobians(x, u);
             let (l_x, l_u) = problem.cost.stage_grad(x, u);
             let g = l_u + b.transpose() * self.lambda[i + 1];
             r.add_step(problem, bounds, x, u, &self.x[i + 1], &g);
-            self.lambda[i] = l_x + a.transpose() * self.lambda[i + 1];
+            self.lambda[i] =
+                self.with_bounds_grad(problem, i, l_x) + a.transpose() * self.lambda[i + 1];
         }
+        r.state_bounds = self.bounds_residual(problem);
         r
     }
 }
@@ -108,6 +126,9 @@ impl Kkt {
                 (bd.lo[j], bd.hi[j])
             });
             let tol = ACTIVE_TOL * (1.0 + uj.abs());
+            // On a bound the multiplier is the gradient's part that pushes
+            // into it (the rest is the residual); off both, it is zero, and
+            // the whole gradient is the residual.
             let stationarity = if uj <= lo + tol {
                 (-gj).max(0.0)
             } else if uj >= hi - tol {
@@ -115,21 +136,9 @@ impl Kkt {
             } else {
                 gj.abs()
             };
-            // Only a bound that exists has a multiplier.
-            let lower = if lo.is_finite() {
-                gj.max(0.0) * (uj - lo).max(0.0)
-            } else {
-                0.0
-            };
-            let upper = if hi.is_finite() {
-                (-gj).max(0.0) * (hi - uj).max(0.0)
-            } else {
-                0.0
-            };
             let violation = (lo - uj).max(uj - hi).max(0.0);
-            let complementarity = lower.max(upper).max(violation);
             self.stationarity = self.stationarity.max(stationarity);
-            self.complementarity = self.complementarity.max(complementarity);
+            self.complementarity = self.complementarity.max(violation);
         }
     }
 }

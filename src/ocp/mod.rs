@@ -21,6 +21,7 @@ mod problem;
 mod rk4;
 mod solution;
 mod solver;
+mod state_bounds;
 mod sweep;
 pub mod terminal;
 
@@ -36,4 +37,5 @@ pub use problem::{InputBounds, Problem};
 pub use rk4::Rk4;
 pub use solution::Solution;
 pub use solver::{SolveError, SolveReport, Solver};
+pub use state_bounds::{Multipliers, Penalty, RHO_MAX, RHO_START, StateBounds};
 pub use sweep::{Gains, sweep};

@@ -1,5 +1,6 @@
 //! Problem 1 of the paper on a grid of N steps.
 
+use super::state_bounds::{Multipliers, Penalty, StateBounds};
 use super::{Cost, Discretization};
 use nalgebra::SVector;
 use std::marker::PhantomData;
@@ -30,7 +31,8 @@ impl<const NU: usize> InputBounds<NU> {
     }
 }
 
-/// min Σᵢ ℓ(xᵢ, uᵢ) + φ(x_N) subject to x_{i+1} = F(xᵢ, uᵢ), uᵢ ∈ U, x₀ given.
+/// min Σᵢ ℓ(xᵢ, uᵢ) + φ(x_N) subject to x_{i+1} = F(xᵢ, uᵢ), uᵢ ∈ U,
+/// lo ≤ xᵢ ≤ hi for i ≥ 1, x₀ given.
 #[derive(Clone, Debug)]
 pub struct Problem<D, C, const NX: usize, const NU: usize> {
     /// The dynamics on one grid step.
@@ -41,6 +43,8 @@ pub struct Problem<D, C, const NX: usize, const NU: usize> {
     pub steps: usize,
     /// U, when the inputs are bounded.
     pub bounds: Option<InputBounds<NU>>,
+    /// The state bounds, when the states are bounded.
+    pub state_bounds: Option<StateBounds<NX>>,
     _dims: PhantomData<[(); NX]>,
 }
 
@@ -54,6 +58,7 @@ impl<D: Discretization<NX, NU>, C: Cost<NX, NU>, const NX: usize, const NU: usiz
             cost,
             steps,
             bounds: None,
+            state_bounds: None,
             _dims: PhantomData,
         }
     }
@@ -63,11 +68,33 @@ impl<D: Discretization<NX, NU>, C: Cost<NX, NU>, const NX: usize, const NU: usiz
     pub fn retarget(&mut self, x_ref: &SVector<f64, NX>) {
         self.dynamics.retarget(x_ref);
         self.cost.retarget(x_ref);
+        if let Some(sb) = &mut self.state_bounds {
+            sb.retarget(x_ref);
+        }
     }
 
     /// The same problem with inputs restricted to `bounds`.
     pub fn with_bounds(mut self, bounds: Option<InputBounds<NU>>) -> Self {
         self.bounds = bounds;
         self
+    }
+
+    /// The same problem with states restricted to `bounds`.
+    pub fn with_state_bounds(mut self, bounds: Option<StateBounds<NX>>) -> Self {
+        self.state_bounds = bounds;
+        self
+    }
+
+    /// The state bounds' penalty ψ at grid state `i` (at `x`, with the
+    /// multipliers `nu`), when the states are bounded and `i` ≥ 1: the
+    /// term every stage cost ℓ(xᵢ, uᵢ) and φ(x_N) carries besides its own.
+    pub fn penalty(
+        &self,
+        nu: &Multipliers<NX>,
+        i: usize,
+        x: &SVector<f64, NX>,
+    ) -> Option<Penalty<NX>> {
+        let sb = self.state_bounds.as_ref().filter(|_| i > 0)?;
+        Some(sb.penalty(x, &nu.lo[i], &nu.hi[i], nu.rho))
     }
 }

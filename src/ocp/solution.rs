@@ -1,9 +1,10 @@
 //! A solution of the OCP on its grid: states, inputs and costates.
 
-use super::{Cost, Discretization, Problem};
+use super::{Cost, Discretization, Multipliers, Problem};
 use nalgebra::SVector;
 
-/// x*, u* and the costates λ* on the grid τᵢ = iΔ.
+/// x*, u*, the costates λ* and the state bounds' multipliers ν* on the
+/// grid τᵢ = iΔ.
 ///
 /// Preallocated for a fixed N and reused: solvers write into it in place.
 #[derive(Clone, Debug, PartialEq)]
@@ -16,6 +17,8 @@ pub struct Solution<const NX: usize, const NU: usize> {
     pub u: Vec<SVector<f64, NU>>,
     /// λ*₀ … λ*_N with λ_N = φₓ(x_N) and λᵢ = ∂Hᵢ/∂xᵢ.
     pub lambda: Vec<SVector<f64, NX>>,
+    /// The state bounds' multipliers (zero when the states are unbounded).
+    pub nu: Multipliers<NX>,
 }
 
 impl<const NX: usize, const NU: usize> Solution<NX, NU> {
@@ -26,6 +29,7 @@ impl<const NX: usize, const NU: usize> Solution<NX, NU> {
             x: vec![SVector::zeros(); steps + 1],
             u: vec![SVector::zeros(); steps],
             lambda: vec![SVector::zeros(); steps + 1],
+            nu: Multipliers::zeros(steps + 1),
         }
     }
 
@@ -45,17 +49,19 @@ impl<const NX: usize, const NU: usize> Solution<NX, NU> {
     }
 
     /// Fills the costates by the adjoint recursion λ_N = φₓ(x_N),
-    /// λᵢ = ℓₓ(xᵢ, uᵢ) + Fₓᵢᵀ λᵢ₊₁ along the stored x and u.
+    /// λᵢ = ℓₓ(xᵢ, uᵢ) + Fₓᵢᵀ λᵢ₊₁ along the stored x and u (ℓ and φ with
+    /// the state bounds' penalty, whose slope is the bounds' multiplier).
     pub fn fill_costates<D: Discretization<NX, NU>, C: Cost<NX, NU>>(
         &mut self,
         problem: &Problem<D, C, NX, NU>,
     ) {
         let n = self.steps();
-        self.lambda[n] = problem.cost.terminal_grad(&self.x[n]);
+        self.lambda[n] = self.terminal_grad(problem);
         for i in (0..n).rev() {
             let (a, _) = problem.dynamics.jacobians(&self.x[i], &self.u[i]);
             let (l_x, _) = problem.cost.stage_grad(&self.x[i], &self.u[i]);
-            self.lambda[i] = l_x + a.transpose() * self.lambda[i + 1];
+            self.lambda[i] =
+                self.with_bounds_grad(problem, i, l_x) + a.transpose() * self.lambda[i + 1];
         }
     }
 
@@ -74,15 +80,22 @@ impl<const NX: usize, const NU: usize> Solution<NX, NU> {
             .fold(0.0, f64::max)
     }
 
-    /// J = Σ ℓ(xᵢ, uᵢ) + φ(x_N) of the stored trajectory.
+    /// J = Σ ℓ(xᵢ, uᵢ) + φ(x_N) of the stored trajectory, plus the state
+    /// bounds' penalty Σ ψ(xᵢ) (zero on hard bounds at a KKT point, the L1
+    /// penalty of soft ones).
     pub fn cost<D: Discretization<NX, NU>, C: Cost<NX, NU>>(
         &self,
         problem: &Problem<D, C, NX, NU>,
     ) -> f64 {
-        let stages: f64 = (0..self.steps())
+        let n = self.steps();
+        let stages: f64 = (0..n)
             .map(|i| problem.cost.stage(&self.x[i], &self.u[i]))
             .sum();
-        stages + problem.cost.terminal(&self.x[self.steps()])
+        let penalty: f64 = (1..=n)
+            .filter_map(|i| problem.penalty(&self.nu, i, &self.x[i]))
+            .map(|psi| psi.value)
+            .sum();
+        stages + problem.cost.terminal(&self.x[n]) + penalty
     }
 
     /// True when every stored number is finite.
@@ -97,5 +110,6 @@ impl<const NX: usize, const NU: usize> Solution<NX, NU> {
         self.x.copy_from_slice(&other.x);
         self.u.copy_from_slice(&other.u);
         self.lambda.copy_from_slice(&other.lambda);
+        self.nu.copy_from(&other.nu);
     }
 }

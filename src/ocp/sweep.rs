@@ -73,12 +73,20 @@ where
 {
     let n = sol.steps();
     let mut s = problem.cost.terminal_hess(&sol.x[n]);
+    if let Some(psi) = problem.penalty(&sol.nu, n, &sol.x[n]) {
+        s += SMatrix::from_diagonal(&psi.hess);
+    }
     gains.s[n] = s;
     for i in (0..n).rev() {
         let (x, u) = (&sol.x[i], &sol.u[i]);
         let (a, b, curvature) = problem.dynamics.derivatives(x, u, &sol.lambda[i + 1]);
         let stage = problem.cost.stage_hess(x, u);
-        let h_xx = stage.xx + curvature.xx;
+        let mut h_xx = stage.xx + curvature.xx;
+        // A state bound near or past activity: ψ's curvature ρ, so the gain
+        // holds the bound against δx (a stiff spring, to first order).
+        if let Some(psi) = problem.penalty(&sol.nu, i, x) {
+            h_xx += SMatrix::from_diagonal(&psi.hess);
+        }
         let h_ux = stage.ux + curvature.ux;
         let h_uu = stage.uu + curvature.uu;
         // S·A and S·B once, and transposed products without materializing

@@ -135,6 +135,7 @@ mod tests {
             stationarity: 5.46e5,
             defect: 0.0,
             complementarity: 0.0,
+            state_bounds: 0.0,
         });
         let e = t.judge(&Ok(()), &short, None).unwrap_err();
         assert!(

@@ -113,6 +113,7 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
             self.previous.copy_from_slice(&out.u);
             self.previous_x.copy_from_slice(&out.x);
             self.previous_k.copy_from_slice(&self.best_k);
+            self.previous_nu.copy_from(&out.nu);
             best = f64::INFINITY;
             let bounded = [Guess::Shifted(0), Guess::OpenLoop, Guess::Tail]
                 .into_iter()

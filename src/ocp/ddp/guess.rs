@@ -37,6 +37,12 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
     {
         let n = p.steps;
         out.x[0] = *x0;
+        // A warm start carries the previous plan's multipliers, shifted
+        // with it; every other start begins without.
+        match guess {
+            Guess::Shifted(s) => out.nu.shifted_from(&self.previous_nu, s),
+            _ => out.nu.clear(),
+        }
         self.feasible = guess != Guess::Held;
         if guess == Guess::Held {
             let held = self.held.unwrap_or_else(SVector::zeros);

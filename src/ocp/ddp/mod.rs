@@ -21,9 +21,12 @@
 mod cold;
 mod gaps;
 mod guess;
+mod lagrangian;
 mod newton;
 
-use super::{Cost, Discretization, Kkt, Problem, Solution, SolveError, SolveReport, Solver};
+use super::{
+    Cost, Discretization, Kkt, Multipliers, Problem, Solution, SolveError, SolveReport, Solver,
+};
 use guess::Guess;
 use nalgebra::{SMatrix, SVector};
 use std::fmt;
@@ -105,6 +108,7 @@ pub struct DdpSolver<const NX: usize, const NU: usize> {
     previous: Vec<SVector<f64, NU>>,
     previous_x: Vec<SVector<f64, NX>>,
     previous_k: Vec<SMatrix<f64, NU, NX>>,
+    previous_nu: Multipliers<NX>,
     has_previous: bool,
     /// The next warm start is not shifted (see `Solver::same_start_next`).
     unshifted: bool,
@@ -149,6 +153,7 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
             previous: vec![SVector::zeros(); steps],
             previous_x: vec![SVector::zeros(); steps + 1],
             previous_k: vec![SMatrix::zeros(); steps],
+            previous_nu: Multipliers::zeros(steps + 1),
             has_previous: false,
             unshifted: false,
             tail: None,
@@ -206,6 +211,7 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
         self.previous_k
             .iter_mut()
             .for_each(|k| *k = SMatrix::zeros());
+        self.previous_nu.copy_from(&sol.nu);
         self.has_previous = true;
     }
 
@@ -261,6 +267,7 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
         self.previous.copy_from_slice(&out.u);
         self.previous_x.copy_from_slice(&out.x);
         self.previous_k.copy_from_slice(&self.k_fb);
+        self.previous_nu.copy_from(&out.nu);
         self.has_previous = true;
         Ok(SolveReport {
             iterations,

@@ -9,27 +9,45 @@ use crate::ocp::box_qp;
 use crate::ocp::{Cost, Discretization, InputBounds, Problem, Solution, SolveError};
 use nalgebra::{SMatrix, SVector};
 
+/// A Gauss-Newton solve takes the dynamics' curvature in after this many
+/// short steps in a row (α < 1) with an expected decrease below `NEAR`
+/// (relative to 1 + J). Measured on the kinematic unicycle with its inputs
+/// on their bounds for long stretches: Gauss-Newton crept to its optimum at
+/// α = 0.5 in 363 iterations, with the curvature it took 32; switched so,
+/// 34. Taken in from the start instead, or whenever steps are short, the
+/// cart-pole's cold solve grew from 77 iterations to 274 and more: far from
+/// the optimum its exact Hessian is no better a model.
+const STALLS: usize = 3;
+/// See [`STALLS`].
+const NEAR: f64 = 1e-3;
+
 /// Line-search step sizes tried in turn.
 const ALPHAS: [f64; 8] = [1.0, 0.5, 0.25, 0.125, 0.0625, 0.03125, 0.015625, 0.0078125];
 
 impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
-    /// The backward pass along `sol` with regularization `mu`; returns the
-    /// expected decrease of the cost of a full step of a roll-out and the
-    /// terms of its model, or None when a Quu is not positive definite.
+    /// The backward pass along `sol` with regularization `mu` (with the
+    /// dynamics' curvature where it keeps Q_uu positive definite when
+    /// `exact`, for a Gauss-Newton solver); returns the expected decrease of
+    /// the cost of a full step of a roll-out and the terms of its model, or
+    /// None when a Quu is not positive definite.
     fn backward<D, C>(
         &mut self,
         p: &Problem<D, C, NX, NU>,
         bounds: Option<&InputBounds<NU>>,
         sol: &Solution<NX, NU>,
         mu: f64,
+        exact: bool,
     ) -> Option<(f64, Expected)>
     where
         D: Discretization<NX, NU>,
         C: Cost<NX, NU>,
     {
         let n = sol.steps();
-        let mut v_x = p.cost.terminal_grad(&sol.x[n]);
+        let mut v_x = sol.terminal_grad(p);
         let mut v_xx = p.cost.terminal_hess(&sol.x[n]);
+        if let Some(psi) = p.penalty(&sol.nu, n, &sol.x[n]) {
+            v_xx += SMatrix::from_diagonal(&psi.hess);
+        }
         let mut expected = 0.0;
         let mut model = Expected::default();
         let gaps = !self.feasible;
@@ -46,14 +64,28 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
             }
             // Gauss-Newton leaves out the dynamics' curvature: the step is
             // then a descent direction however large the costates, and its
-            // derivatives cost a first-order pass.
-            let (a, b, curv) = if self.settings.gauss_newton {
-                let (a, b) = p.dynamics.jacobians(x, u);
-                (a, b, SecondOrder::zeros())
-            } else {
-                p.dynamics.derivatives(x, u, &v_x)
+            // derivatives cost a first-order pass. `exact` puts it back
+            // wherever Q_uu stays positive definite with it (see `newton`).
+            let (a, b, curv) = match (self.settings.gauss_newton, exact) {
+                (false, _) => p.dynamics.derivatives(x, u, &v_x),
+                (true, false) => {
+                    let (a, b) = p.dynamics.jacobians(x, u);
+                    (a, b, SecondOrder::zeros())
+                }
+                (true, true) => {
+                    let (a, b, curv) = p.dynamics.derivatives(x, u, &v_x);
+                    let q_uu = p.cost.stage_hess(x, u).uu + curv.uu + b.tr_mul(&(v_xx * b));
+                    let definite = (q_uu + SMatrix::<f64, NU, NU>::identity() * mu)
+                        .cholesky()
+                        .is_some();
+                    (a, b, if definite { curv } else { SecondOrder::zeros() })
+                }
             };
-            let (l_x, l_u, l2) = p.cost.stage_derivatives(x, u);
+            let (mut l_x, l_u, mut l2) = p.cost.stage_derivatives(x, u);
+            if let Some(psi) = p.penalty(&sol.nu, i, x) {
+                l_x += psi.grad;
+                l2.xx += SMatrix::from_diagonal(&psi.hess);
+            }
             let q_x = l_x + a.tr_mul(&v_x);
             let q_u = l_u + b.tr_mul(&v_x);
             let (va, vb) = (v_xx * a, v_xx * b);
@@ -111,6 +143,9 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
     {
         let c = &mut self.candidate;
         c.x[0] = sol.x[0];
+        if p.state_bounds.is_some() {
+            c.nu.copy_from(&sol.nu);
+        }
         for i in 0..sol.steps() {
             let mut u = sol.u[i] + self.k_ff[i] * alpha + self.k_fb[i] * (c.x[i] - sol.x[i]);
             if let Some(bd) = bounds {
@@ -132,8 +167,9 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
     /// on the way; one still open at the end is closed by rolling out the
     /// inputs, so the result is always a roll-out. When it stops on its KKT
     /// test, the residuals it measured (and the costates) are left for
-    /// [`DdpSolver::finish`].
-    pub(super) fn iterate<D, C>(
+    /// [`DdpSolver::finish`]. With state bounds, at fixed multipliers (see
+    /// [`DdpSolver::iterate`]).
+    pub(super) fn newton<D, C>(
         &mut self,
         p: &Problem<D, C, NX, NU>,
         bounds: Option<&InputBounds<NU>>,
@@ -147,10 +183,11 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
     {
         let mut cost = out.cost(p);
         let (mut mu, mut iterations) = (0.0, 0);
+        let (mut exact, mut stalls) = (false, 0);
         self.checked = None;
         while iterations < budget && !stop() {
             iterations += 1;
-            let Some((expected, model)) = self.backward(p, bounds, out, mu) else {
+            let Some((expected, model)) = self.backward(p, bounds, out, mu, exact) else {
                 mu = (mu * 10.0).max(1e-6);
                 if mu > 1e8 {
                     self.feasible = true;
@@ -166,7 +203,7 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
                     break;
                 }
                 let kkt = out.fill_costates_and_kkt(p, bounds);
-                if kkt.max() <= self.settings.kkt_tolerance
+                if kkt.subproblem() <= self.settings.kkt_tolerance
                     || expected <= 1e-15 * (1.0 + cost.abs())
                 {
                     self.checked = Some((kkt, bounds.is_some()));
@@ -197,6 +234,11 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
                     self.shrink_gaps(alpha);
                 }
                 Some((c, alpha)) => {
+                    // Short steps near the optimum: the Gauss-Newton model
+                    // is what stops a full step, so the curvature goes in.
+                    let near = expected <= NEAR * (1.0 + cost.abs());
+                    stalls = if alpha < 1.0 && near { stalls + 1 } else { 0 };
+                    exact |= self.settings.gauss_newton && stalls >= STALLS;
                     // Swap buffers rather than copy: O(1), and nothing is allocated.
                     std::mem::swap(out, &mut self.candidate);
                     let decrease = cost - c;
@@ -210,11 +252,16 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
                         && decrease <= self.settings.tolerance.sqrt() * (1.0 + cost.abs())
                     {
                         let kkt = out.fill_costates_and_kkt(p, bounds);
-                        if kkt.max() <= self.settings.kkt_tolerance {
+                        if kkt.subproblem() <= self.settings.kkt_tolerance {
                             self.checked = Some((kkt, bounds.is_some()));
                             break;
                         }
                     }
+                }
+                None if exact => {
+                    // The curvature led nowhere: back to Gauss-Newton.
+                    exact = false;
+                    stalls = 0;
                 }
                 None => {
                     // No decrease along this step: more regularization; at its
