@@ -21,6 +21,9 @@ pub struct ColdSolve {
     pub converged: bool,
     /// The KKT residuals, measured afresh on the plan.
     pub kkt: Kkt,
+    /// The plan's largest state bound violation (a soft bound's, or a hard
+    /// one's the solve could not meet), in the state's units.
+    pub state_violation: f64,
     /// Wall time of the planner's call (solve and NE sweep), µs.
     pub solve_time_us: f64,
     /// u*₀.
@@ -85,7 +88,7 @@ impl Driver for Once {
         let started = Instant::now();
         let report = planner.plan(&request, &mut plan, &|| false)?;
         let solve_time_us = started.elapsed().as_secs_f64() * 1e6;
-        let (cost, kkt) = planner.evaluate(&plan);
+        let measured = planner.evaluate(&plan);
         let states = planner.state_names();
         // The double integrator's state is the output point itself.
         let own_output = states[..] != ["x1", "x2", "x3", "x4"][..];
@@ -111,10 +114,11 @@ impl Driver for Once {
             })
             .collect();
         Ok(ColdSolve {
-            cost,
+            cost: measured.cost,
             iterations: report.iterations,
             converged: report.converged,
-            kkt,
+            kkt: measured.kkt,
+            state_violation: measured.state_violation,
             solve_time_us,
             u0: sol.u[0].iter().copied().collect(),
             columns,

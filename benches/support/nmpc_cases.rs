@@ -5,11 +5,16 @@
 //! from the case's initial state on a grid of its N. Cart-pole cases
 //! (peer_nmpc_cartpole.json) run the acados example's OCP (N = 40,
 //! Δ = 0.02, Q = P = diag(1e3, 1e3, 1e-2, 1e-2), R = 1e-2, |F| ≤ 80) from
-//! the case's state.
+//! the case's state. The constrained cases: the same cart-pole with its cart
+//! held to |p| ≤ p_max (peer_nmpc_rail.json), and
+//! config/kinematic_unicycle.toml's OCP from the case's state with a wall
+//! on y (peer_nmpc_corridor.json), both on the states x₁ … x_N.
 
 #![allow(dead_code)]
 
-use rhcd::config::{Config, ModelKind, NamedSpec, NamedTerminal, PlantKind, raw::Overrides};
+use rhcd::config::{
+    Config, ModelKind, NamedSpec, NamedStateBounds, NamedTerminal, PlantKind, raw::Overrides,
+};
 use std::path::Path;
 
 /// One stored case.
@@ -37,6 +42,16 @@ pub fn random_cases() -> Vec<Case> {
 /// The cart-pole cases.
 pub fn cartpole_cases() -> Vec<Case> {
     load("tests/data/peer_nmpc_cartpole.json", cartpole)
+}
+
+/// The cart-pole on a rail.
+pub fn rail_cases() -> Vec<Case> {
+    load("tests/data/peer_nmpc_rail.json", rail)
+}
+
+/// The kinematic unicycle in a corridor.
+pub fn corridor_cases() -> Vec<Case> {
+    load("tests/data/peer_nmpc_corridor.json", corridor)
 }
 
 fn number(v: &serde_json::Value) -> f64 {
@@ -118,7 +133,55 @@ fn cartpole(case: &serde_json::Value) -> Config {
         r: nalgebra::DMatrix::from_element(1, 1, 1e-2),
         terminal: NamedTerminal::Matrix(q),
         bounds: Some((vec![-80.0], vec![80.0])),
+        state_bounds: None,
     }));
     cfg.plant.kind = PlantKind::Named;
     cfg
+}
+
+/// A rail case's config: the cart-pole's, the cart held to |p| ≤ p_max.
+fn rail(case: &serde_json::Value) -> Config {
+    let mut cfg = cartpole(case);
+    let p_max = number(&case["p_max"]);
+    let inf = f64::INFINITY;
+    if let ModelKind::Named(spec) = &mut cfg.model {
+        spec.state_bounds = Some(NamedStateBounds {
+            lo: vec![-p_max, -inf, -inf, -inf],
+            hi: vec![p_max, inf, inf, inf],
+            weight: vec![inf; 4],
+        });
+    }
+    cfg
+}
+
+/// A corridor case's config: config/kinematic_unicycle.toml from the case's
+/// state, its walls as `control.state_min` and `state_max` on y.
+fn corridor(case: &serde_json::Value) -> Config {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let file = "config/kinematic_unicycle.toml";
+    let text = std::fs::read_to_string(root.join(file)).unwrap();
+    let wall = |key: &str, none: &str| match case[key].as_f64() {
+        Some(v) => format!("{v:?}"),
+        None => none.to_string(),
+    };
+    let edits = [
+        (
+            "initial_state = [-2.0, 1.0, 0.5]",
+            format!("initial_state = {:?}", numbers(&case["initial_state"])),
+        ),
+        (
+            "input_max = [1.0, 2.0]",
+            format!(
+                "input_max = [1.0, 2.0]\nstate_min = [-inf, {}, -inf]\nstate_max = [inf, {}, inf]",
+                wall("y_min", "-inf"),
+                wall("y_max", "inf")
+            ),
+        ),
+    ];
+    let mut edited = text.clone();
+    for (from, to) in &edits {
+        assert!(text.contains(from), "{file} has no {from:?}");
+        edited = edited.replace(from, to);
+    }
+    Config::parse(&edited, file, &Overrides::default()).unwrap()
 }

@@ -11,8 +11,8 @@ use crate::model::auto::{jacobians, seeded_jacobian};
 use crate::model::{Auto, Model, ModelSpec};
 use crate::ocp::terminal::{self, TerminalError};
 use crate::ocp::{
-    ColdStarts, DdpSettings, DdpSolver, InputBounds, ModelCost, Problem, Rk4, TailPolicy,
-    TerminalWeight,
+    ColdStarts, DdpSettings, DdpSolver, InputBounds, ModelCost, Problem, Rk4, StateBounds,
+    TailPolicy, TerminalWeight,
 };
 use crate::plant::{NamedPlant, Plant};
 use nalgebra::{DMatrix, SMatrix, SVector, Vector2};
@@ -147,6 +147,38 @@ fn bounds<const NU: usize>(
     Ok(Some(b))
 }
 
+/// The state bounds of a named model, in the solver's coordinates (x −
+/// `x_ref`); the set point's state must lie within the hard ones.
+fn state_bounds<const NX: usize>(
+    ns: &NamedSpec,
+    x_ref: &SVector<f64, NX>,
+) -> Result<Option<StateBounds<NX>>, AssembleError> {
+    let Some(sb) = &ns.state_bounds else {
+        return Ok(None);
+    };
+    let v = |v: &[f64]| SVector::from_iterator(v.iter().copied());
+    let mut b = StateBounds::new(v(&sb.lo), v(&sb.hi), v(&sb.weight));
+    let hard = |j: usize| sb.weight[j] == f64::INFINITY;
+    let below = (0..NX).find(|&j| hard(j) && x_ref[j] < sb.lo[j]);
+    let above = (0..NX).find(|&j| hard(j) && x_ref[j] > sb.hi[j]);
+    let outside = below
+        .map(|j| (j, "control.state_min", &sb.lo))
+        .or(above.map(|j| (j, "control.state_max", &sb.hi)));
+    if let Some((j, key, written)) = outside {
+        return Err(invalid(
+            key,
+            format!("{written:?}"),
+            format!(
+                "the set point's state {:?} lies outside this hard bound on {}: the robot could never rest there",
+                x_ref.as_slice(),
+                ns.info.states()[j].name
+            ),
+        ));
+    }
+    b.retarget(x_ref);
+    Ok(Some(b))
+}
+
 /// The plant of a named model: its vector field with the plant's parameters.
 pub fn plant<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const NY: usize>(
     cfg: &Config,
@@ -189,8 +221,9 @@ pub fn parts<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const N
     let cost = ModelCost::new(m.clone(), q, r, design.terminal, step, &x_ref);
     let mut dynamics = Rk4::new(Auto::new(m.clone()), step);
     dynamics.model.set_origin(&x_ref);
-    let problem: NamedProblem<M, NX, NU, NY> =
-        Problem::new(dynamics, cost, steps).with_bounds(bounds);
+    let problem: NamedProblem<M, NX, NU, NY> = Problem::new(dynamics, cost, steps)
+        .with_bounds(bounds)
+        .with_state_bounds(state_bounds(ns, &x_ref)?);
     // Warm starts end with the fallback law, in the solver's coordinates.
     let law = design.fallback.clone();
     let tail: TailPolicy<NX, NU> = Arc::new(move |x| law(&(x + x_ref), &x_ref));
@@ -304,6 +337,28 @@ mod tests {
         );
         let miss = (m.output(&x) - Vector2::new(1.0, 1.0)).norm();
         assert!(miss < 1e-3, "the point is {miss} m from the set point");
+    }
+
+    /// A hard state bound the set point's state lies beyond is refused,
+    /// naming the side and the state: no plan could ever come to rest.
+    #[test]
+    fn a_set_point_beyond_a_hard_state_bound_is_refused() {
+        let bounded = |extra: &str| {
+            let edit = format!("input_max = [80.0]\n{extra}");
+            config("cartpole", &[("input_max = [80.0]", edit.as_str())])
+        };
+        let e = parts::<CartPole, 4, 1, 4>(&bounded("state_max = [-0.1, inf, inf, inf]"))
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(
+            e.starts_with("control.state_max = [-0.1, inf, inf, inf]: the set point's state [0.0, 0.0, 0.0, 0.0] lies outside this hard bound on p"),
+            "{e}"
+        );
+        // Soft, it is only paid for.
+        let soft =
+            bounded("state_max = [-0.1, inf, inf, inf]\nstate_weight = [10.0, inf, inf, inf]");
+        assert!(parts::<CartPole, 4, 1, 4>(&soft).is_ok());
     }
 
     /// A κ beyond the LQR closed loop's decay rate is refused, naming the

@@ -102,6 +102,20 @@ pub struct NamedSpec {
     pub terminal: NamedTerminal,
     /// `control.input_min` and `control.input_max`: NU numbers each.
     pub bounds: Option<(Vec<f64>, Vec<f64>)>,
+    /// `control.state_min`, `state_max` and `state_weight`.
+    pub state_bounds: Option<NamedStateBounds>,
+}
+
+/// The state bounds of a named model: NX numbers each, ±∞ for a free side,
+/// a weight of ∞ for a hard bound.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NamedStateBounds {
+    /// `control.state_min` (−∞ where not given).
+    pub lo: Vec<f64>,
+    /// `control.state_max` (∞ where not given).
+    pub hi: Vec<f64>,
+    /// `control.state_weight` (∞ where not given: hard).
+    pub weight: Vec<f64>,
 }
 
 /// The terminal cost of a named model.

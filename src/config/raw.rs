@@ -224,6 +224,12 @@ pub struct RawControl {
     pub input_min: Option<Vec<f64>>,
     /// Upper input bounds.
     pub input_max: Option<Vec<f64>>,
+    /// Lower state bounds.
+    pub state_min: Option<Vec<f64>>,
+    /// Upper state bounds.
+    pub state_max: Option<Vec<f64>>,
+    /// The state bounds' L1 weights (soft bounds).
+    pub state_weight: Option<Vec<f64>>,
 }
 
 fn tick() -> f64 {

@@ -1,9 +1,9 @@
 //! The optimizer component: predict x(t_{k+1}), solve from it, sweep.
 
 use super::law::{self, LoopConfig, Mode};
-use super::{OptimizerError, Plan, Planner, Reference, Request, Strategy};
+use super::{Evaluation, OptimizerError, Plan, Planner, Reference, Request, Strategy};
 use crate::model::{Model, rk4_step};
-use crate::ocp::{Cost, Discretization, Kkt, Problem, SolveReport, Solver, sweep};
+use crate::ocp::{Cost, Discretization, Problem, SolveReport, Solver, sweep};
 use nalgebra::SVector;
 
 /// Plans kept for replaying the fast loop in the prediction: the plan in use at
@@ -208,7 +208,7 @@ where
     }
 
     /// In the solver's coordinates, relative to the plan's set point.
-    fn evaluate(&self, plan: &Plan<NX, NU>) -> (f64, Kkt) {
+    fn evaluate(&self, plan: &Plan<NX, NU>) -> Evaluation {
         let mut sol = plan.solution.clone();
         for x in sol.x.iter_mut() {
             *x -= plan.target;
@@ -216,6 +216,10 @@ where
         let mut problem = self.problem.clone();
         problem.retarget(&plan.target);
         sol.fill_costates(&problem);
-        (sol.cost(&problem), sol.kkt(&problem))
+        Evaluation {
+            cost: sol.cost(&problem),
+            kkt: sol.kkt(&problem),
+            state_violation: sol.state_violation(&problem),
+        }
     }
 }

@@ -103,7 +103,21 @@ pub trait Planner<const NX: usize, const NU: usize> {
     /// The output point (pₓ, ṗₓ, p_y, ṗ_y) of the model's state `x`.
     fn output_point(&self, x: &SVector<f64, NX>) -> nalgebra::Vector4<f64>;
 
-    /// The OCP cost of `plan`'s solution and its KKT residuals, measured
-    /// afresh (costates recomputed) whatever the solver reported.
-    fn evaluate(&self, plan: &Plan<NX, NU>) -> (f64, Kkt);
+    /// The OCP cost of `plan`'s solution, its KKT residuals and its largest
+    /// state bound violation, measured afresh (costates recomputed)
+    /// whatever the solver reported.
+    fn evaluate(&self, plan: &Plan<NX, NU>) -> Evaluation;
+}
+
+/// A plan measured afresh ([`Planner::evaluate`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Evaluation {
+    /// J, with the state bounds' penalty (zero on hard bounds at a KKT
+    /// point, the L1 penalty of violated soft ones).
+    pub cost: f64,
+    /// The KKT residuals.
+    pub kkt: Kkt,
+    /// The largest violation of a state bound at x₁ … x_N, in the state's
+    /// units (zero without state bounds).
+    pub state_violation: f64,
 }

@@ -19,6 +19,10 @@ pub struct SolveSummary {
     pub kkt_defect: f64,
     /// The KKT complementarity residual.
     pub kkt_complementarity: f64,
+    /// The state bounds' KKT residual.
+    pub kkt_state_bounds: f64,
+    /// The largest state bound violation of the plan.
+    pub state_violation: f64,
     /// Wall time of the solve, µs.
     pub solve_time_us: f64,
     /// u*₀.
@@ -35,6 +39,8 @@ impl SolveSummary {
             kkt_stationarity: s.kkt.stationarity,
             kkt_defect: s.kkt.defect,
             kkt_complementarity: s.kkt.complementarity,
+            kkt_state_bounds: s.kkt.state_bounds,
+            state_violation: s.state_violation,
             solve_time_us: s.solve_time_us,
             u0: s.u0.clone(),
         }
@@ -44,13 +50,15 @@ impl SolveSummary {
     pub fn text(&self) -> String {
         let u0: Vec<String> = self.u0.iter().map(|v| v.to_string()).collect();
         format!(
-            "cost {}\niterations {}\nconverged {}\nkkt_stationarity {:e}\nkkt_defect {:e}\nkkt_complementarity {:e}\nsolve_time_us {:.1}\nu0 {}\n",
+            "cost {}\niterations {}\nconverged {}\nkkt_stationarity {:e}\nkkt_defect {:e}\nkkt_complementarity {:e}\nkkt_state_bounds {:e}\nstate_violation {:e}\nsolve_time_us {:.1}\nu0 {}\n",
             self.cost,
             self.iterations,
             self.converged,
             self.kkt_stationarity,
             self.kkt_defect,
             self.kkt_complementarity,
+            self.kkt_state_bounds,
+            self.state_violation,
             self.solve_time_us,
             u0.join(" ")
         )
@@ -76,13 +84,16 @@ mod tests {
             kkt_stationarity: 2e-9,
             kkt_defect: 0.0,
             kkt_complementarity: 1e-12,
+            kkt_state_bounds: 0.0,
+            state_violation: 2.5e-3,
             solve_time_us: 123.456,
             u0: vec![0.25, -1.0],
         };
         assert_eq!(
             s.text(),
             "cost 1.5\niterations 7\nconverged true\nkkt_stationarity 2e-9\nkkt_defect 0e0\n\
-             kkt_complementarity 1e-12\nsolve_time_us 123.5\nu0 0.25 -1\n"
+             kkt_complementarity 1e-12\nkkt_state_bounds 0e0\nstate_violation 2.5e-3\n\
+             solve_time_us 123.5\nu0 0.25 -1\n"
         );
         let json: serde_json::Value = serde_json::from_str(&s.json()).unwrap();
         for line in s.text().lines() {

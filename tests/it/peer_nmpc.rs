@@ -10,7 +10,7 @@ use rhcd::assemble::{design, unicycle};
 use rhcd::ocp::{KKT_TOLERANCE, Solution};
 
 #[path = "../../benches/support/nmpc_cases.rs"]
-mod nmpc_cases;
+pub mod nmpc_cases;
 
 /// The cases of `cases` that rhcd's cold solve misses: above the peers' best
 /// by more than 0.1 %, or not at a KKT point. Where it reaches the peers'
@@ -163,8 +163,10 @@ fn solve_prints_exactly_its_keys_and_writes_the_whole_plan() {
             "iterations",
             "kkt_complementarity",
             "kkt_defect",
+            "kkt_state_bounds",
             "kkt_stationarity",
             "solve_time_us",
+            "state_violation",
             "u0"
         ]
     );
@@ -208,6 +210,8 @@ fn solve_prints_exactly_its_keys_and_writes_the_whole_plan() {
             "kkt_stationarity",
             "kkt_defect",
             "kkt_complementarity",
+            "kkt_state_bounds",
+            "state_violation",
             "solve_time_us",
             "u0"
         ]

@@ -206,6 +206,27 @@ pub mod control {
         range: Any,
         doc: "upper bounds on the inputs, given with `control.input_min`",
     };
+    /// `control.state_min`.
+    pub const STATE_MIN: Key<Structured> = Key {
+        name: "control.state_min",
+        default: Unset,
+        range: Any,
+        doc: "lower bounds on the planned states x₁ … x_N of a named model, one per state (-inf: free); hard unless control.state_weight softens them",
+    };
+    /// `control.state_max`.
+    pub const STATE_MAX: Key<Structured> = Key {
+        name: "control.state_max",
+        default: Unset,
+        range: Any,
+        doc: "upper bounds on the planned states of a named model, one per state (inf: free), above control.state_min",
+    };
+    /// `control.state_weight`.
+    pub const STATE_WEIGHT: Key<Structured> = Key {
+        name: "control.state_weight",
+        default: Unset,
+        range: Any,
+        doc: "one per state: the L1 weight (cost per unit of violation) that makes its bounds soft, or inf for hard; unset: all hard",
+    };
     /// `control.max_consecutive_misses`.
     pub const MAX_CONSECUTIVE_MISSES: Key<u32> = Key {
         name: "control.max_consecutive_misses",

@@ -90,8 +90,9 @@ fn context(key: &str) -> Table {
         set(&mut doc, "ocp.horizon", Value::Float(2.0 * max));
         set(&mut doc, "control.sampling_period", Value::Float(max));
     }
-    if key == "ocp.terminal.p" {
-        // A P as written is a named model's: the cart-pole's, 4×4 like the sample.
+    if key == "ocp.terminal.p" || key.starts_with("control.state_") {
+        // A P as written, and state bounds, are a named model's: the
+        // cart-pole's, 4×4 and of 4 states like the samples.
         let mut plant = Table::new();
         plant.insert("kind".into(), Value::String("cartpole".into()));
         plant.insert("initial_state".into(), Value::try_from([0.0; 4]).unwrap());
@@ -113,6 +114,15 @@ fn context(key: &str) -> Table {
             "reference.waypoints",
             Value::try_from([[1.0], [3.0]]).unwrap(),
         );
+    }
+    let named = dotted(&doc).get("model.kind").and_then(Value::as_str) == Some("cartpole");
+    if !named {
+        // The paper's models take no state bounds.
+        if let Some(Value::Table(control)) = doc.get_mut("control") {
+            for k in ["state_min", "state_max", "state_weight"] {
+                control.remove(k);
+            }
+        }
     }
     if key == "control.tick" {
         for k in [

@@ -64,7 +64,21 @@ pub(super) fn grid(o: &RawOcp, c: &RawControl) -> Result<Grid, ConfigError> {
 }
 
 /// `control.input_min` and `control.input_max`: both or neither, around u = 0.
+/// The paper's models take no state bounds: their solvers (the exact
+/// Riccati recursion and the paper's continuation) have none.
 pub(super) fn bounds(c: &RawControl) -> Result<Option<crate::ocp::InputBounds<2>>, ConfigError> {
+    let state = [
+        ("control.state_min", &c.state_min),
+        ("control.state_max", &c.state_max),
+        ("control.state_weight", &c.state_weight),
+    ];
+    if let Some((key, Some(v))) = state.into_iter().find(|(_, v)| v.is_some()) {
+        return Err(invalid(
+            key,
+            format!("{v:?}"),
+            "the paper's models (double_integrator, unicycle) take no state bounds; a model known by name does (rhcd models lists them)",
+        ));
+    }
     let read = |key: &str, v: &[f64]| Ok(numbers::<2>(key, v, "one per input")?.to_vec());
     let Some((lo, hi)) = input_bounds(c, read)? else {
         return Ok(None);

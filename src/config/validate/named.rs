@@ -4,7 +4,7 @@
 //! output, and an error names them.
 
 use super::super::raw::{RawControl, RawNamedModel, RawNamedPlant, RawOcp, RawTerminal};
-use super::super::{ConfigError, NamedSpec, NamedTerminal, PlantKind, PlantSpec};
+use super::super::{ConfigError, NamedSpec, NamedStateBounds, NamedTerminal, PlantKind, PlantSpec};
 use super::check::{Bounds, finite, input_bounds, invalid, per_name};
 use super::matrix::{positive_definite, positive_semi_definite, square};
 use crate::config::keys::{ocp as ocp_keys, plant as plant_keys};
@@ -152,6 +152,68 @@ fn bounds(c: &RawControl, inputs: &[&str]) -> Result<Option<Bounds>, ConfigError
     input_bounds(c, |key, v| per_name(key, v, inputs))
 }
 
+/// `control.state_min`, `state_max` and `state_weight`: one number per
+/// state each, where ±∞ leaves a side free (a bound not given is free on
+/// every state), the lower below the upper, each weight positive (∞, the
+/// default: hard). A weight without bounds weighs nothing and is refused.
+fn state_bounds(c: &RawControl, states: &[&str]) -> Result<Option<NamedStateBounds>, ConfigError> {
+    let read = |key: &str, v: &Option<Vec<f64>>, absent: f64| match v {
+        None => Ok(vec![absent; states.len()]),
+        Some(v) if v.len() == states.len() && !v.iter().any(|x| x.is_nan()) => Ok(v.clone()),
+        Some(v) => Err(invalid(
+            key,
+            format!("{v:?}"),
+            format!(
+                "expected {} numbers ({}); inf or -inf leaves a side free",
+                states.len(),
+                states.join(", ")
+            ),
+        )),
+    };
+    if c.state_min.is_none() && c.state_max.is_none() {
+        return match &c.state_weight {
+            Some(w) => Err(invalid(
+                "control.state_weight",
+                format!("{w:?}"),
+                "weighs state bounds, and none are given: add control.state_min or control.state_max",
+            )),
+            None => Ok(None),
+        };
+    }
+    let lo = read("control.state_min", &c.state_min, f64::NEG_INFINITY)?;
+    let hi = read("control.state_max", &c.state_max, f64::INFINITY)?;
+    let (key, written) = match &c.state_max {
+        Some(v) => ("control.state_max", v),
+        None => (
+            "control.state_min",
+            c.state_min.as_ref().expect("one is given"),
+        ),
+    };
+    let empty = |j: usize| lo[j] >= hi[j] || lo[j] == f64::INFINITY || hi[j] == f64::NEG_INFINITY;
+    if let Some(j) = (0..states.len()).find(|&j| empty(j)) {
+        return Err(invalid(
+            key,
+            format!("{written:?}"),
+            format!(
+                "leaves no room for {}: need state_min < state_max ({} against {})",
+                states[j], lo[j], hi[j]
+            ),
+        ));
+    }
+    let weight = read("control.state_weight", &c.state_weight, f64::INFINITY)?;
+    if let Some(j) = weight.iter().position(|w| *w <= 0.0) {
+        return Err(invalid(
+            "control.state_weight",
+            format!("{weight:?}"),
+            format!(
+                "{}'s weight must be positive (inf for a hard bound)",
+                states[j]
+            ),
+        ));
+    }
+    Ok(Some(NamedStateBounds { lo, hi, weight }))
+}
+
 /// Everything of a named model but its plant's parameters and state.
 pub(super) struct Problem {
     /// `ocp.q`.
@@ -162,6 +224,8 @@ pub(super) struct Problem {
     pub terminal: NamedTerminal,
     /// The input bounds.
     pub bounds: Option<Bounds>,
+    /// The state bounds.
+    pub state_bounds: Option<NamedStateBounds>,
 }
 
 /// Q (NY × NY, positive semi-definite: it may leave outputs unweighted), R
@@ -181,6 +245,7 @@ pub(super) fn problem(
         r: positive_definite("ocp.r", &o.r, r)?,
         terminal: terminal(&o.terminal, info, model)?,
         bounds: bounds(c, &inputs)?,
+        state_bounds: state_bounds(c, &names(&info.states()))?,
     })
 }
 
@@ -201,5 +266,6 @@ pub(super) fn spec(
         r: p.r,
         terminal: p.terminal,
         bounds: p.bounds,
+        state_bounds: p.state_bounds,
     }
 }
