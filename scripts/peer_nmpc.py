@@ -14,15 +14,36 @@ The OCP is written here from its definition, not from rhcd's code:
   The cart-pole (p, theta, v, omega; theta = 0 upright; input F, |F| <= 80):
   the acados example's dynamics (scripts/peer_cartpole.py), one RK4 step of
   0.02 s per step, N = 40, J = sum_i 0.02 (x_i' Q x_i + u_i' R u_i) + x_N' Q x_N.
+  On a rail: the same with -0.5 <= p_i <= 0.5 for i = 1..N (x0 is given).
 
-    python scripts/peer_nmpc.py OUT.json [--times] [--set paper|random|cartpole]
+  The kinematic unicycle in a corridor (a mobile base commanded by velocities):
+  s = (x, y, theta), u = (v, omega), x' = v cos theta, y' = v sin theta,
+  theta' = omega, one RK4 step of 0.05 s per step with u held, N = 40; output
+  point p(s) = (x + la cos theta, y + la sin theta), la = 0.25, set point
+  p_ref = (1, 1) (u_ref = 0); J = sum_i 0.05 ((p(s_i) - p_ref)' (p(s_i) -
+  p_ref) + 0.1 u_i' u_i) + 5 |p(s_N) - p_ref|^2 (the stage cost at the grid
+  state, not integrated); |v| <= 1, |omega| <= 2, and y_min <= y_i <= y_max
+  for i = 1..N (s_0 is given).
+
+    python scripts/peer_nmpc.py OUT.json [--times] [--set paper|random|cartpole|rail|corridor]
     (scripts/peer_nmpc.sh makes the venv)
 
 --set paper (the default): the eight named unicycle cases; random: 24 unicycle
 cases drawn with a fixed seed (output point in [-8, 8]^2, its velocity in
 [-4, 4]^2, heading uniform; N = 100 and 200, with and without bounds, six of
 each); cartpole: 8 cart-pole cases drawn with a fixed seed around hanging
-(p in [-1, 1], theta in pi +- 1, velocities in [-1, 1]).
+(p in [-1, 1], theta in pi +- 1, velocities in [-1, 1]); rail: the cart-pole
+on the rail from the acados example's x0 (hanging at rest at p = 0) and from 8
+states drawn with a fixed seed (p in [-0.3, 0.3], theta in pi +- 1, velocities
+in [-1, 1]). A swing-up on so short a rail has many local optima, so the rail
+set's best is the best of many more guesses (random, bang-bang, pumping), and
+its JSON also holds the best trajectory's p and F (best_p, best_u); corridor:
+the unicycle in a corridor from six named states (corridor-top: only an
+upper wall, y <= 1.01; corridor-a, corridor-c) and from 6 drawn with a fixed
+seed (x in [-3, -1], y in [0, 0.9], heading uniform; y in [-0.2, 1]), with
+many guesses too (random inputs uniform on the bounds, constant inputs), and
+its JSON holds the walls (y_min, y_max; null for none) and the best
+trajectory (best_x, N + 1 states; best_u, N inputs).
 
 Every solve is timed (wall clock around the solve, after one untimed solve
 that absorbs CasADi's set-up); --times adds a warm solve: the best optimum
@@ -76,6 +97,12 @@ CP_MASSES, CP_LENGTH, CP_GRAVITY = (1.0, 0.1), 0.8, 9.81
 CP_Q = np.diag([1e3, 1e3, 1e-2, 1e-2])
 CP_R = np.array([[1e-2]])
 CP_DT, CP_N, CP_FMAX = 0.02, 40, 80.0
+RAIL_PMAX = 0.5
+
+CO_LA, CO_DT, CO_N = 0.25, 0.05, 40
+CO_PREF = np.array([1.0, 1.0])
+CO_Q, CO_R, CO_P = np.eye(2), 0.1 * np.eye(2), 5.0 * np.eye(2)
+CO_BOUNDS = ([-1.0, -2.0], [1.0, 2.0])
 
 
 def cartpole_cases(seed=4040, count=8):
@@ -88,6 +115,37 @@ def cartpole_cases(seed=4040, count=8):
     return out
 
 
+def rail_cases(seed=5050, count=8):
+    """Cart-pole cases on the rail: the acados example's x0, then drawn around
+    hanging with p well inside the rail: (name, state, N)."""
+    rng = np.random.default_rng(seed)
+    out = [("rail-acados", [0.0, math.pi, 0.0, 0.0], CP_N)]
+    for k in range(count):
+        p = rng.uniform(-0.3, 0.3)
+        dth, v, om = rng.uniform(-1.0, 1.0, 3)
+        out.append((f"rail{k:02}", [float(p), float(math.pi + dth), float(v), float(om)], CP_N))
+    return out
+
+
+def corridor_cases(seed=7070, count=6):
+    """The unicycle in a corridor: six named (the last three with a wall the
+    best path runs along), then drawn left of the set point between the
+    walls: (name, state, y_min, y_max, N)."""
+    rng = np.random.default_rng(seed)
+    out = [("corridor-top", [-2.0, 1.0, 0.5], -math.inf, 1.01, CO_N),
+           ("corridor-a", [-2.0, 0.0, 1.2], -0.2, 1.0, CO_N),
+           ("corridor-c", [-1.0, -0.1, 3.0], -0.2, 1.1, CO_N),
+           ("corridor-low", [-2.0, 1.0, -1.0], 0.8, 1.2, CO_N),
+           ("corridor-narrow", [-2.0, 1.0, -1.0], 0.9, 1.1, CO_N),
+           ("corridor-up", [-1.5, 0.9, 1.2], 0.7, 1.05, CO_N)]
+    for k in range(count):
+        x = rng.uniform(-3.0, -1.0)
+        y = rng.uniform(0.0, 0.9)
+        th = rng.uniform(-math.pi, math.pi)
+        out.append((f"corridor{k:02}", [float(x), float(y), float(th)], -0.2, 1.0, CO_N))
+    return out
+
+
 def cartpole_f(s, u):
     big_m, m = CP_MASSES
     l, g = CP_LENGTH, CP_GRAVITY
@@ -97,6 +155,10 @@ def cartpole_f(s, u):
     pdd = (-m * l * sn * om * om + m * g * c * sn + force) / d
     tdd = (-m * l * c * sn * om * om + force * c + (big_m + m) * g * sn) / (l * d)
     return ca.vertcat(v, om, pdd, tdd)
+
+
+def kinematic_f(s, u):
+    return ca.vertcat(u[0] * ca.cos(s[2]), u[0] * ca.sin(s[2]), u[1])
 
 
 def care(a, b, q, r):
@@ -193,13 +255,64 @@ class CartPole:
         return ca.bilin(CP_Q, s)
 
 
+class Rail(CartPole):
+    """The cart-pole's swing-up OCP on a rail, |p_i| <= p_max for i = 1..N."""
+    p_max = RAIL_PMAX
+    # (state component, lower, upper) bounded at x_1 .. x_N.
+    state_bound = (0, -RAIL_PMAX, RAIL_PMAX)
+
+    def more_guesses(self, hold):
+        return rail_guesses(self, hold)
+
+
+class Corridor:
+    """The kinematic unicycle's OCP in a corridor, y_min <= y_i <= y_max for
+    i = 1..N (bounded always)."""
+    nx, nu = 3, 2
+    lo, hi = CO_BOUNDS
+    random_scale = [[0.5], [1.0]]
+
+    def __init__(self, n, y_min, y_max):
+        self.n, self.dt = n, CO_DT
+        self.state_bound = (1, y_min, y_max)
+
+    def step(self, s, u):
+        return rk4(s, u, self.dt, kinematic_f)
+
+    def error(self, s):
+        return ca.vertcat(s[0] + CO_LA * ca.cos(s[2]), s[1] + CO_LA * ca.sin(s[2])) - CO_PREF
+
+    def stage(self, s, u):
+        return self.dt * (ca.bilin(CO_Q, self.error(s)) + ca.bilin(CO_R, u))
+
+    def terminal(self, s):
+        return ca.bilin(CO_P, self.error(s))
+
+    def more_guesses(self, hold):
+        return corridor_guesses(self, hold)
+
+
 def build(ocp, bounded, solver):
     """The NLP in multiple-shooting form, variables interleaved stage by stage
     (x0, u0, x1, u1, ..., xN) and each stage's constraints in order (its
-    dynamics, then its input bounds), which is what fatrop's structure
-    detection reads; expanded to SX for both solvers."""
+    dynamics, then its input bounds, then its state's bound (rail, corridor)
+    if any; x_N's last), which is what fatrop's structure detection reads (a
+    bound on x_i before x_{i+1}'s dynamics, or on x_{i+1} in stage i, it
+    rejects); expanded to SX for both solvers. An infinite side of a state
+    bound is left out (a one-sided constraint)."""
     n = ocp.n
+    state_bound = getattr(ocp, "state_bound", None)
     opti = ca.Opti()
+
+    def bound_state(s):
+        j, lo, hi = state_bound
+        if math.isinf(lo):
+            opti.subject_to(s[j] <= hi)
+        elif math.isinf(hi):
+            opti.subject_to(s[j] >= lo)
+        else:
+            opti.subject_to(opti.bounded(lo, s[j], hi))
+
     xs, us = [], []
     for i in range(n):
         xs.append(opti.variable(ocp.nx))
@@ -213,7 +326,11 @@ def build(ocp, bounded, solver):
         if bounded:
             for j in range(ocp.nu):
                 opti.subject_to(opti.bounded(ocp.lo[j], us[i][j], ocp.hi[j]))
+        if state_bound is not None and i > 0:
+            bound_state(xs[i])
         cost += ocp.stage(xs[i], us[i])
+    if state_bound is not None:
+        bound_state(xs[n])
     opti.minimize(cost + ocp.terminal(xs[n]))
     common = {"expand": True, "print_time": False}
     if solver == "ipopt":
@@ -226,7 +343,9 @@ def build(ocp, bounded, solver):
 
 def guesses(ocp, s0, rng):
     """Initial guesses: the states held at x0 (zero inputs); zero; a straight
-    line to the origin; two random input sequences with the states held."""
+    line to the origin; two random input sequences with the states held; on
+    a rail or in a corridor, its set's guesses too, all clipped to the input
+    bounds and the state's bound."""
     n, nx, nu = ocp.n, ocp.nx, ocp.nu
     hold = np.tile(np.array(s0)[:, None], (1, n + 1))
     line = np.array([np.linspace(v, 0.0, n + 1) for v in s0])
@@ -237,6 +356,45 @@ def guesses(ocp, s0, rng):
         if ocp.nu == 1:
             gu = np.clip(gu, ocp.lo[0], ocp.hi[0])
         out.append((f"random{k}", hold, gu))
+    state_bound = getattr(ocp, "state_bound", None)
+    if state_bound is None:
+        return out
+    out += ocp.more_guesses(hold)
+    j, s_lo, s_hi = state_bound
+    lo, hi = np.array(ocp.lo)[:, None], np.array(ocp.hi)[:, None]
+    return [(g, np.vstack([gx[:j], np.clip(gx[j:j + 1], s_lo, s_hi), gx[j + 1:]]), np.clip(gu, lo, hi))
+            for g, gx, gu in out]
+
+
+def rail_guesses(ocp, hold, seed=6060, count=24):
+    """The rail's many local optima need many starts: random inputs uniform on
+    the bounds, bang-bang (full force one way for k steps, then the other) and
+    energy pumping (a full-force square wave of a few periods), each of both
+    signs, the states held. Own seed, so that both solvers get the same."""
+    rng = np.random.default_rng(seed)
+    n, fmax = ocp.n, ocp.hi[0]
+    i = np.arange(n)
+    out = [(f"uniform{k:02}", hold, rng.uniform(-fmax, fmax, (1, n))) for k in range(count)]
+    for sign, tag in ((1.0, "+"), (-1.0, "-")):
+        for k in (3, 5, 8, 12, 20):
+            out.append((f"bang{tag}{k}", hold, sign * fmax * np.where(i < k, 1.0, -1.0)[None]))
+        for period in (8, 12, 16, 20, 24):
+            wave = np.sign(np.sin(2 * math.pi * (i + 0.5) / period))
+            out.append((f"pump{tag}{period}", hold, sign * fmax * wave[None]))
+    return out
+
+
+def corridor_guesses(ocp, hold, seed=8080, count=24):
+    """The corridor's starts: random inputs uniform on the bounds, and the
+    constant inputs v = +-1 (forward, reverse) with omega = -1, 0, 1, the
+    states held. Own seed, so that both solvers get the same."""
+    rng = np.random.default_rng(seed)
+    n = ocp.n
+    lo, hi = np.array(ocp.lo)[:, None], np.array(ocp.hi)[:, None]
+    out = [(f"uniform{k:02}", hold, rng.uniform(lo, hi, (ocp.nu, n))) for k in range(count)]
+    for v, tag in ((1.0, "fwd"), (-1.0, "rev")):
+        for om in (-1.0, 0.0, 1.0):
+            out.append((f"const-{tag}{om:+.0f}", hold, np.tile([[v], [om]], (1, n))))
     return out
 
 
@@ -261,6 +419,19 @@ def solved(opti, sol, x, u):
 
 def cases(which):
     """(name, fields for the JSON, the OCP, x0, bounded) of the set `which`."""
+    if which == "corridor":
+        for name, s0, y_min, y_max, n in corridor_cases():
+            # JSON has no infinity: null for a missing wall.
+            fields = {"initial_state": s0, "steps": n, "bounded": True,
+                      "y_min": None if math.isinf(y_min) else y_min,
+                      "y_max": None if math.isinf(y_max) else y_max}
+            yield name, fields, Corridor(n, y_min, y_max), s0, True
+        return
+    if which == "rail":
+        for name, s0, n in rail_cases():
+            fields = {"initial_state": s0, "steps": n, "bounded": True, "p_max": RAIL_PMAX}
+            yield name, fields, Rail(n), s0, True
+        return
     if which == "cartpole":
         for name, s0, n in cartpole_cases():
             yield name, {"initial_state": s0, "steps": n, "bounded": True}, CartPole(n), s0, True
@@ -268,6 +439,28 @@ def cases(which):
     for name, p0, th0, n, bounded in CASES if which == "paper" else random_cases():
         fields = {"initial_output": p0, "theta0": th0, "steps": n, "bounded": bounded}
         yield name, fields, Unicycle(n), from_output(p0, th0), bounded
+
+
+def rail_best(case, best):
+    """The rail's best trajectory (p on the grid, F), for a test to compare
+    with, and IPOPT's time from the guess that found it (the same guess for
+    both solvers but for random0 and random1, drawn anew for each; IPOPT from
+    it may end in another local optimum)."""
+    case["best_p"], case["best_u"] = best[4][0].tolist(), best[5][0].tolist()
+    case["best_guess_ipopt_ms"] = best_guess_ipopt_ms(case, best)
+
+
+def corridor_best(case, best):
+    """The corridor's best trajectory (the states s_0 .. s_N, the inputs
+    u_0 .. u_{N-1}, one list each) and IPOPT's time from its guess, as on
+    the rail."""
+    case["best_x"], case["best_u"] = best[4].T.tolist(), best[5].T.tolist()
+    case["best_guess_ipopt_ms"] = best_guess_ipopt_ms(case, best)
+
+
+def best_guess_ipopt_ms(case, best):
+    runs = [r for r in case["solvers"]["ipopt"] if r["guess"] == best[3] and not r.get("failed")]
+    return runs[0]["solve_ms"] if runs else None
 
 
 def main():
@@ -309,6 +502,10 @@ def main():
                 if r is not None:
                     case["solvers"][solver + "_warm_ms"] = r[4]
         case["best_cost"], case["best_u0"], case["best_solver"], case["best_guess"] = best[:4]
+        if which == "rail":
+            rail_best(case, best)
+        elif which == "corridor":
+            corridor_best(case, best)
         results.append(case)
         print(f"{name}: best {best[0]:.6f} by {best[2]} from {best[3]}, u0 {best[1]}", file=sys.stderr)
     with open(out_path, "w") as f:

@@ -3,13 +3,14 @@
 # scripts/peer_nmpc.requirements.txt) on the stored cases, in a venv made on
 # first use; writes their costs, u*_0 and times as JSON.
 #
-#   scripts/peer_nmpc.sh OUT.json [SET]   SET: paper (default), random, cartpole
-#     tests/data/peer_nmpc.json, peer_nmpc_random.json and
-#     peer_nmpc_cartpole.json were made so
+#   scripts/peer_nmpc.sh OUT.json [SET]
+#     SET: paper (default), random, cartpole, rail, corridor
+#     tests/data/peer_nmpc.json, peer_nmpc_random.json, peer_nmpc_cartpole.json,
+#     peer_nmpc_rail.json and peer_nmpc_corridor.json were made so
 #   RHCD_PEER_VENV  the venv (default target/peer-venv)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-out=${1:?usage: scripts/peer_nmpc.sh OUT.json [paper|random|cartpole]}
+out=${1:?usage: scripts/peer_nmpc.sh OUT.json [paper|random|cartpole|rail|corridor]}
 set=${2:-paper}
 venv="${RHCD_PEER_VENV:-target/peer-venv}"
 if [ ! -x "$venv/bin/python" ]; then

@@ -37,6 +37,7 @@ mod safety;
 mod said_once;
 mod second_signal;
 mod service;
+mod state_bounds;
 mod trial;
 
 mod user_model;
