@@ -46,14 +46,24 @@ impl ColdSolve {
     }
 }
 
+impl SolveFailed {
+    /// The configuration error behind a failed build, if that is what it is.
+    pub fn config(&self) -> Option<&crate::config::ConfigError> {
+        match self {
+            Self::Build(e) => e.config(),
+            Self::Planner(_) => None,
+        }
+    }
+}
+
 /// Why the solve could not be done.
 #[derive(Debug, thiserror::Error)]
 pub enum SolveFailed {
     /// The parts could not be built.
     #[error(transparent)]
     Build(#[from] AssembleError),
-    /// The planner failed.
-    #[error("the solve failed: {0}")]
+    /// The planner failed (the reason is its source, printed after it).
+    #[error("the solve failed")]
     Planner(#[from] OptimizerError),
 }
 

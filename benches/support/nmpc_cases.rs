@@ -155,7 +155,9 @@ fn rail(case: &serde_json::Value) -> Config {
 }
 
 /// A corridor case's config: config/kinematic_unicycle.toml from the case's
-/// state, its walls as `control.state_min` and `state_max` on y.
+/// state, its walls as `control.state_min` and `state_max` on y, and its
+/// first waypoint alone (the peers' set point; the second lies beyond some
+/// of the walls).
 fn corridor(case: &serde_json::Value) -> Config {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let file = "config/kinematic_unicycle.toml";
@@ -165,6 +167,10 @@ fn corridor(case: &serde_json::Value) -> Config {
         None => none.to_string(),
     };
     let edits = [
+        (
+            "waypoints = [[1.0, 1.0], [-1.0, 0.5]]",
+            "waypoints = [[1.0, 1.0]]".to_string(),
+        ),
         (
             "initial_state = [-2.0, 1.0, 0.5]",
             format!("initial_state = {:?}", numbers(&case["initial_state"])),

@@ -6,7 +6,7 @@
 
 use super::{AssembleError, Parts, PlantParts, ddp_settings, loop_config};
 use crate::config::{Config, ConfigError, ModelKind, NamedSpec, NamedTerminal};
-use crate::control::{FallbackLaw, Lift, Optimizer};
+use crate::control::{FallbackLaw, Lift, Optimizer, Planner};
 use crate::model::auto::{jacobians, seeded_jacobian};
 use crate::model::{Auto, Model, ModelSpec};
 use crate::ocp::terminal::{self, TerminalError};
@@ -148,35 +148,16 @@ fn bounds<const NU: usize>(
 }
 
 /// The state bounds of a named model, in the solver's coordinates (x −
-/// `x_ref`); the set point's state must lie within the hard ones.
+/// `x_ref`).
 fn state_bounds<const NX: usize>(
     ns: &NamedSpec,
     x_ref: &SVector<f64, NX>,
-) -> Result<Option<StateBounds<NX>>, AssembleError> {
-    let Some(sb) = &ns.state_bounds else {
-        return Ok(None);
-    };
+) -> Option<StateBounds<NX>> {
+    let sb = ns.state_bounds.as_ref()?;
     let v = |v: &[f64]| SVector::from_iterator(v.iter().copied());
     let mut b = StateBounds::new(v(&sb.lo), v(&sb.hi), v(&sb.weight));
-    let hard = |j: usize| sb.weight[j] == f64::INFINITY;
-    let below = (0..NX).find(|&j| hard(j) && x_ref[j] < sb.lo[j]);
-    let above = (0..NX).find(|&j| hard(j) && x_ref[j] > sb.hi[j]);
-    let outside = below
-        .map(|j| (j, "control.state_min", &sb.lo))
-        .or(above.map(|j| (j, "control.state_max", &sb.hi)));
-    if let Some((j, key, written)) = outside {
-        return Err(invalid(
-            key,
-            format!("{written:?}"),
-            format!(
-                "the set point's state {:?} lies outside this hard bound on {}: the robot could never rest there",
-                x_ref.as_slice(),
-                ns.info.states()[j].name
-            ),
-        ));
-    }
     b.retarget(x_ref);
-    Ok(Some(b))
+    Some(b)
 }
 
 /// The plant of a named model: its vector field with the plant's parameters.
@@ -223,7 +204,7 @@ pub fn parts<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const N
     dynamics.model.set_origin(&x_ref);
     let problem: NamedProblem<M, NX, NU, NY> = Problem::new(dynamics, cost, steps)
         .with_bounds(bounds)
-        .with_state_bounds(state_bounds(ns, &x_ref)?);
+        .with_state_bounds(state_bounds(ns, &x_ref));
     // Warm starts end with the fallback law, in the solver's coordinates.
     let law = design.fallback.clone();
     let tail: TailPolicy<NX, NU> = Arc::new(move |x| law(&(x + x_ref), &x_ref));
@@ -247,6 +228,19 @@ pub fn parts<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const N
         loop_config.clone(),
         cfg.control.strategy,
     );
+    if let Some(why) = planner.refuses(&cfg.reference) {
+        let points: Vec<[f64; 2]> = cfg
+            .reference
+            .waypoints()
+            .iter()
+            .map(|p| [p.x, p.y])
+            .collect();
+        let written = match points[..] {
+            [] => "(none: the origin)".to_string(),
+            _ => format!("{points:?}"),
+        };
+        return Err(invalid("reference.waypoints", written, why));
+    }
     Ok(Parts {
         planner: Box::new(planner),
         loop_config,
@@ -339,8 +333,8 @@ mod tests {
         assert!(miss < 1e-3, "the point is {miss} m from the set point");
     }
 
-    /// A hard state bound the set point's state lies beyond is refused,
-    /// naming the side and the state: no plan could ever come to rest.
+    /// A waypoint whose state lies beyond a hard state bound is refused,
+    /// naming the state and the bound: no plan could ever come to rest.
     #[test]
     fn a_set_point_beyond_a_hard_state_bound_is_refused() {
         let bounded = |extra: &str| {
@@ -351,10 +345,19 @@ mod tests {
             .err()
             .unwrap()
             .to_string();
-        assert!(
-            e.starts_with("control.state_max = [-0.1, inf, inf, inf]: the set point's state [0.0, 0.0, 0.0, 0.0] lies outside this hard bound on p"),
-            "{e}"
+        assert_eq!(
+            e,
+            "reference.waypoints = (none: the origin): the set point [0, 0] rests at p = 0, beyond its hard bound -0.1 (control.state_max): no plan could come to rest there"
         );
+        // Every waypoint is tried, not the first alone.
+        let later = bounded(
+            "state_max = [0.7, inf, inf, inf]\n[reference]\nwaypoints = [[0.2], [0.9]]\ndwell = 1.0",
+        );
+        let e = parts::<CartPole, 4, 1, 4>(&later)
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("the set point [0.9, 0] rests at p = 0.9"), "{e}");
         // Soft, it is only paid for.
         let soft =
             bounded("state_max = [-0.1, inf, inf, inf]\nstate_weight = [10.0, inf, inf, inf]");

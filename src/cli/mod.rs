@@ -240,6 +240,7 @@ fn exit(result: anyhow::Result<()>) -> ExitCode {
 fn config_error(e: &anyhow::Error) -> Option<&ConfigError> {
     e.downcast_ref::<ConfigError>()
         .or_else(|| e.downcast_ref::<AssembleError>()?.config())
+        .or_else(|| e.downcast_ref::<crate::solve::SolveFailed>()?.config())
         .or_else(|| e.downcast_ref::<RtError>()?.config())
 }
 

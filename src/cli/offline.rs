@@ -77,7 +77,12 @@ pub(super) fn solve(
 ) -> anyhow::Result<()> {
     crate::assemble::check(cfg)?;
     let csv = create_csv(out)?;
-    let s = crate::solve::run_with(models, cfg)?;
+    let s = crate::solve::run_with(models, cfg).inspect_err(|_| {
+        // No plan: no empty file left behind either.
+        if let Some(path) = out.filter(|_| csv.is_some()) {
+            let _ = std::fs::remove_file(path);
+        }
+    })?;
     if let (Some(path), Some(mut csv)) = (out, csv) {
         s.write_plan(&mut csv);
         finish_csv(csv, path)?;

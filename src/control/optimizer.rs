@@ -3,7 +3,7 @@
 use super::law::{self, LoopConfig, Mode};
 use super::{Evaluation, OptimizerError, Plan, Planner, Reference, Request, Strategy};
 use crate::model::{Model, rk4_step};
-use crate::ocp::{Cost, Discretization, Problem, SolveReport, Solver, sweep};
+use crate::ocp::{Cost, Discretization, Problem, SolveReport, Solver, StateBounds, sweep};
 use nalgebra::SVector;
 
 /// Plans kept for replaying the fast loop in the prediction: the plan in use at
@@ -138,7 +138,16 @@ where
                 residual: report.kkt.map_or(f64::INFINITY, |k| k.max()),
             });
         }
-        sweep(&self.problem, &out.solution, &mut out.gains)?;
+        sweep(&self.problem, &out.solution, &mut out.gains).map_err(|cause| {
+            match report.converged {
+                true => OptimizerError::Solve(cause),
+                false => OptimizerError::NoGains {
+                    residual: report.kkt.map_or(f64::INFINITY, |k| k.max()),
+                    iterations: report.iterations,
+                    cause,
+                },
+            }
+        })?;
         for x in out.solution.x.iter_mut() {
             *x += target;
         }
@@ -197,6 +206,38 @@ where
 
     fn state_names(&self) -> [&'static str; NX] {
         self.model.state_names()
+    }
+
+    fn state_bounds(&self) -> Option<StateBounds<NX>> {
+        self.problem
+            .state_bounds
+            .as_ref()
+            .map(StateBounds::at_origin)
+    }
+
+    fn refuses(&self, reference: &Reference) -> Option<String> {
+        let sb = self.problem.state_bounds.as_ref()?;
+        // No waypoint: the origin is the set point.
+        let origin = [nalgebra::Vector2::zeros()];
+        let points = match reference.waypoints() {
+            [] => &origin[..],
+            points => points,
+        };
+        points.iter().find_map(|p| {
+            let x = (self.loop_config.lift)(&nalgebra::Vector4::new(p.x, 0.0, p.y, 0.0));
+            let (j, upper) = sb.beyond_hard(&x)?;
+            let (bound, key) = match upper {
+                true => (sb.hi[j], "control.state_max"),
+                false => (sb.lo[j], "control.state_min"),
+            };
+            Some(format!(
+                "the set point [{}, {}] rests at {} = {}, beyond its hard bound {bound} ({key}): no plan could come to rest there",
+                p.x,
+                p.y,
+                self.state_names()[j],
+                x[j]
+            ))
+        })
     }
 
     fn input_names(&self) -> [&'static str; NU] {

@@ -7,7 +7,7 @@
 //! while the fast loop, which runs every tick, stays fully static.
 
 use super::{LoopConfig, LoopState, Plan, Reference, Strategy};
-use crate::ocp::{Kkt, SolveError, SolveReport};
+use crate::ocp::{Kkt, SolveError, SolveReport, StateBounds};
 use nalgebra::SVector;
 
 /// What the fast loop hands the optimizer at the start of interval k.
@@ -36,6 +36,20 @@ pub enum OptimizerError {
     StoppedCold {
         /// The largest KKT residual of the iterate.
         residual: f64,
+    },
+    /// A solve that ended short of a KKT point (a hard state bound it could
+    /// not meet, say), along which the NE sweep found no strict minimum.
+    #[error(
+        "the solve ended short of a KKT point (largest KKT residual {residual:.3e} after {iterations} iterations), and no NE gains exist along it"
+    )]
+    NoGains {
+        /// The largest KKT residual of the iterate.
+        residual: f64,
+        /// The solve's iterations.
+        iterations: usize,
+        /// What the sweep found.
+        #[source]
+        cause: SolveError,
     },
 }
 
@@ -102,6 +116,17 @@ pub trait Planner<const NX: usize, const NU: usize> {
 
     /// The output point (pₓ, ṗₓ, p_y, ṗ_y) of the model's state `x`.
     fn output_point(&self, x: &SVector<f64, NX>) -> nalgebra::Vector4<f64>;
+
+    /// The state bounds, in the model's own coordinates.
+    fn state_bounds(&self) -> Option<StateBounds<NX>> {
+        None
+    }
+
+    /// Why no plan could come to rest at a waypoint of `reference` (its
+    /// state beyond a hard state bound), or None when every one can.
+    fn refuses(&self, _reference: &Reference) -> Option<String> {
+        None
+    }
 
     /// The OCP cost of `plan`'s solution, its KKT residuals and its largest
     /// state bound violation, measured afresh (costates recomputed)

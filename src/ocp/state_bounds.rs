@@ -138,6 +138,14 @@ impl<const NX: usize> StateBounds<NX> {
         }
     }
 
+    /// The same bounds in the model's own coordinates.
+    pub fn at_origin(&self) -> Self {
+        Self {
+            origin: SVector::zeros(),
+            ..*self
+        }
+    }
+
     /// The solver's coordinates become x − `x_ref`.
     pub fn retarget(&mut self, x_ref: &SVector<f64, NX>) {
         self.origin = *x_ref;
@@ -220,6 +228,23 @@ impl<const NX: usize> StateBounds<NX> {
     ) -> f64 {
         let (mut lo, mut hi) = (*lo, *hi);
         self.update(x, &mut lo, &mut hi, rho)
+    }
+
+    /// The first hard bound `x` (in the model's own coordinates, whatever
+    /// the origin) lies beyond: the state's index, and true for its upper
+    /// bound.
+    pub fn beyond_hard(&self, x: &SVector<f64, NX>) -> Option<(usize, bool)> {
+        (0..NX)
+            .filter(|&j| self.weight[j] == f64::INFINITY)
+            .find_map(|j| {
+                if x[j] < self.lo[j] {
+                    Some((j, false))
+                } else if x[j] > self.hi[j] {
+                    Some((j, true))
+                } else {
+                    None
+                }
+            })
     }
 
     /// The largest violation of a bound at `x` (zero inside them).

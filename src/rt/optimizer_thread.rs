@@ -83,6 +83,16 @@ impl<const NX: usize, const NU: usize> OptimizerThread<NX, NU> {
                 OptimizerCommand::Faults(spec) => self.faults = Faults::new(spec, 1),
                 OptimizerCommand::Reference(ReferenceChange::Set(r, trial)) => {
                     let r = r.starting_at(start);
+                    // A waypoint no plan could rest at is refused untried.
+                    if let Some(why) = self.planner.refuses(&r) {
+                        match trial {
+                            Some(t) => {
+                                let _ = t.tell(Err(why));
+                            }
+                            None => tracing::warn!(reason = why.as_str(), "a reference refused"),
+                        }
+                        continue;
+                    }
                     match &mut self.paused {
                         // Nothing is solved for it until `resume`: no trial.
                         Some(saved) => {

@@ -109,6 +109,8 @@ fn in_closed_loop_the_cart_pole_swings_up_on_its_rail() {
     let p = run.trace.column("p").unwrap();
     let reach = p.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     assert!(reach <= 0.8 + 1e-3, "|p| reached {reach}");
+    // What `simulate` prints as the largest crossing is the trace's.
+    assert!((run.state_crossing - (reach - 0.8).max(0.0)).abs() <= 1e-12);
     let theta = run.trace.column("theta").unwrap();
     let tail = theta[2500..].iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     assert!(tail <= 0.01, "|theta| {tail} over the last 0.5 s");
@@ -235,5 +237,57 @@ fn a_start_beyond_a_hard_wall_is_no_converged_plan_and_a_soft_wall_is_paid_for()
         (crossed - violation).abs() <= 1e-9,
         "{crossed} against {violation}"
     );
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+/// In the daemon, a set point, a waypoint list or a reloaded file whose
+/// state lies beyond a hard bound is refused with the reason, the reference
+/// in force staying; one within the bounds is accepted. (Tried, the plan
+/// would stop at the rail and converge there, and the fallback law, which
+/// knows no bounds, would later run the cart off it.)
+#[test]
+fn the_daemon_refuses_a_set_point_beyond_a_hard_bound() {
+    use crate::service::{Client, stderr_of};
+    let _guard = crate::daemon::RT_LOCK
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
+    let dir = std::env::temp_dir().join(format!("rhcd-bounds-ctl-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (socket, config) = (dir.join("ctl.sock"), dir.join("rail.toml"));
+    let text = std::fs::read_to_string(repo_file("config/cartpole.toml")).unwrap();
+    let rail = "input_max = [80.0]\nstate_min = [-0.7, -inf, -inf, -inf]\nstate_max = [0.7, inf, inf, inf]";
+    let text = format!(
+        "{}\n[service]\ncontrol_socket = \"{}\"\n",
+        text.replace("input_max = [80.0]", rail),
+        socket.display()
+    );
+    std::fs::write(&config, &text).unwrap();
+    let mut child = crate::common::spawn_rhcd(&[
+        "run",
+        "--config",
+        config.to_str().unwrap(),
+        "--duration",
+        "4",
+    ]);
+    let mut c = Client::connect(&socket);
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    let beyond = "rests at p = 0.9, beyond its hard bound 0.7 (control.state_max)";
+    let r = c.send(r#"{"cmd":"setpoint","point":[0.9,0.0]}"#);
+    assert_eq!(r["ok"], false, "{r}");
+    assert!(r["error"].as_str().unwrap().contains(beyond), "{r}");
+    let r = c.send(r#"{"cmd":"waypoints","waypoints":[[0.2,0.0],[0.9,0.0]],"dwell":1.0}"#);
+    assert_eq!(r["ok"], false, "{r}");
+    assert!(r["error"].as_str().unwrap().contains(beyond), "{r}");
+    let far = format!("{text}\n[reference]\nwaypoints = [[0.2], [0.9]]\ndwell = 1.0\n");
+    std::fs::write(&config, far).unwrap();
+    let r = c.send(r#"{"cmd":"reload"}"#);
+    assert_eq!(r["ok"], false, "{r}");
+    let e = r["error"].as_str().unwrap();
+    assert!(e.starts_with("reload refused") && e.contains(beyond), "{e}");
+    let r = c.send(r#"{"cmd":"setpoint","point":[0.3,0.0]}"#);
+    assert_eq!(r, serde_json::json!({"ok": true}));
+    let status = crate::lifecycle::wait_with_deadline(&mut child, 10.0).expect("ran its duration");
+    let stderr = stderr_of(&mut child);
+    assert_eq!(status.code(), Some(0), "{stderr}");
     let _ = std::fs::remove_dir_all(dir);
 }

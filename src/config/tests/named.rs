@@ -415,7 +415,22 @@ fn state_bounds_are_one_number_per_state_and_name_the_state_at_fault() {
     );
     refused(
         bounded("state_min = [nan, -inf, -inf, -inf]"),
-        &["control.state_min = [NaN", "expected 4 numbers"],
+        &[
+            "control.state_min = [NaN",
+            "p's entry is NaN, which bounds nothing",
+        ],
+    );
+    refused(
+        bounded("state_max = [0.5, inf, inf, inf]\nstate_weight = [1.0, inf]"),
+        &[
+            "control.state_weight = [1.0, inf]",
+            "expected 4 numbers",
+            "a positive weight each",
+        ],
+    );
+    refused(
+        bounded("state_max = [0.5, inf, inf, inf]\nstate_weight = [1.0, 2.0, inf, inf]"),
+        &["control.state_weight", "weighs theta, which has no bound"],
     );
     refused(
         bounded("state_min = [0.5, -inf, -inf, -inf]\nstate_max = [0.5, inf, inf, inf]"),

@@ -157,18 +157,25 @@ fn bounds(c: &RawControl, inputs: &[&str]) -> Result<Option<Bounds>, ConfigError
 /// every state), the lower below the upper, each weight positive (∞, the
 /// default: hard). A weight without bounds weighs nothing and is refused.
 fn state_bounds(c: &RawControl, states: &[&str]) -> Result<Option<NamedStateBounds>, ConfigError> {
-    let read = |key: &str, v: &Option<Vec<f64>>, absent: f64| match v {
+    let read = |key: &str, v: &Option<Vec<f64>>, absent: f64, what: &str| match v {
         None => Ok(vec![absent; states.len()]),
-        Some(v) if v.len() == states.len() && !v.iter().any(|x| x.is_nan()) => Ok(v.clone()),
-        Some(v) => Err(invalid(
+        Some(v) if v.len() != states.len() => Err(invalid(
             key,
             format!("{v:?}"),
             format!(
-                "expected {} numbers ({}); inf or -inf leaves a side free",
+                "expected {} numbers ({}); {what}",
                 states.len(),
                 states.join(", ")
             ),
         )),
+        Some(v) => match v.iter().position(|x| x.is_nan()) {
+            Some(j) => Err(invalid(
+                key,
+                format!("{v:?}"),
+                format!("{}'s entry is NaN, which bounds nothing; {what}", states[j]),
+            )),
+            None => Ok(v.clone()),
+        },
     };
     if c.state_min.is_none() && c.state_max.is_none() {
         return match &c.state_weight {
@@ -180,8 +187,9 @@ fn state_bounds(c: &RawControl, states: &[&str]) -> Result<Option<NamedStateBoun
             None => Ok(None),
         };
     }
-    let lo = read("control.state_min", &c.state_min, f64::NEG_INFINITY)?;
-    let hi = read("control.state_max", &c.state_max, f64::INFINITY)?;
+    let free = "inf or -inf leaves a side free";
+    let lo = read("control.state_min", &c.state_min, f64::NEG_INFINITY, free)?;
+    let hi = read("control.state_max", &c.state_max, f64::INFINITY, free)?;
     let (key, written) = match &c.state_max {
         Some(v) => ("control.state_max", v),
         None => (
@@ -195,18 +203,35 @@ fn state_bounds(c: &RawControl, states: &[&str]) -> Result<Option<NamedStateBoun
             key,
             format!("{written:?}"),
             format!(
-                "leaves no room for {}: need state_min < state_max ({} against {})",
+                "leaves no room for {}: need state_min < state_max ({} against {}); to hold a state fixed, bound it tightly around its value",
                 states[j], lo[j], hi[j]
             ),
         ));
     }
-    let weight = read("control.state_weight", &c.state_weight, f64::INFINITY)?;
+    let weighed = "a positive weight each, inf for a hard bound";
+    let weight = read(
+        "control.state_weight",
+        &c.state_weight,
+        f64::INFINITY,
+        weighed,
+    )?;
     if let Some(j) = weight.iter().position(|w| *w <= 0.0) {
         return Err(invalid(
             "control.state_weight",
             format!("{weight:?}"),
             format!(
                 "{}'s weight must be positive (inf for a hard bound)",
+                states[j]
+            ),
+        ));
+    }
+    let unbounded = |j: usize| lo[j] == f64::NEG_INFINITY && hi[j] == f64::INFINITY;
+    if let Some(j) = (0..states.len()).find(|&j| weight[j].is_finite() && unbounded(j)) {
+        return Err(invalid(
+            "control.state_weight",
+            format!("{weight:?}"),
+            format!(
+                "weighs {}, which has no bound: give it inf, or bound it in control.state_min or control.state_max",
                 states[j]
             ),
         ));
