@@ -145,6 +145,7 @@ fn loop_config<const NX: usize, const NU: usize>(
         reference: cfg.reference,
         lift,
         bounds,
+        state_bounds: None,
         safety: cfg.safety,
     }
 }

@@ -6,7 +6,7 @@
 
 use super::{AssembleError, Parts, PlantParts, ddp_settings, loop_config};
 use crate::config::{Config, ConfigError, ModelKind, NamedSpec, NamedTerminal};
-use crate::control::{FallbackLaw, Lift, Optimizer, Planner};
+use crate::control::{FallbackLaw, Lift, LoopConfig, Optimizer, Planner};
 use crate::model::auto::{jacobians, seeded_jacobian};
 use crate::model::{Auto, Model, ModelSpec};
 use crate::ocp::terminal::{self, TerminalError};
@@ -147,17 +147,11 @@ fn bounds<const NU: usize>(
     Ok(Some(b))
 }
 
-/// The state bounds of a named model, in the solver's coordinates (x −
-/// `x_ref`).
-fn state_bounds<const NX: usize>(
-    ns: &NamedSpec,
-    x_ref: &SVector<f64, NX>,
-) -> Option<StateBounds<NX>> {
+/// The state bounds of a named model, in its own coordinates.
+fn state_bounds<const NX: usize>(ns: &NamedSpec) -> Option<StateBounds<NX>> {
     let sb = ns.state_bounds.as_ref()?;
     let v = |v: &[f64]| SVector::from_iterator(v.iter().copied());
-    let mut b = StateBounds::new(v(&sb.lo), v(&sb.hi), v(&sb.weight));
-    b.retarget(x_ref);
-    Some(b)
+    Some(StateBounds::new(v(&sb.lo), v(&sb.hi), v(&sb.weight)))
 }
 
 /// The plant of a named model: its vector field with the plant's parameters.
@@ -196,7 +190,11 @@ pub fn parts<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const N
     let u_ref = m.equilibrium_input(&x_ref);
     let design = design(&m, ns, &x_ref)?;
     let bounds = bounds(ns, &u_ref)?;
-    let loop_config = loop_config(cfg, design.fallback.clone(), lift.clone(), bounds);
+    let state_bounds = state_bounds::<NX>(ns);
+    let loop_config = LoopConfig {
+        state_bounds,
+        ..loop_config(cfg, design.fallback.clone(), lift.clone(), bounds)
+    };
     let (step, steps) = (cfg.grid.grid_step, cfg.grid.steps);
     let (q, r): (SMatrix<f64, NY, NY>, SMatrix<f64, NU, NU>) = (fixed(&ns.q), fixed(&ns.r));
     let cost = ModelCost::new(m.clone(), q, r, design.terminal, step, &x_ref);
@@ -204,7 +202,10 @@ pub fn parts<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const N
     dynamics.model.set_origin(&x_ref);
     let problem: NamedProblem<M, NX, NU, NY> = Problem::new(dynamics, cost, steps)
         .with_bounds(bounds)
-        .with_state_bounds(state_bounds(ns, &x_ref));
+        .with_state_bounds(state_bounds.map(|mut b| {
+            b.retarget(&x_ref);
+            b
+        }));
     // Warm starts end with the fallback law, in the solver's coordinates.
     let law = design.fallback.clone();
     let tail: TailPolicy<NX, NU> = Arc::new(move |x| law(&(x + x_ref), &x_ref));

@@ -48,6 +48,9 @@ pub struct LoopStats {
     pub unconverged_plans: u64,
     /// The largest KKT residual of an adopted plan (0 when no solver reports one).
     pub max_kkt_residual: f64,
+    /// The largest crossing of the state bounds by a sample, in the state's
+    /// units (0 without state bounds).
+    pub max_state_crossing: f64,
 }
 
 /// The fast loop: holds the current plan and at most one pending plan.
@@ -124,6 +127,10 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
         self.stats.cycles += 1;
         let before = self.state.mode;
         self.check_sample(tick, x, new_sample);
+        if let Some(sb) = &self.loop_config.state_bounds {
+            let crossing = sb.violation(x);
+            self.stats.max_state_crossing = self.stats.max_state_crossing.max(crossing);
+        }
         let mut retired = None;
         let mode = self.state.mode;
         if self

@@ -7,7 +7,7 @@
 use super::ladder::{self, Rung};
 use super::{Grid, Lift, Plan, Reference, SafetyConfig};
 use crate::ne::correction::{self, Correction};
-use crate::ocp::InputBounds;
+use crate::ocp::{InputBounds, StateBounds};
 use nalgebra::SVector;
 use std::sync::Arc;
 
@@ -45,6 +45,10 @@ pub struct LoopConfig<const NX: usize, const NU: usize> {
     pub lift: Lift<NX>,
     /// U: every input applied is clamped to it.
     pub bounds: Option<InputBounds<NU>>,
+    /// The planned states' bounds, in the model's coordinates: the loop
+    /// measures how far the robot crosses them (the plans keep to them; the
+    /// loop enforces nothing).
+    pub state_bounds: Option<StateBounds<NX>>,
     /// When the safe state trips and how it ends.
     pub safety: SafetyConfig,
 }

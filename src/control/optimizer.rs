@@ -3,7 +3,7 @@
 use super::law::{self, LoopConfig, Mode};
 use super::{Evaluation, OptimizerError, Plan, Planner, Reference, Request, Strategy};
 use crate::model::{Model, rk4_step};
-use crate::ocp::{Cost, Discretization, Problem, SolveReport, Solver, StateBounds, sweep};
+use crate::ocp::{Cost, Discretization, Problem, SolveReport, Solver, sweep};
 use nalgebra::SVector;
 
 /// Plans kept for replaying the fast loop in the prediction: the plan in use at
@@ -206,13 +206,6 @@ where
 
     fn state_names(&self) -> [&'static str; NX] {
         self.model.state_names()
-    }
-
-    fn state_bounds(&self) -> Option<StateBounds<NX>> {
-        self.problem
-            .state_bounds
-            .as_ref()
-            .map(StateBounds::at_origin)
     }
 
     fn refuses(&self, reference: &Reference) -> Option<String> {

@@ -7,7 +7,7 @@
 //! while the fast loop, which runs every tick, stays fully static.
 
 use super::{LoopConfig, LoopState, Plan, Reference, Strategy};
-use crate::ocp::{Kkt, SolveError, SolveReport, StateBounds};
+use crate::ocp::{Kkt, SolveError, SolveReport};
 use nalgebra::SVector;
 
 /// What the fast loop hands the optimizer at the start of interval k.
@@ -116,11 +116,6 @@ pub trait Planner<const NX: usize, const NU: usize> {
 
     /// The output point (pₓ, ṗₓ, p_y, ṗ_y) of the model's state `x`.
     fn output_point(&self, x: &SVector<f64, NX>) -> nalgebra::Vector4<f64>;
-
-    /// The state bounds, in the model's own coordinates.
-    fn state_bounds(&self) -> Option<StateBounds<NX>> {
-        None
-    }
 
     /// Why no plan could come to rest at a waypoint of `reference` (its
     /// state beyond a hard state bound), or None when every one can.

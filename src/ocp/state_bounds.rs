@@ -138,14 +138,6 @@ impl<const NX: usize> StateBounds<NX> {
         }
     }
 
-    /// The same bounds in the model's own coordinates.
-    pub fn at_origin(&self) -> Self {
-        Self {
-            origin: SVector::zeros(),
-            ..*self
-        }
-    }
-
     /// The solver's coordinates become x − `x_ref`.
     pub fn retarget(&mut self, x_ref: &SVector<f64, NX>) {
         self.origin = *x_ref;

@@ -46,7 +46,7 @@ pub fn simulation_summary(cfg: &Config, run: &SimReport, unbounded: Option<&SimR
         let _ = writeln!(
             out,
             "state bounds: largest crossing {:.6} (at a tick, in the state's units)",
-            run.state_crossing
+            s.max_state_crossing
         );
     }
     tracking(&mut out, &run.tracking);

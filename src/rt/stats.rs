@@ -116,6 +116,9 @@ pub struct Summary {
     pub unconverged_plans: u64,
     /// The largest KKT residual of an adopted plan (0 for a direct solver).
     pub max_kkt_residual: f64,
+    /// The largest crossing of the state bounds by a sample, in the state's
+    /// units (0 without state bounds).
+    pub max_state_crossing: f64,
     // Tracking.
     /// The set point in force: what the fast loop regulated to at the latest
     /// tick recorded (the record's `r_x`), x.

@@ -86,6 +86,7 @@ impl Summary {
             pred_error_max = self.pred_error_max,
             unconverged_plans = self.unconverged_plans,
             max_kkt_residual = self.max_kkt_residual,
+            max_state_crossing = self.max_state_crossing,
             r_x = self.r_x,
             r_y = self.r_y,
             cost = self.cost,

@@ -23,8 +23,6 @@ pub struct Outcome<const NX: usize> {
     pub optimizer_failures: u64,
     /// The regulated point's error at the end of each dwell.
     pub tracking: TrackingReport,
-    /// The plant's largest crossing of the state bounds at a tick.
-    pub state_crossing: f64,
 }
 
 /// Runs `parts` for `duration_ticks` ticks, one row per tick into `rows`;
@@ -58,7 +56,7 @@ pub fn simulate<const NX: usize, const NU: usize>(
     let mut row = Vec::with_capacity(names.len());
     let mut optimizer_failures = 0;
     let mut final_state = plant.measure();
-    let (bounds, mut state_crossing) = (planner.state_bounds(), 0.0_f64);
+
     // Solves the request of tick `n` and schedules its plan, or counts a failure.
     let mut solve =
         |n: u64, x, fast: &FastLoop<NX, NU>, spare: &mut Vec<_>, in_flight: &mut VecDeque<_>| {
@@ -93,9 +91,6 @@ pub fn simulate<const NX: usize, const NU: usize>(
             break;
         }
         final_state = x;
-        if let Some(b) = &bounds {
-            state_crossing = state_crossing.max(b.violation(&x));
-        }
         if boundary && predicts {
             solve(n, x, &fast, &mut spare, &mut in_flight);
         }
@@ -122,6 +117,5 @@ pub fn simulate<const NX: usize, const NU: usize>(
         max_disturbance: plant.max_disturbance(),
         optimizer_failures,
         tracking: tracking.finish(),
-        state_crossing,
     }
 }

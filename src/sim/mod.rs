@@ -42,9 +42,6 @@ pub struct SimReport {
     pub max_disturbance: f64,
     /// Failed solves (no plan published for those intervals).
     pub optimizer_failures: u64,
-    /// The plant's largest crossing of the state bounds at a tick, in the
-    /// state's units (zero without them).
-    pub state_crossing: f64,
     /// The regulated point's error at the end of each dwell, from the rows.
     pub tracking: TrackingReport,
 }
@@ -99,7 +96,6 @@ impl Driver for Simulation<'_> {
             stats: run.stats,
             max_disturbance: run.max_disturbance,
             optimizer_failures: run.optimizer_failures,
-            state_crossing: run.state_crossing,
             tracking: run.tracking,
         }
     }

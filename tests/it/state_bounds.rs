@@ -110,7 +110,7 @@ fn in_closed_loop_the_cart_pole_swings_up_on_its_rail() {
     let reach = p.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     assert!(reach <= 0.8 + 1e-3, "|p| reached {reach}");
     // What `simulate` prints as the largest crossing is the trace's.
-    assert!((run.state_crossing - (reach - 0.8).max(0.0)).abs() <= 1e-12);
+    assert!((run.stats.max_state_crossing - (reach - 0.8).max(0.0)).abs() <= 1e-12);
     let theta = run.trace.column("theta").unwrap();
     let tail = theta[2500..].iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     assert!(tail <= 0.01, "|theta| {tail} over the last 0.5 s");
