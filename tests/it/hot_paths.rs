@@ -76,13 +76,13 @@ fn warm_ddp_solve_and_sweep_on_the_unicycle_do_not_allocate() {
     assert_eq!(before, after, "(allocations, frees) around a warm DDP plan");
 }
 
-#[test]
-fn the_cart_poles_warm_plan_and_fast_ticks_do_not_allocate() {
+/// A warm plan of `cfg`'s cart-pole and the ticks of the interval after it
+/// allocate nothing: (allocations, frees) are the same before and after.
+fn cart_pole_warm_plan_and_ticks(cfg: &rhcd::config::Config) {
     // A named model: automatic derivatives, Gauss-Newton DDP, output cost,
     // the LQR fallback law, all on the stack.
     use rhcd::model::CartPole;
-    let cfg = load("config/cartpole.toml");
-    let parts = rhcd::assemble::named::parts::<CartPole, 4, 1, 4>(&cfg).unwrap();
+    let parts = rhcd::assemble::named::parts::<CartPole, 4, 1, 4>(cfg).unwrap();
     let mut opt = parts.planner;
     let mut fast = FastLoop::new(parts.loop_config.clone());
     let mut plan = Box::new(Plan::new(&cfg.grid));
@@ -106,4 +106,23 @@ fn the_cart_poles_warm_plan_and_fast_ticks_do_not_allocate() {
         before, after,
         "(allocations, frees) around a warm cart-pole plan and its ticks"
     );
+}
+
+#[test]
+fn the_cart_poles_warm_plan_and_fast_ticks_do_not_allocate() {
+    cart_pole_warm_plan_and_ticks(&load("config/cartpole.toml"));
+}
+
+/// The same with the cart held to a 0.8 m rail: the multipliers' updates
+/// and the fast loop's measure of the crossing are on the stack too.
+#[test]
+fn on_a_rail_the_cart_poles_warm_plan_and_fast_ticks_do_not_allocate() {
+    let text = std::fs::read_to_string(repo_file("config/cartpole.toml")).unwrap().replace(
+        "input_max = [80.0]",
+        "input_max = [80.0]\nstate_min = [-0.8, -inf, -inf, -inf]\nstate_max = [0.8, inf, inf, inf]",
+    );
+    let overrides = rhcd::config::raw::Overrides::default();
+    let cfg = rhcd::config::Config::parse(&text, "cartpole.toml", &overrides).unwrap();
+    assert!(matches!(&cfg.model, rhcd::config::ModelKind::Named(s) if s.state_bounds.is_some()));
+    cart_pole_warm_plan_and_ticks(&cfg);
 }
