@@ -149,6 +149,7 @@ fn rail(case: &serde_json::Value) -> Config {
             lo: vec![-p_max, -inf, -inf, -inf],
             hi: vec![p_max, inf, inf, inf],
             weight: vec![inf; 4],
+            margin: vec![0.0; 4],
         });
     }
     cfg

@@ -147,11 +147,16 @@ fn bounds<const NU: usize>(
     Ok(Some(b))
 }
 
-/// The state bounds of a named model, in its own coordinates.
-fn state_bounds<const NX: usize>(ns: &NamedSpec) -> Option<StateBounds<NX>> {
+/// The state bounds of a named model, in its own coordinates, as written
+/// and as the plans keep to them (`control.state_margin` inside).
+fn state_bounds<const NX: usize>(ns: &NamedSpec) -> Option<(StateBounds<NX>, StateBounds<NX>)> {
     let sb = ns.state_bounds.as_ref()?;
-    let v = |v: &[f64]| SVector::from_iterator(v.iter().copied());
-    Some(StateBounds::new(v(&sb.lo), v(&sb.hi), v(&sb.weight)))
+    let v = |v: &[f64]| SVector::<f64, NX>::from_iterator(v.iter().copied());
+    let (lo, hi, margin) = (v(&sb.lo), v(&sb.hi), v(&sb.margin));
+    Some((
+        StateBounds::new(lo, hi, v(&sb.weight)),
+        StateBounds::new(lo + margin, hi - margin, v(&sb.weight)),
+    ))
 }
 
 /// The plant of a named model: its vector field with the plant's parameters.
@@ -190,9 +195,9 @@ pub fn parts<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const N
     let u_ref = m.equilibrium_input(&x_ref);
     let design = design(&m, ns, &x_ref)?;
     let bounds = bounds(ns, &u_ref)?;
-    let state_bounds = state_bounds::<NX>(ns);
+    let (written, planned) = state_bounds::<NX>(ns).unzip();
     let loop_config = LoopConfig {
-        state_bounds,
+        state_bounds: written,
         ..loop_config(cfg, design.fallback.clone(), lift.clone(), bounds)
     };
     let (step, steps) = (cfg.grid.grid_step, cfg.grid.steps);
@@ -202,7 +207,7 @@ pub fn parts<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const N
     dynamics.model.set_origin(&x_ref);
     let problem: NamedProblem<M, NX, NU, NY> = Problem::new(dynamics, cost, steps)
         .with_bounds(bounds)
-        .with_state_bounds(state_bounds.map(|mut b| {
+        .with_state_bounds(planned.map(|mut b| {
             b.retarget(&x_ref);
             b
         }));

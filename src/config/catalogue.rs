@@ -96,6 +96,7 @@ const KEYS: &[&dyn Declared] = &[
     &control::STATE_MIN,
     &control::STATE_MAX,
     &control::STATE_WEIGHT,
+    &control::STATE_MARGIN,
     &control::MAX_CONSECUTIVE_MISSES,
     &simulation::DURATION,
     &simulation::PLAN_DELAY_TICKS,

@@ -116,6 +116,9 @@ pub struct NamedStateBounds {
     pub hi: Vec<f64>,
     /// `control.state_weight` (∞ where not given: hard).
     pub weight: Vec<f64>,
+    /// `control.state_margin` (0 where not given): the plans keep to
+    /// [lo + margin, hi − margin].
+    pub margin: Vec<f64>,
 }
 
 /// The terminal cost of a named model.

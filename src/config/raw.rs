@@ -230,6 +230,8 @@ pub struct RawControl {
     pub state_max: Option<Vec<f64>>,
     /// The state bounds' L1 weights (soft bounds).
     pub state_weight: Option<Vec<f64>>,
+    /// How far inside the state bounds the plans keep.
+    pub state_margin: Option<Vec<f64>>,
 }
 
 fn tick() -> f64 {

@@ -117,6 +117,38 @@ fn in_closed_loop_the_cart_pole_swings_up_on_its_rail() {
     assert_eq!(run.optimizer_failures, 0);
 }
 
+/// A cart 10 % heavier than the model crosses the 0.8 m rail its plans keep
+/// to (0.843 m measured); with `control.state_margin` = 0.05 m the plans keep
+/// to 0.75 m and the heavier cart stays on the rail, and the crossing
+/// `simulate` reports is measured against the rail as written.
+#[test]
+fn a_margin_keeps_a_heavier_cart_on_its_rail() {
+    let _lock = crate::daemon::RT_LOCK.lock();
+    let rail = "state_min = [-0.8, -inf, -inf, -inf]\nstate_max = [0.8, inf, inf, inf]";
+    let run = |extra: &str| {
+        let mut cfg = cartpole_with(&format!("{rail}{extra}"));
+        match &mut cfg.model {
+            rhcd::config::ModelKind::Named(spec) => spec.plant[0] = 1.1,
+            _ => unreachable!("a named model"),
+        }
+        cfg.simulation.duration = 3.0;
+        cfg.simulation.duration_ticks = 3000;
+        sim::run(&cfg, &SimOptions::default()).unwrap()
+    };
+    let reach = |run: &sim::SimReport| {
+        let p = run.trace.column("p").unwrap();
+        p.iter().fold(0.0_f64, |m, v| m.max(v.abs()))
+    };
+    let bare = run("");
+    assert!(reach(&bare) > 0.8 + 1e-2, "{}", reach(&bare));
+    let kept = run("\nstate_margin = [0.05, 0.0, 0.0, 0.0]");
+    assert!(reach(&kept) <= 0.8, "|p| reached {}", reach(&kept));
+    assert_eq!(kept.stats.max_state_crossing, 0.0);
+    let theta = kept.trace.column("theta").unwrap();
+    let tail = theta[2500..].iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    assert!(tail <= 0.01, "|theta| {tail} over the last 0.5 s");
+}
+
 /// The kinematic unicycle's config with a wall at y = 1.01 (its path there
 /// reaches y = 1.069 without it) keeps to it in closed loop and still
 /// reaches both waypoints.

@@ -227,6 +227,13 @@ pub mod control {
         range: Any,
         doc: "one per state: the L1 weight (cost per unit of violation) that makes its bounds soft, or inf for hard; unset: all hard",
     };
+    /// `control.state_margin`.
+    pub const STATE_MARGIN: Key<Structured> = Key {
+        name: "control.state_margin",
+        default: Unset,
+        range: Any,
+        doc: "one per state: how far inside its bounds the plans keep (a back-off for a robot unlike its model), ≥ 0; unset: 0",
+    };
     /// `control.max_consecutive_misses`.
     pub const MAX_CONSECUTIVE_MISSES: Key<u32> = Key {
         name: "control.max_consecutive_misses",

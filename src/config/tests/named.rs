@@ -454,6 +454,40 @@ fn state_bounds_are_one_number_per_state_and_name_the_state_at_fault() {
         bounded("state_weight = [1.0, 1.0, 1.0, 1.0]"),
         &["control.state_weight", "none are given"],
     );
+    refused(
+        bounded("state_margin = [0.1, 0.0, 0.0, 0.0]"),
+        &[
+            "control.state_margin",
+            "keeps inside state bounds, and none are given",
+        ],
+    );
+    let sb = spec(
+        bounded("state_max = [0.5, inf, inf, inf]\nstate_margin = [0.05, 0.0, 0.0, 0.0]").unwrap(),
+    )
+    .state_bounds
+    .unwrap();
+    assert_eq!(sb.margin, [0.05, 0.0, 0.0, 0.0]);
+    assert_eq!(
+        spec(bounded("state_max = [0.5, inf, inf, inf]").unwrap())
+            .state_bounds
+            .unwrap()
+            .margin,
+        [0.0; 4],
+        "no margin unless given"
+    );
+    refused(
+        bounded(
+            "state_min = [-0.5, -inf, -inf, -inf]\nstate_max = [0.5, inf, inf, inf]\nstate_margin = [0.5, 0.0, 0.0, 0.0]",
+        ),
+        &[
+            "control.state_margin = [0.5, 0.0, 0.0, 0.0]",
+            "p's margin must be finite, ≥ 0 and leave room between its bounds (-0.5 to 0.5)",
+        ],
+    );
+    refused(
+        bounded("state_max = [0.5, inf, inf, inf]\nstate_margin = [-0.1, 0.0, 0.0, 0.0]"),
+        &["control.state_margin", "p's margin must be finite, ≥ 0"],
+    );
 }
 
 /// The paper's models take no state bounds, and say which do.

@@ -119,7 +119,7 @@ fn context(key: &str) -> Table {
     if !named {
         // The paper's models take no state bounds.
         if let Some(Value::Table(control)) = doc.get_mut("control") {
-            for k in ["state_min", "state_max", "state_weight"] {
+            for k in ["state_min", "state_max", "state_weight", "state_margin"] {
                 control.remove(k);
             }
         }

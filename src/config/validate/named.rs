@@ -178,13 +178,19 @@ fn state_bounds(c: &RawControl, states: &[&str]) -> Result<Option<NamedStateBoun
         },
     };
     if c.state_min.is_none() && c.state_max.is_none() {
-        return match &c.state_weight {
-            Some(w) => Err(invalid(
-                "control.state_weight",
-                format!("{w:?}"),
-                "weighs state bounds, and none are given: add control.state_min or control.state_max",
+        let given = [
+            ("control.state_weight", "weighs", &c.state_weight),
+            ("control.state_margin", "keeps inside", &c.state_margin),
+        ];
+        return match given.into_iter().find(|(_, _, v)| v.is_some()) {
+            Some((key, does, Some(v))) => Err(invalid(
+                key,
+                format!("{v:?}"),
+                format!(
+                    "{does} state bounds, and none are given: add control.state_min or control.state_max"
+                ),
             )),
-            None => Ok(None),
+            _ => Ok(None),
         };
     }
     let free = "inf or -inf leaves a side free";
@@ -236,7 +242,27 @@ fn state_bounds(c: &RawControl, states: &[&str]) -> Result<Option<NamedStateBoun
             ),
         ));
     }
-    Ok(Some(NamedStateBounds { lo, hi, weight }))
+    let kept = "a margin ≥ 0 each, in the state's units";
+    let margin = read("control.state_margin", &c.state_margin, 0.0, kept)?;
+    let narrow = |j: usize| {
+        !(margin[j] >= 0.0 && margin[j].is_finite()) || lo[j] + margin[j] >= hi[j] - margin[j]
+    };
+    if let Some(j) = (0..states.len()).find(|&j| narrow(j)) {
+        return Err(invalid(
+            "control.state_margin",
+            format!("{margin:?}"),
+            format!(
+                "{}'s margin must be finite, ≥ 0 and leave room between its bounds ({} to {})",
+                states[j], lo[j], hi[j]
+            ),
+        ));
+    }
+    Ok(Some(NamedStateBounds {
+        lo,
+        hi,
+        weight,
+        margin,
+    }))
 }
 
 /// Everything of a named model but its plant's parameters and state.
