@@ -21,10 +21,10 @@ const INNER: usize = 30;
 impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
     /// Newton iterations from the trajectory in `out` until the KKT
     /// residuals are met, the budget is spent or `stop` (see
-    /// [`DdpSolver::newton`]); with state bounds, each converged subproblem
-    /// is followed by a multiplier update, and the loop ends when the
-    /// bounds' residual is within the KKT tolerance. Returns the Newton
-    /// iterations taken.
+    /// [`DdpSolver::newton`]); with state bounds, a multiplier update after
+    /// each [`INNER`] iterations at the most, until the bounds' residual is
+    /// within the KKT tolerance and the Newton iterations stopped by
+    /// themselves. Returns the Newton iterations taken.
     pub(super) fn iterate<D, C>(
         &mut self,
         p: &Problem<D, C, NX, NU>,
