@@ -364,6 +364,14 @@ mod tests {
             .unwrap()
             .to_string();
         assert!(e.contains("the set point [0.9, 0] rests at p = 0.9"), "{e}");
+        // Within the bound but not within its margin: the plans keep inside both.
+        let kept =
+            bounded("state_max = [0.5, inf, inf, inf]\nstate_margin = [0.75, 0.0, 0.0, 0.0]");
+        let e = parts::<CartPole, 4, 1, 4>(&kept).err().unwrap().to_string();
+        assert!(
+            e.contains("rests at p = 0, beyond its hard bound -0.25 (control.state_max, 0.5 less control.state_margin)"),
+            "{e}"
+        );
         // Soft, it is only paid for.
         let soft =
             bounded("state_max = [-0.1, inf, inf, inf]\nstate_weight = [10.0, inf, inf, inf]");

@@ -223,8 +223,17 @@ where
                 true => (sb.hi[j], "control.state_max"),
                 false => (sb.lo[j], "control.state_min"),
             };
+            // The plans keep to the bound as written less its margin.
+            let written = self.loop_config.state_bounds.as_ref().map_or(bound, |w| match upper {
+                true => w.hi[j],
+                false => w.lo[j],
+            });
+            let margin = match written == bound {
+                true => String::new(),
+                false => format!(", {written} less control.state_margin"),
+            };
             Some(format!(
-                "the set point [{}, {}] rests at {} = {}, beyond its hard bound {bound} ({key}): no plan could come to rest there",
+                "the set point [{}, {}] rests at {} = {}, beyond its hard bound {bound} ({key}{margin}): no plan could come to rest there",
                 p.x,
                 p.y,
                 self.state_names()[j],
