@@ -339,45 +339,6 @@ mod tests {
         assert!(miss < 1e-3, "the point is {miss} m from the set point");
     }
 
-    /// A waypoint whose state lies beyond a hard state bound is refused,
-    /// naming the state and the bound: no plan could ever come to rest.
-    #[test]
-    fn a_set_point_beyond_a_hard_state_bound_is_refused() {
-        let bounded = |extra: &str| {
-            let edit = format!("input_max = [80.0]\n{extra}");
-            config("cartpole", &[("input_max = [80.0]", edit.as_str())])
-        };
-        let e = parts::<CartPole, 4, 1, 4>(&bounded("state_max = [-0.1, inf, inf, inf]"))
-            .err()
-            .unwrap()
-            .to_string();
-        assert_eq!(
-            e,
-            "reference.waypoints = (none: the origin): the set point [0, 0] rests at p = 0, beyond its hard bound -0.1 (control.state_max): no plan could come to rest there"
-        );
-        // Every waypoint is tried, not the first alone.
-        let later = bounded(
-            "state_max = [0.7, inf, inf, inf]\n[reference]\nwaypoints = [[0.2], [0.9]]\ndwell = 1.0",
-        );
-        let e = parts::<CartPole, 4, 1, 4>(&later)
-            .err()
-            .unwrap()
-            .to_string();
-        assert!(e.contains("the set point [0.9, 0] rests at p = 0.9"), "{e}");
-        // Within the bound but not within its margin: the plans keep inside both.
-        let kept =
-            bounded("state_max = [0.5, inf, inf, inf]\nstate_margin = [0.75, 0.0, 0.0, 0.0]");
-        let e = parts::<CartPole, 4, 1, 4>(&kept).err().unwrap().to_string();
-        assert!(
-            e.contains("rests at p = 0, beyond its hard bound -0.25 (control.state_max, 0.5 less control.state_margin)"),
-            "{e}"
-        );
-        // Soft, it is only paid for.
-        let soft =
-            bounded("state_max = [-0.1, inf, inf, inf]\nstate_weight = [10.0, inf, inf, inf]");
-        assert!(parts::<CartPole, 4, 1, 4>(&soft).is_ok());
-    }
-
     /// A κ beyond the LQR closed loop's decay rate is refused, naming the
     /// key; one within it is designed.
     #[test]

@@ -1,7 +1,7 @@
 //! Problem 1 of the paper on a grid of N steps.
 
-use super::state_bounds::{Multipliers, Penalty, StateBounds};
 use super::{Cost, Discretization};
+use super::{Multipliers, Penalty, StateBounds};
 use nalgebra::SVector;
 use std::marker::PhantomData;
 

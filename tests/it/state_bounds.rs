@@ -83,6 +83,39 @@ fn edited(file: &str, after: &str, extra: &str) -> Config {
     Config::parse(&text, file, &Overrides::default()).unwrap()
 }
 
+/// A waypoint whose state lies beyond a hard state bound is refused when the
+/// parts are built, naming the state and the bound (every waypoint, not the
+/// first alone; a margin too); a soft bound is only paid for.
+#[test]
+fn a_set_point_beyond_a_hard_state_bound_is_refused() {
+    use rhcd::model::CartPole;
+    let refused = |extra: &str| {
+        let cfg = cartpole_with(extra);
+        rhcd::assemble::named::parts::<CartPole, 4, 1, 4>(&cfg)
+            .err()
+            .unwrap()
+            .to_string()
+    };
+    assert_eq!(
+        refused("state_max = [-0.1, inf, inf, inf]"),
+        "reference.waypoints = (none: the origin): the set point [0, 0] rests at p = 0, beyond its hard bound -0.1 (control.state_max): no plan could come to rest there"
+    );
+    let e = refused(
+        "state_max = [0.7, inf, inf, inf]\n[reference]\nwaypoints = [[0.2], [0.9]]\ndwell = 1.0",
+    );
+    assert!(e.contains("the set point [0.9, 0] rests at p = 0.9"), "{e}");
+    let e = refused("state_max = [0.5, inf, inf, inf]\nstate_margin = [0.75, 0.0, 0.0, 0.0]");
+    assert!(
+        e.contains(
+            "beyond its hard bound -0.25 (control.state_max, 0.5 less control.state_margin)"
+        ),
+        "{e}"
+    );
+    let soft =
+        cartpole_with("state_max = [-0.1, inf, inf, inf]\nstate_weight = [10.0, inf, inf, inf]");
+    assert!(rhcd::assemble::named::parts::<CartPole, 4, 1, 4>(&soft).is_ok());
+}
+
 /// The largest value of `column` over the run's trace.
 fn largest(run: &sim::SimReport, column: &str) -> f64 {
     run.trace

@@ -15,6 +15,7 @@ mod ranges;
 mod registered;
 mod ros2;
 mod samples;
+mod state_bounds;
 mod units;
 
 /// The smallest valid file: only the required keys.

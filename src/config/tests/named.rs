@@ -12,13 +12,13 @@ fn cartpole() -> &'static str {
 }
 
 /// config/cartpole.toml with `from` replaced by `to`.
-fn cartpole_edited(from: &str, to: &str) -> Result<Config, ConfigError> {
+pub(super) fn cartpole_edited(from: &str, to: &str) -> Result<Config, ConfigError> {
     assert!(cartpole().contains(from), "{from:?}");
     parse(&cartpole().replacen(from, to, 1))
 }
 
 /// config/cartpole.toml with `extra` appended.
-fn cartpole_with(extra: &str) -> Result<Config, ConfigError> {
+pub(super) fn cartpole_with(extra: &str) -> Result<Config, ConfigError> {
     parse(&format!("{}\n{extra}", cartpole()))
 }
 
@@ -368,137 +368,4 @@ fn the_raw_form_keeps_a_named_models_keys_dotted() {
     assert_eq!(value["model"]["length"].as_float(), Some(0.8));
     assert_eq!(value["plant"]["substeps"].as_integer(), Some(1));
     assert!(value["plant"].get("length").is_none());
-}
-
-/// `control.state_min`, `state_max` and `state_weight`: one number per state
-/// each, ±∞ for a free side, validated into the spec; every fault named.
-#[test]
-fn state_bounds_are_one_number_per_state_and_name_the_state_at_fault() {
-    let bounded = |extra: &str| {
-        cartpole_edited(
-            "input_max = [80.0]",
-            &format!("input_max = [80.0]\n{extra}"),
-        )
-    };
-    let cfg =
-        bounded("state_min = [-0.5, -inf, -inf, -inf]\nstate_max = [0.5, inf, inf, inf]").unwrap();
-    let sb = spec(cfg).state_bounds.unwrap();
-    assert_eq!(
-        sb.lo,
-        [
-            -0.5,
-            f64::NEG_INFINITY,
-            f64::NEG_INFINITY,
-            f64::NEG_INFINITY
-        ]
-    );
-    assert_eq!(sb.hi, [0.5, f64::INFINITY, f64::INFINITY, f64::INFINITY]);
-    assert_eq!(sb.weight, [f64::INFINITY; 4], "hard unless weighted");
-    // One side alone leaves the other free.
-    let sb = spec(bounded("state_max = [0.5, inf, inf, inf]").unwrap())
-        .state_bounds
-        .unwrap();
-    assert_eq!(sb.lo, [f64::NEG_INFINITY; 4]);
-    let sb = spec(
-        bounded("state_max = [0.5, inf, inf, inf]\nstate_weight = [100.0, inf, inf, inf]").unwrap(),
-    )
-    .state_bounds
-    .unwrap();
-    assert_eq!(sb.weight[0], 100.0);
-    assert_eq!(spec(cartpole_with("").unwrap()).state_bounds, None);
-    refused(
-        bounded("state_max = [0.5, inf]"),
-        &[
-            "control.state_max = [0.5, inf]",
-            "expected 4 numbers (p, theta, v, omega)",
-        ],
-    );
-    refused(
-        bounded("state_min = [nan, -inf, -inf, -inf]"),
-        &[
-            "control.state_min = [NaN",
-            "p's entry is NaN, which bounds nothing",
-        ],
-    );
-    refused(
-        bounded("state_max = [0.5, inf, inf, inf]\nstate_weight = [1.0, inf]"),
-        &[
-            "control.state_weight = [1.0, inf]",
-            "expected 4 numbers",
-            "a positive weight each",
-        ],
-    );
-    refused(
-        bounded("state_max = [0.5, inf, inf, inf]\nstate_weight = [1.0, 2.0, inf, inf]"),
-        &["control.state_weight", "weighs theta, which has no bound"],
-    );
-    refused(
-        bounded("state_min = [0.5, -inf, -inf, -inf]\nstate_max = [0.5, inf, inf, inf]"),
-        &[
-            "control.state_max = [0.5, inf, inf, inf]",
-            "leaves no room for p",
-        ],
-    );
-    refused(
-        bounded("state_min = [-inf, inf, -inf, -inf]"),
-        &["control.state_min", "leaves no room for theta"],
-    );
-    refused(
-        bounded("state_max = [0.5, inf, inf, inf]\nstate_weight = [0.0, inf, inf, inf]"),
-        &[
-            "control.state_weight = [0.0, inf, inf, inf]",
-            "p's weight must be positive",
-        ],
-    );
-    refused(
-        bounded("state_weight = [1.0, 1.0, 1.0, 1.0]"),
-        &["control.state_weight", "none are given"],
-    );
-    refused(
-        bounded("state_margin = [0.1, 0.0, 0.0, 0.0]"),
-        &[
-            "control.state_margin",
-            "keeps inside state bounds, and none are given",
-        ],
-    );
-    let sb = spec(
-        bounded("state_max = [0.5, inf, inf, inf]\nstate_margin = [0.05, 0.0, 0.0, 0.0]").unwrap(),
-    )
-    .state_bounds
-    .unwrap();
-    assert_eq!(sb.margin, [0.05, 0.0, 0.0, 0.0]);
-    assert_eq!(
-        spec(bounded("state_max = [0.5, inf, inf, inf]").unwrap())
-            .state_bounds
-            .unwrap()
-            .margin,
-        [0.0; 4],
-        "no margin unless given"
-    );
-    refused(
-        bounded(
-            "state_min = [-0.5, -inf, -inf, -inf]\nstate_max = [0.5, inf, inf, inf]\nstate_margin = [0.5, 0.0, 0.0, 0.0]",
-        ),
-        &[
-            "control.state_margin = [0.5, 0.0, 0.0, 0.0]",
-            "p's margin must be finite, ≥ 0 and leave room between its bounds (-0.5 to 0.5)",
-        ],
-    );
-    refused(
-        bounded("state_max = [0.5, inf, inf, inf]\nstate_margin = [-0.1, 0.0, 0.0, 0.0]"),
-        &["control.state_margin", "p's margin must be finite, ≥ 0"],
-    );
-}
-
-/// The paper's models take no state bounds, and say which do.
-#[test]
-fn the_paper_models_refuse_state_bounds() {
-    refused(
-        edited("[control]", "[control]\nstate_max = [1.0, 1.0, 1.0, 1.0]"),
-        &[
-            "control.state_max = [1.0, 1.0, 1.0, 1.0]",
-            "take no state bounds",
-            "rhcd models",
-        ],
-    );
 }
