@@ -3,6 +3,9 @@
 //!
 //! Variables z = (x₀ … x_N, u₀ … u_{N−1}); J = Σ xᵢᵀQd xᵢ + 2xᵢᵀNd uᵢ + uᵢᵀRd uᵢ
 //! + x_NᵀP x_N = ½ zᵀ(2H)z; equalities x₀ = x̂ and x_{i+1} − A xᵢ − B uᵢ = 0.
+//!
+//! The problem's state bounds are the inequalities lo ≤ xᵢ ≤ hi at i = 1 … N,
+//! each finite side a row of the nonnegative cone.
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SupportedConeT};
@@ -18,6 +21,8 @@ pub struct LqQp {
     a: CscMatrix<f64>,
     b: Vec<f64>,
     n: usize,
+    /// Rows of `a` (after the equalities) that are inequalities.
+    bounded: usize,
 }
 
 impl LqQp {
@@ -79,17 +84,38 @@ impl LqQp {
                 }
             }
         }
+        // Ax + s = b with s ≥ 0: x ≤ hi is (+1, hi), x ≥ lo is (−1, −lo).
+        let mut b = vec![0.0; xs];
+        if let Some(sb) = &prob.state_bounds {
+            for i in 1..=n {
+                for j in 0..NX {
+                    for (sign, bound) in [(1.0, sb.hi[j]), (-1.0, sb.lo[j])] {
+                        if bound.is_finite() {
+                            entry(b.len(), xi(i) + j, sign);
+                            b.push(sign * bound);
+                        }
+                    }
+                }
+            }
+        }
         Self {
             p: CscMatrix::new_from_triplets(nz, nz, pi, pj, pv),
             q: vec![0.0; nz],
-            a: CscMatrix::new_from_triplets(xs, nz, ai, aj, av),
-            b: vec![0.0; xs],
+            a: CscMatrix::new_from_triplets(b.len(), nz, ai, aj, av),
+            bounded: b.len() - xs,
+            b,
             n,
         }
     }
 
     /// Solves from `x0` (setting up Clarabel from scratch) and returns u*₀.
     pub fn first_input(&mut self, x0: &[f64; NX]) -> [f64; NU] {
+        self.solve(x0).1
+    }
+
+    /// Solves from `x0` (setting up Clarabel from scratch) and returns J
+    /// and u*₀.
+    pub fn solve(&mut self, x0: &[f64; NX]) -> (f64, [f64; NU]) {
         self.b[..NX].copy_from_slice(x0);
         let settings = DefaultSettingsBuilder::default()
             .verbose(false)
@@ -98,11 +124,18 @@ impl LqQp {
             .tol_feas(1e-10)
             .build()
             .unwrap();
-        let cones = [SupportedConeT::ZeroConeT(self.b.len())];
+        let equalities = self.b.len() - self.bounded;
+        let mut cones = vec![SupportedConeT::ZeroConeT(equalities)];
+        if self.bounded > 0 {
+            cones.push(SupportedConeT::NonnegativeConeT(self.bounded));
+        }
         let mut solver =
             DefaultSolver::new(&self.p, &self.q, &self.a, &self.b, &cones, settings).unwrap();
         solver.solve();
         let u0 = NX * (self.n + 1);
-        [solver.solution.x[u0], solver.solution.x[u0 + 1]]
+        (
+            solver.solution.obj_val,
+            [solver.solution.x[u0], solver.solution.x[u0 + 1]],
+        )
     }
 }

@@ -13,7 +13,8 @@
 #![allow(dead_code)]
 
 use rhcd::config::{
-    Config, ModelKind, NamedSpec, NamedStateBounds, NamedTerminal, PlantKind, raw::Overrides,
+    Config, InputBoundsSpec, ModelKind, NamedSpec, NamedTerminal, PlantKind, StateBoundsSpec,
+    raw::Overrides,
 };
 use std::path::Path;
 
@@ -132,9 +133,11 @@ fn cartpole(case: &serde_json::Value) -> Config {
         q: q.clone(),
         r: nalgebra::DMatrix::from_element(1, 1, 1e-2),
         terminal: NamedTerminal::Matrix(q),
-        bounds: Some((vec![-80.0], vec![80.0])),
-        state_bounds: None,
     }));
+    cfg.constraints.input = Some(InputBoundsSpec {
+        lo: vec![-80.0],
+        hi: vec![80.0],
+    });
     cfg.plant.kind = PlantKind::Named;
     cfg
 }
@@ -144,14 +147,12 @@ fn rail(case: &serde_json::Value) -> Config {
     let mut cfg = cartpole(case);
     let p_max = number(&case["p_max"]);
     let inf = f64::INFINITY;
-    if let ModelKind::Named(spec) = &mut cfg.model {
-        spec.state_bounds = Some(NamedStateBounds {
-            lo: vec![-p_max, -inf, -inf, -inf],
-            hi: vec![p_max, inf, inf, inf],
-            weight: vec![inf; 4],
-            margin: vec![0.0; 4],
-        });
-    }
+    cfg.constraints.state = Some(StateBoundsSpec {
+        lo: vec![-p_max, -inf, -inf, -inf],
+        hi: vec![p_max, inf, inf, inf],
+        weight: vec![inf; 4],
+        margin: vec![0.0; 4],
+    });
     cfg
 }
 

@@ -10,6 +10,7 @@
 //! parts the config asks for: the one dispatch on the model kind.
 //! [`with_plant`] is its counterpart for a driver that needs the plant alone.
 
+pub mod constraints;
 mod design;
 mod models;
 pub mod named;
@@ -21,7 +22,7 @@ pub use models::{Builtin, Models, With};
 
 use crate::config::{Config, ConfigError};
 use crate::control::{FallbackLaw, Lift, LoopConfig, Planner, Strategy};
-use crate::ocp::{DdpSettings, InputBounds, SolveError};
+use crate::ocp::{DdpSettings, SolveError};
 use crate::plant::Plant;
 use crate::score::ClosedLoopCost;
 
@@ -76,6 +77,15 @@ impl AssembleError {
     }
 }
 
+/// The configuration error of `key` = `value`, refused for `reason`.
+fn invalid(key: &str, value: impl ToString, reason: impl ToString) -> AssembleError {
+    AssembleError::Config(ConfigError::Invalid {
+        key: key.into(),
+        value: value.to_string(),
+        reason: reason.to_string(),
+    })
+}
+
 /// A driver, generic over the controller's dimensions.
 pub trait Driver {
     /// What running it produces.
@@ -88,14 +98,17 @@ pub trait Driver {
     ) -> Self::Output;
 }
 
-/// Refuses a config whose paper design is impossible (a κ out of range)
-/// before any output exists; a named model's design is checked as its
-/// parts are built.
-pub fn check(cfg: &Config) -> Result<(), ConfigError> {
+/// Refuses a config whose paper design is impossible (a κ out of range, a
+/// U without u = 0) before any output exists; a named model's design is
+/// checked as its parts are built.
+pub fn check(cfg: &Config) -> Result<(), AssembleError> {
+    use crate::config::ModelKind;
     match cfg.model {
-        crate::config::ModelKind::Named(_) => Ok(()),
-        _ => design(cfg).map(|_| ()),
+        ModelKind::Named(_) => return Ok(()),
+        ModelKind::DoubleIntegrator => paper::constraints(cfg).map(|_| ())?,
+        ModelKind::Unicycle => unicycle::constraints(cfg).map(|_| ())?,
     }
+    design(cfg).map(|_| ()).map_err(AssembleError::from)
 }
 
 /// Builds the parts `cfg` asks for, of a built-in model, and hands them to `driver`.
@@ -128,7 +141,7 @@ fn loop_config<const NX: usize, const NU: usize>(
     cfg: &Config,
     fallback: FallbackLaw<NX, NU>,
     lift: Lift<NX>,
-    bounds: Option<InputBounds<NU>>,
+    constraints: &constraints::Constraints<NX, NU>,
 ) -> LoopConfig<NX, NU> {
     let strategy: Strategy = cfg.control.strategy;
     let grid = cfg.grid;
@@ -144,8 +157,8 @@ fn loop_config<const NX: usize, const NU: usize>(
         fallback,
         reference: cfg.reference,
         lift,
-        bounds,
-        state_bounds: None,
+        bounds: constraints.input,
+        state_bounds: constraints.written,
         safety: cfg.safety,
     }
 }

@@ -4,15 +4,15 @@
 //! terminal cost, the fallback law) designed from the linearization at the
 //! set point's equilibrium.
 
-use super::{AssembleError, Parts, PlantParts, ddp_settings, loop_config};
-use crate::config::{Config, ConfigError, ModelKind, NamedSpec, NamedTerminal};
-use crate::control::{FallbackLaw, Lift, LoopConfig, Optimizer, Planner};
+use super::constraints::{Constraints, check_waypoints};
+use super::{AssembleError, Parts, PlantParts, ddp_settings, invalid, loop_config};
+use crate::config::{Config, ModelKind, NamedSpec, NamedTerminal};
+use crate::control::{FallbackLaw, Lift, Optimizer};
 use crate::model::auto::{jacobians, seeded_jacobian};
 use crate::model::{Auto, Model, ModelSpec};
 use crate::ocp::terminal::{self, TerminalError};
 use crate::ocp::{
-    ColdStarts, DdpSettings, DdpSolver, InputBounds, ModelCost, Problem, Rk4, StateBounds,
-    TailPolicy, TerminalWeight,
+    ColdStarts, DdpSettings, DdpSolver, ModelCost, Problem, Rk4, TailPolicy, TerminalWeight,
 };
 use crate::plant::{NamedPlant, Plant};
 use nalgebra::{DMatrix, SMatrix, SVector, Vector2};
@@ -28,14 +28,6 @@ pub fn spec(cfg: &Config) -> &NamedSpec {
         ModelKind::Named(spec) => spec,
         _ => unreachable!("dispatched on a named model"),
     }
-}
-
-fn invalid(key: &str, value: impl ToString, reason: impl ToString) -> AssembleError {
-    AssembleError::Config(ConfigError::Invalid {
-        key: key.into(),
-        value: value.to_string(),
-        reason: reason.to_string(),
-    })
 }
 
 /// A static matrix from a validated one of the same size.
@@ -122,43 +114,6 @@ fn design<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const NY: 
     Ok(Design { terminal, fallback })
 }
 
-/// U of a named model, which must hold the equilibrium input.
-fn bounds<const NU: usize>(
-    ns: &NamedSpec,
-    u_ref: &SVector<f64, NU>,
-) -> Result<Option<InputBounds<NU>>, AssembleError> {
-    let Some((lo, hi)) = &ns.bounds else {
-        return Ok(None);
-    };
-    let b = InputBounds {
-        lo: SVector::from_iterator(lo.iter().copied()),
-        hi: SVector::from_iterator(hi.iter().copied()),
-    };
-    if !b.contains(u_ref, 0.0) {
-        return Err(invalid(
-            "control.input_min",
-            format!("{lo:?}"),
-            format!(
-                "U must contain the set point's equilibrium input {:?} (with control.input_max = {hi:?})",
-                u_ref.as_slice()
-            ),
-        ));
-    }
-    Ok(Some(b))
-}
-
-/// The state bounds of a named model, in its own coordinates, as written
-/// and as the plans keep to them (`control.state_margin` inside).
-fn state_bounds<const NX: usize>(ns: &NamedSpec) -> Option<(StateBounds<NX>, StateBounds<NX>)> {
-    let sb = ns.state_bounds.as_ref()?;
-    let v = |v: &[f64]| SVector::<f64, NX>::from_iterator(v.iter().copied());
-    let (lo, hi, margin) = (v(&sb.lo), v(&sb.hi), v(&sb.margin));
-    Some((
-        StateBounds::new(lo, hi, v(&sb.weight)),
-        StateBounds::new(lo + margin, hi - margin, v(&sb.weight)),
-    ))
-}
-
 /// The plant of a named model: its vector field with the plant's parameters.
 pub fn plant<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const NY: usize>(
     cfg: &Config,
@@ -194,23 +149,15 @@ pub fn parts<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const N
     let x_ref = lift(&cfg.reference.at(0.0));
     let u_ref = m.equilibrium_input(&x_ref);
     let design = design(&m, ns, &x_ref)?;
-    let bounds = bounds(ns, &u_ref)?;
-    let (written, planned) = state_bounds::<NX>(ns).unzip();
-    let loop_config = LoopConfig {
-        state_bounds: written,
-        ..loop_config(cfg, design.fallback.clone(), lift.clone(), bounds)
-    };
+    let constraints = Constraints::holding(cfg, &u_ref)?;
+    let loop_config = loop_config(cfg, design.fallback.clone(), lift.clone(), &constraints);
     let (step, steps) = (cfg.grid.grid_step, cfg.grid.steps);
     let (q, r): (SMatrix<f64, NY, NY>, SMatrix<f64, NU, NU>) = (fixed(&ns.q), fixed(&ns.r));
     let cost = ModelCost::new(m.clone(), q, r, design.terminal, step, &x_ref);
     let mut dynamics = Rk4::new(Auto::new(m.clone()), step);
     dynamics.model.set_origin(&x_ref);
-    let problem: NamedProblem<M, NX, NU, NY> = Problem::new(dynamics, cost, steps)
-        .with_bounds(bounds)
-        .with_state_bounds(planned.map(|mut b| {
-            b.retarget(&x_ref);
-            b
-        }));
+    let problem: NamedProblem<M, NX, NU, NY> =
+        constraints.on(Problem::new(dynamics, cost, steps), &x_ref);
     // Warm starts end with the fallback law, in the solver's coordinates.
     let law = design.fallback.clone();
     let tail: TailPolicy<NX, NU> = Arc::new(move |x| law(&(x + x_ref), &x_ref));
@@ -234,19 +181,7 @@ pub fn parts<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const N
         loop_config.clone(),
         cfg.control.strategy,
     );
-    if let Some(why) = planner.refuses(&cfg.reference) {
-        let points: Vec<[f64; 2]> = cfg
-            .reference
-            .waypoints()
-            .iter()
-            .map(|p| [p.x, p.y])
-            .collect();
-        let written = match points[..] {
-            [] => "(none: the origin)".to_string(),
-            _ => format!("{points:?}"),
-        };
-        return Err(invalid("reference.waypoints", written, why));
-    }
+    check_waypoints(&planner, cfg)?;
     Ok(Parts {
         planner: Box::new(planner),
         loop_config,

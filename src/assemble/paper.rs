@@ -3,6 +3,7 @@
 //! the inputs); its plant is eq. 22 or the unicycle through the feedback
 //! linearization (eq. 21).
 
+use super::constraints::{Constraints, check_waypoints};
 use super::{AssembleError, Design, Parts, PlantParts, ddp_settings, design, loop_config};
 use crate::config::{Config, PlantKind};
 use crate::control::{FallbackLaw, LoopConfig, Optimizer};
@@ -58,13 +59,19 @@ pub type PaperProblem = Problem<ZeroOrderHold<4, 2>, QuadraticCost<4, 2>, 4, 2>;
 pub type PaperOptimizer =
     Optimizer<DoubleIntegrator, ZeroOrderHold<4, 2>, QuadraticCost<4, 2>, PaperSolver, 4, 2>;
 
+/// The paper controller's constraints: its set points are held at rest by u = 0.
+pub(super) fn constraints(cfg: &Config) -> Result<Constraints<4, 2>, AssembleError> {
+    Constraints::holding(cfg, &SVector::zeros())
+}
+
 /// The OCP of `cfg` for the paper's controller, with P from `design`.
 pub fn problem(cfg: &Config, design: &Design) -> PaperProblem {
     let o = &cfg.ocp;
     let zoh = ZeroOrderHold::new(&DoubleIntegrator, &o.q, &o.r, cfg.grid.grid_step);
     let stage = zoh.cost;
     let terminal = TerminalCost { p: design.p };
-    Problem::new(zoh, QuadraticCost { stage, terminal }, cfg.grid.steps).with_bounds(cfg.bounds)
+    let problem = Problem::new(zoh, QuadraticCost { stage, terminal }, cfg.grid.steps);
+    Constraints::of(cfg).on(problem, &lift(&cfg.reference.at(0.0)))
 }
 
 /// The paper's state is the output point: a set point is its own state.
@@ -77,19 +84,20 @@ fn lift(p: &Vector4<f64>) -> SVector<f64, 4> {
 pub fn paper_loop_config(cfg: &Config, design: &Design) -> LoopConfig<4, 2> {
     let k = design.lqr_gain;
     let fallback: FallbackLaw<4, 2> = Arc::new(move |x, r| -(k * (x - r)));
-    loop_config(cfg, fallback, Arc::new(lift), cfg.bounds)
+    loop_config(cfg, fallback, Arc::new(lift), &Constraints::of(cfg))
 }
 
-/// The paper's optimizer, replaying `loop_config` in its prediction.
+/// The paper's optimizer, replaying `loop_config` in its prediction: the
+/// exact Riccati recursion, or DDP when anything bounds the plans.
 pub fn optimizer(
     cfg: &Config,
     design: &Design,
     loop_config: LoopConfig<4, 2>,
 ) -> Result<PaperOptimizer, SolveError> {
     let problem = problem(cfg, design);
-    let solver = match cfg.bounds {
-        None => PaperSolver::Riccati(RiccatiSolver::new(&problem)?),
-        Some(_) => {
+    let solver = match problem.bounds.is_some() || problem.state_bounds.is_some() {
+        false => PaperSolver::Riccati(RiccatiSolver::new(&problem)?),
+        true => {
             // Warm starts end with the terminal law (in the solver's coordinates).
             let k = design.lqr_gain;
             let solver = DdpSolver::new(problem.steps, cfg.grid.grid_step, ddp_settings(cfg));
@@ -137,10 +145,13 @@ pub fn plant_parts(cfg: &Config) -> PlantParts<4, 2> {
 /// The paper's controller and plant.
 pub fn parts(cfg: &Config) -> Result<Parts<4, 2>, AssembleError> {
     let design = design(cfg)?;
+    constraints(cfg)?;
     let loop_config = paper_loop_config(cfg, &design);
+    let planner = optimizer(cfg, &design, loop_config.clone())?;
+    check_waypoints(&planner, cfg)?;
     let (q, r) = (cfg.ocp.q, cfg.ocp.r);
     Ok(Parts {
-        planner: Box::new(optimizer(cfg, &design, loop_config.clone())?),
+        planner: Box::new(planner),
         loop_config,
         plant: plant(cfg),
         cost: Arc::new(move |x, p, u| tracking_integrand(&q, &r, &(x - lift(p)), u)),

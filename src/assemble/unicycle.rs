@@ -2,6 +2,7 @@
 //! inputs F, τ), RK4-discretized, with the paper's cost on the output point
 //! and R on (F, τ), solved by DDP.
 
+use super::constraints::{Constraints, check_waypoints};
 use super::{AssembleError, Design, Parts, PlantParts, ddp_settings, design, loop_config};
 use crate::config::{Config, PlantKind};
 use crate::control::{FallbackLaw, Optimizer};
@@ -47,7 +48,13 @@ fn problem_on(cfg: &Config, design: &Design, step: f64, steps: usize) -> Unicycl
         p: design.p,
         dt: step,
     };
-    Problem::new(Rk4::new(m, step), cost, steps).with_bounds(cfg.bounds)
+    let problem = Problem::new(Rk4::new(m, step), cost, steps);
+    Constraints::of(cfg).on(problem, &lift(&cfg.reference.at(0.0)))
+}
+
+/// The direct controller's constraints: it rests at a set point with F = τ = 0.
+pub(super) fn constraints(cfg: &Config) -> Result<Constraints<5, 2>, AssembleError> {
+    Constraints::holding(cfg, &SVector::zeros())
 }
 
 /// The paper's LQR law on the output point through the feedback
@@ -159,7 +166,8 @@ pub fn plant_parts(cfg: &Config) -> PlantParts<5, 2> {
 pub fn parts(cfg: &Config) -> Result<Parts<5, 2>, AssembleError> {
     let (m, _) = robot(cfg);
     let design = design(cfg)?;
-    let loop_config = loop_config(cfg, terminal_law(m, &design), Arc::new(lift), cfg.bounds);
+    let constraints = constraints(cfg)?;
+    let loop_config = loop_config(cfg, terminal_law(m, &design), Arc::new(lift), &constraints);
     let problem = problem(cfg, &design);
     let solver = solver(cfg, &design);
     let planner: UnicycleOptimizer = Optimizer::new(
@@ -169,6 +177,7 @@ pub fn parts(cfg: &Config) -> Result<Parts<5, 2>, AssembleError> {
         loop_config.clone(),
         cfg.control.strategy,
     );
+    check_waypoints(&planner, cfg)?;
     let (q, r) = (cfg.ocp.q, cfg.ocp.r);
     Ok(Parts {
         planner: Box::new(planner),

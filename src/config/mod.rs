@@ -5,6 +5,7 @@
 
 mod by_name;
 pub mod catalogue;
+mod constraints;
 pub mod defaults;
 mod file;
 pub mod keys;
@@ -21,6 +22,7 @@ mod seat;
 pub mod shipped;
 mod validate;
 
+pub use constraints::{Constraints, InputBoundsSpec, StateBoundsSpec};
 pub use file::LoadedFile;
 pub use reloadable::{Reloadable, ReloadableKey};
 pub use seat::Role;
@@ -81,8 +83,9 @@ pub enum ModelKind {
 
 /// Everything the config says about a named model, validated against its
 /// description: the sizes are the model's (NX states, NU inputs, NY
-/// outputs). The paper-model fields of [`Config`] (`ocp`, `bounds`,
-/// `plant.initial_state`) are not used for it.
+/// outputs). The paper-model fields of [`Config`] (`ocp`,
+/// `plant.initial_state`) are not used for it; its constraints are in
+/// [`Config::constraints`], as every model's are.
 #[derive(Clone, Debug, PartialEq)]
 pub struct NamedSpec {
     /// The model's description.
@@ -100,25 +103,6 @@ pub struct NamedSpec {
     pub r: nalgebra::DMatrix<f64>,
     /// `[ocp.terminal]`.
     pub terminal: NamedTerminal,
-    /// `control.input_min` and `control.input_max`: NU numbers each.
-    pub bounds: Option<(Vec<f64>, Vec<f64>)>,
-    /// `control.state_min`, `state_max` and `state_weight`.
-    pub state_bounds: Option<NamedStateBounds>,
-}
-
-/// The state bounds of a named model: NX numbers each, ±∞ for a free side,
-/// a weight of ∞ for a hard bound.
-#[derive(Clone, Debug, PartialEq)]
-pub struct NamedStateBounds {
-    /// `control.state_min` (−∞ where not given).
-    pub lo: Vec<f64>,
-    /// `control.state_max` (∞ where not given).
-    pub hi: Vec<f64>,
-    /// `control.state_weight` (∞ where not given: hard).
-    pub weight: Vec<f64>,
-    /// `control.state_margin` (0 where not given): the plans keep to
-    /// [lo + margin, hi − margin].
-    pub margin: Vec<f64>,
 }
 
 /// The terminal cost of a named model.
@@ -296,8 +280,8 @@ impl FaultSpec {
 pub struct Config {
     /// The controller's model.
     pub model: ModelKind,
-    /// U: bounds on the controller's inputs (u1, u2, or F, τ), if any.
-    pub bounds: Option<crate::ocp::InputBounds<2>>,
+    /// The bounds on the plans' inputs and states, for every model.
+    pub constraints: Constraints,
     /// The plant.
     pub plant: PlantSpec,
     /// The disturbance g.

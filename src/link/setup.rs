@@ -48,15 +48,8 @@ pub fn wire(cfg: &Config, nx: usize, nu: usize) -> Result<Wire, KeyError> {
 /// The model's input bounds U as (lower, upper), NU numbers each, if the
 /// config sets any: a robot refuses an input outside them.
 pub fn input_bounds(cfg: &Config) -> Option<(Vec<f64>, Vec<f64>)> {
-    match &cfg.model {
-        ModelKind::Named(spec) => spec.bounds.clone(),
-        _ => cfg.bounds.map(|b| {
-            (
-                b.lo.iter().copied().collect(),
-                b.hi.iter().copied().collect(),
-            )
-        }),
-    }
+    let b = cfg.constraints.input.as_ref()?;
+    Some((b.lo.clone(), b.hi.clone()))
 }
 
 /// True when every `u[i]` is inside `[lo[i], hi[i]]` (up to rounding).

@@ -1,6 +1,6 @@
 //! The text the commands print: `simulate`'s summary and `figures`' cost table.
 
-use crate::config::{Config, ModelKind};
+use crate::config::Config;
 use crate::control::Strategy;
 use crate::sim::SimReport;
 use crate::sim::tracking::{REGULATED, SET_POINT, TrackingReport};
@@ -40,9 +40,7 @@ pub fn simulation_summary(cfg: &Config, run: &SimReport, unbounded: Option<&SimR
         );
     }
     let _ = writeln!(out, "final state: {}", final_state.join(" "));
-    if let ModelKind::Named(spec) = &cfg.model
-        && spec.state_bounds.is_some()
-    {
+    if cfg.constraints.state.is_some() {
         let _ = writeln!(
             out,
             "state bounds: largest crossing {:.6} (at a tick, in the state's units)",

@@ -13,7 +13,7 @@ pub mod tracking;
 pub use crate::trace::Trace;
 
 use crate::assemble::{self, AssembleError, Driver, Models, Parts};
-use crate::config::{Config, ConfigError, limits};
+use crate::config::{Config, ConfigError, ModelKind, limits};
 use crate::control::{LoopStats, TripCause};
 use crate::trace::RowSink;
 pub use tracking::{DwellEnd, TrackingReport};
@@ -151,16 +151,17 @@ pub fn run_into_with(
     models.with_parts(cfg, Simulation { opts: *opts, rows })
 }
 
-/// The same simulation with the input bounds removed, when `cfg` has any:
-/// what the bounds cost. Its rows are not kept.
+/// The same simulation with the input bounds removed, when `cfg` is of one
+/// of the paper's models and has any: what the bounds cost, as the paper's
+/// figures compare. Its rows are not kept.
 pub fn run_without_bounds(
     cfg: &Config,
     opts: &SimOptions,
 ) -> Result<Option<SimReport>, AssembleError> {
-    if cfg.bounds.is_none() {
+    if cfg.constraints.input.is_none() || matches!(cfg.model, ModelKind::Named(_)) {
         return Ok(None);
     }
     let mut free = cfg.clone();
-    free.bounds = None;
+    free.constraints.input = None;
     run_into(&free, opts, &mut ()).map(Some)
 }

@@ -242,7 +242,9 @@ fn a_dead_sensor_trips_the_safe_state_within_the_sample_age_and_recovers() {
 #[test]
 fn constrained_unicycle_daemon_keeps_inputs_in_u_and_reports_b_h_squared() {
     let cfg = load("config/unicycle-constrained.toml");
-    let b = cfg.bounds.unwrap();
+    let b = rhcd::assemble::constraints::Constraints::<5, 2>::of(&cfg)
+        .input
+        .unwrap();
     let run = run_daemon(&cfg, 6.0, None);
     let s = run.summary;
     // Columns: t, x, y, theta, v, omega, F, tau, x1..x4.

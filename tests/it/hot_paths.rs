@@ -123,6 +123,6 @@ fn on_a_rail_the_cart_poles_warm_plan_and_fast_ticks_do_not_allocate() {
     );
     let overrides = rhcd::config::raw::Overrides::default();
     let cfg = rhcd::config::Config::parse(&text, "cartpole.toml", &overrides).unwrap();
-    assert!(matches!(&cfg.model, rhcd::config::ModelKind::Named(s) if s.state_bounds.is_some()));
+    assert!(cfg.constraints.state.is_some());
     cart_pole_warm_plan_and_ticks(&cfg);
 }

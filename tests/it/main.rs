@@ -38,6 +38,7 @@ mod said_once;
 mod second_signal;
 mod service;
 mod state_bounds;
+mod state_bounds_paper;
 mod trial;
 
 mod user_model;

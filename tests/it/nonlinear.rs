@@ -207,7 +207,9 @@ fn planning_on_the_unicycle_modified_beats_unmodified_and_settles() {
 fn constrained_inputs_never_leave_u_in_simulate() {
     use rhcd::control::Strategy;
     let cfg = load("config/unicycle-constrained.toml");
-    let b = cfg.bounds.expect("the config bounds F and tau");
+    let b = rhcd::assemble::constraints::Constraints::<5, 2>::of(&cfg)
+        .input
+        .expect("the config bounds F and tau");
     for s in [
         Strategy::Ideal,
         Strategy::Unmodified,

@@ -65,7 +65,7 @@ fn cold_solves_from_random_unicycle_states_reach_the_peers_best() {
     for (n, bounded) in [(100, false), (100, true), (200, false), (200, true)] {
         let count = cases
             .iter()
-            .filter(|c| c.config.grid.steps == n && c.config.bounds.is_some() == bounded)
+            .filter(|c| c.config.grid.steps == n && c.config.constraints.input.is_some() == bounded)
             .count();
         assert!(count >= 6, "N = {n}, bounded {bounded}: {count} cases");
     }

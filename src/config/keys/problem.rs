@@ -211,14 +211,14 @@ pub mod control {
         name: "control.state_min",
         default: Unset,
         range: Any,
-        doc: "lower bounds on the planned states x₁ … x_N of a named model, one per state (-inf: free); hard unless control.state_weight softens them",
+        doc: "lower bounds on the planned states x₁ … x_N, one per state of the model planned on ([x1, x2, x3, x4] for double_integrator, [x, y, theta, v, omega] for unicycle; -inf: free); hard unless control.state_weight softens them",
     };
     /// `control.state_max`.
     pub const STATE_MAX: Key<Structured> = Key {
         name: "control.state_max",
         default: Unset,
         range: Any,
-        doc: "upper bounds on the planned states of a named model, one per state (inf: free), above control.state_min",
+        doc: "upper bounds on the planned states, one per state (inf: free), above control.state_min",
     };
     /// `control.state_weight`.
     pub const STATE_WEIGHT: Key<Structured> = Key {

@@ -28,7 +28,7 @@ fn minimal_file_takes_the_documented_defaults() {
         cfg.simulation.plan_delay_ticks,
         k::simulation::PLAN_DELAY_TICKS.value()
     );
-    assert!(cfg.reference.waypoints().is_empty() && cfg.bounds.is_none());
+    assert!(cfg.reference.waypoints().is_empty() && cfg.constraints.input.is_none());
     let rt = cfg.realtime;
     assert_eq!(
         (rt.pin, rt.fast_core, rt.plant_core, rt.optimizer_core),

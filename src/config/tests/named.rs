@@ -44,7 +44,11 @@ fn the_cartpole_file_validates_to_its_spec() {
     );
     assert_eq!((cfg.grid.steps, cfg.grid.ticks_per_interval), (40, 20));
     assert_eq!(cfg.simulation.duration_ticks, 2000);
-    assert!(cfg.bounds.is_none());
+    let input = Some(InputBoundsSpec {
+        lo: vec![-80.0],
+        hi: vec![80.0],
+    });
+    assert_eq!(cfg.constraints.input, input);
     let s = spec(cfg);
     assert_eq!(s.info.kind(), "cartpole");
     assert_eq!(s.model, [1.0, 0.1, 0.8, 9.81]);
@@ -54,7 +58,6 @@ fn the_cartpole_file_validates_to_its_spec() {
     assert_eq!(s.q, weights);
     assert_eq!(s.r, DMatrix::from_element(1, 1, 1e-2));
     assert_eq!(s.terminal, NamedTerminal::Matrix(weights));
-    assert_eq!(s.bounds, Some((vec![-80.0], vec![80.0])));
 }
 
 #[test]
@@ -67,6 +70,11 @@ fn the_kinematic_unicycle_file_validates_to_its_spec() {
         cfg.reference.waypoints(),
         [Vector2::new(1.0, 1.0), Vector2::new(-1.0, 0.5)]
     );
+    let input = Some(InputBoundsSpec {
+        lo: vec![-1.0, -2.0],
+        hi: vec![1.0, 2.0],
+    });
+    assert_eq!(cfg.constraints.input, input);
     let s = spec(cfg);
     assert_eq!(
         (s.model.as_slice(), s.plant.as_slice()),
@@ -78,7 +86,6 @@ fn the_kinematic_unicycle_file_validates_to_its_spec() {
         s.terminal,
         NamedTerminal::Matrix(DMatrix::from_diagonal_element(2, 2, 5.0))
     );
-    assert_eq!(s.bounds, Some((vec![-1.0, -2.0], vec![1.0, 2.0])));
 }
 
 #[test]

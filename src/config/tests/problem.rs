@@ -74,12 +74,17 @@ fn bounds_errors() {
         ),
         &["control.input_max = [1.0, -2.0]", "must exceed"],
     );
-    refused(
-        edited(
-            "[control]",
-            "[control]\ninput_min = [0.5, -1.0]\ninput_max = [1.0, 1.0]",
-        ),
-        &["control.input_min = [0.5, -1.0]", "contain u = 0"],
+    // A U without the set point's input u = 0 is valid as written, and
+    // refused when the controller is built, before anything runs.
+    let no_rest = edited(
+        "[control]",
+        "[control]\ninput_min = [0.5, -1.0]\ninput_max = [1.0, 1.0]",
+    )
+    .unwrap();
+    let e = crate::assemble::check(&no_rest).unwrap_err().to_string();
+    assert!(
+        e.starts_with("control.input_min = [0.5, -1.0]: U must contain the set point's equilibrium input [0.0, 0.0]"),
+        "{e}"
     );
     refused(
         edited(

@@ -91,8 +91,8 @@ fn context(key: &str) -> Table {
         set(&mut doc, "control.sampling_period", Value::Float(max));
     }
     if key == "ocp.terminal.p" || key.starts_with("control.state_") {
-        // A P as written, and state bounds, are a named model's: the
-        // cart-pole's, 4×4 and of 4 states like the samples.
+        // A P as written is a named model's, and state bounds are probed on
+        // one: the cart-pole's, 4×4 and of 4 states like the samples.
         let mut plant = Table::new();
         plant.insert("kind".into(), Value::String("cartpole".into()));
         plant.insert("initial_state".into(), Value::try_from([0.0; 4]).unwrap());
@@ -117,7 +117,8 @@ fn context(key: &str) -> Table {
     }
     let named = dotted(&doc).get("model.kind").and_then(Value::as_str) == Some("cartpole");
     if !named {
-        // The paper's models take no state bounds.
+        // The samples' state bounds are sized for the cart-pole they are
+        // probed on, not for the unicycle's five states.
         if let Some(Value::Table(control)) = doc.get_mut("control") {
             for k in ["state_min", "state_max", "state_weight", "state_margin"] {
                 control.remove(k);

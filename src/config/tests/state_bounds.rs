@@ -1,9 +1,14 @@
-//! State bounds of a named model (`control.state_min`, `state_max`,
+//! State bounds (`control.state_min`, `state_max`,
 //! `state_weight`, `state_margin`): sized by the model's states, every fault
-//! named, and refused by the paper's models.
+//! named, the paper's models' as every other's.
 
-use super::named::{cartpole_edited, cartpole_with, spec};
+use super::named::{cartpole_edited, cartpole_with};
 use super::*;
+
+/// The state bounds of `cfg`.
+fn state(cfg: Config) -> Option<StateBoundsSpec> {
+    cfg.constraints.state
+}
 
 /// `control.state_min`, `state_max` and `state_weight`: one number per state
 /// each, ±∞ for a free side, validated into the spec; every fault named.
@@ -17,7 +22,7 @@ fn state_bounds_are_one_number_per_state_and_name_the_state_at_fault() {
     };
     let cfg =
         bounded("state_min = [-0.5, -inf, -inf, -inf]\nstate_max = [0.5, inf, inf, inf]").unwrap();
-    let sb = spec(cfg).state_bounds.unwrap();
+    let sb = state(cfg).unwrap();
     assert_eq!(
         sb.lo,
         [
@@ -30,17 +35,14 @@ fn state_bounds_are_one_number_per_state_and_name_the_state_at_fault() {
     assert_eq!(sb.hi, [0.5, f64::INFINITY, f64::INFINITY, f64::INFINITY]);
     assert_eq!(sb.weight, [f64::INFINITY; 4], "hard unless weighted");
     // One side alone leaves the other free.
-    let sb = spec(bounded("state_max = [0.5, inf, inf, inf]").unwrap())
-        .state_bounds
-        .unwrap();
+    let sb = state(bounded("state_max = [0.5, inf, inf, inf]").unwrap()).unwrap();
     assert_eq!(sb.lo, [f64::NEG_INFINITY; 4]);
-    let sb = spec(
+    let sb = state(
         bounded("state_max = [0.5, inf, inf, inf]\nstate_weight = [100.0, inf, inf, inf]").unwrap(),
     )
-    .state_bounds
     .unwrap();
     assert_eq!(sb.weight[0], 100.0);
-    assert_eq!(spec(cartpole_with("").unwrap()).state_bounds, None);
+    assert_eq!(state(cartpole_with("").unwrap()), None);
     refused(
         bounded("state_max = [0.5, inf]"),
         &[
@@ -96,15 +98,13 @@ fn state_bounds_are_one_number_per_state_and_name_the_state_at_fault() {
             "keeps inside state bounds, and none are given",
         ],
     );
-    let sb = spec(
+    let sb = state(
         bounded("state_max = [0.5, inf, inf, inf]\nstate_margin = [0.05, 0.0, 0.0, 0.0]").unwrap(),
     )
-    .state_bounds
     .unwrap();
     assert_eq!(sb.margin, [0.05, 0.0, 0.0, 0.0]);
     assert_eq!(
-        spec(bounded("state_max = [0.5, inf, inf, inf]").unwrap())
-            .state_bounds
+        state(bounded("state_max = [0.5, inf, inf, inf]").unwrap())
             .unwrap()
             .margin,
         [0.0; 4],
@@ -125,15 +125,26 @@ fn state_bounds_are_one_number_per_state_and_name_the_state_at_fault() {
     );
 }
 
-/// The paper's models take no state bounds, and say which do.
+/// The paper's models take state bounds as every model does, one per state
+/// of the model the controller plans on: the double integrator's x1..x4,
+/// the unicycle's x, y, theta, v, omega.
 #[test]
-fn the_paper_models_refuse_state_bounds() {
+fn the_paper_models_take_state_bounds_in_their_own_states() {
+    let cfg = edited(
+        "[control]",
+        "[control]\nstate_min = [-inf, -inf, -0.5, -inf]\nstate_max = [inf, inf, 0.5, inf]",
+    )
+    .unwrap();
+    let sb = state(cfg).unwrap();
+    assert_eq!(
+        (sb.lo[2], sb.hi[2], sb.weight[2]),
+        (-0.5, 0.5, f64::INFINITY)
+    );
     refused(
-        edited("[control]", "[control]\nstate_max = [1.0, 1.0, 1.0, 1.0]"),
+        edited("[control]", "[control]\nstate_max = [1.0, 1.0]"),
         &[
-            "control.state_max = [1.0, 1.0, 1.0, 1.0]",
-            "take no state bounds",
-            "rhcd models",
+            "control.state_max = [1.0, 1.0]",
+            "expected 4 numbers (x1, x2, x3, x4)",
         ],
     );
 }

@@ -1,10 +1,8 @@
-//! The time grid, the input bounds and the set points.
+//! The time grid and the set points.
 
 use super::super::raw::{RawControl, RawOcp, RawReference};
 use super::super::{ConfigError, limits};
-use super::check::{
-    echo, input_bounds, invalid, milliseconds_hint, numbers, per_name, ratio, seconds,
-};
+use super::check::{echo, invalid, milliseconds_hint, per_name, ratio, seconds};
 use crate::config::keys::{control, ocp, reference as keys};
 use crate::control::{Grid, MAX_WAYPOINTS, Reference};
 use nalgebra::Vector2;
@@ -61,40 +59,6 @@ pub(super) fn grid(o: &RawOcp, c: &RawControl) -> Result<Grid, ConfigError> {
         ticks_per_interval: ratio("control.sampling_period", h, tick, "control.tick")?,
         steps,
     })
-}
-
-/// `control.input_min` and `control.input_max`: both or neither, around u = 0.
-/// The paper's models take no state bounds: their solvers (the exact
-/// Riccati recursion and the paper's continuation) have none.
-pub(super) fn bounds(c: &RawControl) -> Result<Option<crate::ocp::InputBounds<2>>, ConfigError> {
-    let state = [
-        ("control.state_min", &c.state_min),
-        ("control.state_max", &c.state_max),
-        ("control.state_weight", &c.state_weight),
-    ];
-    if let Some((key, Some(v))) = state.into_iter().find(|(_, v)| v.is_some()) {
-        return Err(invalid(
-            key,
-            format!("{v:?}"),
-            "the paper's models (double_integrator, unicycle) take no state bounds; a model known by name does (rhcd models lists them)",
-        ));
-    }
-    let read = |key: &str, v: &[f64]| Ok(numbers::<2>(key, v, "one per input")?.to_vec());
-    let Some((lo, hi)) = input_bounds(c, read)? else {
-        return Ok(None);
-    };
-    let (lo_v, hi_v) = (
-        Vector2::from_column_slice(&lo),
-        Vector2::from_column_slice(&hi),
-    );
-    if (0..2).any(|i| lo_v[i] > 0.0 || hi_v[i] < 0.0) {
-        return Err(invalid(
-            "control.input_min",
-            format!("{lo:?}"),
-            "U must contain u = 0 (the set point's input)",
-        ));
-    }
-    Ok(Some(crate::ocp::InputBounds { lo: lo_v, hi: hi_v }))
 }
 
 /// `[reference]`: the waypoints and the time each is held. A lone waypoint

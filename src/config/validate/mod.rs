@@ -12,6 +12,7 @@
 //! on ROS 2), and the checks they are made of in [`check`] and [`matrix`].
 
 pub(super) mod check;
+mod constraints;
 mod control;
 mod matrix;
 mod named;
@@ -28,7 +29,7 @@ use crate::config::{keys, limits};
 use crate::control::Envelope;
 use crate::model::ModelSpec;
 use check::{invalid, seconds, within};
-use control::{bounds, grid, reference};
+use control::{grid, reference};
 use runtime::{control_socket, faults, link, log_level, realtime, safety};
 use system::{disturbance, ocp};
 
@@ -46,6 +47,15 @@ struct Problem {
     /// The controller's states the envelope covers.
     envelope: Envelope,
     setpoint: Vec<&'static str>,
+    /// The names of the controller's inputs and states, which its
+    /// constraints are written in.
+    inputs: Vec<&'static str>,
+    states: Vec<&'static str>,
+}
+
+/// The names of a model's inputs or states.
+fn names(vars: &[crate::model::Var]) -> Vec<&'static str> {
+    vars.iter().map(|v| v.name).collect()
 }
 
 /// The units of a model's states.
@@ -80,7 +90,7 @@ fn problem(raw: &RawConfig) -> Result<Problem, ConfigError> {
         (RawModel::Named(m), RawPlant::Named(p)) if m.info.kind() == p.info.kind() => {
             let model = named::model(m)?;
             let (params, x0, plant) = named::plant(table, p, &model, external)?;
-            let named = named::problem(m.info, &model, &raw.ocp, &raw.control)?;
+            let named = named::problem(m.info, &model, &raw.ocp)?;
             Ok(Problem {
                 model: ModelKind::Named(Box::new(named::spec(
                     m.info,
@@ -93,7 +103,9 @@ fn problem(raw: &RawConfig) -> Result<Problem, ConfigError> {
                 initial_state: x0,
                 initial_units: units(&m.info.states()),
                 envelope: Envelope::of_units(units(&m.info.states())),
-                setpoint: m.info.setpoint().iter().map(|v| v.name).collect(),
+                setpoint: names(m.info.setpoint()),
+                inputs: names(&m.info.inputs()),
+                states: names(&m.info.states()),
             })
         }
         (RawModel::Named(m), other) => Err(invalid(
@@ -115,10 +127,11 @@ fn problem(raw: &RawConfig) -> Result<Problem, ConfigError> {
         )),
         (RawModel::Paper(m), RawPlant::Paper(p)) => {
             let plant = system::plant(table, p, external)?;
-            let (model, states) = match m {
+            let (model, states, inputs) = match m {
                 PaperModel::DoubleIntegrator {} => (
                     ModelKind::DoubleIntegrator,
                     <crate::model::DoubleIntegrator as ModelSpec<4, 2, 4>>::STATES.to_vec(),
+                    <crate::model::DoubleIntegrator as ModelSpec<4, 2, 4>>::INPUTS.to_vec(),
                 ),
                 PaperModel::Unicycle {} => {
                     if !matches!(plant.kind, PlantKind::Unicycle { .. }) {
@@ -131,6 +144,7 @@ fn problem(raw: &RawConfig) -> Result<Problem, ConfigError> {
                     (
                         ModelKind::Unicycle,
                         <crate::model::Unicycle as ModelSpec<5, 2, 4>>::STATES.to_vec(),
+                        <crate::model::Unicycle as ModelSpec<5, 2, 4>>::INPUTS.to_vec(),
                     )
                 }
             };
@@ -144,6 +158,8 @@ fn problem(raw: &RawConfig) -> Result<Problem, ConfigError> {
                 initial_units: units(&point),
                 envelope: Envelope::of_units(units(&states)),
                 setpoint: POINT.to_vec(),
+                inputs: names(&inputs),
+                states: names(&states),
             })
         }
     }
@@ -167,15 +183,15 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
             ),
         ));
     }
-    // A named model's bounds and weights are in its spec, validated with it.
+    // A named model's weights are in its spec, validated with it.
     let paper = !matches!(problem.model, ModelKind::Named(_));
-    let bounds = if paper { bounds(&raw.control)? } else { None };
+    let constraints = constraints::constraints(&raw.control, &problem.inputs, &problem.states)?;
     let disturbance = disturbance(&raw.disturbance)?;
     let ocp = if paper { ocp(&raw.ocp)? } else { unused_ocp() };
     let ros2 = ros2::ros2(raw, &problem.model)?;
     Ok(Config {
         model: problem.model,
-        bounds,
+        constraints,
         plant: problem.plant,
         disturbance,
         grid,
