@@ -24,8 +24,12 @@ The OCP is written here from its definition, not from rhcd's code:
   p_ref) + 0.1 u_i' u_i) + 5 |p(s_N) - p_ref|^2 (the stage cost at the grid
   state, not integrated); |v| <= 1, |omega| <= 2, and y_min <= y_i <= y_max
   for i = 1..N (s_0 is given).
+  Around an obstacle: the same without walls, and instead the base (x, y),
+  not the point ahead, out of a disc of centre (cx, cy) and radius r:
+  g(s_i) = r^2 - (x_i - cx)^2 - (y_i - cy)^2 <= 0 for i = 1..N (s_0 is given,
+  outside the disc).
 
-    python scripts/peer_nmpc.py OUT.json [--times] [--set paper|random|cartpole|rail|corridor]
+    python scripts/peer_nmpc.py OUT.json [--times] [--set paper|random|cartpole|rail|corridor|obstacle]
     (scripts/peer_nmpc.sh makes the venv)
 
 --set paper (the default): the eight named unicycle cases; random: 24 unicycle
@@ -43,7 +47,20 @@ upper wall, y <= 1.01; corridor-a, corridor-c) and from 6 drawn with a fixed
 seed (x in [-3, -1], y in [0, 0.9], heading uniform; y in [-0.2, 1]), with
 many guesses too (random inputs uniform on the bounds, constant inputs), and
 its JSON holds the walls (y_min, y_max; null for none) and the best
-trajectory (best_x, N + 1 states; best_u, N inputs).
+trajectory (best_x, N + 1 states; best_u, N inputs); obstacle: the
+unicycle around a disc from four named states and four drawn with a fixed seed
+(x in [-2.5, -1.5], y in [0, 2], heading within 0.6 of the way to the set
+point), each disc (r in [0.25, 0.5]) across the straight way from the base to
+its rest position (the model's equilibrium, la behind p_ref at heading 0),
+slightly off it, clear of the start and of every rest position (la around
+p_ref) by 0.2 or more; IPOPT only (its return status is kept per run, and only
+a Solve_Succeeded run counts), from the corridor's guesses and from paths of
+states bent around either side of the disc (forward and reverse, two margins,
+two paces); its JSON holds the disc (obstacle: cx, cy, r), the best trajectory
+as the corridor's, the largest g(s_i) on it (best_max_g), how many guesses
+reached the best (within 1e-7 relative; guesses_at_best), and the same case
+without the disc (free: its best cost and the largest g on its best
+trajectory, > 0 where the disc is active).
 
 Every solve is timed (wall clock around the solve, after one untimed solve
 that absorbs CasADi's set-up); --times adds a warm solve: the best optimum
@@ -103,6 +120,10 @@ CO_LA, CO_DT, CO_N = 0.25, 0.05, 40
 CO_PREF = np.array([1.0, 1.0])
 CO_Q, CO_R, CO_P = np.eye(2), 0.1 * np.eye(2), 5.0 * np.eye(2)
 CO_BOUNDS = ([-1.0, -2.0], [1.0, 2.0])
+# The model's equilibrium at p_ref (rhcd's KinematicUnicycle::equilibrium):
+# heading 0, the base la behind.
+CO_REST = CO_PREF - np.array([CO_LA, 0.0])
+OB_CLEAR = 0.2
 
 
 def cartpole_cases(seed=4040, count=8):
@@ -144,6 +165,42 @@ def corridor_cases(seed=7070, count=6):
         th = rng.uniform(-math.pi, math.pi)
         out.append((f"corridor{k:02}", [float(x), float(y), float(th)], -0.2, 1.0, CO_N))
     return out
+
+
+def obstacle_cases(seed=9090, count=4):
+    """The unicycle around a disc: four named, then drawn left of the set
+    point, each disc slightly off the straight way from the base to its rest
+    position: (name, state, (cx, cy, r), N)."""
+    out = [("obstacle-ahead", [-2.0, 1.0, 0.0], (-1.2, 0.95, 0.35), CO_N),
+           ("obstacle-config", [-2.0, 1.0, 0.5], (-1.0, 1.08, 0.3), CO_N),
+           ("obstacle-diag", [-1.5, -0.5, 0.6], (-0.75, 0.02, 0.4), CO_N),
+           ("obstacle-reverse", [-1.6, 1.2, math.pi], (-0.9, 1.1, 0.25), CO_N)]
+    rng = np.random.default_rng(seed)
+    while len(out) < 4 + count:
+        a = np.array([rng.uniform(-2.5, -1.5), rng.uniform(0.0, 2.0)])
+        way = CO_REST - a
+        d = way / np.linalg.norm(way)
+        th = math.atan2(d[1], d[0]) + rng.uniform(-0.6, 0.6)
+        # Within reach (N steps at |v| <= 1): 0.6 to 1.1 m along the way.
+        along = rng.uniform(0.6, 1.1)
+        off = rng.choice([-1.0, 1.0]) * rng.uniform(0.03, 0.12)
+        r = rng.uniform(0.25, 0.5)
+        c = a + along * d + off * np.array([-d[1], d[0]])
+        if not obstacle_clear(a, c, r):
+            continue
+        k = len(out) - 4
+        out.append((f"obstacle{k:02}", [float(a[0]), float(a[1]), float(th)],
+                    (float(c[0]), float(c[1]), float(r)), CO_N))
+    for _, s0, (cx, cy, r), _ in out:
+        assert obstacle_clear(np.array(s0[:2]), np.array([cx, cy]), r)
+    return out
+
+
+def obstacle_clear(base, c, r):
+    """The start's base, and every rest position (la around p_ref, so the
+    model's equilibrium too), OB_CLEAR or more outside the disc."""
+    return (np.linalg.norm(base - c) >= r + OB_CLEAR
+            and np.linalg.norm(CO_PREF - c) >= r + CO_LA + OB_CLEAR)
 
 
 def cartpole_f(s, u):
@@ -292,16 +349,34 @@ class Corridor:
         return corridor_guesses(self, hold)
 
 
+class Obstacle(Corridor):
+    """The kinematic unicycle's OCP around a disc, g(s_i) <= 0 for i = 1..N
+    (bounded always, no walls); obstacle None: the same without the disc."""
+
+    def __init__(self, n, obstacle):
+        self.n, self.dt = n, CO_DT
+        self.obstacle = obstacle
+
+    def path_constraint(self, s):
+        """g(s) = r^2 - (x - cx)^2 - (y - cy)^2 (<= 0 outside the disc)."""
+        cx, cy, r = self.obstacle
+        return r * r - (s[0] - cx) ** 2 - (s[1] - cy) ** 2
+
+    def more_guesses(self, hold):
+        return corridor_guesses(self, hold) + detour_guesses(self, hold[:, 0])
+
+
 def build(ocp, bounded, solver):
     """The NLP in multiple-shooting form, variables interleaved stage by stage
     (x0, u0, x1, u1, ..., xN) and each stage's constraints in order (its
     dynamics, then its input bounds, then its state's bound (rail, corridor)
-    if any; x_N's last), which is what fatrop's structure detection reads (a
-    bound on x_i before x_{i+1}'s dynamics, or on x_{i+1} in stage i, it
-    rejects); expanded to SX for both solvers. An infinite side of a state
-    bound is left out (a one-sided constraint)."""
+    or path constraint (obstacle) if any; x_N's last), which is what fatrop's
+    structure detection reads (a bound on x_i before x_{i+1}'s dynamics, or
+    on x_{i+1} in stage i, it rejects); expanded to SX for both solvers. An
+    infinite side of a state bound is left out (a one-sided constraint)."""
     n = ocp.n
     state_bound = getattr(ocp, "state_bound", None)
+    path = getattr(ocp, "obstacle", None) is not None
     opti = ca.Opti()
 
     def bound_state(s):
@@ -328,9 +403,13 @@ def build(ocp, bounded, solver):
                 opti.subject_to(opti.bounded(ocp.lo[j], us[i][j], ocp.hi[j]))
         if state_bound is not None and i > 0:
             bound_state(xs[i])
+        if path and i > 0:
+            opti.subject_to(ocp.path_constraint(xs[i]) <= 0)
         cost += ocp.stage(xs[i], us[i])
     if state_bound is not None:
         bound_state(xs[n])
+    if path:
+        opti.subject_to(ocp.path_constraint(xs[n]) <= 0)
     opti.minimize(cost + ocp.terminal(xs[n]))
     common = {"expand": True, "print_time": False}
     if solver == "ipopt":
@@ -344,8 +423,8 @@ def build(ocp, bounded, solver):
 def guesses(ocp, s0, rng):
     """Initial guesses: the states held at x0 (zero inputs); zero; a straight
     line to the origin; two random input sequences with the states held; on
-    a rail or in a corridor, its set's guesses too, all clipped to the input
-    bounds and the state's bound."""
+    a rail, in a corridor or around an obstacle, its set's guesses too, all
+    clipped to the input bounds and the state's bound (if any)."""
     n, nx, nu = ocp.n, ocp.nx, ocp.nu
     hold = np.tile(np.array(s0)[:, None], (1, n + 1))
     line = np.array([np.linspace(v, 0.0, n + 1) for v in s0])
@@ -356,12 +435,14 @@ def guesses(ocp, s0, rng):
         if ocp.nu == 1:
             gu = np.clip(gu, ocp.lo[0], ocp.hi[0])
         out.append((f"random{k}", hold, gu))
-    state_bound = getattr(ocp, "state_bound", None)
-    if state_bound is None:
+    if not hasattr(ocp, "more_guesses"):
         return out
     out += ocp.more_guesses(hold)
-    j, s_lo, s_hi = state_bound
     lo, hi = np.array(ocp.lo)[:, None], np.array(ocp.hi)[:, None]
+    state_bound = getattr(ocp, "state_bound", None)
+    if state_bound is None:
+        return [(g, gx, np.clip(gu, lo, hi)) for g, gx, gu in out]
+    j, s_lo, s_hi = state_bound
     return [(g, np.vstack([gx[:j], np.clip(gx[j:j + 1], s_lo, s_hi), gx[j + 1:]]), np.clip(gu, lo, hi))
             for g, gx, gu in out]
 
@@ -398,8 +479,48 @@ def corridor_guesses(ocp, hold, seed=8080, count=24):
     return out
 
 
+def detour_guesses(ocp, s0):
+    """Paths of states bent around either side of the disc: the base along
+    straight lines from s_0's to a point beside the disc (margin m outside it,
+    across the straight way to the rest position) and on to the rest position,
+    at pace |v| (stopping there), heading along the path (forward) or against
+    it (reverse), the inputs those of the path (clipped later). Without a
+    disc (the free case) the same paths as with it, so both get the same."""
+    n, dt = ocp.n, ocp.dt
+    a = np.array(s0[:2], dtype=float)
+    cx, cy, r = ocp.obstacle if ocp.obstacle is not None else ocp.detour_obstacle
+    way = CO_REST - a
+    d = way / np.linalg.norm(way)
+    left = np.array([-d[1], d[0]])
+    out = []
+    for side, sign in (("left", 1.0), ("right", -1.0)):
+        for margin in (0.1, 0.3):
+            corners = [a, np.array([cx, cy]) + sign * (r + margin) * left, CO_REST]
+            lengths = [np.linalg.norm(q - p) for p, q in zip(corners, corners[1:])]
+            for pace in (1.0, 0.6):
+                arc = np.minimum(pace * dt * np.arange(n + 1), sum(lengths))
+                pts, dirs = [], []
+                for t in arc:
+                    k = 0 if t <= lengths[0] else 1
+                    t0 = t - (0.0 if k == 0 else lengths[0])
+                    e = (corners[k + 1] - corners[k]) / lengths[k]
+                    pts.append(corners[k] + t0 * e)
+                    dirs.append(math.atan2(e[1], e[0]))
+                pts = np.array(pts).T
+                for tag, flip, v in (("fwd", 0.0, pace), ("rev", math.pi, -pace)):
+                    # Continuous headings, the nearest turn to s_0's, the first s_0's.
+                    th = np.unwrap(np.array(dirs) + flip)
+                    th += 2 * math.pi * round((s0[2] - th[0]) / (2 * math.pi))
+                    th[0] = s0[2]
+                    moving = np.diff(arc) > 0
+                    gu = np.vstack([np.where(moving, v, 0.0), np.diff(th) / dt])
+                    out.append((f"detour-{side}{margin:.1f}-{tag}{pace:.1f}", np.vstack([pts, th]), gu))
+    return out
+
+
 def solve(opti, x, u, x0, s0, gx, gu):
-    """(cost, u, x, iterations, wall ms of the solve) or None on failure."""
+    """(cost, u, x, iterations, wall ms of the solve, return status) or None
+    on failure."""
     opti.set_value(x0, s0)
     opti.set_initial(x, gx)
     opti.set_initial(u, gu)
@@ -409,7 +530,7 @@ def solve(opti, x, u, x0, s0, gx, gu):
     except RuntimeError:
         return None
     wall = 1e3 * (time.perf_counter() - t)
-    return (*solved(opti, sol, x, u), wall)
+    return (*solved(opti, sol, x, u), wall, opti.stats().get("return_status"))
 
 
 def solved(opti, sol, x, u):
@@ -426,6 +547,12 @@ def cases(which):
                       "y_min": None if math.isinf(y_min) else y_min,
                       "y_max": None if math.isinf(y_max) else y_max}
             yield name, fields, Corridor(n, y_min, y_max), s0, True
+        return
+    if which == "obstacle":
+        for name, s0, (cx, cy, r), n in obstacle_cases():
+            fields = {"initial_state": s0, "steps": n, "bounded": True,
+                      "obstacle": {"cx": cx, "cy": cy, "r": r}}
+            yield name, fields, Obstacle(n, (cx, cy, r)), s0, True
         return
     if which == "rail":
         for name, s0, n in rail_cases():
@@ -458,6 +585,38 @@ def corridor_best(case, best):
     case["best_guess_ipopt_ms"] = best_guess_ipopt_ms(case, best)
 
 
+def obstacle_best(case, ocp, best, rng):
+    """The corridor's fields, and the checks: the best converged (IPOPT's
+    Solve_Succeeded) and outside the disc (g(s_i) <= 1e-6, i = 1..N); how many
+    guesses reached it; and the case without the disc, from the same guesses
+    (random0 and random1 drawn anew; the disc is active where the free
+    optimum enters it)."""
+    corridor_best(case, best)
+    g = obstacle_g(ocp.obstacle, best[4])
+    case["best_max_g"] = g
+    assert g <= 1e-6, (case["name"], g)
+    assert best[6] == "Solve_Succeeded", (case["name"], best[6])
+    tol = 1e-7 * max(1.0, abs(best[0]))
+    case["guesses_at_best"] = sum(1 for runs in case["solvers"].values() for r in runs
+                                  if r.get("status") == "Solve_Succeeded" and r["cost"] <= best[0] + tol)
+    free = Obstacle(ocp.n, None)
+    free.detour_obstacle = ocp.obstacle
+    opti, x, u, x0 = build(free, True, "ipopt")
+    s0 = case["initial_state"]
+    free_best = None
+    for _, gx, gu in guesses(free, s0, rng):
+        r = solve(opti, x, u, x0, s0, gx, gu)
+        if r is not None and r[5] == "Solve_Succeeded" and (free_best is None or r[0] < free_best[0]):
+            free_best = r
+    case["free"] = {"best_cost": free_best[0], "max_g": obstacle_g(ocp.obstacle, free_best[2])}
+
+
+def obstacle_g(obstacle, xs):
+    """The largest g(s_i), i = 1..N, on the states xs (nx by N + 1)."""
+    cx, cy, r = obstacle
+    return float(np.max(r * r - (xs[0, 1:] - cx) ** 2 - (xs[1, 1:] - cy) ** 2))
+
+
 def best_guess_ipopt_ms(case, best):
     runs = [r for r in case["solvers"]["ipopt"] if r["guess"] == best[3] and not r.get("failed")]
     return runs[0]["solve_ms"] if runs else None
@@ -473,7 +632,8 @@ def main():
         n = ocp.n
         case = {"name": name, **fields, "solvers": {}}
         best = None
-        for solver in ("ipopt", "fatrop"):
+        # Around an obstacle, IPOPT only.
+        for solver in ("ipopt",) if which == "obstacle" else ("ipopt", "fatrop"):
             opti, x, u, x0 = build(ocp, bounded, solver)
             # One solve first, so that the times below exclude CasADi's
             # one-off set-up (expansion to SX, code generation).
@@ -483,11 +643,18 @@ def main():
                 r = solve(opti, x, u, x0, s0, gx, gu)
                 if r is None:
                     runs.append({"guess": gname, "failed": True})
+                    if which == "obstacle":
+                        runs[-1]["status"] = opti.stats().get("return_status")
                     continue
-                cost, us, xs, iters, wall = r
+                cost, us, xs, iters, wall, status = r
                 runs.append({"guess": gname, "cost": cost, "iterations": iters, "solve_ms": wall})
+                if which == "obstacle":
+                    # Only a run to IPOPT's own tolerance counts.
+                    runs[-1]["status"] = status
+                    if status != "Solve_Succeeded":
+                        continue
                 if best is None or cost < best[0]:
-                    best = (cost, us[:, 0].tolist(), solver, gname, xs, us)
+                    best = (cost, us[:, 0].tolist(), solver, gname, xs, us, status)
             case["solvers"][solver] = runs
             if with_times and which == "paper" and best is not None:
                 # Warm: one sampling period (0.5 s) on, from the optimum's state
@@ -506,6 +673,8 @@ def main():
             rail_best(case, best)
         elif which == "corridor":
             corridor_best(case, best)
+        elif which == "obstacle":
+            obstacle_best(case, ocp, best, rng)
         results.append(case)
         print(f"{name}: best {best[0]:.6f} by {best[2]} from {best[3]}, u0 {best[1]}", file=sys.stderr)
     with open(out_path, "w") as f:
