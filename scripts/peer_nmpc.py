@@ -29,7 +29,21 @@ The OCP is written here from its definition, not from rhcd's code:
   g(s_i) = r^2 - (x_i - cx)^2 - (y_i - cy)^2 <= 0 for i = 1..N (s_0 is given,
   outside the disc).
 
-    python scripts/peer_nmpc.py OUT.json [--times] [--set paper|random|cartpole|rail|corridor|obstacle]
+  The planar quadrotor of examples/planar_quadrotor.rs with the [model] and
+  [ocp] of examples/planar_quadrotor.toml, as rhcd plans on it (ModelCost,
+  Rk4, terminal kind "lqr"): s = (x, y, phi, vx, vy, omega), u = the two
+  rotor thrusts, x'' = -(u1 + u2) sin phi / m, y'' = (u1 + u2) cos phi / m - g,
+  phi'' = l (u2 - u1) / J with m = 1, J = 0.02 (the model's; the plant's is
+  0.025), l = 0.2, g = 9.81; one RK4 step of 0.05 s per step with u held,
+  N = 30; x_ref = (x_s, y_s, 0, 0, 0, 0) (hover at the set point), u_ref =
+  (mg/2, mg/2); J = sum_i 0.05 ((s_i - x_ref)' Q (s_i - x_ref) + (u_i -
+  u_ref)' R (u_i - u_ref)) + (s_N - x_ref)' P (s_N - x_ref), Q = diag(10, 10,
+  1, 1, 1, 0.1), R = diag(0.1, 0.1), P the CARE solution of the linearization
+  at hover with the same Q and R (no factor on the terminal term);
+  0 <= u_i <= 10; the floor: both rotors above y = 0, g(s_i) = (-(y_i -
+  l sin phi_i), -(y_i + l sin phi_i)) <= 0 for i = 1..N (s_0 is given).
+
+    python scripts/peer_nmpc.py OUT.json [--times] [--set paper|random|cartpole|rail|corridor|obstacle|quadrotor]
     (scripts/peer_nmpc.sh makes the venv)
 
 --set paper (the default): the eight named unicycle cases; random: 24 unicycle
@@ -60,7 +74,28 @@ two paces); its JSON holds the disc (obstacle: cx, cy, r), the best trajectory
 as the corridor's, the largest g(s_i) on it (best_max_g), how many guesses
 reached the best (within 1e-7 relative; guesses_at_best), and the same case
 without the disc (free: its best cost and the largest g on its best
-trajectory, > 0 where the disc is active).
+trajectory, > 0 where the disc is active); quadrotor: the planar quadrotor
+near the floor, 8 named cases: quad-shipped (examples/planar_quadrotor.toml
+as shipped: at rest at the origin, on the floor, set point its first
+waypoint (1, 1); IPOPT's optimum 11.6705661 with the floor, 11.5946269
+without, where rhcd solve reports 11.67050824 (its augmented Lagrangian
+meets the floor to its 1e-4 tolerance, 3.3e-5 below it at s_1, and reports
+J plus the penalty) and about 11.5946) and 7 starting at rest on the floor or
+low above it (some tilted or moving) with set points low to the side, the
+floor active in every one; IPOPT only, with bound_relax_factor 0 (the
+bounds and the floor exactly, not relaxed by 1e-8), each case first without
+the floor (free), then with it from the same guesses plus the free optimum
+as it is and clipped to the floor (quadrotor_guesses: hover held or at
+x_ref, straight lines to x_ref, no and full thrust, 12 uniform on the
+bounds); only a Solve_Succeeded run counts. Its JSON holds the OCP (ocp: the
+parameters, weights, bounds and P) and per case the set point, the runs
+(guess, cost, iterations, solve_ms, status), the best (best_cost, best_u0,
+best_guess, best_iterations, best_x: N + 1 states, best_u: N inputs), its
+largest g (best_max_g <= 1e-6, checked) and lowest rotor (best_min_height)
+on s_1 .. s_N, the grid states with a rotor on the floor (floor_contact),
+guesses_at_best (within 1e-7 relative), and free (its best cost, u0 and
+guess, its lowest rotor on s_1 .. s_N, min_height, < 0 where the floor is
+active, floor_active, and its runs).
 
 Every solve is timed (wall clock around the solve, after one untimed solve
 that absorbs CasADi's set-up); --times adds a warm solve: the best optimum
@@ -124,6 +159,16 @@ CO_BOUNDS = ([-1.0, -2.0], [1.0, 2.0])
 # heading 0, the base la behind.
 CO_REST = CO_PREF - np.array([CO_LA, 0.0])
 OB_CLEAR = 0.2
+
+# The planar quadrotor of examples/planar_quadrotor.rs with the [model] of
+# examples/planar_quadrotor.toml (mass m, inertia J, arm l, gravity g; the
+# model's J, not the plant's 0.025).
+QU_MASS, QU_INERTIA, QU_ARM, QU_GRAVITY = 1.0, 0.02, 0.2, 9.81
+QU_DT, QU_N = 0.05, 30
+QU_Q = np.diag([10.0, 10.0, 1.0, 1.0, 1.0, 0.1])
+QU_R = np.diag([0.1, 0.1])
+QU_BOUNDS = ([0.0, 0.0], [10.0, 10.0])
+QU_HOVER = np.full(2, QU_MASS * QU_GRAVITY / 2)
 
 
 def cartpole_cases(seed=4040, count=8):
@@ -203,6 +248,55 @@ def obstacle_clear(base, c, r):
             and np.linalg.norm(CO_PREF - c) >= r + CO_LA + OB_CLEAR)
 
 
+def quadrotor_cases():
+    """The planar quadrotor near the floor: the shipped case, then starts at
+    rest on the floor or low above it (some tilted, some moving) with set
+    points low to the side: (name, state, set point (x, y), N). Every start
+    has both rotors on or above the floor."""
+    out = [("quad-shipped", [0.0, 0.0, 0.0, 0.0, 0.0, 0.0], (1.0, 1.0), QU_N),
+           ("quad-right-low", [0.0, 0.0, 0.0, 0.0, 0.0, 0.0], (1.0, 0.2), QU_N),
+           ("quad-left-low", [0.0, 0.0, 0.0, 0.0, 0.0, 0.0], (-1.0, 0.2), QU_N),
+           ("quad-hop", [0.0, 0.0, 0.0, 0.0, 0.0, 0.0], (0.5, 0.05), QU_N),
+           ("quad-left-falling", [0.0, 0.05, 0.0, 0.0, -0.5, 0.0], (-0.8, 0.3), QU_N),
+           ("quad-tilted", [0.0, 0.08, 0.1, 0.0, 0.0, 0.0], (1.0, 0.2), QU_N),
+           ("quad-sinking", [0.2, 0.1, -0.05, 0.3, -0.3, 0.0], (-1.0, 0.2), QU_N),
+           ("quad-drift", [-0.3, 0.04, 0.05, 0.4, -0.1, 0.3], (0.8, 0.1), QU_N)]
+    for name, s0, _, _ in out:
+        assert quadrotor_min_height(np.array(s0)[:, None]) >= 0.0, name
+    return out
+
+
+def quadrotor_f(s, u):
+    """ẍ = −(u₁ + u₂) sin φ / m, ÿ = (u₁ + u₂) cos φ / m − g, φ̈ = l (u₂ − u₁) / J."""
+    thrust = u[0] + u[1]
+    return ca.vertcat(s[3], s[4], s[5], -thrust * ca.sin(s[2]) / QU_MASS,
+                      thrust * ca.cos(s[2]) / QU_MASS - QU_GRAVITY,
+                      (u[1] - u[0]) * (QU_ARM / QU_INERTIA))
+
+
+def quadrotor_terminal_weight():
+    """rhcd's ocp.terminal.kind = "lqr" (assemble/named.rs): the CARE solution
+    of the linearization at hover (any set point: f does not depend on x, y),
+    with Q_x = C'QC = Q (the output is the state) and R; phi = e' P e."""
+    a = np.zeros((6, 6))
+    a[0, 3] = a[1, 4] = a[2, 5] = 1.0
+    a[3, 2] = -2 * QU_HOVER[0] / QU_MASS
+    b = np.zeros((6, 2))
+    b[4] = 1.0 / QU_MASS
+    b[5] = [-QU_ARM / QU_INERTIA, QU_ARM / QU_INERTIA]
+    return care(a, b, QU_Q, QU_R)
+
+
+def quadrotor_heights(xs):
+    """The two rotors' heights y -+ l sin phi on the states xs (nx by k)."""
+    xs = np.asarray(xs)
+    return np.vstack([xs[1] - QU_ARM * np.sin(xs[2]), xs[1] + QU_ARM * np.sin(xs[2])])
+
+
+def quadrotor_min_height(xs):
+    return float(np.min(quadrotor_heights(xs)))
+
+
 def cartpole_f(s, u):
     big_m, m = CP_MASSES
     l, g = CP_LENGTH, CP_GRAVITY
@@ -246,6 +340,7 @@ def terminal_weight():
 
 
 P = terminal_weight()
+QU_P = quadrotor_terminal_weight()
 
 
 def f(s, u):
@@ -362,8 +457,45 @@ class Obstacle(Corridor):
         cx, cy, r = self.obstacle
         return r * r - (s[0] - cx) ** 2 - (s[1] - cy) ** 2
 
+    def has_path(self):
+        return self.obstacle is not None
+
     def more_guesses(self, hold):
         return corridor_guesses(self, hold) + detour_guesses(self, hold[:, 0])
+
+
+class Quadrotor:
+    """rhcd's OCP of the planar quadrotor (examples/planar_quadrotor.toml):
+    relative to hover at the set point, x_ref = (x_s, y_s, 0, 0, 0, 0),
+    u_ref = (mg/2, mg/2); ModelCost's stage cost dt (|x - x_ref|_Q^2 +
+    |u - u_ref|_R^2) and terminal |x_N - x_ref|_P^2 (no factor); 0 <= u <= 10;
+    with the floor, g(s_i) = -(y_i -+ l sin phi_i) <= 0 for i = 1..N (s_0 is
+    given); floor False: the same without it."""
+    nx, nu = 6, 2
+    lo, hi = QU_BOUNDS
+    ipopt_options = {"bound_relax_factor": 0.0}
+
+    def __init__(self, n, setpoint, floor=True):
+        self.n, self.dt = n, QU_DT
+        self.x_ref = np.array([setpoint[0], setpoint[1], 0.0, 0.0, 0.0, 0.0])
+        self.floor = floor
+
+    def has_path(self):
+        return self.floor
+
+    def step(self, s, u):
+        return rk4(s, u, self.dt, quadrotor_f)
+
+    def stage(self, s, u):
+        return self.dt * (ca.bilin(QU_Q, s - self.x_ref) + ca.bilin(QU_R, u - QU_HOVER))
+
+    def terminal(self, s):
+        return ca.bilin(QU_P, s - self.x_ref)
+
+    def path_constraint(self, s):
+        """g(s) = (-(y - l sin phi), -(y + l sin phi)) (<= 0: both rotors
+        above the floor y = 0)."""
+        return ca.vertcat(-(s[1] - QU_ARM * ca.sin(s[2])), -(s[1] + QU_ARM * ca.sin(s[2])))
 
 
 def build(ocp, bounded, solver):
@@ -376,7 +508,7 @@ def build(ocp, bounded, solver):
     infinite side of a state bound is left out (a one-sided constraint)."""
     n = ocp.n
     state_bound = getattr(ocp, "state_bound", None)
-    path = getattr(ocp, "obstacle", None) is not None
+    path = ocp.has_path() if hasattr(ocp, "has_path") else False
     opti = ca.Opti()
 
     def bound_state(s):
@@ -413,7 +545,8 @@ def build(ocp, bounded, solver):
     opti.minimize(cost + ocp.terminal(xs[n]))
     common = {"expand": True, "print_time": False}
     if solver == "ipopt":
-        opti.solver("ipopt", common, {"print_level": 0, "tol": 1e-8, "max_iter": 3000})
+        opti.solver("ipopt", common, {"print_level": 0, "tol": 1e-8, "max_iter": 3000,
+                                      **getattr(ocp, "ipopt_options", {})})
     else:
         opti.solver("fatrop", {**common, "structure_detection": "auto", "debug": False,
                                "fatrop": {"print_level": 0, "tol": 1e-8, "max_iter": 3000}})
@@ -516,6 +649,90 @@ def detour_guesses(ocp, s0):
                     gu = np.vstack([np.where(moving, v, 0.0), np.diff(th) / dt])
                     out.append((f"detour-{side}{margin:.1f}-{tag}{pace:.1f}", np.vstack([pts, th]), gu))
     return out
+
+
+def quadrotor_guesses(ocp, s0, free=None, seed=1212, count=12):
+    """The quadrotor's starts: hover (u_ref) with the states held at s_0, or
+    at x_ref; straight lines of states from s_0 to x_ref over the horizon and
+    over its first half (then held), at u_ref; the states held with no thrust
+    and with full thrust; inputs uniform on the bounds (own seed, so that the
+    free and the floor OCP get the same), the states held; and, given the free
+    optimum (xs, us), it as it is and clipped (each y raised until both rotors
+    are on or above the floor)."""
+    n = ocp.n
+    s0 = np.array(s0, dtype=float)
+    hold = np.tile(s0[:, None], (1, n + 1))
+    at_ref = np.hstack([s0[:, None], np.tile(ocp.x_ref[:, None], (1, n))])
+    hover = np.tile(QU_HOVER[:, None], (1, n))
+    t = np.linspace(0.0, 1.0, n + 1)
+    line = s0[:, None] + (ocp.x_ref - s0)[:, None] * t
+    fast = s0[:, None] + (ocp.x_ref - s0)[:, None] * np.minimum(2 * t, 1.0)
+    lo, hi = np.array(ocp.lo)[:, None], np.array(ocp.hi)[:, None]
+    out = [("hover-held", hold, hover), ("hover-at-ref", at_ref, hover), ("line", line, hover),
+           ("line-fast", fast, hover), ("zero-thrust", hold, np.zeros((2, n))),
+           ("full-thrust", hold, np.tile(hi, (1, n)))]
+    rng = np.random.default_rng(seed)
+    out += [(f"uniform{k:02}", hold, rng.uniform(lo, hi, (ocp.nu, n))) for k in range(count)]
+    if free is not None:
+        xs, us = free
+        clipped = xs.copy()
+        clipped[1] = np.maximum(xs[1], QU_ARM * np.abs(np.sin(xs[2])))
+        out += [("free", xs, us), ("free-clipped", clipped, us)]
+    return [(g, gx, np.clip(gu, lo, hi)) for g, gx, gu in out]
+
+
+def quadrotor_runs(ocp, s0, free=None):
+    """IPOPT from every guess (after one untimed solve): the runs for the
+    JSON and the best Solve_Succeeded one (cost, u, x, iterations, ms,
+    status, guess), or None."""
+    opti, x, u, x0 = build(ocp, True, "ipopt")
+    todo = quadrotor_guesses(ocp, s0, free)
+    solve(opti, x, u, x0, s0, *todo[0][1:])
+    runs, best = [], None
+    for gname, gx, gu in todo:
+        r = solve(opti, x, u, x0, s0, gx, gu)
+        if r is None:
+            runs.append({"guess": gname, "failed": True, "status": opti.stats().get("return_status")})
+            continue
+        cost, us, xs, iters, wall, status = r
+        runs.append({"guess": gname, "cost": cost, "iterations": iters, "solve_ms": wall,
+                     "status": status})
+        if status == "Solve_Succeeded" and (best is None or cost < best[0]):
+            best = (*r, gname)
+    return runs, best
+
+
+def quadrotor_case(name, s0, setpoint, n):
+    """One quadrotor case: the free OCP first (its optimum seeds two of the
+    floor OCP's guesses), then the floor OCP; the best converged run of each,
+    checked (the floor's best on or above the floor, g <= 1e-6 at every grid
+    state), how many guesses reached the best (within 1e-7 relative), and
+    whether the floor is active (the free optimum has a rotor below it)."""
+    free_runs, free_best = quadrotor_runs(Quadrotor(n, setpoint, floor=False), s0)
+    assert free_best is not None, name
+    runs, best = quadrotor_runs(Quadrotor(n, setpoint), s0, free=(free_best[2], free_best[1]))
+    assert best is not None, name
+    cost, us, xs, iters, wall, status, gname = best
+    heights = quadrotor_heights(xs)
+    max_g = float(np.max(-heights[:, 1:]))
+    assert max_g <= 1e-6, (name, max_g)
+    tol = 1e-7 * max(1.0, abs(cost))
+    at_best = sum(1 for r in runs if r.get("status") == "Solve_Succeeded" and r["cost"] <= cost + tol)
+    free_min = quadrotor_min_height(free_best[2][:, 1:])
+    return {
+        "name": name, "initial_state": list(map(float, s0)), "setpoint": list(map(float, setpoint)),
+        "steps": n, "bounded": True, "solvers": {"ipopt": runs},
+        "best_cost": cost, "best_u0": us[:, 0].tolist(), "best_solver": "ipopt", "best_guess": gname,
+        "best_x": xs.T.tolist(), "best_u": us.T.tolist(),
+        "best_guess_ipopt_ms": wall, "best_iterations": iters,
+        "best_max_g": max_g, "best_min_height": float(np.min(heights[:, 1:])),
+        # Grid states (1..N) where a rotor is on the floor (within 1e-6).
+        "floor_contact": [i for i in range(1, n + 1) if np.min(heights[:, i]) <= 1e-6],
+        "guesses_at_best": at_best,
+        "free": {"best_cost": free_best[0], "best_u0": free_best[1][:, 0].tolist(),
+                 "best_guess": free_best[6], "min_height": free_min,
+                 "floor_active": free_min < 0.0, "runs": free_runs},
+    }
 
 
 def solve(opti, x, u, x0, s0, gx, gu):
@@ -622,10 +839,30 @@ def best_guess_ipopt_ms(case, best):
     return runs[0]["solve_ms"] if runs else None
 
 
+def quadrotor_main(out_path):
+    results = []
+    for name, s0, setpoint, n in quadrotor_cases():
+        case = quadrotor_case(name, s0, setpoint, n)
+        results.append(case)
+        print(f"{name}: best {case['best_cost']:.9f} from {case['best_guess']} "
+              f"({case['guesses_at_best']} at it), u0 {case['best_u0']}, "
+              f"free {case['free']['best_cost']:.9f} with min height {case['free']['min_height']:.4f}",
+              file=sys.stderr)
+    ocp = {"mass": QU_MASS, "inertia": QU_INERTIA, "arm": QU_ARM, "gravity": QU_GRAVITY,
+           "step": QU_DT, "steps": QU_N, "q": np.diag(QU_Q).tolist(), "r": np.diag(QU_R).tolist(),
+           "input_min": QU_BOUNDS[0], "input_max": QU_BOUNDS[1], "terminal_p": QU_P.tolist()}
+    with open(out_path, "w") as f:
+        json.dump({"casadi": ca.__version__, "tolerance": 1e-8, "bound_relax_factor": 0.0,
+                   "set": "quadrotor", "ocp": ocp, "cases": results}, f, indent=1)
+        f.write("\n")
+
+
 def main():
     out_path = sys.argv[1]
     with_times = "--times" in sys.argv
     which = sys.argv[sys.argv.index("--set") + 1] if "--set" in sys.argv else "paper"
+    if which == "quadrotor":
+        return quadrotor_main(out_path)
     rng = np.random.default_rng(3)
     results = []
     for name, fields, ocp, s0, bounded in cases(which):
