@@ -19,6 +19,12 @@ struct PlanarQuadrotor {
     gravity: f64,
 }
 
+/// How far each rotor is below the floor: g ≤ 0 keeps it above.
+const ROTORS_BELOW_FLOOR: [Var; 2] = [
+    Var::new("left_rotor_depth", "m"),
+    Var::new("right_rotor_depth", "m"),
+];
+
 const STATES: [Var; 6] = [
     Var::new("x", "m"),
     Var::new("y", "m"),
@@ -63,6 +69,9 @@ impl ModelSpec<6, 2, 6> for PlanarQuadrotor {
     const SETPOINT: &'static [Var] = &[Var::new("x", "m"), Var::new("y", "m")];
     /// Wind pushes on the horizontal and vertical velocities.
     const DISTURBED: &'static [usize] = &[3, 4];
+    /// Both rotors stay above the floor y = 0, on the path and at its end.
+    const CONSTRAINTS: &'static [Var] = &ROTORS_BELOW_FLOOR;
+    const TERMINAL_CONSTRAINTS: &'static [Var] = &ROTORS_BELOW_FLOOR;
 
     fn new(p: &[f64]) -> Result<Self, String> {
         if p.iter().any(|v| *v <= 0.0) {
@@ -106,6 +115,17 @@ impl ModelSpec<6, 2, 6> for PlanarQuadrotor {
 
     fn point(&self, x: &SVector<f64, 6>) -> Vector4<f64> {
         Vector4::new(x[0], x[3], x[1], x[4])
+    }
+
+    /// The rotors sit at y ∓ l sin φ: each one's depth below the floor.
+    fn constraints<S: Scalar>(&self, x: &SVector<S, 6>, _u: &SVector<S, 2>, g: &mut [S]) {
+        self.terminal_constraints(x, g);
+    }
+
+    fn terminal_constraints<S: Scalar>(&self, x: &SVector<S, 6>, g: &mut [S]) {
+        let lift = x[2].sin() * self.arm;
+        g[0] = -(x[1] - lift);
+        g[1] = -(x[1] + lift);
     }
 }
 

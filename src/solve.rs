@@ -24,6 +24,9 @@ pub struct ColdSolve {
     /// The plan's largest state bound violation (a soft bound's, or a hard
     /// one's the solve could not meet), in the state's units.
     pub state_violation: f64,
+    /// The plan's largest constraint value g > 0 (a soft constraint's, or a
+    /// hard one's the solve could not meet), in the constraint's units.
+    pub constraint_violation: f64,
     /// Wall time of the planner's call (solve and NE sweep), µs.
     pub solve_time_us: f64,
     /// u*₀.
@@ -129,6 +132,7 @@ impl Driver for Once {
             converged: report.converged,
             kkt: measured.kkt,
             state_violation: measured.state_violation,
+            constraint_violation: measured.constraint_violation,
             solve_time_us,
             u0: sol.u[0].iter().copied().collect(),
             columns,

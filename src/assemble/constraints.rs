@@ -1,16 +1,20 @@
 //! The OCP's constraints from the config's, built the same way for every
-//! model: the input bounds U, which must hold the set point's input, and the
+//! model: the input bounds U, which must hold the set point's input, the
 //! state bounds as written (which the fast loop and the record measure
-//! against) and as planned (`control.state_margin` inside them).
+//! against) and as planned (`control.state_margin` inside them), and the
+//! path and terminal constraints a model declares, with their weights.
 
 use super::{AssembleError, invalid};
 use crate::config::Config;
 use crate::control::Planner;
-use crate::ocp::{InputBounds, Problem, StateBounds};
+use crate::model::ModelSpec;
+use crate::model::auto_constraints::AutoConstraints;
+use crate::ocp::{InputBounds, MAX_CONSTRAINTS, PathConstraints, Problem, StateBounds};
 use nalgebra::SVector;
+use std::sync::Arc;
 
 /// The constraints of one controller, in its model's own coordinates.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct Constraints<const NX: usize, const NU: usize> {
     /// U, when the inputs are bounded.
     pub input: Option<InputBounds<NU>>,
@@ -18,6 +22,8 @@ pub struct Constraints<const NX: usize, const NU: usize> {
     pub written: Option<StateBounds<NX>>,
     /// The state bounds the plans keep to: the margin inside the written ones.
     pub planned: Option<StateBounds<NX>>,
+    /// The path and terminal constraints the model declares.
+    pub path: Option<PathConstraints<NX, NU>>,
 }
 
 impl<const NX: usize, const NU: usize> Constraints<NX, NU> {
@@ -49,7 +55,32 @@ impl<const NX: usize, const NU: usize> Constraints<NX, NU> {
             input,
             written,
             planned,
+            path: None,
         }
+    }
+
+    /// The same with the path and terminal constraints `m` declares, if
+    /// any, weighted as `cfg` says.
+    pub fn declared_by<M: ModelSpec<NX, NU, NY>, const NY: usize>(
+        mut self,
+        cfg: &Config,
+        m: &M,
+    ) -> Self {
+        if M::CONSTRAINTS.is_empty() && M::TERMINAL_CONSTRAINTS.is_empty() {
+            return self;
+        }
+        let weights = |w: &[f64]| {
+            let mut out = [f64::INFINITY; MAX_CONSTRAINTS];
+            out[..w.len()].copy_from_slice(w);
+            out
+        };
+        let c = &cfg.constraints;
+        self.path = Some(PathConstraints::new(
+            Arc::new(AutoConstraints::<M, NX, NU, NY>::new(m.clone())),
+            weights(&c.path_weight),
+            weights(&c.terminal_weight),
+        ));
+        self
     }
 
     /// `cfg`'s constraints, refused unless U contains `u_ref`, the input
@@ -85,7 +116,14 @@ impl<const NX: usize, const NU: usize> Constraints<NX, NU> {
             b.retarget(x_ref);
             b
         });
-        problem.with_bounds(self.input).with_state_bounds(planned)
+        let path = self.path.clone().map(|mut c| {
+            c.retarget(x_ref);
+            c
+        });
+        problem
+            .with_bounds(self.input)
+            .with_state_bounds(planned)
+            .with_constraints(path)
     }
 }
 

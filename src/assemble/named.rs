@@ -149,7 +149,7 @@ pub fn parts<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const N
     let x_ref = lift(&cfg.reference.at(0.0));
     let u_ref = m.equilibrium_input(&x_ref);
     let design = design(&m, ns, &x_ref)?;
-    let constraints = Constraints::holding(cfg, &u_ref)?;
+    let constraints = Constraints::holding(cfg, &u_ref)?.declared_by(cfg, &m);
     let loop_config = loop_config(cfg, design.fallback.clone(), lift.clone(), &constraints);
     let (step, steps) = (cfg.grid.grid_step, cfg.grid.steps);
     let (q, r): (SMatrix<f64, NY, NY>, SMatrix<f64, NU, NU>) = (fixed(&ns.q), fixed(&ns.r));

@@ -23,14 +23,27 @@ fn vars(v: &[Var]) -> String {
         .join(", ")
 }
 
+fn or_none(s: &str) -> &str {
+    if s.is_empty() { "none" } else { s }
+}
+
 fn describe(m: &dyn ModelInfo) -> String {
     let params: Vec<String> = m
         .parameters()
         .iter()
         .map(|p| format!("{} = {} {} ({})", p.name, p.default, p.unit, p.meaning))
         .collect();
+    let (path, terminal) = m.constraints();
+    let constraints = match (path.is_empty(), terminal.is_empty()) {
+        (true, true) => String::new(),
+        _ => format!(
+            "  constraints g(x, u) <= 0: {}; g_N(x) <= 0: {}\n",
+            or_none(&vars(path)),
+            or_none(&vars(terminal))
+        ),
+    };
     format!(
-        "{}: {}\n  states     {}\n  inputs     {}\n  outputs    {}\n  set point  {}\n  parameters {}\n",
+        "{}: {}\n  states     {}\n  inputs     {}\n  outputs    {}\n  set point  {}\n  parameters {}\n{constraints}",
         m.kind(),
         m.summary(),
         vars(&m.states()),

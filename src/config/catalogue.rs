@@ -97,6 +97,8 @@ const KEYS: &[&dyn Declared] = &[
     &control::STATE_MAX,
     &control::STATE_WEIGHT,
     &control::STATE_MARGIN,
+    &control::CONSTRAINT_WEIGHT,
+    &control::TERMINAL_CONSTRAINT_WEIGHT,
     &control::MAX_CONSECUTIVE_MISSES,
     &simulation::DURATION,
     &simulation::PLAN_DELAY_TICKS,

@@ -1,8 +1,10 @@
 //! The constraints on the plans, declared once for every model: the input
-//! bounds U and the state bounds, in the model's own inputs and states.
+//! bounds U and the state bounds, in the model's own inputs and states, and
+//! the weights of the path and terminal constraints the model declares.
 //! `[control]` writes them (`input_min`, `input_max`, `state_min`,
-//! `state_max`, `state_weight`, `state_margin`); the builder turns them into
-//! the OCP's constraints for whichever model the config names.
+//! `state_max`, `state_weight`, `state_margin`, `constraint_weight`,
+//! `terminal_constraint_weight`); the builder turns them into the OCP's
+//! constraints for whichever model the config names.
 
 /// What the plans are constrained by. Each side is `None` when unbounded.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -12,6 +14,11 @@ pub struct Constraints {
     /// `control.state_min`, `state_max`, `state_weight`, `state_margin`:
     /// NX numbers each.
     pub state: Option<StateBoundsSpec>,
+    /// `control.constraint_weight`: the L1 weight of each path constraint
+    /// the model declares (∞: hard), empty for a model that declares none.
+    pub path_weight: Vec<f64>,
+    /// `control.terminal_constraint_weight`, the same for the terminal ones.
+    pub terminal_weight: Vec<f64>,
 }
 
 /// U = {u : lo ≤ u ≤ hi}, one number per input, lo < hi. Whether U holds

@@ -232,6 +232,10 @@ pub struct RawControl {
     pub state_weight: Option<Vec<f64>>,
     /// How far inside the state bounds the plans keep.
     pub state_margin: Option<Vec<f64>>,
+    /// The L1 weights of the model's path constraints (soft constraints).
+    pub constraint_weight: Option<Vec<f64>>,
+    /// The L1 weights of the model's terminal constraints.
+    pub terminal_constraint_weight: Option<Vec<f64>>,
 }
 
 fn tick() -> f64 {

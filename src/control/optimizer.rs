@@ -209,7 +209,6 @@ where
     }
 
     fn refuses(&self, reference: &Reference) -> Option<String> {
-        let sb = self.problem.state_bounds.as_ref()?;
         // No waypoint: the origin is the set point.
         let origin = [nalgebra::Vector2::zeros()];
         let points = match reference.waypoints() {
@@ -218,26 +217,12 @@ where
         };
         points.iter().find_map(|p| {
             let x = (self.loop_config.lift)(&nalgebra::Vector4::new(p.x, 0.0, p.y, 0.0));
-            let (j, upper) = sb.beyond_hard(&x)?;
-            let (bound, key) = match upper {
-                true => (sb.hi[j], "control.state_max"),
-                false => (sb.lo[j], "control.state_min"),
-            };
-            // The plans keep to the bound as written less its margin.
-            let written = self.loop_config.state_bounds.as_ref().map_or(bound, |w| match upper {
-                true => w.hi[j],
-                false => w.lo[j],
-            });
-            let margin = match written == bound {
-                true => String::new(),
-                false => format!(", {written} less control.state_margin"),
-            };
+            let why = self
+                .beyond_bound(&x)
+                .or_else(|| self.beyond_terminal_constraint(&x))?;
             Some(format!(
-                "the set point [{}, {}] rests at {} = {}, beyond its hard bound {bound} ({key}{margin}): no plan could come to rest there",
-                p.x,
-                p.y,
-                self.state_names()[j],
-                x[j]
+                "the set point [{}, {}] rests at {why}: no plan could come to rest there",
+                p.x, p.y
             ))
         })
     }
@@ -263,6 +248,51 @@ where
             cost: sol.cost(&problem),
             kkt: sol.kkt(&problem),
             state_violation: sol.state_violation(&problem),
+            constraint_violation: sol.constraint_violation(&problem),
         }
+    }
+}
+
+impl<M, D, C, S, const NX: usize, const NU: usize> Optimizer<M, D, C, S, NX, NU>
+where
+    M: Model<NX, NU>,
+    D: Discretization<NX, NU>,
+    C: Cost<NX, NU>,
+{
+    /// Where the rest state `x` lies beyond a hard state bound: the state,
+    /// its value and the bound (with its margin), as a message says it.
+    fn beyond_bound(&self, x: &SVector<f64, NX>) -> Option<String> {
+        let sb = self.problem.state_bounds.as_ref()?;
+        let (j, upper) = sb.beyond_hard(x)?;
+        let (bound, key) = match upper {
+            true => (sb.hi[j], "control.state_max"),
+            false => (sb.lo[j], "control.state_min"),
+        };
+        // The plans keep to the bound as written less its margin.
+        let written = self
+            .loop_config
+            .state_bounds
+            .as_ref()
+            .map_or(bound, |w| match upper {
+                true => w.hi[j],
+                false => w.lo[j],
+            });
+        let margin = match written == bound {
+            true => String::new(),
+            false => format!(", {written} less control.state_margin"),
+        };
+        Some(format!(
+            "{} = {}, beyond its hard bound {bound} ({key}{margin})",
+            self.model.state_names()[j],
+            x[j]
+        ))
+    }
+
+    /// Where the rest state `x` breaks a hard terminal constraint.
+    fn beyond_terminal_constraint(&self, x: &SVector<f64, NX>) -> Option<String> {
+        let (name, g) = self.problem.constraints.as_ref()?.beyond_hard(x)?;
+        Some(format!(
+            "a state that breaks its hard terminal constraint {name} (g = {g} > 0)"
+        ))
     }
 }

@@ -132,7 +132,7 @@ pub trait Planner<const NX: usize, const NU: usize> {
 /// A plan measured afresh ([`Planner::evaluate`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Evaluation {
-    /// J, with the state bounds' penalty (zero on hard bounds at a KKT
+    /// J, with the constraints' penalty (zero on hard ones at a KKT
     /// point, the L1 penalty of violated soft ones).
     pub cost: f64,
     /// The KKT residuals.
@@ -140,4 +140,7 @@ pub struct Evaluation {
     /// The largest violation of a state bound at x₁ … x_N, in the state's
     /// units (zero without state bounds).
     pub state_violation: f64,
+    /// The largest value g > 0 of a path or terminal constraint (zero
+    /// without them).
+    pub constraint_violation: f64,
 }

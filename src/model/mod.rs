@@ -6,6 +6,7 @@
 //! vector and matrix on the hot path is stack-allocated.
 
 pub mod auto;
+pub mod auto_constraints;
 mod cartpole;
 mod double_integrator;
 mod kinematic_unicycle;

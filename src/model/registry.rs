@@ -28,6 +28,8 @@ pub trait ModelInfo: Send + Sync + 'static {
     fn parameters(&self) -> &'static [Parameter];
     /// The coordinates of its set point.
     fn setpoint(&self) -> &'static [Var];
+    /// Its path constraints g(x, u) ≤ 0, then its terminal ones g_N(x) ≤ 0.
+    fn constraints(&self) -> (&'static [Var], &'static [Var]);
     /// Whether the model takes these parameter values (None) or why not.
     fn refuses(&self, parameters: &[f64]) -> Option<String>;
     /// Whether it brings its own terminal law (so no LQR is designed for it).
@@ -86,6 +88,9 @@ impl<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const NY: usize
     fn setpoint(&self) -> &'static [Var] {
         M::SETPOINT
     }
+    fn constraints(&self) -> (&'static [Var], &'static [Var]) {
+        (M::CONSTRAINTS, M::TERMINAL_CONSTRAINTS)
+    }
     fn refuses(&self, parameters: &[f64]) -> Option<String> {
         M::new(parameters).err()
     }
@@ -109,8 +114,19 @@ pub fn builtin() -> [&'static dyn ModelInfo; 2] {
 }
 
 /// Makes `info`'s kind known to the config. A kind registered twice keeps
-/// its first description.
+/// its first description. A model declaring more constraints of a kind than
+/// the solver holds ([`crate::ocp::MAX_CONSTRAINTS`]) is a programming
+/// error, refused here, before any config names it.
 pub fn register(info: &'static dyn ModelInfo) {
+    let (path, terminal) = info.constraints();
+    assert!(
+        path.len().max(terminal.len()) <= crate::ocp::MAX_CONSTRAINTS,
+        "model {:?} declares {} path and {} terminal constraints; at most {} of each",
+        info.kind(),
+        path.len(),
+        terminal.len(),
+        crate::ocp::MAX_CONSTRAINTS
+    );
     let builtin = builtin().iter().any(|m| m.kind() == info.kind());
     let mut all = REGISTERED.write();
     if !builtin && !all.iter().any(|m| m.kind() == info.kind()) {

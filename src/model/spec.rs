@@ -104,6 +104,24 @@ pub trait ModelSpec<const NX: usize, const NU: usize, const NY: usize>:
     /// error are on.
     fn point(&self, x: &SVector<f64, NX>) -> Vector4<f64>;
 
+    /// The path constraints g(x, u) ≤ 0 every planned stage (xᵢ, uᵢ),
+    /// i = 0 … N−1, keeps: one name and unit each, at most
+    /// [`crate::ocp::MAX_CONSTRAINTS`]. Hard unless `control.constraint_weight`
+    /// softens them. None by default.
+    const CONSTRAINTS: &'static [Var] = &[];
+
+    /// The terminal constraints g_N(x) ≤ 0 the last planned state x_N keeps
+    /// (at most [`crate::ocp::MAX_CONSTRAINTS`]). None by default.
+    const TERMINAL_CONSTRAINTS: &'static [Var] = &[];
+
+    /// g(x, u): writes one value per [`ModelSpec::CONSTRAINTS`] into `g`
+    /// (of that length), each met where ≤ 0. Written once over the generic
+    /// scalar like f, and differentiated the same way.
+    fn constraints<S: Scalar>(&self, _x: &SVector<S, NX>, _u: &SVector<S, NU>, _g: &mut [S]) {}
+
+    /// g_N(x): one value per [`ModelSpec::TERMINAL_CONSTRAINTS`] into `g`.
+    fn terminal_constraints<S: Scalar>(&self, _x: &SVector<S, NX>, _g: &mut [S]) {}
+
     /// The model's own terminal law u = κ(x, x_ref), where the LQR of the
     /// linearization at the equilibrium does not do (a nonholonomic robot,
     /// whose linearization at rest is not stabilizable). `None`: the LQR.

@@ -101,9 +101,11 @@ where
             p.steps,
             "the coarse grid divides the fine one"
         );
-        // The coarse grid keeps the fine one's state bounds, in the same
-        // coordinates (its dynamics and cost are translation invariant).
+        // The coarse grid keeps the fine one's state bounds and constraints,
+        // in the same coordinates (its dynamics and cost are translation
+        // invariant).
         c.problem.state_bounds = p.state_bounds;
+        c.problem.constraints.clone_from(&p.constraints);
         c.solver.reset();
         let first = c.solver.solve(&c.problem, x0, &mut c.solution, stop)?;
         for (i, u) in c.prolonged.iter_mut().enumerate() {

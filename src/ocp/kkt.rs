@@ -8,9 +8,10 @@
 //! dynamics x_{i+1} = F(xᵢ, uᵢ). The multipliers are taken from g itself
 //! (ν_lo = g⁺ on the lower bound, ν_hi = g⁻ on the upper, zero off both),
 //! so each residual is a number a reader can check without the solver's
-//! internals. State bounds add their own residual ([`Kkt::state_bounds`]);
-//! their multipliers are the penalty's slopes, which enter λ through ℓₓ
-//! (see [`super::StateBounds`]).
+//! internals. State bounds and path constraints add their own residuals
+//! ([`Kkt::state_bounds`], [`Kkt::constraints`]); their multipliers are the
+//! penalty's slopes, which enter λ through ℓₓ and g through ℓ_u (see
+//! [`super::StateBounds`]).
 
 use super::{Cost, Discretization, InputBounds, Problem, Solution};
 
@@ -33,17 +34,21 @@ pub struct Kkt {
     /// violation, or the slack of a bound whose multiplier is not yet zero).
     /// Zero without state bounds.
     pub state_bounds: f64,
+    /// The same for the path and terminal constraints (in their units).
+    pub constraints: f64,
 }
 
 impl Kkt {
-    /// The largest of the four.
+    /// The largest of the five.
     pub fn max(&self) -> f64 {
-        self.subproblem().max(self.state_bounds)
+        self.subproblem()
+            .max(self.state_bounds)
+            .max(self.constraints)
     }
 
-    /// The largest but the state bounds': the KKT residual of J plus the
-    /// bounds' penalty at fixed multipliers, which the Newton iterations
-    /// drive to zero between multiplier updates.
+    /// The largest but the constraints': the KKT residual of J plus the
+    /// constraints' penalty at fixed multipliers, which the Newton
+    /// iterations drive to zero between multiplier updates.
     pub fn subproblem(&self) -> f64 {
         self.stationarity.max(self.defect).max(self.complementarity)
     }
@@ -72,11 +77,14 @@ impl<const NX: usize, const NU: usize> Solution<NX, NU> {
         for i in 0..self.steps() {
             let (x, u) = (&self.x[i], &self.u[i]);
             let (_, b) = problem.dynamics.jacobians(x, u);
-            let (_, l_u) = problem.cost.stage_grad(x, u);
+            let (_, mut l_u) = problem.cost.stage_grad(x, u);
+            if let Some(p) = self.stage_penalty(problem, i) {
+                l_u += p.u;
+            }
             let g = l_u + b.transpose() * self.lambda[i + 1];
             r.add_step(problem, bounds, x, u, &self.x[i + 1], &g);
         }
-        r.state_bounds = self.bounds_residual(problem);
+        (r.state_bounds, r.constraints) = self.constraint_residuals(problem);
         r
     }
 
@@ -95,13 +103,15 @@ impl<const NX: usize, const NU: usize> Solution<NX, NU> {
         for i in (0..n).rev() {
             let (x, u) = (&self.x[i], &self.u[i]);
             let (a, b) = problem.dynamics.jacobians(x, u);
-            let (l_x, l_u) = problem.cost.stage_grad(x, u);
+            let (mut l_x, mut l_u) = problem.cost.stage_grad(x, u);
+            if let Some(p) = self.stage_penalty(problem, i) {
+                (l_x, l_u) = (l_x + p.x, l_u + p.u);
+            }
             let g = l_u + b.transpose() * self.lambda[i + 1];
             r.add_step(problem, bounds, x, u, &self.x[i + 1], &g);
-            self.lambda[i] =
-                self.with_bounds_grad(problem, i, l_x) + a.transpose() * self.lambda[i + 1];
+            self.lambda[i] = l_x + a.transpose() * self.lambda[i + 1];
         }
-        r.state_bounds = self.bounds_residual(problem);
+        (r.state_bounds, r.constraints) = self.constraint_residuals(problem);
         r
     }
 }

@@ -18,6 +18,7 @@ mod lq;
 mod model_cost;
 mod multipliers;
 mod output_cost;
+mod path_constraints;
 mod problem;
 mod rk4;
 mod solution;
@@ -35,6 +36,9 @@ pub use lq::RiccatiSolver;
 pub use model_cost::{ModelCost, TerminalWeight};
 pub use multipliers::Multipliers;
 pub use output_cost::OutputCost;
+pub use path_constraints::{
+    ConstraintFunctions, Linearized, MAX_CONSTRAINTS, PathConstraints, StagePenalty,
+};
 pub use problem::{InputBounds, Problem};
 pub use rk4::Rk4;
 pub use solution::Solution;

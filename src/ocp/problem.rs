@@ -1,7 +1,8 @@
 //! Problem 1 of the paper on a grid of N steps.
 
+use super::path_constraints::{PathConstraints, StagePenalty};
 use super::{Cost, Discretization};
-use super::{Multipliers, Penalty, StateBounds};
+use super::{Multipliers, StateBounds};
 use nalgebra::SVector;
 use std::marker::PhantomData;
 
@@ -32,7 +33,7 @@ impl<const NU: usize> InputBounds<NU> {
 }
 
 /// min Σᵢ ℓ(xᵢ, uᵢ) + φ(x_N) subject to x_{i+1} = F(xᵢ, uᵢ), uᵢ ∈ U,
-/// lo ≤ xᵢ ≤ hi for i ≥ 1, x₀ given.
+/// lo ≤ xᵢ ≤ hi for i ≥ 1, g(xᵢ, uᵢ) ≤ 0 for i < N, g_N(x_N) ≤ 0, x₀ given.
 #[derive(Clone, Debug)]
 pub struct Problem<D, C, const NX: usize, const NU: usize> {
     /// The dynamics on one grid step.
@@ -45,6 +46,8 @@ pub struct Problem<D, C, const NX: usize, const NU: usize> {
     pub bounds: Option<InputBounds<NU>>,
     /// The state bounds, when the states are bounded.
     pub state_bounds: Option<StateBounds<NX>>,
+    /// The path and terminal constraints, when the model declares any.
+    pub constraints: Option<PathConstraints<NX, NU>>,
     _dims: PhantomData<[(); NX]>,
 }
 
@@ -59,6 +62,7 @@ impl<D: Discretization<NX, NU>, C: Cost<NX, NU>, const NX: usize, const NU: usiz
             steps,
             bounds: None,
             state_bounds: None,
+            constraints: None,
             _dims: PhantomData,
         }
     }
@@ -70,6 +74,9 @@ impl<D: Discretization<NX, NU>, C: Cost<NX, NU>, const NX: usize, const NU: usiz
         self.cost.retarget(x_ref);
         if let Some(sb) = &mut self.state_bounds {
             sb.retarget(x_ref);
+        }
+        if let Some(pc) = &mut self.constraints {
+            pc.retarget(x_ref);
         }
     }
 
@@ -85,16 +92,43 @@ impl<D: Discretization<NX, NU>, C: Cost<NX, NU>, const NX: usize, const NU: usiz
         self
     }
 
-    /// The state bounds' penalty ψ at grid state `i` (at `x`, with the
-    /// multipliers `nu`), when the states are bounded and `i` ≥ 1: the
-    /// term every stage cost ℓ(xᵢ, uᵢ) and φ(x_N) carries besides its own.
+    /// The same problem with the path and terminal constraints `constraints`.
+    pub fn with_constraints(mut self, constraints: Option<PathConstraints<NX, NU>>) -> Self {
+        self.constraints = constraints;
+        self
+    }
+
+    /// True when a solution carries multipliers: the states are bounded or
+    /// the model declares constraints.
+    pub fn has_multipliers(&self) -> bool {
+        self.state_bounds.is_some() || self.constraints.is_some()
+    }
+
+    /// The constraints' penalty ψ at grid stage `i` (at `x`, with `u` before
+    /// the last stage, the multipliers `nu`), when the problem has any
+    /// there: the term every stage cost ℓ(xᵢ, uᵢ) and φ(x_N) carries
+    /// besides its own. The state bounds count from x₁ on.
     pub fn penalty(
         &self,
         nu: &Multipliers<NX>,
         i: usize,
         x: &SVector<f64, NX>,
-    ) -> Option<Penalty<NX>> {
-        let sb = self.state_bounds.as_ref().filter(|_| i > 0)?;
-        Some(sb.penalty(x, &nu.lo[i], &nu.hi[i], nu.rho))
+        u: Option<&SVector<f64, NU>>,
+    ) -> Option<StagePenalty<NX, NU>> {
+        let bounds = self.state_bounds.as_ref().filter(|_| i > 0);
+        if bounds.is_none() && self.constraints.is_none() {
+            return None;
+        }
+        let mut p = StagePenalty::zeros();
+        if let Some(sb) = bounds {
+            let psi = sb.penalty(x, &nu.lo[i], &nu.hi[i], nu.rho);
+            p.value += psi.value;
+            p.x += psi.grad;
+            p.xx = nalgebra::SMatrix::from_diagonal(&psi.hess);
+        }
+        if let Some(pc) = &self.constraints {
+            pc.add_penalty(i, self.steps, x, u, &nu.path[i], nu.rho, &mut p);
+        }
+        Some(p)
     }
 }

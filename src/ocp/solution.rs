@@ -50,7 +50,7 @@ impl<const NX: usize, const NU: usize> Solution<NX, NU> {
 
     /// Fills the costates by the adjoint recursion λ_N = φₓ(x_N),
     /// λᵢ = ℓₓ(xᵢ, uᵢ) + Fₓᵢᵀ λᵢ₊₁ along the stored x and u (ℓ and φ with
-    /// the state bounds' penalty, whose slope is the bounds' multiplier).
+    /// the constraints' penalty, whose slope is their multiplier).
     pub fn fill_costates<D: Discretization<NX, NU>, C: Cost<NX, NU>>(
         &mut self,
         problem: &Problem<D, C, NX, NU>,
@@ -59,14 +59,16 @@ impl<const NX: usize, const NU: usize> Solution<NX, NU> {
         self.lambda[n] = self.terminal_grad(problem);
         for i in (0..n).rev() {
             let (a, _) = problem.dynamics.jacobians(&self.x[i], &self.u[i]);
-            let (l_x, _) = problem.cost.stage_grad(&self.x[i], &self.u[i]);
-            self.lambda[i] =
-                self.with_bounds_grad(problem, i, l_x) + a.transpose() * self.lambda[i + 1];
+            let (mut l_x, _) = problem.cost.stage_grad(&self.x[i], &self.u[i]);
+            if let Some(p) = self.stage_penalty(problem, i) {
+                l_x += p.x;
+            }
+            self.lambda[i] = l_x + a.transpose() * self.lambda[i + 1];
         }
     }
 
-    /// The largest |∂Hᵢ/∂uᵢ| = |ℓ_u + F_uᵀλᵢ₊₁| over the grid: zero at an
-    /// unconstrained optimum.
+    /// The largest |∂Hᵢ/∂uᵢ| = |ℓ_u + F_uᵀλᵢ₊₁| over the grid (ℓ with the
+    /// constraints' penalty): zero at an optimum with no input on a bound.
     pub fn stationarity_residual<D: Discretization<NX, NU>, C: Cost<NX, NU>>(
         &self,
         problem: &Problem<D, C, NX, NU>,
@@ -74,14 +76,17 @@ impl<const NX: usize, const NU: usize> Solution<NX, NU> {
         (0..self.steps())
             .map(|i| {
                 let (_, b) = problem.dynamics.jacobians(&self.x[i], &self.u[i]);
-                let (_, l_u) = problem.cost.stage_grad(&self.x[i], &self.u[i]);
+                let (_, mut l_u) = problem.cost.stage_grad(&self.x[i], &self.u[i]);
+                if let Some(p) = self.stage_penalty(problem, i) {
+                    l_u += p.u;
+                }
                 (l_u + b.transpose() * self.lambda[i + 1]).amax()
             })
             .fold(0.0, f64::max)
     }
 
-    /// J = Σ ℓ(xᵢ, uᵢ) + φ(x_N) of the stored trajectory, plus the state
-    /// bounds' penalty Σ ψ(xᵢ) (zero on hard bounds at a KKT point, the L1
+    /// J = Σ ℓ(xᵢ, uᵢ) + φ(x_N) of the stored trajectory, plus the
+    /// constraints' penalty Σ ψ (zero on hard ones at a KKT point, the L1
     /// penalty of soft ones).
     pub fn cost<D: Discretization<NX, NU>, C: Cost<NX, NU>>(
         &self,
@@ -91,8 +96,8 @@ impl<const NX: usize, const NU: usize> Solution<NX, NU> {
         let stages: f64 = (0..n)
             .map(|i| problem.cost.stage(&self.x[i], &self.u[i]))
             .sum();
-        let penalty: f64 = (1..=n)
-            .filter_map(|i| problem.penalty(&self.nu, i, &self.x[i]))
+        let penalty: f64 = (0..=n)
+            .filter_map(|i| self.stage_penalty(problem, i))
             .map(|psi| psi.value)
             .sum();
         stages + problem.cost.terminal(&self.x[n]) + penalty

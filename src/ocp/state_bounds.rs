@@ -63,7 +63,7 @@ pub struct Penalty<const NX: usize> {
 }
 
 /// One bound's ψ, dψ/dc and d²ψ/dc² (see the module's documentation).
-fn one(c: f64, nu: f64, rho: f64, w: f64) -> (f64, f64, f64) {
+pub(super) fn one(c: f64, nu: f64, rho: f64, w: f64) -> (f64, f64, f64) {
     let t = nu + rho * c;
     if t <= 0.0 {
         (-nu * nu / (2.0 * rho), 0.0, 0.0)

@@ -73,8 +73,8 @@ where
 {
     let n = sol.steps();
     let mut s = problem.cost.terminal_hess(&sol.x[n]);
-    if let Some(psi) = problem.penalty(&sol.nu, n, &sol.x[n]) {
-        s += SMatrix::from_diagonal(&psi.hess);
+    if let Some(psi) = sol.stage_penalty(problem, n) {
+        s += psi.xx;
     }
     gains.s[n] = s;
     for i in (0..n).rev() {
@@ -82,13 +82,15 @@ where
         let (a, b, curvature) = problem.dynamics.derivatives(x, u, &sol.lambda[i + 1]);
         let stage = problem.cost.stage_hess(x, u);
         let mut h_xx = stage.xx + curvature.xx;
-        // A state bound near or past activity: ψ's curvature ρ, so the gain
-        // holds the bound against δx (a stiff spring, to first order).
-        if let Some(psi) = problem.penalty(&sol.nu, i, x) {
-            h_xx += SMatrix::from_diagonal(&psi.hess);
+        let mut h_ux = stage.ux + curvature.ux;
+        let mut h_uu = stage.uu + curvature.uu;
+        // A constraint near or past activity: ψ's curvature ρ∇g∇gᵀ, so the
+        // gain holds it against δx (a stiff spring, to first order).
+        if let Some(psi) = sol.stage_penalty(problem, i) {
+            h_xx += psi.xx;
+            h_ux += psi.ux;
+            h_uu += psi.uu;
         }
-        let h_ux = stage.ux + curvature.ux;
-        let h_uu = stage.uu + curvature.uu;
         // S·A and S·B once, and transposed products without materializing
         // the transposes: the textbook form is the oracle in the tests below.
         let (sa, sb) = (s * a, s * b);

@@ -23,6 +23,10 @@ pub struct SolveSummary {
     pub kkt_state_bounds: f64,
     /// The largest state bound violation of the plan.
     pub state_violation: f64,
+    /// The path and terminal constraints' KKT residual.
+    pub kkt_constraints: f64,
+    /// The largest constraint value g > 0 along the plan.
+    pub constraint_violation: f64,
     /// Wall time of the solve, µs.
     pub solve_time_us: f64,
     /// u*₀.
@@ -41,6 +45,8 @@ impl SolveSummary {
             kkt_complementarity: s.kkt.complementarity,
             kkt_state_bounds: s.kkt.state_bounds,
             state_violation: s.state_violation,
+            kkt_constraints: s.kkt.constraints,
+            constraint_violation: s.constraint_violation,
             solve_time_us: s.solve_time_us,
             u0: s.u0.clone(),
         }
@@ -50,7 +56,7 @@ impl SolveSummary {
     pub fn text(&self) -> String {
         let u0: Vec<String> = self.u0.iter().map(|v| v.to_string()).collect();
         format!(
-            "cost {}\niterations {}\nconverged {}\nkkt_stationarity {:e}\nkkt_defect {:e}\nkkt_complementarity {:e}\nkkt_state_bounds {:e}\nstate_violation {:e}\nsolve_time_us {:.1}\nu0 {}\n",
+            "cost {}\niterations {}\nconverged {}\nkkt_stationarity {:e}\nkkt_defect {:e}\nkkt_complementarity {:e}\nkkt_state_bounds {:e}\nstate_violation {:e}\nkkt_constraints {:e}\nconstraint_violation {:e}\nsolve_time_us {:.1}\nu0 {}\n",
             self.cost,
             self.iterations,
             self.converged,
@@ -59,6 +65,8 @@ impl SolveSummary {
             self.kkt_complementarity,
             self.kkt_state_bounds,
             self.state_violation,
+            self.kkt_constraints,
+            self.constraint_violation,
             self.solve_time_us,
             u0.join(" ")
         )
@@ -86,6 +94,8 @@ mod tests {
             kkt_complementarity: 1e-12,
             kkt_state_bounds: 0.0,
             state_violation: 2.5e-3,
+            kkt_constraints: 3e-7,
+            constraint_violation: 0.0,
             solve_time_us: 123.456,
             u0: vec![0.25, -1.0],
         };
@@ -93,7 +103,7 @@ mod tests {
             s.text(),
             "cost 1.5\niterations 7\nconverged true\nkkt_stationarity 2e-9\nkkt_defect 0e0\n\
              kkt_complementarity 1e-12\nkkt_state_bounds 0e0\nstate_violation 2.5e-3\n\
-             solve_time_us 123.5\nu0 0.25 -1\n"
+             kkt_constraints 3e-7\nconstraint_violation 0e0\nsolve_time_us 123.5\nu0 0.25 -1\n"
         );
         let json: serde_json::Value = serde_json::from_str(&s.json()).unwrap();
         for line in s.text().lines() {

@@ -134,8 +134,7 @@ mod tests {
         short.report.kkt = Some(Kkt {
             stationarity: 5.46e5,
             defect: 0.0,
-            complementarity: 0.0,
-            state_bounds: 0.0,
+            ..Kkt::default()
         });
         let e = t.judge(&Ok(()), &short, None).unwrap_err();
         assert!(

@@ -126,3 +126,42 @@ fn on_a_rail_the_cart_poles_warm_plan_and_fast_ticks_do_not_allocate() {
     assert!(cfg.constraints.state.is_some());
     cart_pole_warm_plan_and_ticks(&cfg);
 }
+
+/// A warm plan of a model that declares a path and a terminal constraint
+/// (the base kept out of a disc, the constraint active along the plan), and
+/// the ticks after it, allocate nothing: the constraints' values, Jacobians
+/// and multipliers are on the stack.
+#[test]
+fn a_warm_plan_around_an_obstacle_does_not_allocate() {
+    use crate::constraints::obstacle_base::{ObstacleBase, models};
+    let _ = models();
+    let text = std::fs::read_to_string(repo_file("config/kinematic_unicycle.toml"))
+        .unwrap()
+        .replacen(
+            "kind = \"kinematic_unicycle\"",
+            "kind = \"obstacle_base\"",
+            2,
+        );
+    let overrides = rhcd::config::raw::Overrides::default();
+    let cfg = rhcd::config::Config::parse(&text, "obstacle", &overrides).unwrap();
+    let parts = rhcd::assemble::named::parts::<ObstacleBase, 3, 2, 2>(&cfg).unwrap();
+    let mut opt = parts.planner;
+    let mut fast = FastLoop::new(parts.loop_config.clone());
+    let mut plan = Box::new(Plan::new(&cfg.grid));
+    let x0 = nalgebra::SVector::<f64, 3>::from([-2.0, 1.0, 0.5]);
+    let req = fast.request(0, x0);
+    opt.plan(&req, &mut plan, &|| false).unwrap();
+    let before = this_thread();
+    let req = fast.request(100, x0);
+    let report = opt.plan(&req, &mut plan, &|| false).unwrap();
+    for n in 100..200 {
+        let (u, _) = fast.tick(n, &x0);
+        assert!(u.iter().all(|v| v.is_finite()));
+    }
+    let after = this_thread();
+    assert!(report.iterations >= 1, "{report:?}");
+    assert_eq!(
+        before, after,
+        "(allocations, frees) around a warm plan with constraints"
+    );
+}

@@ -4,6 +4,7 @@ mod alloc_counter;
 mod cartpole;
 mod cli;
 mod common;
+mod constraints;
 mod ctl;
 mod daemon;
 mod deadlines;

@@ -158,10 +158,12 @@ fn solve_prints_exactly_its_keys_and_writes_the_whole_plan() {
     assert_eq!(
         keys,
         [
+            "constraint_violation",
             "converged",
             "cost",
             "iterations",
             "kkt_complementarity",
+            "kkt_constraints",
             "kkt_defect",
             "kkt_state_bounds",
             "kkt_stationarity",
@@ -212,6 +214,8 @@ fn solve_prints_exactly_its_keys_and_writes_the_whole_plan() {
             "kkt_complementarity",
             "kkt_state_bounds",
             "state_violation",
+            "kkt_constraints",
+            "constraint_violation",
             "solve_time_us",
             "u0"
         ]

@@ -234,6 +234,20 @@ pub mod control {
         range: Any,
         doc: "one per state: how far inside its bounds the plans keep (a back-off for a robot unlike its model), ≥ 0; unset: 0",
     };
+    /// `control.constraint_weight`.
+    pub const CONSTRAINT_WEIGHT: Key<Structured> = Key {
+        name: "control.constraint_weight",
+        default: Unset,
+        range: Any,
+        doc: "one per path constraint g(x, u) ≤ 0 the model declares (rhcd models lists them): the L1 weight that makes it soft, or inf for hard; unset: all hard",
+    };
+    /// `control.terminal_constraint_weight`.
+    pub const TERMINAL_CONSTRAINT_WEIGHT: Key<Structured> = Key {
+        name: "control.terminal_constraint_weight",
+        default: Unset,
+        range: Any,
+        doc: "one per terminal constraint g_N(x) ≤ 0 the model declares: the L1 weight that makes it soft, or inf for hard; unset: all hard",
+    };
     /// `control.max_consecutive_misses`.
     pub const MAX_CONSECUTIVE_MISSES: Key<u32> = Key {
         name: "control.max_consecutive_misses",

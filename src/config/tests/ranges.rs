@@ -125,6 +125,13 @@ fn context(key: &str) -> Table {
             }
         }
     }
+    // No built-in model declares constraints, so none takes their weights
+    // (a registered model's are tested with it).
+    if let Some(Value::Table(control)) = doc.get_mut("control") {
+        for k in ["constraint_weight", "terminal_constraint_weight"] {
+            control.remove(k);
+        }
+    }
     if key == "control.tick" {
         for k in [
             "ocp.step",

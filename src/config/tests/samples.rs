@@ -37,6 +37,8 @@ const SAMPLES: &[(&str, &str)] = &[
     ("control.state_max", "[10.0, inf, inf, inf]"),
     ("control.state_weight", "[100.0, inf, inf, inf]"),
     ("control.state_margin", "[0.5, 0.0, 0.0, 0.0]"),
+    ("control.constraint_weight", "[10.0]"),
+    ("control.terminal_constraint_weight", "[10.0]"),
     ("reference.waypoints", "[[1.0, 2.0], [3.0, 4.0]]"),
     ("reference.dwell", "2.0"),
     ("service.control_socket", "\"/tmp/rhcd-test.sock\""),

@@ -1,21 +1,84 @@
 //! `[control]`'s bounds on the plans, for every model: one number per
-//! input or state of the model, each list named by the model's own names.
+//! input or state of the model, each list named by the model's own names;
+//! and the weights of the constraints the model declares, one per
+//! constraint.
 
 use super::super::raw::RawControl;
 use super::super::{ConfigError, Constraints, InputBoundsSpec, StateBoundsSpec};
 use super::check::{invalid, per_name};
 
-/// The input and state bounds, sized and named by the model's `inputs` and
-/// `states`.
-pub(super) fn constraints(
-    c: &RawControl,
-    inputs: &[&str],
-    states: &[&str],
-) -> Result<Constraints, ConfigError> {
+/// The names of the model's inputs, states, path and terminal constraints.
+pub(super) struct Names<'a> {
+    pub inputs: &'a [&'static str],
+    pub states: &'a [&'static str],
+    pub path: &'a [&'static str],
+    pub terminal: &'a [&'static str],
+}
+
+/// The input and state bounds and the constraints' weights, sized and named
+/// by the model's own names.
+pub(super) fn constraints(c: &RawControl, names: &Names) -> Result<Constraints, ConfigError> {
     Ok(Constraints {
-        input: bounds(c, inputs)?,
-        state: state_bounds(c, states)?,
+        input: bounds(c, names.inputs)?,
+        state: state_bounds(c, names.states)?,
+        path_weight: weights(
+            "control.constraint_weight",
+            &c.constraint_weight,
+            names.path,
+            "path",
+        )?,
+        terminal_weight: weights(
+            "control.terminal_constraint_weight",
+            &c.terminal_constraint_weight,
+            names.terminal,
+            "terminal",
+        )?,
     })
+}
+
+/// One positive weight (∞: hard) per constraint of the kind `what` named
+/// `names`; all hard when not given.
+fn weights(
+    key: &str,
+    v: &Option<Vec<f64>>,
+    names: &[&str],
+    what: &str,
+) -> Result<Vec<f64>, ConfigError> {
+    let Some(v) = v else {
+        return Ok(vec![f64::INFINITY; names.len()]);
+    };
+    if names.is_empty() {
+        return Err(invalid(
+            key,
+            format!("{v:?}"),
+            format!("the model declares no {what} constraints (rhcd models lists each model's)"),
+        ));
+    }
+    if v.len() != names.len() {
+        return Err(invalid(
+            key,
+            format!("{v:?}"),
+            format!(
+                "expected {} ({}): a positive weight each, inf for a hard constraint",
+                match names.len() {
+                    1 => "1 number".to_string(),
+                    n => format!("{n} numbers"),
+                },
+                names.join(", ")
+            ),
+        ));
+    }
+    match v.iter().position(|w| w.is_nan() || *w <= 0.0) {
+        Some(j) => Err(invalid(
+            key,
+            format!("{v:?}"),
+            format!(
+                "{}'s weight must be positive (inf for a hard constraint)",
+                names[j]
+            ),
+        )),
+        None => Ok(v.clone()),
+    }
 }
 
 /// `control.input_min` and `control.input_max`: both or neither, one number

@@ -48,9 +48,11 @@ struct Problem {
     envelope: Envelope,
     setpoint: Vec<&'static str>,
     /// The names of the controller's inputs and states, which its
-    /// constraints are written in.
+    /// constraints are written in, and of the constraints it declares.
     inputs: Vec<&'static str>,
     states: Vec<&'static str>,
+    path: Vec<&'static str>,
+    terminal: Vec<&'static str>,
 }
 
 /// The names of a model's inputs or states.
@@ -106,6 +108,8 @@ fn problem(raw: &RawConfig) -> Result<Problem, ConfigError> {
                 setpoint: names(m.info.setpoint()),
                 inputs: names(&m.info.inputs()),
                 states: names(&m.info.states()),
+                path: names(m.info.constraints().0),
+                terminal: names(m.info.constraints().1),
             })
         }
         (RawModel::Named(m), other) => Err(invalid(
@@ -160,6 +164,9 @@ fn problem(raw: &RawConfig) -> Result<Problem, ConfigError> {
                 setpoint: POINT.to_vec(),
                 inputs: names(&inputs),
                 states: names(&states),
+                // The paper's controllers declare none.
+                path: Vec::new(),
+                terminal: Vec::new(),
             })
         }
     }
@@ -185,7 +192,15 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
     }
     // A named model's weights are in its spec, validated with it.
     let paper = !matches!(problem.model, ModelKind::Named(_));
-    let constraints = constraints::constraints(&raw.control, &problem.inputs, &problem.states)?;
+    let constraints = constraints::constraints(
+        &raw.control,
+        &constraints::Names {
+            inputs: &problem.inputs,
+            states: &problem.states,
+            path: &problem.path,
+            terminal: &problem.terminal,
+        },
+    )?;
     let disturbance = disturbance(&raw.disturbance)?;
     let ocp = if paper { ocp(&raw.ocp)? } else { unused_ocp() };
     let ros2 = ros2::ros2(raw, &problem.model)?;

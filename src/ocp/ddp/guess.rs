@@ -40,7 +40,7 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
         // A warm start carries the previous plan's multipliers, shifted
         // with it; every other start begins without.
         match guess {
-            _ if p.state_bounds.is_none() => {}
+            _ if !p.has_multipliers() => {}
             Guess::Shifted(s) => out.nu.shifted_from(&self.previous_nu, s),
             _ => out.nu.clear(),
         }

@@ -1,6 +1,7 @@
 //! The augmented Lagrangian's outer loop (see [`crate::ocp::StateBounds`]):
-//! Newton iterations on J plus the state bounds' penalty at fixed
-//! multipliers, then a multiplier update, until the update moves nothing.
+//! Newton iterations on J plus the penalty of the state bounds and the path
+//! constraints at fixed multipliers, then a multiplier update, until the
+//! update moves nothing.
 
 use super::DdpSolver;
 use crate::ocp::{Cost, Discretization, InputBounds, Problem, RHO_MAX, Solution, SolveError};
@@ -37,7 +38,7 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
         D: Discretization<NX, NU>,
         C: Cost<NX, NU>,
     {
-        if p.state_bounds.is_none() {
+        if !p.has_multipliers() {
             return self.newton(p, bounds, out, budget, stop);
         }
         let (mut taken, mut before) = (0, f64::INFINITY);
@@ -48,7 +49,8 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
             if newton == 0 || taken >= budget || stop() {
                 return Ok(taken);
             }
-            let residual = out.bounds_residual(p);
+            let (bounds_residual, path_residual) = out.constraint_residuals(p);
+            let residual = bounds_residual.max(path_residual);
             if residual <= self.settings.kkt_tolerance {
                 // The bounds are met: done once the Newton iterations
                 // stopped by themselves, not at the cap.

@@ -45,8 +45,8 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
         let n = sol.steps();
         let mut v_x = sol.terminal_grad(p);
         let mut v_xx = p.cost.terminal_hess(&sol.x[n]);
-        if let Some(psi) = p.penalty(&sol.nu, n, &sol.x[n]) {
-            v_xx += SMatrix::from_diagonal(&psi.hess);
+        if let Some(psi) = sol.stage_penalty(p, n) {
+            v_xx += psi.xx;
         }
         let mut expected = 0.0;
         let mut model = Expected::default();
@@ -81,10 +81,12 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
                     (a, b, if definite { curv } else { SecondOrder::zeros() })
                 }
             };
-            let (mut l_x, l_u, mut l2) = p.cost.stage_derivatives(x, u);
-            if let Some(psi) = p.penalty(&sol.nu, i, x) {
-                l_x += psi.grad;
-                l2.xx += SMatrix::from_diagonal(&psi.hess);
+            let (mut l_x, mut l_u, mut l2) = p.cost.stage_derivatives(x, u);
+            if let Some(psi) = sol.stage_penalty(p, i) {
+                (l_x, l_u) = (l_x + psi.x, l_u + psi.u);
+                l2.xx += psi.xx;
+                l2.ux += psi.ux;
+                l2.uu += psi.uu;
             }
             let q_x = l_x + a.tr_mul(&v_x);
             let q_u = l_u + b.tr_mul(&v_x);
@@ -143,7 +145,7 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
     {
         let c = &mut self.candidate;
         c.x[0] = sol.x[0];
-        if p.state_bounds.is_some() {
+        if p.has_multipliers() {
             c.nu.copy_from(&sol.nu);
         }
         for i in 0..sol.steps() {
