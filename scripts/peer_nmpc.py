@@ -43,7 +43,20 @@ The OCP is written here from its definition, not from rhcd's code:
   0 <= u_i <= 10; the floor: both rotors above y = 0, g(s_i) = (-(y_i -
   l sin phi_i), -(y_i + l sin phi_i)) <= 0 for i = 1..N (s_0 is given).
 
-    python scripts/peer_nmpc.py OUT.json [--times] [--set paper|random|cartpole|rail|corridor|obstacle|quadrotor]
+  The kinematic bicycle in a lane (model "lane_car"), as rhcd plans on it
+  (ModelCost, Rk4, terminal kind "matrix": P on the output, no factor):
+  s = (x, y, psi, v), u = (a, delta), x' = v cos psi, y' = v sin psi,
+  psi' = v tan(delta) / L, v' = a, L = 2.5; one RK4 step of 0.05 s per step
+  with u held, N = 60 (3 s); output y(s) = (x + la cos psi, y + la sin psi,
+  v), la = 1; set point (r_x, r_y): x_ref = (r_x - la, r_y, 0, 0) (at rest,
+  heading 0), y_ref = (r_x, r_y, 0), u_ref = 0; J = sum_i 0.05 (|y(s_i) -
+  y_ref|_Q^2 + |u_i|_R^2) + |y(s_N) - y_ref|_P^2, Q = diag(1, 1, 0.1),
+  R = diag(0.1, 1), P = diag(5, 5, 1); -4 <= a <= 2, |delta| <= 0.6; the
+  lane -1 <= y_i <= 1 for i = 1..N; the lateral acceleration g(s_i, u_i) =
+  (v_i^2 tan(delta_i) / L - 2, -v_i^2 tan(delta_i) / L - 2) <= 0 for
+  i = 0..N-1 (s_0 is given).
+
+    python scripts/peer_nmpc.py OUT.json [--times] [--set paper|random|cartpole|rail|corridor|obstacle|quadrotor|car]
     (scripts/peer_nmpc.sh makes the venv)
 
 --set paper (the default): the eight named unicycle cases; random: 24 unicycle
@@ -95,7 +108,31 @@ largest g (best_max_g <= 1e-6, checked) and lowest rotor (best_min_height)
 on s_1 .. s_N, the grid states with a rotor on the floor (floor_contact),
 guesses_at_best (within 1e-7 relative), and free (its best cost, u0 and
 guess, its lowest rotor on s_1 .. s_N, min_height, < 0 where the floor is
-active, floor_active, and its runs).
+active, floor_active, and its runs); car: the bicycle in its lane, 8 named cases (car_cases):
+car-check (s_0 = (0, -0.5, 0, 5), r = (12, 0.5); IPOPT's optimum
+90.36157363 with the lane and the lateral limit, 90.34929810 with neither,
+where rhcd reports 90.36157354988356 and 90.3492980065324), two lane
+changes at speed (the lateral limit active), five heading toward the lane's
+edge at 4 to 7 m/s (both active: with the lateral limit the car turns too
+slowly to keep the lane without braking). Within these starts (|y| <= 0.8,
+|psi| <= 0.3, v <= 8) the free optimum, steering at once, never leaves the
+lane; so the lane counts as active where the optimum without the lane (the
+lateral limit kept) leaves it, the lateral limit where the optimum without
+it (the lane kept) exceeds it. IPOPT only, bound_relax_factor 0, each case
+solved free (neither constraint), without the lane and without the lateral
+limit, then with both, from the same guesses (car_guesses: the state held
+with zero input, straight lines to x_ref over the horizon and its first
+half, rolled on at v_0, 6 uniform on the bounds) plus, for the last, each
+relaxed optimum as it is and clipped into the lane; only a Solve_Succeeded
+run counts. Its JSON holds the OCP (ocp) and per case the set point and
+x_ref, the runs (guess, cost, iterations, solve_ms, status), the best
+(best_cost, best_u0, best_guess, best_iterations, best_x: N + 1 states,
+best_u: N inputs), its largest |y_i| (i = 1..N) and |v_i^2 tan(delta_i) / L|
+(i = 0..N-1; best_max_abs_y, best_max_abs_lateral, checked to 1e-6), where
+they bind (lane_contact, lateral_contact), active (lane, lateral,
+free_leaves_lane, free_exceeds_lateral), guesses_at_best (within 1e-7
+relative), and free, no_lane, no_lateral (each its best cost, u0, guess,
+iterations, max_abs_y, max_abs_lateral and runs).
 
 Every solve is timed (wall clock around the solve, after one untimed solve
 that absorbs CasADi's set-up); --times adds a warm solve: the best optimum
@@ -169,6 +206,16 @@ QU_Q = np.diag([10.0, 10.0, 1.0, 1.0, 1.0, 0.1])
 QU_R = np.diag([0.1, 0.1])
 QU_BOUNDS = ([0.0, 0.0], [10.0, 10.0])
 QU_HOVER = np.full(2, QU_MASS * QU_GRAVITY / 2)
+
+# The kinematic bicycle in a lane (model "lane_car"): wheelbase L, the point
+# la ahead, RK4 of 0.05 s, N = 60 (3 s).
+CA_WHEELBASE, CA_LA, CA_DT, CA_N = 2.5, 1.0, 0.05, 60
+CA_Q = np.diag([1.0, 1.0, 0.1])
+CA_R = np.diag([0.1, 1.0])
+CA_P = np.diag([5.0, 5.0, 1.0])
+CA_BOUNDS = ([-4.0, -0.6], [2.0, 0.6])
+CA_LANE = 1.0
+CA_LAT_MAX = 2.0
 
 
 def cartpole_cases(seed=4040, count=8):
@@ -296,6 +343,40 @@ def quadrotor_heights(xs):
 def quadrotor_min_height(xs):
     return float(np.min(quadrotor_heights(xs)))
 
+
+
+def car_cases():
+    """The car in its lane: the check case (rhcd's 90.36157354988356 with the
+    lane and the lateral limit, 90.3492980065324 with neither), then moving
+    in the lane (4 to 8 m/s, headings within 0.3 rad, |y| <= 0.8) with set
+    points 10 to 14 m ahead (|r_y| <= 0.9): two lane changes where only the
+    lateral limit is active, and five heading toward the lane's edge at
+    speed where the lateral limit (slow turns at speed) makes the lane
+    active too: (name, state (x, y, psi, v), set point (r_x, r_y), N)."""
+    return [("car-check", [0.0, -0.5, 0.0, 5.0], (12.0, 0.5), CA_N),
+            ("car-change-fast", [0.0, -0.8, 0.0, 8.0], (14.0, 0.9), CA_N),
+            ("car-change-down", [0.0, 0.7, 0.1, 7.0], (10.0, -0.9), CA_N),
+            ("car-edge-slow", [0.0, 0.6, 0.3, 4.0], (12.0, 0.8), CA_N),
+            ("car-edge-up", [0.0, 0.3, 0.3, 6.0], (12.0, 0.8), CA_N),
+            ("car-edge-fast", [0.0, 0.2, 0.3, 7.0], (12.0, 0.6), CA_N),
+            ("car-edge-down", [0.0, -0.4, -0.3, 5.5], (10.0, -0.5), CA_N),
+            ("car-edge-centre", [0.0, 0.0, 0.3, 7.0], (14.0, 0.2), CA_N)]
+
+
+def car_f(s, u):
+    """x' = v cos psi, y' = v sin psi, psi' = v tan(delta) / L, v' = a."""
+    return ca.vertcat(s[3] * ca.cos(s[2]), s[3] * ca.sin(s[2]),
+                      s[3] * ca.tan(u[1]) / CA_WHEELBASE, u[0])
+
+
+def car_output(s):
+    """y(s) = (x + la cos psi, y + la sin psi, v)."""
+    return ca.vertcat(s[0] + CA_LA * ca.cos(s[2]), s[1] + CA_LA * ca.sin(s[2]), s[3])
+
+
+def car_lateral(xs, us):
+    """v_i^2 tan(delta_i) / L, i = 0..N-1, on the states xs and inputs us."""
+    return np.asarray(xs)[3, :-1] ** 2 * np.tan(np.asarray(us)[1]) / CA_WHEELBASE
 
 def cartpole_f(s, u):
     big_m, m = CP_MASSES
@@ -498,17 +579,58 @@ class Quadrotor:
         return ca.vertcat(-(s[1] - QU_ARM * ca.sin(s[2])), -(s[1] + QU_ARM * ca.sin(s[2])))
 
 
+
+class Car:
+    """rhcd's OCP of the kinematic bicycle "lane_car" (ModelCost, Rk4,
+    terminal kind "matrix": P on the output): x_ref = (r_x - la, r_y, 0, 0)
+    (at rest, heading 0, the point ahead at the set point), u_ref = 0;
+    stage cost dt (|y(s) - y_ref|_Q^2 + |u|_R^2), terminal |y(s_N) -
+    y_ref|_P^2 (no factor); -4 <= a <= 2, |delta| <= 0.6; with the lane,
+    -1 <= y_i <= 1 for i = 1..N; with the lateral limit, g(s_i, u_i) =
+    (v_i^2 tan(delta_i) / L - 2, -v_i^2 tan(delta_i) / L - 2) <= 0 for
+    i = 0..N-1 (at i = 0 on u_0, v_0 given)."""
+    nx, nu = 4, 2
+    lo, hi = CA_BOUNDS
+    ipopt_options = {"bound_relax_factor": 0.0}
+
+    def __init__(self, n, setpoint, lane=True, lateral=True):
+        self.n, self.dt = n, CA_DT
+        self.x_ref = np.array([setpoint[0] - CA_LA, setpoint[1], 0.0, 0.0])
+        self.y_ref = np.array([setpoint[0], setpoint[1], 0.0])
+        self.lane, self.lateral = lane, lateral
+        if lane:
+            self.state_bound = (1, -CA_LANE, CA_LANE)
+
+    def step(self, s, u):
+        return rk4(s, u, self.dt, car_f)
+
+    def stage(self, s, u):
+        return self.dt * (ca.bilin(CA_Q, car_output(s) - self.y_ref) + ca.bilin(CA_R, u))
+
+    def terminal(self, s):
+        return ca.bilin(CA_P, car_output(s) - self.y_ref)
+
+    def has_stage_constraint(self):
+        return self.lateral
+
+    def stage_constraint(self, s, u):
+        lat = s[3] ** 2 * ca.tan(u[1]) / CA_WHEELBASE
+        return ca.vertcat(lat - CA_LAT_MAX, -lat - CA_LAT_MAX)
+
 def build(ocp, bounded, solver):
     """The NLP in multiple-shooting form, variables interleaved stage by stage
     (x0, u0, x1, u1, ..., xN) and each stage's constraints in order (its
-    dynamics, then its input bounds, then its state's bound (rail, corridor)
-    or path constraint (obstacle) if any; x_N's last), which is what fatrop's
+    dynamics, then its input bounds, then its constraint on (x_i, u_i) (the
+    car's lateral limit, i = 0..N-1) if any, then its state's bound (rail,
+    corridor, the car's lane) or path constraint (obstacle) if any; x_N's
+    last), which is what fatrop's
     structure detection reads (a bound on x_i before x_{i+1}'s dynamics, or
     on x_{i+1} in stage i, it rejects); expanded to SX for both solvers. An
     infinite side of a state bound is left out (a one-sided constraint)."""
     n = ocp.n
     state_bound = getattr(ocp, "state_bound", None)
     path = ocp.has_path() if hasattr(ocp, "has_path") else False
+    stage_path = ocp.has_stage_constraint() if hasattr(ocp, "has_stage_constraint") else False
     opti = ca.Opti()
 
     def bound_state(s):
@@ -533,6 +655,8 @@ def build(ocp, bounded, solver):
         if bounded:
             for j in range(ocp.nu):
                 opti.subject_to(opti.bounded(ocp.lo[j], us[i][j], ocp.hi[j]))
+        if stage_path:
+            opti.subject_to(ocp.stage_constraint(xs[i], us[i]) <= 0)
         if state_bound is not None and i > 0:
             bound_state(xs[i])
         if path and i > 0:
@@ -735,6 +859,148 @@ def quadrotor_case(name, s0, setpoint, n):
     }
 
 
+
+def car_guesses(ocp, s0, seeds=(), seed=1313, count=6):
+    """The car's starts: the states held at s_0 with zero input; straight
+    lines of states from s_0 to x_ref over the horizon and over its first
+    half (then held), zero input; the states held at constant speed with
+    zero input (s_0 rolled forward at v_0, heading psi_0); inputs uniform on
+    the bounds (own seed, so that the free and the constrained OCP get the
+    same), the states held; and, given optima of relaxed OCPs (seeds: (tag,
+    xs, us); the free one, without the lane, without the lateral limit),
+    each as it is and clipped into the lane (each y_i to [-1, 1]); all
+    clipped to the lane where the OCP has it."""
+    n = ocp.n
+    s0 = np.array(s0, dtype=float)
+    hold = np.tile(s0[:, None], (1, n + 1))
+    zero = np.zeros((ocp.nu, n))
+    t = np.linspace(0.0, 1.0, n + 1)
+    line = s0[:, None] + (ocp.x_ref - s0)[:, None] * t
+    fast = s0[:, None] + (ocp.x_ref - s0)[:, None] * np.minimum(2 * t, 1.0)
+    tt = ocp.dt * np.arange(n + 1)
+    roll = np.vstack([s0[0] + s0[3] * math.cos(s0[2]) * tt, s0[1] + s0[3] * math.sin(s0[2]) * tt,
+                      np.full(n + 1, s0[2]), np.full(n + 1, s0[3])])
+    lo, hi = np.array(ocp.lo)[:, None], np.array(ocp.hi)[:, None]
+    out = [("hold", hold, zero), ("line", line, zero), ("line-fast", fast, zero), ("roll", roll, zero)]
+    rng = np.random.default_rng(seed)
+    out += [(f"uniform{k:02}", hold, rng.uniform(lo, hi, (ocp.nu, n))) for k in range(count)]
+    for tag, xs, us in seeds:
+        clipped = xs.copy()
+        clipped[1] = np.clip(xs[1], -CA_LANE, CA_LANE)
+        out += [(tag, xs, us), (f"{tag}-clipped", clipped, us)]
+    out = [(g, gx.copy(), np.clip(gu, lo, hi)) for g, gx, gu in out]
+    if ocp.lane:
+        for _, gx, _ in out:
+            gx[1, 1:] = np.clip(gx[1, 1:], -CA_LANE, CA_LANE)
+    return out
+
+
+def car_runs(ocp, s0, seeds=()):
+    """IPOPT from every guess (after one untimed solve): the runs and the
+    best Solve_Succeeded one (cost, u, x, iterations, ms, status, guess)."""
+    opti, x, u, x0 = build(ocp, True, "ipopt")
+    todo = car_guesses(ocp, s0, seeds)
+    solve(opti, x, u, x0, s0, *todo[0][1:])
+    runs, best = [], None
+    for gname, gx, gu in todo:
+        r = solve(opti, x, u, x0, s0, gx, gu)
+        if r is None:
+            runs.append({"guess": gname, "failed": True, "status": opti.stats().get("return_status")})
+            continue
+        cost, us, xs, iters, wall, status = r
+        runs.append({"guess": gname, "cost": cost, "iterations": iters, "solve_ms": wall,
+                     "status": status})
+        if status == "Solve_Succeeded" and (best is None or cost < best[0]):
+            best = (*r, gname)
+    return runs, best
+
+
+def car_case(name, s0, setpoint, n):
+    """One car case: the free OCP (no lane, no lateral limit), the OCP
+    without the lane (the lateral limit kept) and the one without the
+    lateral limit (the lane kept), then the OCP with both, seeded also by
+    the three relaxed optima; the best converged run of each (a relaxed one
+    that fails everywhere, e.g. infeasible, is None), the full one checked
+    (the lane and |lateral| <= 2 to 1e-6, the inputs in bounds). Active:
+    the lane if the optimum without it leaves the lane, the lateral limit
+    if the optimum without it exceeds it; and by the free optimum (leaves
+    the lane, free_leaves_lane; exceeds the limit, free_exceeds_lateral).
+    Where the constraints bind on the best, and how many guesses reached it
+    (within 1e-7 relative)."""
+    relaxed = {}
+    for tag, lane, lateral in (("free", False, False), ("no-lane", False, True), ("no-lateral", True, False)):
+        relaxed[tag] = car_runs(Car(n, setpoint, lane=lane, lateral=lateral), s0)
+    assert relaxed["free"][1] is not None, name
+    seeds = [(tag, b[2], b[1]) for tag, (_, b) in relaxed.items() if b is not None]
+    runs, best = car_runs(Car(n, setpoint), s0, seeds)
+    assert best is not None, name
+    cost, us, xs, iters, wall, status, gname = best
+    max_y = float(np.max(np.abs(xs[1, 1:])))
+    lat = car_lateral(xs, us)
+    max_lat = float(np.max(np.abs(lat)))
+    lo, hi = np.array(CA_BOUNDS[0])[:, None], np.array(CA_BOUNDS[1])[:, None]
+    assert max_y <= CA_LANE + 1e-6, (name, max_y)
+    assert max_lat <= CA_LAT_MAX + 1e-6, (name, max_lat)
+    assert np.all(us >= lo - 1e-9) and np.all(us <= hi + 1e-9), name
+    assert abs(xs[:, 0] - np.array(s0)).max() < 1e-9, name
+    tol = 1e-7 * max(1.0, abs(cost))
+    at_best = sum(1 for r in runs if r.get("status") == "Solve_Succeeded" and r["cost"] <= cost + tol)
+
+    def summary(tag):
+        r, b = relaxed[tag]
+        if b is None:
+            return {"best_cost": None, "runs": r}
+        return {"best_cost": b[0], "best_u0": b[1][:, 0].tolist(), "best_guess": b[6],
+                "best_iterations": b[3], "max_abs_y": float(np.max(np.abs(b[2][1, 1:]))),
+                "max_abs_lateral": float(np.max(np.abs(car_lateral(b[2], b[1])))), "runs": r}
+
+    free, no_lane, no_lateral = summary("free"), summary("no-lane"), summary("no-lateral")
+    active = {"lane": no_lane["best_cost"] is not None and no_lane["max_abs_y"] > CA_LANE,
+              "lateral": no_lateral["best_cost"] is not None and no_lateral["max_abs_lateral"] > CA_LAT_MAX,
+              "free_leaves_lane": free["max_abs_y"] > CA_LANE,
+              "free_exceeds_lateral": free["max_abs_lateral"] > CA_LAT_MAX}
+    assert active["lane"] or active["lateral"], name
+    return {
+        "name": name, "initial_state": list(map(float, s0)), "setpoint": list(map(float, setpoint)),
+        "x_ref": ocp_x_ref(setpoint), "steps": n, "bounded": True, "solvers": {"ipopt": runs},
+        "best_cost": cost, "best_u0": us[:, 0].tolist(), "best_solver": "ipopt", "best_guess": gname,
+        "best_x": xs.T.tolist(), "best_u": us.T.tolist(),
+        "best_guess_ipopt_ms": wall, "best_iterations": iters,
+        "best_max_abs_y": max_y, "best_max_abs_lateral": max_lat,
+        # Grid states (1..N) on the lane's edge and stages (0..N-1) at the
+        # lateral limit (within 1e-6).
+        "lane_contact": [i for i in range(1, n + 1) if abs(xs[1, i]) >= CA_LANE - 1e-6],
+        "lateral_contact": [i for i in range(n) if abs(lat[i]) >= CA_LAT_MAX - 1e-6],
+        "active": active, "guesses_at_best": at_best,
+        "free": free, "no_lane": no_lane, "no_lateral": no_lateral,
+    }
+
+
+def ocp_x_ref(setpoint):
+    return [setpoint[0] - CA_LA, setpoint[1], 0.0, 0.0]
+
+
+def car_main(out_path):
+    results = []
+    for name, s0, setpoint, n in car_cases():
+        case = car_case(name, s0, setpoint, n)
+        results.append(case)
+        print(f"{name}: best {case['best_cost']:.9f} from {case['best_guess']} "
+              f"({case['guesses_at_best']} at it, {case['best_iterations']} it), "
+              f"free {case['free']['best_cost']:.9f} max|y| {case['free']['max_abs_y']:.4f} "
+              f"max|lat| {case['free']['max_abs_lateral']:.4f}, no-lane {case['no_lane']['best_cost']}, "
+              f"no-lateral {case['no_lateral']['best_cost']}; active {case['active']}, "
+              f"lane {case['lane_contact']}, lat {case['lateral_contact']}", file=sys.stderr)
+    ocp = {"model": "lane_car", "wheelbase": CA_WHEELBASE, "la": CA_LA, "step": CA_DT,
+           "steps": CA_N, "q": np.diag(CA_Q).tolist(), "r": np.diag(CA_R).tolist(),
+           "terminal": "matrix", "terminal_p": np.diag(CA_P).tolist(),
+           "input_min": CA_BOUNDS[0], "input_max": CA_BOUNDS[1], "lane": [-CA_LANE, CA_LANE],
+           "lateral_max": CA_LAT_MAX}
+    with open(out_path, "w") as f:
+        json.dump({"casadi": ca.__version__, "tolerance": 1e-8, "bound_relax_factor": 0.0,
+                   "set": "car", "ocp": ocp, "cases": results}, f, indent=1)
+        f.write("\n")
+
 def solve(opti, x, u, x0, s0, gx, gu):
     """(cost, u, x, iterations, wall ms of the solve, return status) or None
     on failure."""
@@ -863,6 +1129,8 @@ def main():
     which = sys.argv[sys.argv.index("--set") + 1] if "--set" in sys.argv else "paper"
     if which == "quadrotor":
         return quadrotor_main(out_path)
+    if which == "car":
+        return car_main(out_path)
     rng = np.random.default_rng(3)
     results = []
     for name, fields, ocp, s0, bounded in cases(which):
