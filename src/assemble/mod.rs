@@ -159,6 +159,7 @@ fn loop_config<const NX: usize, const NU: usize>(
         lift,
         bounds: constraints.input,
         state_bounds: constraints.written,
+        constraints: constraints.path.clone(),
         safety: cfg.safety,
     }
 }

@@ -51,6 +51,10 @@ pub struct LoopStats {
     /// The largest crossing of the state bounds by a sample, in the state's
     /// units (0 without state bounds).
     pub max_state_crossing: f64,
+    /// The largest value g > 0 of a declared path constraint at a sample
+    /// and the input applied to it, in the constraint's unit (0 without
+    /// constraints).
+    pub max_constraint_crossing: f64,
 }
 
 /// The fast loop: holds the current plan and at most one pending plan.
@@ -183,6 +187,10 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
         }
         if self.state.mode == Mode::Fallback && before != Mode::Fallback {
             self.stats.fallbacks += 1;
+        }
+        if let Some(c) = &self.loop_config.constraints {
+            let crossing = c.crossing(x, &u);
+            self.stats.max_constraint_crossing = self.stats.max_constraint_crossing.max(crossing);
         }
         (u, retired)
     }

@@ -49,6 +49,10 @@ pub struct LoopConfig<const NX: usize, const NU: usize> {
     /// measures how far the robot crosses them (the plans keep to them; the
     /// loop enforces nothing).
     pub state_bounds: Option<StateBounds<NX>>,
+    /// The path constraints the model declares, in its coordinates: the
+    /// loop measures how far a sample and the input applied to it break
+    /// them (the plans keep to them; the loop enforces nothing).
+    pub constraints: Option<crate::ocp::PathConstraints<NX, NU>>,
     /// When the safe state trips and how it ends.
     pub safety: SafetyConfig,
 }

@@ -230,6 +230,14 @@ impl<const NX: usize, const NU: usize> PathConstraints<NX, NU> {
             })
     }
 
+    /// The largest value max(0, gⱼ(x, u)) of the path constraints at `x`
+    /// and `u` in the model's own coordinates (x₀'s included): what a sample
+    /// and the input applied to it break.
+    pub fn crossing(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>) -> f64 {
+        let g = self.functions.path(x, u);
+        g.value[..g.count].iter().fold(0.0, |m, v| m.max(*v))
+    }
+
     /// The largest violation max(0, gⱼ) at stage `i`.
     pub fn violation(
         &self,

@@ -47,6 +47,13 @@ pub fn simulation_summary(cfg: &Config, run: &SimReport, unbounded: Option<&SimR
             s.max_state_crossing
         );
     }
+    if !cfg.constraints.path_weight.is_empty() {
+        let _ = writeln!(
+            out,
+            "constraints: largest crossing {:.6} (g > 0 at a tick and its input, in the constraint's unit)",
+            s.max_constraint_crossing
+        );
+    }
     tracking(&mut out, &run.tracking);
     let _ = writeln!(
         out,

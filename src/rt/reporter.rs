@@ -200,6 +200,7 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
             unconverged_plans: f.unconverged_plans,
             max_kkt_residual: f.max_kkt_residual,
             max_state_crossing: f.max_state_crossing,
+            max_constraint_crossing: f.max_constraint_crossing,
             r_x: s.set_point[0],
             r_y: s.set_point[1],
             ..self.link_summary(f)

@@ -119,6 +119,9 @@ pub struct Summary {
     /// The largest crossing of the state bounds by a sample, in the state's
     /// units (0 without state bounds).
     pub max_state_crossing: f64,
+    /// The largest value g > 0 of a declared path constraint at a sample
+    /// and its input (0 without constraints).
+    pub max_constraint_crossing: f64,
     // Tracking.
     /// The set point in force: what the fast loop regulated to at the latest
     /// tick recorded (the record's `r_x`), x.

@@ -87,6 +87,7 @@ impl Summary {
             unconverged_plans = self.unconverged_plans,
             max_kkt_residual = self.max_kkt_residual,
             max_state_crossing = self.max_state_crossing,
+            max_constraint_crossing = self.max_constraint_crossing,
             r_x = self.r_x,
             r_y = self.r_y,
             cost = self.cost,

@@ -5,6 +5,7 @@
 //! disc, IPOPT from 51 initial guesses each, both sides of the disc among
 //! them), and in closed loop.
 
+pub mod car;
 pub mod obstacle_base;
 
 use crate::common::repo_file;
@@ -288,4 +289,99 @@ fn a_start_inside_the_obstacle_is_unconverged_hard_and_paid_for_soft() {
         e.starts_with("reference.waypoints = [[1.0, 1.0]]: the set point [1, 1] rests at a state that breaks its hard terminal constraint obstacle"),
         "{e}"
     );
+}
+
+/// The car's largest |y| over a run, and its largest lateral acceleration
+/// |v² tan δ / L| at the grid instants (every 50 ticks) and at any tick.
+fn lane_and_lateral(run: &rhcd::sim::SimReport) -> (f64, f64, f64) {
+    let col = |c: &str| run.trace.column(c).unwrap();
+    let (y, v, delta) = (col("y"), col("v"), col("delta"));
+    let lateral: Vec<f64> = (v.iter().zip(&delta))
+        .map(|(v, d)| (v * v * d.tan() / 2.5).abs())
+        .collect();
+    let widest = y.iter().fold(0.0_f64, |m, y| m.max(y.abs()));
+    let at_grid = lateral.iter().step_by(50).fold(0.0_f64, |m, l| m.max(*l));
+    (widest, at_grid, lateral.iter().fold(0.0, |m, l| m.max(*l)))
+}
+
+/// A car changing lanes at 5 m/s to stop 12 m on: its plan turns harder
+/// than 2 m/s² laterally without the limit (5.4 measured); in closed loop
+/// (one sampling period of computation time) it keeps to its lane at every
+/// tick and to the limit at every grid instant, within 1e-3 of their units.
+/// Between grid instants the steering is held while the car speeds up, so
+/// v² tan δ / L grows with v²: by (5.1 / 5)² at most here (2.079 measured).
+#[test]
+fn in_closed_loop_the_car_keeps_its_lane_and_its_lateral_limit() {
+    let _lock = crate::daemon::RT_LOCK.lock();
+    let models = car::models();
+    let cfg = car::config([0.0, -0.5, 0.0, 5.0], [12.0, 0.5]);
+    let mut free = cfg.clone();
+    free.constraints.path_weight = vec![1e-9; 2];
+    let plan = rhcd::solve::run_with(&models, &free).unwrap();
+    assert!(
+        plan.constraint_violation > 1.0,
+        "{}",
+        plan.constraint_violation
+    );
+    let run = rhcd::sim::run_with(&models, &cfg, &rhcd::sim::SimOptions::default()).unwrap();
+    let (widest, at_grid, lateral) = lane_and_lateral(&run);
+    assert!(widest <= 1.0 + 1e-3, "|y| reached {widest}");
+    assert!(at_grid <= 2.0 + 1e-3, "at a grid instant {at_grid}");
+    let between = 2.0 * (5.1_f64 / 5.0).powi(2);
+    assert!(lateral <= between, "between grid instants {lateral}");
+    // What `simulate` prints as the largest crossing is the trace's.
+    let crossing = run.stats.max_constraint_crossing;
+    assert!(
+        (crossing - (lateral - 2.0)).abs() <= 1e-9,
+        "{crossing} against {lateral}"
+    );
+    assert_eq!(run.optimizer_failures, 0);
+}
+
+/// The car's stored cases (tests/data/peer_nmpc_car.json: IPOPT from 16
+/// guesses each, all 16 at its best, the lateral limit active in all 8, the
+/// lane too in 5): a cold solve that converges is at IPOPT's best within
+/// 0.5 %, in its lane and within its lateral limit to the KKT tolerance.
+/// Measured, the three with the lateral limit alone active converge; the
+/// five with the lane active as well end unconverged after 600 iterations
+/// (four without NE gains: no plan), where IPOPT takes 18 to 22.
+#[test]
+fn cold_solves_of_a_car_that_converge_are_at_ipopts_best() {
+    let models = car::models();
+    let text = std::fs::read_to_string(repo_file("tests/data/peer_nmpc_car.json")).unwrap();
+    let data: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let cases = data["cases"].as_array().unwrap();
+    assert!(cases.len() >= 8);
+    let mut converged = 0;
+    for case in cases {
+        let name = case["name"].as_str().unwrap();
+        let best = case["best_cost"].as_f64().unwrap();
+        let x0: [f64; 4] = serde_json::from_value(case["initial_state"].clone()).unwrap();
+        let r: [f64; 2] = serde_json::from_value(case["setpoint"].clone()).unwrap();
+        let Ok(s) = rhcd::solve::run_with(&models, &car::config(x0, r)) else {
+            eprintln!("{name}: no plan");
+            continue;
+        };
+        eprintln!(
+            "{name}: {:.6} / {best:.6} = {:.6}, converged {}, {} iterations, {:.1} ms",
+            s.cost,
+            s.cost / best,
+            s.converged,
+            s.iterations,
+            s.solve_time_us / 1e3,
+        );
+        if s.converged {
+            converged += 1;
+            assert!(
+                (s.cost - best).abs() <= 0.005 * best,
+                "{name}: {} against {best}",
+                s.cost
+            );
+            assert!(
+                s.state_violation <= MET && s.constraint_violation <= MET,
+                "{name}"
+            );
+        }
+    }
+    assert!(converged >= 3, "{converged} of {} converged", cases.len());
 }
