@@ -806,11 +806,15 @@ def quadrotor_guesses(ocp, s0, free=None, seed=1212, count=12):
 
 
 def quadrotor_runs(ocp, s0, free=None):
-    """IPOPT from every guess (after one untimed solve): the runs for the
-    JSON and the best Solve_Succeeded one (cost, u, x, iterations, ms,
-    status, guess), or None."""
+    """IPOPT from every quadrotor guess: see guessed_runs."""
+    return guessed_runs(ocp, s0, quadrotor_guesses(ocp, s0, free))
+
+
+def guessed_runs(ocp, s0, todo):
+    """IPOPT from every guess of `todo` (after one untimed solve): the runs
+    for the JSON and the best Solve_Succeeded one (cost, u, x, iterations,
+    ms, status, guess), or None."""
     opti, x, u, x0 = build(ocp, True, "ipopt")
-    todo = quadrotor_guesses(ocp, s0, free)
     solve(opti, x, u, x0, s0, *todo[0][1:])
     runs, best = [], None
     for gname, gx, gu in todo:
@@ -896,23 +900,8 @@ def car_guesses(ocp, s0, seeds=(), seed=1313, count=6):
 
 
 def car_runs(ocp, s0, seeds=()):
-    """IPOPT from every guess (after one untimed solve): the runs and the
-    best Solve_Succeeded one (cost, u, x, iterations, ms, status, guess)."""
-    opti, x, u, x0 = build(ocp, True, "ipopt")
-    todo = car_guesses(ocp, s0, seeds)
-    solve(opti, x, u, x0, s0, *todo[0][1:])
-    runs, best = [], None
-    for gname, gx, gu in todo:
-        r = solve(opti, x, u, x0, s0, gx, gu)
-        if r is None:
-            runs.append({"guess": gname, "failed": True, "status": opti.stats().get("return_status")})
-            continue
-        cost, us, xs, iters, wall, status = r
-        runs.append({"guess": gname, "cost": cost, "iterations": iters, "solve_ms": wall,
-                     "status": status})
-        if status == "Solve_Succeeded" and (best is None or cost < best[0]):
-            best = (*r, gname)
-    return runs, best
+    """IPOPT from every car guess: see guessed_runs."""
+    return guessed_runs(ocp, s0, car_guesses(ocp, s0, seeds))
 
 
 def car_case(name, s0, setpoint, n):
