@@ -129,9 +129,10 @@ fn solve_json(name: &str, config: &str) -> serde_json::Value {
 
 /// The example declares its floor as two constraints, one per rotor, and
 /// `rhcd models` lists them. From rest on the floor the plan to (1, 1)
-/// keeps both rotors above it at a KKT point; with the constraints weighed
-/// next to nothing (soft, 1e-9 per metre) the plan tilts a rotor 1.3 cm
-/// below it, measured: the constraint is active, not met by chance.
+/// keeps both rotors above it at a KKT point (the config's weight, 1e3 per
+/// metre, is an exact penalty here); weighed next to nothing (1e-9) the plan
+/// tilts a rotor 1.3 cm below it, measured: the constraint is active, not
+/// met by chance.
 #[test]
 fn a_users_declared_constraint_keeps_the_drones_rotors_above_the_floor() {
     let models = Command::new(example()).arg("models").output().unwrap();
@@ -147,10 +148,16 @@ fn a_users_declared_constraint_keeps_the_drones_rotors_above_the_floor() {
         kept["constraint_violation"].as_f64().unwrap() <= 1e-4,
         "{kept}"
     );
-    let soft = text.replace(
-        "input_max = [10.0, 10.0]",
-        "input_max = [10.0, 10.0]\nconstraint_weight = [1e-9, 1e-9]\nterminal_constraint_weight = [1e-9, 1e-9]",
-    );
+    let soft = text
+        .replace(
+            "constraint_weight = [1e3, 1e3]",
+            "constraint_weight = [1e-9, 1e-9]",
+        )
+        .replace(
+            "terminal_constraint_weight = [1e3, 1e3]",
+            "terminal_constraint_weight = [1e-9, 1e-9]",
+        );
+    assert_ne!(soft, text);
     let free = solve_json("free", &soft);
     assert!(
         free["constraint_violation"].as_f64().unwrap() > 5e-3,
