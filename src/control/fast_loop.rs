@@ -51,6 +51,9 @@ pub struct LoopStats {
     /// The largest crossing of the state bounds by a sample, in the state's
     /// units (0 without state bounds).
     pub max_state_crossing: f64,
+    /// Which state crossed its bound by [`LoopStats::max_state_crossing`],
+    /// and at which tick.
+    pub max_state_crossing_at: Option<(usize, u64)>,
     /// The largest value g > 0 of a declared path constraint at a sample
     /// and the input applied to it, in the constraint's unit (0 without
     /// constraints).
@@ -131,9 +134,11 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
         self.stats.cycles += 1;
         let before = self.state.mode;
         self.check_sample(tick, x, new_sample);
-        if let Some(sb) = &self.loop_config.state_bounds {
-            let crossing = sb.violation(x);
-            self.stats.max_state_crossing = self.stats.max_state_crossing.max(crossing);
+        if let Some((j, crossing)) = self.loop_config.state_bounds.and_then(|sb| sb.worst(x))
+            && crossing > self.stats.max_state_crossing
+        {
+            self.stats.max_state_crossing = crossing;
+            self.stats.max_state_crossing_at = Some((j, tick));
         }
         let mut retired = None;
         let mode = self.state.mode;

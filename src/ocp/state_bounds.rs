@@ -188,12 +188,19 @@ impl<const NX: usize> StateBounds<NX> {
 
     /// The largest violation of a bound at `x` (zero inside them).
     pub fn violation(&self, x: &SVector<f64, NX>) -> f64 {
+        self.worst(x).map_or(0.0, |(_, c)| c)
+    }
+
+    /// The state whose bound `x` crosses most, and by how much (None inside
+    /// them all).
+    pub fn worst(&self, x: &SVector<f64, NX>) -> Option<(usize, f64)> {
         (0..NX)
             .map(|j| {
                 let (c_lo, c_hi) = self.violations(x, j);
-                c_lo.max(c_hi).max(0.0)
+                (j, c_lo.max(c_hi))
             })
-            .fold(0.0, f64::max)
+            .filter(|(_, c)| *c > 0.0)
+            .max_by(|a, b| a.1.total_cmp(&b.1))
     }
 }
 

@@ -41,9 +41,20 @@ pub fn simulation_summary(cfg: &Config, run: &SimReport, unbounded: Option<&SimR
     }
     let _ = writeln!(out, "final state: {}", final_state.join(" "));
     if cfg.constraints.state.is_some() {
+        // Which state, and when: a start beyond a bound crosses it at t = 0,
+        // before any plan.
+        let at = match s.max_state_crossing_at {
+            Some((j, tick)) => {
+                let name = run.final_state.get(j).map_or("a state", |(n, _)| n);
+                let t = tick as f64 * cfg.grid.tick_period;
+                let start = if tick == 0 { ", the start" } else { "" };
+                format!("{name} at t = {t:.3} s{start}")
+            }
+            None => "none".to_string(),
+        };
         let _ = writeln!(
             out,
-            "state bounds: largest crossing {:.6} (at a tick, in the state's units)",
+            "state bounds: largest crossing {:.6} ({at}; at a tick, in the state's units)",
             s.max_state_crossing
         );
     }

@@ -110,3 +110,24 @@ fn the_papers_unicycle_keeps_its_turn_rate_bound() {
     );
     assert!(cold.cost > unbounded.cost, "the bound is active");
 }
+
+/// `simulate` names the state and the time of the largest crossing: from
+/// config/paper.toml's start, x4 = −4 m/s beyond a bound of −1, the start
+/// itself crosses it by 3 at t = 0, before any plan.
+#[test]
+fn simulate_names_the_state_and_the_time_of_the_largest_crossing() {
+    let _lock = crate::daemon::RT_LOCK.lock();
+    let cfg = edited(
+        "config/paper.toml",
+        "tick = 0.001",
+        "state_min = [-inf, -inf, -inf, -1.0]",
+        &[],
+    );
+    let run = sim::run(&cfg, &SimOptions::default()).unwrap();
+    let text = rhcd::report::simulation_summary(&cfg, &run, None);
+    assert!(
+        text.contains("state bounds: largest crossing 3.000000 (x4 at t = 0.000 s, the start;"),
+        "{text}"
+    );
+    assert_eq!(run.stats.max_state_crossing_at, Some((3, 0)));
+}
