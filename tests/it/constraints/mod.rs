@@ -1,9 +1,10 @@
 //! Path and terminal constraints a model declares in its `ModelSpec`,
-//! against IPOPT on the same OCP (tests/data/peer_nmpc_obstacle.json, made
-//! by `scripts/peer_nmpc.sh` from the OCP's definition: the kinematic
+//! against IPOPT on the same OCPs (made by `scripts/peer_nmpc.sh` from the
+//! OCPs' definitions): tests/data/peer_nmpc_obstacle.json, the kinematic
 //! unicycle of config/kinematic_unicycle.toml with its base kept out of a
-//! disc, IPOPT from 51 initial guesses each, both sides of the disc among
-//! them), and in closed loop.
+//! disc (IPOPT from 51 initial guesses each, both sides of the disc among
+//! them); tests/data/peer_nmpc_car.json, a car with a lateral acceleration
+//! limit in a lane (`car.rs`); and in closed loop.
 
 pub mod car;
 pub mod obstacle_base;
