@@ -76,6 +76,10 @@ impl<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const NY: usize
         out
     }
 
+    fn path_values(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>) -> [f64; MAX_CONSTRAINTS] {
+        values(M::CONSTRAINTS.len(), |g| self.spec.constraints(x, u, g)).into()
+    }
+
     fn counts(&self) -> (usize, usize) {
         (M::CONSTRAINTS.len(), M::TERMINAL_CONSTRAINTS.len())
     }

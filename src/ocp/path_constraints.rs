@@ -55,6 +55,9 @@ pub trait ConstraintFunctions<const NX: usize, const NU: usize>: Send + Sync {
     fn path(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>) -> Linearized<NX, NU>;
     /// g_N(x) and its Jacobian.
     fn terminal(&self, x: &SVector<f64, NX>) -> Linearized<NX, NU>;
+    /// g(x, u) alone, without its Jacobians (the first `counts().0` values):
+    /// what the fast loop measures a sample against, each tick.
+    fn path_values(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>) -> [f64; MAX_CONSTRAINTS];
     /// How many path and terminal constraints.
     fn counts(&self) -> (usize, usize);
     /// The terminal constraints' names (for a message that names one).
@@ -234,8 +237,9 @@ impl<const NX: usize, const NU: usize> PathConstraints<NX, NU> {
     /// and `u` in the model's own coordinates (x₀'s included): what a sample
     /// and the input applied to it break.
     pub fn crossing(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>) -> f64 {
-        let g = self.functions.path(x, u);
-        g.value[..g.count].iter().fold(0.0, |m, v| m.max(*v))
+        let count = self.functions.counts().0;
+        let g = self.functions.path_values(x, u);
+        g[..count].iter().fold(0.0, |m, v| m.max(*v))
     }
 
     /// The largest violation max(0, gⱼ) at stage `i`.
@@ -285,6 +289,9 @@ mod tests {
             g.value[0] = x[0] + x[1];
             g.d_x[0] = Vector2::new(1.0, 1.0);
             g
+        }
+        fn path_values(&self, x: &SVector<f64, 2>, u: &SVector<f64, 1>) -> [f64; MAX_CONSTRAINTS] {
+            self.path(x, u).value
         }
         fn counts(&self) -> (usize, usize) {
             (2, 1)
