@@ -65,15 +65,15 @@ fn readme_key_table_lists_the_code_defaults() {
     assert!(readme.len() >= 25, "{}", readme.len());
 }
 
-/// The README's "Your own model" section shows the example's whole file,
-/// as it is built and run by the tests.
+/// docs/own-model.md, which the README's "Your own model" points to, shows
+/// the example's whole file, as it is built and run by the tests.
 #[test]
-fn readme_shows_the_whole_user_model_example() {
-    let readme = std::fs::read_to_string(repo_file("README.md")).unwrap();
+fn the_own_model_page_shows_the_whole_user_model_example() {
+    let readme = std::fs::read_to_string(repo_file("docs/own-model.md")).unwrap();
     let example = std::fs::read_to_string(repo_file("examples/planar_quadrotor.rs")).unwrap();
     let shown = format!("```rust\n{}\n```", example.trim_end());
     assert!(
         readme.contains(&shown),
-        "README.md must show examples/planar_quadrotor.rs verbatim"
+        "docs/own-model.md must show examples/planar_quadrotor.rs verbatim"
     );
 }
