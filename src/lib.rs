@@ -45,3 +45,9 @@ pub mod service;
 pub mod sim;
 pub mod solve;
 pub mod trace;
+
+/// The linear algebra a model is written in ([`model::ModelSpec`] takes and
+/// returns its `SVector`s): a model's crate uses `rhcd::nalgebra`, so that
+/// its vectors are the very types rhcd's are, with no nalgebra version of
+/// its own to keep in step.
+pub use nalgebra;
