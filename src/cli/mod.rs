@@ -16,6 +16,7 @@
 mod ctl;
 mod logging;
 mod models;
+mod new_model;
 mod offline;
 mod realtime;
 mod source;
@@ -151,6 +152,26 @@ enum Command {
     /// Every model `model.kind` can name: its states, inputs, outputs, set
     /// point and parameters, with units.
     Models,
+    /// Start something of your own.
+    New {
+        #[command(subcommand)]
+        what: New,
+    },
+}
+
+/// What `rhcd new` writes.
+#[derive(clap::Subcommand)]
+enum New {
+    /// A crate NAME/ of your own model (a car to edit), its config NAME.toml
+    /// and a release profile that rebuilds in seconds; run it with `cargo
+    /// run --release -- simulate --config NAME.toml`.
+    Model {
+        /// The crate's name (as `cargo new` takes it), also its directory.
+        name: String,
+        /// The directory to write NAME/ in.
+        #[arg(long, default_value = ".")]
+        dir: PathBuf,
+    },
 }
 
 /// What the two wall-clock loops (`run`, `plant`) take alike.
@@ -315,6 +336,12 @@ fn run(cli: Cli, log_filter: LogFilter, models: &impl Models) -> anyhow::Result<
         }
         Command::Config { command } => source::config(&command),
         Command::Models => print(&models::list()),
+        Command::New {
+            what: New::Model { name, dir },
+        } => {
+            let dest = new_model::write(&dir, &name, &new_model::RhcdSource::of_this_build())?;
+            print(&new_model::next_steps(&dest, &name))
+        }
     }
 }
 

@@ -21,6 +21,7 @@ mod link_flood;
 mod long_run;
 mod named_models;
 mod ne_gains;
+mod new_model;
 mod nonlinear;
 mod notify;
 mod ocp_oracles;
