@@ -165,3 +165,21 @@ fn new_model_refuses_a_directory_that_exists_and_a_bad_name_and_writes_nothing()
 fn read_keep(dir: &Path) -> String {
     std::fs::read_to_string(dir.join("robot/keep.txt")).unwrap()
 }
+
+/// docs/own-model.md shows the car's fallback law as it is in the file
+/// `rhcd new model` writes.
+#[test]
+fn the_own_model_page_shows_the_cars_fallback_law_as_the_template_has_it() {
+    let page = std::fs::read_to_string(repo_file("docs/own-model.md")).unwrap();
+    let example = std::fs::read_to_string(repo_file("examples/kinematic_car.rs")).unwrap();
+    let start = page
+        .find("```rust\n    /// The fallback law")
+        .expect("the law is shown");
+    let block = &page[start + "```rust\n".len()..];
+    let block = &block[..block.find("```").unwrap()];
+    assert!(block.contains("fn terminal_law("), "{block}");
+    assert!(
+        example.contains(block),
+        "the page's law differs from the example's"
+    );
+}
