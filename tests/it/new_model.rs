@@ -135,7 +135,7 @@ fn new_model_writes_a_crate_on_this_checkout_whose_car_drives_to_its_points() {
 }
 
 #[test]
-fn new_model_refuses_a_directory_that_exists_and_a_bad_name_and_writes_nothing() {
+fn new_model_refuses_a_directory_that_exists_a_bad_name_or_dir_and_writes_nothing() {
     let dir = scratch("refuse");
     std::fs::create_dir(dir.join("robot")).unwrap();
     std::fs::write(dir.join("robot/keep.txt"), "mine").unwrap();
@@ -156,6 +156,12 @@ fn new_model_refuses_a_directory_that_exists_and_a_bad_name_and_writes_nothing()
         let said = format!("{name:?} is not a valid crate name: ");
         assert!(stderr.contains(&said) && stderr.contains(why), "{stderr}");
     }
+    let missing = dir.join("robots");
+    let out = new_model(&missing, "car");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    let said = format!("{} is not a directory", missing.display());
+    assert!(stderr.contains(&said), "{stderr}");
     let kept = [PathBuf::from("robot"), PathBuf::from("robot/keep.txt")];
     assert_eq!(listing(&dir), kept);
     assert_eq!(read_keep(&dir), "mine");

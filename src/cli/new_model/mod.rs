@@ -27,6 +27,9 @@ pub enum NewModelError {
     /// NAME cannot name a crate.
     #[error(transparent)]
     BadName(#[from] BadName),
+    /// `--dir` names no directory (it is not created: a typo would make one).
+    #[error("{} is not a directory to write NAME/ in", .0.display())]
+    NoDir(PathBuf),
     /// NAME/ is there already; nothing of it is touched.
     #[error("{} already exists: rhcd new model writes a new directory only", .0.display())]
     Exists(PathBuf),
@@ -92,9 +95,13 @@ pub fn files(name: &str, rhcd: &RhcdSource) -> Vec<(PathBuf, String)> {
 }
 
 /// Writes crate `name` as `dir/name/` and returns that path; refuses a
-/// name cargo would refuse and a `dir/name` that exists.
+/// name cargo would refuse, a `dir` that is no directory and a `dir/name`
+/// that exists.
 pub fn write(dir: &Path, name: &str, rhcd: &RhcdSource) -> Result<PathBuf, NewModelError> {
     name::check(name)?;
+    if !dir.is_dir() {
+        return Err(NewModelError::NoDir(dir.to_path_buf()));
+    }
     let dest = dir.join(name);
     if dest.symlink_metadata().is_ok() {
         return Err(NewModelError::Exists(dest));
