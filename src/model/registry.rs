@@ -8,7 +8,7 @@
 //! [`ModelSpec`] the program was compiled with (`assemble::Registered`).
 
 use super::spec::{ModelSpec, Parameter, Var};
-use super::{CartPole, KinematicUnicycle};
+use super::{CartPole, DoubleIntegrator, KinematicUnicycle, Unicycle};
 use parking_lot::RwLock;
 use std::marker::PhantomData;
 
@@ -104,6 +104,8 @@ impl<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const NY: usize
 
 static CARTPOLE: Info<CartPole, 4, 1, 4> = Info::new();
 static KINEMATIC_UNICYCLE: Info<KinematicUnicycle, 3, 2, 2> = Info::new();
+static DOUBLE_INTEGRATOR: Info<DoubleIntegrator, 4, 2, 4> = Info::new();
+static UNICYCLE: Info<Unicycle, 5, 2, 4> = Info::new();
 
 /// Models registered by the program, after the built-in ones.
 static REGISTERED: RwLock<Vec<&'static dyn ModelInfo>> = RwLock::new(Vec::new());
@@ -111,6 +113,14 @@ static REGISTERED: RwLock<Vec<&'static dyn ModelInfo>> = RwLock::new(Vec::new())
 /// The models built into rhcd besides the paper's two.
 pub fn builtin() -> [&'static dyn ModelInfo; 2] {
     [&CARTPOLE, &KINEMATIC_UNICYCLE]
+}
+
+/// The paper's two models described like the named ones (the double
+/// integrator, then the unicycle), for what shows their states and inputs
+/// (`rhcd plot`'s units). They are not in [`all`]: the config builds them
+/// by their own kinds, with their own controllers.
+pub fn paper() -> [&'static dyn ModelInfo; 2] {
+    [&DOUBLE_INTEGRATOR, &UNICYCLE]
 }
 
 /// Makes `info`'s kind known to the config. A kind registered twice keeps
