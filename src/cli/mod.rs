@@ -135,10 +135,17 @@ enum Command {
     },
     /// Draw a recorded run (`simulate --out`, `run --record`, `plant
     /// --record`): the regulated point's path with its set points, and every
-    /// column against time.
+    /// column against time; with `--config`, in the model's units, with the
+    /// config's bounds and set points.
     Plot {
         /// The record (CSV).
         record: PathBuf,
+        /// The TOML configuration file the record was made with: the title
+        /// is its name, each panel shows its model's unit, its input and
+        /// state bounds and the set point regulated to [default: none, the
+        /// record's own column names].
+        #[arg(long)]
+        config: Option<PathBuf>,
         /// The picture, .png or .svg (default: the record's name with .svg).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -329,9 +336,24 @@ fn run(cli: Cli, log_filter: LogFilter, models: &impl Models) -> anyhow::Result<
             let cfg = Source::new(config, default::FIGURES).load(&overrides)?;
             offline::figures(models, &cfg, &out_dir)
         }
-        Command::Plot { record, out } => {
+        Command::Plot {
+            record,
+            config,
+            out,
+        } => {
             let out = out.unwrap_or_else(|| record.with_extension("svg"));
-            crate::report::plot_record(&record, &out)?;
+            let loaded = match config {
+                Some(path) => {
+                    let name = path.file_stem().map(|s| s.to_string_lossy().into_owned());
+                    let cfg = Source::File(path).load(&plain)?;
+                    Some((name.unwrap_or_default(), cfg))
+                }
+                None => None,
+            };
+            let config = loaded
+                .as_ref()
+                .map(|(name, config)| crate::report::PlotConfig { name, config });
+            crate::report::plot_record(&record, &out, config)?;
             print(&format!("wrote {}\n", out.display()))
         }
         Command::Config { command } => source::config(&command),

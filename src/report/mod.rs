@@ -5,10 +5,14 @@
 
 mod figures;
 mod plot;
+mod plot_labels;
+mod record;
 mod solve;
 mod text;
 
-pub use plot::{PlotError, Record, plot_record};
+pub use plot::{PlotError, plot_record};
+pub use plot_labels::PlotConfig;
+pub use record::Record;
 
 pub use figures::{FigureError, figure_paths, figure_states, write_figures};
 pub use solve::SolveSummary;

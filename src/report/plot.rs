@@ -1,13 +1,18 @@
 //! `rhcd plot`: one picture of a recorded run, from any CSV rhcd writes
 //! rows to (`simulate --out`, `run --record`, `plant --record`). Left, the
 //! regulated point's path in the plane with the set points it was sent to;
-//! right, every other column against time. PNG or SVG by the file's
-//! extension; the text is drawn with a font compiled into the binary, so
-//! a machine without fonts draws the same picture.
+//! right, every other column against time, in its unit, with the config's
+//! bounds and the set point it is regulated to ([`super::plot_labels`]).
+//! PNG or SVG by the file's extension; the text is drawn with a font
+//! compiled into the binary, so a machine without fonts draws the same
+//! picture.
 
 use super::fonts;
+use super::plot_labels::{Bound, Labels, PlotConfig};
+use super::record::Record;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::{Path, PathBuf};
 
 /// Why a record could not be plotted.
@@ -31,11 +36,30 @@ pub enum PlotError {
         /// What is wrong.
         message: String,
     },
-    /// The output's extension names no format.
-    #[error("{path}: the picture is written as .png or .svg")]
+    /// The output's extension names no format rhcd writes.
+    #[error("{path}: {}; the picture is written as .png or .svg", match extension {
+        Some(e) => format!("cannot write .{e}"),
+        None => "no extension".to_string(),
+    })]
     Format {
         /// The output.
         path: PathBuf,
+        /// Its extension, if it has one.
+        extension: Option<String>,
+    },
+    /// The record lacks a state of the config's model.
+    #[error(
+        "{path} has no column {missing}, a state of model {kind}: it was made with another config than {config}"
+    )]
+    OtherModel {
+        /// The record.
+        path: PathBuf,
+        /// The config's name.
+        config: String,
+        /// Its model's kind.
+        kind: &'static str,
+        /// The state the record lacks.
+        missing: &'static str,
     },
     /// The drawing backend failed (usually: the file could not be written).
     #[error("cannot draw {path}: {message}")]
@@ -47,114 +71,75 @@ pub enum PlotError {
     },
 }
 
-/// A record read back: its column names and rows.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Record {
-    /// The header's names.
-    pub names: Vec<String>,
-    /// One row per line, one value per name (`NaN` as written).
-    pub rows: Vec<Vec<f64>>,
-}
-
-impl Record {
-    /// Parses CSV text as rhcd writes it: a header, then numbers.
-    pub fn parse(text: &str, path: &Path) -> Result<Self, PlotError> {
-        let err = |line, message: String| PlotError::Record {
-            path: path.to_owned(),
-            line,
-            message,
-        };
-        let mut lines = text.lines();
-        let header = lines.next().ok_or_else(|| err(1, "empty file".into()))?;
-        let names: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
-        if !names.iter().any(|n| n == "t") {
-            return Err(err(1, "no column t: not a record rhcd wrote".into()));
-        }
-        let mut rows = Vec::new();
-        for (i, line) in lines.enumerate() {
-            let row = line
-                .split(',')
-                .map(|c| {
-                    c.trim()
-                        .parse::<f64>()
-                        .map_err(|_| err(i + 2, format!("{c:?} is not a number")))
-                })
-                .collect::<Result<Vec<_>, _>>()?;
-            if row.len() != names.len() {
-                let message = format!("{} cells, the header has {}", row.len(), names.len());
-                return Err(err(i + 2, message));
-            }
-            rows.push(row);
-        }
-        Ok(Self { names, rows })
-    }
-
-    /// The values of column `name`, if there is one.
-    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
-        let j = self.names.iter().position(|n| n == name)?;
-        Some(self.rows.iter().map(|r| r[j]).collect())
-    }
-
-    /// The columns of the regulated point: the output point (x1, x3) where
-    /// the record has it, else the robot's own (x, y).
-    pub fn point_columns(&self) -> Option<(&'static str, &'static str)> {
-        let has = |n: &str| self.names.iter().any(|m| m == n);
-        [("x1", "x3"), ("x", "y")]
-            .into_iter()
-            .find(|(a, b)| has(a) && has(b))
-    }
-
-    /// The set points in the order they were first regulated to (`r_x`,
-    /// `r_y`; none when the record has no such columns).
-    pub fn set_points(&self) -> Vec<(f64, f64)> {
-        let (Some(x), Some(y)) = (self.column("r_x"), self.column("r_y")) else {
-            return Vec::new();
-        };
-        let mut out: Vec<(f64, f64)> = Vec::new();
-        for p in x.into_iter().zip(y) {
-            if p.0.is_finite() && p.1.is_finite() && !out.contains(&p) {
-                out.push(p);
-            }
-        }
-        out
-    }
-}
-
 /// Picture size, pixels.
 const SIZE: (u32, u32) = (1400, 900);
 /// Vertices drawn per line: a panel a few hundred pixels wide shows no more.
 const MAX_POINTS: usize = 1500;
+/// The colour of a bound's line: apart from the curves' blue and the set
+/// points' red.
+const BOUND: RGBColor = RGBColor(230, 120, 0);
+
+/// The picture formats, by the output's extension.
+enum Format {
+    Png,
+    Svg,
+}
+
+impl Format {
+    /// `out`'s format, its extension read in any case.
+    fn of(out: &Path) -> Result<Self, PlotError> {
+        let extension = out.extension().map(|e| e.to_string_lossy().into_owned());
+        match extension.as_deref().map(str::to_ascii_lowercase).as_deref() {
+            Some("png") => Ok(Self::Png),
+            Some("svg") => Ok(Self::Svg),
+            _ => Err(PlotError::Format {
+                path: out.to_owned(),
+                extension,
+            }),
+        }
+    }
+}
 
 /// Reads the record at `csv` and writes its picture to `out` (PNG or SVG,
-/// by the extension).
-pub fn plot_record(csv: &Path, out: &Path) -> Result<(), PlotError> {
+/// by the extension). With `config`, the one the record was made with, the
+/// picture is titled by its name and shows each column's unit, the bounds
+/// and the set points; without, the record's own names.
+pub fn plot_record(
+    csv: &Path,
+    out: &Path,
+    config: Option<PlotConfig<'_>>,
+) -> Result<(), PlotError> {
+    let format = Format::of(out)?;
     let text = std::fs::read_to_string(csv).map_err(|source| PlotError::Read {
         path: csv.to_owned(),
         source,
     })?;
     let record = Record::parse(&text, csv)?;
-    let title = csv
+    let file = csv
         .file_name()
         .map_or(String::new(), |n| n.to_string_lossy().into_owned());
+    let labels = Labels::new(&record.names, &file, config).map_err(|e| PlotError::OtherModel {
+        path: csv.to_owned(),
+        config: config.map_or(String::new(), |c| c.name.to_string()),
+        kind: e.kind,
+        missing: e.missing,
+    })?;
     let draw_err = |e: &dyn std::fmt::Display| PlotError::Draw {
         path: out.to_owned(),
         message: e.to_string(),
     };
     fonts();
-    match out.extension().and_then(|e| e.to_str()) {
-        Some("png") => {
+    match format {
+        Format::Png => {
             let root = BitMapBackend::new(out, SIZE).into_drawing_area();
-            draw(&root, &record, &title).map_err(|e| draw_err(&e))?;
+            draw(&root, &record, &labels).map_err(|e| draw_err(&e))?;
             root.present().map_err(|e| draw_err(&e))
         }
-        Some("svg") => {
+        Format::Svg => {
             let root = SVGBackend::new(out, SIZE).into_drawing_area();
-            draw(&root, &record, &title).map_err(|e| draw_err(&e))?;
+            draw(&root, &record, &labels).map_err(|e| draw_err(&e))?;
             root.present().map_err(|e| draw_err(&e))
         }
-        _ => Err(PlotError::Format {
-            path: out.to_owned(),
-        }),
     }
 }
 
@@ -164,10 +149,20 @@ type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::Er
 fn draw<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     record: &Record,
-    title: &str,
+    labels: &Labels,
 ) -> DrawResult<DB> {
     root.fill(&WHITE)?;
-    let root = root.titled(title, ("sans-serif", 24))?;
+    let root = root.titled(&labels.title, ("sans-serif", 24))?;
+    let (note, root) = root.split_vertically(22);
+    let centre = Pos::new(HPos::Center, VPos::Top);
+    note.draw(&Text::new(
+        labels.note.clone(),
+        (SIZE.0 as i32 / 2, 0),
+        ("sans-serif", 15)
+            .into_font()
+            .color(&BLACK.mix(0.7))
+            .pos(centre),
+    ))?;
     let point = record.point_columns();
     let (left, right) = if point.is_some() {
         root.split_horizontally(SIZE.0 * 2 / 5)
@@ -175,7 +170,7 @@ fn draw<DB: DrawingBackend>(
         root.split_horizontally(0)
     };
     if let Some((px, py)) = point {
-        draw_path(&left, record, px, py)?;
+        draw_path(&left, record, labels, px, py)?;
     }
     let t = record.column("t").unwrap_or_default();
     let series: Vec<&String> = record
@@ -184,9 +179,22 @@ fn draw<DB: DrawingBackend>(
         .filter(|n| !matches!(n.as_str(), "t" | "r_x" | "r_y"))
         .collect();
     let rows = series.len().div_ceil(2).max(1);
-    for (panel, name) in right.split_evenly((rows, 2)).iter().zip(&series) {
+    let panels = right.split_evenly((rows, 2));
+    for (i, (panel, name)) in panels.iter().zip(&series).enumerate() {
         let v = record.column(name).unwrap_or_default();
-        draw_series(panel, &t, &v, name)?;
+        let set_point = labels
+            .set_point(name)
+            .and_then(|r| Some((r, record.column(r)?)));
+        let series = Series {
+            label: labels.label(name),
+            v: &v,
+            bounds: labels.bounds(name),
+            set_point: set_point.as_ref().map(|(r, v)| (*r, v.as_slice())),
+            // The time axis is named under the last panel of each column,
+            // with the room that takes: every panel has its own ticks.
+            time_axis: i + 2 >= series.len(),
+        };
+        draw_series(panel, &t, &series)?;
     }
     Ok(())
 }
@@ -221,6 +229,7 @@ fn thin(x: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
 fn draw_path<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     record: &Record,
+    labels: &Labels,
     px: &str,
     py: &str,
 ) -> DrawResult<DB> {
@@ -237,8 +246,8 @@ fn draw_path<DB: DrawingBackend>(
         .build_cartesian_2d(x0..x1, y0..y1)?;
     chart
         .configure_mesh()
-        .x_desc(format!("{px} [m]"))
-        .y_desc(format!("{py} [m]"))
+        .x_desc(labels.label(px))
+        .y_desc(labels.label(py))
         .draw()?;
     let path = thin(&x, &y);
     chart
@@ -273,56 +282,75 @@ fn draw_path<DB: DrawingBackend>(
     Ok(())
 }
 
+/// One column's panel: its values, its label, the bounds on it and the
+/// set point it is regulated to (the record's column and its values).
+struct Series<'a> {
+    label: String,
+    v: &'a [f64],
+    bounds: Vec<&'a Bound>,
+    set_point: Option<(&'static str, &'a [f64])>,
+    time_axis: bool,
+}
+
 /// One column against time.
 fn draw_series<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     t: &[f64],
-    v: &[f64],
-    name: &str,
+    s: &Series<'_>,
 ) -> DrawResult<DB> {
     let (t0, t1) = range(t.iter().copied());
-    let (v0, v1) = range(v.iter().copied());
+    let t0 = t0.max(0.0);
+    let set_values = s.set_point.map_or(&[][..], |(_, r)| r);
+    let (v0, v1) = range(
+        s.v.iter()
+            .chain(set_values)
+            .copied()
+            .chain(s.bounds.iter().map(|b| b.value)),
+    );
     let mut chart = ChartBuilder::on(area)
         .margin(6)
-        .x_label_area_size(22)
-        .y_label_area_size(50)
-        .build_cartesian_2d(t0.max(0.0)..t1, v0..v1)?;
-    chart
-        .configure_mesh()
-        .x_labels(5)
+        .x_label_area_size(if s.time_axis { 38 } else { 20 })
+        .y_label_area_size(64)
+        .build_cartesian_2d(t0..t1, v0..v1)?;
+    let mut mesh = chart.configure_mesh();
+    mesh.x_labels(5)
         .y_labels(4)
         .label_style(("sans-serif", 12))
-        .draw()?;
-    chart.draw_series(LineSeries::new(thin(t, v), BLUE.stroke_width(1)))?;
-    area.draw(&Text::new(
-        name.to_string(),
-        (60, 8),
-        ("sans-serif", 14).into_font(),
-    ))?;
+        .y_desc(&s.label)
+        .axis_desc_style(("sans-serif", 14));
+    if s.time_axis {
+        mesh.x_desc("t (s)");
+    }
+    mesh.draw()?;
+    chart.draw_series(LineSeries::new(thin(t, s.v), BLUE.stroke_width(1)))?;
+    for b in &s.bounds {
+        let line = [(t0, b.value), (t1, b.value)];
+        chart.draw_series(DashedLineSeries::new(line, 8, 5, BOUND.stroke_width(2)))?;
+        // The key at the line's right end, where a run has mostly settled
+        // away from its bounds; the upper bound's below its line, the
+        // lower's above: inside the panel either way.
+        let above = b.value < (v0 + v1) / 2.0;
+        let pos = Pos::new(HPos::Right, if above { VPos::Bottom } else { VPos::Top });
+        let font = ("sans-serif", 13).into_font().color(&BOUND).pos(pos);
+        let text = format!("{} = {}", b.key, b.value);
+        chart.draw_series([Text::new(text, (t1, b.value), font)])?;
+    }
+    if let Some((column, r)) = s.set_point {
+        let line = thin(t, r);
+        chart.draw_series(DashedLineSeries::new(
+            line.iter().copied(),
+            6,
+            4,
+            RED.stroke_width(2),
+        ))?;
+        // Named at its end, as a bound is, where it was last regulated to.
+        if let Some(&end) = line.last() {
+            let above = end.1 < (v0 + v1) / 2.0;
+            let pos = Pos::new(HPos::Right, if above { VPos::Bottom } else { VPos::Top });
+            let font = ("sans-serif", 13).into_font().color(&RED).pos(pos);
+            let text = format!("set point ({column})");
+            chart.draw_series([Text::new(text, end, font)])?;
+        }
+    }
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_record_reads_back_with_its_point_and_set_points() {
-        let text = "t,x1,x2,x3,x4,u1,u2,r_x,r_y\n0,1,0,2,0,NaN,0,0,0\n0.1,0.5,0,1,0,1,1,0,0\n0.2,0.2,0,0.4,0,1,1,2,1\n";
-        let r = Record::parse(text, Path::new("r.csv")).unwrap();
-        assert_eq!(r.point_columns(), Some(("x1", "x3")));
-        assert_eq!(r.set_points(), vec![(0.0, 0.0), (2.0, 1.0)]);
-        assert_eq!(r.column("x3").unwrap(), vec![2.0, 1.0, 0.4]);
-        assert!(r.column("u1").unwrap()[0].is_nan());
-    }
-
-    #[test]
-    fn a_bad_record_names_its_line() {
-        let e = Record::parse("t,x\n0,1\n0.1,a\n", Path::new("r.csv")).unwrap_err();
-        assert_eq!(e.to_string(), "r.csv:3: \"a\" is not a number");
-        let e = Record::parse("t,x\n0,1,2\n", Path::new("r.csv")).unwrap_err();
-        assert_eq!(e.to_string(), "r.csv:2: 3 cells, the header has 2");
-        let e = Record::parse("a,b\n", Path::new("r.csv")).unwrap_err();
-        assert!(e.to_string().contains("no column t"), "{e}");
-    }
 }

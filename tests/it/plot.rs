@@ -98,13 +98,16 @@ fn plot_draws_a_record_as_png_and_svg() {
     for column in ["x2", "x4", "theta", "F"] {
         assert!(texts.contains(&column), "no panel for {column}");
     }
+    // Without --config: the record's names, its file as the title, and
+    // the time axis named all the same.
+    assert!(texts.contains(&"run.csv") && texts.contains(&"t (s)"));
     assert!(svg.matches("<polyline").count() >= 5);
 
     let out = rhcd(&["plot", csv.to_str().unwrap(), "--out", "run.jpg"]);
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        err.contains("run.jpg: the picture is written as .png or .svg"),
+        err.contains("run.jpg: cannot write .jpg; the picture is written as .png or .svg"),
         "{err}"
     );
     assert!(!Path::new("run.jpg").exists());

@@ -1,0 +1,103 @@
+//! A record read back for its picture: the header's names and the rows of
+//! numbers under it, as [`crate::csv`] writes them.
+
+use super::plot::PlotError;
+use std::path::Path;
+
+/// A record read back: its column names and rows.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Record {
+    /// The header's names.
+    pub names: Vec<String>,
+    /// One row per line, one value per name (`NaN` as written).
+    pub rows: Vec<Vec<f64>>,
+}
+
+impl Record {
+    /// Parses CSV text as rhcd writes it: a header, then numbers.
+    pub fn parse(text: &str, path: &Path) -> Result<Self, PlotError> {
+        let err = |line, message: String| PlotError::Record {
+            path: path.to_owned(),
+            line,
+            message,
+        };
+        let mut lines = text.lines();
+        let header = lines.next().ok_or_else(|| err(1, "empty file".into()))?;
+        let names: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
+        if !names.iter().any(|n| n == "t") {
+            return Err(err(1, "no column t: not a record rhcd wrote".into()));
+        }
+        let mut rows = Vec::new();
+        for (i, line) in lines.enumerate() {
+            let row = line
+                .split(',')
+                .map(|c| {
+                    c.trim()
+                        .parse::<f64>()
+                        .map_err(|_| err(i + 2, format!("{c:?} is not a number")))
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            if row.len() != names.len() {
+                let message = format!("{} cells, the header has {}", row.len(), names.len());
+                return Err(err(i + 2, message));
+            }
+            rows.push(row);
+        }
+        Ok(Self { names, rows })
+    }
+
+    /// The values of column `name`, if there is one.
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let j = self.names.iter().position(|n| n == name)?;
+        Some(self.rows.iter().map(|r| r[j]).collect())
+    }
+
+    /// The columns of the regulated point: the output point (x1, x3) where
+    /// the record has it, else the robot's own (x, y).
+    pub fn point_columns(&self) -> Option<(&'static str, &'static str)> {
+        let has = |n: &str| self.names.iter().any(|m| m == n);
+        [("x1", "x3"), ("x", "y")]
+            .into_iter()
+            .find(|(a, b)| has(a) && has(b))
+    }
+
+    /// The set points in the order they were first regulated to (`r_x`,
+    /// `r_y`; none when the record has no such columns).
+    pub fn set_points(&self) -> Vec<(f64, f64)> {
+        let (Some(x), Some(y)) = (self.column("r_x"), self.column("r_y")) else {
+            return Vec::new();
+        };
+        let mut out: Vec<(f64, f64)> = Vec::new();
+        for p in x.into_iter().zip(y) {
+            if p.0.is_finite() && p.1.is_finite() && !out.contains(&p) {
+                out.push(p);
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_record_reads_back_with_its_point_and_set_points() {
+        let text = "t,x1,x2,x3,x4,u1,u2,r_x,r_y\n0,1,0,2,0,NaN,0,0,0\n0.1,0.5,0,1,0,1,1,0,0\n0.2,0.2,0,0.4,0,1,1,2,1\n";
+        let r = Record::parse(text, Path::new("r.csv")).unwrap();
+        assert_eq!(r.point_columns(), Some(("x1", "x3")));
+        assert_eq!(r.set_points(), vec![(0.0, 0.0), (2.0, 1.0)]);
+        assert_eq!(r.column("x3").unwrap(), vec![2.0, 1.0, 0.4]);
+        assert!(r.column("u1").unwrap()[0].is_nan());
+    }
+
+    #[test]
+    fn a_bad_record_names_its_line() {
+        let e = Record::parse("t,x\n0,1\n0.1,a\n", Path::new("r.csv")).unwrap_err();
+        assert_eq!(e.to_string(), "r.csv:3: \"a\" is not a number");
+        let e = Record::parse("t,x\n0,1,2\n", Path::new("r.csv")).unwrap_err();
+        assert_eq!(e.to_string(), "r.csv:2: 3 cells, the header has 2");
+        let e = Record::parse("a,b\n", Path::new("r.csv")).unwrap_err();
+        assert!(e.to_string().contains("no column t"), "{e}");
+    }
+}
