@@ -282,6 +282,24 @@ fn draw_path<DB: DrawingBackend>(
     Ok(())
 }
 
+/// `text` ending at the pixel `at` of `area`'s backend, a few pixels off
+/// the line through it: above it in the panel's lower half (below the pixel
+/// `middle`), below it in the upper half, so that it stays inside the panel.
+fn beside<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    at: (i32, i32),
+    text: String,
+    colour: RGBColor,
+    middle: i32,
+) -> DrawResult<DB> {
+    let above = at.1 > middle;
+    let pos = Pos::new(HPos::Right, if above { VPos::Bottom } else { VPos::Top });
+    let font = ("sans-serif", 13).into_font().color(&colour).pos(pos);
+    let (x0, y0) = area.get_base_pixel();
+    let y = at.1 - y0 + if above { -4 } else { 4 };
+    area.draw(&Text::new(text, (at.0 - x0 - 4, y), font))
+}
+
 /// One column's panel: its values, its label, the bounds on it and the
 /// set point it is regulated to (the record's column and its values).
 struct Series<'a> {
@@ -323,17 +341,21 @@ fn draw_series<DB: DrawingBackend>(
     }
     mesh.draw()?;
     chart.draw_series(LineSeries::new(thin(t, s.v), BLUE.stroke_width(1)))?;
+    let middle = chart.backend_coord(&(t0, (v0 + v1) / 2.0)).1;
     for b in &s.bounds {
         let line = [(t0, b.value), (t1, b.value)];
         chart.draw_series(DashedLineSeries::new(line, 8, 5, BOUND.stroke_width(2)))?;
         // The key at the line's right end, where a run has mostly settled
         // away from its bounds; the upper bound's below its line, the
         // lower's above: inside the panel either way.
-        let above = b.value < (v0 + v1) / 2.0;
-        let pos = Pos::new(HPos::Right, if above { VPos::Bottom } else { VPos::Top });
-        let font = ("sans-serif", 13).into_font().color(&BOUND).pos(pos);
         let text = format!("{} = {}", b.key, b.value);
-        chart.draw_series([Text::new(text, (t1, b.value), font)])?;
+        beside(
+            area,
+            chart.backend_coord(&(t1, b.value)),
+            text,
+            BOUND,
+            middle,
+        )?;
     }
     if let Some((column, r)) = s.set_point {
         let line = thin(t, r);
@@ -345,11 +367,8 @@ fn draw_series<DB: DrawingBackend>(
         ))?;
         // Named at its end, as a bound is, where it was last regulated to.
         if let Some(&end) = line.last() {
-            let above = end.1 < (v0 + v1) / 2.0;
-            let pos = Pos::new(HPos::Right, if above { VPos::Bottom } else { VPos::Top });
-            let font = ("sans-serif", 13).into_font().color(&RED).pos(pos);
             let text = format!("set point ({column})");
-            chart.draw_series([Text::new(text, end, font)])?;
+            beside(area, chart.backend_coord(&end), text, RED, middle)?;
         }
     }
     Ok(())
