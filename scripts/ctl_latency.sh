@@ -10,8 +10,9 @@ seconds=${1:?usage: scripts/ctl_latency.sh SECONDS}
 cargo build --release -q
 out=$(mktemp -d)
 trap 'kill $(jobs -p) 2>/dev/null || true; rm -rf "$out"' EXIT
-cp config/soak.toml "$out/soak.toml"
-printf '\n[service]\ncontrol_socket = "%s"\n' "$out/ctl.sock" >> "$out/soak.toml"
+# Its own socket (soak.toml's is rhcd.sock, in the working directory).
+sed "s|^control_socket = .*|control_socket = \"$out/ctl.sock\"|" config/soak.toml > "$out/soak.toml"
+grep -q "^control_socket = \"$out/ctl.sock\"" "$out/soak.toml"
 ./target/release/rhcd run --config "$out/soak.toml" --duration "$seconds" \
   --record "$out/rec.csv" 2> "$out/rhcd.log" &
 python3 scripts/ctl_latency.py "$out/ctl.sock" "$seconds" "$out/rec.csv"

@@ -40,8 +40,8 @@ fi
 config=config/soak.toml
 if [ -n "$commands" ]; then
   # A copy with a control socket, which the reloads edit.
-  cp "$config" "$out/soak.toml"
-  printf '\n[service]\ncontrol_socket = "%s"\n' "$out/ctl.sock" >> "$out/soak.toml"
+  sed "s|^control_socket = .*|control_socket = \"$out/ctl.sock\"|" "$config" > "$out/soak.toml"
+  grep -q "^control_socket = \"$out/ctl.sock\"" "$out/soak.toml"
   config=$out/soak.toml
 fi
 # The daemon first: cyclictest starts on its deadlines (1 µs before them, as

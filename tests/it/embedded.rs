@@ -164,3 +164,37 @@ fn an_embedded_config_has_no_file_so_sighup_is_refused_and_the_run_goes_on() {
     let summary = final_summary(&stderr);
     assert!(summary["t_s"].as_f64().unwrap() > 2.5, "{summary}");
 }
+
+#[test]
+fn the_soak_schedule_takes_commands_at_rhcd_sock_where_it_starts() {
+    // config/soak.toml's service.control_socket is "rhcd.sock", relative:
+    // two daemons in two directories each have their own.
+    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = elsewhere("ctl");
+    let socket = dir.join("rhcd.sock");
+    let mut child = rhcd_command()
+        .current_dir(&dir)
+        .args(["run", "--duration", "20", "--log-format", "json"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    crate::service::Client::connect(&socket);
+    let (code, out) = crate::ctl::ctl(&socket, &["stats"]);
+    assert_eq!(code, Some(0), "{out}");
+    assert!(out.contains("\"cycles\":"), "{out}");
+    // A second daemon in the same directory is refused at once, in one line
+    // naming the path; the first goes on.
+    let second = rhcd_in(&dir, &["run", "--duration", "5"]);
+    let stderr = text(&second.stderr);
+    assert_eq!(second.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("service.control_socket = rhcd.sock: another rhcd listens there"),
+        "{stderr}"
+    );
+    let (code, out) = crate::ctl::ctl(&socket, &["stop"]);
+    assert_eq!((code, out.trim()), (Some(0), r#"{"ok":true}"#));
+    let status = wait_with_deadline(&mut child, 5.0).expect("stopped by the command");
+    assert_eq!(status.code(), Some(0));
+    assert!(!socket.exists(), "the daemon removes its socket");
+}
