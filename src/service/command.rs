@@ -34,7 +34,8 @@ pub enum Command {
         #[arg(long)]
         dwell: f64,
     },
-    /// The current summary (the log's fields), printed as JSON.
+    /// The current summary, printed as `{"ok":true,"stats":{…}}`: the log's
+    /// summary fields, by the same names, under `stats`.
     Stats,
     /// Hold the position the robot has at the next interval boundary.
     Pause,

@@ -44,7 +44,13 @@ fn a_live_daemons_socket_is_refused_a_stale_one_taken_over_and_a_file_left_alone
     assert!(stderr.contains("another rhcd listens there"), "{stderr}");
     let (code, out) = ctl(&socket, &["stats"]);
     assert_eq!(code, Some(0), "{out}");
-    assert!(out.contains("\"cycles\":"), "{out}");
+    // docs/protocol.md: the summary's fields wrapped, under `stats`.
+    let reply: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let keys: Vec<&String> = reply.as_object().unwrap().keys().collect();
+    assert_eq!(keys, ["ok", "stats"], "{out}");
+    assert_eq!(reply["ok"], true, "{out}");
+    assert!(reply["stats"]["cycles"].as_u64().unwrap() > 0, "{out}");
+    assert!(reply["stats"]["verdict"].is_string(), "{out}");
     let (code, out) = ctl(&socket, &["setpoint", "20000", "0"]);
     assert_eq!(code, Some(1), "{out}");
     assert!(out.contains("\"ok\":false"), "{out}");
