@@ -53,25 +53,45 @@ pub enum Command {
 #[serde(from = "[f64; 2]", into = "[f64; 2]")]
 pub struct Point {
     /// pₓ, m.
-    #[arg(allow_negative_numbers = true)]
+    #[arg(allow_negative_numbers = true, value_parser = finite)]
     pub x: f64,
     /// p_y, m.
-    #[arg(allow_negative_numbers = true)]
+    #[arg(allow_negative_numbers = true, value_parser = finite)]
     pub y: f64,
+}
+
+/// Why a coordinate is refused: JSON has no NaN or infinity (serde_json
+/// sends them as null), so left to the daemon they would come back as
+/// "invalid type: null", which says nothing of the number typed.
+const NOT_FINITE: &str = "the set point must be a finite number";
+
+/// A coordinate typed on the command line, refused unless finite (clap
+/// names the argument, `<X>` or `<Y>`).
+fn finite(text: &str) -> Result<f64, String> {
+    let v = text
+        .trim()
+        .parse::<f64>()
+        .map_err(|_| format!("{text:?} is not a number"))?;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(NOT_FINITE.into())
+    }
 }
 
 impl Point {
     /// The point written `X,Y`, or why it is not one.
     pub fn parse(text: &str) -> Result<Self, String> {
         let (x, y) = text.split_once(',').ok_or("expected X,Y")?;
-        let num = |v: &str| {
-            v.trim()
-                .parse::<f64>()
-                .map_err(|_| format!("{v:?} is not a number"))
+        let num = |name: &str, v: &str| {
+            finite(v).map_err(|e| match e.as_str() {
+                NOT_FINITE => format!("{name} = {}: {NOT_FINITE}", v.trim()),
+                _ => e,
+            })
         };
         Ok(Self {
-            x: num(x)?,
-            y: num(y)?,
+            x: num("X", x)?,
+            y: num("Y", y)?,
         })
     }
 }
@@ -209,6 +229,17 @@ pub fn reference(
     let mut pts = Vec::with_capacity(points.len());
     for (i, p) in points.iter().enumerate() {
         let v = Vector2::new(p.x, p.y);
+        // Before the envelope, which a NaN fails with a misleading "outside".
+        let names = [coordinates.first(), coordinates.get(1)];
+        for ((c, name), fallback) in [p.x, p.y].into_iter().zip(names).zip(["x", "y"]) {
+            if !c.is_finite() {
+                return Err(invalid(
+                    field(i),
+                    format!("{:?}", <[f64; 2]>::from(*p)),
+                    format!("{}: {NOT_FINITE}", name.unwrap_or(&fallback)),
+                ));
+            }
+        }
         if !safety.holds_setpoint(v.norm()) {
             return Err(invalid(
                 field(i),
@@ -289,6 +320,17 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("set point is p alone"), "{e}");
+        // A NaN (as a ROS 2 message may carry) is named, not "outside".
+        let nan = Command::Setpoint {
+            point: [0.5, f64::NAN].into(),
+        };
+        let e = reference(&nan, &envelope(5.6), &plane)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "point = [0.5, NaN]: p_y: the set point must be a finite number"
+        );
         let cart = Command::Setpoint {
             point: [0.5, 0.0].into(),
         };
@@ -353,5 +395,20 @@ mod tests {
         }
         assert_eq!(Point::parse("1;2").unwrap_err(), "expected X,Y");
         assert_eq!(Point::parse(" 1, y").unwrap_err(), "\" y\" is not a number");
+        // Not sent as null (JSON's NaN and infinity): refused, the coordinate named.
+        for (args, said) in [
+            (&["setpoint", "nan", "0"][..], "for '<X>': "),
+            (&["setpoint", "0", "inf"], "for '<Y>': "),
+            (&["waypoints", "--dwell", "4", "0,0", "inf,1"], "X = inf: "),
+        ] {
+            let e = Ctl::try_parse_from(std::iter::once("ctl").chain(args.iter().copied()))
+                .err()
+                .unwrap_or_else(|| panic!("{args:?} parsed"))
+                .to_string();
+            assert!(
+                e.contains(said) && e.contains("the set point must be a finite number"),
+                "{args:?}: {e}"
+            );
+        }
     }
 }
