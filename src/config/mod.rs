@@ -20,6 +20,7 @@ mod reloadable;
 pub mod ros2;
 mod seat;
 pub mod shipped;
+mod suggest;
 mod validate;
 
 pub use constraints::{Constraints, InputBoundsSpec, StateBoundsSpec};

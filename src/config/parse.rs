@@ -4,6 +4,7 @@
 use super::ConfigError;
 use super::kinds::{alternatives, names};
 use super::raw::{RawConfig, RawDisturbance, RawModel, RawPlant, RawTerminal};
+use super::suggest;
 use crate::control::Strategy;
 use crate::model::registry;
 
@@ -29,14 +30,18 @@ fn kinds(key: &str) -> Option<(&'static str, Vec<&'static str>)> {
 
 /// The one-line error for an unknown name at `key`.
 pub(super) fn unknown_kind(key: &str, value: &str) -> ConfigError {
-    let (noun, expected) = match kinds(key) {
-        Some((noun, names)) => (noun, alternatives(&names)),
-        None => ("value", "see the README".into()),
+    let (noun, expected, hint) = match kinds(key) {
+        Some((noun, names)) => {
+            let hint = suggest::closest(value, names.iter().copied())
+                .map_or(String::new(), |n| format!("; did you mean {n}?"));
+            (noun, alternatives(&names), hint)
+        }
+        None => ("value", "see the README".into(), String::new()),
     };
     ConfigError::Invalid {
         key: key.into(),
         value: format!("{value:?}"),
-        reason: format!("unknown {noun} (expected {expected})"),
+        reason: format!("unknown {noun} (expected {expected}{hint})"),
     }
 }
 
@@ -66,7 +71,8 @@ pub fn parse(text: &str, origin: &str) -> Result<RawConfig, ConfigError> {
     serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
         let inner = e.into_inner();
-        let message = one_line(inner.message());
+        let mut message = one_line(inner.message());
+        message += &suggest::for_unknown_field(&message);
         // An unknown kind is named like any other bad value.
         let variant = message
             .strip_prefix("unknown variant `")

@@ -153,7 +153,7 @@ fn each_config_error_names_its_key_and_value_and_exits_78() {
         (
             "horizon = 5.0",
             "horizon = 5.0\nhorizn = 3.0",
-            &["unknown field", "horizn"],
+            &["unknown field", "horizn", "did you mean `horizon`?"],
         ),
         ("horizon = 5.0", "", &["missing field", "horizon"]),
         (

@@ -187,3 +187,37 @@ fn a_kind_without_keys_refuses_any_key_beside_it() {
         &["unknown field `mass`", "model"],
     );
 }
+
+/// A misspelt key or kind is answered with the one meant, when one is
+/// close; a key like none of them is not.
+#[test]
+fn a_misspelt_key_or_kind_suggests_the_one_meant() {
+    assert_eq!(
+        edited("horizon = 5.0", "horizn = 5.0")
+            .unwrap_err()
+            .to_string(),
+        "test.toml:7:1: ocp.horizn: unknown field `horizn`, expected one of `horizon`, `step`, `q`, `r`, `terminal`; did you mean `horizon`?"
+    );
+    refused(
+        edited(
+            "sampling_period = 0.5",
+            "sampling_period = 0.5\nsampling_perod = 0.5",
+        ),
+        &[
+            "unknown field `sampling_perod`",
+            "did you mean `sampling_period`?",
+        ],
+    );
+    refused(
+        edited("kind = \"double_integrator\"", "kind = \"unicylce\""),
+        &[
+            "plant.kind = \"unicylce\"",
+            "unknown plant",
+            "did you mean unicycle?)",
+        ],
+    );
+    let far = edited("horizon = 5.0", "horizon = 5.0\ncolour = 1")
+        .unwrap_err()
+        .to_string();
+    assert!(!far.contains("did you mean"), "{far}");
+}
