@@ -21,6 +21,7 @@ pub mod ros2;
 mod seat;
 pub mod shipped;
 mod suggest;
+mod time_hint;
 mod validate;
 
 pub use constraints::{Constraints, InputBoundsSpec, StateBoundsSpec};

@@ -4,7 +4,7 @@
 use super::ConfigError;
 use super::kinds::{alternatives, names};
 use super::raw::{RawConfig, RawDisturbance, RawModel, RawPlant, RawTerminal};
-use super::suggest;
+use super::{suggest, time_hint};
 use crate::control::Strategy;
 use crate::model::registry;
 
@@ -73,6 +73,9 @@ pub fn parse(text: &str, origin: &str) -> Result<RawConfig, ConfigError> {
         let inner = e.into_inner();
         let mut message = one_line(inner.message());
         message += &suggest::for_unknown_field(&message);
+        if let Some(said) = time_hint::rewrite(&path, &message) {
+            message = said;
+        }
         // An unknown kind is named like any other bad value.
         let variant = message
             .strip_prefix("unknown variant `")

@@ -159,3 +159,26 @@ fn a_lone_waypoint_needs_no_dwell_but_two_do() {
         ],
     );
 }
+
+/// A time written with its unit is not a number: the message says times are
+/// numbers of seconds, with the number meant, at every key that holds one.
+#[test]
+fn a_time_with_its_unit_is_refused_with_the_number_of_seconds_meant() {
+    assert_eq!(
+        edited("sampling_period = 0.5", "sampling_period = \"20ms\"")
+            .unwrap_err()
+            .to_string(),
+        "test.toml:17:19: control.sampling_period: invalid type: string \"20ms\", expected a number of seconds (did you mean 0.02?)"
+    );
+    refused(
+        with("[safety]\nmax_sample_age = \"10 ms\""),
+        &[
+            "safety.max_sample_age",
+            "expected a number of seconds (did you mean 0.01?)",
+        ],
+    );
+    refused(
+        with("[reference]\nwaypoints = [[1.0, 0.0]]\ndwell = true"),
+        &["reference.dwell", "expected a number of seconds, e.g. 0.5"],
+    );
+}
