@@ -40,6 +40,20 @@ fn fixed<const R: usize, const C: usize>(m: &DMatrix<f64>) -> SMatrix<f64, R, C>
     SMatrix::from_iterator(m.iter().copied())
 }
 
+/// `q` as plain numbers on one line: its diagonal `[1, 0.5]` when it is
+/// diagonal (as `ocp.q` is written), else its rows `[[1, 0.1], [0.1, 2]]`.
+fn plain(q: &DMatrix<f64>) -> String {
+    let list = |v: &mut dyn Iterator<Item = f64>| {
+        let v: Vec<String> = v.map(|x| x.to_string()).collect();
+        format!("[{}]", v.join(", "))
+    };
+    if q.is_square() && (q.clone() - DMatrix::from_diagonal(&q.diagonal())).amax() == 0.0 {
+        return list(&mut q.diagonal().iter().copied());
+    }
+    let rows: Vec<String> = q.row_iter().map(|r| list(&mut r.iter().copied())).collect();
+    format!("[{}]", rows.join(", "))
+}
+
 /// The model with `values` (validated: the model takes them).
 fn model<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const NY: usize>(
     values: &[f64],
@@ -72,12 +86,12 @@ fn design<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const NY: 
     let q: SMatrix<f64, NY, NY> = fixed(&ns.q);
     let r: SMatrix<f64, NU, NU> = fixed(&ns.r);
     let q_x = c.tr_mul(&(q * c));
-    let not_stabilizable = |e: TerminalError| {
+    let not_stabilizable = |what: &str, e: TerminalError| {
         invalid(
             "ocp.q",
-            crate::config::echo(format!("{}", ns.q).replace('\n', " ")),
+            plain(&ns.q),
             format!(
-                "the linearization of {} at the set point's equilibrium admits no LQR with these weights ({e})",
+                "no LQR stabilizes the linearization of {} at the set point's equilibrium with these weights ({e}), so its {what} cannot be designed; weigh every output it must hold (a 0 in ocp.q leaves that motion free), or, for a model no LQR holds at rest (a car, any nonholonomic base), give it its own fallback law (ModelSpec::terminal_law, docs/own-model.md) and ocp.terminal.kind = \"matrix\"",
                 M::KIND
             ),
         )
@@ -85,9 +99,10 @@ fn design<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const NY: 
     let own_law = m.terminal_law(x_ref, x_ref).is_some();
     let terminal = match &ns.terminal {
         NamedTerminal::Matrix(p) => TerminalWeight::Output(fixed(p)),
-        NamedTerminal::Lqr => {
-            TerminalWeight::State(terminal::care(&a, &b, &q_x, &r).map_err(not_stabilizable)?)
-        }
+        NamedTerminal::Lqr => TerminalWeight::State(
+            terminal::care(&a, &b, &q_x, &r)
+                .map_err(|e| not_stabilizable("LQR terminal cost", e))?,
+        ),
         NamedTerminal::ChenAllgower { kappa } => TerminalWeight::State(
             terminal::chen_allgower(&a, &b, &q_x, &r, *kappa).map_err(|e| match e {
                 TerminalError::KappaOutOfRange { bound, .. } => invalid(
@@ -95,7 +110,7 @@ fn design<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const NY: 
                     kappa,
                     format!("out of range: need 0 <= kappa < -max Re eig(A - BK) = {bound:.6}"),
                 ),
-                e => not_stabilizable(e),
+                e => not_stabilizable("Chen-Allgöwer terminal cost", e),
             })?,
         ),
     };
@@ -106,7 +121,8 @@ fn design<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const NY: 
         let k = terminal::lqr_gain(
             &b,
             &r,
-            &terminal::care(&a, &b, &q_x, &r).map_err(not_stabilizable)?,
+            &terminal::care(&a, &b, &q_x, &r)
+                .map_err(|e| not_stabilizable("LQR fallback law", e))?,
         );
         let m = m.clone();
         Arc::new(move |x, r| m.equilibrium_input(r) - k * (x - r))
@@ -302,5 +318,31 @@ mod tests {
             parts.planner.loop_config().bounds,
             Some(b) if b.hi[0] == 80.0
         ));
+    }
+
+    /// A cart whose position is not weighed cannot be held by an LQR (the
+    /// double integrator of its position is left free): refused in one
+    /// line naming Q in plain numbers, what failed and what to do.
+    #[test]
+    fn an_lqr_the_weights_cannot_give_is_refused_in_one_plain_line() {
+        let free = "q = [0.0, 1e3, 1e-2, 1e-2]";
+        let cfg = config("cartpole", &[("q = [1e3, 1e3, 1e-2, 1e-2]", free)]);
+        let e = parts::<CartPole, 4, 1, 4>(&cfg).err().unwrap().to_string();
+        assert_eq!(e.lines().count(), 1, "{e}");
+        assert!(
+            e.starts_with(
+                "ocp.q = [0, 1000, 0.01, 0.01]: no LQR stabilizes the linearization of cartpole"
+            ),
+            "{e}"
+        );
+        for said in [
+            "so its LQR fallback law cannot be designed",
+            "ModelSpec::terminal_law, docs/own-model.md",
+        ] {
+            assert!(e.contains(said), "{said:?} missing: {e}");
+        }
+        assert!(!e.contains('│'), "{e}");
+        let rows = DMatrix::from_row_slice(2, 2, &[1.0, 0.5, 0.5, 2.0]);
+        assert_eq!(plain(&rows), "[[1, 0.5], [0.5, 2]]");
     }
 }
