@@ -203,10 +203,11 @@ def link_rows(inproc_log, link_log):
         rows.append((f"round trip {q} (state sent → its input received)", "", f"{rtt:.1f} µs", "",
                      target, met))
     for key in ("deadline_misses", "safety_trips", "link_losses", "cost"):
-        a, b = local[key], link[key]
+        # An in-process run logs no link fields: it has no link to lose.
+        a, b = local.get(key), link[key]
         ratio = f"{b / a:.3f}" if key == "cost" else ""
         fmt_ = (lambda v: f"{v:.4f}") if key == "cost" else str
-        rows.append((key, fmt_(a), fmt_(b), ratio, "", ""))
+        rows.append((key, "—" if a is None else fmt_(a), fmt_(b), ratio, "", ""))
     return rows
 
 

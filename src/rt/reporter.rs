@@ -4,7 +4,7 @@
 
 use super::component::{Component, Ended, Ends};
 use super::handoff::{LinkCounters, Report, ReporterCommand, SolveRecord, ThreadStats, TickRecord};
-use super::stats::{Durations, Summary};
+use super::stats::{Durations, Link, Summary};
 use crate::config::{RealtimeSpec, Role};
 use crate::control::{Grid, LoopStats, TripCause};
 use crate::csv::CsvFile;
@@ -215,6 +215,7 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
         let rtt = c.rtt.lock();
         let rejected = c.rejected.load(Ordering::Relaxed);
         let link = Summary {
+            link: if c.ros2 { Link::Ros2 } else { Link::Udp },
             link_losses: f.stale_trips,
             link_send_errors: c.send_errors.load(Ordering::Relaxed),
             ..Summary::default()

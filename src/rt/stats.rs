@@ -148,6 +148,11 @@ pub struct Summary {
     /// Ticks spent in the safe state.
     pub safe_ticks: u64,
     // Link.
+    /// The link the run has, which decides the link fields it shows (not a
+    /// field itself: the log and `ctl stats` leave out the fields of a link
+    /// the run does not have, which would only be zeros).
+    #[serde(skip)]
+    pub link: Link,
     /// External plant only: times the link was lost (no fresh state for
     /// `safety.max_sample_age`: a safe-state trip).
     pub link_losses: u64,
@@ -183,6 +188,18 @@ pub struct Summary {
     pub dropped_reports: u64,
     /// Writes to `--record` that failed (recording stops at the first).
     pub record_errors: u64,
+}
+
+/// The robot's link, if any: what a summary's link fields are about.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Link {
+    /// The plant runs in process: no link fields.
+    #[default]
+    None,
+    /// `plant.kind = "external"`, over UDP.
+    Udp,
+    /// `plant.kind = "ros2"`.
+    Ros2,
 }
 
 /// A trip cause by its logged name (`none` for none).
