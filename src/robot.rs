@@ -162,10 +162,9 @@ impl PlantDriver for Robot<'_> {
         socket.set_nonblocking(true).map_err(socket_err)?;
         // Placed like the daemon's own plant thread: a simulated robot must
         // keep its period however busy the machine is.
-        let (notices_tx, notices) = crossbeam_channel::bounded::<String>(4);
-        cfg.realtime.seat("robot", Role::Plant).apply(&notices_tx);
-        for notice in notices.try_iter() {
-            tracing::warn!("{notice}");
+        let refused = cfg.realtime.seat("robot", Role::Plant).apply();
+        if let Some(line) = crate::os::refusal_line(&refused) {
+            tracing::warn!("{line}");
         }
         let mut record = match &self.opts.record {
             Some(path) => Some(Record::create(path, &parts)?),

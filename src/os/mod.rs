@@ -9,7 +9,9 @@ pub mod clock;
 mod memory;
 mod placement;
 mod poll;
+mod refusal;
 
 pub use memory::{lock_memory, rss_kib, rss_peak_kib};
 pub use placement::{Placement, keep_threads_off};
 pub use poll::wait_readable;
+pub use refusal::{Refusal, refusal_line};

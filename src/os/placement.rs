@@ -1,9 +1,9 @@
 //! Per-thread OS set-up: affinity, priority, timer slack. Each is a
 //! real-time feature of the OS that may be refused (no such core, no
-//! privilege); none is required to run, so a refusal is reported once as a
-//! notice and the thread runs as it is.
+//! privilege); none is required to run, so a refusal is told once, with the
+//! others, and the thread runs as it is.
 
-use crossbeam_channel::Sender;
+use super::refusal::Refusal;
 use std::io;
 
 /// How one thread is placed.
@@ -20,28 +20,31 @@ pub struct Placement {
 }
 
 impl Placement {
-    /// Applies the placement to the calling thread; what the OS refused is
-    /// sent to `notices` as one message each (logged by the reporter).
-    pub fn apply(&self, notices: &Sender<String>) {
-        let name = self.name;
+    /// Applies the placement to the calling thread; returns what the OS
+    /// refused, for [`super::refusal_line`] to tell with the rest.
+    pub fn apply(&self) -> Vec<Refusal> {
+        let thread = self.name;
+        let mut refused = Vec::new();
         if let Some(core) = self.core
-            && let Err(e) = pin_to_core(core)
+            && let Err(why) = pin_to_core(core)
         {
-            let _ = notices.try_send(format!("{name} thread: {e}; running unpinned"));
+            refused.push(Refusal::Pin { thread, why });
         }
         if self.priority > 0
-            && let Err(e) = set_fifo(self.priority)
+            && let Err(error) = set_fifo(self.priority)
         {
-            let _ = notices.try_send(format!(
-                "{name} thread: SCHED_FIFO priority {} refused ({e}); using the normal scheduler",
-                self.priority
-            ));
+            refused.push(Refusal::Fifo {
+                thread,
+                priority: self.priority,
+                error,
+            });
         }
         if self.timer_slack_ns > 0
-            && let Err(e) = set_timer_slack(self.timer_slack_ns)
+            && let Err(error) = set_timer_slack(self.timer_slack_ns)
         {
-            let _ = notices.try_send(format!("{name} thread: timer slack not set ({e})"));
+            refused.push(Refusal::TimerSlack { thread, error });
         }
+        refused
     }
 }
 

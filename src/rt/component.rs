@@ -9,10 +9,13 @@ use super::handoff::Shared;
 use super::stats::Summary;
 use super::threads::{JOIN_GRACE_NS, join_within, spawn};
 use crate::control::FastLoop;
-use crate::os::Placement;
-use crossbeam_channel::Sender;
+use crate::os::{Placement, Refusal, refusal_line};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+/// How long the start waits for every thread to be placed.
+const PLACED_WITHIN: Duration = Duration::from_secs(1);
 
 /// What a component's thread hands back when it ends. Returned by value
 /// through the thread's join: boxing the large variant would allocate on the
@@ -53,7 +56,7 @@ pub struct Component<const NX: usize, const NU: usize> {
     /// The OS thread's name.
     pub thread: &'static str,
     /// Where it runs ([`crate::config::RealtimeSpec::seat`]), under its name
-    /// in messages (placement notices, [`RtError::Panicked`]).
+    /// in messages (what the OS refused it, [`RtError::Panicked`]).
     pub seat: Placement,
     /// The control path needs it: ending before the halt is a dead thread,
     /// a trip (the control socket is not: it only ever ends on a panic,
@@ -77,14 +80,17 @@ struct Running<const NX: usize, const NU: usize> {
 pub struct Threads<const NX: usize, const NU: usize>(Vec<Running<NX, NU>>);
 
 impl<const NX: usize, const NU: usize> Threads<NX, NU> {
-    /// Starts `components` in their order, each placed first (what the OS
-    /// refuses goes to `notices`). If one cannot start, those already
-    /// running are told to end.
+    /// Starts `components` in their order, each placed first. What the OS
+    /// refused them, with `refused` before (mlockall), is told in one
+    /// warning once every thread is placed: the reader sees at once what the
+    /// run lacks and why. If one cannot start, those already running are
+    /// told to end.
     pub fn start(
         components: impl IntoIterator<Item = Component<NX, NU>>,
         shared: &Shared,
-        notices: &Sender<String>,
+        mut refused: Vec<Refusal>,
     ) -> Result<Self, RtError> {
+        let (placed_tx, placed) = crossbeam_channel::unbounded::<Vec<Refusal>>();
         let mut running = Vec::new();
         for c in components {
             let placement = c.seat;
@@ -92,9 +98,10 @@ impl<const NX: usize, const NU: usize> Threads<NX, NU> {
                 Ends::OnHalt { .. } => shared.halt.clone(),
                 Ends::Last => shared.drained.clone(),
             };
-            let (notices, body) = (notices.clone(), c.body);
+            let (placed_tx, body) = (placed_tx.clone(), c.body);
             let spawned = spawn(c.thread, move || {
-                placement.apply(&notices);
+                let _ = placed_tx.send(placement.apply());
+                drop(placed_tx);
                 body(&flag)
             });
             match spawned {
@@ -110,6 +117,19 @@ impl<const NX: usize, const NU: usize> Threads<NX, NU> {
                     return Err(e);
                 }
             }
+        }
+        drop(placed_tx);
+        // Placing takes microseconds; the bound only keeps a thread that
+        // died before it from holding the start.
+        let deadline = Instant::now() + PLACED_WITHIN;
+        for _ in &running {
+            match placed.recv_deadline(deadline) {
+                Ok(r) => refused.extend(r),
+                Err(_) => break,
+            }
+        }
+        if let Some(line) = refusal_line(&refused) {
+            tracing::warn!("{line}");
         }
         Ok(Self(running))
     }

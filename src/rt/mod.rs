@@ -196,11 +196,12 @@ fn run_parts<const NX: usize, const NU: usize>(
     parts: Parts<NX, NU>,
 ) -> Result<Summary, RtError> {
     let rt = cfg.realtime;
-    let (notices_tx, notices) = crossbeam_channel::bounded::<String>(16);
+    // Told with the threads' refusals, once they are placed.
+    let mut refused = Vec::new();
     if rt.mlockall
         && let Err(e) = os::lock_memory()
     {
-        let _ = notices_tx.try_send(format!("mlockall refused ({e}); memory may page"));
+        refused.push(os::Refusal::Mlockall(e));
     }
     let Parts {
         mut planner,
@@ -289,7 +290,6 @@ fn run_parts<const NX: usize, const NU: usize>(
     let reporter = reporter::Reporter {
         reports: reports_rx,
         solves: solves_rx,
-        notices,
         record,
         cost,
         grid,
@@ -342,8 +342,7 @@ fn run_parts<const NX: usize, const NU: usize>(
     .into_iter()
     .chain(control_socket.map(|s| controls::component(controls.clone(), s, &rt)));
 
-    let threads = Threads::start(components, &shared, &notices_tx)?;
-    drop(notices_tx);
+    let threads = Threads::start(components, &shared, refused)?;
     let mut supervisor = Supervisor::new(&shared, stop, end_ns, opts.reload_now.clone(), controls);
     let ending = supervisor.wait(|| threads.alive());
     supervisor.halt(ending);

@@ -26,8 +26,6 @@ pub struct Reporter<const NX: usize, const NU: usize> {
     pub reports: rtrb::Consumer<Report<NX, NU>>,
     /// Records of the optimizer.
     pub solves: Receiver<SolveRecord>,
-    /// Set-up messages of the threads, logged as warnings.
-    pub notices: Receiver<String>,
     /// Where `--record` goes.
     pub record: Option<CsvFile>,
     /// The closed-loop cost's integrand.
@@ -240,9 +238,6 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
     }
 
     fn drain(&mut self, s: &mut State, last_warn: &mut u64) {
-        for notice in self.notices.try_iter() {
-            tracing::warn!("{notice}");
-        }
         while let Ok(report) = self.reports.pop() {
             match report {
                 Report::Tick(rec) => self.tick(s, &rec),

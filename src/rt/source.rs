@@ -241,19 +241,13 @@ fn open_placed<const NX: usize>(
         name: "rhcd-dds",
         ..rt.seat("plant", Role::Plant)
     };
-    let (notices, told) = crossbeam_channel::bounded(4);
-    let node = std::thread::scope(|s| {
-        s.spawn(|| {
-            seat.apply(&notices);
-            Ros2Node::open(spec)
-        })
-        .join()
-    })
-    .map_err(|_| RtError::Panicked("rhcd-dds"))??;
-    for notice in told.try_iter() {
-        tracing::warn!("{notice}");
+    let (refused, node) =
+        std::thread::scope(|s| s.spawn(|| (seat.apply(), Ros2Node::open(spec))).join())
+            .map_err(|_| RtError::Panicked("rhcd-dds"))?;
+    if let Some(line) = crate::os::refusal_line(&refused) {
+        tracing::warn!("{line}");
     }
-    Ok(node)
+    Ok(node?)
 }
 
 /// The first sample of the in-process plant: its initial state.

@@ -54,14 +54,13 @@ fn run(spec: RobotSpec) -> Seen {
     // in 2 of 3 runs beside `stress-ng --cpu 3`). So it takes SCHED_FIFO 60
     // on core 0: below the daemon's fast and DDS threads on core 1, above
     // every normal thread; the DDS threads started from it inherit both.
-    let (notices, _) = crossbeam_channel::unbounded();
-    Placement {
+    let _refused = Placement {
         name: "robot",
         core: Some(0),
         priority: 60,
         timer_slack_ns: 0,
     }
-    .apply(&notices);
+    .apply();
     let participant = rustdds::DomainParticipantBuilder::new(spec.domain)
         .build()
         .unwrap();
