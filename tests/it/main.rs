@@ -43,6 +43,7 @@ mod service;
 mod state_bounds;
 mod state_bounds_paper;
 mod trial;
+mod unit_file;
 
 mod user_model;
 mod verdict;
