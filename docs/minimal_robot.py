@@ -3,11 +3,13 @@
 Python's standard library only: a point of unit mass in the plane (model.kind =
 "double_integrator": state px, vx, py, vy; input the accelerations u1, u2),
 integrated every tick (--tick: control.tick, 1 ms by default). It prints its
-last state when it ends.
+last state when it ends, and exits 1 with one line on stderr when no input
+came: a daemon refuses states that are not its model's without a reply, so
+silence is all a robot sees of it. Its daemon: config/minimal_robot.toml.
 
-    python3 docs/minimal_robot.py --daemon 127.0.0.1:7600 --duration 5 [--key-file KEY]
+    python3 docs/minimal_robot.py --daemon 127.0.0.1:7600 --duration 10 --tick 0.005 [--key-file KEY]
 """
-import argparse, hmac, math, os, select, socket, struct, time
+import argparse, hmac, math, os, select, socket, struct, sys, time
 
 ap = argparse.ArgumentParser()
 ap.add_argument("--daemon", default="127.0.0.1:7600")
@@ -53,19 +55,25 @@ sock.connect((host, int(port)))  # only the daemon's datagrams reach us
 session = int.from_bytes(os.urandom(8), "little") | 1  # ours, never 0
 x = [float(v) for v in a.start.split(",")]
 u, got_at, timeout, daemon, newest = (0.0, 0.0), None, TIMEOUT, None, 0
-epoch = time.monotonic_ns()
+refused_at, heard = 0, 0  # ticks: the last one told "nothing listens" (ICMP); most between two
+k, epoch = 0, time.monotonic_ns()
 for k in range(1, int(a.duration * 1e9 / TICK) + 1):
     head = HEAD.pack(b"RHCS", 2, FLAG_MAC, N, M, 0, MODEL)
     state = struct.pack("<4Q4d", session, k, time.monotonic_ns(), 0, *x)
     try:
         sock.send(seal(head + state))
+    except ConnectionRefusedError:  # no daemon yet: go on
+        refused_at, heard = k, max(heard, k - refused_at)
     except OSError:
-        pass  # no daemon yet: go on
+        pass
     while (wait := epoch + k * TICK - time.monotonic_ns()) > 0:
         if not select.select([sock], [], [], wait / 1e9)[0]:
             break
         try:
             i = decode(sock.recv(256))
+        except ConnectionRefusedError:
+            refused_at, heard = k, max(heard, k - refused_at)
+            continue
         except OSError:
             continue
         if i is None or i[1] != session:
@@ -84,3 +92,8 @@ for k in range(1, int(a.duration * 1e9 / TICK) + 1):
     dt = TICK / 1e9
     x = [x[0] + dt * x[1], x[1] + dt * u[0], x[2] + dt * x[3], x[3] + dt * u[1]]
 print(",".join(f"{v:.6f}" for v in x))
+if got_at is None:  # a daemon that refuses our states says why in its log only
+    why = (f"nothing listens at {a.daemon}" if max(heard, k - refused_at) < 20 else
+           f"the daemon at {a.daemon} refused our states (another model than double_integrator, "
+           f"{N} states and {M} inputs, or another key); its log says why")
+    sys.exit(f"minimal_robot: no input in {a.duration:g} s: {why}")

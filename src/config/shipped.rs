@@ -16,12 +16,16 @@ pub struct Shipped {
 }
 
 /// Every shipped configuration, by name.
-pub const ALL: [Shipped; 11] = [
+pub const ALL: [Shipped; 12] = [
     shipped("cartpole", include_str!("../../config/cartpole.toml")),
     shipped("external", include_str!("../../config/external.toml")),
     shipped(
         "kinematic_unicycle",
         include_str!("../../config/kinematic_unicycle.toml"),
+    ),
+    shipped(
+        "minimal_robot",
+        include_str!("../../config/minimal_robot.toml"),
     ),
     shipped("paper", include_str!("../../config/paper.toml")),
     shipped("ros2", include_str!("../../config/ros2.toml")),

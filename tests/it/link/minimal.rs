@@ -1,61 +1,58 @@
 //! The minimal robot of the protocol page (`docs/minimal_robot.py`, Python's
-//! standard library alone) drives the daemon: a double integrator brought
-//! from (1, −1) to the origin over a signed link, with nothing refused.
+//! standard library alone) beside its shipped daemon (config/minimal_robot.toml):
+//! a double integrator brought from (1, −1) to the origin over a signed link,
+//! with nothing refused. Beside a daemon of another model it gets no input
+//! (the refusal is told in the daemon's log only) and says so as it exits 1.
 
-use super::{finish, free_port, scratch};
+use super::{external_config, finish, free_port, scratch};
 use crate::common::repo_file;
 use crate::common::spawn_rhcd;
 use crate::daemon::RT_LOCK;
 use crate::lifecycle::final_summary;
-use std::process::{Command, Stdio};
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
 
-/// A daemon of the double integrator on `port`, signed with `key`, on a
-/// 5 ms tick (a robot in Python, not scheduled in real time, keeps it) and
-/// 50 ms of sample age (a test thread may be held up that long).
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+/// config/minimal_robot.toml, the robot's shipped daemon, on `port` and
+/// signed with `key`: the double integrator on a 5 ms tick (a robot in
+/// Python, not scheduled in real time, keeps it) with 50 ms of sample age.
 pub(super) fn double_integrator_config(dir: &std::path::Path, port: u16, key: &str) -> String {
-    let text = format!(
-        r#"[plant]
-kind = "external"
-
-[plant.robot]
-kind = "double_integrator"
-initial_state = [1.0, 0.0, -1.0, 0.0]
-
-[link]
-listen = "127.0.0.1:{port}"
-key_file = "{key}"
-
-[reference]
-waypoints = [[0.0, 0.0]]
-dwell = 100.0
-
-[ocp]
-horizon = 5.0
-step = 0.05
-q = [1.0, 1.0, 1.0, 1.0]
-r = [1.0, 1.0]
-
-[ocp.terminal]
-kind = "chen_allgower"
-kappa = 0.1
-
-[control]
-strategy = "modified"
-sampling_period = 0.5
-tick = 0.005
-
-[safety]
-max_sample_age = 0.05
-
-[realtime]
-fast_core = 1
-plant_core = 1
-optimizer_core = 0
-"#
+    let text = std::fs::read_to_string(repo_file("config/minimal_robot.toml")).unwrap();
+    let (listen, unsigned) = (
+        "listen = \"127.0.0.1:7600\"",
+        "# key_file = \"/etc/rhcd/link.key\"",
     );
+    assert!(text.contains(listen) && text.contains(unsigned), "{text}");
+    let text = text
+        .replace(listen, &format!("listen = \"127.0.0.1:{port}\""))
+        .replace(unsigned, &format!("key_file = \"{key}\"  #"));
     let path = dir.join(format!("di-{port}.toml"));
     std::fs::write(&path, text).unwrap();
     path.to_str().unwrap().to_owned()
+}
+
+/// The page's robot for `seconds` against 127.0.0.1:`port` on a 5 ms tick,
+/// its stdout and stderr piped.
+fn python_robot(port: u16, seconds: &str, key: Option<&Path>) -> Child {
+    let mut c = Command::new("python3");
+    c.arg(repo_file("docs/minimal_robot.py"))
+        .args([
+            "--daemon",
+            &format!("127.0.0.1:{port}"),
+            "--duration",
+            seconds,
+        ])
+        .args(["--tick", "0.005"]);
+    if let Some(key) = key {
+        c.args(["--key-file", key.to_str().unwrap()]);
+    }
+    c.stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
 }
 
 #[test]
@@ -76,22 +73,11 @@ fn the_pages_minimal_robot_drives_the_daemon_over_a_signed_link() {
         "json",
     ]);
     std::thread::sleep(std::time::Duration::from_millis(300));
-    let robot = Command::new("python3")
-        .arg(repo_file("docs/minimal_robot.py"))
-        .args(["--daemon", &format!("127.0.0.1:{port}"), "--duration", "5"])
-        .args(["--tick", "0.005"])
-        .args(["--key-file", key.to_str().unwrap()])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let robot = python_robot(port, "5", Some(&key));
     let log = finish(d, 20.0);
     let out = robot.wait_with_output().unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    assert!(out.stderr.is_empty(), "{}", text(&out.stderr));
     let s = final_summary(&log);
     assert_eq!(s["rejected_datagrams"], 0, "{s}");
     assert_eq!(s["out_of_order"], 0, "{s}");
@@ -110,4 +96,56 @@ fn the_pages_minimal_robot_drives_the_daemon_over_a_signed_link() {
         "the robot ended at {last:?}, {dist} m from the set point"
     );
     let _ = std::fs::remove_dir_all(dir);
+}
+
+/// Beside config/external.toml (the unicycle, 5 states) the daemon refuses
+/// every state and the robot hears nothing: it exits 1 with one line that
+/// says so, and the daemon's log has the reason.
+#[test]
+fn the_minimal_robot_beside_a_daemon_of_another_model_exits_1_saying_why() {
+    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = scratch("minimal-misfit");
+    let port = free_port();
+    let config = external_config(&dir, port, "", "");
+    let c = config.to_str().unwrap();
+    // Longer than the robot, whose Python may start a second late on a busy
+    // machine: the daemon listens for the whole of the robot's run.
+    let d = spawn_rhcd(&["run", "--config", c, "--duration", "5"]);
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    let out = python_robot(port, "2", None).wait_with_output().unwrap();
+    let log = finish(d, 20.0);
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.starts_with(&format!(
+            "minimal_robot: no input in 2 s: the daemon at 127.0.0.1:{port} refused our states \
+             (another model than double_integrator, 4 states and 2 inputs, or another key)"
+        )),
+        "{stderr}"
+    );
+    // Where it started: nothing moved it.
+    assert_eq!(
+        text(&out.stdout).trim(),
+        "1.000000,0.000000,-1.000000,0.000000"
+    );
+    assert!(
+        log.contains("refused: a model of 4 states and 2 inputs, expected 5 and 2"),
+        "{log}"
+    );
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+/// With no daemon at the address, the kernel's "port unreachable" tells the
+/// robot that nothing listens there, and it says that instead.
+#[test]
+fn the_minimal_robot_with_no_daemon_exits_1_saying_nothing_listens() {
+    let port = free_port();
+    let out = python_robot(port, "0.5", None).wait_with_output().unwrap();
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert_eq!(
+        stderr.trim_end(),
+        format!("minimal_robot: no input in 0.5 s: nothing listens at 127.0.0.1:{port}")
+    );
 }
