@@ -51,10 +51,10 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def defaults():
-    """The daemon's defaults, from the README's key table (a test holds it
-    equal to the key declarations): {"control.tick": "0.001", …}."""
+    """The daemon's defaults, from docs/configuration.md's key table (a test
+    holds it equal to the key declarations): {"control.tick": "0.001", …}."""
     found = {}
-    for line in open(os.path.join(ROOT, "README.md")):
+    for line in open(os.path.join(ROOT, "docs", "configuration.md")):
         cells = [c.strip() for c in line.strip().strip("|").split("|")]
         if len(cells) >= 3 and cells[0].startswith("`") and cells[0].endswith("`"):
             found[cells[0].strip("`")] = cells[-1]

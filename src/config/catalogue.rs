@@ -1,7 +1,8 @@
-//! Every key in the README's order, and the `kind` keys. A `kind` key's
-//! accepted names and default kind are asked of its raw serde enum, and the
-//! raw structs take their defaults from [`super::keys`]; so the `kind` keys,
-//! and the list that holds them with the others, sit here, above both.
+//! Every key in the order of docs/configuration.md's key table, and the
+//! `kind` keys. A `kind` key's accepted names and default kind are asked of
+//! its raw serde enum, and the raw structs take their defaults from
+//! [`super::keys`]; so the `kind` keys, and the list that holds them with the
+//! others, sit here, above both.
 
 use super::keys::{
     Absent::*, Declared, Key, Range::*, control, default_cell, disturbance, faults, link, ocp,
@@ -42,7 +43,7 @@ pub const TERMINAL_KIND: Key<&str> = Key {
 };
 
 /// The paper's kinds of `key`'s enum `T`, then the models built in by name
-/// (those a program registers are not known when the README is written).
+/// (those a program registers are not known when the key table is written).
 fn with_builtin<T: serde::de::DeserializeOwned>(
     cell: &'static OnceLock<Vec<&'static str>>,
 ) -> &'static [&'static str] {
@@ -62,7 +63,7 @@ fn plant_kinds() -> &'static [&'static str] {
     with_builtin::<RawPlant>(&CELL)
 }
 
-/// In the README's order.
+/// In the key table's order.
 const KEYS: &[&dyn Declared] = &[
     &MODEL_KIND,
     &PLANT_KIND,
@@ -154,7 +155,7 @@ const KEYS: &[&dyn Declared] = &[
     &service::CONTROL_SOCKET,
 ];
 
-/// Every key, in the README's order.
+/// Every key, in the key table's order.
 pub fn all() -> impl Iterator<Item = &'static dyn Declared> {
     KEYS.iter().copied()
 }
@@ -164,8 +165,8 @@ pub fn find(name: &str) -> Option<&'static dyn Declared> {
     all().find(|k| k.name() == name)
 }
 
-/// The README's key table: its header and one row per key.
-pub fn readme_table() -> String {
+/// The key table of docs/configuration.md: its header and one row per key.
+pub fn key_table() -> String {
     let mut out = String::from("| key | meaning | default |\n|---|---|---|\n");
     for k in all() {
         let meaning = match k.range().describe() {

@@ -36,7 +36,7 @@ pub(super) fn unknown_kind(key: &str, value: &str) -> ConfigError {
                 .map_or(String::new(), |n| format!("; did you mean {n}?"));
             (noun, alternatives(&names), hint)
         }
-        None => ("value", "see the README".into(), String::new()),
+        None => ("value", "see docs/configuration.md".into(), String::new()),
     };
     ConfigError::Invalid {
         key: key.into(),

@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 /// The whole file.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
-#[allow(missing_docs)] // the fields are the sections of the README's key table
+#[allow(missing_docs)] // the fields are the sections of docs/configuration.md's key table
 pub struct RawConfig {
     #[serde(default)]
     pub model: RawModel,
@@ -93,7 +93,7 @@ pub enum RawPlant {
 /// for it.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-#[allow(missing_docs)] // the fields are the keys the README's table documents
+#[allow(missing_docs)] // the fields are the keys of docs/configuration.md's table
 pub enum PaperPlant {
     /// Eq. 22.
     DoubleIntegrator {
@@ -127,7 +127,7 @@ pub(super) fn substeps() -> u32 {
 /// `[disturbance]`: which keys exist depends on `kind`.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-#[allow(missing_docs)] // the fields are the keys the README's table documents
+#[allow(missing_docs)] // the fields are the keys of docs/configuration.md's table
 pub enum RawDisturbance {
     /// No disturbance (`{}`: see [`PaperModel`]).
     None {},
@@ -277,7 +277,7 @@ pub struct RawReference {
 /// `[realtime]`: thread placement and OS real-time features (`run` only).
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
-#[allow(missing_docs)] // the fields are the keys the README's table documents
+#[allow(missing_docs)] // the fields are the keys of docs/configuration.md's table
 pub struct RawRealtime {
     pub pin: bool,
     pub fast_core: usize,
@@ -311,7 +311,7 @@ impl Default for RawRealtime {
 /// `[faults]`: injected faults (`run` only), active for t in [start, stop).
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
-#[allow(missing_docs)] // the fields are the keys the README's table documents
+#[allow(missing_docs)] // the fields are the keys of docs/configuration.md's table
 pub struct RawFaults {
     pub solver_delay_ms: f64,
     pub solver_jitter_ms: f64,

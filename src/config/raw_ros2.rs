@@ -50,7 +50,7 @@ pub enum Reliability {
 /// participant (`plant.kind = "ros2"`).
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
-#[allow(missing_docs)] // the fields are the keys the README's table documents
+#[allow(missing_docs)] // the fields are the keys of docs/configuration.md's table
 pub struct RawRos2 {
     /// Signed, so that a negative one is refused by its range, naming it.
     pub domain_id: i32,

@@ -47,7 +47,7 @@ impl Default for Durations {
 ///
 /// Each field is logged under its own name by [`Summary::emit`], after the
 /// [`verdict`](super::verdict) and in groups (timing, planner, tracking,
-/// safety, link, process); README.md's summary table documents each.
+/// safety, link, process); docs/daemon.md's summary table documents each.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct Summary {
     // Timing.

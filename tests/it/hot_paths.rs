@@ -1,5 +1,5 @@
-//! No allocation on the hot paths after construction (the benchmarks in the
-//! README time the same calls), counted per thread by the test binary's
+//! No allocation on the hot paths after construction (the benchmarks of
+//! docs/benchmarks.md time the same calls), counted per thread by the test binary's
 //! global allocator.
 
 use crate::alloc_counter::this_thread;

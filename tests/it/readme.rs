@@ -1,21 +1,24 @@
-//! The README's configuration table against the code's defaults
-//! (`config::defaults::table`), key by key.
+//! The pages under docs/ the README points to, against the code: the
+//! configuration page's key table against the code's defaults
+//! (`config::defaults::table`), key by key; the own-model page against its
+//! example.
 
 use crate::common::repo_file;
 use rhcd::config::defaults;
 use std::collections::BTreeMap;
 
-/// (key, default) from the README's `| key | meaning | default |` table. A
+/// (key, default) from docs/configuration.md's `| key | meaning | default |`
+/// table (the README points to it). A
 /// row may name several keys (`realtime.pin`, `fast_core`, …: the section
 /// carries over) with as many defaults, or one default for all of them.
 /// Rows whose default is "required…", "none" or empty name no default.
-fn readme_defaults() -> BTreeMap<String, String> {
-    let text = std::fs::read_to_string(repo_file("README.md")).unwrap();
+fn key_table_defaults() -> BTreeMap<String, String> {
+    let text = std::fs::read_to_string(repo_file("docs/configuration.md")).unwrap();
     let mut out = BTreeMap::new();
     let table = text
         .split("| key | meaning | default |")
         .nth(1)
-        .expect("README has the key table");
+        .expect("docs/configuration.md has the key table");
     for line in table.lines().skip(2) {
         if !line.starts_with('|') {
             break;
@@ -54,15 +57,15 @@ fn readme_defaults() -> BTreeMap<String, String> {
 }
 
 #[test]
-fn readme_key_table_lists_the_code_defaults() {
-    let readme = readme_defaults();
+fn the_configuration_pages_key_table_lists_the_code_defaults() {
+    let page = key_table_defaults();
     let code: BTreeMap<String, String> = defaults::table()
         .into_iter()
         .map(|(k, v)| (k.to_string(), v))
         .collect();
-    assert_eq!(readme, code);
+    assert_eq!(page, code);
     // The parser read the table, not an empty stretch of it.
-    assert!(readme.len() >= 25, "{}", readme.len());
+    assert!(page.len() >= 25, "{}", page.len());
 }
 
 /// docs/own-model.md, which the README's "Your own model" points to, shows
@@ -77,3 +80,4 @@ fn the_own_model_page_shows_the_whole_user_model_example() {
         "docs/own-model.md must show examples/planar_quadrotor.rs verbatim"
     );
 }
+

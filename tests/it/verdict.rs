@@ -1,7 +1,7 @@
 //! Whether a run worked, as a user reads it: `simulate`'s tracking errors
 //! against the ones its CSV gives, the daemon's verdict on a clean run, a
 //! faulty one and a fatal one (in `lifecycle`), `ctl` commands in the log and
-//! the set point in `stats`, and README's summary table against the fields.
+//! the set point in `stats`, and docs/daemon.md's summary table against the fields.
 
 use crate::common::*;
 use crate::daemon::RT_LOCK;
@@ -198,10 +198,11 @@ fn ctl_commands_are_logged_and_stats_carries_the_set_point_in_force() {
     let _ = std::fs::remove_dir_all(dir);
 }
 
-/// The first cells of README's summary table (the one headed `| field |`).
-fn readme_summary_fields() -> Vec<String> {
-    let readme = std::fs::read_to_string(repo_file("README.md")).unwrap();
-    let mut lines = readme
+/// The first cells of docs/daemon.md's summary table (the one headed
+/// `| field | group |`), the table the README points to.
+fn documented_summary_fields() -> Vec<String> {
+    let page = std::fs::read_to_string(repo_file("docs/daemon.md")).unwrap();
+    let mut lines = page
         .lines()
         .skip_while(|l| !l.starts_with("| field | group |"))
         .skip(2);
@@ -214,12 +215,12 @@ fn readme_summary_fields() -> Vec<String> {
 }
 
 #[test]
-fn readme_documents_every_summary_field_and_no_other() {
+fn the_daemon_page_documents_every_summary_field_and_no_other() {
     let json = serde_json::to_value(Summary::default()).unwrap();
     let mut serialized: Vec<String> = json.as_object().unwrap().keys().cloned().collect();
     serialized.sort();
-    let mut documented = readme_summary_fields();
-    assert!(!documented.is_empty(), "no summary table in README.md");
+    let mut documented = documented_summary_fields();
+    assert!(!documented.is_empty(), "no summary table in docs/daemon.md");
     let rows = documented.len();
     documented.sort();
     documented.dedup();
@@ -232,9 +233,12 @@ fn readme_documents_every_summary_field_and_no_other() {
         .iter()
         .filter(|f| !serialized.contains(f))
         .collect();
-    assert!(missing.is_empty(), "not in README's table: {missing:?}");
+    assert!(
+        missing.is_empty(),
+        "not in docs/daemon.md's table: {missing:?}"
+    );
     assert!(
         extra.is_empty(),
-        "in README's table, not a field: {extra:?}"
+        "in docs/daemon.md's table, not a field: {extra:?}"
     );
 }

@@ -1,11 +1,12 @@
 //! Every key of the configuration file, declared once: its dotted name, its
 //! type (the `T` of [`Key`]), its default, the range validation enforces and
-//! the line the README's key table shows. The raw structs take their defaults
-//! from here, validation checks ranges through [`Key::check`], and the
-//! README's table is made from them; the tests tie each to what serde and
-//! validation do, so a key added in one place only is caught. The `kind`
-//! keys, whose names are asked of the raw enums, and the list of every key
-//! sit above both the keys and the raw structs, in [`super::catalogue`].
+//! the line docs/configuration.md's key table shows. The raw structs take
+//! their defaults from here, validation checks ranges through
+//! [`Key::check`], and the key table is made from them; the tests tie each
+//! to what serde and validation do, so a key added in one place only is
+//! caught. The `kind` keys, whose names are asked of the raw enums, and the
+//! list of every key sit above both the keys and the raw structs, in
+//! [`super::catalogue`].
 
 mod daemon;
 mod problem;
@@ -40,20 +41,20 @@ pub enum Absent<T: 'static> {
     /// The name of the section's default `kind`, as serde writes it.
     Kind(fn() -> String),
     /// Absent (an `Option` of the raw struct), validation chooses it from
-    /// other keys; the README's cell says from what (`by the model`).
+    /// other keys; the key table's cell says from what (`by the model`).
     Chosen(&'static str),
 }
 
 /// One key.
 #[derive(Clone, Copy, Debug)]
 pub struct Key<T: 'static> {
-    /// The dotted name, as errors and the README write it.
+    /// The dotted name, as errors and the key table write it.
     pub name: &'static str,
     /// What it is when the file leaves it out.
     pub default: Absent<T>,
     /// What validation accepts.
     pub range: Range,
-    /// Its line in the README's key table.
+    /// Its line in the key table.
     pub doc: &'static str,
 }
 
@@ -89,7 +90,7 @@ impl<T: Copy + Into<f64>> Key<T> {
     }
 }
 
-/// What the file leaves out becomes, as the tests and the README see it.
+/// What the file leaves out becomes, as the tests and the key table see it.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Fill {
     /// The file must give the key.
@@ -98,7 +99,7 @@ pub enum Fill {
     RequiredFor(Vec<&'static str>),
     /// Absent means none.
     Unset,
-    /// Absent, validation chooses it (the README's cell says from what).
+    /// Absent, validation chooses it (the key table's cell says from what).
     Chosen(&'static str),
     /// This value (for every kind that has the key, or for the one named).
     Value(Option<&'static str>, toml::Value),
@@ -108,7 +109,7 @@ pub enum Fill {
 pub trait Declared: Sync {
     /// The dotted name.
     fn name(&self) -> &'static str;
-    /// The README's line.
+    /// The key table's line.
     fn doc(&self) -> &'static str;
     /// The declared range.
     fn range(&self) -> Range;
@@ -150,7 +151,7 @@ impl<T: KeyType> Declared for Key<T> {
     }
 }
 
-/// A default as the README's table writes it.
+/// A default as the key table writes it.
 pub fn default_cell(fill: &Fill) -> String {
     match fill {
         Fill::Required => "required".into(),

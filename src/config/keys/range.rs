@@ -1,4 +1,4 @@
-//! What validation accepts for one key, and how the README says it.
+//! What validation accepts for one key, and how the key table says it.
 
 use super::super::ConfigError;
 use super::super::validate::check::{
@@ -89,7 +89,7 @@ impl Range {
         }
     }
 
-    /// The range as the README's table says it.
+    /// The range as the key table says it.
     pub fn describe(&self) -> Option<String> {
         Some(match *self {
             Range::Any => return None,

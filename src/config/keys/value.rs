@@ -74,7 +74,7 @@ impl KeyType for Structured {
     }
 }
 
-/// A default as the README writes it: strings in backticks, ∞ for infinity.
+/// A default as the key table writes it: strings in backticks, ∞ for infinity.
 pub(super) fn shown(v: &toml::Value) -> String {
     match v {
         toml::Value::Float(f) if f.is_infinite() => "∞".into(),

@@ -1,7 +1,7 @@
 //! The key declarations against what the code does: serde accepts exactly
 //! the declared keys, fills in the declared defaults and requires the
-//! declared required keys; the kind names are the enums'; the README's table
-//! is the declarations'.
+//! declared required keys; the kind names are the enums'; the key table of
+//! docs/configuration.md is the declarations'.
 
 use super::super::raw::{RawDisturbance, RawModel, RawPlant, RawTerminal};
 use super::super::{catalogue, keys, kinds};
@@ -139,18 +139,18 @@ fn kind_names_are_the_enums() {
 }
 
 #[test]
-fn readme_key_table_is_the_declared_one() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/README.md");
-    let readme = std::fs::read_to_string(path).unwrap();
-    let start = readme.find("| key | meaning | default |").unwrap();
-    let table: String = readme[start..]
+fn the_configuration_pages_key_table_is_the_declared_one() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/docs/configuration.md");
+    let page = std::fs::read_to_string(path).unwrap();
+    let start = page.find("| key | meaning | default |").unwrap();
+    let table: String = page[start..]
         .lines()
         .take_while(|l| l.starts_with('|'))
         .map(|l| format!("{l}\n"))
         .collect();
-    let declared = catalogue::readme_table();
+    let declared = catalogue::key_table();
     assert!(
         table == declared,
-        "README.md's key table differs from the declarations; it should read:\n{declared}"
+        "docs/configuration.md's key table differs from the declarations; it should read:\n{declared}"
     );
 }
