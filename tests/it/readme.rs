@@ -1,7 +1,8 @@
-//! The pages under docs/ the README points to, against the code: the
-//! configuration page's key table against the code's defaults
-//! (`config::defaults::table`), key by key; the own-model page against its
-//! example.
+//! The README and the pages under docs/ it points to, against the code and
+//! each other: the configuration page's key table against the code's
+//! defaults (`config::defaults::table`), key by key; the own-model page
+//! against its example; the README's fresh-machine commands; and every
+//! relative link between the pages.
 
 use crate::common::repo_file;
 use rhcd::config::defaults;
@@ -81,3 +82,105 @@ fn the_own_model_page_shows_the_whole_user_model_example() {
     );
 }
 
+/// The README's fresh-machine section holds the main job, the tests and the
+/// daemon's ten-second run, each verbatim as an indented code line, and the
+/// README stays a few screens long (its depth lives under docs/).
+#[test]
+fn the_readme_keeps_the_fresh_machine_commands_and_its_length() {
+    let readme = std::fs::read_to_string(repo_file("README.md")).unwrap();
+    let section = readme
+        .split("\n## On a fresh machine\n")
+        .nth(1)
+        .expect("README has an \"On a fresh machine\" section");
+    let section = section.split("\n## ").next().unwrap();
+    for command in [
+        "cargo run --release -- figures --config config/paper.toml --out-dir figures",
+        "cargo test --release",
+        "cargo run --release -- run --config config/soak.toml --duration 10",
+    ] {
+        assert!(
+            section.lines().any(|l| l == format!("    {command}")),
+            "README's fresh-machine section lacks the code line `{command}`"
+        );
+    }
+    let lines = readme.lines().count();
+    assert!(lines <= 350, "README.md has {lines} lines");
+}
+
+/// GitHub's anchor for a heading: lower case, spaces to hyphens, letters,
+/// digits, `-` and `_` kept, every other character dropped.
+fn anchor(heading: &str) -> String {
+    heading
+        .trim()
+        .chars()
+        .filter_map(|c| match c {
+            ' ' => Some('-'),
+            c if c.is_alphanumeric() || c == '-' || c == '_' => Some(c),
+            _ => None,
+        })
+        .flat_map(char::to_lowercase)
+        .collect()
+}
+
+/// The anchors of a markdown file's headings (outside code blocks).
+fn anchors(text: &str) -> Vec<String> {
+    let mut fenced = false;
+    let mut out = Vec::new();
+    for line in text.lines() {
+        if line.starts_with("```") {
+            fenced = !fenced;
+        } else if !fenced && line.starts_with('#') {
+            out.push(anchor(line.trim_start_matches('#')));
+        }
+    }
+    out
+}
+
+/// Every relative link of the README and the docs pages, `[text](target)`,
+/// names a file that exists and, with `#anchor`, a heading of that file.
+#[test]
+fn every_relative_link_between_the_pages_resolves() {
+    let mut pages = vec![std::path::PathBuf::from("README.md")];
+    for entry in std::fs::read_dir(repo_file("docs")).unwrap() {
+        let name = entry.unwrap().file_name().into_string().unwrap();
+        if name.ends_with(".md") {
+            pages.push(std::path::Path::new("docs").join(name));
+        }
+    }
+    assert!(pages.len() >= 10, "{pages:?}");
+    let mut broken = Vec::new();
+    let mut checked = 0;
+    for page in &pages {
+        let text = std::fs::read_to_string(repo_file(page.to_str().unwrap())).unwrap();
+        let dir = page.parent().unwrap();
+        for target in text.split("](").skip(1).filter_map(|s| s.split_once(')')) {
+            let target = target.0;
+            if target.contains("://") || target.contains(' ') {
+                continue;
+            }
+            let (file, fragment) = match target.split_once('#') {
+                Some((f, a)) => (f, Some(a)),
+                None => (target, None),
+            };
+            let path = if file.is_empty() {
+                page.clone()
+            } else {
+                dir.join(file)
+            };
+            checked += 1;
+            let Ok(linked) = std::fs::read_to_string(repo_file(path.to_str().unwrap())) else {
+                if !repo_file(path.to_str().unwrap()).exists() {
+                    broken.push(format!("{}: {target}", page.display()));
+                }
+                continue;
+            };
+            if let Some(fragment) = fragment
+                && !anchors(&linked).iter().any(|a| a == fragment)
+            {
+                broken.push(format!("{}: {target}", page.display()));
+            }
+        }
+    }
+    assert!(broken.is_empty(), "broken links: {broken:#?}");
+    assert!(checked >= 50, "only {checked} links found");
+}
