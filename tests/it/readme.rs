@@ -82,9 +82,9 @@ fn the_own_model_page_shows_the_whole_user_model_example() {
     );
 }
 
-/// The README's fresh-machine section holds the main job, the tests and the
-/// daemon's ten-second run, each verbatim as an indented code line, and the
-/// README stays a few screens long (its depth lives under docs/).
+/// The README's fresh-machine section holds exactly two commands, the main
+/// job and the tests, each verbatim as an indented code line, and the README
+/// stays a few screens long (its depth lives under docs/).
 #[test]
 fn the_readme_keeps_the_fresh_machine_commands_and_its_length() {
     let readme = std::fs::read_to_string(repo_file("README.md")).unwrap();
@@ -96,13 +96,14 @@ fn the_readme_keeps_the_fresh_machine_commands_and_its_length() {
     for command in [
         "cargo run --release -- figures --config config/paper.toml --out-dir figures",
         "cargo test --release",
-        "cargo run --release -- run --config config/soak.toml --duration 10",
     ] {
         assert!(
             section.lines().any(|l| l == format!("    {command}")),
             "README's fresh-machine section lacks the code line `{command}`"
         );
     }
+    let code: Vec<&str> = section.lines().filter(|l| l.starts_with("    ")).collect();
+    assert_eq!(code.len(), 2, "the fresh-machine section's commands: {code:?}");
     let lines = readme.lines().count();
     assert!(lines <= 350, "README.md has {lines} lines");
 }
