@@ -7,12 +7,12 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:?usage: scripts/ctl_latency.sh SECONDS}
-cargo build --release -q
+cargo build --profile dist -q
 out=$(mktemp -d)
 trap 'kill $(jobs -p) 2>/dev/null || true; rm -rf "$out"' EXIT
 # Its own socket (soak.toml's is rhcd.sock, in the working directory).
 sed "s|^control_socket = .*|control_socket = \"$out/ctl.sock\"|" config/soak.toml > "$out/soak.toml"
 grep -q "^control_socket = \"$out/ctl.sock\"" "$out/soak.toml"
-./target/release/rhcd run --config "$out/soak.toml" --duration "$seconds" \
+./target/dist/rhcd run --config "$out/soak.toml" --duration "$seconds" \
   --record "$out/rec.csv" 2> "$out/rhcd.log" &
 python3 scripts/ctl_latency.py "$out/ctl.sock" "$seconds" "$out/rec.csv"

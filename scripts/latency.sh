@@ -30,7 +30,7 @@ while [ $# -gt 0 ]; do
 done
 
 command -v cyclictest >/dev/null 2>&1 || { apt-get update -qq && apt-get install -y -qq rt-tests >/dev/null; }
-cargo build --release -q
+cargo build --profile dist -q
 out=$(mktemp -d)
 config=config/paper.toml
 trap 'kill $(jobs -p) 2>/dev/null || true; [ -f "$out/moved" ] && python3 scripts/quiet_core.py restore "$out/moved"; rm -rf "$out"' EXIT
@@ -59,7 +59,7 @@ if [ -n "$self" ]; then
 else
   # The daemon first: cyclictest starts on its deadlines at the next whole
   # second once the daemon has logged them, and stops before it.
-  ./target/release/rhcd run --config "$config" --duration "$((seconds + 2))" --log-format json 2> "$out/rhcd.log" &
+  ./target/dist/rhcd run --config "$config" --duration "$((seconds + 2))" --log-format json 2> "$out/rhcd.log" &
   daemon=$!
   args=$(python3 scripts/rhcd_tables.py cyclictest-args "$config" "$seconds" "$out/rhcd.log")
   # shellcheck disable=SC2086

@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 seconds=${1:?usage: scripts/link_bench.sh SECONDS [--keep DIR]}
 keep=""
 [ "${2:-}" = "--keep" ] && keep=${3:?--keep needs a directory}
-cargo build --release -q
+cargo build --profile dist -q
 out=$(mktemp -d)
 trap 'kill $(jobs -p) 2>/dev/null || true; rm -rf "$out"' EXIT
 
@@ -22,11 +22,11 @@ external = '[plant]\nkind = "external"\n\n[plant.robot]'
 assert external in text, "config/external.toml changed its [plant] table"
 open(sys.argv[2], "w").write(text.replace(external, "[plant]"))
 PY
-./target/release/rhcd run --config "$out/inproc.toml" --duration "$seconds" --log-format json 2> "$out/inproc.log"
-./target/release/rhcd run --config config/external.toml --duration "$seconds" --log-format json 2> "$out/link.log" &
+./target/dist/rhcd run --config "$out/inproc.toml" --duration "$seconds" --log-format json 2> "$out/inproc.log"
+./target/dist/rhcd run --config config/external.toml --duration "$seconds" --log-format json 2> "$out/link.log" &
 daemon=$!
 sleep 0.3
-./target/release/rhcd plant --config config/external.toml --duration "$((seconds + 2))" 2> "$out/robot.log" &
+./target/dist/rhcd plant --config config/external.toml --duration "$((seconds + 2))" 2> "$out/robot.log" &
 wait $daemon
 wait
 python3 scripts/rhcd_tables.py link "$out/inproc.log" "$out/link.log"

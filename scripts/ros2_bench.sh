@@ -29,7 +29,7 @@ if [ ! -x "$venv/bin/python" ]; then
     python3 -m venv "$venv"
 fi
 "$venv/bin/pip" install --quiet -r scripts/ros2/requirements.txt
-cargo build --release -q
+cargo build --profile dist -q
 out=$(mktemp -d)
 trap 'kill $(jobs -p) 2>/dev/null || true; rm -rf "$out"' EXIT
 python3 scripts/ros2/udp_config.py "$config" "$out/udp.toml" --listen "${RHCD_UDP_LISTEN:-127.0.0.1:7600}"
@@ -41,7 +41,7 @@ daemon() {
     local name=$1 cfg=$2
     shift 2
     timeout --signal=TERM "$((seconds + 30))" \
-        ./target/release/rhcd run --config "$cfg" --duration "$seconds" --log-format json 2> "$out/$name.log" &
+        ./target/dist/rhcd run --config "$cfg" --duration "$seconds" --log-format json 2> "$out/$name.log" &
     local pid=$!
     sleep 0.5
     "$@" 2> "$out/$name.robot.log" &
@@ -53,7 +53,7 @@ daemon ros2 "$config" "$venv/bin/python" scripts/ros2/bench_robot.py --transport
     --config "$config" --duration "$robot_s" --json "$out/ros2.json"
 daemon udp "$out/udp.toml" "$venv/bin/python" scripts/ros2/bench_robot.py --transport udp \
     --config "$out/udp.toml" --duration "$robot_s" --json "$out/udp.json"
-daemon plant "$out/udp.toml" ./target/release/rhcd plant --config "$out/udp.toml" --duration "$robot_s"
+daemon plant "$out/udp.toml" ./target/dist/rhcd plant --config "$out/udp.toml" --duration "$robot_s"
 "$venv/bin/python" scripts/ros2/bench_table.py "$out"
 [ -n "$keep" ] && mkdir -p "$keep" && cp "$out"/*.log "$out"/*.json "$out"/*.toml "$keep"/
 true

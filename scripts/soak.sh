@@ -29,7 +29,7 @@ need() { command -v "$1" >/dev/null 2>&1 || { apt-get update -qq && apt-get inst
 need cyclictest rt-tests
 [ "$stress" = "--stress" ] && need stress-ng stress-ng
 
-cargo build --release -q
+cargo build --profile dist -q
 out=$(mktemp -d)
 trap 'kill $(jobs -p) 2>/dev/null || true; [ -f "$out/moved" ] && python3 scripts/quiet_core.py restore "$out/moved"; rm -rf "$out"' EXIT
 [ -n "$quiet" ] && python3 scripts/quiet_core.py move config/soak.toml > "$out/moved"
@@ -47,7 +47,7 @@ fi
 # The daemon first: cyclictest starts on its deadlines (1 µs before them, as
 # in scripts/latency.sh) at the next whole second once the daemon has logged
 # them, and stops before it.
-./target/release/rhcd run --config "$config" --duration "$((seconds + 2))" --log-format json \
+./target/dist/rhcd run --config "$config" --duration "$((seconds + 2))" --log-format json \
   2> "$out/rhcd.log" &
 daemon=$!
 args=$(python3 scripts/rhcd_tables.py cyclictest-args "$config" "$seconds" "$out/rhcd.log")
