@@ -103,7 +103,11 @@ fn the_readme_keeps_the_fresh_machine_commands_and_its_length() {
         );
     }
     let code: Vec<&str> = section.lines().filter(|l| l.starts_with("    ")).collect();
-    assert_eq!(code.len(), 2, "the fresh-machine section's commands: {code:?}");
+    assert_eq!(
+        code.len(),
+        2,
+        "the fresh-machine section's commands: {code:?}"
+    );
     let lines = readme.lines().count();
     assert!(lines <= 350, "README.md has {lines} lines");
 }
