@@ -6,9 +6,9 @@
 //!     cargo run --release --example planar_quadrotor -- \
 //!         simulate --config examples/planar_quadrotor.toml
 
-use nalgebra::{SVector, Vector2, Vector4};
 use rhcd::assemble::{Builtin, Models};
 use rhcd::model::{ModelSpec, Parameter, Scalar, Var};
+use rhcd::nalgebra::{SVector, Vector2, Vector4};
 
 /// Mass m, inertia J, arm length l, gravity g.
 #[derive(Clone, Copy, Debug)]
