@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Checks packaging/rhcd.service with `systemd-analyze verify`: no warning at
 # all is a pass. systemd checks that ExecStart's binary exists, so a copy of
-# the unit points it at a built rhcd (RHCD, default target/release/rhcd).
+# the unit points it at a built rhcd (RHCD, or this checkout's, which the
+# script builds with `cargo build --release`).
 # The drop-in rhcd.service.d/notify-reload.conf is checked too where systemd
 # knows Type=notify-reload (253 and later); before that it is ignored with a
 # warning, which is why it is not installed there.
@@ -9,7 +10,8 @@
 #   scripts/verify_unit.sh
 #
 # Exits 0 when it passes or when there is nothing to check it with (a
-# machine without systemd: the reason is printed), 1 on a warning.
+# machine without systemd: the reason is printed), 1 on a warning or when
+# RHCD names no executable.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -17,10 +19,15 @@ if ! command -v systemd-analyze >/dev/null 2>&1; then
   echo "skip: no systemd-analyze on this machine"
   exit 0
 fi
-rhcd=$(realpath -m "${RHCD:-target/release/rhcd}")
+# The unit must point at a real binary: RHCD, or this checkout's, built here.
+if [ -z "${RHCD:-}" ]; then
+  cargo build --release -q --bin rhcd
+  RHCD="$(cargo metadata --format-version 1 --no-deps | python3 -c 'import json, sys; print(json.load(sys.stdin)["target_directory"])')/release/rhcd"
+fi
+rhcd=$(realpath -m "$RHCD")
 if [ ! -x "$rhcd" ]; then
-  echo "skip: no rhcd at $rhcd (cargo build --release, or set RHCD)"
-  exit 0
+  echo "FAIL: no rhcd at $rhcd" >&2
+  exit 1
 fi
 version=$(systemd-analyze --version | awk 'NR == 1 { print $2 }')
 tmp=$(mktemp -d)
