@@ -112,6 +112,22 @@ fn the_command_line_and_the_socket_speak_the_same_commands() {
         line(&["waypoints", "--dwell", "4", "0,0", "2,-1.5"]),
         r#"{"cmd":"waypoints","waypoints":[[0.0,0.0],[2.0,-1.5]],"dwell":4.0}"#
     );
+    // A point with a negative X follows `--`, as the docs say (clap would
+    // take `-1,0` for an option, and its error says to use `--`).
+    for args in [
+        &["waypoints", "--dwell", "2", "--", "-1,0", "0,-1"][..],
+        &["waypoints", "0,-1", "--dwell", "2", "--", "-1,0"],
+    ] {
+        assert_eq!(
+            line(args),
+            if args[1] == "0,-1" {
+                r#"{"cmd":"waypoints","waypoints":[[0.0,-1.0],[-1.0,0.0]],"dwell":2.0}"#
+            } else {
+                r#"{"cmd":"waypoints","waypoints":[[-1.0,0.0],[0.0,-1.0]],"dwell":2.0}"#
+            },
+            "{args:?}"
+        );
+    }
     for bare in ["stats", "pause", "resume", "reload", "stop"] {
         assert_eq!(line(&[bare]), format!(r#"{{"cmd":"{bare}"}}"#));
     }
