@@ -160,9 +160,11 @@ fn rss_kib(pid: u32) -> Option<u64> {
 
 #[test]
 fn short_soak_lives_keeps_its_memory_and_meets_its_deadlines() {
-    // The CI soak: 60 s of config/soak.toml (moving set point, gusts).
+    // The tests' soak: 30 s of config/soak.toml (moving set point, gusts),
+    // its memory watched for the 20 s after warm-up; scripts/soak.sh runs
+    // the long ones (an hour, under stress, with commands).
     let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
-    let seconds = 60;
+    let seconds = 30;
     let mut child = spawn_daemon("config/soak.toml", &["--duration", &seconds.to_string()]);
     let pid = child.id();
     let mut rss = Vec::new();
@@ -197,7 +199,9 @@ fn short_soak_lives_keeps_its_memory_and_meets_its_deadlines() {
         s["deadline_misses"].as_u64().unwrap(),
         s["intervals_due"].as_u64().unwrap(),
     );
-    assert!(due >= 100, "{s}");
+    // 30 s at h = 0.5 s is 60 intervals, less the first plan's; a miss in
+    // 1 % of them is none.
+    assert!(due >= 55, "{s}");
     assert!(misses * 100 <= due, "{misses} misses in {due} intervals");
     // It kept tracking: the set point jumps 2 m every 4 s; the cost's
     // integrand, |x − r|² + |u|² (Q = R = I), stays near what one jump costs (9.9 in a 20 s run here).
