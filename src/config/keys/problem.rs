@@ -253,7 +253,7 @@ pub mod control {
         name: "control.max_consecutive_misses",
         default: Is(3),
         range: Any,
-        doc: "interval boundaries without a new plan before the terminal law u = −Kx takes over (0: only when the held plan's horizon runs out)",
+        doc: "interval boundaries without a new plan before the fallback law (u = u_ref − K(x − x_ref), or the model's own) takes over (0: only when the held plan's horizon runs out)",
     };
 }
 
