@@ -5,8 +5,11 @@
 # then the nonlinear planner against IPOPT and fatrop (scripts/peer_nmpc.sh,
 # same machine, same run), then the cart-pole swing-up against acados SQP and
 # RTI (scripts/peer_cartpole.sh, same run), then its cold solves against
-# Crocoddyl's BoxFDDP (scripts/peer_ddp.sh, C++); prints markdown tables. Read ratios and medians: the
-# absolute figures belong to this machine and this moment.
+# Crocoddyl's BoxFDDP (scripts/peer_ddp.sh, C++); prints markdown tables. Each
+# bench is criterion's median with the fastest and slowest of its samples (the
+# repeats' min–max); rhcd is built as installed (`cargo bench`'s and `--profile
+# dist`'s one codegen unit and thin LTO). Read ratios and medians: the absolute
+# figures belong to this machine and this moment.
 #
 #   scripts/bench.sh [LATENCY_SECONDS]
 set -euo pipefail

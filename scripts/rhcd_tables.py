@@ -231,7 +231,7 @@ def nmpc_rows(peer_json):
     import subprocess
     import tempfile
     data = json.load(open(peer_json))
-    rhcd = os.path.join(ROOT, "target", "release", "rhcd")
+    rhcd = os.path.join(ROOT, "target", "dist", "rhcd")  # as installed
     rows = []
     for case in data["cases"]:
         name = case["name"]
@@ -292,7 +292,7 @@ def cartpole_rows(peer_json, out):
     the peer run)."""
     import subprocess
     peer = json.load(open(peer_json))["closed_loop"]
-    rhcd = os.path.join(ROOT, "target", "release", "rhcd")
+    rhcd = os.path.join(ROOT, "target", "dist", "rhcd")  # as installed
     text = open(os.path.join(ROOT, "config", "cartpole.toml")).read()
     rows = []
     for plant, extra in (("perfect", ""), ("heavy_cart", "cart_mass = 1.1\n")):
@@ -328,10 +328,20 @@ def cartpole(argv):
     print(f"| cart-pole, N = 40 | {warm:.1f} | {sqp:.1f} | {rti:.1f} | {warm / sqp:.3f} | {warm / rti:.3f} |")
 
 
+def criterion_file(bench, name):
+    return os.path.join(ROOT, "target", "criterion", bench.replace("/", "_"), "new", name)
+
+
 def median_ns(bench):
-    path = os.path.join(ROOT, "target", "criterion", bench.replace("/", "_"), "new",
-                        "estimates.json")
-    return json.load(open(path))["median"]["point_estimate"]
+    return json.load(open(criterion_file(bench, "estimates.json")))["median"]["point_estimate"]
+
+
+def spread_ns(bench):
+    """The fastest and slowest of criterion's samples of `bench` (each the
+    mean time of one sample's iterations): the repeats' min and max."""
+    sample = json.load(open(criterion_file(bench, "sample.json")))
+    means = [t / n for t, n in zip(sample["times"], sample["iters"])]
+    return min(means), max(means)
 
 
 def fmt(ns):
@@ -346,7 +356,7 @@ def ddp_rows(peer_json, runs=11):
     import subprocess
     import tempfile
     data = json.load(open(peer_json))
-    rhcd = os.path.join(ROOT, "target", "release", "rhcd")
+    rhcd = os.path.join(ROOT, "target", "dist", "rhcd")  # as installed
     base = open(os.path.join(ROOT, "config", "cartpole.toml")).read()
     start = "initial_state = [0.0, 3.141592653589793, 0.0, 0.0]"
     assert start in base, "config/cartpole.toml's initial state moved"
@@ -381,24 +391,37 @@ def bench(argv):
     out = argv[0]
     rows = []
 
-    def row(name, ours, peer=None, target=None, ok=None):
+    def timed(ns, bench):
+        """A bench's median with its samples' min–max, a daemon's figure alone."""
+        if bench is None:
+            return fmt(ns)
+        lo, hi = spread_ns(bench)
+        return f"{fmt(ns)} ({fmt(lo)}–{fmt(hi)})"
+
+    def row(name, ours, peer=None, target=None, ok=None, bench=None, peer_bench=None):
         ratio = f"{ours / peer:.3f}" if peer else ""
         met = "" if ok is None else ("yes" if ok else "**no**")
-        rows.append((name, fmt(ours), fmt(peer) if peer else "", ratio, target or "", met))
+        rows.append((name, timed(ours, bench), timed(peer, peer_bench) if peer else "", ratio,
+                     target or "", met))
+
+    def crit(bench, name, peer_bench=None, target=None, ok=None):
+        ours = median_ns(bench)
+        peer = median_ns(peer_bench) if peer_bench else None
+        row(name, ours, peer, target, None if ok is None else ok(ours), bench, peer_bench)
+        return ours
 
     for n in (100, 500):
-        peer = median_ns(f"peer_clarabel_qp/N={n}")
-        row(f"LQ solve + sweep, N={n}, from scratch (peer: Clarabel QP)",
-            median_ns(f"lq_solve_and_sweep_from_scratch/N={n}"), peer)
-        cached = median_ns(f"lq_solve_and_sweep_riccati_cached/N={n}")
+        peer = f"peer_clarabel_qp/N={n}"
+        crit(f"lq_solve_and_sweep_from_scratch/N={n}",
+             f"LQ solve + sweep, N={n}, from scratch (peer: Clarabel QP)", peer)
         big = n == 500
-        row(f"LQ solve + sweep, N={n}, Riccati computed once (peer: Clarabel QP)", cached, peer,
-            "≤ 50 µs" if big else None, cached <= 50e3 if big else None)
-        row(f"NE sweep alone, N={n}", median_ns(f"ne_sweep/N={n}"))
-    corr = median_ns("correction_evaluation")
-    row("one correction evaluation", corr, None, "≤ 100 ns", corr <= 100)
-    row("one fast-loop tick (bench median)", median_ns("fast_loop_tick"))
-    row("one plan handoff (ring, offer, adopt, return)", median_ns("plan_handoff"))
+        crit(f"lq_solve_and_sweep_riccati_cached/N={n}",
+             f"LQ solve + sweep, N={n}, Riccati computed once (peer: Clarabel QP)", peer,
+             "≤ 50 µs" if big else None, (lambda v: v <= 50e3) if big else None)
+        crit(f"ne_sweep/N={n}", f"NE sweep alone, N={n}")
+    crit("correction_evaluation", "one correction evaluation", None, "≤ 100 ns", lambda v: v <= 100)
+    crit("fast_loop_tick", "one fast-loop tick (bench median)")
+    crit("plan_handoff", "one plan handoff (ring, offer, adopt, return)")
 
     final = final_summary(os.path.join(out, "rhcd.log"))
     _, ct = cyclictest_quantiles(os.path.join(out, "cyclictest.txt"))
@@ -410,17 +433,18 @@ def bench(argv):
     rss = final["rss_kib"]
     rows.append(("daemon resident memory", f"{rss / 1024:.1f} MiB", "", "", "≤ 16 MiB",
                  "yes" if rss <= 16 * 1024 else "**no**"))
-    warm = median_ns("ddp_unicycle_warm/N=500")
-    row("DDP unicycle solve, N=500, warm (shifted plan in closed loop + terminal-law tail)",
-        warm, None, "≤ 2 ms", warm <= 2e6)
-    row("DDP unicycle solve, N=500, cold (multi-start on the coarse grid, refined)",
-        median_ns("ddp_unicycle_cold/N=500"))
-    row("NE sweep on the unicycle, N=500", median_ns("ne_sweep_unicycle/N=500"))
-    hand, auto = median_ns("ddp_unicycle_warm_hand/N=500"), median_ns("ddp_unicycle_warm_auto/N=500")
-    rows.append(("DDP unicycle warm, N=500: automatic derivatives (peer: hand-written, same run)",
-                 fmt(auto), fmt(hand), f"{auto / hand:.3f}", "ratio ≤ 1.3", "yes" if auto <= 1.3 * hand else "**no**"))
-    step = median_ns("cartpole_warm_step/N=40")
-    row("cart-pole warm MPC step (solve + sweep), N=40", step, None, "≤ 0.5 ms", step <= 0.5e6)
+    crit("ddp_unicycle_warm/N=500",
+         "DDP unicycle solve, N=500, warm (shifted plan in closed loop + terminal-law tail)",
+         None, "≤ 2 ms", lambda v: v <= 2e6)
+    crit("ddp_unicycle_cold/N=500",
+         "DDP unicycle solve, N=500, cold (multi-start on the coarse grid, refined)")
+    crit("ne_sweep_unicycle/N=500", "NE sweep on the unicycle, N=500")
+    hand = median_ns("ddp_unicycle_warm_hand/N=500")
+    crit("ddp_unicycle_warm_auto/N=500",
+         "DDP unicycle warm, N=500: automatic derivatives (peer: hand-written, same run)",
+         "ddp_unicycle_warm_hand/N=500", "ratio ≤ 1.3", lambda v: v <= 1.3 * hand)
+    crit("cartpole_warm_step/N=40", "cart-pole warm MPC step (solve + sweep), N=40", None,
+         "≤ 0.5 ms", lambda v: v <= 0.5e6)
 
     print("| measure | ours | peer | ours/peer | target | met |")
     print("|---|---|---|---|---|---|")
