@@ -55,7 +55,11 @@ const fn shipped(name: &'static str, text: &'static str) -> Shipped {
 
 /// A name that is not one of [`ALL`]; the message lists the known ones.
 #[derive(Debug, thiserror::Error)]
-#[error("no shipped config is named {name:?}; the shipped configs are: {}", names().join(", "))]
+#[error(
+    "no shipped config is named {name:?}{}; the shipped configs are: {}",
+    super::suggest::closest(name, names()).map_or(String::new(), |n| format!(" (did you mean {n:?}?)")),
+    names().join(", ")
+)]
 pub struct UnknownName {
     /// The name asked for.
     pub name: String,
@@ -133,6 +137,9 @@ mod tests {
             struct Build;
             impl crate::assemble::Driver for Build {
                 type Output = ();
+                fn drive_builtin(self, cfg: &Config) -> Result<(), crate::assemble::AssembleError> {
+                    crate::assemble::builtin_parts(cfg, self)
+                }
                 fn drive<const NX: usize, const NU: usize>(
                     self,
                     _: &Config,
@@ -167,9 +174,16 @@ mod tests {
     #[test]
     fn an_unknown_name_is_refused_with_the_known_ones() {
         let e = get("paper.toml").unwrap_err().to_string();
-        assert!(e.contains("\"paper.toml\""), "{e}");
+        assert!(
+            e.contains("\"paper.toml\" (did you mean \"paper\"?)"),
+            "{e}"
+        );
         for name in names() {
             assert!(e.contains(name), "{e}");
         }
+        let e = get("sok").unwrap_err().to_string();
+        assert!(e.contains("\"sok\" (did you mean \"soak\"?); "), "{e}");
+        let e = get("zzz").unwrap_err().to_string();
+        assert!(!e.contains("did you mean"), "{e}");
     }
 }

@@ -5,14 +5,17 @@
 /// subcommand for a misspelt one.
 const CLOSE: f64 = 0.7;
 
-/// The name of `expected` closest to `typed`, when close enough.
+/// The name of `expected` closest to `typed`, when close enough. Case is
+/// ignored in the comparison, so `[OCP]` is matched to `ocp`: every key and
+/// name of a config is lower case.
 pub(super) fn closest<'a>(
     typed: &str,
     expected: impl IntoIterator<Item = &'a str>,
 ) -> Option<&'a str> {
+    let typed = typed.to_lowercase();
     expected
         .into_iter()
-        .map(|name| (strsim::jaro(typed, name), name))
+        .map(|name| (strsim::jaro(&typed, &name.to_lowercase()), name))
         .filter(|(score, _)| *score > CLOSE)
         .max_by(|a, b| a.0.total_cmp(&b.0))
         .map(|(_, name)| name)
@@ -60,5 +63,7 @@ mod tests {
             closest("unicylce", ["double_integrator", "unicycle", "cartpole"]),
             Some("unicycle")
         );
+        let upper = "unknown field `OCP`, expected one of `model`, `plant`, `ocp`, `control`";
+        assert_eq!(for_unknown_field(upper), "; did you mean `ocp`?");
     }
 }
