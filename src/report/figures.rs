@@ -124,7 +124,7 @@ pub fn write_figures(
             .map_err(|e| draw_err(&e))?;
         chart
             .configure_mesh()
-            .x_desc("t [s]")
+            .x_desc("t (s)")
             .y_desc(state)
             .draw()
             .map_err(|e| draw_err(&e))?;

@@ -91,7 +91,7 @@ fn figures_writes_four_svgs_and_a_cost_table() {
     for f in ["fig2_x1.svg", "fig3_x2.svg", "fig4_x3.svg", "fig5_x4.svg"] {
         let svg = std::fs::read_to_string(dir.join(f)).unwrap();
         assert!(svg.starts_with("<svg"), "{f}");
-        for label in ["ideal", "unmodified", "modified", "t [s]"] {
+        for label in ["ideal", "unmodified", "modified", "t (s)"] {
             assert!(svg.contains(label), "{f} lacks {label}");
         }
     }
