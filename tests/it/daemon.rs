@@ -78,9 +78,14 @@ fn assert_recovered(run: &Run, bound: f64) {
 
 #[test]
 fn daemon_cost_agrees_with_the_simulator() {
-    let cfg = paper();
+    // The first 10 s of the paper's 20: 99.4 % of the cost is accrued by
+    // then (simulate: 181.0163 against 182.1678), and the daemon's share of
+    // the serial real-time tests stays short.
+    let mut cfg = paper();
+    cfg.simulation.duration = 10.0;
+    cfg.simulation.duration_ticks = 10_000;
     let sim = simulate(&cfg, Strategy::Modified);
-    let run = run_daemon(&cfg, 20.0, None);
+    let run = run_daemon(&cfg, 10.0, None);
     let s = run.summary;
     assert!(s.deadline_misses <= s.intervals_due / 100, "{s:?}");
     let rel = (s.cost - sim.cost).abs() / sim.cost;

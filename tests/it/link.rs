@@ -241,10 +241,11 @@ fn over_the_link_the_robot_is_controlled_as_well_as_in_process() {
         "[plant]\nkind = \"external\"\n\n[plant.robot]",
         "[plant]",
     );
-    let out = finish(daemon(&inproc, "8", &dir.join("inproc.csv")), 20.0);
+    // 5 s each, ten intervals of h = 0.5 s.
+    let out = finish(daemon(&inproc, "5", &dir.join("inproc.csv")), 20.0);
     let local = final_summary(&out);
 
-    let (_, d, r) = daemon_then_robot(&dir, "8", "10", "robot");
+    let (_, d, r) = daemon_then_robot(&dir, "5", "6", "robot");
     let out = finish(d, 20.0);
     finish(r, 20.0);
     let link = final_summary(&out);
@@ -277,7 +278,7 @@ fn over_the_link_the_robot_is_controlled_as_well_as_in_process() {
     assert_eq!(link["non_finite_inputs"], 0, "{link}");
     let misses = link["deadline_misses"].as_u64().unwrap();
     let due = link["intervals_due"].as_u64().unwrap();
-    assert!(due >= 15 && misses * 100 <= due, "{misses} misses in {due}");
+    assert!(due >= 9 && misses * 100 <= due, "{misses} misses in {due}");
     // The round trip was measured by the robot and is under two ticks.
     let rtt = link["link_rtt_p50_us"].as_f64().unwrap();
     assert!(rtt > 0.0 && rtt < 2000.0, "{link}");
