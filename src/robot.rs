@@ -143,6 +143,9 @@ struct Robot<'a> {
 
 impl PlantDriver for Robot<'_> {
     type Output = Result<RobotSummary, RobotError>;
+    fn drive_builtin(self, cfg: &Config) -> Result<Self::Output, assemble::AssembleError> {
+        crate::assemble::builtin_plant(cfg, self)
+    }
     fn drive<const NX: usize, const NU: usize>(
         self,
         cfg: &Config,

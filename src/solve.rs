@@ -85,6 +85,9 @@ struct Once;
 
 impl Driver for Once {
     type Output = Result<ColdSolve, SolveFailed>;
+    fn drive_builtin(self, cfg: &Config) -> Result<Self::Output, AssembleError> {
+        crate::assemble::builtin_parts(cfg, self)
+    }
     fn drive<const NX: usize, const NU: usize>(
         self,
         cfg: &Config,

@@ -18,7 +18,7 @@ pub mod paper;
 pub mod unicycle;
 
 pub use design::{Design, design};
-pub use models::{Builtin, Models, With};
+pub use models::{Builtin, Models, With, builtin_parts, builtin_plant};
 
 use crate::config::{Config, ConfigError};
 use crate::control::{FallbackLaw, Lift, LoopConfig, Planner, Strategy};
@@ -87,7 +87,7 @@ fn invalid(key: &str, value: impl ToString, reason: impl ToString) -> AssembleEr
 }
 
 /// A driver, generic over the controller's dimensions.
-pub trait Driver {
+pub trait Driver: Sized {
     /// What running it produces.
     type Output;
     /// Runs the driver on `parts`, built from `cfg`.
@@ -96,6 +96,13 @@ pub trait Driver {
         cfg: &Config,
         parts: Parts<NX, NU>,
     ) -> Self::Output;
+    /// Runs the driver on a built-in model's parts: `models::builtin_parts(cfg,
+    /// self)`. Each driver implements it as that one call, so the built-in
+    /// models' controllers are compiled once, in this crate, for each driver;
+    /// a user's program that chains its own model onto [`Builtin`] calls them
+    /// and compiles the controller for its own model only (a release build
+    /// does not share generic code between crates).
+    fn drive_builtin(self, cfg: &Config) -> Result<Self::Output, AssembleError>;
 }
 
 /// Refuses a config whose paper design is impossible (a κ out of range, a
@@ -117,7 +124,7 @@ pub fn with_parts<D: Driver>(cfg: &Config, driver: D) -> Result<D::Output, Assem
 }
 
 /// A driver of a plant alone, generic over the controller's dimensions.
-pub trait PlantDriver {
+pub trait PlantDriver: Sized {
     /// What running it produces.
     type Output;
     /// Runs the driver on `plant`, built from `cfg`.
@@ -126,6 +133,9 @@ pub trait PlantDriver {
         cfg: &Config,
         plant: PlantParts<NX, NU>,
     ) -> Self::Output;
+    /// Runs the driver on a built-in model's plant:
+    /// `models::builtin_plant(cfg, self)`, for the reason [`Driver::drive_builtin`] gives.
+    fn drive_builtin(self, cfg: &Config) -> Result<Self::Output, AssembleError>;
 }
 
 /// Builds the plant `cfg` asks for, of a built-in model, in the

@@ -51,17 +51,7 @@ fn unknown(kind: &str) -> AssembleError {
 
 impl Models for Builtin {
     fn with_parts<D: Driver>(&self, cfg: &Config, driver: D) -> Result<D::Output, AssembleError> {
-        Ok(match &cfg.model {
-            ModelKind::DoubleIntegrator => driver.drive(cfg, paper::parts(cfg)?),
-            ModelKind::Unicycle => driver.drive(cfg, unicycle::parts(cfg)?),
-            ModelKind::Named(spec) => match spec.info.kind() {
-                CartPole::KIND => driver.drive(cfg, named::parts::<CartPole, 4, 1, 4>(cfg)?),
-                KinematicUnicycle::KIND => {
-                    driver.drive(cfg, named::parts::<KinematicUnicycle, 3, 2, 2>(cfg)?)
-                }
-                other => return Err(unknown(other)),
-            },
-        })
+        driver.drive_builtin(cfg)
     }
 
     fn with_plant<D: PlantDriver>(
@@ -69,18 +59,40 @@ impl Models for Builtin {
         cfg: &Config,
         driver: D,
     ) -> Result<D::Output, AssembleError> {
-        Ok(match &cfg.model {
-            ModelKind::DoubleIntegrator => driver.drive(cfg, paper::plant_parts(cfg)),
-            ModelKind::Unicycle => driver.drive(cfg, unicycle::plant_parts(cfg)),
-            ModelKind::Named(spec) => match spec.info.kind() {
-                CartPole::KIND => driver.drive(cfg, named::plant_parts::<CartPole, 4, 1, 4>(cfg)),
-                KinematicUnicycle::KIND => {
-                    driver.drive(cfg, named::plant_parts::<KinematicUnicycle, 3, 2, 2>(cfg))
-                }
-                other => return Err(unknown(other)),
-            },
-        })
+        driver.drive_builtin(cfg)
     }
+}
+
+/// [`Builtin`]'s parts for `cfg`, handed to `driver`: the body of every
+/// [`Driver::drive_builtin`].
+pub fn builtin_parts<D: Driver>(cfg: &Config, driver: D) -> Result<D::Output, AssembleError> {
+    Ok(match &cfg.model {
+        ModelKind::DoubleIntegrator => driver.drive(cfg, paper::parts(cfg)?),
+        ModelKind::Unicycle => driver.drive(cfg, unicycle::parts(cfg)?),
+        ModelKind::Named(spec) => match spec.info.kind() {
+            CartPole::KIND => driver.drive(cfg, named::parts::<CartPole, 4, 1, 4>(cfg)?),
+            KinematicUnicycle::KIND => {
+                driver.drive(cfg, named::parts::<KinematicUnicycle, 3, 2, 2>(cfg)?)
+            }
+            other => return Err(unknown(other)),
+        },
+    })
+}
+
+/// [`Builtin`]'s plant for `cfg`, handed to `driver`: the body of every
+/// [`PlantDriver::drive_builtin`].
+pub fn builtin_plant<D: PlantDriver>(cfg: &Config, driver: D) -> Result<D::Output, AssembleError> {
+    Ok(match &cfg.model {
+        ModelKind::DoubleIntegrator => driver.drive(cfg, paper::plant_parts(cfg)),
+        ModelKind::Unicycle => driver.drive(cfg, unicycle::plant_parts(cfg)),
+        ModelKind::Named(spec) => match spec.info.kind() {
+            CartPole::KIND => driver.drive(cfg, named::plant_parts::<CartPole, 4, 1, 4>(cfg)),
+            KinematicUnicycle::KIND => {
+                driver.drive(cfg, named::plant_parts::<KinematicUnicycle, 3, 2, 2>(cfg))
+            }
+            other => return Err(unknown(other)),
+        },
+    })
 }
 
 /// The models of `A` and `M`.

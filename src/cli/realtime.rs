@@ -111,6 +111,9 @@ struct Check;
 
 impl crate::assemble::Driver for Check {
     type Output = ();
+    fn drive_builtin(self, cfg: &Config) -> Result<(), crate::assemble::AssembleError> {
+        crate::assemble::builtin_parts(cfg, self)
+    }
     fn drive<const NX: usize, const NU: usize>(
         self,
         _: &Config,

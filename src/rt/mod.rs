@@ -132,6 +132,9 @@ struct Daemon<'a> {
 
 impl Driver for Daemon<'_> {
     type Output = Result<Summary, RtError>;
+    fn drive_builtin(self, cfg: &Config) -> Result<Self::Output, assemble::AssembleError> {
+        crate::assemble::builtin_parts(cfg, self)
+    }
     fn drive<const NX: usize, const NU: usize>(
         self,
         cfg: &Config,

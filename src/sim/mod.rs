@@ -75,6 +75,9 @@ struct Simulation<'a> {
 
 impl Driver for Simulation<'_> {
     type Output = SimReport;
+    fn drive_builtin(self, cfg: &Config) -> Result<Self::Output, AssembleError> {
+        crate::assemble::builtin_parts(cfg, self)
+    }
     fn drive<const NX: usize, const NU: usize>(
         self,
         cfg: &Config,
