@@ -8,53 +8,34 @@
 use super::raw::{Overrides, PaperPlant, RawConfig, RawPlant};
 use super::{Config, ConfigError, limits};
 use std::collections::BTreeMap;
-use std::io::Read;
 use std::path::{Path, PathBuf};
 
 /// Reads the config file at `path`, whatever is there, within a bounded
-/// time and memory: it is opened without blocking (a FIFO without a writer
-/// would hold the caller, the supervisor on SIGHUP, for good), refused
-/// unless it is a regular file as opened (a FIFO, a device such as
-/// /dev/zero, even when a symlink is swapped between a check and the open),
-/// and at most [`limits::MAX_CONFIG_BYTES`] + 1 bytes are read, so that a
-/// file that grows while it is read is refused, not taken whole.
+/// time and memory ([`crate::os::read_regular`]): a FIFO, a device such as
+/// /dev/zero or a directory is refused at once, and so is a file of more
+/// than [`limits::MAX_CONFIG_BYTES`] bytes or one that grows past them while
+/// it is read.
 pub fn read_capped(path: &Path) -> Result<String, ConfigError> {
-    use std::os::unix::fs::OpenOptionsExt;
+    use crate::os::BoundedReadError;
     let read_err = |source| ConfigError::Read {
         path: path.display().to_string(),
         source,
     };
-    let too_large = |what: String| ConfigError::Invalid {
+    let refused = |reason: String| ConfigError::Invalid {
         key: "--config".into(),
         value: path.display().to_string(),
-        reason: format!(
-            "{what}; a configuration file is at most {} bytes",
-            limits::MAX_CONFIG_BYTES
-        ),
+        reason,
     };
-    let file = std::fs::OpenOptions::new()
-        .read(true)
-        .custom_flags(libc::O_NONBLOCK | libc::O_NOCTTY)
-        .open(path)
-        .map_err(read_err)?;
-    let meta = file.metadata().map_err(read_err)?;
-    if !meta.is_file() {
-        return Err(ConfigError::Invalid {
-            key: "--config".into(),
-            value: path.display().to_string(),
-            reason: "not a regular file (a FIFO, a device or a directory is not read)".into(),
-        });
-    }
-    if meta.len() > limits::MAX_CONFIG_BYTES {
-        return Err(too_large(format!("{} bytes", meta.len())));
-    }
-    let mut bytes = Vec::with_capacity(meta.len() as usize);
-    file.take(limits::MAX_CONFIG_BYTES + 1)
-        .read_to_end(&mut bytes)
-        .map_err(read_err)?;
-    if bytes.len() as u64 > limits::MAX_CONFIG_BYTES {
-        return Err(too_large("more bytes than its size said".into()));
-    }
+    let bytes = crate::os::read_regular(path, limits::MAX_CONFIG_BYTES).map_err(|e| match e {
+        BoundedReadError::Io(source) => read_err(source),
+        BoundedReadError::NotRegular => refused(e.to_string()),
+        BoundedReadError::TooLarge { size, cap } => refused(format!(
+            "{}; a configuration file is at most {cap} bytes",
+            size.map_or("more bytes than its size said".into(), |n| format!(
+                "{n} bytes"
+            ))
+        )),
+    })?;
     String::from_utf8(bytes).map_err(|_| {
         read_err(std::io::Error::new(
             std::io::ErrorKind::InvalidData,

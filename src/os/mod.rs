@@ -5,12 +5,14 @@
 //! link (`robot`) both keep wall-clock time and place their threads with it,
 //! so neither reaches into the other for them.
 
+mod bounded_read;
 pub mod clock;
 mod memory;
 mod placement;
 mod poll;
 mod refusal;
 
+pub use bounded_read::{BoundedReadError, read_regular};
 pub use memory::{lock_memory, rss_kib, rss_peak_kib};
 pub use placement::{Placement, keep_threads_off};
 pub use poll::wait_readable;
