@@ -3,6 +3,7 @@
 //! ([`simulation_summary`]), `solve`'s ([`SolveSummary`]) and the picture
 //! of a recorded run ([`plot_record`]).
 
+mod axes;
 mod figures;
 mod plot;
 mod plot_labels;
@@ -12,7 +13,7 @@ mod text;
 
 pub use plot::{PlotError, plot_record};
 pub use plot_labels::PlotConfig;
-pub use record::Record;
+pub use record::{MAX_RECORD_BYTES, Record};
 
 pub use figures::{FigureError, figure_paths, figure_states, write_figures};
 pub use solve::SolveSummary;

@@ -7,6 +7,7 @@
 //! compiled into the binary, so a machine without fonts draws the same
 //! picture.
 
+use super::axes::{range, time_range};
 use super::fonts;
 use super::plot_labels::{Bound, Labels, PlotConfig};
 use super::record::Record;
@@ -26,7 +27,18 @@ pub enum PlotError {
         /// What the OS said.
         source: std::io::Error,
     },
-    /// The record is not rows of numbers under a header with `t`.
+    /// The record is not a regular file, or is larger than a record
+    /// [`super::record::MAX_RECORD_BYTES`] is read.
+    #[error("cannot plot {path}: {reason}")]
+    Refused {
+        /// The record.
+        path: PathBuf,
+        /// Why.
+        reason: String,
+    },
+    /// The record is not rows of numbers under a header with `t`, has more
+    /// columns than a picture has panels for, or a value past what an axis
+    /// shows.
     #[error("{path}:{line}: {message}")]
     Record {
         /// The record.
@@ -110,11 +122,7 @@ pub fn plot_record(
     config: Option<PlotConfig<'_>>,
 ) -> Result<(), PlotError> {
     let format = Format::of(out)?;
-    let text = std::fs::read_to_string(csv).map_err(|source| PlotError::Read {
-        path: csv.to_owned(),
-        source,
-    })?;
-    let record = Record::parse(&text, csv)?;
+    let record = Record::read(csv)?;
     let file = csv
         .file_name()
         .map_or(String::new(), |n| n.to_string_lossy().into_owned());
@@ -199,20 +207,6 @@ fn draw<DB: DrawingBackend>(
     Ok(())
 }
 
-/// Lower and upper limits of the finite values, padded by 5 %.
-fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (lo, hi) = values
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-            (lo.min(v), hi.max(v))
-        });
-    if lo > hi {
-        return (-1.0, 1.0);
-    }
-    let pad = 0.05 * (hi - lo).max(1e-6);
-    (lo - pad, hi + pad)
-}
-
 /// Every `n`-th point, so that a line has at most [`MAX_POINTS`] vertices;
 /// non-finite values are left out.
 fn thin(x: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
@@ -265,10 +259,14 @@ fn draw_path<DB: DrawingBackend>(
             .legend(|(a, b)| Circle::new((a + 10, b), 4, BLUE.filled()));
     }
     if !targets.is_empty() {
+        // A reference that moves every tick is thousands of set points:
+        // as many crosses as a line has vertices show it as well.
+        let every = targets.len().div_ceil(MAX_POINTS).max(1);
         chart
             .draw_series(
                 targets
                     .iter()
+                    .step_by(every)
                     .map(|&p| Cross::new(p, 8, RED.stroke_width(3))),
             )?
             .label("set points")
@@ -316,8 +314,7 @@ fn draw_series<DB: DrawingBackend>(
     t: &[f64],
     s: &Series<'_>,
 ) -> DrawResult<DB> {
-    let (t0, t1) = range(t.iter().copied());
-    let t0 = t0.max(0.0);
+    let (t0, t1) = time_range(t.iter().copied());
     let set_values = s.set_point.map_or(&[][..], |(_, r)| r);
     let (v0, v1) = range(
         s.v.iter()

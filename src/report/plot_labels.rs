@@ -126,8 +126,9 @@ impl Labels {
                 bounds.push(bound(v, x.hi[i], "control.state_max"));
             }
         }
-        // A side left free is ±∞: nothing to draw.
-        bounds.retain(|b| b.value.is_finite());
+        // A side left free is ±∞, and one set past what an axis shows is as
+        // good as free: nothing to draw, and no axis stretched to it.
+        bounds.retain(|b| b.value.abs() <= super::axes::AXIS_LIMIT);
         let coordinates: Vec<&str> = model.setpoint().iter().map(|v| v.name).collect();
         Ok(Self {
             title: name.to_string(),

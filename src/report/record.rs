@@ -1,8 +1,24 @@
 //! A record read back for its picture: the header's names and the rows of
-//! numbers under it, as [`crate::csv`] writes them.
+//! numbers under it, as [`crate::csv`] writes them. Whatever the file is,
+//! reading it takes bounded time and memory and work linear in its rows: a
+//! FIFO or a device is refused at once, and so is a file past
+//! [`MAX_RECORD_BYTES`], a header past [`MAX_COLUMNS`] and a value no axis
+//! shows.
 
+use super::axes::AXIS_LIMIT;
 use super::plot::PlotError;
+use crate::os::BoundedReadError;
+use std::collections::HashSet;
 use std::path::Path;
+
+/// Largest record read, bytes: about 35 minutes of `run --record` at 1 kHz
+/// with the paper's nine columns (some 124 bytes a row), 20 with the
+/// unicycle's sixteen; a longer one is plotted in part or thinned
+/// (`awk 'NR == 1 || NR % 10 == 1'`). The rows read back take about as much
+/// memory again.
+pub const MAX_RECORD_BYTES: u64 = 256 << 20;
+/// Most columns of a record: a picture has half as many rows of panels.
+pub const MAX_COLUMNS: usize = 64;
 
 /// A record read back: its column names and rows.
 #[derive(Clone, Debug, PartialEq)]
@@ -14,6 +30,25 @@ pub struct Record {
 }
 
 impl Record {
+    /// Reads and parses the record at `path`.
+    pub fn read(path: &Path) -> Result<Self, PlotError> {
+        let bytes = crate::os::read_regular(path, MAX_RECORD_BYTES).map_err(|e| match e {
+            BoundedReadError::Io(source) => PlotError::Read {
+                path: path.to_owned(),
+                source,
+            },
+            refused => PlotError::Refused {
+                path: path.to_owned(),
+                reason: refused.to_string(),
+            },
+        })?;
+        let text = String::from_utf8(bytes).map_err(|_| PlotError::Refused {
+            path: path.to_owned(),
+            reason: "not UTF-8 text: not a record rhcd wrote".into(),
+        })?;
+        Self::parse(&text, path)
+    }
+
     /// Parses CSV text as rhcd writes it: a header, then numbers.
     pub fn parse(text: &str, path: &Path) -> Result<Self, PlotError> {
         let err = |line, message: String| PlotError::Record {
@@ -27,6 +62,13 @@ impl Record {
         if !names.iter().any(|n| n == "t") {
             return Err(err(1, "no column t: not a record rhcd wrote".into()));
         }
+        if names.len() > MAX_COLUMNS {
+            let message = format!(
+                "{} columns; a picture has panels for {MAX_COLUMNS}",
+                names.len()
+            );
+            return Err(err(1, message));
+        }
         let mut rows = Vec::new();
         for (i, line) in lines.enumerate() {
             let row = line
@@ -39,6 +81,21 @@ impl Record {
                 .collect::<Result<Vec<_>, _>>()?;
             if row.len() != names.len() {
                 let message = format!("{} cells, the header has {}", row.len(), names.len());
+                return Err(err(i + 2, message));
+            }
+            // NaN and the infinities are written for what is not there and
+            // are left out of a line; a finite value past the limit is a
+            // run that diverged, which no axis can hold with the rest.
+            if let Some((name, v)) = names
+                .iter()
+                .zip(&row)
+                .find(|(_, v)| v.abs() > AXIS_LIMIT && v.is_finite())
+            {
+                let message = format!(
+                    "{name} = {v:e} is past ±{AXIS_LIMIT:e}, more than an axis shows (a run that diverged?); \
+                     the rows before it can be plotted (head -n {})",
+                    i + 1
+                );
                 return Err(err(i + 2, message));
             }
             rows.push(row);
@@ -67,9 +124,13 @@ impl Record {
         let (Some(x), Some(y)) = (self.column("r_x"), self.column("r_y")) else {
             return Vec::new();
         };
+        // Seen ones by their bits (-0 as 0): one look-up a row, so that a
+        // reference moving every tick costs linear work, not quadratic.
+        let mut seen = HashSet::new();
         let mut out: Vec<(f64, f64)> = Vec::new();
         for p in x.into_iter().zip(y) {
-            if p.0.is_finite() && p.1.is_finite() && !out.contains(&p) {
+            let key = ((p.0 + 0.0).to_bits(), (p.1 + 0.0).to_bits());
+            if p.0.is_finite() && p.1.is_finite() && seen.insert(key) {
                 out.push(p);
             }
         }

@@ -31,6 +31,7 @@ mod peer;
 mod peer_nmpc;
 mod plants;
 mod plot;
+mod plot_hostile;
 mod plot_labels;
 mod quiet_refusal;
 mod readme;
