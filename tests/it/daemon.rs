@@ -5,6 +5,7 @@
 
 use crate::alloc_counter;
 use crate::common::*;
+use crate::run_assert::assert_run;
 use rhcd::config::Config;
 use rhcd::control::Strategy;
 use rhcd::rt::{self, RunOptions, Summary};
@@ -87,9 +88,10 @@ fn daemon_cost_agrees_with_the_simulator() {
     let sim = simulate(&cfg, Strategy::Modified);
     let run = run_daemon(&cfg, 10.0, None);
     let s = run.summary;
-    assert!(s.deadline_misses <= s.intervals_due / 100, "{s:?}");
+    assert_run!(s, s.deadline_misses <= s.intervals_due / 100);
     let rel = (s.cost - sim.cost).abs() / sim.cost;
-    assert!(
+    assert_run!(
+        s,
         rel < 0.05,
         "daemon {} vs simulate {}: {:.2} %",
         s.cost,
@@ -101,7 +103,7 @@ fn daemon_cost_agrees_with_the_simulator() {
         run.rows[0],
         vec![0.0, 6.0, 2.0, 5.0, -4.0, 0.0, 0.0, 0.0, 0.0]
     );
-    assert!(run.rows.len() as u64 + s.missed_periods >= s.cycles);
+    assert_run!(s, run.rows.len() as u64 + s.missed_periods >= s.cycles);
 }
 
 static WARM: AtomicU64 = AtomicU64::new(u64::MAX);
@@ -139,22 +141,21 @@ fn the_fast_thread_never_allocates_or_frees_after_warm_up() {
         COUNTS_AT_END[0].load(Ordering::Relaxed),
         COUNTS_AT_END[1].load(Ordering::Relaxed),
     );
-    assert_ne!(
-        a1,
-        u64::MAX,
-        "fewer than {TICKS_WATCHED} ticks after warm-up: {:?}",
-        run.summary
+    assert_run!(
+        run.summary,
+        a1 != u64::MAX,
+        "fewer than {TICKS_WATCHED} ticks after warm-up"
     );
     assert_eq!(
         (a1 - a0, f1 - f0),
         (0, 0),
         "allocations and frees on the fast thread"
     );
-    assert!(run.summary.intervals_due >= 20, "{:?}", run.summary);
-    assert!(
+    assert_run!(run.summary, run.summary.intervals_due >= 20);
+    assert_run!(
+        run.summary,
         run.summary.solver_failures >= 1,
-        "the NaN path was exercised: {:?}",
-        run.summary
+        "the NaN path was exercised"
     );
 }
 
@@ -167,10 +168,10 @@ fn a_slow_solver_is_counted_late_adopted_and_recovers() {
     cfg.control.max_consecutive_misses = 1;
     let run = run_daemon(&cfg, 8.0, None);
     let s = run.summary;
-    assert!((4..=8).contains(&s.deadline_misses), "{s:?}");
-    assert!(s.late_adoptions >= 4, "{s:?}");
-    assert!(s.fallbacks >= 4, "{s:?}");
-    assert!(s.solve_time_max_us >= 600_000.0, "{s:?}");
+    assert_run!(s, (4..=8).contains(&s.deadline_misses));
+    assert_run!(s, s.late_adoptions >= 4);
+    assert_run!(s, s.fallbacks >= 4);
+    assert_run!(s, s.solve_time_max_us >= 600_000.0);
     assert_recovered(&run, 1.0);
 }
 
@@ -180,7 +181,7 @@ fn solver_spikes_beyond_h_engage_the_fallback_and_it_recovers() {
     let cfg = paper_plus("[faults]\nspike_every = 4\nspike_ms = 1800\nstop = 6.0");
     let run = run_daemon(&cfg, 9.0, None);
     let s = run.summary;
-    assert!(s.fallbacks >= 1 && s.max_consecutive_misses >= 3, "{s:?}");
+    assert_run!(s, s.fallbacks >= 1 && s.max_consecutive_misses >= 3);
     assert!(window_max(&run.rows, 1, 0.0, 9.0) < 20.0);
     assert_recovered(&run, 1.5);
 }
@@ -191,8 +192,8 @@ fn failing_solves_fall_back_and_recover_when_the_fault_stops() {
     let run = run_daemon(&cfg, 7.0, None);
     let s = run.summary;
     // Requests at 1.0, 1.5, 2.0, 2.5 s fail.
-    assert!((3..=5).contains(&s.solver_failures), "{s:?}");
-    assert!(s.fallbacks >= 1, "{s:?}");
+    assert_run!(s, (3..=5).contains(&s.solver_failures));
+    assert_run!(s, s.fallbacks >= 1);
     assert_recovered(&run, 1.0);
 }
 
@@ -201,9 +202,9 @@ fn nan_plans_never_reach_the_plant() {
     let cfg = paper_plus("[faults]\nnan_rate = 1.0\nstart = 1.0\nstop = 3.0");
     let run = run_daemon(&cfg, 7.0, None);
     let s = run.summary;
-    assert!((3..=5).contains(&s.solver_failures), "{s:?}");
-    assert_eq!(s.non_finite_inputs, 0);
-    assert!(s.fallbacks >= 1, "{s:?}");
+    assert_run!(s, (3..=5).contains(&s.solver_failures));
+    assert_run!(s, s.non_finite_inputs == 0);
+    assert_run!(s, s.fallbacks >= 1);
     assert_recovered(&run, 1.0);
 }
 
@@ -213,7 +214,7 @@ fn sensor_dropout_is_counted_and_the_state_stays_bounded() {
     let run = run_daemon(&cfg, 6.0, None);
     let s = run.summary;
     // About half the samples of the first 4 s are lost.
-    assert!((1_000..3_000).contains(&s.stale_samples), "{s:?}");
+    assert_run!(s, (1_000..3_000).contains(&s.stale_samples));
     assert_recovered(&run, 1.0);
 }
 
@@ -224,19 +225,18 @@ fn a_dead_sensor_trips_the_safe_state_within_the_sample_age_and_recovers() {
     let cfg = paper_plus("[faults]\nsensor_dropout_rate = 1.0\nstart = 1.0\nstop = 2.0");
     let run = run_daemon(&cfg, 5.0, None);
     let s = run.summary;
-    assert_eq!(
-        s.last_trip,
-        Some(rhcd::control::TripCause::StaleSample),
-        "{s:?}"
+    assert_run!(
+        s,
+        s.last_trip == Some(rhcd::control::TripCause::StaleSample)
     );
-    assert!(s.safety_trips >= 1, "{s:?}");
+    assert_run!(s, s.safety_trips >= 1);
     // About 1 s without samples, less the 10 ticks before the trip, plus the
     // 10 fresh ones needed to leave: within a few ticks of the wall clock.
     // Periods skipped on late wake-ups are not run, so not counted: a CI
     // run here skipped 158 (safe_ticks 922).
-    assert!(s.safe_ticks <= 1_050, "{s:?}");
-    assert!(s.safe_ticks + s.missed_periods >= 950, "{s:?}");
-    assert_eq!(s.non_finite_inputs, 0);
+    assert_run!(s, s.safe_ticks <= 1_050);
+    assert_run!(s, s.safe_ticks + s.missed_periods >= 950);
+    assert_run!(s, s.non_finite_inputs == 0);
     // The input is zero from the end of the hold to the end of the dropout.
     assert_eq!(window_max(&run.rows, 5, 1.05, 1.99), 0.0);
     assert_eq!(window_max(&run.rows, 6, 1.05, 1.99), 0.0);
@@ -262,28 +262,21 @@ fn constrained_unicycle_daemon_keeps_inputs_in_u_and_reports_b_h_squared() {
         run.rows.iter().any(|r| r[6].abs() >= b.hi[0]),
         "F saturates"
     );
-    assert_eq!(s.non_finite_inputs, 0);
+    assert_run!(s, s.non_finite_inputs == 0);
     // Proposition 1's figure: |g| ≤ 0.5·√2 for the paper's disturbance, h = 0.5.
-    assert!(
-        s.b_h_squared > 0.1 && s.b_h_squared <= 0.125 + 1e-12,
-        "{s:?}"
-    );
-    assert!(
-        s.deadline_misses * 100 <= s.intervals_due.max(1) * 10,
-        "{s:?}"
-    );
+    assert_run!(s, s.b_h_squared > 0.1 && s.b_h_squared <= 0.125 + 1e-12);
+    assert_run!(s, s.deadline_misses * 100 <= s.intervals_due.max(1) * 10);
     // DDP reports its KKT residuals with every plan; an adopted plan counts
     // as unconverged exactly when its residual is above the tolerance, so
     // the two summary fields agree. (Here a warm solve now and then stops
     // where its expected decrease vanishes, a little short of 1e-4.)
-    assert!(
-        s.max_kkt_residual.is_finite() && s.max_kkt_residual > 0.0,
-        "{s:?}"
+    assert_run!(
+        s,
+        s.max_kkt_residual.is_finite() && s.max_kkt_residual > 0.0
     );
-    assert_eq!(
-        s.unconverged_plans > 0,
-        s.max_kkt_residual > rhcd::ocp::KKT_TOLERANCE,
-        "{s:?}"
+    assert_run!(
+        s,
+        (s.unconverged_plans > 0) == (s.max_kkt_residual > rhcd::ocp::KKT_TOLERANCE)
     );
 }
 

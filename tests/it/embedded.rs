@@ -6,6 +6,7 @@
 use crate::common::*;
 use crate::daemon::RT_LOCK;
 use crate::lifecycle::{final_summary, signal, wait_with_deadline};
+use crate::run_assert::assert_run;
 use std::path::PathBuf;
 use std::process::{Output, Stdio};
 
@@ -135,8 +136,8 @@ fn run_without_a_config_runs_the_soak_schedule_and_ends_0() {
     assert_eq!(out.status.code(), Some(0), "{stderr}");
     assert!(stderr.contains(r#"config: embedded \"soak\""#), "{stderr}");
     let summary = final_summary(&stderr);
-    assert!(summary["cycles"].as_u64().unwrap() > 500, "{summary}");
-    assert_eq!(summary["non_finite_inputs"], 0, "{summary}");
+    assert_run!(summary, summary["cycles"].as_u64().unwrap() > 500);
+    assert_run!(summary, summary["non_finite_inputs"] == 0);
 }
 
 #[test]
@@ -162,7 +163,7 @@ fn an_embedded_config_has_no_file_so_sighup_is_refused_and_the_run_goes_on() {
     );
     // It ran its whole duration: the refusal stopped nothing.
     let summary = final_summary(&stderr);
-    assert!(summary["t_s"].as_f64().unwrap() > 2.5, "{summary}");
+    assert_run!(summary, summary["t_s"].as_f64().unwrap() > 2.5);
 }
 
 #[test]

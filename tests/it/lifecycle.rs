@@ -4,6 +4,7 @@
 
 use crate::common::*;
 use crate::daemon::RT_LOCK;
+use crate::run_assert::assert_run;
 
 pub fn spawn_daemon(config: &str, extra: &[&str]) -> std::process::Child {
     rhcd_command()
@@ -78,7 +79,7 @@ fn sigterm_stops_within_a_second_with_a_final_summary_and_a_flushed_record() {
         "solve_time_max_us",
         "pred_error_max",
     ] {
-        assert!(summary[field].is_number(), "{field} missing in {summary}");
+        assert_run!(summary, summary[field].is_number(), "{field} missing");
     }
     let cycles = summary["cycles"].as_u64().unwrap();
     assert!(
@@ -194,18 +195,18 @@ fn short_soak_lives_keeps_its_memory_and_meets_its_deadlines() {
         "RSS grew {} KiB after warm-up ({warm} → {peak})",
         peak - warm
     );
-    assert_eq!(s["non_finite_inputs"].as_u64(), Some(0), "{s}");
+    assert_run!(s, s["non_finite_inputs"].as_u64() == Some(0));
     let (misses, due) = (
         s["deadline_misses"].as_u64().unwrap(),
         s["intervals_due"].as_u64().unwrap(),
     );
     // 30 s at h = 0.5 s is 60 intervals, less the first plan's; a miss in
     // 1 % of them is none.
-    assert!(due >= 55, "{s}");
+    assert_run!(s, due >= 55);
     assert!(misses * 100 <= due, "{misses} misses in {due} intervals");
     // It kept tracking: the set point jumps 2 m every 4 s; the cost's
     // integrand, |x − r|² + |u|² (Q = R = I), stays near what one jump costs (9.9 in a 20 s run here).
-    assert!(s["max_stage_cost"].as_f64().unwrap() < 30.0, "{s}");
+    assert_run!(s, s["max_stage_cost"].as_f64().unwrap() < 30.0);
 }
 
 #[test]
@@ -236,18 +237,18 @@ fn a_state_out_of_control_stops_the_daemon_with_an_error_and_a_summary() {
     assert_eq!(out.status.code(), Some(1), "{stderr}");
     assert!(started.elapsed().as_secs_f64() < 3.0, "stopped at once");
     let s = final_summary(&stderr);
-    assert_eq!(s["last_trip_cause"], "state_out_of_envelope", "{s}");
+    assert_run!(s, s["last_trip_cause"] == "state_out_of_envelope");
     let verdict = s["verdict"].as_str().unwrap();
-    assert!(
-        verdict.starts_with("failed: fatal trip state_out_of_envelope"),
-        "{s}"
+    assert_run!(
+        s,
+        verdict.starts_with("failed: fatal trip state_out_of_envelope")
     );
     assert_eq!(
         s["message"], verdict,
         "the log line starts with the verdict"
     );
-    assert_eq!(s["non_finite_inputs"], 0, "{s}");
-    assert!(s["cost"].as_f64().unwrap().is_finite(), "{s}");
+    assert_run!(s, s["non_finite_inputs"] == 0);
+    assert_run!(s, s["cost"].as_f64().unwrap().is_finite());
     let last = stderr.lines().last().unwrap();
     assert!(
         last.contains("safety trip: state_out_of_envelope"),
@@ -296,7 +297,7 @@ fn quit_usr2_and_alrm_stop_cleanly_and_usr1_logs_a_summary() {
     assert_eq!(requested.len(), 1, "{stderr}");
     // It went on to its duration and its final summary.
     let s = final_summary(&stderr);
-    assert!(s["elapsed_s"].as_f64().unwrap() > 1.4, "{s}");
+    assert_run!(s, s["elapsed_s"].as_f64().unwrap() > 1.4);
 }
 
 /// Each thread of process `pid`: its name and the cores it may run on.

@@ -6,6 +6,7 @@
 use crate::common::*;
 use crate::daemon::RT_LOCK;
 use crate::lifecycle::{final_summary, wait_with_deadline};
+use crate::run_assert::assert_run;
 use std::net::UdpSocket;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -88,15 +89,16 @@ fn a_flood_from_a_disallowed_address_loses_no_state() {
         sent as f64 / seconds > 50_000.0,
         "a flood: {sent} in {seconds} s"
     );
-    assert_eq!(s["link_losses"], 0, "{s}");
-    assert_eq!(s["safety_trips"], 0, "{s}");
+    assert_run!(s, s["link_losses"] == 0);
+    assert_run!(s, s["safety_trips"] == 0);
     // None lost in a full receive buffer (at most one in a thousand): where
     // a flood's datagrams are dropped by the kernel, the robot's states are
     // dropped with them. Read one at a time, with a wait before each, some
     // 20 000 of 2.3 million were lost here.
-    assert!(
+    assert_run!(
+        s,
         rejected <= sent && rejected >= sent - sent / 1000,
-        "{rejected} of {sent}: {s}"
+        "{rejected} of {sent}"
     );
     assert!(
         stderr.contains("127.0.0.2"),

@@ -37,6 +37,7 @@ mod quiet_refusal;
 mod readme;
 mod reload;
 mod ros2;
+mod run_assert;
 mod safety;
 mod said_once;
 mod second_signal;

@@ -6,6 +6,7 @@
 use crate::common::*;
 use crate::daemon::RT_LOCK;
 use crate::lifecycle::{final_summary, signal, spawn_daemon, wait_with_deadline};
+use crate::run_assert::assert_run;
 
 #[test]
 fn a_full_disk_stops_the_record_not_the_control() {
@@ -26,8 +27,8 @@ fn a_full_disk_stops_the_record_not_the_control() {
     // summaries, before.
     assert_eq!(out.status.code(), Some(0), "{stderr}");
     let s = final_summary(&stderr);
-    assert_eq!(s["record_errors"], 1, "{s}");
-    assert!(s["cycles"].as_u64().unwrap() > 1_500, "{s}");
+    assert_run!(s, s["record_errors"] == 1);
+    assert_run!(s, s["cycles"].as_u64().unwrap() > 1_500);
     let errors = stderr
         .lines()
         .filter(|l| l.contains("\"level\":\"ERROR\""))

@@ -5,6 +5,7 @@
 
 use crate::daemon::RT_LOCK;
 use crate::lifecycle::{final_summary, signal, wait_with_deadline};
+use crate::run_assert::assert_run;
 use crate::service::{
     Client, H, STATS_LAG, config_text, daemon, on_boundary, reference_changes, setup, stderr_of,
 };
@@ -44,7 +45,7 @@ fn sighup_applies_a_new_reference_refuses_a_new_horizon_and_keeps_the_config_on_
     assert_eq!(status.code(), Some(0), "{stderr}");
     let s = final_summary(&stderr);
     // t, not cycles: periods skipped on late wake-ups are not run (83 in a CI run).
-    assert!(s["t_s"].as_f64().unwrap() >= 8.9, "went on to the end: {s}");
+    assert_run!(s, s["t_s"].as_f64().unwrap() >= 8.9, "went on to the end");
 
     // The record: (0.5, 0), then (1, −1) from a boundary after the first
     // SIGHUP, then (0, 1) only after the last; the refused file's (0, 1)

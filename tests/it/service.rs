@@ -7,6 +7,7 @@
 use crate::common::*;
 use crate::daemon::RT_LOCK;
 use crate::lifecycle::{final_summary, wait_with_deadline};
+use crate::run_assert::assert_run;
 use serde_json::Value;
 use std::io::{BufRead, BufReader, Write};
 use std::os::unix::fs::PermissionsExt;
@@ -322,11 +323,11 @@ fn a_thousand_commands_at_full_speed_leave_the_fast_loop_alone() {
     assert_eq!(status.code(), Some(0), "{stderr}");
     let s = final_summary(&stderr);
     let exec_p99 = s["loop_exec_p99_us"].as_f64().unwrap();
-    assert!(exec_p99 <= 10.0, "tick exec p99 {exec_p99} µs: {s}");
-    assert_eq!(s["deadline_misses"], 0, "{s}");
+    assert_run!(s, exec_p99 <= 10.0, "tick exec p99 {exec_p99} µs");
+    assert_run!(s, s["deadline_misses"] == 0);
     // (Periods skipped on a late wake-up happen here without commands too:
     // the wake-up tail is scripts/soak.sh's business.)
-    assert_eq!(s["safety_trips"], 0, "{s}");
-    assert_eq!(s["non_finite_inputs"], 0, "{s}");
+    assert_run!(s, s["safety_trips"] == 0);
+    assert_run!(s, s["non_finite_inputs"] == 0);
     let _ = std::fs::remove_dir_all(dir);
 }

@@ -9,6 +9,7 @@
 use crate::common::*;
 use crate::daemon::RT_LOCK;
 use crate::lifecycle::{final_summary, wait_with_deadline};
+use crate::run_assert::assert_run;
 use crate::service::{
     Client, H, STATS_LAG, on_boundary, record, reference_changes, setup, spawn, stderr_of,
 };
@@ -120,8 +121,8 @@ fn a_set_point_the_optimizer_cannot_plan_for_is_refused_and_the_reference_stays(
     );
     let s = final_summary(&stderr);
     // The refused trials cost the control path nothing.
-    assert_eq!(s["fallbacks"], 0, "{s}");
-    assert_eq!(s["safety_trips"], 0, "{s}");
+    assert_run!(s, s["fallbacks"] == 0);
+    assert_run!(s, s["safety_trips"] == 0);
     assert_eq!(
         (s["r_x"].as_f64(), s["r_y"].as_f64()),
         (Some(1.0), Some(-1.0))
@@ -162,7 +163,7 @@ fn a_set_point_sent_mid_interval_is_followed_from_the_next_boundary() {
     assert_eq!(status.code(), Some(0), "{stderr}");
     let s = final_summary(&stderr);
     // A trip holds plans back: the record would then say nothing of the commands.
-    assert_eq!(s["safety_trips"], 0, "{s}");
+    assert_run!(s, s["safety_trips"] == 0);
     let changes = reference_changes(&rec);
     let (header, rows) = record(&rec);
     let t_col = header.iter().position(|h| h == "t").unwrap();
@@ -193,8 +194,8 @@ fn a_set_point_sent_mid_interval_is_followed_from_the_next_boundary() {
     );
     delays.sort_by(f64::total_cmp);
     assert!(delays[delays.len() / 2] < H, "median {delays:?}");
-    assert_eq!(s["deadline_misses"], 0, "{s}");
-    assert_eq!(s["late_adoptions"], 0, "{s}");
-    assert_eq!(s["solver_failures"], 0, "{s}");
+    assert_run!(s, s["deadline_misses"] == 0);
+    assert_run!(s, s["late_adoptions"] == 0);
+    assert_run!(s, s["solver_failures"] == 0);
     let _ = std::fs::remove_dir_all(dir);
 }

@@ -6,6 +6,7 @@
 use crate::common::*;
 use crate::daemon::RT_LOCK;
 use crate::lifecycle::wait_with_deadline;
+use crate::run_assert::assert_run;
 use crate::service::{Client, H, STATS_LAG, setup, spawn, stderr_of};
 use rhcd::rt::{self, RunOptions, Summary, Verdict};
 use std::sync::Arc;
@@ -134,9 +135,9 @@ fn a_short_clean_run_is_healthy() {
     // wake-up latency.
     let cfg = paper_edited("tick = 0.001 ", "tick = 0.005 ");
     let s = run_daemon(&cfg, 4.0);
-    assert!(s.cycles > 600, "{s:?}");
+    assert_run!(s, s.cycles > 600);
     assert_eq!(s.tick_period_us, 5000.0);
-    assert_eq!(s.verdict(), Verdict::Healthy, "{s:?}");
+    assert_run!(s, s.verdict() == Verdict::Healthy);
     assert!(
         s.status_line().starts_with("healthy cycles="),
         "{}",
@@ -149,7 +150,7 @@ fn a_solver_slower_than_h_degrades_the_run() {
     // Every solve in [0.5, 2.5) s takes 0.6 s > h = 0.5 s: deadline misses.
     let cfg = paper_plus("[faults]\nsolver_delay_ms = 600\nstart = 0.5\nstop = 2.5");
     let s = run_daemon(&cfg, 4.0);
-    assert!(s.deadline_misses >= 2, "{s:?}");
+    assert_run!(s, s.deadline_misses >= 2);
     match s.verdict() {
         Verdict::Degraded(why) => {
             assert!(

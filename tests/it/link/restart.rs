@@ -5,6 +5,7 @@
 
 use super::{column, csv, daemon, external_config, finish, free_port, robot, scratch};
 use crate::daemon::RT_LOCK;
+use crate::run_assert::{assert_run, last_summary};
 use rhcd::link::protocol::{InputDatagram, Wire};
 use rhcd::os::clock;
 use std::net::UdpSocket;
@@ -40,7 +41,7 @@ fn rhcd_plant_follows_a_restarted_daemon() {
     // beside stress-ng a 2 s run may miss 1 % of its periods to the host,
     // "degraded", which says nothing about following a restart.)
     for held in ["\"safety_trips\":0,", "\"link_losses\":0,"] {
-        assert!(out.contains(held), "{held} {out}");
+        assert_run!(last_summary(&out), out.contains(held), "{held} missing");
     }
     assert!(robot_log.contains("\"daemon_sessions\":2"), "{robot_log}");
     // Driven, then zero while no daemon ran, then driven again.

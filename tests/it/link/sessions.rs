@@ -6,6 +6,7 @@
 
 use super::{UNICYCLE, csv, external_config, free_port, input_v2, scratch, state_v2};
 use crate::daemon::RT_LOCK;
+use crate::run_assert::{WithRobot, assert_run};
 use rhcd::config::{Config, raw::Overrides};
 use rhcd::os::clock;
 use rhcd::rt::{self, RunOptions, Summary};
@@ -69,10 +70,11 @@ fn an_intruder_is_refused_while_the_robot_lives_and_adopted_only_after_its_silen
     // The robot: 2.5 s of states, then it dies.
     let robot = std::thread::spawn(move || {
         let s = socket(port);
-        let (start, mut got) = (clock::now_ns(), Vec::new());
+        let (start, mut got, mut late) = (clock::now_ns(), Vec::new(), 0);
         for n in 1..=2500u64 {
             clock::sleep_until(start + n * 1_000_000, 0);
             let now = clock::now_ns();
+            late = late.max(now - (start + n * 1_000_000));
             let _ = s.send(&state_v2(
                 (UNICYCLE, 2),
                 0xa11ce,
@@ -84,7 +86,7 @@ fn an_intruder_is_refused_while_the_robot_lives_and_adopted_only_after_its_silen
             got.extend(inputs(&s));
         }
         gone.store(clock::now_ns(), Ordering::Relaxed);
-        got
+        (got, late as f64 / 1e3)
     });
     // The intruder: another port, numbers far higher, another place.
     let intruder = std::thread::spawn(move || {
@@ -120,7 +122,9 @@ fn an_intruder_is_refused_while_the_robot_lives_and_adopted_only_after_its_silen
     });
     let (summary, record) = run_daemon("intruder", port, 4.0);
     stop.store(true, Ordering::Relaxed);
-    let mine = robot.join().unwrap();
+    let (mine, robot_late_us) = robot.join().unwrap();
+    // The robot's worst wake-up goes with the summary into a failure.
+    let evidence = WithRobot(&summary, robot_late_us);
     let (sent_alive, sent_before, got_alive, theirs) = intruder.join().unwrap();
 
     // While the robot lived, every state of the intruder was refused and
@@ -128,16 +132,17 @@ fn an_intruder_is_refused_while_the_robot_lives_and_adopted_only_after_its_silen
     assert_eq!(got_alive, 0, "inputs to the intruder while the robot lived");
     assert!(sent_alive > 2000, "{sent_alive}");
     let rejected = summary.rejected_datagrams;
-    assert!(
+    assert_run!(
+        evidence,
         rejected >= sent_alive && rejected < sent_before,
-        "{rejected} refused, {sent_alive} sent while the robot lived, {sent_before} before its first input: {summary:?}"
+        "{rejected} refused, {sent_alive} sent while the robot lived, {sent_before} before its first input"
     );
     assert!(mine.len() > 2000, "{}", mine.len());
     assert!(mine.iter().all(|(_, robot, _)| *robot == 0xa11ce));
     // The robot's death is one loss; then the intruder, now the only
     // robot, is adopted: STOP first (carrying zeros), then control.
-    assert_eq!(summary.link_losses, 1, "{summary:?}");
-    assert_eq!(summary.safety_trips, 1, "{summary:?}");
+    assert_run!(evidence, summary.link_losses == 1);
+    assert_run!(evidence, summary.safety_trips == 1);
     assert!(theirs.iter().all(|(_, robot, _)| *robot == 0xb0b));
     assert!(
         theirs.iter().any(|(flags, ..)| flags & 1 == 1),
@@ -173,14 +178,15 @@ fn old_datagrams_replayed_during_a_pause_are_refused_and_control_goes_on() {
     let halt = stop.clone();
     let robot = std::thread::spawn(move || {
         let (s, copier) = (socket(port), socket(port));
-        let (start, mut saved, mut replays, mut after) =
-            (clock::now_ns(), Vec::new(), 0, Vec::new());
+        let (start, mut saved, mut replays, mut after, mut late) =
+            (clock::now_ns(), Vec::new(), 0, Vec::new(), 0);
         for n in 1u64.. {
             if halt.load(Ordering::Relaxed) {
                 break;
             }
             clock::sleep_until(start + n * 1_000_000, 0);
             let now = clock::now_ns();
+            late = late.max(now - (start + n * 1_000_000));
             // At rest at y = 0, then moved to y = 0.1 from 0.5 s on.
             let y = if n < 500 { 0.0 } else { 0.1 };
             let d = state_v2((UNICYCLE, 2), 0x5e551, n, now, &at_rest(y), None);
@@ -202,17 +208,19 @@ fn old_datagrams_replayed_during_a_pause_are_refused_and_control_goes_on() {
                 after.extend(got);
             }
         }
-        (replays, after)
+        (replays, after, late as f64 / 1e3)
     });
     let (summary, record) = run_daemon("replay", port, 3.0);
     stop.store(true, Ordering::Relaxed);
-    let (replays, after) = robot.join().unwrap();
+    let (replays, after, robot_late_us) = robot.join().unwrap();
+    // The robot's worst wake-up goes with the summary into a failure.
+    let evidence = WithRobot(&summary, robot_late_us);
     assert_eq!(replays, 30);
-    assert_eq!(summary.out_of_order, replays, "{summary:?}");
-    assert_eq!(summary.rejected_datagrams, replays, "{summary:?}");
+    assert_run!(evidence, summary.out_of_order == replays);
+    assert_run!(evidence, summary.rejected_datagrams == replays);
     // The pause is a loss (no fresh state), and none of the old states
     // reached the controller: after the first y = 0.1, never y = 0 again.
-    assert_eq!(summary.link_losses, 1, "{summary:?}");
+    assert_run!(evidence, summary.link_losses == 1);
     let (_, rows) = csv(&record);
     let moved = rows.iter().position(|r| r[2] == 0.1).expect("the move");
     assert!(
@@ -260,9 +268,6 @@ fn a_robot_whose_numbers_fall_is_lost_and_not_half_heard() {
     let sent = robot.join().unwrap();
     // The first state is taken, every later one refused: the link is lost
     // once, for good, instead of one state in ten being used.
-    assert_eq!(summary.link_losses, 1, "{summary:?}");
-    assert!(
-        summary.out_of_order + 100 >= sent,
-        "{sent} sent: {summary:?}"
-    );
+    assert_run!(summary, summary.link_losses == 1);
+    assert_run!(summary, summary.out_of_order + 100 >= sent, "{sent} sent");
 }
