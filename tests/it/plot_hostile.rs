@@ -136,24 +136,26 @@ fn fastest_plot(csv: &Path, out: &Path) -> f64 {
 }
 
 #[test]
-fn plotting_ten_times_the_rows_takes_about_ten_times_the_work_not_a_hundred() {
+fn plotting_fifty_times_the_rows_takes_at_most_fifty_times_the_work_not_2500() {
     // Timed: not beside a daemon test's load.
     let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
     let dir = scratch("linear");
     let (small, large) = (dir.join("small.csv"), dir.join("large.csv"));
     // Every row a new set point: a collection that looks each one up among
-    // those seen does 100 times the work on 10 times the rows.
-    std::fs::write(&small, record(10_000, usize::MAX, 0.0)).unwrap();
+    // those seen does 2500 times the work on 50 times the rows.
+    std::fs::write(&small, record(2_000, usize::MAX, 0.0)).unwrap();
     std::fs::write(&large, record(100_000, usize::MAX, 0.0)).unwrap();
     let out = dir.join("out.svg");
     let a = fastest_plot(&small, &out);
     let b = fastest_plot(&large, &out);
     // Linear work with a fixed part (the fonts, the panels, the thinned
-    // lines) is at most 10 times; quadratic was past 100. The least of
-    // three runs each keeps a stall of the host out of either.
+    // lines) is at most 50 times; with the quadratic collection rhcd had,
+    // `rhcd plot` on these two records took 0.024 s and 8.8 s (least of
+    // three, timed by hand), 366 times. The least of three runs each keeps
+    // a stall of the host out of either.
     assert!(
-        b / a < 30.0,
-        "10k rows {a:.3} s, 100k rows {b:.3} s: {:.1} times",
+        b / a < 100.0,
+        "2k rows {a:.3} s, 100k rows {b:.3} s: {:.1} times",
         b / a
     );
     std::fs::remove_dir_all(&dir).unwrap();
