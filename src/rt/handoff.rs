@@ -194,6 +194,8 @@ pub struct LinkCounters {
     pub rtt: parking_lot::Mutex<Durations>,
     /// States accepted (counted over ROS 2).
     pub messages_in: AtomicU64,
+    /// ROS 2 goals replaced by a newer one before they were tried.
+    pub goals_superseded: AtomicU64,
     /// The link is ROS 2: its counters are the summary's `ros2_` fields.
     pub ros2: bool,
 }

@@ -20,6 +20,7 @@ mod controls;
 mod error;
 mod fast_thread;
 mod faults;
+mod goals;
 mod handoff;
 mod link_thread;
 mod notify;

@@ -222,6 +222,7 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
             Summary {
                 ros2_messages_in: c.messages_in.load(Ordering::Relaxed),
                 ros2_rejected: rejected,
+                ros2_goals_superseded: c.goals_superseded.load(Ordering::Relaxed),
                 ros2_round_trip_p50_us: rtt.quantile_us(0.5),
                 ros2_round_trip_p99_us: rtt.quantile_us(0.99),
                 ..link

@@ -1,10 +1,10 @@
 //! ROS 2 as a [`Transport`] (`docs/ros2.md`): states from the state topic,
 //! locked onto one publisher (its writer GUID is the session) whose
 //! `header.stamp` must grow; each tick's command on the command topic, a
-//! zero command in the safe state; goals handed to the controls exactly as
-//! `ctl setpoint`; and a diagnostics status at each summary.
+//! zero command in the safe state; goals posted to be tried off this thread
+//! as `ctl setpoint` ([`GoalPost`]); and a diagnostics status at each summary.
 
-use super::controls::Controls;
+use super::goals::GoalPost;
 use super::handoff::{LinkCommand, LinkCounters, Progress};
 use super::link_thread::{Accepted, Transport};
 use super::ros2_diagnostics::diagnostics;
@@ -14,7 +14,6 @@ use crate::link::setup::Unwrap;
 use crate::os::clock::now_ns;
 use crate::ros2::node::{Ros2Node, Taken};
 use crate::ros2::notes::Ros2Notes;
-use crate::service::Command;
 use crate::service::command::Point;
 use crossbeam_channel::Receiver;
 use std::net::{Ipv4Addr, SocketAddr};
@@ -53,8 +52,8 @@ pub struct Ros2Transport<const NX: usize> {
     pub notes: Ros2Notes,
     /// Shared with the reporter.
     pub counters: Arc<LinkCounters>,
-    /// Where goals go, as `ctl setpoint`.
-    pub controls: Arc<Controls>,
+    /// Where goals go, to be tried as `ctl setpoint` off this thread.
+    pub goals: GoalPost,
     /// The reporter's periodic summaries, for diagnostics.
     pub summaries: Receiver<Summary>,
     /// The fast loop's progress: whether it is in its safe state now.
@@ -70,13 +69,13 @@ pub struct Ros2Transport<const NX: usize> {
 }
 
 impl<const NX: usize> Ros2Transport<NX> {
-    /// A transport over `node`, sending goals to `controls`.
+    /// A transport over `node`, posting goals to `goals`.
     pub fn new(
         node: Ros2Node<NX>,
         lock: SessionLock,
         unwrap: Unwrap<NX>,
         counters: Arc<LinkCounters>,
-        controls: Arc<Controls>,
+        goals: GoalPost,
         summaries: Receiver<Summary>,
         progress: Arc<Progress>,
     ) -> Self {
@@ -86,7 +85,7 @@ impl<const NX: usize> Ros2Transport<NX> {
             unwrap,
             notes: Ros2Notes::default(),
             counters,
-            controls,
+            goals,
             summaries,
             progress,
             seq: 0,
@@ -99,14 +98,7 @@ impl<const NX: usize> Ros2Transport<NX> {
     fn goals(&mut self) {
         while let Some(goal) = self.node.take_goal() {
             match goal {
-                Ok(p) => {
-                    let reply = self.controls.handle(&Command::Setpoint {
-                        point: Point { x: p.x, y: p.y },
-                    });
-                    if !reply.ok {
-                        self.counters.rejected.fetch_add(1, Ordering::Relaxed);
-                    }
-                }
+                Ok(p) => self.goals.post(Point { x: p.x, y: p.y }),
                 Err(why) => {
                     self.counters.rejected.fetch_add(1, Ordering::Relaxed);
                     self.notes.goal_refused(why.as_ref());

@@ -7,6 +7,7 @@ use super::component::Component;
 use super::controls::Controls;
 use super::error::RtError;
 use super::faults::LiveFaults;
+use super::goals::GoalPost;
 use super::handoff::{LinkCommand, LinkCounters, OWN_MAX, Progress, Sample};
 use super::link_thread::{LinkThread, Transport};
 use super::plant_thread::PlantThread;
@@ -107,12 +108,17 @@ impl<const NX: usize, const NU: usize> Source<NX, NU> {
                     spec.state_topic,
                     spec.state.type_name()
                 );
+                // One goal tried per sampling period at most.
+                let gap = std::time::Duration::from_secs_f64(cfg.grid.sampling_period);
+                let seat = cfg.realtime.seat("ros2 goals", Role::Background);
+                let goals = GoalPost::start(outside.controls, counters.clone(), gap, seat)
+                    .map_err(RtError::Spawn)?;
                 Box::new(Ros2Transport::new(
                     node,
                     lock,
                     unwrap,
                     counters.clone(),
-                    outside.controls,
+                    goals,
                     outside.summaries,
                     outside.progress,
                 ))

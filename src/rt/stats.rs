@@ -174,6 +174,10 @@ pub struct Summary {
     /// non-finite or absurd number, a degenerate quaternion, missing joints,
     /// a stamp not above the newest, another publisher, undecodable).
     pub ros2_rejected: u64,
+    /// ROS 2 link only: goals replaced by a newer one before they were
+    /// tried (goals are tried one at a time, at most one per sampling
+    /// period; the newest waiting one wins).
+    pub ros2_goals_superseded: u64,
     /// ROS 2 link only: from a state's arrival to the publication of the
     /// command computed from it, median, µs.
     pub ros2_round_trip_p50_us: f64,

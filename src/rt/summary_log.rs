@@ -17,9 +17,10 @@ const UDP_LINK: [&str; 4] = [
     "link_rtt_p99_us",
 ];
 /// The link fields of the ROS 2 link alone.
-const ROS2_LINK: [&str; 4] = [
+const ROS2_LINK: [&str; 5] = [
     "ros2_messages_in",
     "ros2_rejected",
+    "ros2_goals_superseded",
     "ros2_round_trip_p50_us",
     "ros2_round_trip_p99_us",
 ];
@@ -154,6 +155,7 @@ impl Summary {
             link_rtt_p99_us = self.shown("link_rtt_p99_us", self.link_rtt_p99_us),
             ros2_messages_in = self.shown("ros2_messages_in", self.ros2_messages_in),
             ros2_rejected = self.shown("ros2_rejected", self.ros2_rejected),
+            ros2_goals_superseded = self.shown("ros2_goals_superseded", self.ros2_goals_superseded),
             ros2_round_trip_p50_us = self.shown("ros2_round_trip_p50_us", self.ros2_round_trip_p50_us),
             ros2_round_trip_p99_us = self.shown("ros2_round_trip_p99_us", self.ros2_round_trip_p99_us),
             rss_kib = self.rss_kib,
@@ -192,9 +194,9 @@ mod tests {
         assert!(in_process.contains(&"verdict".to_string()));
         assert!(in_process.contains(&"cycles".to_string()));
         assert!(!in_process.iter().any(|k| named.contains(&k.as_str())));
-        // 53 fields (counted by hand in README's summary table) and the
-        // verdict, less 10 in process: 2 of either link, 4 of UDP, 4 of ROS 2.
-        assert_eq!(fields.as_object().unwrap().len() + 1, 54);
+        // 54 fields (counted by hand in docs/daemon.md's summary table) and
+        // the verdict, less 11 in process: 2 of either link, 4 of UDP, 5 of ROS 2.
+        assert_eq!(fields.as_object().unwrap().len() + 1, 55);
         assert_eq!(in_process.len(), 44);
         assert!(all.contains(&"link_rtt_p99_us".to_string()));
         assert!(!all.contains(&"ros2_rejected".to_string()));
@@ -202,6 +204,6 @@ mod tests {
         assert!(ros2.contains(&"link_losses".to_string()));
         assert!(ros2.contains(&"ros2_rejected".to_string()));
         assert!(!ros2.contains(&"rejected_datagrams".to_string()));
-        assert_eq!((all.len(), ros2.len()), (50, 50));
+        assert_eq!((all.len(), ros2.len()), (50, 51));
     }
 }

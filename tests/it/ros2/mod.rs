@@ -7,6 +7,7 @@
 //! The independent peer, Eclipse Cyclone DDS, is
 //! `scripts/ros2.sh`'s and `scripts/ros2_checks.sh`'s.
 
+mod goals;
 mod robot;
 
 use crate::alloc_counter;
@@ -51,7 +52,7 @@ fn a_kinematic_unicycle_over_ros2_reaches_its_goal_and_hears_diagnostics() {
         x0: [-0.5, 0.2, 0.3],
         seconds: 6.5,
         // Sent while the robot heads for the first waypoint, (1, 1).
-        goal: Some((2.0, [0.0, -0.5])),
+        goals: vec![(2.0, [0.0, -0.5])],
     });
     let opts = RunOptions {
         duration: Some(6.0),

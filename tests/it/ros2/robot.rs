@@ -16,8 +16,8 @@ pub struct RobotSpec {
     pub x0: [f64; 3],
     /// How long it runs, s.
     pub seconds: f64,
-    /// A goal (x, y) it sends on `goal_pose` at this time, s.
-    pub goal: Option<(f64, [f64; 2])>,
+    /// Goals (x, y) it sends on `goal_pose`, each at its time, s (in order).
+    pub goals: Vec<(f64, [f64; 2])>,
 }
 
 /// What the robot saw.
@@ -97,14 +97,14 @@ fn run(spec: RobotSpec) -> Seen {
     };
     let goal_topic = topic("/goal_pose", "geometry_msgs", "PoseStamped");
     let diag_topic = topic("/diagnostics", "diagnostic_msgs", "DiagnosticArray");
-    let goals = node
+    let goal_pub = node
         .create_publisher::<PoseStamped>(&goal_topic, None)
         .unwrap();
     let diagnostics = node
         .create_subscription::<DiagnosticArray>(&diag_topic, None)
         .unwrap();
     let mut seen = Vec::new();
-    let mut goal = spec.goal;
+    let mut goals = spec.goals.into_iter().peekable();
     let (mut x, mut y, mut th) = (spec.x0[0], spec.x0[1], spec.x0[2]);
     let (mut v, mut w) = (0.0, 0.0);
     let mut last_cmd = Instant::now();
@@ -128,14 +128,13 @@ fn run(spec: RobotSpec) -> Seen {
                 ));
             }
         }
-        if let Some((at, [gx, gy])) = goal
-            && start.elapsed().as_secs_f64() >= at
+        while let Some((_, [gx, gy])) =
+            goals.next_if(|(at, _)| start.elapsed().as_secs_f64() >= *at)
         {
             let mut g = PoseStamped::default();
             g.header.frame_id = "odom".into();
             (g.pose.position.x, g.pose.position.y) = (gx, gy);
-            goals.publish(g).unwrap();
-            goal = None;
+            goal_pub.publish(g).unwrap();
         }
         if last_cmd.elapsed() > Duration::from_millis(20) {
             (v, w) = (0.0, 0.0);
