@@ -21,6 +21,7 @@ pub use design::{Design, design};
 pub use models::{Builtin, Models, With, builtin_parts, builtin_plant};
 
 use crate::config::{Config, ConfigError};
+use crate::control::tryout::Tryout;
 use crate::control::{FallbackLaw, Lift, LoopConfig, Planner, Strategy};
 use crate::ocp::{DdpSettings, SolveError};
 use crate::plant::Plant;
@@ -84,6 +85,31 @@ fn invalid(key: &str, value: impl ToString, reason: impl ToString) -> AssembleEr
         value: value.to_string(),
         reason: reason.to_string(),
     })
+}
+
+/// `parts` when the controller can honour every waypoint of `cfg`'s
+/// `[reference]`, tried as a command is ([`crate::control::tryout`]): the
+/// first from the plant's initial state, each other from rest at the one
+/// before. A controller or plant that cannot be copied is not tried.
+pub(crate) fn tried<const NX: usize, const NU: usize>(
+    cfg: &Config,
+    parts: Parts<NX, NU>,
+) -> Result<Parts<NX, NU>, AssembleError> {
+    let Some(mut tryout) = Tryout::new(parts.planner.as_ref(), parts.plant.as_ref()) else {
+        return Ok(parts);
+    };
+    let x0 = parts.plant.measure();
+    match tryout.reference(&cfg.reference, Some(&x0), &cfg.safety) {
+        Ok(()) => Ok(parts),
+        Err(r) => {
+            let p = cfg.reference.waypoints()[r.waypoint];
+            Err(invalid(
+                &format!("reference.waypoints[{}]", r.waypoint),
+                format!("[{:?}, {:?}]", p.x, p.y),
+                r.why,
+            ))
+        }
+    }
 }
 
 /// A driver, generic over the controller's dimensions.

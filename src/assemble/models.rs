@@ -7,7 +7,7 @@
 //! a type, and a user's `main` compiles rhcd's drivers for its own model by
 //! naming it once (`Builtin.with::<MyModel, NX, NU, NY>()`).
 
-use super::{AssembleError, Driver, PlantDriver, named, paper, unicycle};
+use super::{AssembleError, Driver, PlantDriver, named, paper, tried, unicycle};
 use crate::config::{Config, ModelKind};
 use crate::model::registry::{self, Info};
 use crate::model::{CartPole, KinematicUnicycle, ModelSpec};
@@ -67,13 +67,16 @@ impl Models for Builtin {
 /// [`Driver::drive_builtin`].
 pub fn builtin_parts<D: Driver>(cfg: &Config, driver: D) -> Result<D::Output, AssembleError> {
     Ok(match &cfg.model {
-        ModelKind::DoubleIntegrator => driver.drive(cfg, paper::parts(cfg)?),
-        ModelKind::Unicycle => driver.drive(cfg, unicycle::parts(cfg)?),
+        ModelKind::DoubleIntegrator => driver.drive(cfg, tried(cfg, paper::parts(cfg)?)?),
+        ModelKind::Unicycle => driver.drive(cfg, tried(cfg, unicycle::parts(cfg)?)?),
         ModelKind::Named(spec) => match spec.info.kind() {
-            CartPole::KIND => driver.drive(cfg, named::parts::<CartPole, 4, 1, 4>(cfg)?),
-            KinematicUnicycle::KIND => {
-                driver.drive(cfg, named::parts::<KinematicUnicycle, 3, 2, 2>(cfg)?)
+            CartPole::KIND => {
+                driver.drive(cfg, tried(cfg, named::parts::<CartPole, 4, 1, 4>(cfg)?)?)
             }
+            KinematicUnicycle::KIND => driver.drive(
+                cfg,
+                tried(cfg, named::parts::<KinematicUnicycle, 3, 2, 2>(cfg)?)?,
+            ),
             other => return Err(unknown(other)),
         },
     })
@@ -113,7 +116,7 @@ impl<A: Models, M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, cons
 {
     fn with_parts<D: Driver>(&self, cfg: &Config, driver: D) -> Result<D::Output, AssembleError> {
         if Self::is_mine(cfg) {
-            Ok(driver.drive(cfg, named::parts::<M, NX, NU, NY>(cfg)?))
+            Ok(driver.drive(cfg, tried(cfg, named::parts::<M, NX, NU, NY>(cfg)?)?))
         } else {
             self.0.with_parts(cfg, driver)
         }

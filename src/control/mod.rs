@@ -17,6 +17,7 @@ mod planner;
 mod reference;
 mod safety;
 mod strategy;
+pub mod tryout;
 
 pub use fast_loop::{FastLoop, LoopStats};
 pub use grid::Grid;

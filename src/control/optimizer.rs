@@ -14,6 +14,7 @@ use nalgebra::SVector;
 const HISTORY: usize = 3;
 
 /// Predicts, solves and sweeps; owns its solver and the nominal model.
+#[derive(Clone)]
 pub struct Optimizer<M, D, C, S, const NX: usize, const NU: usize> {
     model: M,
     problem: Problem<D, C, NX, NU>,
@@ -69,11 +70,19 @@ where
 
 impl<M, D, C, S, const NX: usize, const NU: usize> Planner<NX, NU> for Optimizer<M, D, C, S, NX, NU>
 where
-    M: Model<NX, NU>,
-    D: Discretization<NX, NU> + Clone,
-    C: Cost<NX, NU> + Clone,
-    S: Solver<D, C, NX, NU>,
+    M: Model<NX, NU> + Clone + Send + 'static,
+    D: Discretization<NX, NU> + Clone + Send + 'static,
+    C: Cost<NX, NU> + Clone + Send + 'static,
+    S: Solver<D, C, NX, NU> + Clone + Send + 'static,
 {
+    fn fork(&self) -> Option<Box<dyn Planner<NX, NU> + Send>> {
+        Some(Box::new(self.clone()))
+    }
+
+    fn forget(&mut self) {
+        self.solver.forget();
+    }
+
     fn predict(&self, req: &Request<NX>) -> SVector<f64, NX> {
         let mut state = req.state;
         let plan = match state.mode {

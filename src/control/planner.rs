@@ -123,6 +123,15 @@ pub trait Planner<const NX: usize, const NU: usize> {
         None
     }
 
+    /// A copy of this planner, its solver's warm start included, for
+    /// trials solved off the timed threads (None: it cannot be copied).
+    fn fork(&self) -> Option<Box<dyn Planner<NX, NU> + Send>> {
+        None
+    }
+
+    /// Forgets the solver's warm start: the next solve is cold.
+    fn forget(&mut self) {}
+
     /// The OCP cost of `plan`'s solution, its KKT residuals and its largest
     /// state bound violation, measured afresh (costates recomputed)
     /// whatever the solver reported.

@@ -57,4 +57,7 @@ impl Plant<4, 2> for DoubleIntegratorPlant {
     fn max_disturbance(&self) -> f64 {
         self.max_g
     }
+    fn twin(&self, x: &Vector4<f64>) -> Option<Box<dyn Plant<4, 2> + Send>> {
+        Some(Box::new(Self::new(*x, self.disturbance, self.substeps)))
+    }
 }

@@ -36,4 +36,11 @@ pub trait Plant<const NX: usize, const NU: usize> {
     fn write_own_input(&self, out: &mut Vec<f64>);
     /// The largest |g| seen so far (Proposition 1's b).
     fn max_disturbance(&self) -> f64;
+    /// The same robot, its disturbance included (what perturbs a closed
+    /// loop that is unstable), placed at the controller's state `x` (a
+    /// trial predicts the closed loop on it), or None when it cannot be
+    /// placed.
+    fn twin(&self, _x: &SVector<f64, NX>) -> Option<Box<dyn Plant<NX, NU> + Send>> {
+        None
+    }
 }

@@ -70,4 +70,13 @@ impl<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const NY: usize
     fn max_disturbance(&self) -> f64 {
         self.max_g
     }
+    fn twin(&self, x: &SVector<f64, NX>) -> Option<Box<dyn Plant<NX, NU> + Send>> {
+        let model = self.model.clone();
+        Some(Box::new(Self::new(
+            model,
+            *x,
+            self.disturbance,
+            self.substeps,
+        )))
+    }
 }

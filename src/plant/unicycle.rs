@@ -47,7 +47,7 @@ impl Body {
 /// How a controller with NX states reaches the unicycle: what it measures,
 /// how its input becomes the actuators (F, τ), and what the trace shows of
 /// the robot beyond the controller's coordinates.
-pub trait Harness<const NX: usize>: Default {
+pub trait Harness<const NX: usize>: Default + Send + 'static {
     /// The controller's coordinates of the robot's state `s`.
     fn measure(model: &Unicycle, s: &SVector<f64, 5>) -> SVector<f64, NX>;
     /// (F, τ) for the controller's input `u` at the state `s`, held over a tick.
@@ -58,6 +58,9 @@ pub trait Harness<const NX: usize>: Default {
     fn write_own_state(model: &Unicycle, s: &SVector<f64, 5>, out: &mut Vec<f64>);
     /// Appends the actuators of the last tick, after the own states.
     fn write_own_input(&self, out: &mut Vec<f64>);
+    /// The robot's state whose controller coordinates are `x`, its heading
+    /// `theta` where `x` leaves it open.
+    fn place(model: &Unicycle, x: &SVector<f64, NX>, theta: f64) -> SVector<f64, 5>;
 }
 
 /// The unicycle under a [`Harness`].
@@ -109,6 +112,15 @@ impl<H: Harness<NX>, const NX: usize> Plant<NX, 2> for HarnessedUnicycle<H> {
     fn max_disturbance(&self) -> f64 {
         self.body.max_g
     }
+    fn twin(&self, x: &SVector<f64, NX>) -> Option<Box<dyn Plant<NX, 2> + Send>> {
+        let mut body = self.body.clone();
+        body.s = H::place(&body.model, x, body.s[2]);
+        body.max_g = 0.0;
+        Some(Box::new(Self {
+            body,
+            harness: H::default(),
+        }))
+    }
 }
 
 /// The harness of the paper's controller: its input (the output point's
@@ -136,6 +148,9 @@ impl Harness<4> for Linearized {
     fn write_own_input(&self, out: &mut Vec<f64>) {
         out.extend_from_slice(self.actuators.as_slice());
     }
+    fn place(model: &Unicycle, x: &Vector4<f64>, theta: f64) -> SVector<f64, 5> {
+        model.from_output(x, theta)
+    }
 }
 
 /// The harness of a controller that plans on the unicycle itself: (F, τ)
@@ -156,6 +171,9 @@ impl Harness<5> for Direct {
         out.extend_from_slice(model.output(s).as_slice());
     }
     fn write_own_input(&self, _: &mut Vec<f64>) {}
+    fn place(_: &Unicycle, x: &SVector<f64, 5>, _: f64) -> SVector<f64, 5> {
+        *x
+    }
 }
 
 /// The unicycle driven through the feedback linearization, seen as its output point.

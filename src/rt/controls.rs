@@ -12,6 +12,7 @@ use super::component::{Component, Ended, Ends};
 use super::handoff::{Live, OptimizerCommand, ReferenceChange, ReporterCommand};
 use super::notify;
 use crate::config::{Config, FaultSpec, LoadedFile, RealtimeSpec, Reloadable, Role};
+use crate::control::tryout::TryReference;
 use crate::service::{Command, ControlSocket, Reply, command, reload};
 use crossbeam_channel::{Receiver, Sender, TrySendError};
 use parking_lot::Mutex;
@@ -68,6 +69,9 @@ pub struct Controls {
     log_budget: Mutex<LogBudget>,
     /// The threads run (false while the daemon waits for its robot).
     running_threads: AtomicBool,
+    /// Where a new reference is tried in full before it goes to the
+    /// optimizer (None: the controller cannot be copied).
+    tryout: Mutex<Option<Box<dyn TryReference>>>,
 }
 
 /// Command lines logged per second at most: a client sending commands at
@@ -136,6 +140,7 @@ impl Controls {
             log_filter,
             log_budget: Mutex::default(),
             running_threads: AtomicBool::new(false),
+            tryout: Mutex::new(None),
         };
         let inlets = Inlets {
             optimizer: optimizer_rx,
@@ -190,6 +195,9 @@ impl Controls {
                 let cfg = &running.cfg;
                 match command::reference(cmd, &cfg.safety, &cfg.setpoint_names()) {
                     Ok(Some(r)) => {
+                        if let Err(e) = self.tried(&r, &cfg.safety, cmd) {
+                            return Reply::error(format!("{e}; the reference in force stays"));
+                        }
                         let points = r.waypoints().iter().map(|p| [p.x, p.y]).collect();
                         let (trial, verdict) = self.trial(&cfg.safety);
                         let sent = self.to_optimizer(OptimizerCommand::Reference(
@@ -333,6 +341,9 @@ impl Controls {
         }
         // Room checked above, and every sender holds `running`.
         if reference != old.reference {
+            if let Err(e) = self.tried(&reference, &safety, &Command::Reload) {
+                return Reply::error(format!("reload refused: {e}; the running config is kept"));
+            }
             // Tried first: a refused one leaves everything as it was.
             let (trial, verdict) = self.trial(&safety);
             let change = ReferenceChange::Set(Box::new(reference), trial);

@@ -240,6 +240,10 @@ fn run_parts<const NX: usize, const NU: usize>(
         stop.clone(),
         opts.log_filter.clone(),
     );
+    // Commands are tried on copies, never on the optimizer thread's own.
+    let tryout = crate::control::tryout::Tryout::new(planner.as_ref(), plant.as_ref());
+    controls
+        .set_tryout(tryout.map(|t| Box::new(t) as Box<dyn crate::control::tryout::TryReference>));
     let controls = Arc::new(controls);
     let control_socket = cfg
         .control_socket

@@ -8,7 +8,7 @@
 //! robot under the old reference or the terminal law while every later
 //! solve fails.
 
-use crate::control::{Plan, SafetyConfig, ladder};
+use crate::control::{Plan, SafetyConfig, tryout};
 use crate::ocp::InputBounds;
 use crossbeam_channel::Sender;
 use std::time::Duration;
@@ -37,40 +37,7 @@ impl Trial {
         plan: &Plan<NX, NU>,
         bounds: Option<&InputBounds<NU>>,
     ) -> Result<(), String> {
-        if let Err(e) = solved {
-            return Err(format!(
-                "the trial solve from the robot's predicted state at the next boundary failed ({e})"
-            ));
-        }
-        // An iterate short of a KKT point is what the solver returns when
-        // the set point is too far for it (a 5 km step: residuals of 1e5
-        // after its iterations); adopted, every later plan is one too.
-        if !plan.report.converged {
-            let kkt = plan.report.kkt.map_or(f64::NAN, |k| k.max());
-            return Err(format!(
-                "the trial solve from the robot's predicted state at the next boundary did not converge (KKT residual {kkt:.3e} after {} iterations)",
-                plan.report.iterations
-            ));
-        }
-        if !ladder::valid(plan, bounds) {
-            return Err(
-                "the trial plan is not usable (a non-finite number, or an input outside U)".into(),
-            );
-        }
-        let safety = &self.envelope;
-        let peak = plan
-            .solution
-            .x
-            .iter()
-            .map(|x| safety.envelope_norm(x.as_slice()))
-            .fold(0.0, f64::max);
-        if !safety.holds_setpoint(peak) {
-            return Err(format!(
-                "the trial plan takes the robot's positions and speeds to a norm of {peak:.1}, {}",
-                safety.outside_margin()
-            ));
-        }
-        Ok(())
+        tryout::judge(&self.envelope, solved, plan, bounds)
     }
 
     /// Hands `verdict` to the asker; Err when it has given up waiting (the

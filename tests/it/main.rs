@@ -45,6 +45,7 @@ mod service;
 mod state_bounds;
 mod state_bounds_paper;
 mod trial;
+mod tryout;
 mod unit_file;
 
 mod user_model;

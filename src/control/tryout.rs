@@ -1,0 +1,234 @@
+//! A reference tried in full before it is accepted, off the timed threads.
+//!
+//! Each leg of its schedule is solved cold on a copy of the planner: the
+//! first waypoint from where the robot is (or starts), each next one from
+//! rest at the one before, the first again from rest at the last (the
+//! schedule cycles). A leg passes when its plan is one the fast loop would
+//! adopt ([`judge`]) and when the closed loop it predicts stays inside the
+//! envelope by its margin: that plan followed over its whole horizon, then
+//! the terminal law, tick by tick on a twin of the robot (the plant's own
+//! dynamics, its actuation through the feedback linearization and its
+//! disturbance included: from an exact rest an unstable loop would not be
+//! perturbed) until the robot has had time to settle. A plan's
+//! horizon may be shorter than the way to the set point, so its own states
+//! say nothing of what follows; the terminal law is what the fast loop
+//! falls back to without newer plans, and each newer plan starts from a
+//! state this closed loop reaches, at no greater cost.
+
+use super::{LoopConfig, LoopState, Plan, Planner, Reference, Request, SafetyConfig, ladder, law};
+use crate::ocp::InputBounds;
+use crate::plant::Plant;
+use nalgebra::{SVector, Vector2, Vector4};
+use std::time::{Duration, Instant};
+
+/// How long one leg's cold solve may take.
+const LEG_BUDGET: Duration = Duration::from_secs(2);
+/// The terminal law is followed this many plan horizons past the plan's end…
+const SETTLE_HORIZONS: f64 = 4.0;
+/// …and at least this long, s.
+const SETTLE_MIN_S: f64 = 10.0;
+
+/// Ok when `solved` produced `plan`, valid under `bounds`, whose planned
+/// states stay inside `envelope` by its margin; else why not.
+pub fn judge<const NX: usize, const NU: usize>(
+    envelope: &SafetyConfig,
+    solved: &Result<(), String>,
+    plan: &Plan<NX, NU>,
+    bounds: Option<&InputBounds<NU>>,
+) -> Result<(), String> {
+    if let Err(e) = solved {
+        return Err(format!(
+            "the trial solve from the robot's predicted state at the next boundary failed ({e})"
+        ));
+    }
+    // An iterate short of a KKT point is what the solver returns when
+    // the set point is too far for it (a 5 km step: residuals of 1e5
+    // after its iterations); adopted, every later plan is one too.
+    if !plan.report.converged {
+        let kkt = plan.report.kkt.map_or(f64::NAN, |k| k.max());
+        return Err(format!(
+            "the trial solve from the robot's predicted state at the next boundary did not converge (KKT residual {kkt:.3e} after {} iterations)",
+            plan.report.iterations
+        ));
+    }
+    if !ladder::valid(plan, bounds) {
+        return Err(
+            "the trial plan is not usable (a non-finite number, or an input outside U)".into(),
+        );
+    }
+    let peak = plan
+        .solution
+        .x
+        .iter()
+        .map(|x| envelope.envelope_norm(x.as_slice()))
+        .fold(0.0, f64::max);
+    if !envelope.holds_setpoint(peak) {
+        return Err(format!(
+            "the trial plan takes the robot's positions and speeds to a norm of {peak:.1}, {}",
+            envelope.outside_margin()
+        ));
+    }
+    Ok(())
+}
+
+/// Why a reference was refused: the waypoint of the leg that failed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Refused {
+    /// The waypoint's index in the schedule.
+    pub waypoint: usize,
+    /// Why, in one line.
+    pub why: String,
+}
+
+/// A planner's copy and a twin of the robot, to try references on.
+pub struct Tryout<const NX: usize, const NU: usize> {
+    planner: Box<dyn Planner<NX, NU> + Send>,
+    robot: Box<dyn Plant<NX, NU> + Send>,
+    plan: Box<Plan<NX, NU>>,
+}
+
+impl<const NX: usize, const NU: usize> Tryout<NX, NU> {
+    /// A tryout on copies of `planner` and `robot`, or None when either
+    /// cannot be copied.
+    pub fn new(planner: &dyn Planner<NX, NU>, robot: &dyn Plant<NX, NU>) -> Option<Self> {
+        let planner = planner.fork()?;
+        let robot = robot.twin(&robot.measure())?;
+        let plan = Box::new(Plan::new(&planner.loop_config().grid));
+        Some(Self {
+            planner,
+            robot,
+            plan,
+        })
+    }
+
+    /// Ok when every leg of `reference` passes under `envelope`, its first
+    /// from the robot's state `from` (None: from rest at the last waypoint,
+    /// as each other leg).
+    pub fn reference(
+        &mut self,
+        reference: &Reference,
+        from: Option<&SVector<f64, NX>>,
+        envelope: &SafetyConfig,
+    ) -> Result<(), Refused> {
+        let points = reference.waypoints();
+        if points.is_empty() {
+            // Regulation to the origin, the paper's: no set point was asked for.
+            return Ok(());
+        }
+        let lift = self.planner.loop_config().lift.clone();
+        let rest = |p: &Vector2<f64>| lift(&Vector4::new(p.x, 0.0, p.y, 0.0));
+        let mut legs: Vec<(SVector<f64, NX>, usize)> = Vec::with_capacity(points.len() + 1);
+        if let Some(x) = from {
+            legs.push((*x, 0));
+        }
+        for i in 1..points.len() {
+            legs.push((rest(&points[i - 1]), i));
+        }
+        if points.len() > 1 || from.is_none() {
+            legs.push((rest(&points[points.len() - 1]), 0));
+        }
+        for (x0, i) in legs {
+            self.leg(&x0, points[i], envelope)
+                .map_err(|why| Refused { waypoint: i, why })?;
+        }
+        Ok(())
+    }
+
+    fn leg(
+        &mut self,
+        x0: &SVector<f64, NX>,
+        to: Vector2<f64>,
+        envelope: &SafetyConfig,
+    ) -> Result<(), String> {
+        let p = &mut self.planner;
+        p.forget();
+        p.set_reference(Reference::hold(to));
+        let req = Request {
+            k: 0,
+            tick: 0,
+            x: *x0,
+            state: LoopState::initial(),
+        };
+        let end = Instant::now() + LEG_BUDGET;
+        let solved = p
+            .plan(&req, &mut self.plan, &|| Instant::now() >= end)
+            .map(|_| ())
+            .map_err(|e| e.to_string());
+        judge(
+            envelope,
+            &solved,
+            &self.plan,
+            p.loop_config().bounds.as_ref(),
+        )?;
+        let robot = self
+            .robot
+            .twin(&self.plan.x_pred)
+            .ok_or("the robot's model cannot be placed at the plan's start")?;
+        closed_loop(p.loop_config(), &self.plan, robot, envelope)
+    }
+}
+
+/// Whether `plan` followed, then the terminal law, keeps `robot` inside
+/// `envelope` by its margin.
+fn closed_loop<const NX: usize, const NU: usize>(
+    lc: &LoopConfig<NX, NU>,
+    plan: &Plan<NX, NU>,
+    mut robot: Box<dyn Plant<NX, NU> + Send>,
+    envelope: &SafetyConfig,
+) -> Result<(), String> {
+    let grid = &lc.grid;
+    let mut state = LoopState::initial();
+    let mut x = robot.measure();
+    law::adopt(lc, &mut state, plan, plan.start_tick, &x);
+    let horizon = grid.steps as f64 * grid.grid_step;
+    let settle = (SETTLE_HORIZONS * horizon).max(SETTLE_MIN_S);
+    let ticks = ((horizon + settle) / grid.tick_period).ceil() as u64;
+    let (mut peak, mut at) = (envelope.envelope_norm(x.as_slice()), 0);
+    for k in 0..ticks {
+        let tick = plan.start_tick + k;
+        let u = law::input(lc, &mut state, plan, tick, &x);
+        robot.advance(grid.time(tick), grid.tick_period, &u);
+        x = robot.measure();
+        let norm = envelope.envelope_norm(x.as_slice());
+        // A non-finite state is the peak, and the end: the robot is lost.
+        if !norm.is_finite() || norm > peak {
+            (peak, at) = (norm, k + 1);
+        }
+        if !norm.is_finite() {
+            break;
+        }
+    }
+    if envelope.holds_setpoint(peak) {
+        return Ok(());
+    }
+    Err(format!(
+        "the predicted closed loop (the trial plan, then the terminal law, on the robot's model) takes the robot's positions and speeds to a norm of {peak:.1} {:.3} s after the boundary, {}",
+        at as f64 * grid.tick_period,
+        envelope.outside_margin()
+    ))
+}
+
+/// A [`Tryout`] whatever its dimensions: what the control socket holds.
+pub trait TryReference: Send {
+    /// [`Tryout::reference`], the robot's state as a slice (its length NX).
+    fn try_reference(
+        &mut self,
+        reference: &Reference,
+        from: Option<&[f64]>,
+        envelope: &SafetyConfig,
+    ) -> Result<(), Refused>;
+}
+
+impl<const NX: usize, const NU: usize> TryReference for Tryout<NX, NU> {
+    fn try_reference(
+        &mut self,
+        reference: &Reference,
+        from: Option<&[f64]>,
+        envelope: &SafetyConfig,
+    ) -> Result<(), Refused> {
+        let x = from
+            .filter(|x| x.len() == NX)
+            .map(SVector::<f64, NX>::from_column_slice);
+        self.reference(reference, x.as_ref(), envelope)
+    }
+}

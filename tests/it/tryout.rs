@@ -1,0 +1,131 @@
+//! Every reference is tried in full before it is accepted: each waypoint of
+//! a schedule, while paused too, against the envelope along the closed loop
+//! the robot would follow (`rhcd::control::tryout`); the config's own
+//! waypoints at load. On config/soak.toml a set point 5 km away is inside
+//! the envelope (10 000 less its margin) and its plan converges, but the
+//! unicycle, driven through its feedback linearization at the 1 ms tick,
+//! turns unstable past a few hundred m/s and leaves the envelope (a run
+//! that accepted it ended on `state_out_of_envelope` 0.7 s later).
+
+use crate::common::*;
+use crate::daemon::RT_LOCK;
+use crate::lifecycle::{final_summary, wait_with_deadline};
+use crate::service::{Client, stderr_of};
+use std::path::Path;
+use std::time::Duration;
+
+/// config/soak.toml, its control socket at `socket`, its waypoints
+/// replaced by `waypoints` when given.
+fn soak_text(socket: &Path, waypoints: Option<&str>) -> String {
+    let text = std::fs::read_to_string(repo_file("config/soak.toml")).unwrap();
+    let (old_socket, old_points) = (
+        "control_socket = \"rhcd.sock\"",
+        "waypoints = [[2.0, 0.0], [2.0, 2.0], [0.0, 2.0], [0.0, 0.0]]",
+    );
+    assert!(text.contains(old_socket) && text.contains(old_points));
+    let text = text.replace(
+        old_socket,
+        &format!("control_socket = \"{}\"", socket.display()),
+    );
+    match waypoints {
+        Some(w) => text.replace(old_points, &format!("waypoints = {w}")),
+        None => text,
+    }
+}
+
+fn dir(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("rhcd-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn a_set_point_reached_only_by_leaving_the_envelope_is_refused_in_every_form() {
+    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let d = dir("tryout");
+    let (socket, config) = (d.join("ctl.sock"), d.join("soak.toml"));
+    std::fs::write(&config, soak_text(&socket, None)).unwrap();
+    let c_path = config.to_str().unwrap();
+    let mut child = spawn_rhcd(&[
+        "run",
+        "--config",
+        c_path,
+        "--duration",
+        "8",
+        "--log-format",
+        "json",
+    ]);
+    let mut c = Client::connect(&socket);
+    std::thread::sleep(Duration::from_millis(1500));
+    let refused = |r: serde_json::Value, at: &str| {
+        assert_eq!(r["ok"], false, "{r}");
+        let e = r["error"].as_str().unwrap();
+        assert!(e.starts_with(at), "{e}");
+        assert!(
+            e.contains("the predicted closed loop") && e.ends_with("the reference in force stays"),
+            "{e}"
+        );
+    };
+    refused(
+        c.send(r#"{"cmd":"setpoint","point":[5000.0,0.0]}"#),
+        "point = [5000, 0]: ",
+    );
+    // Its first point is within reach; its second is tried from rest at it.
+    refused(
+        c.send(r#"{"cmd":"waypoints","waypoints":[[0.5,0.0],[5000.0,0.0]],"dwell":2.0}"#),
+        "waypoints[1] = [5000, 0]: ",
+    );
+    // While paused nothing is solved for a set point, but it is tried.
+    assert_eq!(c.send(r#"{"cmd":"pause"}"#)["ok"], true);
+    refused(
+        c.send(r#"{"cmd":"setpoint","point":[5000.0,0.0]}"#),
+        "point = [5000, 0]: ",
+    );
+    let r = c.send(r#"{"cmd":"setpoint","point":[1.0,-1.0]}"#);
+    assert_eq!(r, serde_json::json!({"ok": true}));
+    assert_eq!(c.send(r#"{"cmd":"resume"}"#)["ok"], true);
+    let status = wait_with_deadline(&mut child, 15.0).expect("ran its duration");
+    let stderr = stderr_of(&mut child);
+    assert_eq!(status.code(), Some(0), "{stderr}");
+    let s = final_summary(&stderr);
+    assert_eq!(s["safety_trips"], 0, "{s}");
+    assert_eq!(
+        (s["r_x"].as_f64(), s["r_y"].as_f64()),
+        (Some(1.0), Some(-1.0)),
+        "{s}"
+    );
+    let _ = std::fs::remove_dir_all(d);
+}
+
+#[test]
+fn a_config_waypoint_reached_only_by_leaving_the_envelope_is_refused_at_load() {
+    let d = dir("tryout-load");
+    let config = d.join("soak.toml");
+    let far = "[[2.0, 0.0], [2000.0, 0.0], [0.0, 2.0], [0.0, 0.0]]";
+    std::fs::write(&config, soak_text(&d.join("ctl.sock"), Some(far))).unwrap();
+    let c_path = config.to_str().unwrap();
+    for args in [
+        &["simulate", "--config", c_path][..],
+        &["run", "--config", c_path, "--duration", "1"][..],
+    ] {
+        let out = rhcd(args);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(78), "{args:?}: {stderr}");
+        assert!(
+            stderr.contains("reference.waypoints[1]")
+                && stderr.contains("[2000.0, 0.0]")
+                && stderr.contains("the predicted closed loop"),
+            "{args:?}: {stderr}"
+        );
+    }
+    // The shipped schedule passes.
+    std::fs::write(&config, soak_text(&d.join("ctl.sock"), None)).unwrap();
+    let out = rhcd(&["simulate", "--config", c_path, "--duration", "1"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let _ = std::fs::remove_dir_all(d);
+}
