@@ -16,6 +16,10 @@ pub struct LoopStats {
     pub cycles: u64,
     /// Interval boundaries at which the due plan had not arrived.
     pub deadline_misses: u64,
+    /// Interval boundaries passed in the safe state, or before the first
+    /// plan requested after it: plans are held back then (for a stale or
+    /// non-finite sample), so those are not the solver's misses.
+    pub safe_state_misses: u64,
     /// Interval boundaries passed since the last adoption without a new plan.
     pub consecutive_misses: u32,
     /// The longest run of consecutive misses.
@@ -264,6 +268,10 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
             .boundaries
             .misses(&c.grid, c.first_due_tick, tick, &self.state);
         if misses == 0 {
+            return;
+        }
+        if self.state.mode == Mode::Safe || self.awaiting_plan {
+            self.stats.safe_state_misses += misses;
             return;
         }
         let s = &mut self.stats;

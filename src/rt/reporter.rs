@@ -162,6 +162,7 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
             t_s: self.grid.time(last),
             tick_period_us: self.grid.tick_period * 1e6,
             deadline_misses: f.deadline_misses,
+            safe_state_misses: f.safe_state_misses,
             intervals_due,
             max_consecutive_misses: f.max_consecutive_misses,
             late_adoptions: f.late_adoptions,

@@ -61,8 +61,12 @@ pub struct Summary {
     pub t_s: f64,
     /// The fast loop's period, µs (what the latency is judged against).
     pub tick_period_us: f64,
-    /// Interval boundaries at which the due plan had not arrived.
+    /// Interval boundaries at which the due plan had not arrived, the
+    /// safe state's apart.
     pub deadline_misses: u64,
+    /// Interval boundaries passed in the safe state or before the first
+    /// plan after it, when plans are held back: the trip's, not the solver's.
+    pub safe_state_misses: u64,
     /// Intervals that were due a plan.
     pub intervals_due: u64,
     /// The longest run of boundaries without a new plan.

@@ -113,6 +113,7 @@ impl Summary {
             t_s = self.t_s,
             tick_period_us = self.tick_period_us,
             deadline_misses = self.deadline_misses,
+            safe_state_misses = self.safe_state_misses,
             intervals_due = self.intervals_due,
             max_consecutive_misses = self.max_consecutive_misses,
             late_adoptions = self.late_adoptions,
@@ -194,16 +195,16 @@ mod tests {
         assert!(in_process.contains(&"verdict".to_string()));
         assert!(in_process.contains(&"cycles".to_string()));
         assert!(!in_process.iter().any(|k| named.contains(&k.as_str())));
-        // 54 fields (counted by hand in docs/daemon.md's summary table) and
+        // 55 fields (counted by hand in docs/daemon.md's summary table) and
         // the verdict, less 11 in process: 2 of either link, 4 of UDP, 5 of ROS 2.
-        assert_eq!(fields.as_object().unwrap().len() + 1, 55);
-        assert_eq!(in_process.len(), 44);
+        assert_eq!(fields.as_object().unwrap().len() + 1, 56);
+        assert_eq!(in_process.len(), 45);
         assert!(all.contains(&"link_rtt_p99_us".to_string()));
         assert!(!all.contains(&"ros2_rejected".to_string()));
         let ros2 = keys(Link::Ros2);
         assert!(ros2.contains(&"link_losses".to_string()));
         assert!(ros2.contains(&"ros2_rejected".to_string()));
         assert!(!ros2.contains(&"rejected_datagrams".to_string()));
-        assert_eq!((all.len(), ros2.len()), (50, 51));
+        assert_eq!((all.len(), ros2.len()), (51, 52));
     }
 }

@@ -126,7 +126,15 @@ fn degradations(s: &Summary) -> Vec<String> {
     // A fatal trip is counted among the trips; the others recovered.
     let recovered = s.safety_trips.saturating_sub(u64::from(fatal));
     if recovered > 0 {
-        why.push(format!("{recovered} safety trips recovered"));
+        // The cause named: misses while the safe state held are counted
+        // apart (`safe_state_misses`), and the trip is what they come from.
+        match s.last_trip.filter(|c| !c.is_fatal()) {
+            Some(cause) => why.push(format!(
+                "{recovered} safety trips recovered (the last for {})",
+                cause.name()
+            )),
+            None => why.push(format!("{recovered} safety trips recovered")),
+        }
     }
     if s.unconverged_plans > 0 {
         why.push(format!("{} unconverged plans adopted", s.unconverged_plans));
@@ -264,7 +272,7 @@ mod tests {
                 last_trip: Some(TripCause::StaleSample),
                 ..clean()
             },
-            "1 safety trips recovered",
+            "1 safety trips recovered (the last for stale_sample)",
         );
         for cause in [
             TripCause::StateOutOfEnvelope,

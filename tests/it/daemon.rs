@@ -243,6 +243,25 @@ fn a_dead_sensor_trips_the_safe_state_within_the_sample_age_and_recovers() {
     assert_recovered(&run, 1.0);
 }
 
+#[test]
+fn boundaries_passed_in_the_safe_state_are_the_trips_misses_not_the_solvers() {
+    // Every sample from t = 1 s to 3 s is lost: about four boundaries of
+    // h = 0.5 s pass in the safe state, and one more before the first plan
+    // requested from a fresh sample is in. The solver met every deadline.
+    let cfg = paper_plus("[faults]\nsensor_dropout_rate = 1.0\nstart = 1.0\nstop = 3.0");
+    let run = run_daemon(&cfg, 6.0, None);
+    let s = run.summary;
+    assert_eq!(s.deadline_misses, 0, "{s:?}");
+    assert!((3..=6).contains(&s.safe_state_misses), "{s:?}");
+    let verdict = s.verdict().to_string();
+    assert!(
+        verdict.starts_with("degraded: ")
+            && verdict.ends_with("1 safety trips recovered (the last for stale_sample)")
+            && !verdict.contains("deadline"),
+        "{verdict}"
+    );
+}
+
 /// Starts `rhcd run` on `config` with JSON logs.
 #[test]
 fn constrained_unicycle_daemon_keeps_inputs_in_u_and_reports_b_h_squared() {
