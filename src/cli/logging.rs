@@ -1,5 +1,6 @@
 //! Where `rhcd`'s log events go: stderr, through a lossy background writer.
 
+use super::log_limit::Limited;
 use crate::rt::LogFilter;
 use std::io::IsTerminal;
 use std::sync::Arc;
@@ -38,6 +39,9 @@ pub(super) fn init(format: LogFormat) -> (WorkerGuard, LogFilter) {
         .finish(std::io::stderr());
     let filter = tracing_subscriber::EnvFilter::try_from_default_env()
         .unwrap_or_else(|_| format!("info,{QUIET_DEPENDENCIES}").into());
+    // Another crate's lines at most 20 a second (a peer can make RustDDS
+    // warn once a packet).
+    let writer = Limited::new(writer, format == LogFormat::Json);
     let builder = tracing_subscriber::fmt()
         .with_writer(writer)
         .with_ansi(format == LogFormat::Pretty && std::io::stderr().is_terminal())

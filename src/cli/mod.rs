@@ -14,6 +14,7 @@
 //! from any directory.
 
 mod ctl;
+mod log_limit;
 mod logging;
 mod models;
 mod new_model;

@@ -7,6 +7,7 @@
 //! The independent peer, Eclipse Cyclone DDS, is
 //! `scripts/ros2.sh`'s and `scripts/ros2_checks.sh`'s.
 
+mod flood;
 mod goals;
 mod robot;
 
