@@ -319,7 +319,7 @@ fn step<const NX: usize, const NU: usize>(
                     session: input.daemon_session,
                 };
                 match daemons.admit(daemon, input.seq, input.seq, at) {
-                    Admit::Fresh => {}
+                    Admit::Fresh | Admit::Reanchored => {}
                     Admit::Opened { .. } => {
                         s.daemon_sessions += 1;
                         tracing::info!(
@@ -328,7 +328,7 @@ fn step<const NX: usize, const NU: usize>(
                             input.daemon_session
                         );
                     }
-                    Admit::Stale => {
+                    Admit::Stale | Admit::Ahead => {
                         s.out_of_order += 1;
                         continue;
                     }

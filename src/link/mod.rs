@@ -10,6 +10,7 @@
 //! second transport (shared memory, Zenoh) reuses them and the fast loop
 //! does not change.
 
+pub mod arrival;
 pub mod mac;
 pub mod notes;
 pub mod protocol;

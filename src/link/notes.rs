@@ -18,6 +18,7 @@ pub struct Notes {
     disallowed: bool,
     foreign: bool,
     stale: bool,
+    ahead: bool,
 }
 
 /// One bit per reason the protocol refuses a datagram for (bits 0 to 10),
@@ -44,6 +45,7 @@ impl Notes {
     pub fn opened(&mut self, peer: Peer, replaced: Option<Peer>) {
         self.foreign = false;
         self.stale = false;
+        self.ahead = false;
         match replaced {
             None => tracing::info!(
                 "robot session {:#018x} from {} adopted",
@@ -106,5 +108,27 @@ impl Notes {
                 from.addr
             );
         }
+    }
+
+    /// A state of the locked session stamped too far ahead of its clock.
+    pub fn ahead(&mut self, from: Peer) {
+        if !self.ahead {
+            self.ahead = true;
+            tracing::warn!(
+                "a state of session {:#018x} from {} refused: its stamp_ns runs more than safety.max_sample_age ahead of the robot's clock as its states have shown it (counted in out_of_order; logged once per session)",
+                from.session,
+                from.addr
+            );
+        }
+    }
+
+    /// The locked session taken again after its stamps were refused for
+    /// twice the sample age while its seq went on.
+    pub fn reanchored(&mut self, peer: Peer) {
+        tracing::warn!(
+            "robot session {:#018x} from {} taken again from its newest state: its stamps were refused for twice safety.max_sample_age while its seq went on (its clock stepped, or a bad stamp was taken)",
+            peer.session,
+            peer.addr
+        );
     }
 }

@@ -8,7 +8,20 @@
 //! reordered datagram is refused ([`Admit::Stale`]) however long the link has
 //! been quiet. Only after `gap_ns` of silence may another session take the
 //! link, and never one seen before ([`Admit::Retired`]): an old datagram
-//! replayed later finds its session given up.
+//! replayed later finds its session given up. Silence is counted from the
+//! arrival of the locked session's newest datagram numbered above the ones
+//! before, taken or not: a robot whose states are refused for their stamps
+//! is still there, a replay of its old ones is no sign of life.
+//!
+//! Stamps on a clock ([`SessionLock::clocked`]) are held to it: the lock
+//! keeps, per session, how far the peer's clock runs from this end's (the
+//! largest stamp less arrival of its states), and refuses a stamp more
+//! than `ahead_ns` beyond that ([`Admit::Ahead`]), so that one state
+//! stamped years ahead cannot make every real one after it look stale. A
+//! session whose numbering goes on while its every stamp is refused for
+//! `gap_ns` (its clock stepped, or one bad stamp of it was taken) is taken
+//! again from its next datagram ([`Admit::Reanchored`]): one stamp never
+//! locks a session out.
 //!
 //! The daemon locks onto robots this way; `rhcd plant` onto daemons (a
 //! restarted daemon draws a new session and numbers from 1 again).
@@ -38,8 +51,15 @@ pub enum Admit {
     },
     /// Newer than every datagram of the locked session.
     Fresh,
+    /// Of the locked session, taken after `gap_ns` in which all of its
+    /// datagrams were refused: its numbering or clock starts again from
+    /// this one.
+    Reanchored,
     /// Of the locked session, but not newer (a duplicate, reordered, replayed).
     Stale,
+    /// Of the locked session, stamped further ahead of its clock than the
+    /// lock allows.
+    Ahead,
     /// Of another session while the locked one lives.
     Foreign,
     /// Of a session given up before.
@@ -51,7 +71,13 @@ struct Locked {
     peer: Peer,
     seq: u64,
     stamp: u64,
-    last_ns: u64,
+    /// The arrival of the session's newest datagram numbered above the
+    /// ones before, taken or not.
+    heard_ns: u64,
+    /// The first refused since the newest taken, if any.
+    refused_since: Option<u64>,
+    /// The largest stamp less arrival of its datagrams taken, ns.
+    skew: i128,
 }
 
 /// The lock; see the module's page.
@@ -61,16 +87,28 @@ pub struct SessionLock {
     retired: [u64; RETIRED],
     next: usize,
     gap_ns: u64,
+    ahead_ns: Option<u64>,
 }
 
 impl SessionLock {
-    /// A lock that another session may take after `gap_ns` of silence.
+    /// A lock that another session may take after `gap_ns` of silence;
+    /// its stamps are counters (any growth is taken).
     pub fn new(gap_ns: u64) -> Self {
         Self {
             locked: None,
             retired: [0; RETIRED],
             next: 0,
             gap_ns,
+            ahead_ns: None,
+        }
+    }
+
+    /// [`SessionLock::new`] for stamps on the peer's clock, in ns: a stamp
+    /// more than `ahead_ns` ahead of the session's clock is refused.
+    pub fn clocked(gap_ns: u64, ahead_ns: u64) -> Self {
+        Self {
+            ahead_ns: Some(ahead_ns),
+            ..Self::new(gap_ns)
         }
     }
 
@@ -80,22 +118,35 @@ impl SessionLock {
     }
 
     /// Decides on a datagram of `peer` numbered `seq`, stamped `stamp` (both
-    /// must grow within a session), received at `now_ns`; records it when
-    /// taken.
+    /// must grow within a session), that arrived at `now_ns`; records it
+    /// when taken.
     pub fn admit(&mut self, peer: Peer, seq: u64, stamp: u64, now_ns: u64) -> Admit {
         if self.retired.contains(&peer.session) {
             return Admit::Retired;
         }
+        let skew = i128::from(stamp) - i128::from(now_ns);
         let replaced = match &mut self.locked {
             Some(l) if l.peer == peer => {
-                if seq <= l.seq || stamp <= l.stamp {
+                if seq <= l.seq {
+                    // A duplicate or a replay: not a sign of life either.
                     return Admit::Stale;
                 }
-                (l.seq, l.stamp, l.last_ns) = (seq, stamp, now_ns);
+                l.heard_ns = l.heard_ns.max(now_ns);
+                let ahead = self.ahead_ns.is_some_and(|a| skew > l.skew + i128::from(a));
+                if ahead || stamp <= l.stamp {
+                    let since = *l.refused_since.get_or_insert(now_ns);
+                    if now_ns.saturating_sub(since) <= self.gap_ns {
+                        return if ahead { Admit::Ahead } else { Admit::Stale };
+                    }
+                    (l.seq, l.stamp, l.skew, l.refused_since) = (seq, stamp, skew, None);
+                    return Admit::Reanchored;
+                }
+                (l.seq, l.stamp, l.refused_since) = (seq, stamp, None);
+                l.skew = l.skew.max(skew);
                 return Admit::Fresh;
             }
             Some(l) => {
-                let silent = now_ns.saturating_sub(l.last_ns) > self.gap_ns;
+                let silent = now_ns.saturating_sub(l.heard_ns) > self.gap_ns;
                 // The same id from elsewhere is a copy, never a new session.
                 if !silent || l.peer.session == peer.session {
                     return Admit::Foreign;
@@ -110,7 +161,9 @@ impl SessionLock {
             peer,
             seq,
             stamp,
-            last_ns: now_ns,
+            heard_ns: now_ns,
+            refused_since: None,
+            skew,
         });
         Admit::Opened { replaced }
     }
@@ -155,5 +208,73 @@ mod tests {
             "a's session is over"
         );
         assert_eq!(s.peer(), Some(b));
+    }
+
+    #[test]
+    fn a_stamp_far_ahead_is_refused_and_never_locks_the_session_out() {
+        let a = peer(1, 11);
+        // Stamps on the robot's clock, 5 s ahead of ours; 2 of ahead allowed.
+        let mut s = SessionLock::clocked(10, 2);
+        assert_eq!(s.admit(a, 1, 5_100, 100), Admit::Opened { replaced: None });
+        assert_eq!(s.admit(a, 2, 5_101, 101), Admit::Fresh);
+        let year_2038 = 2_145_916_800_000_000_000;
+        assert_eq!(s.admit(a, 3, year_2038, 102), Admit::Ahead);
+        assert_eq!(
+            s.admit(a, 4, 5_105, 103),
+            Admit::Fresh,
+            "the real one after it"
+        );
+        // Arriving early (less delay than before) by 2 is still in line,
+        // and moves the clock's estimate: ahead counts from there.
+        assert_eq!(s.admit(a, 5, 5_108, 104), Admit::Fresh);
+        assert_eq!(s.admit(a, 6, 5_110, 105), Admit::Fresh);
+        assert_eq!(s.admit(a, 7, 5_114, 106), Admit::Ahead, "3 ahead");
+    }
+
+    #[test]
+    fn a_clock_stepped_back_is_taken_again_after_the_gap_and_a_replay_is_not() {
+        let a = peer(1, 11);
+        let mut s = SessionLock::clocked(10, 2);
+        assert_eq!(s.admit(a, 1, 1_000, 100), Admit::Opened { replaced: None });
+        assert_eq!(s.admit(a, 2, 1_001, 101), Admit::Fresh);
+        // Its clock steps back by 500; its seq goes on.
+        assert_eq!(s.admit(a, 3, 502, 102), Admit::Stale);
+        assert_eq!(s.admit(a, 4, 507, 107), Admit::Stale);
+        // Refused and alive: no other session may take the link meanwhile.
+        assert_eq!(s.admit(peer(2, 22), 1, 1, 112), Admit::Foreign);
+        assert_eq!(
+            s.admit(a, 5, 512, 112),
+            Admit::Stale,
+            "10 is no more than the gap"
+        );
+        assert_eq!(s.admit(a, 6, 513, 113), Admit::Reanchored);
+        assert_eq!(s.admit(a, 7, 514, 114), Admit::Fresh);
+        // A replay of its own old states (old seq) is no sign of life...
+        assert_eq!(s.admit(a, 2, 1_001, 120), Admit::Stale);
+        assert_eq!(s.admit(a, 2, 1_001, 130), Admit::Stale);
+        // ... and never re-anchors it; after the robot's silence another
+        // session may take the link.
+        assert_eq!(
+            s.admit(peer(2, 22), 1, 1, 130),
+            Admit::Opened { replaced: Some(a) }
+        );
+    }
+
+    #[test]
+    fn a_first_state_stamped_far_ahead_costs_its_session_the_gap_not_for_good() {
+        let a = peer(1, 11);
+        let mut s = SessionLock::clocked(10, 2);
+        assert_eq!(
+            s.admit(a, 1, u64::MAX / 2, 100),
+            Admit::Opened { replaced: None }
+        );
+        let taken: Vec<Admit> = (2..30).map(|n| s.admit(a, n, 1_000 + n, 100 + n)).collect();
+        let back = taken.iter().position(|a| *a == Admit::Reanchored).unwrap();
+        assert!(taken[..back].iter().all(|a| *a == Admit::Stale));
+        assert!(taken[back + 1..].iter().all(|a| *a == Admit::Fresh));
+        assert_eq!(
+            back, 11,
+            "refused from its arrival at 102 to 112, taken at 113"
+        );
     }
 }

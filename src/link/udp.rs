@@ -2,6 +2,7 @@
 //! from allowed sources and answers the newest one's source with inputs,
 //! all from one thread on one non-blocking socket.
 
+use super::arrival::{recv_stamped, stamp_arrivals};
 use super::protocol::{MAX_DATAGRAM, Refused, StateDatagram, Wire};
 use std::cell::Cell;
 use std::io;
@@ -11,8 +12,9 @@ use std::os::fd::AsRawFd;
 /// What one receive brought.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Received<const NX: usize> {
-    /// A well-formed state from an allowed source.
-    State(StateDatagram<NX>, SocketAddr),
+    /// A well-formed state from an allowed source, and when it arrived
+    /// (the daemon's monotonic clock, ns: see [`super::arrival`]).
+    State(StateDatagram<NX>, SocketAddr, u64),
     /// A datagram refused by the protocol's checks.
     Refused(Refused, SocketAddr),
     /// Datagrams from sources not in the allowed list: this many since the
@@ -48,6 +50,11 @@ impl UdpLink {
         let socket = UdpSocket::bind(listen)?;
         socket.set_nonblocking(true)?;
         grow_receive_buffer(&socket);
+        if !stamp_arrivals(&socket) {
+            tracing::warn!(
+                "link.listen {listen}: the kernel does not stamp arrivals (SO_TIMESTAMPNS); states are timed when read, so a stall of the daemon counts as its robot's silence"
+            );
+        }
         Ok(Self {
             socket,
             allow: allow.to_vec(),
@@ -71,9 +78,9 @@ impl UdpLink {
         // Datagrams from sources not allowed are skipped here, many in one
         // call, and told as one count when the socket is empty (or the count
         // is large): a flood of them costs a receive each, no wait between.
-        let (len, from) = loop {
+        let (len, from, at) = loop {
             let (skipped, first) = self.skipped.get();
-            let Ok((len, from)) = self.socket.recv_from(buf) else {
+            let Ok((len, from, at)) = recv_stamped(&self.socket, buf) else {
                 return self.tell_skipped().unwrap_or(Received::Nothing);
             };
             let ip = match from.ip() {
@@ -81,7 +88,7 @@ impl UdpLink {
                 v4 => v4,
             };
             if self.allow.contains(&ip) {
-                break (len, from);
+                break (len, from, at);
             }
             self.skipped.set((skipped + 1, first.or(Some(from))));
             if skipped + 1 >= SKIP_AT_MOST {
@@ -89,7 +96,7 @@ impl UdpLink {
             }
         };
         match wire.decode_state::<NX>(&buf[..len]) {
-            Ok(state) => Received::State(state, from),
+            Ok(state) => Received::State(state, from, at),
             Err(why) => Received::Refused(why, from),
         }
     }

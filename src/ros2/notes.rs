@@ -65,14 +65,29 @@ impl Ros2Notes {
         }
     }
 
-    /// A state whose stamp is not above the newest.
-    pub fn stale(&mut self) {
+    /// A state whose stamp is not above the newest, or (`ahead`) runs too
+    /// far ahead of the publisher's clock.
+    pub fn stale(&mut self, ahead: bool) {
         if !self.stale {
             self.stale = true;
-            tracing::warn!(
-                "ros2: a state refused: its header.stamp is not above the newest (a duplicate, reordered or replayed state, or stamps that do not grow; {COUNTED} per publisher)"
-            );
+            if ahead {
+                tracing::warn!(
+                    "ros2: a state refused: its header.stamp runs more than safety.max_sample_age ahead of the publisher's clock as its states have shown it ({COUNTED} per publisher)"
+                );
+            } else {
+                tracing::warn!(
+                    "ros2: a state refused: its header.stamp is not above the newest (a duplicate, reordered or replayed state, or stamps that do not grow; {COUNTED} per publisher)"
+                );
+            }
         }
+    }
+
+    /// The publisher taken again after its stamps were refused for twice
+    /// the sample age.
+    pub fn reanchored(&mut self) {
+        tracing::warn!(
+            "ros2: the publisher taken again from its newest state: its header.stamp was refused for twice safety.max_sample_age (its clock stepped, or a bad stamp was taken)"
+        );
     }
 
     /// A goal refused before it reached the controls.

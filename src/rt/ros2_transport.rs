@@ -130,9 +130,10 @@ impl<const NX: usize, const NU: usize> Transport<NX, NU> for Ros2Transport<NX> {
                             self.unwrap.reset();
                             self.notes.opened(&guid, replaced.is_some());
                         }
-                        Admit::Stale => {
+                        Admit::Reanchored => self.notes.reanchored(),
+                        refused @ (Admit::Stale | Admit::Ahead) => {
                             c.rejected.fetch_add(1, Ordering::Relaxed);
-                            self.notes.stale();
+                            self.notes.stale(refused == Admit::Ahead);
                             continue;
                         }
                         Admit::Foreign | Admit::Retired => {

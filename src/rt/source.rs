@@ -96,7 +96,9 @@ impl<const NX: usize, const NU: usize> Source<NX, NU> {
         // has tripped by then, so a new robot starts under STOP and is
         // controlled only from a plan solved from its own states.
         let gap_ns = 2 * cfg.safety.max_sample_age * (cfg.grid.tick_period * 1e9).round() as u64;
-        let lock = SessionLock::new(gap_ns);
+        // A stamp may run ahead of the robot's clock, as its states have
+        // shown it, by the sample age: one stamped further ahead is refused.
+        let lock = SessionLock::clocked(gap_ns, gap_ns / 2);
         let unwrap = Unwrap::new(angle_mask(cfg));
         let transport: Box<dyn Transport<NX, NU>> = match &cfg.ros2 {
             Some(spec) => {

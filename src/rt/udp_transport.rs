@@ -10,7 +10,6 @@ use crate::link::protocol::{InputDatagram, MAX_DATAGRAM, Wire};
 use crate::link::session::{Admit, Peer, SessionLock};
 use crate::link::setup::Unwrap;
 use crate::link::udp::{Received, UdpLink};
-use crate::os::clock::now_ns;
 use std::sync::Arc;
 use std::sync::atomic::Ordering;
 
@@ -63,8 +62,7 @@ impl<const NX: usize, const NU: usize> Transport<NX, NU> for UdpTransport<NX> {
                     self.notes.disallowed(from);
                     budget = budget.saturating_sub(n as usize);
                 }
-                Received::State(d, addr) => {
-                    let now = now_ns();
+                Received::State(d, addr, now) => {
                     let peer = Peer {
                         addr,
                         session: d.session,
@@ -75,9 +73,14 @@ impl<const NX: usize, const NU: usize> Transport<NX, NU> for UdpTransport<NX> {
                             self.unwrap.reset();
                             self.notes.opened(peer, replaced);
                         }
-                        Admit::Stale => {
+                        Admit::Reanchored => self.notes.reanchored(peer),
+                        refused @ (Admit::Stale | Admit::Ahead) => {
                             c.out_of_order.fetch_add(1, Ordering::Relaxed);
-                            self.notes.stale(peer);
+                            if refused == Admit::Ahead {
+                                self.notes.ahead(peer);
+                            } else {
+                                self.notes.stale(peer);
+                            }
                             budget -= 1;
                             continue;
                         }

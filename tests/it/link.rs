@@ -11,6 +11,7 @@ mod minimal;
 mod refusals;
 mod restart;
 mod sessions;
+mod stall;
 
 use crate::common::*;
 use crate::daemon::RT_LOCK;

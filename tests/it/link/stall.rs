@@ -1,0 +1,104 @@
+//! A stall of the daemon itself is not its robot's silence: the daemon
+//! (the binary, in its own process) is stopped with SIGSTOP for 100 ms while
+//! its robot and an intruder both go on sending, and continued. The states
+//! queued meanwhile are timed by their arrival, so the robot's, queued
+//! between the intruder's, keep its session alive.
+
+use super::{UNICYCLE, daemon, external_config, finish, free_port, input_v2, scratch, state_v2};
+use crate::daemon::RT_LOCK;
+use crate::lifecycle::signal;
+use rhcd::os::clock;
+use std::net::UdpSocket;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+
+/// A hand-made robot's socket, connected to the daemon on `port`.
+fn socket(port: u16) -> UdpSocket {
+    let s = UdpSocket::bind("127.0.0.1:0").unwrap();
+    s.connect(("127.0.0.1", port)).unwrap();
+    s.set_nonblocking(true).unwrap();
+    s
+}
+
+/// The robot sessions of the inputs waiting on `s`.
+fn inputs(s: &UdpSocket) -> Vec<u64> {
+    let mut buf = [0u8; 256];
+    let mut got = Vec::new();
+    while let Ok(len) = s.recv(&mut buf) {
+        got.push(input_v2(&buf[..len], 2).2);
+    }
+    got
+}
+
+/// Sends a state a millisecond from `first` on, until `stop`, as session
+/// `session` numbering from `base`; returns the inputs it got, and how many
+/// of them came after `after` (ns, 0: not yet known) once it is set.
+fn sender(
+    port: u16,
+    session: u64,
+    base: u64,
+    first: u64,
+    stop: Arc<AtomicBool>,
+    after: Arc<AtomicU64>,
+) -> std::thread::JoinHandle<(Vec<u64>, usize)> {
+    std::thread::spawn(move || {
+        let s = socket(port);
+        let start = clock::now_ns();
+        let (mut got, mut late) = (Vec::new(), 0);
+        for n in first.. {
+            if stop.load(Ordering::Relaxed) {
+                break;
+            }
+            clock::sleep_until(start + n * 1_000_000, 0);
+            let now = clock::now_ns();
+            let x = [0.5, 0.0, 0.0, 0.0, 0.0];
+            let _ = s.send(&state_v2((UNICYCLE, 2), session, base + n, now, &x, None));
+            let new = inputs(&s);
+            let a = after.load(Ordering::Relaxed);
+            if a != 0 && now > a {
+                late += new.len();
+            }
+            got.extend(new);
+        }
+        (got, late)
+    })
+}
+
+#[test]
+fn a_robot_keeps_its_session_through_a_stall_of_the_daemon_beside_an_intruder() {
+    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = scratch("stall");
+    let port = free_port();
+    let config = external_config(&dir, port, "", "");
+    let d = daemon(&config, "4", &dir.join("daemon.csv"));
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    let stop = Arc::new(AtomicBool::new(false));
+    let resumed = Arc::new(AtomicU64::new(0));
+    let robot = sender(port, 0xa11ce, 0, 1, stop.clone(), resumed.clone());
+    // The intruder: another port, numbers far higher, from 0.3 s on.
+    let intruder = sender(port, 0xb0b, 1_000_000, 300, stop.clone(), resumed.clone());
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    // The stall: five times the 20 ms after which another session may
+    // take the link.
+    signal(&d, libc::SIGSTOP);
+    std::thread::sleep(std::time::Duration::from_millis(100));
+    signal(&d, libc::SIGCONT);
+    resumed.store(clock::now_ns() + 200_000_000, Ordering::Relaxed);
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    stop.store(true, Ordering::Relaxed);
+    let (mine, mine_late) = robot.join().unwrap();
+    let (theirs, _) = intruder.join().unwrap();
+    let log = finish(d, 20.0);
+    assert!(theirs.is_empty(), "{} inputs to the intruder", theirs.len());
+    assert!(mine.iter().all(|&s| s == 0xa11ce));
+    // From 0.2 s after the stall to the end, 1.3 s of ticks: the robot's.
+    assert!(
+        mine_late > 1000,
+        "{mine_late} inputs after the stall: {log}"
+    );
+    assert!(
+        !log.contains("robot session 0x0000000000000b0b"),
+        "adopted: {log}"
+    );
+    let _ = std::fs::remove_dir_all(dir);
+}
