@@ -12,6 +12,7 @@ mod refusals;
 mod restart;
 mod sessions;
 mod stall;
+mod stamps;
 
 use crate::common::*;
 use crate::daemon::RT_LOCK;

@@ -16,7 +16,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 /// A socket of a hand-made robot, connected to the daemon on `port`.
-fn socket(port: u16) -> UdpSocket {
+pub(super) fn socket(port: u16) -> UdpSocket {
     let s = UdpSocket::bind("127.0.0.1:0").unwrap();
     s.connect(("127.0.0.1", port)).unwrap();
     s.set_nonblocking(true).unwrap();
@@ -24,7 +24,7 @@ fn socket(port: u16) -> UdpSocket {
 }
 
 /// The inputs waiting on `s`: (flags, robot_session, u).
-fn inputs(s: &UdpSocket) -> Vec<(u16, u64, Vec<f64>)> {
+pub(super) fn inputs(s: &UdpSocket) -> Vec<(u16, u64, Vec<f64>)> {
     let mut buf = [0u8; 256];
     let mut got = Vec::new();
     while let Ok(len) = s.recv(&mut buf) {
@@ -36,7 +36,7 @@ fn inputs(s: &UdpSocket) -> Vec<(u16, u64, Vec<f64>)> {
 
 /// The daemon of config/external.toml holding its robot at rest at x =
 /// 0.5, for `seconds`, in this process; returns its summary and record.
-fn run_daemon(name: &str, port: u16, seconds: f64) -> (Summary, PathBuf) {
+pub(super) fn run_daemon(name: &str, port: u16, seconds: f64) -> (Summary, PathBuf) {
     let dir = scratch(name);
     let config = external_config(
         &dir,
@@ -56,7 +56,7 @@ fn run_daemon(name: &str, port: u16, seconds: f64) -> (Summary, PathBuf) {
     (summary, record)
 }
 
-fn at_rest(y: f64) -> [f64; 5] {
+pub(super) fn at_rest(y: f64) -> [f64; 5] {
     [0.5, y, 0.0, 0.0, 0.0]
 }
 
