@@ -52,7 +52,8 @@ def decode(d):  # an input's (daemon_session, robot_session, seq, stop, u) or No
 host, port = a.daemon.rsplit(":", 1)
 sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
 sock.connect((host, int(port)))  # only the daemon's datagrams reach us
-session = int.from_bytes(os.urandom(8), "little") | 1  # ours, never 0
+new_id = lambda: int.from_bytes(os.urandom(8), "little") | 1  # ours, never 0
+session, drawn_at = new_id(), time.monotonic_ns()
 x = [float(v) for v in a.start.split(",")]
 u, got_at, timeout, daemon, newest = (0.0, 0.0), None, TIMEOUT, None, 0
 refused_at, heard = 0, 0  # ticks: the last one told "nothing listens" (ICMP); most between two
@@ -89,6 +90,8 @@ for k in range(1, int(a.duration * 1e9 / TICK) + 1):
         u = (0.0, 0.0) if i[3] else i[4]
     if got_at is None or time.monotonic_ns() - got_at > timeout:
         u = (0.0, 0.0)  # the daemon is silent: zero the actuators
+    if time.monotonic_ns() - max(got_at or 0, drawn_at) > 1e9:  # no input for 1 s: our
+        session, drawn_at = new_id(), time.monotonic_ns()  # session may be given up
     dt = TICK / 1e9
     x = [x[0] + dt * x[1], x[1] + dt * u[0], x[2] + dt * x[3], x[3] + dt * u[1]]
 print(",".join(f"{v:.6f}" for v in x))

@@ -20,17 +20,19 @@ use crate::config::{Config, Role};
 use crate::csv::{CsvFile, Open};
 use crate::link::protocol::{InputDatagram, MAX_DATAGRAM, StateDatagram, Wire, new_session_id};
 use crate::link::session::{Admit, Peer, SessionLock};
-use crate::link::setup::{input_bounds, inside, wire};
+use crate::link::setup::{absurd, input_bounds, inside, wire};
 use crate::os::clock::now_ns;
 use crate::os::wait_readable;
 use crate::rt::Durations;
 use nalgebra::SVector;
 
 mod notes;
+mod summary;
 use notes::{Notes, Refusal};
 use std::net::{Ipv4Addr, Ipv6Addr, SocketAddr, UdpSocket};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
+pub use summary::RobotSummary;
 
 /// Options of one robot run.
 #[derive(Clone, Debug)]
@@ -42,51 +44,6 @@ pub struct RobotOptions {
     /// Write one CSV row per tick here: t, the state sent, the input applied,
     /// the age of the newest input (s; NaN before the first), its STOP flag.
     pub record: Option<PathBuf>,
-}
-
-/// What the robot side saw.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct RobotSummary {
-    /// Ticks stepped.
-    pub ticks: u64,
-    /// Inputs accepted.
-    pub inputs: u64,
-    /// Datagrams refused: by the protocol's checks (size, magic, version,
-    /// flags, model, MAC, non-finite), for another robot session, of a
-    /// daemon session other than the one followed, or outside the bounds.
-    pub rejected_datagrams: u64,
-    /// Daemon sessions followed (a restarted daemon is a new one).
-    pub daemon_sessions: u64,
-    /// Inputs not newer than the newest accepted.
-    pub out_of_order: u64,
-    /// Ticks with zero input because of a STOP.
-    pub stop_ticks: u64,
-    /// Ticks with zero input because no input had arrived for the timeout
-    /// (or none yet).
-    pub timeout_ticks: u64,
-    /// State sent → the first input answering it received, median, µs.
-    pub rtt_p50_us: f64,
-    /// The same, 99th percentile, µs.
-    pub rtt_p99_us: f64,
-}
-
-impl RobotSummary {
-    /// Emits the summary as one `tracing` event (target `rhcd::robot`).
-    pub fn emit(&self) {
-        tracing::info!(
-            target: "rhcd::robot",
-            ticks = self.ticks,
-            inputs = self.inputs,
-            rejected_datagrams = self.rejected_datagrams,
-            daemon_sessions = self.daemon_sessions,
-            out_of_order = self.out_of_order,
-            stop_ticks = self.stop_ticks,
-            timeout_ticks = self.timeout_ticks,
-            rtt_p50_us = self.rtt_p50_us,
-            rtt_p99_us = self.rtt_p99_us,
-            "robot summary"
-        );
-    }
 }
 
 /// Why the robot side could not run.
@@ -176,7 +133,7 @@ impl PlantDriver for Robot<'_> {
         let link = Link {
             socket: &socket,
             wire,
-            session: new_session_id(),
+            session: std::cell::Cell::new(new_session_id()),
         };
         let out = step(cfg, self.opts, self.stop, parts, &link, record.as_mut());
         if let Some(r) = record {
@@ -230,6 +187,12 @@ fn record_error(path: &Path, source: std::io::Error) -> RobotError {
     }
 }
 
+/// With no input for this long (none since the session was drawn, or
+/// since the last), the robot draws a new session id: a daemon that gave its
+/// session up after another took the link (and a session given up is never
+/// taken back) takes the new one once the link is free.
+const NEW_SESSION_NS: u64 = 1_000_000_000;
+
 /// The newest accepted input and when it arrived.
 struct Command<const NU: usize> {
     input: InputDatagram<NU>,
@@ -240,8 +203,9 @@ struct Command<const NU: usize> {
 struct Link<'a> {
     socket: &'a UdpSocket,
     wire: Wire,
-    /// This robot's session id, in every state.
-    session: u64,
+    /// This robot's session id, in every state; drawn again when inputs
+    /// stop for [`NEW_SESSION_NS`].
+    session: std::cell::Cell<u64>,
 }
 
 fn step<const NX: usize, const NU: usize>(
@@ -272,17 +236,26 @@ fn step<const NX: usize, const NU: usize>(
     let mut n = 0u64;
     let send = |n: u64, x: SVector<f64, NX>, rtt_ns: u64, buf: &mut [u8]| {
         let state = StateDatagram {
-            session: link.session,
+            session: link.session.get(),
             seq: n,
             stamp_ns: now_ns(),
             rtt_ns,
             x,
         };
+        if !x.iter().all(|v| v.is_finite()) {
+            // No robot measures NaN: the daemon would refuse it anyway.
+            return false;
+        }
         // A daemon that is not there yet (or any more) is not an error here.
         let _ = socket.send(link.wire.encode_state(&state, buf));
+        true
     };
-    send(0, plant.measure(), 0, &mut buf);
     let mut notes = Notes::default();
+    let mut drawn_at = epoch;
+    if !send(0, plant.measure(), 0, &mut buf) {
+        s.nonfinite_states += 1;
+        notes.nonfinite_state();
+    }
     while !stop.load(Ordering::Relaxed) && end.is_none_or(|e| now_ns() < e) {
         // Until the next deadline, take inputs as they arrive, each timed
         // on arrival: the round trip is the link's, not the step's.
@@ -296,7 +269,7 @@ fn step<const NX: usize, const NU: usize>(
             while let Ok(len) = socket.recv(&mut buf) {
                 let at = now_ns();
                 let input = match link.wire.decode_input::<NU>(&buf[..len]) {
-                    Ok(i) if i.robot_session == link.session => i,
+                    Ok(i) if i.robot_session == link.session.get() => i,
                     refused => {
                         s.rejected_datagrams += 1;
                         notes.refused(match &refused {
@@ -312,6 +285,11 @@ fn step<const NX: usize, const NU: usize>(
                 {
                     s.rejected_datagrams += 1;
                     notes.refused(Refusal::OutOfBounds);
+                    continue;
+                }
+                if absurd(input.u.as_slice()) {
+                    s.rejected_datagrams += 1;
+                    notes.refused(Refusal::Absurd);
                     continue;
                 }
                 let daemon = Peer {
@@ -348,6 +326,16 @@ fn step<const NX: usize, const NU: usize>(
             }
         }
         let now = now_ns();
+        if now - command.as_ref().map_or(drawn_at, |c| c.at_ns.max(drawn_at)) > NEW_SESSION_NS {
+            link.session.set(new_session_id());
+            drawn_at = now;
+            s.robot_sessions += 1;
+            tracing::info!(
+                target: "rhcd::robot",
+                "no input for 1 s: robot session {:#018x} drawn",
+                link.session.get()
+            );
+        }
         let age_ns = command.as_ref().map(|c| now - c.at_ns);
         let u = match &command {
             Some(c) if c.input.stop => {
@@ -367,7 +355,10 @@ fn step<const NX: usize, const NU: usize>(
         n = due;
         s.ticks = n;
         let x = plant.measure();
-        send(n, x, last_rtt_ns, &mut buf);
+        if !send(n, x, last_rtt_ns, &mut buf) {
+            s.nonfinite_states += 1;
+            notes.nonfinite_state();
+        }
         if let Some(r) = record.as_deref_mut() {
             let stop = command.as_ref().is_some_and(|c| c.input.stop);
             r.row(

@@ -348,7 +348,15 @@ impl Config {
         let text = file::read_capped(path)?;
         let mut raw = parse::parse(&text, &path.display().to_string())?;
         overrides.apply(&mut raw)?;
-        let cfg = validate::validate(&raw)?;
+        let mut cfg = validate::validate(&raw)?;
+        // A relative key file is the config's neighbour, wherever the
+        // daemon was started from.
+        if let Some(key) = cfg.link.key_file.as_mut()
+            && key.is_relative()
+        {
+            let dir = path.parent().unwrap_or(Path::new(""));
+            *key = dir.join(&*key);
+        }
         Ok((cfg, LoadedFile::new(path, &raw)))
     }
 

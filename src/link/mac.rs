@@ -37,6 +37,14 @@ pub enum KeyError {
         /// What the OS said.
         source: std::io::Error,
     },
+    /// It is not a file to take a key from (its kind, mode or size).
+    #[error("link.key_file = {path:?}: {reason}")]
+    Refused {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        reason: String,
+    },
     /// It is too short to be a key.
     #[error("link.key_file = {path:?}: {len} bytes, a key has at least {MIN_KEY}")]
     Short {
@@ -54,19 +62,9 @@ impl Mac {
     }
 
     /// The key in the file at `path`: its bytes as they are, at least
-    /// [`MIN_KEY`] of them.
+    /// [`MIN_KEY`] of them, read as [`super::key::read`] does.
     pub fn from_file(path: &Path) -> Result<Self, KeyError> {
-        let key = std::fs::read(path).map_err(|source| KeyError::Read {
-            path: path.to_owned(),
-            source,
-        })?;
-        if key.len() < MIN_KEY {
-            return Err(KeyError::Short {
-                path: path.to_owned(),
-                len: key.len(),
-            });
-        }
-        Ok(Self::from_key(&key))
+        Ok(Self::from_key(&super::key::read(path)?))
     }
 
     /// The MAC of `body`.

@@ -11,6 +11,7 @@
 //! does not change.
 
 pub mod arrival;
+pub mod key;
 pub mod mac;
 pub mod notes;
 pub mod protocol;

@@ -9,7 +9,7 @@ use super::session::Peer;
 use std::net::SocketAddr;
 
 /// Bits [`bit`] uses: a caller's own reasons start here.
-pub const REFUSED_BITS: u32 = 11;
+pub const REFUSED_BITS: u32 = 12;
 
 /// Which refusals have been logged.
 #[derive(Clone, Copy, Debug, Default)]
@@ -21,7 +21,7 @@ pub struct Notes {
     ahead: bool,
 }
 
-/// One bit per reason the protocol refuses a datagram for (bits 0 to 10),
+/// One bit per reason the protocol refuses a datagram for (bits 0 to 11),
 /// for whoever logs the first of each: the daemon here, `rhcd plant` for
 /// its inputs (which numbers its own reasons from [`REFUSED_BITS`] on).
 pub fn bit(why: &Refused) -> u32 {
@@ -37,6 +37,7 @@ pub fn bit(why: &Refused) -> u32 {
         Refused::Mac => 8,
         Refused::Session => 9,
         Refused::NonFinite => 10,
+        Refused::Reserved(_) => 11,
     }
 }
 

@@ -100,6 +100,9 @@ pub enum Refused {
         /// Bytes of this kind of datagram for this model.
         expected: usize,
     },
+    /// The header's reserved bytes (12 to 15) are not zero.
+    #[error("reserved bytes 12..16 are {0:#010x}, must be 0")]
+    Reserved(u32),
     /// The first four bytes are not the kind's magic.
     #[error("bad magic")]
     Magic,
@@ -200,6 +203,14 @@ impl Wire {
         }
     }
 
+    /// Signs and checks with `mac` from now on, if this end signs at all
+    /// (a key read again on reload; a link without one keeps none).
+    pub fn replace_key(&mut self, mac: Mac) {
+        if self.mac.is_some() {
+            self.mac = Some(mac);
+        }
+    }
+
     /// This end's model id.
     pub fn model_id(&self) -> u64 {
         self.model
@@ -287,11 +298,15 @@ impl Wire {
                 expected: self.model,
             });
         }
-        if b.len() != len || u32::from_le_bytes(b[12..16].try_into().expect("4")) != 0 {
+        if b.len() != len {
             return Err(Refused::Size {
                 got: b.len(),
                 expected: len,
             });
+        }
+        let reserved = u32::from_le_bytes(b[12..16].try_into().expect("4"));
+        if reserved != 0 {
+            return Err(Refused::Reserved(reserved));
         }
         if let Some(mac) = &self.mac
             && !mac.verify(&b[..len - MAC_LEN], &b[len - MAC_LEN..])

@@ -83,6 +83,13 @@ fn every_check_refuses_the_whole_datagram() {
         })
     );
     assert_eq!(edit(&|v| v[24..32].fill(0)), Err(Refused::Session));
+    // Reserved bytes set: said so, not "96 bytes, expected 96".
+    let reserved = edit(&|v| v[13] = 1);
+    assert_eq!(reserved, Err(Refused::Reserved(0x100)));
+    assert_eq!(
+        reserved.unwrap_err().to_string(),
+        "reserved bytes 12..16 are 0x00000100, must be 0"
+    );
     assert_eq!(
         edit(&|v| v[56..64].copy_from_slice(&f64::NAN.to_le_bytes())),
         Err(Refused::NonFinite)

@@ -2,6 +2,7 @@
 //! the wire, the key, which states are angles, and the unwrapping of those
 //! angles when a robot sends them wrapped.
 
+use super::key::KeySlot;
 use super::mac::{KeyError, Mac};
 use super::protocol::Wire;
 use crate::config::{Config, ModelKind};
@@ -45,11 +46,34 @@ pub fn wire(cfg: &Config, nx: usize, nu: usize) -> Result<Wire, KeyError> {
     Ok(Wire::new(model_kind(cfg), nx, nu, mac))
 }
 
+/// [`wire`], and the key file's slot for a reload to read it again.
+pub fn wire_reloadable(
+    cfg: &Config,
+    nx: usize,
+    nu: usize,
+) -> Result<(Wire, Option<KeySlot>), KeyError> {
+    let Some(path) = cfg.link.key_file.as_deref() else {
+        return Ok((Wire::new(model_kind(cfg), nx, nu, None), None));
+    };
+    let (slot, mac) = KeySlot::open(path)?;
+    Ok((Wire::new(model_kind(cfg), nx, nu, Some(mac)), Some(slot)))
+}
+
 /// The model's input bounds U as (lower, upper), NU numbers each, if the
 /// config sets any: a robot refuses an input outside them.
 pub fn input_bounds(cfg: &Config) -> Option<(Vec<f64>, Vec<f64>)> {
     let b = cfg.constraints.input.as_ref()?;
     Some((b.lo.clone(), b.hi.clone()))
+}
+
+/// The largest input magnitude a robot takes when the config sets no
+/// bounds: past it an input is no actuator's (u = 1e308 drives a simulated
+/// plant to non-finite states within a tick).
+pub const MAX_INPUT: f64 = 1e6;
+
+/// True when some `u[i]` is beyond [`MAX_INPUT`] in magnitude.
+pub fn absurd(u: &[f64]) -> bool {
+    u.iter().any(|u| u.abs() > MAX_INPUT)
 }
 
 /// True when every `u[i]` is inside `[lo[i], hi[i]]` (up to rounding).

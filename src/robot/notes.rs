@@ -15,6 +15,8 @@ pub enum Refusal<'a> {
     OtherRobot(u64),
     /// A number outside the actuators' limits.
     OutOfBounds,
+    /// A number beyond any actuator's (the config sets no bounds).
+    Absurd,
     /// From a daemon session other than the one followed, or one given up.
     OtherDaemon(u64),
 }
@@ -31,6 +33,7 @@ impl Notes {
             Refusal::OtherRobot(_) => 1 << REFUSED_BITS,
             Refusal::OutOfBounds => 1 << (REFUSED_BITS + 1),
             Refusal::OtherDaemon(_) => 1 << (REFUSED_BITS + 2),
+            Refusal::Absurd => 1 << (REFUSED_BITS + 3),
         };
         if self.0 & mask != 0 {
             return;
@@ -40,6 +43,10 @@ impl Notes {
             Refusal::Wire(r) => r.to_string(),
             Refusal::OtherRobot(s) => format!("addressed to robot session {s:#018x}, not ours"),
             Refusal::OutOfBounds => "an input outside the model's bounds".into(),
+            Refusal::Absurd => format!(
+                "an input of magnitude above {:e} (no actuator's; set control.input_min/input_max for tighter bounds)",
+                crate::link::setup::MAX_INPUT
+            ),
             Refusal::OtherDaemon(s) => {
                 format!("from daemon session {s:#018x}, not the one followed")
             }
@@ -48,5 +55,17 @@ impl Notes {
             target: "rhcd::robot",
             "an input refused: {why} (counted in rejected_datagrams; logged once)"
         );
+    }
+
+    /// A state not sent because it is not finite (logged once).
+    pub fn nonfinite_state(&mut self) {
+        let mask = 1 << (REFUSED_BITS + 4);
+        if self.0 & mask == 0 {
+            self.0 |= mask;
+            tracing::warn!(
+                target: "rhcd::robot",
+                "a state not sent: a number in it is not finite (counted in nonfinite_states; logged once)"
+            );
+        }
     }
 }

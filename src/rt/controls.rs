@@ -13,6 +13,7 @@ use super::handoff::{Live, OptimizerCommand, ReferenceChange, ReporterCommand};
 use super::notify;
 use crate::config::{Config, FaultSpec, LoadedFile, RealtimeSpec, Reloadable, Role};
 use crate::control::tryout::TryReference;
+use crate::link::key::KeySlot;
 use crate::service::{Command, ControlSocket, Reply, command, reload};
 use crossbeam_channel::{Receiver, Sender, TrySendError};
 use parking_lot::Mutex;
@@ -72,6 +73,8 @@ pub struct Controls {
     /// Where a new reference is tried in full before it goes to the
     /// optimizer (None: the controller cannot be copied).
     tryout: Mutex<Option<Box<dyn TryReference>>>,
+    /// The UDP link's key file, read again on reload.
+    link_key: std::sync::OnceLock<Arc<KeySlot>>,
 }
 
 /// Command lines logged per second at most: a client sending commands at
@@ -141,6 +144,7 @@ impl Controls {
             log_budget: Mutex::default(),
             running_threads: AtomicBool::new(false),
             tryout: Mutex::new(None),
+            link_key: std::sync::OnceLock::new(),
         };
         let inlets = Inlets {
             optimizer: optimizer_rx,
@@ -149,6 +153,11 @@ impl Controls {
             plant: plant_rx,
         };
         (controls, inlets)
+    }
+
+    /// The link's key file, for a reload to read again.
+    pub fn set_link_key(&self, key: Arc<KeySlot>) {
+        let _ = self.link_key.set(key);
     }
 
     /// One line from the control socket → one reply line.
@@ -309,10 +318,21 @@ impl Controls {
                 return Reply::error(format!("reload failed: {e}; the running config is kept"));
             }
         };
-        let changed = match reload::check((&running.cfg, old_file), (&cfg, &file)) {
+        let mut changed = match reload::check((&running.cfg, old_file), (&cfg, &file)) {
             Ok(changed) => changed,
             Err(refused) => return Reply::error(refused),
         };
+        // The key file's path needs a restart; its bytes are read again.
+        let new_key = match self.link_key.get().map(|k| k.read_again()).transpose() {
+            Ok(key) => key.flatten(),
+            Err(e) => {
+                return Reply::error(format!("reload failed: {e}; the running config is kept"));
+            }
+        };
+        if new_key.is_some() {
+            changed.push("link.key_file".into());
+            changed.sort();
+        }
         // Every field, without `..`: a new reloadable value does not compile
         // until it is handed to the thread it concerns.
         let old = running.cfg.reloadable();
@@ -371,6 +391,9 @@ impl Controls {
         }
         if safety != old.safety || faults != old.faults {
             self.fast.lock().write(Live { safety, faults });
+        }
+        if let (Some(slot), Some(key)) = (self.link_key.get(), new_key) {
+            slot.install(key);
         }
         running.cfg = cfg;
         running.file = Some(file);

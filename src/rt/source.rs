@@ -20,7 +20,7 @@ use crate::config::{Config, FaultSpec, RealtimeSpec, Role};
 use crate::link::notes::Notes;
 use crate::link::protocol::new_session_id;
 use crate::link::session::SessionLock;
-use crate::link::setup::{Unwrap, angle_mask, wire};
+use crate::link::setup::{Unwrap, angle_mask, wire_reloadable};
 use crate::link::udp::UdpLink;
 use crate::os::Placement;
 use crate::os::clock;
@@ -134,9 +134,15 @@ impl<const NX: usize, const NU: usize> Source<NX, NU> {
                 })?;
                 let session = new_session_id();
                 tracing::info!("link session {session:#018x} on {}", cfg.link.listen);
+                let (wire, key) = wire_reloadable(cfg, NX, NU)?;
+                let key = key.map(Arc::new);
+                if let Some(k) = &key {
+                    outside.controls.set_link_key(k.clone());
+                }
                 Box::new(UdpTransport {
                     link,
-                    wire: wire(cfg, NX, NU)?,
+                    wire,
+                    key,
                     session,
                     lock,
                     unwrap,

@@ -5,6 +5,7 @@
 
 use super::handoff::{LinkCommand, LinkCounters};
 use super::link_thread::{Accepted, Transport};
+use crate::link::key::KeySlot;
 use crate::link::notes::Notes;
 use crate::link::protocol::{InputDatagram, MAX_DATAGRAM, Wire};
 use crate::link::session::{Admit, Peer, SessionLock};
@@ -23,6 +24,8 @@ pub struct UdpTransport<const NX: usize> {
     pub link: UdpLink,
     /// The model's identity and the key, for every datagram.
     pub wire: Wire,
+    /// The key file, read again on reload: a new key is taken between sends.
+    pub key: Option<Arc<KeySlot>>,
     /// The daemon's session id, in every input.
     pub session: u64,
     /// Which robot session holds the link, and which of its states are new;
@@ -104,6 +107,13 @@ impl<const NX: usize, const NU: usize> Transport<NX, NU> for UdpTransport<NX> {
             }
         }
         None
+    }
+
+    fn between(&mut self) {
+        if let Some(mac) = self.key.as_ref().and_then(|k| k.take()) {
+            self.wire.replace_key(mac);
+            tracing::info!("link.key_file read again: its new key signs and checks from now on");
+        }
     }
 
     /// Sends `c` to the locked session; a STOP carries zeros.

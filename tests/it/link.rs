@@ -6,8 +6,10 @@
 //! ends as processes and read their records.
 
 mod hostile;
+mod key_file;
 mod losses;
 mod minimal;
+mod redraw;
 mod refusals;
 mod restart;
 mod sessions;

@@ -248,7 +248,7 @@ pub mod link {
         name: "link.key_file",
         default: Unset,
         range: Any,
-        doc: "a file whose bytes (at least 16) are a key shared with the robot: every datagram is then signed (HMAC-SHA256) and one without the key's MAC is refused",
+        doc: "a file whose bytes (16 to 4096) are a key shared with the robot: every datagram is then signed (HMAC-SHA256) and one without the key's MAC is refused. A relative path is from the config file's directory; a regular file only its owner may read (mode 0600), else refused; read again on reload ([protocol.md](protocol.md#the-shared-key))",
     };
 }
 

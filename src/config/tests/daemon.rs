@@ -99,3 +99,22 @@ fn external_plant_and_link_errors() {
     assert_eq!(cfg.link.listen.port(), 9000);
     assert_eq!(cfg.link.timeout_ns, 500_000_000);
 }
+
+#[test]
+fn a_relative_key_file_is_taken_from_the_config_files_directory() {
+    let dir = std::env::temp_dir().join(format!("rhcd-keypath-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("daemon.toml");
+    let text = format!("{MINIMAL}\n[link]\nkey_file = \"keys/link.key\"");
+    std::fs::write(&path, &text).unwrap();
+    let (cfg, _) = Config::load_file(&path, &raw::Overrides::default()).unwrap();
+    assert_eq!(cfg.link.key_file, Some(dir.join("keys/link.key")));
+    // An absolute one as written; a config without a file keeps its text.
+    let abs = format!("{MINIMAL}\n[link]\nkey_file = \"/etc/rhcd/link.key\"");
+    std::fs::write(&path, &abs).unwrap();
+    let (cfg, _) = Config::load_file(&path, &raw::Overrides::default()).unwrap();
+    assert_eq!(cfg.link.key_file, Some("/etc/rhcd/link.key".into()));
+    let parsed = parse(&text).unwrap();
+    assert_eq!(parsed.link.key_file, Some("keys/link.key".into()));
+    let _ = std::fs::remove_dir_all(dir);
+}

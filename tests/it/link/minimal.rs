@@ -61,6 +61,7 @@ fn the_pages_minimal_robot_drives_the_daemon_over_a_signed_link() {
     let dir = scratch("minimal");
     let key = dir.join("link.key");
     std::fs::write(&key, b"0123456789abcdef0123456789abcdef").unwrap();
+    super::key_file::owner_only(&key);
     let port = free_port();
     let config = double_integrator_config(&dir, port, key.to_str().unwrap());
     let d = spawn_rhcd(&[

@@ -18,6 +18,7 @@ fn a_wrong_mac_another_model_and_version_1_are_refused_with_their_reasons() {
     let key = b"a key of thirty-two bytes, kept.";
     let key_file = dir.join("link.key");
     std::fs::write(&key_file, key).unwrap();
+    super::key_file::owner_only(&key_file);
     let port = free_port();
     let config = double_integrator_config(&dir, port, key_file.to_str().unwrap());
     let d = spawn_rhcd(&[

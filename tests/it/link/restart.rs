@@ -125,3 +125,59 @@ fn rhcd_plant_caps_the_daemons_timeout_and_refuses_inputs_beyond_the_bounds() {
     assert!(rows[last + 1..].iter().all(|r| r[f] == 0.0));
     let _ = std::fs::remove_dir_all(dir);
 }
+
+#[test]
+fn rhcd_plant_without_bounds_refuses_an_absurd_input_and_never_sends_a_non_finite_state() {
+    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = scratch("absurd");
+    let port = free_port();
+    // config/external.toml sets no input bounds: only magnitude guards.
+    let config = external_config(&dir, port, "", "");
+    let socket = UdpSocket::bind(("127.0.0.1", port)).unwrap();
+    let r = robot(&config, "1.0", &dir.join("robot.csv"));
+    let wire = Wire::new("unicycle", 5, 2, None);
+    let mut buf = [0u8; 512];
+    let (len, from) = socket.recv_from(&mut buf).unwrap();
+    let robot_session = wire.decode_state::<5>(&buf[..len]).unwrap().session;
+    let start = clock::now_ns();
+    socket.set_nonblocking(true).unwrap();
+    let mut states = 0;
+    for n in 1..=600u64 {
+        clock::sleep_until(start + n * 1_000_000, 0);
+        // F = 1e308 N, then 2 N.
+        let u = if n <= 300 { [1e308, 0.0] } else { [2.0, 0.0] };
+        let input = InputDatagram {
+            daemon_session: 0xdae,
+            robot_session,
+            seq: n,
+            answers: 0,
+            stamp_ns: 0,
+            timeout_ns: 20_000_000,
+            stop: false,
+            u: u.into(),
+        };
+        socket
+            .send_to(wire.encode_input(&input, &mut buf), from)
+            .unwrap();
+        // Every state it sent decodes: finite, the daemon would take it.
+        while let Ok(len) = socket.recv(&mut buf) {
+            wire.decode_state::<5>(&buf[..len]).expect("a valid state");
+            states += 1;
+        }
+    }
+    let log = finish(r, 10.0);
+    assert!(states > 500, "{states} states");
+    let said = "an input refused: an input of magnitude above 1e6";
+    assert_eq!(log.matches(said).count(), 1, "{log}");
+    let (header, rows) = csv(&dir.join("robot.csv"));
+    let f = column(&header, "F");
+    assert!(
+        rows.iter().all(|r| r[f] == 0.0 || r[f] == 2.0),
+        "only F = 2 N"
+    );
+    assert!(rows.iter().any(|r| r[f] == 2.0), "F = 2 N was applied");
+    // The state's columns (x, y, θ, v, ω) finite in every row.
+    assert!(rows.iter().all(|r| r[1..6].iter().all(|v| v.is_finite())));
+    assert!(log.contains("nonfinite_states=0"), "{log}");
+    let _ = std::fs::remove_dir_all(dir);
+}
