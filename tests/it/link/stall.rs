@@ -31,15 +31,15 @@ fn inputs(s: &UdpSocket) -> Vec<u64> {
 }
 
 /// Sends a state a millisecond from `first` on, until `stop`, as session
-/// `session` numbering from `base`; returns the inputs it got, and how many
-/// of them came after `after` (ns, 0: not yet known) once it is set.
+/// `session` numbering from `base`, none while the clock is before `quiet`
+/// (ns); returns the inputs it got, and how many of them came after `after`
+/// (ns, 0: not yet known) once it is set.
 fn sender(
     port: u16,
-    session: u64,
-    base: u64,
-    first: u64,
+    (session, base, first): (u64, u64, u64),
     stop: Arc<AtomicBool>,
     after: Arc<AtomicU64>,
+    quiet: Arc<AtomicU64>,
 ) -> std::thread::JoinHandle<(Vec<u64>, usize)> {
     std::thread::spawn(move || {
         let s = socket(port);
@@ -52,6 +52,9 @@ fn sender(
             clock::sleep_until(start + n * 1_000_000, 0);
             let now = clock::now_ns();
             let x = [0.5, 0.0, 0.0, 0.0, 0.0];
+            if now < quiet.load(Ordering::Relaxed) {
+                continue;
+            }
             let _ = s.send(&state_v2((UNICYCLE, 2), session, base + n, now, &x, None));
             let new = inputs(&s);
             let a = after.load(Ordering::Relaxed);
@@ -74,12 +77,31 @@ fn a_robot_keeps_its_session_through_a_stall_of_the_daemon_beside_an_intruder() 
     std::thread::sleep(std::time::Duration::from_millis(300));
     let stop = Arc::new(AtomicBool::new(false));
     let resumed = Arc::new(AtomicU64::new(0));
-    let robot = sender(port, 0xa11ce, 0, 1, stop.clone(), resumed.clone());
+    let quiet = Arc::new(AtomicU64::new(0));
+    let robot = sender(
+        port,
+        (0xa11ce, 0, 1),
+        stop.clone(),
+        resumed.clone(),
+        quiet.clone(),
+    );
     // The intruder: another port, numbers far higher, from 0.3 s on.
-    let intruder = sender(port, 0xb0b, 1_000_000, 300, stop.clone(), resumed.clone());
+    let never = Arc::new(AtomicU64::new(0));
+    let intruder = sender(
+        port,
+        (0xb0b, 1_000_000, 300),
+        stop.clone(),
+        resumed.clone(),
+        never,
+    );
     std::thread::sleep(std::time::Duration::from_millis(1500));
     // The stall: five times the 20 ms after which another session may
-    // take the link.
+    // take the link. The robot's states of its first 5 ms are lost (well
+    // under those 20 ms), so that the intruder's are the first queued: timed
+    // by their reading, the first of them after the stall finds the robot
+    // silent for 100 ms (a daemon that timed them so handed the intruder the
+    // session in 3 runs of 3 of this test; 1 of 3 without the lost 5 ms).
+    quiet.store(clock::now_ns() + 5_000_000, Ordering::Relaxed);
     signal(&d, libc::SIGSTOP);
     std::thread::sleep(std::time::Duration::from_millis(100));
     signal(&d, libc::SIGCONT);
