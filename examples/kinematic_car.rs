@@ -67,12 +67,14 @@ impl ModelSpec<4, 2, 3> for KinematicCar {
             default: 2.5,
             unit: "m",
             meaning: "wheelbase L",
+            range: (0.1, 20.0),
         },
         Parameter {
             name: "la",
             default: 1.0,
             unit: "m",
             meaning: "distance of the regulated point ahead of the rear axle",
+            range: (0.01, 20.0),
         },
     ];
     /// `reference.waypoints` are points (p_x, p_y).

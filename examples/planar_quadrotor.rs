@@ -46,24 +46,28 @@ impl ModelSpec<6, 2, 6> for PlanarQuadrotor {
             default: 1.0,
             unit: "kg",
             meaning: "mass m",
+            range: (0.01, 100.0),
         },
         Parameter {
             name: "inertia",
             default: 0.02,
             unit: "kg m^2",
             meaning: "moment of inertia J",
+            range: (1e-5, 100.0),
         },
         Parameter {
             name: "arm",
             default: 0.2,
             unit: "m",
             meaning: "rotor arm l",
+            range: (0.01, 10.0),
         },
         Parameter {
             name: "gravity",
             default: 9.81,
             unit: "m/s^2",
             meaning: "gravity g",
+            range: (0.1, 100.0),
         },
     ];
     const SETPOINT: &'static [Var] = &[Var::new("x", "m"), Var::new("y", "m")];

@@ -51,6 +51,7 @@
 //!         default: 2.0,
 //!         unit: "kg",
 //!         meaning: "mass m",
+//!         range: (0.01, 1000.0),
 //!     }];
 //!     const SETPOINT: &'static [Var] = &[Var::new("p", "m")];
 //!     const DISTURBED: &'static [usize] = &[1];

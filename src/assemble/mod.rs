@@ -10,6 +10,7 @@
 //! parts the config asks for: the one dispatch on the model kind.
 //! [`with_plant`] is its counterpart for a driver that needs the plant alone.
 
+mod blame;
 pub mod constraints;
 mod design;
 mod models;

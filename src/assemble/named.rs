@@ -4,6 +4,7 @@
 //! terminal cost, the fallback law) designed from the linearization at the
 //! set point's equilibrium.
 
+use super::blame::{defaults_hold, parameters_at_fault, plain};
 use super::constraints::{Constraints, check_waypoints};
 use super::{AssembleError, Parts, PlantParts, ddp_settings, invalid, loop_config};
 use crate::config::{Config, ModelKind, NamedSpec, NamedTerminal};
@@ -31,27 +32,13 @@ pub fn spec(cfg: &Config) -> &NamedSpec {
 }
 
 /// A static matrix from a validated one of the same size.
-fn fixed<const R: usize, const C: usize>(m: &DMatrix<f64>) -> SMatrix<f64, R, C> {
+pub(super) fn fixed<const R: usize, const C: usize>(m: &DMatrix<f64>) -> SMatrix<f64, R, C> {
     assert_eq!(
         m.shape(),
         (R, C),
         "validated against the model's dimensions"
     );
     SMatrix::from_iterator(m.iter().copied())
-}
-
-/// `q` as plain numbers on one line: its diagonal `[1, 0.5]` when it is
-/// diagonal (as `ocp.q` is written), else its rows `[[1, 0.1], [0.1, 2]]`.
-fn plain(q: &DMatrix<f64>) -> String {
-    let list = |v: &mut dyn Iterator<Item = f64>| {
-        let v: Vec<String> = v.map(|x| x.to_string()).collect();
-        format!("[{}]", v.join(", "))
-    };
-    if q.is_square() && (q.clone() - DMatrix::from_diagonal(&q.diagonal())).amax() == 0.0 {
-        return list(&mut q.diagonal().iter().copied());
-    }
-    let rows: Vec<String> = q.row_iter().map(|r| list(&mut r.iter().copied())).collect();
-    format!("[{}]", rows.join(", "))
 }
 
 /// The model with `values` (validated: the model takes them).
@@ -78,6 +65,7 @@ struct Design<const NX: usize, const NU: usize, const NY: usize> {
 fn design<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const NY: usize>(
     m: &M,
     ns: &NamedSpec,
+    setpoint: &Vector2<f64>,
     x_ref: &SVector<f64, NX>,
 ) -> Result<Design<NX, NU, NY>, AssembleError> {
     let u_ref = m.equilibrium_input(x_ref);
@@ -87,6 +75,9 @@ fn design<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const NY: 
     let r: SMatrix<f64, NU, NU> = fixed(&ns.r);
     let q_x = c.tr_mul(&(q * c));
     let not_stabilizable = |what: &str, e: TerminalError| {
+        if defaults_hold::<M, NX, NU, NY>(ns, setpoint) {
+            return parameters_at_fault::<M, NX, NU, NY>(ns, what, &e);
+        }
         invalid(
             "ocp.q",
             plain(&ns.q),
@@ -162,9 +153,10 @@ pub fn parts<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const N
     let ns = spec(cfg);
     let m: M = model(&ns.model);
     let lift = lift(m.clone());
-    let x_ref = lift(&cfg.reference.at(0.0));
+    let first = cfg.reference.at(0.0);
+    let x_ref = lift(&first);
     let u_ref = m.equilibrium_input(&x_ref);
-    let design = design(&m, ns, &x_ref)?;
+    let design = design(&m, ns, &Vector2::new(first[0], first[2]), &x_ref)?;
     let constraints = Constraints::holding(cfg, &u_ref)?.declared_by(cfg, &m);
     let loop_config = loop_config(cfg, design.fallback.clone(), lift.clone(), &constraints);
     let (step, steps) = (cfg.grid.grid_step, cfg.grid.steps);
@@ -344,5 +336,29 @@ mod tests {
         assert!(!e.contains('│'), "{e}");
         let rows = DMatrix::from_row_slice(2, 2, &[1.0, 0.5, 0.5, 2.0]);
         assert_eq!(plain(&rows), "[[1, 0.5], [0.5, 2]]");
+    }
+
+    /// Parameters that leave no LQR (a cart of 1e-300 kg, which a model
+    /// declaring no narrow range of its own lets through validation) are
+    /// blamed, naming them, when the same weights give an LQR with the
+    /// model's declared defaults: ocp.q is not what is wrong.
+    #[test]
+    fn an_lqr_the_parameters_break_is_blamed_on_them_not_on_the_weights() {
+        let mut cfg = config("cartpole", &[]);
+        let ModelKind::Named(ns) = &mut cfg.model else {
+            unreachable!("the cart-pole is a named model")
+        };
+        ns.model[0] = 1e-300;
+        let e = parts::<CartPole, 4, 1, 4>(&cfg).err().unwrap();
+        assert!(e.config().is_some(), "a config error: exit 78");
+        let e = e.to_string();
+        assert!(
+            e.starts_with(
+                "model = { cart_mass = 1.00000e-300 }: no LQR stabilizes the linearization of cartpole at the set point's equilibrium with these parameters"
+            ),
+            "{e}"
+        );
+        assert!(e.contains("the parameters are at fault"), "{e}");
+        assert!(!e.contains("ocp.q ="), "{e}");
     }
 }

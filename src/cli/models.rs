@@ -31,7 +31,13 @@ fn describe(m: &dyn ModelInfo) -> String {
     let params: Vec<String> = m
         .parameters()
         .iter()
-        .map(|p| format!("{} = {} {} ({})", p.name, p.default, p.unit, p.meaning))
+        .map(|p| {
+            let (lo, hi) = p.range;
+            format!(
+                "{} = {} {} ({}; {lo} to {hi})",
+                p.name, p.default, p.unit, p.meaning
+            )
+        })
         .collect();
     let (path, terminal) = m.constraints();
     let constraints = match (path.is_empty(), terminal.is_empty()) {
@@ -78,7 +84,7 @@ mod tests {
         assert!(text.contains("cartpole: "), "{text}");
         assert!(text.contains("states     p (m), theta (rad), v (m/s), omega (rad/s)"));
         assert!(text.contains("inputs     F (N)"));
-        assert!(text.contains("cart_mass = 1 kg (mass M of the cart)"));
+        assert!(text.contains("cart_mass = 1 kg (mass M of the cart; 0.01 to 1000)"));
         assert!(text.contains("kinematic_unicycle: "));
         assert!(text.contains("inputs     v (m/s), omega (rad/s)"));
         assert!(text.contains("double_integrator: "));

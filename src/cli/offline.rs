@@ -65,6 +65,16 @@ pub(super) fn simulate(
         let t = run.stats.cycles.saturating_sub(1) as f64 * cfg.grid.tick_period;
         anyhow::bail!("safety trip at t = {t} s: {cause}: {}", cause.explanation());
     }
+    if run.every_solve_failed() {
+        let failed = format!(
+            "every solve failed ({} of them, no plan adopted)",
+            run.solver_failures()
+        );
+        return Err(match run.last_failure {
+            Some(last) => anyhow::Error::new(last).context(format!("{failed}; the last")),
+            None => anyhow::anyhow!(failed),
+        });
+    }
     Ok(())
 }
 

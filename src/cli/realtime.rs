@@ -102,7 +102,16 @@ pub(super) fn daemon(
     {
         tracing::warn!("threads left on the fast core: {e}");
     }
-    rt::run_with(models, cfg, &opts, stop)?;
+    let summary = rt::run_with(models, cfg, &opts, stop)?;
+    // Control that never followed a plan is not a run that worked, though
+    // no thread failed: a supervisor restarting on failure is told.
+    if rt::verdict::every_solve_failed(&summary) {
+        anyhow::bail!(
+            "every solve failed: {} failures, no plan for any of the {} intervals due",
+            summary.solver_failures,
+            summary.intervals_due
+        );
+    }
     Ok(())
 }
 

@@ -52,24 +52,28 @@ impl ModelSpec<4, 1, 4> for CartPole {
             default: 1.0,
             unit: "kg",
             meaning: "mass M of the cart",
+            range: (0.01, 1000.0),
         },
         Parameter {
             name: "pole_mass",
             default: 0.1,
             unit: "kg",
             meaning: "mass m of the pole",
+            range: (0.001, 1000.0),
         },
         Parameter {
             name: "length",
             default: 0.8,
             unit: "m",
             meaning: "length l of the pole",
+            range: (0.01, 100.0),
         },
         Parameter {
             name: "gravity",
             default: 9.81,
             unit: "m/s^2",
             meaning: "gravitational acceleration g",
+            range: (0.1, 100.0),
         },
     ];
     const SETPOINT: &'static [Var] = &[Var::new("p", "m")];

@@ -43,12 +43,14 @@ impl ModelSpec<3, 2, 2> for KinematicUnicycle {
             default: 0.25,
             unit: "m",
             meaning: "distance of the regulated point ahead of the axle",
+            range: (0.01, 10.0),
         },
         Parameter {
             name: "law_gain",
             default: 1.0,
             unit: "1/s",
             meaning: "gain k of the terminal law on the point ahead",
+            range: (0.01, 100.0),
         },
     ];
     const SETPOINT: &'static [Var] = &[Var::new("p_x", "m"), Var::new("p_y", "m")];

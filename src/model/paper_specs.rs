@@ -31,18 +31,21 @@ impl ModelSpec<5, 2, 4> for Unicycle {
             default: 1.0,
             unit: "kg",
             meaning: "mass M",
+            range: (0.01, 1000.0),
         },
         Parameter {
             name: "inertia",
             default: 1.0,
             unit: "kg m^2",
             meaning: "moment of inertia J about the vertical axis",
+            range: (1e-4, 1000.0),
         },
         Parameter {
             name: "la",
             default: 0.25,
             unit: "m",
             meaning: "distance L_a of the output point ahead of the axle",
+            range: (0.01, 10.0),
         },
     ];
     const SETPOINT: &'static [Var] = &[Var::new("p_x", "m"), Var::new("p_y", "m")];

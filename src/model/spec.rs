@@ -48,6 +48,12 @@ pub struct Parameter {
     pub unit: &'static str,
     /// What it is, in a few words.
     pub meaning: &'static str,
+    /// The values it may take, (lowest, highest), both included: the config
+    /// refuses one outside, naming the key and the range. Wide enough for
+    /// any robot of the kind, narrow enough that f stays finite over a tick
+    /// and the linearization is well posed (a mass of 1e-300 kg passes
+    /// every sign check and gives an infinite state 1 ms later).
+    pub range: (f64, f64),
 }
 
 /// A model ẋ = f(x, u; p) with NX states, NU inputs and an NY-dimensional

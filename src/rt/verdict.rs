@@ -6,7 +6,9 @@
 //! - **failed** — the run did not control the plant to the end:
 //!   - a fatal safety trip (the state left the envelope or turned non-finite,
 //!     a thread died or stalled): the daemon stopped;
-//!   - a non-finite input was applied (`non_finite_inputs` must stay 0).
+//!   - a non-finite input was applied (`non_finite_inputs` must stay 0);
+//!   - every solve failed: no interval due got a plan, and solves failed
+//!     ([`every_solve_failed`]): the terminal law alone held the plant.
 //! - **degraded** — control went on, but not as designed:
 //!   - deadline misses above [`MAX_MISS_FRACTION`] (1 %) of the intervals
 //!     due: each miss runs an interval on a stale plan or the terminal law,
@@ -90,7 +92,22 @@ fn failures(s: &Summary) -> Vec<String> {
     if s.non_finite_inputs > 0 {
         why.push(format!("{} non-finite inputs", s.non_finite_inputs));
     }
+    if every_solve_failed(s) {
+        why.push(format!(
+            "every solve failed ({} failures, no plan for any of the {} intervals due)",
+            s.solver_failures, s.intervals_due
+        ));
+    }
     why
+}
+
+/// True when solves failed and no interval due got a plan, not even late:
+/// the run never followed a plan, whatever else went well.
+pub fn every_solve_failed(s: &Summary) -> bool {
+    s.solver_failures > 0
+        && s.intervals_due > 0
+        && s.deadline_misses >= s.intervals_due
+        && s.late_adoptions == 0
 }
 
 /// The rules that degrade a run, each with its reason.
@@ -193,6 +210,39 @@ mod tests {
         assert_eq!(verdict(&clean()).to_string(), "healthy");
         // An empty summary (nothing run yet) breaks no rule.
         assert_eq!(verdict(&Summary::default()), Verdict::Healthy);
+    }
+
+    #[test]
+    fn a_run_where_every_solve_failed_has_failed() {
+        let s = Summary {
+            deadline_misses: 20,
+            solver_failures: 21,
+            ..clean()
+        };
+        assert_eq!(
+            verdict(&s).to_string(),
+            "failed: every solve failed (21 failures, no plan for any of the 20 intervals due); deadline misses 20/20 intervals (> 1 %)"
+        );
+        // One plan adopted, however late, is a run that followed a plan.
+        let late = Summary {
+            late_adoptions: 1,
+            ..s
+        };
+        assert!(
+            matches!(verdict(&late), Verdict::Degraded(_)),
+            "{}",
+            verdict(&late)
+        );
+        // Misses without failed solves (slow solves) only degrade.
+        let slow = Summary {
+            solver_failures: 0,
+            ..s
+        };
+        assert!(
+            matches!(verdict(&slow), Verdict::Degraded(_)),
+            "{}",
+            verdict(&slow)
+        );
     }
 
     #[test]

@@ -2,7 +2,7 @@
 
 use super::tracking::{Tracking, TrackingReport};
 use crate::assemble::Parts;
-use crate::control::{FastLoop, LoopStats, Plan};
+use crate::control::{FastLoop, LoopStats, OptimizerError, Plan};
 use crate::trace::{RowSink, column_names};
 use nalgebra::SVector;
 use std::collections::VecDeque;
@@ -23,6 +23,8 @@ pub struct Outcome<const NX: usize> {
     pub optimizer_failures: u64,
     /// The regulated point's error at the end of each dwell.
     pub tracking: TrackingReport,
+    /// Why the last failed solve failed.
+    pub last_failure: Option<OptimizerError>,
 }
 
 /// Runs `parts` for `duration_ticks` ticks, one row per tick into `rows`;
@@ -55,6 +57,7 @@ pub fn simulate<const NX: usize, const NU: usize>(
     let mut cost = 0.0;
     let mut row = Vec::with_capacity(names.len());
     let mut optimizer_failures = 0;
+    let mut last_failure = None;
     let mut final_state = plant.measure();
 
     // Solves the request of tick `n` and schedules its plan, or counts a failure.
@@ -64,9 +67,10 @@ pub fn simulate<const NX: usize, const NU: usize>(
             let req = fast.request(n, x);
             match planner.plan(&req, &mut plan, &|| false) {
                 Ok(_) => in_flight.push_back((planner.plan_start(&req) + plan_delay_ticks, plan)),
-                Err(_) => {
+                Err(e) => {
                     spare.push(plan);
                     optimizer_failures += 1;
+                    last_failure = Some(e);
                 }
             }
         };
@@ -117,5 +121,6 @@ pub fn simulate<const NX: usize, const NU: usize>(
         max_disturbance: plant.max_disturbance(),
         optimizer_failures,
         tracking: tracking.finish(),
+        last_failure,
     }
 }

@@ -14,7 +14,7 @@ pub use crate::trace::Trace;
 
 use crate::assemble::{self, AssembleError, Driver, Models, Parts};
 use crate::config::{Config, ConfigError, ModelKind, limits};
-use crate::control::{LoopStats, TripCause};
+use crate::control::{LoopStats, OptimizerError, TripCause};
 use crate::trace::RowSink;
 pub use tracking::{DwellEnd, TrackingReport};
 
@@ -44,6 +44,8 @@ pub struct SimReport {
     pub optimizer_failures: u64,
     /// The regulated point's error at the end of each dwell, from the rows.
     pub tracking: TrackingReport,
+    /// Why the last failed solve failed.
+    pub last_failure: Option<OptimizerError>,
 }
 
 impl SimReport {
@@ -59,6 +61,12 @@ impl SimReport {
     /// The fatal safety trip that ended the run early, if one did.
     pub fn fatal_trip(&self) -> Option<TripCause> {
         self.stats.last_trip.filter(|c| c.is_fatal())
+    }
+
+    /// True when solves failed and no plan was ever adopted: the run never
+    /// followed a plan ([`SimReport::last_failure`] says why the last failed).
+    pub fn every_solve_failed(&self) -> bool {
+        self.solver_failures() > 0 && self.stats.adoptions == 0
     }
 
     /// Failed solves plus plans the fast loop rejected (the daemon's
@@ -100,6 +108,7 @@ impl Driver for Simulation<'_> {
             max_disturbance: run.max_disturbance,
             optimizer_failures: run.optimizer_failures,
             tracking: run.tracking,
+            last_failure: run.last_failure,
         }
     }
 }

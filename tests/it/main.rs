@@ -27,6 +27,7 @@ mod notify;
 mod ocp_oracles;
 mod outputs;
 mod paper_claims;
+mod parameter_ranges;
 mod peer;
 mod peer_nmpc;
 mod plants;

@@ -98,18 +98,19 @@ fn plant_parameters_default_to_the_models_and_may_differ() {
     let s = spec(cartpole_edited("# cart_mass = 1.1", "cart_mass = 1.1\npole_mass = 0.2").unwrap());
     assert_eq!(s.model, [1.0, 0.1, 0.8, 9.81]);
     assert_eq!(s.plant, [1.1, 0.2, 0.8, 9.81]);
-    // A value the model refuses is named by its key, with what it is.
+    // A value outside its declared range is named by its key, with the
+    // range and what it is.
     refused(
         cartpole_edited("[plant]", "length = -0.8\n[plant]"),
         &[
             "model.length = -0.8",
-            "must be positive",
+            "must be between 0.01 and 100 m",
             "length l of the pole",
         ],
     );
     refused(
         cartpole_edited("# cart_mass = 1.1", "cart_mass = 0"),
-        &["plant.cart_mass = 0", "must be positive"],
+        &["plant.cart_mass = 0", "must be between 0.01 and 1000 kg"],
     );
     refused(
         cartpole_edited("[plant]", "gravity = inf\n[plant]"),

@@ -28,6 +28,7 @@ impl ModelSpec<1, 1, 1> for Integrator {
         default: 1.0,
         unit: "1",
         meaning: "gain k of the input",
+        range: (-1e6, 1e6),
     }];
     const SETPOINT: &'static [Var] = &[Var::new("q", "m")];
     const DISTURBED: &'static [usize] = &[0];

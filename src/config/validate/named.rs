@@ -12,13 +12,27 @@ use crate::config::keys::{ocp as ocp_keys, plant as plant_keys};
 use crate::model::ModelInfo;
 use nalgebra::Vector4;
 
-/// `values` (in the description's order, under `table`) when the model
-/// takes them; else the error naming the parameter at fault when one alone
-/// is (each tried with the others at their defaults), or the table.
+/// `values` (in the description's order, under `table`) when each lies in
+/// its declared range and the model takes them; else the error naming the
+/// parameter at fault when one alone is (each tried with the others at
+/// their defaults), or the table.
 fn accepted(table: &str, info: &dyn ModelInfo, values: &[f64]) -> Result<(), ConfigError> {
     let params = info.parameters();
     for (p, &v) in params.iter().zip(values) {
-        finite(&format!("{table}.{}", p.name), v)?;
+        let key = format!("{table}.{}", p.name);
+        let (lo, hi) = p.range;
+        if !(lo..=hi).contains(&finite(&key, v)?) {
+            return Err(invalid(
+                &key,
+                v,
+                format!(
+                    "must be between {lo} and {hi} {} (the {} of the {} model)",
+                    p.unit,
+                    p.meaning,
+                    info.kind()
+                ),
+            ));
+        }
     }
     let Some(reason) = info.refuses(values) else {
         return Ok(());

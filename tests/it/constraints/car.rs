@@ -46,18 +46,21 @@ impl ModelSpec<4, 2, 3> for Car {
             default: 2.5,
             unit: "m",
             meaning: "wheelbase L",
+            range: (0.1, 20.0),
         },
         Parameter {
             name: "la",
             default: 1.0,
             unit: "m",
             meaning: "distance of the regulated point ahead of the rear axle",
+            range: (0.01, 20.0),
         },
         Parameter {
             name: "lateral",
             default: 2.0,
             unit: "m/s^2",
             meaning: "largest lateral acceleration",
+            range: (0.01, 100.0),
         },
     ];
     const SETPOINT: &'static [Var] = &[Var::new("p_x", "m"), Var::new("p_y", "m")];

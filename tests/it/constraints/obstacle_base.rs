@@ -38,30 +38,35 @@ impl ModelSpec<3, 2, 2> for ObstacleBase {
             default: 0.25,
             unit: "m",
             meaning: "distance of the regulated point ahead of the axle",
+            range: (0.01, 10.0),
         },
         Parameter {
             name: "law_gain",
             default: 1.0,
             unit: "1/s",
             meaning: "gain of the terminal law",
+            range: (0.01, 100.0),
         },
         Parameter {
             name: "cx",
             default: -1.0,
             unit: "m",
             meaning: "the obstacle's centre, x",
+            range: (-1000.0, 1000.0),
         },
         Parameter {
             name: "cy",
             default: 1.08,
             unit: "m",
             meaning: "the obstacle's centre, y",
+            range: (-1000.0, 1000.0),
         },
         Parameter {
             name: "r",
             default: 0.3,
             unit: "m",
             meaning: "the obstacle's radius",
+            range: (0.01, 100.0),
         },
     ];
     const SETPOINT: &'static [Var] = <Base as ModelSpec<3, 2, 2>>::SETPOINT;
