@@ -32,6 +32,51 @@ pub fn watchdog_every_ns(usec: u128) -> Option<u64> {
     u64::try_from(usec * 1_000 / 2).ok().map(|ns| ns.max(1))
 }
 
+/// A watchdog variable systemd's `sd_watchdog_enabled(3)` would refuse:
+/// refused here too (no pings), and named in a warning, not taken as unset.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum WatchdogEnvError {
+    /// `WATCHDOG_USEC` is not a whole number of microseconds.
+    #[error("WATCHDOG_USEC = {0:?} is not a whole number of microseconds: no watchdog pings")]
+    Usec(String),
+    /// `WATCHDOG_PID` is not a process id.
+    #[error("WATCHDOG_PID = {0:?} is not a process id: no watchdog pings")]
+    Pid(String),
+}
+
+/// `WATCHDOG_USEC` = `usec` for this process (`me`), read as systemd's
+/// `sd_watchdog_enabled(3)` reads it: None when unset, or when
+/// `WATCHDOG_PID` names another process (the watchdog is a parent's); an
+/// error when either does not parse, which systemd's reader refuses too
+/// (`-EINVAL`) rather than take a garbled PID for none and ping for it.
+pub fn watchdog_usec(
+    usec: Option<&str>,
+    pid: Option<&str>,
+    me: u32,
+) -> Result<Option<u128>, WatchdogEnvError> {
+    let Some(text) = usec else {
+        return Ok(None);
+    };
+    let usec: u64 = text
+        .parse()
+        .map_err(|_| WatchdogEnvError::Usec(text.into()))?;
+    let Some(text) = pid else {
+        return Ok(Some(usec.into()));
+    };
+    let pid: u32 = text
+        .parse()
+        .ok()
+        .filter(|&p| p > 0)
+        .ok_or_else(|| WatchdogEnvError::Pid(text.into()))?;
+    Ok((pid == me).then_some(usec.into()))
+}
+
+/// The variable `name` of the environment, lossily if it is not UTF-8 (so
+/// that it fails to parse, and is named, rather than read as unset).
+fn env(name: &str) -> Option<String> {
+    std::env::var_os(name).map(|v| v.to_string_lossy().into_owned())
+}
+
 /// What the supervisor tells systemd, and when.
 pub struct Notifier {
     /// `NOTIFY_SOCKET` is set.
@@ -48,11 +93,22 @@ impl Notifier {
     /// From the environment systemd sets.
     pub fn from_env(now_ns: u64) -> Self {
         let enabled = std::env::var_os("NOTIFY_SOCKET").is_some();
+        let usec = match watchdog_usec(
+            env("WATCHDOG_USEC").as_deref(),
+            env("WATCHDOG_PID").as_deref(),
+            std::process::id(),
+        ) {
+            Ok(usec) => usec.filter(|_| enabled),
+            Err(e) => {
+                if enabled {
+                    tracing::warn!("{e}");
+                }
+                None
+            }
+        };
         Self {
             enabled,
-            watchdog_every_ns: sd_notify::watchdog_enabled()
-                .filter(|_| enabled)
-                .and_then(|d| watchdog_every_ns(d.as_micros())),
+            watchdog_every_ns: usec.and_then(watchdog_every_ns),
             ready: false,
             last_ping_ns: now_ns,
             seen: (0, 0),
@@ -154,5 +210,39 @@ mod tests {
         assert_eq!(watchdog_every_ns(u128::from(u64::MAX)), None);
         assert_eq!(watchdog_every_ns(2_000_000), Some(1_000_000_000));
         assert_eq!(watchdog_every_ns(1), Some(500));
+    }
+
+    /// As `sd_watchdog_enabled(3)` reads them (systemd's
+    /// src/libsystemd/sd-daemon/sd-daemon.c): a PID that does not parse is
+    /// an error, not "no PID"; another process's PID means the watchdog is
+    /// not ours; without WATCHDOG_USEC the PID is not looked at.
+    #[test]
+    fn a_garbled_watchdog_pid_is_refused_by_name_not_taken_as_unset() {
+        let me = 4242;
+        assert_eq!(
+            watchdog_usec(Some("100000"), Some("xyz"), me),
+            Err(WatchdogEnvError::Pid("xyz".into()))
+        );
+        for pid in ["", "0", "-1", "4242x", "99999999999"] {
+            assert!(
+                watchdog_usec(Some("100000"), Some(pid), me).is_err(),
+                "{pid:?}"
+            );
+        }
+        assert_eq!(
+            WatchdogEnvError::Pid("xyz".into()).to_string(),
+            "WATCHDOG_PID = \"xyz\" is not a process id: no watchdog pings"
+        );
+        assert_eq!(
+            watchdog_usec(Some("1e5"), None, me),
+            Err(WatchdogEnvError::Usec("1e5".into()))
+        );
+        assert_eq!(
+            watchdog_usec(Some("100000"), Some("4242"), me),
+            Ok(Some(100_000))
+        );
+        assert_eq!(watchdog_usec(Some("100000"), Some("4243"), me), Ok(None));
+        assert_eq!(watchdog_usec(Some("100000"), None, me), Ok(Some(100_000)));
+        assert_eq!(watchdog_usec(None, Some("xyz"), me), Ok(None));
     }
 }
