@@ -81,13 +81,6 @@ pub(super) fn daemon(
             Source::File(_) => tracing::info!("config: {source}"),
             Source::Shipped(_) => tracing::info!("config: {source} (no file: a reload is refused)"),
         }
-        if cfg.plant.external && cfg.faults.sensor_dropout_rate > 0.0 {
-            // The robot's states come over the link and are never dropped here.
-            tracing::warn!(
-                "faults.sensor_dropout_rate = {}: ignored with an external plant (only the in-process plant drops samples)",
-                cfg.faults.sensor_dropout_rate
-            );
-        }
     }
     let stop = stop_on_signals(false)?;
     // SIGUSR1: log a summary now; SIGHUP: reload the config file.

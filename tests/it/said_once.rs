@@ -1,6 +1,6 @@
 //! What the two wall-clock programs say about what they do not use: the
-//! daemon warns at start that `faults.sensor_dropout_rate` does nothing with
-//! an external plant, naming the key; `rhcd plant` logs the first input it
+//! daemon refuses `faults.sensor_dropout_rate` with an external plant, where
+//! it would do nothing, naming the key; `rhcd plant` logs the first input it
 //! refuses for each reason, once, and counts every one.
 
 use crate::common::*;
@@ -18,33 +18,43 @@ fn external(name: &str, port: u16, extra: &str) -> std::path::PathBuf {
     path
 }
 
+/// The in-process plant drops samples at `faults.sensor_dropout_rate` (at
+/// 1, every one: a dead sensor, which trips the daemon); a robot's samples
+/// come over the link and are never dropped here. A rate with an external
+/// plant is refused as a config error naming the key, at 1 as at 0.1,
+/// rather than a run that goes on as if the key were not written.
 #[test]
-fn a_sensor_dropout_rate_with_an_external_plant_is_named_in_a_warning() {
+fn a_sensor_dropout_rate_with_an_external_plant_is_refused_naming_the_key() {
     let port = UdpSocket::bind("127.0.0.1:0")
         .unwrap()
         .local_addr()
         .unwrap()
         .port();
-    let config = external("dropout", port, "[faults]\nsensor_dropout_rate = 0.1");
-    // No robot comes: the daemon waits for it until the duration.
-    let out = rhcd(&[
-        "run",
-        "--config",
-        config.to_str().unwrap(),
-        "--duration",
-        "0.5",
-    ]);
-    let stderr = String::from_utf8(out.stderr).unwrap();
-    let warnings: Vec<&str> = stderr.lines().filter(|l| l.contains("WARN")).collect();
-    let said: Vec<&&str> = warnings
-        .iter()
-        .filter(|l| {
-            l.contains("faults.sensor_dropout_rate = 0.1")
-                && l.contains("ignored with an external plant")
-        })
-        .collect();
-    assert_eq!(said.len(), 1, "{stderr}");
-    // Without the key, no such warning.
+    for rate in ["0.1", "1", "1.0"] {
+        let config = external(
+            &format!("dropout-{rate}"),
+            port,
+            &format!("[faults]\nsensor_dropout_rate = {rate}"),
+        );
+        let out = rhcd(&[
+            "run",
+            "--config",
+            config.to_str().unwrap(),
+            "--duration",
+            "0.5",
+        ]);
+        let stderr = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(out.status.code(), Some(78), "{rate}: {stderr}");
+        let shown = rate.trim_end_matches(".0");
+        assert!(
+            stderr.starts_with(&format!(
+                "rhcd: config error: faults.sensor_dropout_rate = {shown}: only the in-process plant drops samples"
+            )),
+            "{rate}: {stderr}"
+        );
+        assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    }
+    // Without the key the daemon runs, and says nothing of it.
     let config = external("no-dropout", port, "");
     let out = rhcd(&[
         "run",
@@ -54,6 +64,7 @@ fn a_sensor_dropout_rate_with_an_external_plant_is_named_in_a_warning() {
         "0.5",
     ]);
     let stderr = String::from_utf8(out.stderr).unwrap();
+    assert!(out.status.success(), "{stderr}");
     assert!(!stderr.contains("sensor_dropout_rate"), "{stderr}");
 }
 

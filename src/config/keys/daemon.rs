@@ -129,7 +129,7 @@ pub mod faults {
         name: "faults.sensor_dropout_rate",
         default: Is(0.0),
         range: Probability,
-        doc: "probability of a lost plant sample",
+        doc: "probability of a lost plant sample (the in-process plant's; refused with an external plant, whose samples are never dropped here)",
     };
     /// `faults.fast_stall_ms`.
     pub const FAST_STALL_MS: Key<f64> = Key {

@@ -204,6 +204,18 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
     let disturbance = disturbance(&raw.disturbance)?;
     let ocp = if paper { ocp(&raw.ocp)? } else { unused_ocp() };
     let ros2 = ros2::ros2(raw, &problem.model)?;
+    let faults = faults(&raw.faults)?;
+    if problem.plant.external && faults.sensor_dropout_rate > 0.0 {
+        // The in-process plant drops its samples; a robot's come over the
+        // link or ROS 2 and are never dropped here. Refused at any rate, as
+        // a reload is: a rate of 1 asks for a dead sensor, and a run that
+        // went on as if the key were not there would be no test of one.
+        return Err(invalid(
+            keys::faults::SENSOR_DROPOUT_RATE.name,
+            faults.sensor_dropout_rate,
+            "only the in-process plant drops samples: with an external plant no sample is ever dropped here; remove the key, or drop samples on the robot's side",
+        ));
+    }
     Ok(Config {
         model: problem.model,
         constraints,
@@ -222,7 +234,7 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
         },
         reference: reference(&raw.reference, &problem.setpoint)?,
         realtime: realtime(&raw.realtime, grid.tick_period)?,
-        faults: faults(&raw.faults)?,
+        faults,
         summary_interval: within(
             "report.summary_interval",
             raw.report.summary_interval,
