@@ -79,6 +79,9 @@ impl ModelSpec<4, 2, 3> for KinematicCar {
     ];
     /// `reference.waypoints` are points (p_x, p_y).
     const SETPOINT: &'static [Var] = &[Var::new("p_x", "m"), Var::new("p_y", "m")];
+    /// The heading psi is an angle: a car that has driven a full circle
+    /// faces the way it did.
+    const ANGLES: &'static [usize] = &[2];
     /// `[disturbance]` pushes on x and y.
     const DISTURBED: &'static [usize] = &[0, 1];
 

@@ -71,6 +71,8 @@ impl ModelSpec<6, 2, 6> for PlanarQuadrotor {
         },
     ];
     const SETPOINT: &'static [Var] = &[Var::new("x", "m"), Var::new("y", "m")];
+    /// Its tilt phi is an angle: a drone flipped a whole turn is level.
+    const ANGLES: &'static [usize] = &[2];
     /// Wind pushes on the horizontal and vertical velocities.
     const DISTURBED: &'static [usize] = &[3, 4];
     /// Both rotors stay above the floor y = 0, on the path and at its end.

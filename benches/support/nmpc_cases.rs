@@ -30,6 +30,20 @@ pub struct Case {
     pub config: Config,
 }
 
+impl Case {
+    /// Whether a cart-pole case's pole starts within half a turn of upright
+    /// (|θ₀| ≤ π). There the peers' OCP, which weighs θ − 0 as written, is
+    /// rhcd's, which takes θ₀ to the upright nearest it; from beyond, the
+    /// peers swing the pole back to θ = 0 and rhcd on to 2π: another
+    /// problem, with another optimum.
+    pub fn pole_within_half_a_turn_of_upright(&self) -> bool {
+        match &self.config.model {
+            rhcd::config::ModelKind::Named(ns) => ns.initial_state[1].abs() <= std::f64::consts::PI,
+            _ => true,
+        }
+    }
+}
+
 /// The eight named unicycle cases.
 pub fn cases() -> Vec<Case> {
     load("tests/data/peer_nmpc.json", unicycle)

@@ -23,7 +23,7 @@ pub use models::{Builtin, Models, With, builtin_parts, builtin_plant};
 
 use crate::config::{Config, ConfigError};
 use crate::control::tryout::Tryout;
-use crate::control::{FallbackLaw, Lift, LoopConfig, Planner, Strategy};
+use crate::control::{Angles, FallbackLaw, Lift, LoopConfig, Planner, Strategy};
 use crate::ocp::{DdpSettings, SolveError};
 use crate::plant::Plant;
 use crate::score::ClosedLoopCost;
@@ -179,6 +179,7 @@ fn loop_config<const NX: usize, const NU: usize>(
     fallback: FallbackLaw<NX, NU>,
     lift: Lift<NX>,
     constraints: &constraints::Constraints<NX, NU>,
+    angles: Angles,
 ) -> LoopConfig<NX, NU> {
     let strategy: Strategy = cfg.control.strategy;
     let grid = cfg.grid;
@@ -198,6 +199,7 @@ fn loop_config<const NX: usize, const NU: usize>(
         state_bounds: constraints.written,
         constraints: constraints.path.clone(),
         safety: cfg.safety,
+        angles,
     }
 }
 

@@ -8,7 +8,7 @@ use super::blame::{defaults_hold, parameters_at_fault, plain};
 use super::constraints::{Constraints, check_waypoints};
 use super::{AssembleError, Parts, PlantParts, ddp_settings, invalid, loop_config};
 use crate::config::{Config, ModelKind, NamedSpec, NamedTerminal};
-use crate::control::{FallbackLaw, Lift, Optimizer};
+use crate::control::{Angles, FallbackLaw, Lift, Optimizer};
 use crate::model::auto::{jacobians, seeded_jacobian};
 use crate::model::{Auto, Model, ModelSpec};
 use crate::ocp::terminal::{self, TerminalError};
@@ -158,7 +158,14 @@ pub fn parts<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const N
     let u_ref = m.equilibrium_input(&x_ref);
     let design = design(&m, ns, &Vector2::new(first[0], first[2]), &x_ref)?;
     let constraints = Constraints::holding(cfg, &u_ref)?.declared_by(cfg, &m);
-    let loop_config = loop_config(cfg, design.fallback.clone(), lift.clone(), &constraints);
+    let angles = Angles(M::ANGLES);
+    let loop_config = loop_config(
+        cfg,
+        design.fallback.clone(),
+        lift.clone(),
+        &constraints,
+        angles,
+    );
     let (step, steps) = (cfg.grid.grid_step, cfg.grid.steps);
     let (q, r): (SMatrix<f64, NY, NY>, SMatrix<f64, NU, NU>) = (fixed(&ns.q), fixed(&ns.r));
     let cost = ModelCost::new(m.clone(), q, r, design.terminal, step, &x_ref);
@@ -196,7 +203,7 @@ pub fn parts<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const N
         plant: plant::<M, NX, NU, NY>(cfg),
         cost: Arc::new(move |x, p, u| {
             let x_ref = lift(p);
-            let e = m.output(x) - m.output(&x_ref);
+            let e = m.output(&angles.nearest(x, &x_ref)) - m.output(&x_ref);
             let du = u - m.equilibrium_input(&x_ref);
             e.dot(&(q * e)) + du.dot(&(r * du))
         }),

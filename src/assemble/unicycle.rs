@@ -5,8 +5,8 @@
 use super::constraints::{Constraints, check_waypoints};
 use super::{AssembleError, Design, Parts, PlantParts, ddp_settings, design, loop_config};
 use crate::config::{Config, PlantKind};
-use crate::control::{FallbackLaw, Optimizer};
-use crate::model::{Model, Unicycle, UnicycleParams};
+use crate::control::{Angles, FallbackLaw, Optimizer};
+use crate::model::{Model, ModelSpec, Unicycle, UnicycleParams};
 use crate::ocp::continuation::continued_factor;
 use crate::ocp::{Continuation, DdpSettings, DdpSolver, OutputCost, Problem, Rk4, TailPolicy};
 use crate::plant::{DirectUnicyclePlant, Plant};
@@ -167,7 +167,13 @@ pub fn parts(cfg: &Config) -> Result<Parts<5, 2>, AssembleError> {
     let (m, _) = robot(cfg);
     let design = design(cfg)?;
     let constraints = constraints(cfg)?;
-    let loop_config = loop_config(cfg, terminal_law(m, &design), Arc::new(lift), &constraints);
+    let loop_config = loop_config(
+        cfg,
+        terminal_law(m, &design),
+        Arc::new(lift),
+        &constraints,
+        Angles(<Unicycle as ModelSpec<5, 2, 4>>::ANGLES),
+    );
     let problem = problem(cfg, &design);
     let solver = solver(cfg, &design);
     let planner: UnicycleOptimizer = Optimizer::new(

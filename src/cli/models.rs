@@ -48,11 +48,14 @@ fn describe(m: &dyn ModelInfo) -> String {
             or_none(&vars(terminal))
         ),
     };
+    let states = m.states();
+    let angles: Vec<&str> = m.angles().iter().map(|&i| states[i].name).collect();
     format!(
-        "{}: {}\n  states     {}\n  inputs     {}\n  outputs    {}\n  set point  {}\n  parameters {}\n{constraints}",
+        "{}: {}\n  states     {}\n  angles     {}\n  inputs     {}\n  outputs    {}\n  set point  {}\n  parameters {}\n{constraints}",
         m.kind(),
         m.summary(),
-        vars(&m.states()),
+        vars(&states),
+        or_none(&angles.join(", ")),
         vars(&m.inputs()),
         vars(&m.outputs()),
         vars(m.setpoint()),
@@ -84,6 +87,10 @@ mod tests {
         assert!(text.contains("cartpole: "), "{text}");
         assert!(text.contains("states     p (m), theta (rad), v (m/s), omega (rad/s)"));
         assert!(text.contains("inputs     F (N)"));
+        // The pole's angle and the base's heading are taken the short way
+        // round; the cart's position is not an angle.
+        assert!(text.contains("omega (rad/s)\n  angles     theta\n  inputs     F (N)"));
+        assert!(text.contains("theta (rad)\n  angles     theta\n  inputs     v (m/s)"));
         assert!(text.contains("cart_mass = 1 kg (mass M of the cart; 0.01 to 1000)"));
         assert!(text.contains("kinematic_unicycle: "));
         assert!(text.contains("inputs     v (m/s), omega (rad/s)"));

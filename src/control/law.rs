@@ -5,7 +5,7 @@
 //! exactly what the fast loop will apply if the model is right.
 
 use super::ladder::{self, Rung};
-use super::{Grid, Lift, Plan, Reference, SafetyConfig};
+use super::{Angles, Grid, Lift, Plan, Reference, SafetyConfig};
 use crate::ne::correction::{self, Correction};
 use crate::ocp::{InputBounds, StateBounds};
 use nalgebra::SVector;
@@ -55,6 +55,10 @@ pub struct LoopConfig<const NX: usize, const NU: usize> {
     pub constraints: Option<crate::ocp::PathConstraints<NX, NU>>,
     /// When the safe state trips and how it ends.
     pub safety: SafetyConfig,
+    /// The states that are angles: each δx and x − r takes them the short
+    /// way round, so that a sample a turn away from the plan (a pole read
+    /// at 2π, a heading that counts turns) is the pose it is.
+    pub angles: Angles,
 }
 
 impl<const NX: usize, const NU: usize> LoopConfig<NX, NU> {
@@ -136,7 +140,7 @@ pub fn adopt<const NX: usize, const NU: usize>(
         plan_seq: plan.seq,
         plan_start: plan.start_tick,
         step,
-        dx: x - reference,
+        dx: loop_config.angles.difference(x, &reference),
     };
     state.dx.norm()
 }
@@ -181,7 +185,9 @@ fn unclamped<const NX: usize, const NU: usize>(
             sol.u[step] + correction::delta_u(gains, step, &state.dx)
         }
         Correction::Feedback => {
-            let dx = x - plan.nominal_state(step, frac);
+            let dx = loop_config
+                .angles
+                .difference(x, &plan.nominal_state(step, frac));
             sol.u[step] + correction::delta_u(gains, step, &dx)
         }
     }
@@ -196,7 +202,8 @@ pub fn fallback<const NX: usize, const NU: usize>(
     x: &SVector<f64, NX>,
 ) -> SVector<f64, NU> {
     let r = set_point(loop_config, plan, tick);
-    loop_config.clamp((loop_config.fallback)(x, &r))
+    let x = loop_config.angles.nearest(x, &r);
+    loop_config.clamp((loop_config.fallback)(&x, &r))
 }
 
 /// r(t) of `tick` in the model's state: `plan`'s reference, lifted.

@@ -7,6 +7,7 @@
 //! law when no usable plan is held, by the rules of the [`ladder`]. Neither owns a thread or a clock: a driver
 //! gives them ticks.
 
+pub mod angles;
 mod fast_loop;
 mod grid;
 pub mod ladder;
@@ -19,6 +20,7 @@ mod safety;
 mod strategy;
 pub mod tryout;
 
+pub use angles::Angles;
 pub use fast_loop::{FastLoop, LoopStats};
 pub use grid::Grid;
 pub use law::{FallbackLaw, LoopConfig, LoopState, Mode};

@@ -132,6 +132,12 @@ where
             (req.k, req.x)
         };
         let target = (self.loop_config.lift)(&self.reference.at(self.loop_config.grid.time(start)));
+        // The plan starts from x₀'s equivalent nearest the set point (a pole
+        // upright at 2π is upright): the model's f is periodic in its
+        // angles, so the dynamics are the same, and x*, x̂ and the warm start
+        // all lie on the set point's branch; the fast loop takes its samples
+        // to that branch ([`super::Angles`]).
+        let x0 = self.loop_config.angles.nearest(&x0, &target);
         self.problem.retarget(&target);
         let report = self
             .solver

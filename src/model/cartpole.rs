@@ -77,6 +77,7 @@ impl ModelSpec<4, 1, 4> for CartPole {
         },
     ];
     const SETPOINT: &'static [Var] = &[Var::new("p", "m")];
+    const ANGLES: &'static [usize] = &[1];
     const DISTURBED: &'static [usize] = &[2, 3];
 
     fn new(p: &[f64]) -> Result<Self, String> {

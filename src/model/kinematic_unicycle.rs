@@ -54,6 +54,7 @@ impl ModelSpec<3, 2, 2> for KinematicUnicycle {
         },
     ];
     const SETPOINT: &'static [Var] = &[Var::new("p_x", "m"), Var::new("p_y", "m")];
+    const ANGLES: &'static [usize] = &[2];
     const DISTURBED: &'static [usize] = &[0, 1];
 
     fn new(p: &[f64]) -> Result<Self, String> {

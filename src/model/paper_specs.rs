@@ -49,6 +49,7 @@ impl ModelSpec<5, 2, 4> for Unicycle {
         },
     ];
     const SETPOINT: &'static [Var] = &[Var::new("p_x", "m"), Var::new("p_y", "m")];
+    const ANGLES: &'static [usize] = &[2];
     const DISTURBED: &'static [usize] = &[3, 4];
 
     fn new(p: &[f64]) -> Result<Self, String> {

@@ -28,6 +28,8 @@ pub trait ModelInfo: Send + Sync + 'static {
     fn parameters(&self) -> &'static [Parameter];
     /// The coordinates of its set point.
     fn setpoint(&self) -> &'static [Var];
+    /// The states that are angles, by index.
+    fn angles(&self) -> &'static [usize];
     /// Its path constraints g(x, u) ≤ 0, then its terminal ones g_N(x) ≤ 0.
     fn constraints(&self) -> (&'static [Var], &'static [Var]);
     /// Whether the model takes these parameter values (None) or why not.
@@ -88,6 +90,9 @@ impl<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const NY: usize
     fn setpoint(&self) -> &'static [Var] {
         M::SETPOINT
     }
+    fn angles(&self) -> &'static [usize] {
+        M::ANGLES
+    }
     fn constraints(&self) -> (&'static [Var], &'static [Var]) {
         (M::CONSTRAINTS, M::TERMINAL_CONSTRAINTS)
     }
@@ -125,8 +130,9 @@ pub fn paper() -> [&'static dyn ModelInfo; 2] {
 
 /// Makes `info`'s kind known to the config. A kind registered twice keeps
 /// its first description. A model declaring more constraints of a kind than
-/// the solver holds ([`crate::ocp::MAX_CONSTRAINTS`]) is a programming
-/// error, refused here, before any config names it.
+/// the solver holds ([`crate::ocp::MAX_CONSTRAINTS`]), or an angle that is
+/// not one of its states, is a programming error, refused here, before any
+/// config names it.
 pub fn register(info: &'static dyn ModelInfo) {
     let (path, terminal) = info.constraints();
     assert!(
@@ -136,6 +142,13 @@ pub fn register(info: &'static dyn ModelInfo) {
         path.len(),
         terminal.len(),
         crate::ocp::MAX_CONSTRAINTS
+    );
+    let states = info.states().len();
+    assert!(
+        info.angles().iter().all(|&i| i < states),
+        "model {:?} declares angles {:?} among its {states} states",
+        info.kind(),
+        info.angles()
     );
     let builtin = builtin().iter().any(|m| m.kind() == info.kind());
     let mut all = REGISTERED.write();

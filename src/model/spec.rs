@@ -81,6 +81,13 @@ pub trait ModelSpec<const NX: usize, const NU: usize, const NY: usize>:
     /// The coordinates of a set point (one or two: a waypoint of
     /// `reference.waypoints` and `rhcd ctl setpoint` give that many numbers).
     const SETPOINT: &'static [Var];
+    /// The states that are angles (rad), by index: θ and θ + 2πk are the
+    /// same pose, so f must be 2π-periodic in each. The controller takes
+    /// every difference between two states (the OCP's x₀ against its set
+    /// point, the NE correction's δx, the terminal law's x − r, the cost)
+    /// the short way round: a pole upright at 2π is upright, not a full
+    /// turn from it. None by default.
+    const ANGLES: &'static [usize] = &[];
     /// The states whose time derivatives the plant's disturbance enters,
     /// as accelerations (its two components, in order; at most two).
     const DISTURBED: &'static [usize];

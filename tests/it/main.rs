@@ -1,6 +1,7 @@
 //! Integration tests, one binary (each extra test binary costs a link).
 
 mod alloc_counter;
+mod angles;
 mod cartpole;
 mod cli;
 mod common;

@@ -77,6 +77,13 @@ fn cold_solves_from_random_unicycle_states_reach_the_peers_best() {
 fn cold_solves_of_the_cart_pole_from_around_hanging_reach_the_peers_best() {
     let cases = nmpc_cases::cartpole_cases();
     assert!(cases.len() >= 8);
+    // The peers solved the problem rhcd solves only from within half a
+    // turn of upright (five of the eight cases).
+    let cases: Vec<_> = cases
+        .into_iter()
+        .filter(nmpc_cases::Case::pole_within_half_a_turn_of_upright)
+        .collect();
+    assert_eq!(cases.len(), 5);
     let misses = misses(&cases);
     assert!(misses.is_empty(), "{}", misses.join("\n"));
 }
@@ -90,6 +97,7 @@ fn cold_solves_of_the_cart_pole_from_around_hanging_reach_the_peers_best() {
 fn cold_solves_of_the_cart_pole_take_tens_of_iterations() {
     let slow: Vec<String> = nmpc_cases::cartpole_cases()
         .iter()
+        .filter(|case| case.pole_within_half_a_turn_of_upright())
         .map(|case| (&case.name, rhcd::solve::run(&case.config).unwrap()))
         .filter(|(_, s)| s.iterations > 90)
         .map(|(name, s)| format!("{name}: {} iterations", s.iterations))

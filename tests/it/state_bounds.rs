@@ -44,11 +44,19 @@ fn cold_solves_in_a_corridor_reach_the_peers_best_between_the_walls() {
 /// peers' best within 0.5 % and on the rail; one that did not, says so.
 /// This problem has some 24 local optima per case among the peers' runs
 /// (IPOPT reached the best of one case from 2 of its 49 guesses): measured,
-/// three of the nine cold solves converge, each to the peers' best.
+/// three of the five cold solves from within half a turn of upright
+/// converge (rail05, rail06, rail07), each to the peers' best.
 #[test]
 fn cold_solves_on_a_rail_that_converge_are_at_the_peers_best_on_the_rail() {
     let cases = nmpc_cases::rail_cases();
     assert!(cases.len() >= 9);
+    // The peers solved the problem rhcd solves only from within half a
+    // turn of upright (five of the nine cases).
+    let cases: Vec<_> = cases
+        .into_iter()
+        .filter(nmpc_cases::Case::pole_within_half_a_turn_of_upright)
+        .collect();
+    assert_eq!(cases.len(), 5);
     let mut converged = 0;
     for case in &cases {
         let (name, best) = (&case.name, case.best_cost);
