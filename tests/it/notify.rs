@@ -198,3 +198,65 @@ fn ready_has_a_status_and_a_disabled_watchdog_gets_no_pings() {
         );
     }
 }
+
+/// A `WATCHDOG_PID` that is no process id is what systemd's own
+/// `sd_watchdog_enabled(3)` refuses (`-EINVAL`): the daemon names it in a
+/// warning and sends no pings, rather than take it for unset and ping a
+/// watchdog that may be another process's.
+#[test]
+fn a_watchdog_pid_that_is_no_process_id_is_named_and_gets_no_pings() {
+    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = std::env::temp_dir().join(format!("rhcd-notify-pid-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let socket_path = dir.join("notify.sock");
+    let _ = std::fs::remove_file(&socket_path);
+    let socket = UnixDatagram::bind(&socket_path).unwrap();
+    socket
+        .set_read_timeout(Some(Duration::from_millis(50)))
+        .unwrap();
+    let mut child = rhcd_command()
+        .args([
+            "run",
+            "--config",
+            repo_file("config/paper.toml").to_str().unwrap(),
+        ])
+        .args(["--duration", "1.5"])
+        .env("NOTIFY_SOCKET", &socket_path)
+        .env("WATCHDOG_USEC", "100000")
+        .env("WATCHDOG_PID", "xyz")
+        .stderr(Stdio::piped())
+        .stdout(Stdio::null())
+        .spawn()
+        .unwrap();
+    let (started, mut messages, mut buf) = (Instant::now(), Vec::new(), [0u8; 4096]);
+    while started.elapsed() < Duration::from_secs(5) {
+        if let Ok(n) = socket.recv(&mut buf) {
+            let text = String::from_utf8_lossy(&buf[..n]).to_string();
+            let stopping = text.contains("STOPPING=1");
+            messages.push(text);
+            if stopping {
+                break;
+            }
+        }
+    }
+    assert!(wait_with_deadline(&mut child, 5.0).is_some());
+    let mut stderr = String::new();
+    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut stderr).unwrap();
+    let _ = std::fs::remove_dir_all(dir);
+    let named: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.contains("WARN") && l.contains("WATCHDOG_PID = \"xyz\" is not a process id"))
+        .collect();
+    assert_eq!(named.len(), 1, "{stderr}");
+    // The rest of the protocol goes on: READY=1, then STOPPING=1, no ping.
+    assert!(
+        messages.iter().any(|m| m.contains("READY=1")),
+        "{messages:?}"
+    );
+    assert!(
+        messages.last().unwrap().contains("STOPPING=1"),
+        "{messages:?}"
+    );
+    let pings = messages.iter().filter(|m| m.contains("WATCHDOG=1")).count();
+    assert_eq!(pings, 0, "{messages:?}");
+}
