@@ -108,7 +108,14 @@ fn case(dir: &std::path::Path, name: &str, text: &str, mutates_duration: bool) -
     let ok = match status.code() {
         Some(78) => lines == 1 && stderr.starts_with("rhcd: config error: "),
         Some(0) => all_finite(&stdout),
-        Some(1) => lines == 1 && stderr.contains("rhcd: safety trip") && all_finite(&stdout),
+        // A safety trip, or a run in which every solve failed (a weight or
+        // a parameter no solve can work with): one line saying which.
+        Some(1) => {
+            lines == 1
+                && (stderr.contains("rhcd: safety trip")
+                    || stderr.contains("rhcd: every solve failed"))
+                && all_finite(&stdout)
+        }
         _ => false,
     };
     (!ok).then(|| format!("{name}: {status:?}\nstdout: {stdout}\nstderr: {stderr}"))

@@ -212,15 +212,27 @@ fn short_soak_lives_keeps_its_memory_and_meets_its_deadlines() {
 #[test]
 fn a_state_out_of_control_stops_the_daemon_with_an_error_and_a_summary() {
     let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
-    // A set point 2 km away with unbounded inputs: the robot's state blows
-    // up within a second (it turned NaN and the daemon ran on with NaN inputs
-    // before). It leaves the envelope safety.max_state before it turns NaN.
+    // A start 2 km from the set point with unbounded inputs: the robot's
+    // state blows up within a second (it turned NaN and the daemon ran on
+    // with NaN inputs before). It leaves the envelope safety.max_state
+    // before it turns NaN. A set point asked for that far is refused at load
+    // (tests/it/tryout.rs); the regulation to the origin from where the
+    // robot starts is not tried, so a far start is what drives the state out
+    // of control here.
     let text = std::fs::read_to_string(repo_file("config/soak.toml")).unwrap();
-    let far = text.replace(
-        "waypoints = [[2.0, 0.0], [2.0, 2.0], [0.0, 2.0], [0.0, 0.0]]",
-        "waypoints = [[2000.0, 0.0]]",
+    let far = text
+        .replace(
+            "waypoints = [[2.0, 0.0], [2.0, 2.0], [0.0, 2.0], [0.0, 0.0]]\ndwell = 4.0\n",
+            "",
+        )
+        .replace(
+            "initial_state = [0.0, 0.0, 0.0, 0.0]",
+            "initial_state = [2000.0, 0.0, 0.0, 0.0]",
+        );
+    assert!(
+        !far.contains("dwell = ") && far.contains("initial_state = [2000.0"),
+        "both edits made"
     );
-    assert_ne!(far, text);
     let path = std::env::temp_dir().join(format!("rhcd-far-{}.toml", std::process::id()));
     std::fs::write(&path, far).unwrap();
     let started = std::time::Instant::now();

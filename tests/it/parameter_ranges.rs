@@ -70,6 +70,18 @@ fn a_simulation_whose_every_solve_fails_reports_it_with_the_reason() {
         unreachable!("a named model")
     };
     ns.model[0] = 1e308;
+    // Its waypoints are refused at load: their trial solve fails too.
+    let refused = sim::run(&cfg, &SimOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        refused.starts_with("reference.waypoints[0] = [1.0, 1.0]: ")
+            && refused.contains("Q_uu is not positive definite at grid step 0"),
+        "{refused}"
+    );
+    // Regulated to the origin instead (not tried at load), the run goes on
+    // and every one of its solves fails.
+    cfg.reference = Default::default();
     let run = sim::run(&cfg, &SimOptions::default()).unwrap();
     assert!(run.every_solve_failed());
     assert_eq!(run.stats.adoptions, 0);

@@ -290,24 +290,32 @@ fn setpoint_moves_the_reference_at_the_next_boundary_and_bad_commands_change_not
 }
 
 #[test]
-fn a_thousand_commands_at_full_speed_leave_the_fast_loop_alone() {
+fn commands_at_full_speed_for_five_seconds_leave_the_fast_loop_alone() {
     let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
     let (dir, socket, config) = setup("ctl-flood");
     let mut child = spawn(&config, 8.0, None);
     let mut c = Client::connect(&socket);
     std::thread::sleep(Duration::from_millis(1500));
-    let (mut done, mut busy) = (0, 0);
+    let (mut done, mut busy, mut stats_sent, mut stats_done) = (0, 0, 0, 0);
     let started = Instant::now();
-    for i in 0..1000 {
+    // Each set point and schedule is tried in full before it is answered
+    // (tens of milliseconds on this config), so the flood is a time, not a
+    // count: five seconds of the daemon's eight.
+    let mut i = 0;
+    while started.elapsed() < Duration::from_secs(5) {
         let cmd = match i % 4 {
             0 => r#"{"cmd":"setpoint","point":[1.0,0.5]}"#,
             1 => r#"{"cmd":"stats"}"#,
             2 => r#"{"cmd":"setpoint","point":[0.5,0.0]}"#,
             _ => r#"{"cmd":"waypoints","waypoints":[[0.5,0.0],[1.0,0.5]],"dwell":2.0}"#,
         };
+        let is_stats = i % 4 == 1;
+        i += 1;
+        stats_sent += usize::from(is_stats);
         let r = c.send(cmd);
         if r["ok"] == true {
             done += 1;
+            stats_done += usize::from(is_stats);
         } else {
             // The optimizer's queue holds 64 changes between boundaries.
             let e = r["error"].as_str().unwrap();
@@ -316,8 +324,11 @@ fn a_thousand_commands_at_full_speed_leave_the_fast_loop_alone() {
         }
     }
     let took = started.elapsed().as_secs_f64();
-    eprintln!("1000 commands in {took:.3} s: {done} done, {busy} busy");
-    assert!(done >= 250 + 64, "{done} done");
+    eprintln!("{i} commands in {took:.3} s: {done} done ({stats_done} stats), {busy} busy");
+    // Every stats was answered, and the set points and schedules were tried
+    // and taken one after another all along.
+    assert_eq!(stats_done, stats_sent, "{i} sent");
+    assert!(done - stats_done >= 15, "{done} done of {i}");
     let status = wait_with_deadline(&mut child, 15.0).expect("ran its duration");
     let stderr = stderr_of(&mut child);
     assert_eq!(status.code(), Some(0), "{stderr}");
