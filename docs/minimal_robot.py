@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""A minimal robot for rhcd's plant link, version 2 (docs/protocol.md), with
+"""A minimal robot for rhcd's plant link, version 3 (docs/protocol.md), with
 Python's standard library only: a point of unit mass in the plane (model.kind =
 "double_integrator": state px, vx, py, vy; input the accelerations u1, u2),
 integrated every tick (--tick: control.tick, 1 ms by default). It prints its
@@ -39,7 +39,7 @@ def decode(d):  # an input's (daemon_session, robot_session, seq, stop, u) or No
     if len(body) != HEAD.size + 48 + 8 * M:
         return None
     magic, ver, flags, n, m, _, model = HEAD.unpack_from(body)
-    if (magic, ver, n, m, model) != (b"RHCU", 2, N, M, MODEL) or flags & ~FLAG_STOP != FLAG_MAC:
+    if (magic, ver, n, m, model) != (b"RHCU", 3, N, M, MODEL) or flags & ~FLAG_STOP != FLAG_MAC:
         return None
     if key and not hmac.compare_digest(mac, seal(body)[-16:]):
         return None
@@ -59,8 +59,8 @@ u, got_at, timeout, daemon, newest = (0.0, 0.0), None, TIMEOUT, None, 0
 refused_at, heard = 0, 0  # ticks: the last one told "nothing listens" (ICMP); most between two
 k, epoch = 0, time.monotonic_ns()
 for k in range(1, int(a.duration * 1e9 / TICK) + 1):
-    head = HEAD.pack(b"RHCS", 2, FLAG_MAC, N, M, 0, MODEL)
-    state = struct.pack("<4Q4d", session, k, time.monotonic_ns(), 0, *x)
+    head = HEAD.pack(b"RHCS", 3, FLAG_MAC, N, M, 0, MODEL)
+    state = struct.pack("<5Q4d", session, daemon or 0, k, time.monotonic_ns(), 0, *x)
     try:
         sock.send(seal(head + state))
     except ConnectionRefusedError:  # no daemon yet: go on
@@ -80,10 +80,10 @@ for k in range(1, int(a.duration * 1e9 / TICK) + 1):
         if i is None or i[1] != session:
             continue  # malformed, or for another robot
         now = time.monotonic_ns()
-        if i[0] != daemon:  # another daemon: follow it once ours is silent
-            if daemon is not None and now - got_at <= timeout:
-                continue
-            daemon, newest = i[0], 0
+        if daemon is None:  # the daemon run this session follows, echoed
+            daemon = i[0]
+        if i[0] != daemon:
+            continue  # another run's input (a replay): a new run gets a new session
         if i[2] <= newest:
             continue  # a duplicate or reordered input
         newest, got_at, timeout = i[2], now, i[5]
@@ -91,7 +91,8 @@ for k in range(1, int(a.duration * 1e9 / TICK) + 1):
     if got_at is None or time.monotonic_ns() - got_at > timeout:
         u = (0.0, 0.0)  # the daemon is silent: zero the actuators
     if time.monotonic_ns() - max(got_at or 0, drawn_at) > 1e9:  # no input for 1 s: our
-        session, drawn_at = new_id(), time.monotonic_ns()  # session may be given up
+        session, drawn_at = new_id(), time.monotonic_ns()  # session may be given up,
+        daemon, newest = None, 0  # or its daemon ended: follow the next run
     dt = TICK / 1e9
     x = [x[0] + dt * x[1], x[1] + dt * u[0], x[2] + dt * x[3], x[3] + dt * u[1]]
 print(",".join(f"{v:.6f}" for v in x))

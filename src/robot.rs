@@ -11,9 +11,12 @@
 //! the timeout the last input carried (capped by its own `link.timeout`: a
 //! daemon cannot keep it pushing longer than its config allows), or on a
 //! STOP, its actuators are zero; and it refuses an input outside the
-//! model's bounds. It draws its own session id at start, follows one daemon
-//! session at a time and takes a new one (a restarted daemon, numbering
-//! from 1 again) after its timeout of silence.
+//! model's bounds. It draws its own session id at start and follows one
+//! daemon run per session: the first whose input names it, echoed in every
+//! state from then on. An input of any other run is refused, so inputs
+//! recorded from an earlier daemon are never applied; a restarted daemon
+//! refuses states that name the old run, and is followed with the new
+//! session drawn after a second without inputs.
 
 use crate::assemble::{self, Models, PlantDriver, PlantParts};
 use crate::config::{Config, Role};
@@ -227,16 +230,19 @@ fn step<const NX: usize, const NU: usize>(
     let mut rtt = Durations::new();
     let mut last_rtt_ns = 0;
     let mut answered = None;
-    // One daemon session at a time, its numbers only growing; after the
-    // timeout's silence another (a restarted daemon) is followed.
+    // One daemon run per robot session, its numbers only growing: no
+    // silence lets another run in (an old run's inputs, replayed, would be
+    // taken); a new session follows a new run.
     let own_timeout_ns = cfg.link.timeout_ns;
-    let mut daemons = SessionLock::new(own_timeout_ns);
+    let one_run = || SessionLock::new(u64::MAX);
+    let mut daemons = one_run();
     let mut command: Option<Command<NU>> = None;
     let mut buf = [0u8; MAX_DATAGRAM + 1];
     let mut n = 0u64;
-    let send = |n: u64, x: SVector<f64, NX>, rtt_ns: u64, buf: &mut [u8]| {
+    let send = |n: u64, x: SVector<f64, NX>, rtt_ns: u64, run: u64, buf: &mut [u8]| {
         let state = StateDatagram {
             session: link.session.get(),
+            daemon_session: run,
             seq: n,
             stamp_ns: now_ns(),
             rtt_ns,
@@ -252,7 +258,7 @@ fn step<const NX: usize, const NU: usize>(
     };
     let mut notes = Notes::default();
     let mut drawn_at = epoch;
-    if !send(0, plant.measure(), 0, &mut buf) {
+    if !send(0, plant.measure(), 0, 0, &mut buf) {
         s.nonfinite_states += 1;
         notes.nonfinite_state();
     }
@@ -312,7 +318,8 @@ fn step<const NX: usize, const NU: usize>(
                     }
                     Admit::Foreign | Admit::Retired => {
                         s.rejected_datagrams += 1;
-                        notes.refused(Refusal::OtherDaemon(input.daemon_session));
+                        let run = daemons.peer().map_or(0, |p| p.session);
+                        notes.refused(Refusal::OtherDaemon(input.daemon_session, run));
                         continue;
                     }
                 }
@@ -328,6 +335,7 @@ fn step<const NX: usize, const NU: usize>(
         let now = now_ns();
         if now - command.as_ref().map_or(drawn_at, |c| c.at_ns.max(drawn_at)) > NEW_SESSION_NS {
             link.session.set(new_session_id());
+            daemons = one_run();
             drawn_at = now;
             s.robot_sessions += 1;
             tracing::info!(
@@ -355,7 +363,8 @@ fn step<const NX: usize, const NU: usize>(
         n = due;
         s.ticks = n;
         let x = plant.measure();
-        if !send(n, x, last_rtt_ns, &mut buf) {
+        let run = daemons.peer().map_or(0, |p| p.session);
+        if !send(n, x, last_rtt_ns, run, &mut buf) {
             s.nonfinite_states += 1;
             notes.nonfinite_state();
         }

@@ -6,7 +6,8 @@
 //! side that turns datagrams into samples, and a send side that the link
 //! thread calls once a tick. Everything transport-independent about which
 //! datagram counts — one session holds the link, the newest of it wins — is
-//! [`session`], and how a robot's angles are read is [`setup`], so that a
+//! [`session`], which daemon run a state belongs to is [`run`], and how a
+//! robot's angles are read is [`setup`], so that a
 //! second transport (shared memory, Zenoh) reuses them and the fast loop
 //! does not change.
 
@@ -15,6 +16,7 @@ pub mod key;
 pub mod mac;
 pub mod notes;
 pub mod protocol;
+pub mod run;
 pub mod session;
 pub mod setup;
 pub mod udp;

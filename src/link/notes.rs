@@ -5,6 +5,7 @@
 //! counters count every one.
 
 use super::protocol::Refused;
+use super::run::Unbound;
 use super::session::Peer;
 use std::net::SocketAddr;
 
@@ -19,6 +20,8 @@ pub struct Notes {
     foreign: bool,
     stale: bool,
     ahead: bool,
+    other_run: bool,
+    unechoed: bool,
 }
 
 /// One bit per reason the protocol refuses a datagram for (bits 0 to 11),
@@ -47,6 +50,7 @@ impl Notes {
         self.foreign = false;
         self.stale = false;
         self.ahead = false;
+        self.unechoed = false;
         match replaced {
             None => tracing::info!(
                 "robot session {:#018x} from {} adopted",
@@ -120,6 +124,29 @@ impl Notes {
                 from.session,
                 from.addr
             );
+        }
+    }
+
+    /// A state refused for the daemon run it names (this one's: `run`).
+    pub fn unbound(&mut self, from: Peer, why: Unbound, run: u64) {
+        let said = match why {
+            Unbound::OtherRun(_) => &mut self.other_run,
+            Unbound::Unechoed => &mut self.unechoed,
+        };
+        if std::mem::replace(said, true) {
+            return;
+        }
+        match why {
+            Unbound::OtherRun(other) => tracing::warn!(
+                "a state of session {:#018x} from {} refused: it names daemon run {other:#018x}, not this one ({run:#018x}): recorded in another run, or a robot still following a daemon that ended (it draws a new session after 1 s without inputs) (counted in rejected_datagrams; logged once)",
+                from.session,
+                from.addr
+            ),
+            Unbound::Unechoed => tracing::warn!(
+                "a state of session {:#018x} from {} refused: it names no daemon run (0) after inputs of this one ({run:#018x}) went to its session for twice safety.max_sample_age (a replay from the start of a run, or a robot that does not echo daemon_session) (counted in rejected_datagrams; logged once per session)",
+                from.session,
+                from.addr
+            ),
         }
     }
 

@@ -1,4 +1,4 @@
-//! The wire format of the plant link, version 2 (`docs/protocol.md` is its
+//! The wire format of the plant link, version 3 (`docs/protocol.md` is its
 //! user-facing page): two fixed-size little-endian datagrams, a **state**
 //! from the robot and an **input** from the daemon. Every field sits at a
 //! fixed byte offset so that a client in any language can be written from
@@ -9,6 +9,10 @@
 //! dimensions n, m: a cart-pole's state has the double integrator's size, so
 //! the size alone cannot tell them apart) and, with a shared key, carries a
 //! MAC ([`super::mac`]) so that a process without the key cannot speak.
+//! Each also names the other side's session (an input its robot session, a
+//! state the daemon run it follows, [`StateDatagram::daemon_session`]), under
+//! the MAC: a signed datagram recorded in one daemon run is useless in
+//! another.
 //!
 //! Decoding checks everything a datagram claims before anything is used: its
 //! magic and version first (so that a version-1 robot is told so, not that
@@ -19,13 +23,13 @@ use super::mac::{MAC_LEN, Mac};
 use nalgebra::SVector;
 
 /// The protocol version both sides must speak.
-pub const VERSION: u16 = 2;
+pub const VERSION: u16 = 3;
 /// Magic of a state datagram (robot → daemon).
 pub const STATE_MAGIC: [u8; 4] = *b"RHCS";
 /// Magic of an input datagram (daemon → robot).
 pub const INPUT_MAGIC: [u8; 4] = *b"RHCU";
 /// Bytes before the state's numbers.
-pub const STATE_HEADER: usize = 56;
+pub const STATE_HEADER: usize = 64;
 /// Bytes before the input's numbers.
 pub const INPUT_HEADER: usize = 72;
 /// Input flag: stop, zero the actuators now (the input's u is zero too).
@@ -57,6 +61,9 @@ pub const fn model_id(kind: &str) -> u64 {
 pub struct StateDatagram<const NX: usize> {
     /// The robot's session: drawn at random when it starts, never 0.
     pub session: u64,
+    /// The daemon run this robot session follows: the `daemon_session` of
+    /// the inputs it has taken, 0 before the first.
+    pub daemon_session: u64,
     /// The robot's sequence number: newer states have larger numbers.
     pub seq: u64,
     /// The robot's clock when it measured the state, ns (echoed back);
@@ -324,9 +331,10 @@ impl Wire {
     ) -> &'a [u8] {
         self.head(b, STATE_MAGIC, 0);
         put(b, 24, &d.session.to_le_bytes());
-        put(b, 32, &d.seq.to_le_bytes());
-        put(b, 40, &d.stamp_ns.to_le_bytes());
-        put(b, 48, &d.rtt_ns.to_le_bytes());
+        put(b, 32, &d.daemon_session.to_le_bytes());
+        put(b, 40, &d.seq.to_le_bytes());
+        put(b, 48, &d.stamp_ns.to_le_bytes());
+        put(b, 56, &d.rtt_ns.to_le_bytes());
         put_numbers(b, STATE_HEADER, &d.x);
         self.seal(b, STATE_HEADER + 8 * NX)
     }
@@ -340,9 +348,10 @@ impl Wire {
         }
         Ok(StateDatagram {
             session,
-            seq: u64_at(b, 32),
-            stamp_ns: u64_at(b, 40),
-            rtt_ns: u64_at(b, 48),
+            daemon_session: u64_at(b, 32),
+            seq: u64_at(b, 40),
+            stamp_ns: u64_at(b, 48),
+            rtt_ns: u64_at(b, 56),
             x: numbers(b, STATE_HEADER)?,
         })
     }

@@ -7,6 +7,7 @@ use nalgebra::{SVector, Vector2};
 fn state() -> StateDatagram<5> {
     StateDatagram {
         session: 0xabc,
+        daemon_session: 0xd,
         seq: 7,
         stamp_ns: 123_456_789,
         rtt_ns: 42,
@@ -22,7 +23,7 @@ fn encode_then_decode_is_the_identity_signed_or_not() {
         let s = state();
         let mut b = [0u8; MAX_DATAGRAM];
         let bytes = wire.encode_state(&s, &mut b).to_vec();
-        assert_eq!(bytes.len(), 96 + extra);
+        assert_eq!(bytes.len(), 104 + extra);
         assert_eq!(wire.decode_state::<5>(&bytes), Ok(s));
         let i = InputDatagram {
             daemon_session: 0xd,
@@ -58,8 +59,8 @@ fn every_check_refuses_the_whole_datagram() {
     assert_eq!(
         edit(&|v| v.push(0)),
         Err(Refused::Size {
-            got: 97,
-            expected: 96
+            got: 105,
+            expected: 104
         })
     );
     assert_eq!(edit(&|v| v[0] = b'X'), Err(Refused::Magic));
@@ -83,7 +84,7 @@ fn every_check_refuses_the_whole_datagram() {
         })
     );
     assert_eq!(edit(&|v| v[24..32].fill(0)), Err(Refused::Session));
-    // Reserved bytes set: said so, not "96 bytes, expected 96".
+    // Reserved bytes set: said so, not "104 bytes, expected 104".
     let reserved = edit(&|v| v[13] = 1);
     assert_eq!(reserved, Err(Refused::Reserved(0x100)));
     assert_eq!(
@@ -91,11 +92,11 @@ fn every_check_refuses_the_whole_datagram() {
         "reserved bytes 12..16 are 0x00000100, must be 0"
     );
     assert_eq!(
-        edit(&|v| v[56..64].copy_from_slice(&f64::NAN.to_le_bytes())),
+        edit(&|v| v[64..72].copy_from_slice(&f64::NAN.to_le_bytes())),
         Err(Refused::NonFinite)
     );
     assert_eq!(
-        edit(&|v| v[88..96].copy_from_slice(&f64::NEG_INFINITY.to_le_bytes())),
+        edit(&|v| v[96..104].copy_from_slice(&f64::NEG_INFINITY.to_le_bytes())),
         Err(Refused::NonFinite)
     );
     // A version-1 datagram (72 bytes) is told its version, not its size.
@@ -104,12 +105,25 @@ fn every_check_refuses_the_whole_datagram() {
         v.truncate(72);
     };
     assert_eq!(edit(&v1), Err(Refused::Version(1)));
+    // A version-2 state (56 bytes before its numbers, no daemon run named)
+    // is told its version and that this end speaks version 3 only.
+    let v2 = |v: &mut Vec<u8>| {
+        v[4] = 2;
+        v.truncate(96);
+    };
+    let v2 = edit(&v2);
+    assert_eq!(v2, Err(Refused::Version(2)));
+    assert_eq!(
+        v2.unwrap_err().to_string(),
+        "protocol version 2; this end speaks version 3 only (docs/protocol.md)"
+    );
     // An input is not a state.
     assert_eq!(
         edit(&|v| v[0..4].copy_from_slice(&INPUT_MAGIC)),
         Err(Refused::Magic)
     );
-    // Signed: a wrong key, an altered byte, no MAC at all.
+    // Signed: a wrong key, an altered byte (the daemon run it names
+    // among them), no MAC at all.
     let keyed = Wire::new("unicycle", 5, 2, Some(Mac::from_key(b"sixteen byte key")));
     let other = Wire::new("unicycle", 5, 2, Some(Mac::from_key(b"another long key")));
     let signed = keyed.encode_state(&state(), &mut b).to_vec();
@@ -117,5 +131,8 @@ fn every_check_refuses_the_whole_datagram() {
     let mut altered = signed.clone();
     altered[40] ^= 1;
     assert_eq!(keyed.decode_state::<5>(&altered), Err(Refused::Mac));
+    let mut rebound = signed.clone();
+    rebound[32] ^= 1;
+    assert_eq!(keyed.decode_state::<5>(&rebound), Err(Refused::Mac));
     assert_eq!(keyed.decode_state::<5>(&good), Err(Refused::Unsigned));
 }

@@ -17,8 +17,9 @@ pub enum Refusal<'a> {
     OutOfBounds,
     /// A number beyond any actuator's (the config sets no bounds).
     Absurd,
-    /// From a daemon session other than the one followed, or one given up.
-    OtherDaemon(u64),
+    /// From a daemon run (the first) other than the one this robot session
+    /// follows (the second).
+    OtherDaemon(u64, u64),
 }
 
 /// Which reasons have been logged, one bit each.
@@ -32,7 +33,7 @@ impl Notes {
             Refusal::Wire(r) => bit(r),
             Refusal::OtherRobot(_) => 1 << REFUSED_BITS,
             Refusal::OutOfBounds => 1 << (REFUSED_BITS + 1),
-            Refusal::OtherDaemon(_) => 1 << (REFUSED_BITS + 2),
+            Refusal::OtherDaemon(..) => 1 << (REFUSED_BITS + 2),
             Refusal::Absurd => 1 << (REFUSED_BITS + 3),
         };
         if self.0 & mask != 0 {
@@ -47,9 +48,9 @@ impl Notes {
                 "an input of magnitude above {:e} (no actuator's; set control.input_min/input_max for tighter bounds)",
                 crate::link::setup::MAX_INPUT
             ),
-            Refusal::OtherDaemon(s) => {
-                format!("from daemon session {s:#018x}, not the one followed")
-            }
+            Refusal::OtherDaemon(s, ours) => format!(
+                "from daemon run {s:#018x}, not {ours:#018x}, the one this robot session follows (an earlier run's input, replayed; a new daemon run is followed with a new session)"
+            ),
         };
         tracing::warn!(
             target: "rhcd::robot",

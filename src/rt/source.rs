@@ -19,6 +19,7 @@ use crate::config::ros2::Ros2Spec;
 use crate::config::{Config, FaultSpec, RealtimeSpec, Role};
 use crate::link::notes::Notes;
 use crate::link::protocol::new_session_id;
+use crate::link::run::RunBinding;
 use crate::link::session::SessionLock;
 use crate::link::setup::{Unwrap, angle_mask, wire_reloadable};
 use crate::link::udp::UdpLink;
@@ -139,11 +140,15 @@ impl<const NX: usize, const NU: usize> Source<NX, NU> {
                 if let Some(k) = &key {
                     outside.controls.set_link_key(k.clone());
                 }
+                // A state echoing 0 starts a session; on a signed link it
+                // counts only until inputs have gone to that session for as
+                // long as another may take a silent one's link.
+                let run = RunBinding::new(session, gap_ns, key.is_some());
                 Box::new(UdpTransport {
                     link,
                     wire,
                     key,
-                    session,
+                    run,
                     lock,
                     unwrap,
                     notes: Notes::default(),

@@ -8,6 +8,7 @@ use super::link_thread::{Accepted, Transport};
 use crate::link::key::KeySlot;
 use crate::link::notes::Notes;
 use crate::link::protocol::{InputDatagram, MAX_DATAGRAM, Wire};
+use crate::link::run::RunBinding;
 use crate::link::session::{Admit, Peer, SessionLock};
 use crate::link::setup::Unwrap;
 use crate::link::udp::{Received, UdpLink};
@@ -26,8 +27,9 @@ pub struct UdpTransport<const NX: usize> {
     pub wire: Wire,
     /// The key file, read again on reload: a new key is taken between sends.
     pub key: Option<Arc<KeySlot>>,
-    /// The daemon's session id, in every input.
-    pub session: u64,
+    /// The daemon's run nonce (its session id, in every input), and which
+    /// states echo it.
+    pub run: RunBinding,
     /// Which robot session holds the link, and which of its states are new;
     /// inputs go to it.
     pub lock: SessionLock,
@@ -70,6 +72,14 @@ impl<const NX: usize, const NU: usize> Transport<NX, NU> for UdpTransport<NX> {
                         addr,
                         session: d.session,
                     };
+                    // Before the lock: a state of another run is no sign
+                    // of its session's life.
+                    if let Err(why) = self.run.check(peer, d.daemon_session, now) {
+                        c.rejected.fetch_add(1, Ordering::Relaxed);
+                        self.notes.unbound(peer, why, self.run.run());
+                        budget -= 1;
+                        continue;
+                    }
                     match self.lock.admit(peer, d.seq, d.stamp_ns, now) {
                         Admit::Fresh => {}
                         Admit::Opened { replaced } => {
@@ -119,9 +129,10 @@ impl<const NX: usize, const NU: usize> Transport<NX, NU> for UdpTransport<NX> {
     /// Sends `c` to the locked session; a STOP carries zeros.
     fn send(&mut self, c: &LinkCommand<NU>) {
         let Some(peer) = self.lock.peer() else { return };
+        self.run.sending(peer, crate::os::clock::now_ns());
         let mut buf = [0u8; MAX_DATAGRAM];
         let input = InputDatagram {
-            daemon_session: self.session,
+            daemon_session: self.run.run(),
             robot_session: peer.session,
             seq: c.tick,
             answers: c.answers,

@@ -116,12 +116,14 @@ fn column(header: &[String], name: &str) -> usize {
 /// The unicycle's model id, from the page's table.
 const UNICYCLE: u64 = 0xf4da93fac322a74d;
 
-/// A version-2 state datagram laid out by hand from the protocol page: the
-/// header of model `model` (n = x.len(), m), then session, seq, stamp, rtt
-/// and x, signed with `key` when given.
-fn state_v2(
+/// A version-3 state datagram laid out by hand from the protocol page: the
+/// header of model `model` (n = x.len(), m), then session, the daemon run
+/// it follows (0: none yet), seq, stamp, rtt and x, signed with `key` when
+/// given.
+fn state_in_run(
     (model, m): (u64, u16),
     session: u64,
+    run: u64,
     seq: u64,
     stamp: u64,
     x: &[f64],
@@ -129,13 +131,13 @@ fn state_v2(
 ) -> Vec<u8> {
     let mut b = Vec::with_capacity(128);
     b.extend(b"RHCS");
-    b.extend(2u16.to_le_bytes());
+    b.extend(3u16.to_le_bytes());
     b.extend(if key.is_some() { 2u16 } else { 0 }.to_le_bytes());
     b.extend((x.len() as u16).to_le_bytes());
     b.extend(m.to_le_bytes());
     b.extend(0u32.to_le_bytes());
     b.extend(model.to_le_bytes());
-    for v in [session, seq, stamp, 0] {
+    for v in [session, run, seq, stamp, 0] {
         b.extend(v.to_le_bytes());
     }
     for v in x {
@@ -148,12 +150,24 @@ fn state_v2(
     b
 }
 
-/// The fields of a version-2 input read by offset from the page: (flags,
+/// [`state_in_run`] of a robot that has followed no daemon run yet.
+fn state_v3(
+    model: (u64, u16),
+    session: u64,
+    seq: u64,
+    stamp: u64,
+    x: &[f64],
+    key: Option<&[u8]>,
+) -> Vec<u8> {
+    state_in_run(model, session, 0, seq, stamp, x, key)
+}
+
+/// The fields of a version-3 input read by offset from the page: (flags,
 /// daemon_session, robot_session, seq, answers, u).
-fn input_v2(b: &[u8], m: usize) -> (u16, u64, u64, u64, u64, Vec<f64>) {
+fn input_v3(b: &[u8], m: usize) -> (u16, u64, u64, u64, u64, Vec<f64>) {
     let u64_at = |at: usize| u64::from_le_bytes(b[at..at + 8].try_into().unwrap());
     assert_eq!(&b[0..4], b"RHCU");
-    assert_eq!(u16::from_le_bytes([b[4], b[5]]), 2);
+    assert_eq!(u16::from_le_bytes([b[4], b[5]]), 3);
     let u = (0..m).map(|i| f64::from_bits(u64_at(72 + 8 * i))).collect();
     let flags = u16::from_le_bytes([b[6], b[7]]);
     (flags, u64_at(24), u64_at(32), u64_at(40), u64_at(48), u)
@@ -180,13 +194,14 @@ fn the_protocol_page_example_decodes_and_inputs_sit_at_the_documented_offsets() 
     let wire = Wire::new("unicycle", 5, 2, None);
     let s = wire.decode_state::<5>(&bytes).unwrap();
     assert_eq!(
-        (s.session, s.seq, s.stamp_ns, s.rtt_ns),
-        (0x0123456789abcdef, 1, 1000, 0)
+        (s.session, s.daemon_session, s.seq, s.stamp_ns, s.rtt_ns),
+        (0x0123456789abcdef, 0xd1, 1, 1000, 0)
     );
     assert_eq!(s.x.as_slice(), &[1.0, 2.0, 0.0, 0.5, -1.0]);
-    let by_hand = state_v2(
+    let by_hand = state_in_run(
         (UNICYCLE, 2),
         0x0123456789abcdef,
+        0xd1,
         1,
         1000,
         &[1.0, 2.0, 0.0, 0.5, -1.0],
@@ -207,7 +222,7 @@ fn the_protocol_page_example_decodes_and_inputs_sit_at_the_documented_offsets() 
     // zeros, whatever the daemon held.
     let mut want = Vec::new();
     want.extend(b"RHCU");
-    want.extend(2u16.to_le_bytes());
+    want.extend(3u16.to_le_bytes());
     want.extend(1u16.to_le_bytes()); // STOP
     want.extend(5u16.to_le_bytes());
     want.extend(2u16.to_le_bytes());
@@ -230,7 +245,7 @@ fn the_protocol_page_example_decodes_and_inputs_sit_at_the_documented_offsets() 
     };
     let mut buf = [0u8; 256];
     assert_eq!(wire.encode_input(&input, &mut buf), &want[..]);
-    let (flags, .., u) = input_v2(&want, 2);
+    let (flags, .., u) = input_v3(&want, 2);
     assert_eq!((flags, u), (1, vec![0.0, 0.0]));
 }
 

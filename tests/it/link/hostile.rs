@@ -3,7 +3,7 @@
 //! counted and none reaches the controller, and the fast thread still never
 //! allocates.
 
-use super::{UNICYCLE, csv, external_config, free_port, scratch, state_v2};
+use super::{UNICYCLE, csv, external_config, free_port, scratch, state_v3};
 use crate::alloc_counter;
 use crate::daemon::RT_LOCK;
 use rhcd::config::{Config, raw::Overrides};
@@ -17,7 +17,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 /// A state datagram of the robot's session, laid out by hand from the
 /// protocol page.
 fn state_bytes(seq: u64, stamp: u64, x: [f64; 5]) -> Vec<u8> {
-    state_v2((UNICYCLE, 2), 0x5eed, seq, stamp, &x, None)
+    state_v3((UNICYCLE, 2), 0x5eed, seq, stamp, &x, None)
 }
 
 static LINK_WARM: [AtomicU64; 2] = [AtomicU64::new(u64::MAX), AtomicU64::new(0)];

@@ -4,7 +4,7 @@
 //! (SIGHUP) is named in what the reload changed and signs from then on.
 
 use super::minimal::double_integrator_config;
-use super::{free_port, scratch, state_v2};
+use super::{free_port, scratch, state_in_run};
 use crate::common::spawn_rhcd;
 use crate::daemon::RT_LOCK;
 use crate::lifecycle::{signal, wait_with_deadline};
@@ -92,6 +92,8 @@ fn a_relative_key_file_is_the_configs_neighbour_and_a_rewritten_one_is_reloaded(
     // Inputs signed by each key: before the reload, and after it.
     let (mut by_old, mut by_new) = ([0u64; 2], [0u64; 2]);
     let (old_mac, new_mac) = (Mac::from_key(old), Mac::from_key(new));
+    // The daemon run our states echo, from its first input on (bytes 24..32).
+    let mut run = 0;
     for n in 1..=500u64 {
         clock::sleep_until(start + n * 5_000_000, 0);
         if n == 200 {
@@ -99,7 +101,7 @@ fn a_relative_key_file_is_the_configs_neighbour_and_a_rewritten_one_is_reloaded(
             signal(&d, libc::SIGHUP);
         }
         let k: &[u8] = if n > 200 { new } else { old };
-        let _ = s.send(&state_v2(di, 7, n, clock::now_ns(), &x, Some(k)));
+        let _ = s.send(&state_in_run(di, 7, run, n, clock::now_ns(), &x, Some(k)));
         // The 250 ms after the SIGHUP are not counted: the reload's moment.
         let phase = match n {
             ..200 => Some(0),
@@ -108,6 +110,7 @@ fn a_relative_key_file_is_the_configs_neighbour_and_a_rewritten_one_is_reloaded(
         };
         while let Ok(len) = s.recv(&mut buf) {
             let (body, tag) = buf[..len].split_at(len - 16);
+            run = u64::from_le_bytes(body[24..32].try_into().unwrap());
             if let Some(i) = phase {
                 by_old[i] += u64::from(old_mac.verify(body, tag));
                 by_new[i] += u64::from(new_mac.verify(body, tag));

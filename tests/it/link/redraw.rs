@@ -5,7 +5,7 @@
 //! the intruder falls silent.
 
 use super::{
-    UNICYCLE, column, csv, daemon, external_config, finish, free_port, robot, scratch, state_v2,
+    UNICYCLE, column, csv, daemon, external_config, finish, free_port, robot, scratch, state_v3,
 };
 use crate::daemon::RT_LOCK;
 use crate::lifecycle::signal;
@@ -30,7 +30,7 @@ fn a_robot_whose_session_was_given_up_draws_a_new_one_and_is_controlled_again() 
         for n in 1500..3500u64 {
             clock::sleep_until(start + n * 1_000_000, 0);
             let x = [0.0, 0.3, 0.0, 0.0, 0.0];
-            let _ = s.send(&state_v2(
+            let _ = s.send(&state_v3(
                 (UNICYCLE, 2),
                 0xb0b,
                 n,

@@ -1,9 +1,9 @@
 //! A signed link refuses what a process without the key, a robot of another
-//! model or of version 1 sends, each counted and its reason logged once,
+//! model or of version 2 sends, each counted and its reason logged once,
 //! while the robot with the key is controlled throughout.
 
 use super::minimal::double_integrator_config;
-use super::{finish, free_port, input_v2, scratch, state_v2};
+use super::{finish, free_port, input_v3, scratch, state_in_run, state_v3};
 use crate::common::spawn_rhcd;
 use crate::daemon::RT_LOCK;
 use crate::lifecycle::final_summary;
@@ -12,7 +12,7 @@ use rhcd::os::clock;
 use std::net::UdpSocket;
 
 #[test]
-fn a_wrong_mac_another_model_and_version_1_are_refused_with_their_reasons() {
+fn a_wrong_mac_another_model_and_version_2_are_refused_with_their_reasons() {
     let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
     let dir = scratch("refusals");
     let key = b"a key of thirty-two bytes, kept.";
@@ -38,21 +38,29 @@ fn a_wrong_mac_another_model_and_version_1_are_refused_with_their_reasons() {
     let di = (model_id("double_integrator"), 2);
     let x = [1.0, 0.0, -1.0, 0.0];
     let (start, mut bad, mut inputs, mut buf) = (clock::now_ns(), 0u64, 0u64, [0u8; 256]);
+    // The daemon run our states echo, from its first input on.
+    let mut run = 0;
     // Until after the daemon has ended (3 s from its first state).
     for n in 1..=800u64 {
         clock::sleep_until(start + n * 5_000_000, 0);
         let now = clock::now_ns();
-        let _ = s.send(&state_v2(di, 7, n, now, &x, Some(key)));
+        let _ = s.send(&state_in_run(di, 7, run, n, now, &x, Some(key)));
         if (60..500).contains(&n) && n % 2 == 0 {
-            let other_key = state_v2(di, 7, n, now, &x, Some(b"another key, as long as the one"));
-            let unsigned = state_v2(di, 7, n, now, &x, None);
+            let other_key = state_v3(di, 7, n, now, &x, Some(b"another key, as long as the one"));
+            let unsigned = state_v3(di, 7, n, now, &x, None);
             // A cart-pole's state has the double integrator's size.
             let cartpole = (model_id("cartpole"), 2);
-            let other_model = state_v2(cartpole, 7, n, now, &x, Some(key));
-            let other_sizes = state_v2((model_id("cartpole"), 1), 7, n, now, &x, Some(key));
-            let mut v1 = state_v2(di, 7, n, now, &x, None);
-            v1[4] = 1;
-            for d in [other_key, unsigned, other_model, other_sizes, v1] {
+            let other_model = state_v3(cartpole, 7, n, now, &x, Some(key));
+            let other_sizes = state_v3((model_id("cartpole"), 1), 7, n, now, &x, Some(key));
+            // Version 2: no daemon run after the session id, 8 bytes
+            // shorter, signed with the right key.
+            let mut v2 = state_v3(di, 7, n, now, &x, None);
+            v2.drain(32..40);
+            v2[4] = 2;
+            v2[6] = 2;
+            let tag = rhcd::link::mac::Mac::from_key(key).tag(&v2);
+            v2.extend(tag);
+            for d in [other_key, unsigned, other_model, other_sizes, v2] {
                 s.send(&d).unwrap();
                 bad += 1;
             }
@@ -60,8 +68,9 @@ fn a_wrong_mac_another_model_and_version_1_are_refused_with_their_reasons() {
         while let Ok(len) = s.recv(&mut buf) {
             // Signed: 72 + 16 + 16 bytes, flag bit 1.
             assert_eq!(len, 104);
-            let (flags, _, robot, ..) = input_v2(&buf[..len], 2);
+            let (flags, daemon_run, robot, ..) = input_v3(&buf[..len], 2);
             assert_eq!((flags & 2, robot), (2, 7));
+            run = daemon_run;
             inputs += 1;
         }
     }
@@ -77,7 +86,7 @@ fn a_wrong_mac_another_model_and_version_1_are_refused_with_their_reasons() {
         "no MAC, but link.key_file is set",
         "model id 0x4de7f6e6349f59c1, expected 0xff7dc44756b6a3d4",
         "a model of 4 states and 1 inputs, expected 4 and 2",
-        "protocol version 1; this end speaks version 2 only",
+        "protocol version 2; this end speaks version 3 only",
     ] {
         assert_eq!(
             log.matches(reason).count(),

@@ -4,7 +4,7 @@
 //! refused by its seq and stamp however long the pause; a robot whose
 //! numbers fall is lost, not half heard. Robots written from the page.
 
-use super::{UNICYCLE, csv, external_config, free_port, input_v2, scratch, state_v2};
+use super::{UNICYCLE, csv, external_config, free_port, input_v3, scratch, state_v3};
 use crate::daemon::RT_LOCK;
 use crate::run_assert::{WithRobot, assert_run};
 use rhcd::config::{Config, raw::Overrides};
@@ -28,7 +28,7 @@ pub(super) fn inputs(s: &UdpSocket) -> Vec<(u16, u64, Vec<f64>)> {
     let mut buf = [0u8; 256];
     let mut got = Vec::new();
     while let Ok(len) = s.recv(&mut buf) {
-        let (flags, _, robot, _, _, u) = input_v2(&buf[..len], 2);
+        let (flags, _, robot, _, _, u) = input_v3(&buf[..len], 2);
         got.push((flags, robot, u));
     }
     got
@@ -75,7 +75,7 @@ fn an_intruder_is_refused_while_the_robot_lives_and_adopted_only_after_its_silen
             clock::sleep_until(start + n * 1_000_000, 0);
             let now = clock::now_ns();
             late = late.max(now - (start + n * 1_000_000));
-            let _ = s.send(&state_v2(
+            let _ = s.send(&state_v3(
                 (UNICYCLE, 2),
                 0xa11ce,
                 n,
@@ -103,7 +103,7 @@ fn an_intruder_is_refused_while_the_robot_lives_and_adopted_only_after_its_silen
                 continue;
             }
             let seq = 1_000_000 + n;
-            let _ = s.send(&state_v2(
+            let _ = s.send(&state_v3(
                 (UNICYCLE, 2),
                 0xb0b,
                 seq,
@@ -189,7 +189,7 @@ fn old_datagrams_replayed_during_a_pause_are_refused_and_control_goes_on() {
             late = late.max(now - (start + n * 1_000_000));
             // At rest at y = 0, then moved to y = 0.1 from 0.5 s on.
             let y = if n < 500 { 0.0 } else { 0.1 };
-            let d = state_v2((UNICYCLE, 2), 0x5e551, n, now, &at_rest(y), None);
+            let d = state_v3((UNICYCLE, 2), 0x5e551, n, now, &at_rest(y), None);
             if (100..120).contains(&n) {
                 saved.push(d.clone());
             }
@@ -250,7 +250,7 @@ fn a_robot_whose_numbers_fall_is_lost_and_not_half_heard() {
             }
             clock::sleep_until(start + n * 1_000_000, 0);
             let now = clock::now_ns();
-            let _ = s.send(&state_v2(
+            let _ = s.send(&state_v3(
                 (UNICYCLE, 2),
                 0xfa11,
                 1_000_000 - n,

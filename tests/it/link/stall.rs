@@ -4,7 +4,7 @@
 //! queued meanwhile are timed by their arrival, so the robot's, queued
 //! between the intruder's, keep its session alive.
 
-use super::{UNICYCLE, daemon, external_config, finish, free_port, input_v2, scratch, state_v2};
+use super::{UNICYCLE, daemon, external_config, finish, free_port, input_v3, scratch, state_v3};
 use crate::daemon::RT_LOCK;
 use crate::lifecycle::signal;
 use rhcd::os::clock;
@@ -25,7 +25,7 @@ fn inputs(s: &UdpSocket) -> Vec<u64> {
     let mut buf = [0u8; 256];
     let mut got = Vec::new();
     while let Ok(len) = s.recv(&mut buf) {
-        got.push(input_v2(&buf[..len], 2).2);
+        got.push(input_v3(&buf[..len], 2).2);
     }
     got
 }
@@ -55,7 +55,7 @@ fn sender(
             if now < quiet.load(Ordering::Relaxed) {
                 continue;
             }
-            let _ = s.send(&state_v2((UNICYCLE, 2), session, base + n, now, &x, None));
+            let _ = s.send(&state_v3((UNICYCLE, 2), session, base + n, now, &x, None));
             let new = inputs(&s);
             let a = after.load(Ordering::Relaxed);
             if a != 0 && now > a {

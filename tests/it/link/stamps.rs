@@ -4,7 +4,7 @@
 //! age, not the second. A robot written from the page.
 
 use super::sessions::{at_rest, inputs, run_daemon, socket};
-use super::{UNICYCLE, csv, free_port, state_v2};
+use super::{UNICYCLE, csv, free_port, state_v3};
 use crate::daemon::RT_LOCK;
 use rhcd::os::clock;
 use std::sync::Arc;
@@ -36,7 +36,7 @@ fn a_stamp_far_ahead_is_refused_and_a_clock_stepped_back_is_followed_again() {
                 ..1400 => (now + 5_000_000_000, 0.0),
                 _ => (now + 4_000_000_000, 0.1),
             };
-            let _ = s.send(&state_v2((UNICYCLE, 2), 0x57a, n, stamp, &at_rest(y), None));
+            let _ = s.send(&state_v3((UNICYCLE, 2), 0x57a, n, stamp, &at_rest(y), None));
             let got = inputs(&s);
             if n > 1600 {
                 after_step.extend(got);
