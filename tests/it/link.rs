@@ -12,6 +12,7 @@ mod minimal;
 mod redraw;
 mod refusals;
 mod restart;
+mod runs;
 mod sessions;
 mod stall;
 mod stamps;

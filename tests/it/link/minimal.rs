@@ -36,7 +36,7 @@ pub(super) fn double_integrator_config(dir: &std::path::Path, port: u16, key: &s
 
 /// The page's robot for `seconds` against 127.0.0.1:`port` on a 5 ms tick,
 /// its stdout and stderr piped.
-fn python_robot(port: u16, seconds: &str, key: Option<&Path>) -> Child {
+pub(super) fn python_robot(port: u16, seconds: &str, key: Option<&Path>) -> Child {
     let mut c = Command::new("python3");
     c.arg(repo_file("docs/minimal_robot.py"))
         .args([
