@@ -1,13 +1,13 @@
 #!/usr/bin/env python3
 """A MuJoCo robot on the other end of rhcd's plant link.
 
-Written from docs/protocol.md (version 2) alone: every tick (control.tick,
+Written from docs/protocol.md (version 3) alone: every tick (control.tick,
 1 ms) it steps MuJoCo on absolute deadlines and sends the unicycle's state (x,
 y of the axle's midpoint, theta continuous, v, omega) to the daemon under its
 own random session id; between deadlines it takes the daemon's inputs (F, tau)
-as they arrive: for its session, of the daemon session it follows (a new one
-once that one has been silent for its timeout), signed when link.key_file is
-set. Like a real robot it zeroes its actuators on STOP and when no input has
+as they arrive: for its session, of the daemon run that session follows (the
+first whose input names it, echoed in every state; a new session, following
+no run, is drawn after 1 s without inputs), signed when link.key_file is set. Like a real robot it zeroes its actuators on STOP and when no input has
 arrived for the smaller of the input's timeout and its own link.timeout, and
 refuses an input outside control.input_min/input_max.
 
@@ -26,13 +26,15 @@ import time
 
 from unicycle_sim import MODEL_XML, Clock, Trace, UnicycleSim, load_config, place, quantile_us, robot_table
 
-# docs/protocol.md, version 2: little-endian, fixed size.
-# magic, version, flags, n, m, reserved, model, session, seq, stamp_ns, rtt_ns, x[5]
-STATE = struct.Struct("<4sHHHHIQQQQQ5d")
+# docs/protocol.md, version 3: little-endian, fixed size.
+# magic, version, flags, n, m, reserved, model, session, daemon_session, seq,
+# stamp_ns, rtt_ns, x[5]
+STATE = struct.Struct("<4sHHHHIQQQQQQ5d")
 # magic, version, flags, n, m, reserved, model, daemon_session, robot_session,
 # seq, answers, stamp_ns, timeout_ns, u[2]
 INPUT = struct.Struct("<4sHHHHIQQQQQQQ2d")
-VERSION = 2
+VERSION = 3
+NEW_SESSION_NS = 1_000_000_000  # no input for this long: a new session
 FLAG_STOP, FLAG_MAC = 1, 2
 MAC_LEN = 16
 N, M = 5, 2
@@ -91,7 +93,7 @@ def main():
     own_timeout = round(link.get("timeout", 0.02) * 1e9)
     lo = cfg["control"].get("input_min", [-math.inf] * M)
     hi = cfg["control"].get("input_max", [math.inf] * M)
-    session = int.from_bytes(os.urandom(8), "little") | 1  # this robot's, never 0
+    new_id = lambda: int.from_bytes(os.urandom(8), "little") | 1  # this robot's, never 0
     host, port = (args.daemon or cfg.get("link", {}).get("listen", "127.0.0.1:7600")).rsplit(":", 1)
 
     place(cfg.get("realtime", {}))
@@ -105,7 +107,9 @@ def main():
 
     def send(seq, rtt_ns):
         now = time.monotonic_ns()
-        body = STATE.pack(b"RHCS", VERSION, flags, N, M, 0, MODEL, session, seq, now, rtt_ns, *sim.state())
+        body = STATE.pack(
+            b"RHCS", VERSION, flags, N, M, 0, MODEL, session, daemon or 0, seq, now, rtt_ns, *sim.state()
+        )
         try:
             sock.send(sign(key, body))
         except OSError:
@@ -113,6 +117,7 @@ def main():
 
     trace = Trace(args.record)
     clock = Clock(tick, args.duration)
+    session, drawn_at = new_id(), time.monotonic_ns()
     daemon, newest_seq, answered, rtt_ns = None, None, None, 0
     command, command_at = None, None  # (timeout, stop, u), arrival ns
     rejected = out_of_order = stop_ticks = timeout_ticks = 0
@@ -139,12 +144,11 @@ def main():
                 if not all(l <= v <= h for l, v, h in zip(lo, u, hi)):
                     rejected += 1
                     continue
-                if dsession != daemon:
-                    # Another daemon: followed once the one before is silent.
-                    if daemon is not None and at - command_at <= min(command[0], own_timeout):
-                        rejected += 1
-                        continue
-                    daemon, newest_seq = dsession, None
+                if daemon is None:  # the run this session follows
+                    daemon = dsession
+                if dsession != daemon:  # another run's input: a replay
+                    rejected += 1
+                    continue
                 if newest_seq is not None and seq <= newest_seq:
                     out_of_order += 1
                     continue
@@ -154,6 +158,9 @@ def main():
                     rtts.append(rtt_ns)
                 command, command_at = (timeout, stop, u), at
         now = time.monotonic_ns()
+        if now - max(command_at or 0, drawn_at) > NEW_SESSION_NS:
+            # Given up, or the daemon restarted: a new session follows the next run.
+            session, drawn_at, daemon, newest_seq = new_id(), now, None, None
         if command is None or now - command_at > min(command[0], own_timeout):
             u, timeout_ticks = (0.0, 0.0), timeout_ticks + 1
         elif command[1]:

@@ -9,7 +9,7 @@ now - that state's stamp.
 - ros2: nav_msgs/Odometry out (header.stamp: the system clock), in
   geometry_msgs/TwistStamped whose header.stamp is the stamp of the state it
   answers (docs/ros2.md); the round trip is measured on the system clock.
-- udp: docs/protocol.md, version 2, model kinematic_unicycle (n = 3, m = 2);
+- udp: docs/protocol.md, version 3, model kinematic_unicycle (n = 3, m = 2);
   stamp_ns is the monotonic clock, echoed in every input.
 
 Both zero the velocities when no command has arrived for link.timeout (20 ms).
@@ -30,9 +30,9 @@ import time
 import robot_common as rc  # sets the path to scripts/mujoco first
 from unicycle_sim import Clock, load_config, place, quantile_us
 
-STATE = struct.Struct("<4sHHHHIQQQQQ3d")  # docs/protocol.md, n = 3
+STATE = struct.Struct("<4sHHHHIQQQQQQ3d")  # docs/protocol.md, n = 3
 INPUT = struct.Struct("<4sHHHHIQQQQQQQ2d")  # m = 2
-N, M, VERSION, FLAG_STOP = 3, 2, 2, 1
+N, M, VERSION, FLAG_STOP = 3, 2, 3, 1
 
 
 def fnv1a(text):
@@ -103,8 +103,8 @@ class UdpLink:
 
     def send(self, x, u):
         self.seq += 1
-        body = STATE.pack(b"RHCS", VERSION, 0, N, M, 0, MODEL, self.session, self.seq,
-                          time.monotonic_ns(), self.rtt_ns, *x)
+        body = STATE.pack(b"RHCS", VERSION, 0, N, M, 0, MODEL, self.session, self.daemon or 0,
+                          self.seq, time.monotonic_ns(), self.rtt_ns, *x)
         try:
             self.sock.send(body)
         except OSError:
@@ -131,8 +131,11 @@ class UdpLink:
                 if f[0] != b"RHCU" or f[1] != VERSION or (f[3], f[4], f[6]) != (N, M, MODEL) or f[8] != self.session:
                     self.rejected += 1
                     continue
-                if f[7] != self.daemon:
-                    self.daemon, self.newest = f[7], None
+                if self.daemon is None:  # the daemon run this session follows, echoed
+                    self.daemon = f[7]
+                if f[7] != self.daemon:  # another run's input
+                    self.rejected += 1
+                    continue
                 if self.newest is not None and f[9] <= self.newest:
                     continue
                 self.newest = f[9]
