@@ -9,11 +9,13 @@ pub struct RobotSummary {
     pub inputs: u64,
     /// Datagrams refused: by the protocol's checks (size, magic, version,
     /// flags, model, MAC, non-finite), for another robot session, of a
-    /// daemon session other than the one followed, or outside the bounds.
+    /// daemon run other than the one its session follows, or outside the
+    /// bounds.
     pub rejected_datagrams: u64,
     /// Robot sessions drawn after the first (inputs stopped for 1 s).
     pub robot_sessions: u64,
-    /// Daemon sessions followed (a restarted daemon is a new one).
+    /// Daemon runs followed (a restarted daemon is a new one, followed by
+    /// the robot session drawn after it).
     pub daemon_sessions: u64,
     /// Inputs not newer than the newest accepted.
     pub out_of_order: u64,
