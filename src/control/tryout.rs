@@ -161,7 +161,7 @@ impl<const NX: usize, const NU: usize> Tryout<NX, NU> {
         };
         let end = Instant::now() + LEG_BUDGET;
         p.plan(&req, &mut self.plan, &|| Instant::now() >= end)
-            .map_err(|e| format!("the cold solve of this leg failed ({e})"))?;
+            .map_err(|e| format!("the trial solve failed ({e})"))?;
         // Convergence is not asked of a leg: its cold solve from rest is
         // harder than the optimizer's warm one (a waypoint beside a hard
         // wall stopped at a KKT residual of 0.18), and the optimizer's own
