@@ -1,5 +1,5 @@
 //! A stall of the daemon itself is not its robot's silence: the daemon
-//! (the binary, in its own process) is stopped with SIGSTOP for 100 ms while
+//! (the binary, in its own process) is stopped with SIGSTOP for 250 ms while
 //! its robot and an intruder both go on sending, and continued. The states
 //! queued meanwhile are timed by their arrival, so the robot's, queued
 //! between the intruder's, keep its session alive.
@@ -72,7 +72,16 @@ fn a_robot_keeps_its_session_through_a_stall_of_the_daemon_beside_an_intruder() 
     let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
     let dir = scratch("stall");
     let port = free_port();
-    let config = external_config(&dir, port, "", "");
+    // Silence is twice the sample age: 100 ms here, so that the test's own
+    // robot thread, on a busy machine, is not late by that much (at the
+    // default 20 ms it was once, and its session went to the intruder),
+    // while the daemon's stall of 250 ms is longer.
+    let config = external_config(
+        &dir,
+        port,
+        "\n[link]\n",
+        "\n[safety]\nmax_sample_age = 0.05\n\n[link]\n",
+    );
     let d = daemon(&config, "4", &dir.join("daemon.csv"));
     std::thread::sleep(std::time::Duration::from_millis(300));
     let stop = Arc::new(AtomicBool::new(false));
@@ -95,15 +104,16 @@ fn a_robot_keeps_its_session_through_a_stall_of_the_daemon_beside_an_intruder() 
         never,
     );
     std::thread::sleep(std::time::Duration::from_millis(1500));
-    // The stall: five times the 20 ms after which another session may
-    // take the link. The robot's states of its first 5 ms are lost (well
-    // under those 20 ms), so that the intruder's are the first queued: timed
-    // by their reading, the first of them after the stall finds the robot
-    // silent for 100 ms (a daemon that timed them so handed the intruder the
-    // session in 3 runs of 3 of this test; 1 of 3 without the lost 5 ms).
+    // The stall: two and a half times the 100 ms after which another
+    // session may take the link. The robot's states of its first 5 ms are
+    // lost (well under those 100 ms), so that the intruder's are the first
+    // queued: timed by their reading, the first of them after the stall
+    // finds the robot silent for 250 ms (a daemon that timed them so, with a
+    // 100 ms stall and the default 20 ms, handed the intruder the session in
+    // 3 runs of 3 of this test; 1 of 3 without the lost 5 ms).
     quiet.store(clock::now_ns() + 5_000_000, Ordering::Relaxed);
     signal(&d, libc::SIGSTOP);
-    std::thread::sleep(std::time::Duration::from_millis(100));
+    std::thread::sleep(std::time::Duration::from_millis(250));
     signal(&d, libc::SIGCONT);
     resumed.store(clock::now_ns() + 200_000_000, Ordering::Relaxed);
     std::thread::sleep(std::time::Duration::from_millis(1500));
