@@ -86,10 +86,7 @@ mod tests {
     use crate::link::session::Peer;
 
     fn peer(port: u16, session: u64) -> Peer {
-        Peer {
-            addr: ([127, 0, 0, 1], port).into(),
-            session,
-        }
+        Peer::local(port, session)
     }
 
     #[test]

@@ -40,6 +40,17 @@ pub struct Peer {
     pub session: u64,
 }
 
+#[cfg(test)]
+impl Peer {
+    /// Session `session` on 127.0.0.1:`port`: the peers of the link's unit tests.
+    pub(crate) fn local(port: u16, session: u64) -> Self {
+        Self {
+            addr: ([127, 0, 0, 1], port).into(),
+            session,
+        }
+    }
+}
+
 /// What [`SessionLock::admit`] made of a datagram.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Admit {
@@ -174,10 +185,7 @@ mod tests {
     use super::{Admit, Peer, SessionLock};
 
     fn peer(port: u16, session: u64) -> Peer {
-        Peer {
-            addr: ([127, 0, 0, 1], port).into(),
-            session,
-        }
+        Peer::local(port, session)
     }
 
     #[test]
