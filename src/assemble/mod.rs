@@ -91,7 +91,9 @@ fn invalid(key: &str, value: impl ToString, reason: impl ToString) -> AssembleEr
 /// `parts` when the controller can honour every waypoint of `cfg`'s
 /// `[reference]`, tried as a command is ([`crate::control::tryout`]): the
 /// first from the plant's initial state, each other from rest at the one
-/// before. A controller or plant that cannot be copied is not tried.
+/// before; with no waypoint, the regulation to the origin from the initial
+/// state (that state is then at fault). A controller or plant that cannot
+/// be copied is not tried.
 pub(crate) fn tried<const NX: usize, const NU: usize>(
     cfg: &Config,
     parts: Parts<NX, NU>,
@@ -102,14 +104,40 @@ pub(crate) fn tried<const NX: usize, const NU: usize>(
     let x0 = parts.plant.measure();
     match tryout.reference(&cfg.reference, Some(&x0), &cfg.safety) {
         Ok(()) => Ok(parts),
-        Err(r) => {
-            let p = cfg.reference.waypoints()[r.waypoint];
-            Err(invalid(
-                &format!("reference.waypoints[{}]", r.waypoint),
-                format!("[{:?}, {:?}]", p.x, p.y),
-                r.why,
-            ))
-        }
+        Err(r) => Err(match r.waypoint {
+            Some(i) => {
+                let p = cfg.reference.waypoints()[i];
+                invalid(
+                    &format!("reference.waypoints[{i}]"),
+                    format!("[{:?}, {:?}]", p.x, p.y),
+                    r.why,
+                )
+            }
+            None => {
+                // An external robot's `[plant.robot]` is what it says it
+                // is, its start included.
+                let table = if cfg.plant.external {
+                    "plant.robot"
+                } else {
+                    "plant"
+                };
+                // As written: a built-in plant's start is in output
+                // coordinates, which the controller's state may extend.
+                let written = match cfg.model {
+                    crate::config::ModelKind::Named(_) => x0.as_slice().to_vec(),
+                    _ => cfg.plant.initial_state.as_slice().to_vec(),
+                };
+                let x0: Vec<String> = written.iter().map(|v| format!("{v:?}")).collect();
+                invalid(
+                    &format!("{table}.initial_state"),
+                    format!("[{}]", x0.join(", ")),
+                    format!(
+                        "with no reference.waypoints the robot is regulated to the origin, and from this start {}",
+                        r.why
+                    ),
+                )
+            }
+        }),
     }
 }
 

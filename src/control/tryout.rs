@@ -84,8 +84,10 @@ fn usable<const NX: usize, const NU: usize>(
 /// Why a reference was refused: the waypoint of the leg that failed.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Refused {
-    /// The waypoint's index in the schedule.
-    pub waypoint: usize,
+    /// The waypoint's index in the schedule; None for a reference with no
+    /// waypoint, whose one leg is the regulation to the origin from the
+    /// robot's state (that state, not a set point, is then at fault).
+    pub waypoint: Option<usize>,
     /// Why, in one line.
     pub why: String,
 }
@@ -122,8 +124,19 @@ impl<const NX: usize, const NU: usize> Tryout<NX, NU> {
     ) -> Result<(), Refused> {
         let points = reference.waypoints();
         if points.is_empty() {
-            // Regulation to the origin, the paper's: no set point was asked for.
-            return Ok(());
+            // Regulation to the origin, the paper's: no set point was asked
+            // for, but the way there from where the robot is can be as far
+            // as any waypoint's (a start 2 km away left the envelope 1 s in).
+            // From rest at the origin there is nothing to try.
+            return match from {
+                Some(x) => self
+                    .leg(x, Vector2::zeros(), envelope)
+                    .map_err(|why| Refused {
+                        waypoint: None,
+                        why,
+                    }),
+                None => Ok(()),
+            };
         }
         let lift = self.planner.loop_config().lift.clone();
         let rest = |p: &Vector2<f64>| lift(&Vector4::new(p.x, 0.0, p.y, 0.0));
@@ -138,10 +151,31 @@ impl<const NX: usize, const NU: usize> Tryout<NX, NU> {
             legs.push((rest(&points[points.len() - 1]), 0));
         }
         for (x0, i) in legs {
-            self.leg(&x0, points[i], envelope)
-                .map_err(|why| Refused { waypoint: i, why })?;
+            self.leg(&x0, points[i], envelope).map_err(|why| Refused {
+                waypoint: Some(i),
+                why,
+            })?;
         }
         Ok(())
+    }
+
+    /// Ok when the first leg of `reference` passes under `envelope` from
+    /// the robot's state `from`: to its first waypoint, or with none to the
+    /// origin. For a robot whose state is first known when it speaks (over
+    /// the link or ROS 2): the other legs start from rest at waypoints,
+    /// known at load, and were tried then.
+    pub fn first_leg(
+        &mut self,
+        reference: &Reference,
+        from: &SVector<f64, NX>,
+        envelope: &SafetyConfig,
+    ) -> Result<(), Refused> {
+        let (to, waypoint) = match reference.waypoints().first() {
+            Some(p) => (*p, Some(0)),
+            None => (Vector2::zeros(), None),
+        };
+        self.leg(from, to, envelope)
+            .map_err(|why| Refused { waypoint, why })
     }
 
     fn leg(

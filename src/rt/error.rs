@@ -46,6 +46,20 @@ pub enum RtError {
     /// A thread panicked (the final summary was written).
     #[error("the {0} thread panicked; stopped after writing the final summary")]
     Panicked(&'static str),
+    /// The external robot's first state is one the config's reference
+    /// cannot be followed from (its first leg's tryout failed): nothing
+    /// was sent to it.
+    #[error(
+        "the robot's first state {state} is refused, no input was sent: from it {target}, {why}"
+    )]
+    FirstState {
+        /// The state, as the robot sent it.
+        state: String,
+        /// Where the leg goes: the first waypoint, or the origin.
+        target: String,
+        /// Why the leg failed.
+        why: String,
+    },
     /// A fatal safety trip stopped the run (the final summary was written).
     #[error("safety trip: {}: {}", .0, .0.explanation())]
     Tripped(TripCause),

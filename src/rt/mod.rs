@@ -20,6 +20,7 @@ mod controls;
 mod error;
 mod fast_thread;
 mod faults;
+mod first_state;
 mod goals;
 mod handoff;
 mod link_thread;
@@ -242,6 +243,13 @@ fn run_parts<const NX: usize, const NU: usize>(
     );
     // Commands are tried on copies, never on the optimizer thread's own.
     let tryout = crate::control::tryout::Tryout::new(planner.as_ref(), plant.as_ref());
+    // The in-process plant's start was tried at load; a robot's is first
+    // known when it speaks.
+    let mut first_trial = cfg
+        .plant
+        .external
+        .then(|| crate::control::tryout::Tryout::new(planner.as_ref(), plant.as_ref()))
+        .flatten();
     controls
         .set_tryout(tryout.map(|t| Box::new(t) as Box<dyn crate::control::tryout::TryReference>));
     let controls = Arc::new(controls);
@@ -266,6 +274,10 @@ fn run_parts<const NX: usize, const NU: usize>(
         tracing::info!("stopped before the robot's first state");
         return Ok(Summary::default());
     };
+    if let Some(t) = first_trial.as_mut() {
+        first_state::tried(cfg, t, &source.first_state())?;
+    }
+    drop(first_trial);
     controls.started();
     let first_solve = prime(planner.as_mut(), &fast, &source, &stop);
     let (plans_tx, plans_rx) = rtrb::RingBuffer::<Box<Plan<NX, NU>>>::new(PLANS);

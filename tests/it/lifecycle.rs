@@ -212,44 +212,58 @@ fn short_soak_lives_keeps_its_memory_and_meets_its_deadlines() {
 #[test]
 fn a_state_out_of_control_stops_the_daemon_with_an_error_and_a_summary() {
     let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
-    // A start 2 km from the set point with unbounded inputs: the robot's
-    // state blows up within a second (it turned NaN and the daemon ran on
-    // with NaN inputs before). It leaves the envelope safety.max_state
-    // before it turns NaN. A set point asked for that far is refused at load
-    // (tests/it/tryout.rs); the regulation to the origin from where the
-    // robot starts is not tried, so a far start is what drives the state out
-    // of control here.
-    let text = std::fs::read_to_string(repo_file("config/soak.toml")).unwrap();
-    let far = text
+    // A steady push of 2 m/s² on inputs bounded to 1: no input in U holds
+    // the robot, which drifts off at 1 m/s² or more and leaves the envelope
+    // (safety.max_state = 90) some 13 s in. The tryout at load follows the
+    // closed loop for 11 s here (the 1 s horizon, then at least 10 s), when
+    // the drift has reached a norm of some 62, inside the margin (81): the
+    // regulation is accepted and the run must stop itself. (A far start,
+    // which drove this test before, is refused at load: tests/it/tryout.rs.)
+    let text = std::fs::read_to_string(repo_file("config/paper.toml")).unwrap();
+    let pushed = text
         .replace(
-            "waypoints = [[2.0, 0.0], [2.0, 2.0], [0.0, 2.0], [0.0, 0.0]]\ndwell = 4.0\n",
-            "",
+            "kind = \"paper\"        # g = amplitude * (sin(t x1), sin(t x3)) on (x2', x4')\namplitude = 0.5\n",
+            "kind = \"constant\"\naccel = [2.0, 0.0]\n",
         )
         .replace(
+            "initial_state = [6.0, 2.0, 5.0, -4.0]",
             "initial_state = [0.0, 0.0, 0.0, 0.0]",
-            "initial_state = [2000.0, 0.0, 0.0, 0.0]",
-        );
+        )
+        .replace("horizon = 5.0 ", "horizon = 1.0 ")
+        .replace(
+            "tick = 0.001 ",
+            "input_min = [-1.0, -1.0]\ninput_max = [1.0, 1.0]\ntick = 0.001 ",
+        )
+        + "\n[safety]\nmax_state = 90.0\n";
     assert!(
-        !far.contains("dwell = ") && far.contains("initial_state = [2000.0"),
-        "both edits made"
+        pushed.contains("accel = [2.0, 0.0]")
+            && pushed.contains("initial_state = [0.0, 0.0, 0.0, 0.0]")
+            && pushed.contains("horizon = 1.0 ")
+            && pushed.contains("input_max = [1.0, 1.0]"),
+        "every edit made"
     );
-    let path = std::env::temp_dir().join(format!("rhcd-far-{}.toml", std::process::id()));
-    std::fs::write(&path, far).unwrap();
+    let path = std::env::temp_dir().join(format!("rhcd-pushed-{}.toml", std::process::id()));
+    std::fs::write(&path, pushed).unwrap();
     let started = std::time::Instant::now();
     let out = rhcd(&[
         "run",
         "--config",
         path.to_str().unwrap(),
         "--duration",
-        "5",
+        "30",
         "--log-format",
         "json",
     ]);
     let stderr = String::from_utf8(out.stderr).unwrap();
     assert_eq!(out.status.code(), Some(1), "{stderr}");
-    assert!(started.elapsed().as_secs_f64() < 3.0, "stopped at once");
+    assert!(
+        started.elapsed().as_secs_f64() < 25.0,
+        "stopped at the trip, not at its duration"
+    );
     let s = final_summary(&stderr);
     assert_run!(s, s["last_trip_cause"] == "state_out_of_envelope");
+    // Past the 11 s the tryout looked at.
+    assert_run!(s, s["t_s"].as_f64().unwrap() > 11.0);
     let verdict = s["verdict"].as_str().unwrap();
     assert_run!(
         s,
@@ -272,11 +286,12 @@ fn a_state_out_of_control_stops_the_daemon_with_an_error_and_a_summary() {
         "--config",
         path.to_str().unwrap(),
         "--duration",
-        "5",
+        "30",
     ]);
     let stderr = String::from_utf8(out.stderr).unwrap();
     assert_eq!(out.status.code(), Some(1), "{stderr}");
     assert!(stderr.contains("safety trip at t = "), "{stderr}");
+    assert!(stderr.contains("state_out_of_envelope"), "{stderr}");
     let _ = std::fs::remove_file(path);
 }
 

@@ -5,6 +5,7 @@
 //! that dies ([`losses`]), and hostile datagrams. The helpers here run both
 //! ends as processes and read their records.
 
+mod far_start;
 mod hostile;
 mod key_file;
 mod losses;

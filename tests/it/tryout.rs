@@ -129,3 +129,72 @@ fn a_config_waypoint_reached_only_by_leaving_the_envelope_is_refused_at_load() {
     );
     let _ = std::fs::remove_dir_all(d);
 }
+
+#[test]
+fn a_far_start_regulated_to_the_origin_is_refused_at_load_naming_the_start() {
+    // config/soak.toml without its waypoints, from 2 km away: the way to
+    // the origin is as far as a waypoint 2 km off (a run that was given it
+    // ended on `state_out_of_envelope` about 1 s in).
+    let d = dir("tryout-start");
+    let config = d.join("far.toml");
+    let shipped = soak_text(&d.join("ctl.sock"), None);
+    let far = shipped
+        .replace(
+            "waypoints = [[2.0, 0.0], [2.0, 2.0], [0.0, 2.0], [0.0, 0.0]]\ndwell = 4.0\n",
+            "",
+        )
+        .replace(
+            "initial_state = [0.0, 0.0, 0.0, 0.0]",
+            "initial_state = [2000.0, 0.0, 0.0, 0.0]",
+        );
+    assert!(!far.contains("dwell = ") && far.contains("[2000.0, 0.0, 0.0, 0.0]"));
+    std::fs::write(&config, &far).unwrap();
+    let c_path = config.to_str().unwrap();
+    for args in [
+        &["simulate", "--config", c_path][..],
+        &["run", "--config", c_path, "--duration", "1"][..],
+    ] {
+        let out = rhcd(args);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(78), "{args:?}: {stderr}");
+        assert!(
+            stderr.contains("plant.initial_state = [2000.0, 0.0, 0.0, 0.0]: ")
+                && stderr.contains("regulated to the origin")
+                && stderr.contains("the predicted closed loop"),
+            "{args:?}: {stderr}"
+        );
+    }
+    // An external robot's start is the one its [plant.robot] declares.
+    let text = std::fs::read_to_string(repo_file("config/external.toml")).unwrap();
+    let external = text
+        .replace(
+            "waypoints = [[2.0, 0.0], [2.0, 2.0], [0.0, 2.0], [0.0, 0.0]]\ndwell = 4.0\n",
+            "",
+        )
+        .replace(
+            "initial_state = [0.0, 0.0, 0.0, 0.0]",
+            "initial_state = [2000.0, 0.0, 0.0, 0.0]",
+        );
+    assert!(!external.contains("dwell = ") && external.contains("[2000.0, 0.0, 0.0, 0.0]"));
+    std::fs::write(&config, &external).unwrap();
+    let out = rhcd(&["run", "--config", c_path, "--duration", "1"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(78), "{stderr}");
+    assert!(
+        stderr.contains("plant.robot.initial_state = [2000.0, 0.0, 0.0, 0.0]: "),
+        "{stderr}"
+    );
+    // 20 m away, the same regulation is accepted and ends near the origin.
+    std::fs::write(
+        &config,
+        far.replace("[2000.0, 0.0, 0.0, 0.0]", "[20.0, 0.0, 0.0, 0.0]"),
+    )
+    .unwrap();
+    let out = rhcd(&["simulate", "--config", c_path, "--duration", "20"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let _ = std::fs::remove_dir_all(d);
+}

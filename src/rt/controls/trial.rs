@@ -43,11 +43,19 @@ impl Controls {
         tryout
             .try_reference(r, from.as_deref(), safety)
             .map_err(|refused| {
-                let p = r.waypoints()[refused.waypoint];
+                // No waypoint (a reload's `[reference]` without any): the
+                // way to the origin from the robot's state failed.
+                let Some(i) = refused.waypoint else {
+                    return format!(
+                        "reference without waypoints (the origin, from the robot's state): {}",
+                        refused.why
+                    );
+                };
+                let p = r.waypoints()[i];
                 let name = match cmd {
                     Command::Setpoint { .. } => "point".to_string(),
-                    Command::Waypoints { .. } => format!("waypoints[{}]", refused.waypoint),
-                    _ => format!("reference.waypoints[{}]", refused.waypoint),
+                    Command::Waypoints { .. } => format!("waypoints[{i}]"),
+                    _ => format!("reference.waypoints[{i}]"),
                 };
                 format!("{name} = [{}, {}]: {}", p.x, p.y, refused.why)
             })
