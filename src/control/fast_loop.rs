@@ -44,6 +44,12 @@ pub struct LoopStats {
     pub last_trip: Option<TripCause>,
     /// Ticks spent in the safe state.
     pub safe_ticks: u64,
+    /// The tick the safe state in force was entered at; None outside it.
+    /// A summary taken while a trip holds must not call it recovered.
+    pub safe_since: Option<u64>,
+    /// Times the safe state was left for the terminal law: the trips that
+    /// recovered.
+    pub recoveries: u64,
     /// Plans discarded because they were requested from a sample taken
     /// before the samples became fresh again.
     pub stale_plans: u64,
@@ -240,6 +246,8 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
         if recoverable && self.fresh_streak >= safety.recovery_ticks {
             self.state.mode = Mode::Fallback;
             self.fresh_since = tick + 1 - self.fresh_streak;
+            self.stats.safe_since = None;
+            self.stats.recoveries += 1;
         }
     }
 
@@ -256,6 +264,7 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
         if self.state.mode != Mode::Safe {
             self.state.mode = Mode::Safe;
             self.safe_since = tick;
+            self.stats.safe_since = Some(tick);
         }
         self.fresh_streak = 0;
     }

@@ -189,6 +189,8 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
             safety_trips: f.safety_trips + u64::from(thread_trip.is_some()),
             last_trip: thread_trip.or(f.last_trip),
             safe_ticks: f.safe_ticks,
+            safe_since_s: f.safe_since.map(|k| self.grid.time(k)),
+            recovered_trips: f.recoveries,
             record_errors: s.record_errors,
             cost: s.cost + s.last_stage * self.grid.tick_period,
             b_h_squared: (s.max_disturbance * self.grid.sampling_period).powi(2),

@@ -151,6 +151,14 @@ pub struct Summary {
     pub last_trip: Option<TripCause>,
     /// Ticks spent in the safe state.
     pub safe_ticks: u64,
+    /// The controller's t at which the safe state in force was entered, s;
+    /// None outside it. Not a field itself: the verdict tells it.
+    #[serde(skip)]
+    pub safe_since_s: Option<f64>,
+    /// The trips that recovered (the safe state left for the terminal law).
+    /// Not a field itself: the verdict tells it.
+    #[serde(skip)]
+    pub recovered_trips: u64,
     // Link.
     /// The link the run has, which decides the link fields it shows (not a
     /// field itself: the log and `ctl stats` leave out the fields of a link

@@ -26,8 +26,9 @@
 //!     VM: 41 ms at a 1 ms tick) that would mark every long run degraded
 //!     without telling anything; a late wake-up that costs a period is
 //!     counted by `missed_periods`, judged above;
-//!   - any safety trip that recovered (a stale-sample or non-finite-input
-//!     trip): the plant spent time in the safe state;
+//!   - a stale-sample or non-finite-input trip that still holds (the
+//!     plant is in the safe state as the summary is taken), or any that
+//!     recovered: the plant spent time in the safe state;
 //!   - any unconverged plan adopted: the fast loop followed a plan short of
 //!     the KKT tolerance;
 //!   - any dropped report or record error: the summary's statistics or the
@@ -139,18 +140,27 @@ fn degradations(s: &Summary) -> Vec<String> {
             s.loop_latency_p99_us
         ));
     }
-    let fatal = s.last_trip.is_some_and(|c| c.is_fatal());
-    // A fatal trip is counted among the trips; the others recovered.
-    let recovered = s.safety_trips.saturating_sub(u64::from(fatal));
+    // A recoverable trip that still holds is not one that recovered: the
+    // plant is held (then at zero input) as this summary is taken.
+    let holding = s.last_trip.filter(|c| !c.is_fatal()).zip(s.safe_since_s);
+    if let Some((cause, since)) = holding {
+        why.push(format!(
+            "in the safe state since t = {since:.3} s ({})",
+            cause.name()
+        ));
+    }
+    let recovered = s.recovered_trips;
     if recovered > 0 {
-        // The cause named: misses while the safe state held are counted
-        // apart (`safe_state_misses`), and the trip is what they come from.
-        match s.last_trip.filter(|c| !c.is_fatal()) {
+        let trips = if recovered == 1 { "trip" } else { "trips" };
+        // The cause named when the latest trip is one that recovered:
+        // misses while the safe state held are counted apart
+        // (`safe_state_misses`), and the trip is what they come from.
+        match s.last_trip.filter(|c| !c.is_fatal() && holding.is_none()) {
             Some(cause) => why.push(format!(
-                "{recovered} safety trips recovered (the last for {})",
+                "{recovered} safety {trips} recovered (the last for {})",
                 cause.name()
             )),
-            None => why.push(format!("{recovered} safety trips recovered")),
+            None => why.push(format!("{recovered} safety {trips} recovered")),
         }
     }
     if s.unconverged_plans > 0 {
@@ -181,208 +191,4 @@ pub fn verdict(s: &Summary) -> Verdict {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::control::TripCause;
-
-    /// A clean 10 s run at 1 kHz with h = 0.5 s.
-    fn clean() -> Summary {
-        Summary {
-            cycles: 10_000,
-            intervals_due: 20,
-            tick_period_us: 1000.0,
-            loop_latency_p99_us: 80.0,
-            loop_latency_max_us: 40_000.0,
-            ..Summary::default()
-        }
-    }
-
-    fn degraded_by(s: Summary, word: &str) {
-        match verdict(&s) {
-            Verdict::Degraded(why) => assert!(why.iter().any(|w| w.contains(word)), "{why:?}"),
-            v => panic!("{v} for {s:?}"),
-        }
-    }
-
-    #[test]
-    fn a_clean_run_is_healthy() {
-        assert_eq!(verdict(&clean()), Verdict::Healthy);
-        assert_eq!(verdict(&clean()).to_string(), "healthy");
-        // An empty summary (nothing run yet) breaks no rule.
-        assert_eq!(verdict(&Summary::default()), Verdict::Healthy);
-    }
-
-    #[test]
-    fn a_run_where_every_solve_failed_has_failed() {
-        let s = Summary {
-            deadline_misses: 20,
-            solver_failures: 21,
-            ..clean()
-        };
-        assert_eq!(
-            verdict(&s).to_string(),
-            "failed: every solve failed (21 failures, no plan for any of the 20 intervals due); deadline misses 20/20 intervals (> 1 %)"
-        );
-        // One plan adopted, however late, is a run that followed a plan.
-        let late = Summary {
-            late_adoptions: 1,
-            ..s
-        };
-        assert!(
-            matches!(verdict(&late), Verdict::Degraded(_)),
-            "{}",
-            verdict(&late)
-        );
-        // Misses without failed solves (slow solves) only degrade.
-        let slow = Summary {
-            solver_failures: 0,
-            ..s
-        };
-        assert!(
-            matches!(verdict(&slow), Verdict::Degraded(_)),
-            "{}",
-            verdict(&slow)
-        );
-    }
-
-    #[test]
-    fn deadline_misses_above_one_percent_degrade() {
-        let s = Summary {
-            intervals_due: 200,
-            deadline_misses: 2,
-            ..clean()
-        };
-        assert_eq!(verdict(&s), Verdict::Healthy, "1 % is tolerated");
-        degraded_by(
-            Summary {
-                deadline_misses: 3,
-                ..s
-            },
-            "deadline misses 3/200",
-        );
-    }
-
-    #[test]
-    fn skipped_periods_above_one_percent_degrade() {
-        // 1 % of the 10,000 ticks run plus the ones skipped.
-        let s = Summary {
-            missed_periods: 103,
-            ..clean()
-        };
-        assert_eq!(
-            verdict(&Summary {
-                missed_periods: 101,
-                ..s
-            }),
-            Verdict::Healthy
-        );
-        degraded_by(s, "missed periods 103/10103");
-    }
-
-    #[test]
-    fn stale_samples_above_one_percent_degrade() {
-        assert_eq!(
-            verdict(&Summary {
-                stale_samples: 100,
-                ..clean()
-            }),
-            Verdict::Healthy
-        );
-        degraded_by(
-            Summary {
-                stale_samples: 101,
-                ..clean()
-            },
-            "stale samples",
-        );
-    }
-
-    #[test]
-    fn latency_p99_above_half_a_tick_degrades() {
-        // The largest latency (40 ms here) is not judged, the 99th percentile is.
-        let s = Summary {
-            loop_latency_p99_us: 500.0,
-            ..clean()
-        };
-        assert_eq!(verdict(&s), Verdict::Healthy);
-        degraded_by(
-            Summary {
-                loop_latency_p99_us: 501.0,
-                ..s
-            },
-            "half a tick (500 us)",
-        );
-    }
-
-    #[test]
-    fn a_recovered_trip_degrades_and_a_fatal_one_fails() {
-        degraded_by(
-            Summary {
-                safety_trips: 1,
-                last_trip: Some(TripCause::StaleSample),
-                ..clean()
-            },
-            "1 safety trips recovered (the last for stale_sample)",
-        );
-        for cause in [
-            TripCause::StateOutOfEnvelope,
-            TripCause::NonFiniteState,
-            TripCause::DeadThread,
-            TripCause::StalledThread,
-        ] {
-            let s = Summary {
-                safety_trips: 1,
-                last_trip: Some(cause),
-                ..clean()
-            };
-            assert_eq!(
-                verdict(&s).to_string(),
-                format!("failed: fatal trip {}", cause.name())
-            );
-        }
-        // A recovered trip before the fatal one is reported after it.
-        let s = Summary {
-            safety_trips: 2,
-            last_trip: Some(TripCause::StateOutOfEnvelope),
-            ..clean()
-        };
-        assert_eq!(
-            verdict(&s).to_string(),
-            "failed: fatal trip state_out_of_envelope; 1 safety trips recovered"
-        );
-    }
-
-    #[test]
-    fn a_non_finite_input_fails() {
-        let s = Summary {
-            non_finite_inputs: 1,
-            ..clean()
-        };
-        assert_eq!(verdict(&s).word(), "failed");
-    }
-
-    #[test]
-    fn unconverged_plans_dropped_reports_and_record_errors_degrade() {
-        degraded_by(
-            Summary {
-                unconverged_plans: 1,
-                ..clean()
-            },
-            "unconverged",
-        );
-        degraded_by(
-            Summary {
-                dropped_reports: 1,
-                ..clean()
-            },
-            "dropped reports",
-        );
-        degraded_by(
-            Summary {
-                record_errors: 1,
-                ..clean()
-            },
-            "record errors",
-        );
-    }
-}
+mod tests;

@@ -256,7 +256,7 @@ fn boundaries_passed_in_the_safe_state_are_the_trips_misses_not_the_solvers() {
     let verdict = s.verdict().to_string();
     assert!(
         verdict.starts_with("degraded: ")
-            && verdict.ends_with("1 safety trips recovered (the last for stale_sample)")
+            && verdict.ends_with("1 safety trip recovered (the last for stale_sample)")
             && !verdict.contains("deadline"),
         "{verdict}"
     );

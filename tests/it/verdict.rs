@@ -130,6 +130,30 @@ fn run_daemon(cfg: &rhcd::config::Config, seconds: f64) -> Summary {
 }
 
 #[test]
+fn a_sensor_that_dies_for_good_is_told_as_the_safe_state_not_a_recovery() {
+    // Every sample from t = 1 s on is lost: the final summary is taken
+    // while the stale-sample trip holds (it read "1 safety trips recovered").
+    let cfg = paper_plus("[faults]\nsensor_dropout_rate = 1.0\nstart = 1.0");
+    let s = run_daemon(&cfg, 2.5);
+    assert_run!(
+        s,
+        s.last_trip == Some(rhcd::control::TripCause::StaleSample)
+    );
+    let verdict = s.verdict().to_string();
+    // The trip comes safety.max_sample_age (10 ticks of 1 ms) after the
+    // last sample, at t = 1.01 s (later by the periods a busy machine
+    // skips): before the run ends, whatever the load.
+    assert!(verdict.starts_with("degraded: "), "{verdict}");
+    let since = verdict
+        .split_once("in the safe state since t = ")
+        .and_then(|(_, v)| v.split(" s (stale_sample)").next())
+        .and_then(|t| t.parse::<f64>().ok())
+        .unwrap_or_else(|| panic!("{verdict}"));
+    assert!((1.0..2.0).contains(&since), "{verdict}");
+    assert!(!verdict.contains("recovered"), "{verdict}");
+}
+
+#[test]
 fn a_short_clean_run_is_healthy() {
     // A 5 ms tick, so that half a tick leaves room for a shared machine's
     // wake-up latency.
