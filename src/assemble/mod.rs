@@ -88,13 +88,23 @@ fn invalid(key: &str, value: impl ToString, reason: impl ToString) -> AssembleEr
     })
 }
 
+/// `parts`, tried as [`tried`] says when `tries` (else the caller's config
+/// was tried already: one tryout a command, where its reference is accepted).
+pub(crate) fn accepted<const NX: usize, const NU: usize>(
+    tries: bool,
+    cfg: &Config,
+    parts: Parts<NX, NU>,
+) -> Result<Parts<NX, NU>, AssembleError> {
+    if tries { tried(cfg, parts) } else { Ok(parts) }
+}
+
 /// `parts` when the controller can honour every waypoint of `cfg`'s
 /// `[reference]`, tried as a command is ([`crate::control::tryout`]): the
 /// first from the plant's initial state, each other from rest at the one
 /// before; with no waypoint, the regulation to the origin from the initial
 /// state (that state is then at fault). A controller or plant that cannot
 /// be copied is not tried.
-pub(crate) fn tried<const NX: usize, const NU: usize>(
+fn tried<const NX: usize, const NU: usize>(
     cfg: &Config,
     parts: Parts<NX, NU>,
 ) -> Result<Parts<NX, NU>, AssembleError> {
@@ -102,7 +112,16 @@ pub(crate) fn tried<const NX: usize, const NU: usize>(
         return Ok(parts);
     };
     let x0 = parts.plant.measure();
-    match tryout.reference(&cfg.reference, Some(&x0), &cfg.safety) {
+    let started = std::time::Instant::now();
+    let verdict = tryout.reference(&cfg.reference, Some(&x0), &cfg.safety);
+    // Each tryout is a cold solve and some 10 s of closed loop a leg: a
+    // command makes one.
+    tracing::debug!(
+        ms = started.elapsed().as_secs_f64() * 1e3,
+        legs = cfg.reference.waypoints().len().max(1),
+        "the config's reference tried"
+    );
+    match verdict {
         Ok(()) => Ok(parts),
         Err(r) => Err(match r.waypoint {
             Some(i) => {
@@ -158,6 +177,12 @@ pub trait Driver: Sized {
     /// and compiles the controller for its own model only (a release build
     /// does not share generic code between crates).
     fn drive_builtin(self, cfg: &Config) -> Result<Self::Output, AssembleError>;
+    /// Whether the config's reference is tried before the parts are handed
+    /// over ([`crate::control::tryout`]); false when the caller tried this
+    /// config already, or the run is a comparison of one that was.
+    fn tries_reference(&self) -> bool {
+        true
+    }
 }
 
 /// Refuses a config whose paper design is impossible (a κ out of range, a

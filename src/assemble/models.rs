@@ -7,7 +7,7 @@
 //! a type, and a user's `main` compiles rhcd's drivers for its own model by
 //! naming it once (`Builtin.with::<MyModel, NX, NU, NY>()`).
 
-use super::{AssembleError, Driver, PlantDriver, named, paper, tried, unicycle};
+use super::{AssembleError, Driver, PlantDriver, accepted, named, paper, unicycle};
 use crate::config::{Config, ModelKind};
 use crate::model::registry::{self, Info};
 use crate::model::{CartPole, KinematicUnicycle, ModelSpec};
@@ -66,16 +66,18 @@ impl Models for Builtin {
 /// [`Builtin`]'s parts for `cfg`, handed to `driver`: the body of every
 /// [`Driver::drive_builtin`].
 pub fn builtin_parts<D: Driver>(cfg: &Config, driver: D) -> Result<D::Output, AssembleError> {
+    let tries = driver.tries_reference();
     Ok(match &cfg.model {
-        ModelKind::DoubleIntegrator => driver.drive(cfg, tried(cfg, paper::parts(cfg)?)?),
-        ModelKind::Unicycle => driver.drive(cfg, tried(cfg, unicycle::parts(cfg)?)?),
+        ModelKind::DoubleIntegrator => driver.drive(cfg, accepted(tries, cfg, paper::parts(cfg)?)?),
+        ModelKind::Unicycle => driver.drive(cfg, accepted(tries, cfg, unicycle::parts(cfg)?)?),
         ModelKind::Named(spec) => match spec.info.kind() {
-            CartPole::KIND => {
-                driver.drive(cfg, tried(cfg, named::parts::<CartPole, 4, 1, 4>(cfg)?)?)
-            }
+            CartPole::KIND => driver.drive(
+                cfg,
+                accepted(tries, cfg, named::parts::<CartPole, 4, 1, 4>(cfg)?)?,
+            ),
             KinematicUnicycle::KIND => driver.drive(
                 cfg,
-                tried(cfg, named::parts::<KinematicUnicycle, 3, 2, 2>(cfg)?)?,
+                accepted(tries, cfg, named::parts::<KinematicUnicycle, 3, 2, 2>(cfg)?)?,
             ),
             other => return Err(unknown(other)),
         },
@@ -116,7 +118,11 @@ impl<A: Models, M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, cons
 {
     fn with_parts<D: Driver>(&self, cfg: &Config, driver: D) -> Result<D::Output, AssembleError> {
         if Self::is_mine(cfg) {
-            Ok(driver.drive(cfg, tried(cfg, named::parts::<M, NX, NU, NY>(cfg)?)?))
+            let tries = driver.tries_reference();
+            Ok(driver.drive(
+                cfg,
+                accepted(tries, cfg, named::parts::<M, NX, NU, NY>(cfg)?)?,
+            ))
         } else {
             self.0.with_parts(cfg, driver)
         }

@@ -116,7 +116,13 @@ pub(super) fn figures(models: &impl Models, cfg: &Config, dir: &Path) -> anyhow:
     }
     let mut runs = Vec::new();
     for strategy in Strategy::ALL {
-        let run = sim::run_with(models, &cfg.with_strategy(strategy), &SimOptions::default())?;
+        // The config's reference is tried once, by the run of its own
+        // strategy; the others compare with it.
+        let opts = SimOptions {
+            reference_tried: strategy != cfg.control.strategy,
+            ..SimOptions::default()
+        };
+        let run = sim::run_with(models, &cfg.with_strategy(strategy), &opts)?;
         runs.push((strategy, run));
     }
     let plotted: Vec<_> = runs

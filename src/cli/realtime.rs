@@ -68,7 +68,7 @@ pub(super) fn robot(
 pub(super) fn daemon(
     models: &impl Models,
     cfg: &Config,
-    opts: rt::RunOptions,
+    mut opts: rt::RunOptions,
     source: &Source,
 ) -> anyhow::Result<()> {
     use signal_hook::consts::{SIGHUP, SIGUSR1};
@@ -77,6 +77,7 @@ pub(super) fn daemon(
     // design they refuse (a κ out of range, of any model) is refused here.
     if cfg.control.strategy != Strategy::Ideal && limits::run_duration(opts.duration).is_ok() {
         models.with_parts(cfg, Check)?;
+        opts.reference_tried = true;
         match source {
             Source::File(_) => tracing::info!("config: {source}"),
             Source::Shipped(_) => tracing::info!("config: {source} (no file: a reload is refused)"),

@@ -85,6 +85,10 @@ pub struct RunOptions {
     pub reload_now: Arc<AtomicBool>,
     /// Sets the log filter on a reload of `report.log_level`.
     pub log_filter: Option<LogFilter>,
+    /// The config's reference was tried already by the caller (`rhcd run`
+    /// builds the parts once before, to refuse a config before it starts):
+    /// not tried again.
+    pub reference_tried: bool,
 }
 
 /// Runs the daemon for `cfg` until `stop` is set or the duration has passed;
@@ -136,6 +140,9 @@ impl Driver for Daemon<'_> {
     type Output = Result<Summary, RtError>;
     fn drive_builtin(self, cfg: &Config) -> Result<Self::Output, assemble::AssembleError> {
         crate::assemble::builtin_parts(cfg, self)
+    }
+    fn tries_reference(&self) -> bool {
+        !self.opts.reference_tried
     }
     fn drive<const NX: usize, const NU: usize>(
         self,

@@ -25,6 +25,9 @@ pub struct SimOptions {
     /// does (the predicting strategies always do): with `ideal`, this is the
     /// zero-computation-time controller against which `modified` is exact.
     pub zero_first_interval: bool,
+    /// The config's reference was tried already by the caller (or this run
+    /// compares with one whose reference was): not tried again.
+    pub reference_tried: bool,
 }
 
 /// A finished simulation, whatever the controller's dimensions.
@@ -85,6 +88,9 @@ impl Driver for Simulation<'_> {
     type Output = SimReport;
     fn drive_builtin(self, cfg: &Config) -> Result<Self::Output, AssembleError> {
         crate::assemble::builtin_parts(cfg, self)
+    }
+    fn tries_reference(&self) -> bool {
+        !self.opts.reference_tried
     }
     fn drive<const NX: usize, const NU: usize>(
         self,
@@ -175,5 +181,10 @@ pub fn run_without_bounds(
     }
     let mut free = cfg.clone();
     free.constraints.input = None;
-    run_into(&free, opts, &mut ()).map(Some)
+    // The reference accepted is the bounded config's, tried by its own run.
+    let opts = SimOptions {
+        reference_tried: true,
+        ..*opts
+    };
+    run_into(&free, &opts, &mut ()).map(Some)
 }

@@ -87,6 +87,7 @@ pub fn simulate(cfg: &Config, strategy: Strategy) -> SimReport {
 pub fn ideal_zero_first(cfg: &Config) -> SimReport {
     let opts = SimOptions {
         zero_first_interval: true,
+        ..SimOptions::default()
     };
     sim::run(&cfg.with_strategy(Strategy::Ideal), &opts).unwrap()
 }

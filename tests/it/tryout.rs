@@ -198,3 +198,44 @@ fn a_far_start_regulated_to_the_origin_is_refused_at_load_naming_the_start() {
     );
     let _ = std::fs::remove_dir_all(d);
 }
+
+#[test]
+fn each_command_tries_the_configs_reference_once() {
+    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let d = dir("tryout-once");
+    // The tryout's debug line, counted: before, `simulate` of a bounded
+    // config tried it twice (its run and the unbounded comparison),
+    // `figures` four times (one a strategy) and `run` twice (the check
+    // before the start and the daemon's own build).
+    let tries = |args: &[&str]| {
+        let out = rhcd_command()
+            .env("RUST_LOG", "rhcd::assemble=debug")
+            .args(args)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{args:?}: {stderr}");
+        stderr.matches("the config's reference tried").count()
+    };
+    let constrained = repo_file("config/unicycle-constrained.toml");
+    let paper = repo_file("config/paper.toml");
+    let (constrained, paper) = (constrained.to_str().unwrap(), paper.to_str().unwrap());
+    let figures = d.join("figures");
+    for args in [
+        &["simulate", "--config", constrained, "--duration", "1"][..],
+        &[
+            "figures",
+            "--config",
+            paper,
+            "--duration",
+            "1",
+            "--out-dir",
+            figures.to_str().unwrap(),
+        ][..],
+        &["run", "--config", paper, "--duration", "0.5"][..],
+        &["solve", "--config", paper][..],
+    ] {
+        assert_eq!(tries(args), 1, "{args:?}");
+    }
+    let _ = std::fs::remove_dir_all(d);
+}
