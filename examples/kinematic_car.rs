@@ -84,6 +84,10 @@ impl ModelSpec<4, 2, 3> for KinematicCar {
     const ANGLES: &'static [usize] = &[2];
     /// `[disturbance]` pushes on x and y.
     const DISTURBED: &'static [usize] = &[0, 1];
+    /// Its law's three-point turns are not always the cheapest way round: a
+    /// cold solve also starts from every state held at x0 and keeps the
+    /// cheaper (from 3 of 24 states the law's start alone ended above it).
+    const BOTH_COLD_STARTS: bool = true;
 
     fn new(p: &[f64]) -> Result<Self, String> {
         if p.iter().any(|v| *v <= 0.0) {

@@ -182,7 +182,11 @@ pub fn parts<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const N
     let settings = DdpSettings {
         gauss_newton: true,
         refine: true,
-        cold: ColdStarts::TailAndHeld,
+        cold: if M::BOTH_COLD_STARTS {
+            ColdStarts::TailAndHeld
+        } else {
+            ColdStarts::Tail
+        },
         ..ddp_settings(cfg)
     };
     let solver = DdpSolver::new(steps, step, settings)

@@ -56,6 +56,9 @@ impl ModelSpec<3, 2, 2> for KinematicUnicycle {
     const SETPOINT: &'static [Var] = &[Var::new("p_x", "m"), Var::new("p_y", "m")];
     const ANGLES: &'static [usize] = &[2];
     const DISTURBED: &'static [usize] = &[0, 1];
+    // Its law's turns are not always the cheapest way round (see
+    // `ModelSpec::BOTH_COLD_STARTS`).
+    const BOTH_COLD_STARTS: bool = true;
 
     fn new(p: &[f64]) -> Result<Self, String> {
         if p.iter().any(|v| *v <= 0.0) {

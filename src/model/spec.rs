@@ -135,6 +135,18 @@ pub trait ModelSpec<const NX: usize, const NU: usize, const NY: usize>:
     /// g_N(x): one value per [`ModelSpec::TERMINAL_CONSTRAINTS`] into `g`.
     fn terminal_constraints<S: Scalar>(&self, _x: &SVector<S, NX>, _g: &mut [S]) {}
 
+    /// Whether every cold solve also starts from every state held at x₀
+    /// (multiple shooting), besides the fallback law rolled out from x₀, and
+    /// keeps the cheaper. False by default: the held states then run only
+    /// when the law's start ends short of a KKT point. A robot whose own law
+    /// turns it the long way from some states (a nonholonomic base's
+    /// three-point turns) says true: measured on the kinematic unicycle's
+    /// stored cases, the law's start alone ended 8, 10 and 17 % above the
+    /// peers' best in three of 20, where the held states reached it; on the
+    /// cart-pole's and the drone's it reached every best alone, in fewer
+    /// iterations (docs/design.md, "Cold and warm solves").
+    const BOTH_COLD_STARTS: bool = false;
+
     /// The model's own terminal law u = κ(x, x_ref), where the LQR of the
     /// linearization at the equilibrium does not do (a nonholonomic robot,
     /// whose linearization at rest is not stabilizable). `None`: the LQR.

@@ -56,8 +56,11 @@ fn heavy() -> Config {
     cfg
 }
 
+/// From the acados x₀ the cold solve is one start, the fallback law's (29
+/// iterations; 75 when the held states ran after it every time), against
+/// Crocoddyl's BoxFDDP's 28 from the held states (`scripts/peer_ddp.sh`).
 #[test]
-fn the_cold_solve_reaches_the_acados_and_ipopt_optimum() {
+fn the_cold_solve_reaches_the_acados_and_ipopt_optimum_in_at_most_40_iterations() {
     let best = peer()["open_loop"]["best_cost"].as_f64().unwrap();
     let s = rhcd::solve::run(&load("config/cartpole.toml")).unwrap();
     assert!(
@@ -65,6 +68,8 @@ fn the_cold_solve_reaches_the_acados_and_ipopt_optimum() {
         "rhcd {} against the peers' {best}",
         s.cost
     );
+    assert!(s.converged);
+    assert!(s.iterations <= 40, "{} iterations", s.iterations);
 }
 
 #[test]

@@ -88,18 +88,19 @@ fn cold_solves_of_the_cart_pole_from_around_hanging_reach_the_peers_best() {
     assert!(misses.is_empty(), "{}", misses.join("\n"));
 }
 
-/// The same swing-ups take tens of iterations: two starts within the
-/// bounds (the tail law, 16 to 37 iterations each; the held states, 25 to
-/// 56), against 247 to 524 for the multi-start that ran unbounded starts
-/// first. Crocoddyl's BoxFDDP from the held states alone takes 23 to 64
-/// (`scripts/peer_ddp.sh`) and ends at a poorer optimum in two of them.
+/// The same swing-ups take at most 40 iterations: one start within the
+/// bounds, the fallback law's (14 to 25 iterations on these five), where
+/// the held states after it every time made 44 to 74, and the multi-start
+/// that ran unbounded starts first 247 to 524. Crocoddyl's BoxFDDP from the
+/// held states alone takes 23 to 64 (`scripts/peer_ddp.sh`) and ends at a
+/// poorer optimum in two of them.
 #[test]
-fn cold_solves_of_the_cart_pole_take_tens_of_iterations() {
+fn cold_solves_of_the_cart_pole_take_at_most_40_iterations() {
     let slow: Vec<String> = nmpc_cases::cartpole_cases()
         .iter()
         .filter(|case| case.pole_within_half_a_turn_of_upright())
         .map(|case| (&case.name, rhcd::solve::run(&case.config).unwrap()))
-        .filter(|(_, s)| s.iterations > 90)
+        .filter(|(_, s)| s.iterations > 40)
         .map(|(name, s)| format!("{name}: {} iterations", s.iterations))
         .collect();
     assert!(slow.is_empty(), "{}", slow.join("\n"));

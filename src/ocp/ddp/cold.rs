@@ -1,6 +1,7 @@
 //! The cold solve: a multi-start, first without bounds, then with them
-//! ([`ColdStarts::All`]), or the tail policy and the held states within the
-//! bounds with the other starts as a rescue ([`ColdStarts::TailAndHeld`]).
+//! ([`ColdStarts::All`]), or the tail policy within the bounds with the held
+//! states after it ([`ColdStarts::Tail`]: when it ends short of a KKT point;
+//! [`ColdStarts::TailAndHeld`]: always) and the other starts as a rescue.
 //!
 //! Without bounds: from the tail policy rolled out from x₀ (u = 0 without
 //! one), from each other start policy, and (when the solver has a held
@@ -93,8 +94,9 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
         C: Cost<NX, NU>,
     {
         let mut best = f64::INFINITY;
-        if self.settings.cold == ColdStarts::TailAndHeld {
-            let taken = self.tail_and_held(p, x0, out, &mut best, stop);
+        if let both @ (ColdStarts::Tail | ColdStarts::TailAndHeld) = self.settings.cold {
+            let both = both == ColdStarts::TailAndHeld;
+            let taken = self.tail_first(p, x0, out, &mut best, both, stop);
             // `out` is now the cheapest start's, not the last one measured.
             self.checked = None;
             return taken;
@@ -131,27 +133,51 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
         Ok(iterations)
     }
 
-    /// [`ColdStarts::TailAndHeld`]: the tail policy and the held states
-    /// within the bounds, the cheapest kept; the start policies only when
-    /// neither succeeds at a KKT point.
-    fn tail_and_held<D, C>(
+    /// True when the cheapest start so far ends at a KKT point within the
+    /// bounds (its costates left in `out`).
+    fn best_converged<D, C>(
+        &self,
+        p: &Problem<D, C, NX, NU>,
+        out: &mut Solution<NX, NU>,
+        best: f64,
+    ) -> bool
+    where
+        D: Discretization<NX, NU>,
+        C: Cost<NX, NU>,
+    {
+        best < f64::INFINITY && {
+            out.copy_from(&self.best);
+            out.fill_costates_and_kkt(p, p.bounds.as_ref()).max() <= self.settings.kkt_tolerance
+        }
+    }
+
+    /// [`ColdStarts::Tail`] and [`ColdStarts::TailAndHeld`] (`both`): the
+    /// tail policy within the bounds, then the held states (when `both`, or
+    /// when the tail's result is no KKT point), the cheapest kept; the start
+    /// policies only when neither succeeds at a KKT point.
+    fn tail_first<D, C>(
         &mut self,
         p: &Problem<D, C, NX, NU>,
         x0: &SVector<f64, NX>,
         out: &mut Solution<NX, NU>,
         best: &mut f64,
+        both: bool,
         stop: &dyn Fn() -> bool,
     ) -> Result<usize, SolveError>
     where
         D: Discretization<NX, NU>,
         C: Cost<NX, NU>,
     {
-        let pair = std::iter::once(Guess::Tail).chain(self.held.map(|_| Guess::Held));
-        let (mut iterations, mut failure) = self.multi_start(p, x0, pair, true, out, best, stop);
-        let converged = *best < f64::INFINITY && {
-            out.copy_from(&self.best);
-            out.fill_costates_and_kkt(p, p.bounds.as_ref()).max() <= self.settings.kkt_tolerance
-        };
+        let tail = std::iter::once(Guess::Tail);
+        let (mut iterations, mut failure) = self.multi_start(p, x0, tail, true, out, best, stop);
+        let mut converged = !both && self.best_converged(p, out, *best);
+        if !converged && !stop() {
+            let held = self.held.map(|_| Guess::Held).into_iter();
+            let (taken, failed) = self.multi_start(p, x0, held, true, out, best, stop);
+            iterations += taken;
+            failure = failure.or(failed);
+            converged = self.best_converged(p, out, *best);
+        }
         if !converged && !stop() {
             let rescue = (0..self.starts.len()).map(Guess::Start);
             let (taken, failed) = self.multi_start(p, x0, rescue, true, out, best, stop);

@@ -64,17 +64,21 @@ pub enum ColdStarts {
     /// states miss (see `cold`).
     #[default]
     All,
-    /// Two starts within the bounds, the cheapest kept: the tail policy
-    /// rolled out from x₀, and every state held at x₀ (multiple shooting);
-    /// each start policy only when neither ends at a KKT point. Measured
-    /// with the bounds on, each start alone: on the cart-pole's nine
-    /// stored swing-ups the tail law reached the peers' best in all nine
-    /// (16 to 37 iterations), the held states in seven (2.15 and 1.88 times
-    /// the best in two); on 24 states of a kinematic bicycle written from
-    /// the README, with its own law, the held states found a cheaper
-    /// optimum than the tail law in three (by 0.7, 2.2 and 58 %). The whole
-    /// multi-start took 247 to 524 iterations on the cart-pole, most of
-    /// them in unbounded starts that stop at the iteration limit.
+    /// The tail policy rolled out from x₀ within the bounds; every state
+    /// held at x₀ (multiple shooting) only when it does not end at a KKT
+    /// point, the cheaper kept; each start policy only when neither does.
+    /// Measured with the bounds on: on the cart-pole's nine stored swing-ups
+    /// the tail law alone reached the peers' best in all nine (14 to 29
+    /// iterations), the held states in seven (2.15 and 1.88 times the best
+    /// in two); on the drone's eight it reached the best in all (6 to 18).
+    Tail,
+    /// Both starts within the bounds every time, the cheaper kept: the tail
+    /// policy and the held states; each start policy only when neither ends
+    /// at a KKT point. For a model whose own law lands in a poorer optimum
+    /// from some states: on the kinematic unicycle's 20 stored cases the
+    /// tail law alone ended 8 to 17 % above the peers' best in three, the
+    /// held states alone 2 and 11 % above in two; on 24 states of a
+    /// kinematic bicycle, the tail law above in three (by 0.7, 2.2 and 58 %).
     TailAndHeld,
 }
 

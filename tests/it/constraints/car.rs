@@ -65,6 +65,9 @@ impl ModelSpec<4, 2, 3> for Car {
     ];
     const SETPOINT: &'static [Var] = &[Var::new("p_x", "m"), Var::new("p_y", "m")];
     const DISTURBED: &'static [usize] = &[0, 1];
+    // Its law's turns are not always the cheapest way round (see
+    // `ModelSpec::BOTH_COLD_STARTS`).
+    const BOTH_COLD_STARTS: bool = true;
     const CONSTRAINTS: &'static [Var] = &[
         Var::new("left_excess", "m/s^2"),
         Var::new("right_excess", "m/s^2"),

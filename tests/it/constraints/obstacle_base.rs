@@ -71,6 +71,7 @@ impl ModelSpec<3, 2, 2> for ObstacleBase {
     ];
     const SETPOINT: &'static [Var] = <Base as ModelSpec<3, 2, 2>>::SETPOINT;
     const DISTURBED: &'static [usize] = <Base as ModelSpec<3, 2, 2>>::DISTURBED;
+    const BOTH_COLD_STARTS: bool = <Base as ModelSpec<3, 2, 2>>::BOTH_COLD_STARTS;
     const CONSTRAINTS: &'static [Var] = &[Var::new("obstacle", "m^2")];
     const TERMINAL_CONSTRAINTS: &'static [Var] = &[Var::new("obstacle", "m^2")];
 
