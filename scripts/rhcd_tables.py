@@ -445,6 +445,8 @@ def bench(argv):
          "ddp_unicycle_warm_hand/N=500", "ratio ≤ 1.3", lambda v: v <= 1.3 * hand)
     crit("cartpole_warm_step/N=40", "cart-pole warm MPC step (solve + sweep), N=40", None,
          "≤ 0.5 ms", lambda v: v <= 0.5e6)
+    crit("cartpole_warm_solve/N=40",
+         "cart-pole warm solve alone, N=40 (what a peer DDP's closed loop times: no sweep)")
 
     print("| measure | ours | peer | ours/peer | target | met |")
     print("|---|---|---|---|---|---|")

@@ -74,6 +74,20 @@ pub fn cartpole(c: &mut Criterion) {
             BatchSize::LargeInput,
         )
     });
+    // The solve alone, as a peer DDP without an NE sweep is timed in its
+    // own closed loop: the sweep's exact second derivatives of the dynamics
+    // are a large share of the step.
+    c.bench_function("cartpole_warm_solve/N=40", |b| {
+        b.iter_batched(
+            || (after_first.clone(), first.clone()),
+            |(mut solver, mut out)| {
+                solver
+                    .solve(&prob, black_box(&x_next), &mut out, &|| false)
+                    .unwrap();
+            },
+            BatchSize::LargeInput,
+        )
+    });
 }
 
 /// The unicycle's warm DDP at N = 500 (config/unicycle-nonlinear.toml at
