@@ -5,10 +5,17 @@
 //! integrated by RK4 at 1 ms): nothing there comes from rhcd.
 
 use crate::common::{load, repo_file};
+use nalgebra::{SMatrix, SVector};
 use rhcd::config::{Config, ModelKind};
 use rhcd::control::Strategy;
+use rhcd::model::{Auto, CartPole};
+use rhcd::ocp::{
+    ColdStarts, DdpSettings, DdpSolver, InputBounds, ModelCost, Problem, Rk4, Solution,
+    SolveReport, Solver, TerminalWeight,
+};
 use rhcd::sim::{self, SimOptions, SimReport};
 use serde_json::Value;
+use std::sync::Arc;
 
 fn peer() -> Value {
     let text = std::fs::read_to_string(repo_file("tests/data/peer_cartpole.json")).unwrap();
@@ -224,4 +231,64 @@ fn a_cold_solve_stopped_at_its_deadline_is_no_plan_and_the_next_starts_cold() {
     let again = parts.planner.plan(&req, &mut plan, &|| false).unwrap();
     assert!(again.cold && again.converged, "{again:?}");
     assert_eq!(again.iterations, rhcd::solve::run(&cfg).unwrap().iterations);
+}
+
+/// config/cartpole.toml's OCP as a solver of its own, cold from hanging,
+/// with a start policy that holds the cart still (u = 0) as its tail law.
+fn cold_solve_from_hanging(cold: ColdStarts, max_iterations: usize) -> (SolveReport, f64) {
+    let q = SMatrix::<f64, 4, 4>::from_diagonal(&SVector::from([1e3, 1e3, 1e-2, 1e-2]));
+    let r = SMatrix::<f64, 1, 1>::new(1e-2);
+    let cost = ModelCost::new(
+        CartPole::default(),
+        q,
+        r,
+        TerminalWeight::Output(q),
+        0.02,
+        &SVector::zeros(),
+    );
+    let bounds = InputBounds {
+        lo: SVector::from([-80.0]),
+        hi: SVector::from([80.0]),
+    };
+    let prob = Problem::new(Rk4::new(Auto::new(CartPole::default()), 0.02), cost, 40)
+        .with_bounds(Some(bounds));
+    let settings = DdpSettings {
+        max_iterations,
+        gauss_newton: true,
+        refine: true,
+        cold,
+        ..DdpSettings::default()
+    };
+    let mut solver = DdpSolver::new(40, 0.02, settings)
+        .with_tail(Arc::new(|_: &SVector<f64, 4>| SVector::zeros()))
+        .with_held_start(SVector::zeros());
+    let mut out = Solution::zeros(40, 0.02);
+    let x0 = SVector::from([0.0, std::f64::consts::PI, 0.0, 0.0]);
+    let report = solver.solve(&prob, &x0, &mut out, &|| false).unwrap();
+    (report, out.cost(&prob))
+}
+
+/// The tail law's start alone is kept when it ends at a KKT point; when it
+/// stops short of one (here at an iteration limit of 5, far too few for a
+/// swing-up), the held states run after it, as both always do for a model
+/// that declares `BOTH_COLD_STARTS`.
+#[test]
+fn a_cold_solve_goes_on_from_the_held_states_only_when_the_tail_laws_start_stops_short() {
+    let (short, _) = cold_solve_from_hanging(ColdStarts::Tail, 5);
+    assert!(!short.converged);
+    assert!(short.iterations > 5, "{} iterations", short.iterations);
+    let (tail, tail_cost) = cold_solve_from_hanging(ColdStarts::Tail, 200);
+    let (both, both_cost) = cold_solve_from_hanging(ColdStarts::TailAndHeld, 200);
+    assert!(tail.converged && both.converged);
+    assert!(
+        tail.iterations < both.iterations,
+        "{} against {} iterations",
+        tail.iterations,
+        both.iterations
+    );
+    // Both end at the swing-up's optimum (acados' 2045.06, peer_cartpole.json).
+    let best = peer()["open_loop"]["best_cost"].as_f64().unwrap();
+    for cost in [tail_cost, both_cost] {
+        assert!((cost - best).abs() <= 1e-6 * best, "{cost} against {best}");
+    }
 }

@@ -67,10 +67,11 @@ pub enum ColdStarts {
     /// The tail policy rolled out from x₀ within the bounds; every state
     /// held at x₀ (multiple shooting) only when it does not end at a KKT
     /// point, the cheaper kept; each start policy only when neither does.
-    /// Measured with the bounds on: on the cart-pole's nine stored swing-ups
-    /// the tail law alone reached the peers' best in all nine (14 to 29
-    /// iterations), the held states in seven (2.15 and 1.88 times the best
-    /// in two); on the drone's eight it reached the best in all (6 to 18).
+    /// Measured with the bounds on: from the cart-pole's acados x₀ and its
+    /// five stored swing-ups within half a turn of upright the tail law
+    /// alone reached the peers' best in all six (14 to 29 iterations), the
+    /// held states in four of five (2.15 times the best in one); on the
+    /// drone's eight it reached the best in all (6 to 18).
     Tail,
     /// Both starts within the bounds every time, the cheaper kept: the tail
     /// policy and the held states; each start policy only when neither ends
