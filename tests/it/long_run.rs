@@ -4,10 +4,17 @@
 //! the next. Kept, the previous solution grew one sampling period staler at
 //! each failure while each warm start shifted it by one: 47 failures in
 //! 6000 s, 95 in 12 000 s, every one a deadline miss; 8 and 23 now.
+//!
+//! The run takes some 30 s of CPU here, and over 200 s on a busy 2-core
+//! machine, so it is left out of `cargo test --release`: `warm_start`
+//! checks the same rule in a fraction of a second, with the failure made on
+//! purpose. Run it with `cargo test --release --test it long_run --
+//! --ignored`.
 
 use crate::common::*;
 
 #[test]
+#[ignore = "a 6000 s simulate; warm_start checks the rule it guards"]
 fn a_failed_warm_solve_does_not_seed_the_next_over_a_long_run() {
     let cfg = repo_file("config/external.toml");
     let out = rhcd(&[

@@ -52,6 +52,7 @@ mod unit_file;
 
 mod user_model;
 mod verdict;
+mod warm_start;
 
 #[global_allocator]
 static ALLOCATOR: alloc_counter::Counting = alloc_counter::Counting;
