@@ -312,7 +312,7 @@ fn step<const NX: usize, const NU: usize>(
                             input.daemon_session
                         );
                     }
-                    Admit::Stale | Admit::Ahead => {
+                    Admit::Stale | Admit::Ahead | Admit::Leap => {
                         s.out_of_order += 1;
                         continue;
                     }

@@ -20,6 +20,7 @@ pub struct Notes {
     foreign: bool,
     stale: bool,
     ahead: bool,
+    leap: bool,
     other_run: bool,
     unechoed: bool,
 }
@@ -50,6 +51,7 @@ impl Notes {
         self.foreign = false;
         self.stale = false;
         self.ahead = false;
+        self.leap = false;
         self.unechoed = false;
         match replaced {
             None => tracing::info!(
@@ -121,6 +123,18 @@ impl Notes {
             self.ahead = true;
             tracing::warn!(
                 "a state of session {:#018x} from {} refused: its stamp_ns runs more than safety.max_sample_age ahead of the robot's clock as its states have shown it (counted in out_of_order; logged once per session)",
+                from.session,
+                from.addr
+            );
+        }
+    }
+
+    /// A state of the locked session numbered too far above its newest.
+    pub fn leap(&mut self, from: Peer) {
+        if !self.leap {
+            self.leap = true;
+            tracing::warn!(
+                "a state of session {:#018x} from {} refused: its seq leaps further above the newest than 64 and 8 per control.tick since that one arrived (a forged state; counted in out_of_order; logged once per session)",
                 from.session,
                 from.addr
             );

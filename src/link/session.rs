@@ -23,6 +23,14 @@
 //! again from its next datagram ([`Admit::Reanchored`]): one stamp never
 //! locks a session out.
 //!
+//! A lock may also bound how fast a session's numbers grow
+//! ([`SessionLock::with_seq_bound`]): a datagram numbered more than
+//! [`SEQ_FLOOR`] plus [`SEQ_PER_TICK`] per tick since the arrival of the
+//! newest taken above it is refused ([`Admit::Leap`]) and is no sign of
+//! life. Numbers have no re-anchor (a peer whose numbers fall is lost, not
+//! half heard), so without the bound one datagram numbered 2^62 would be
+//! taken and every real one after it refused as stale.
+//!
 //! The daemon locks onto robots this way; `rhcd plant` onto daemons (a
 //! restarted daemon draws a new session and numbers from 1 again).
 
@@ -30,6 +38,14 @@ use std::net::SocketAddr;
 
 /// Sessions remembered as given up.
 const RETIRED: usize = 16;
+
+/// How far a session's seq may leap above its newest taken with no time
+/// between them: room for a burst of datagrams queued and read together.
+pub const SEQ_FLOOR: u64 = 64;
+
+/// How much more a session's seq may grow per tick since the arrival of its
+/// newest taken: eight times a peer numbering once a tick.
+pub const SEQ_PER_TICK: u64 = 8;
 
 /// A peer's session: where it speaks from and the id it drew.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -71,6 +87,9 @@ pub enum Admit {
     /// Of the locked session, stamped further ahead of its clock than the
     /// lock allows.
     Ahead,
+    /// Of the locked session, numbered further above its newest than the
+    /// time since that one's arrival allows.
+    Leap,
     /// Of another session while the locked one lives.
     Foreign,
     /// Of a session given up before.
@@ -85,6 +104,8 @@ struct Locked {
     /// The arrival of the session's newest datagram numbered above the
     /// ones before, taken or not.
     heard_ns: u64,
+    /// The arrival of the newest taken.
+    taken_ns: u64,
     /// The first refused since the newest taken, if any.
     refused_since: Option<u64>,
     /// The largest stamp less arrival of its datagrams taken, ns.
@@ -99,6 +120,8 @@ pub struct SessionLock {
     next: usize,
     gap_ns: u64,
     ahead_ns: Option<u64>,
+    /// The tick of [`SessionLock::with_seq_bound`], ns.
+    seq_tick_ns: Option<u64>,
 }
 
 impl SessionLock {
@@ -111,6 +134,7 @@ impl SessionLock {
             next: 0,
             gap_ns,
             ahead_ns: None,
+            seq_tick_ns: None,
         }
     }
 
@@ -120,6 +144,16 @@ impl SessionLock {
         Self {
             ahead_ns: Some(ahead_ns),
             ..Self::new(gap_ns)
+        }
+    }
+
+    /// This lock, refusing a seq more than [`SEQ_FLOOR`] plus
+    /// [`SEQ_PER_TICK`] per `tick_ns` since the newest taken arrived above
+    /// that one's.
+    pub fn with_seq_bound(self, tick_ns: u64) -> Self {
+        Self {
+            seq_tick_ns: Some(tick_ns.max(1)),
+            ..self
         }
     }
 
@@ -142,6 +176,14 @@ impl SessionLock {
                     // A duplicate or a replay: not a sign of life either.
                     return Admit::Stale;
                 }
+                if let Some(tick) = self.seq_tick_ns {
+                    let ticks = now_ns.saturating_sub(l.taken_ns) / tick;
+                    let most = SEQ_FLOOR.saturating_add(SEQ_PER_TICK.saturating_mul(ticks));
+                    if seq - l.seq > most {
+                        // A forgery, not a sign of life: no robot numbers so fast.
+                        return Admit::Leap;
+                    }
+                }
                 l.heard_ns = l.heard_ns.max(now_ns);
                 let ahead = self.ahead_ns.is_some_and(|a| skew > l.skew + i128::from(a));
                 if ahead || stamp <= l.stamp {
@@ -150,9 +192,11 @@ impl SessionLock {
                         return if ahead { Admit::Ahead } else { Admit::Stale };
                     }
                     (l.seq, l.stamp, l.skew, l.refused_since) = (seq, stamp, skew, None);
+                    l.taken_ns = now_ns;
                     return Admit::Reanchored;
                 }
                 (l.seq, l.stamp, l.refused_since) = (seq, stamp, None);
+                l.taken_ns = now_ns;
                 l.skew = l.skew.max(skew);
                 return Admit::Fresh;
             }
@@ -173,6 +217,7 @@ impl SessionLock {
             seq,
             stamp,
             heard_ns: now_ns,
+            taken_ns: now_ns,
             refused_since: None,
             skew,
         });
@@ -286,3 +331,7 @@ mod tests {
         );
     }
 }
+
+#[cfg(test)]
+#[path = "session_bounds.rs"]
+mod bounds;

@@ -131,7 +131,7 @@ impl<const NX: usize, const NU: usize> Transport<NX, NU> for Ros2Transport<NX> {
                             self.notes.opened(&guid, replaced.is_some());
                         }
                         Admit::Reanchored => self.notes.reanchored(),
-                        refused @ (Admit::Stale | Admit::Ahead) => {
+                        refused @ (Admit::Stale | Admit::Ahead | Admit::Leap) => {
                             c.rejected.fetch_add(1, Ordering::Relaxed);
                             self.notes.stale(refused == Admit::Ahead);
                             continue;

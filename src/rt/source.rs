@@ -99,7 +99,10 @@ impl<const NX: usize, const NU: usize> Source<NX, NU> {
         let gap_ns = 2 * cfg.safety.max_sample_age * (cfg.grid.tick_period * 1e9).round() as u64;
         // A stamp may run ahead of the robot's clock, as its states have
         // shown it, by the sample age: one stamped further ahead is refused.
-        let lock = SessionLock::clocked(gap_ns, gap_ns / 2);
+        // Its seq may grow by eight a tick, and a little more: one state
+        // numbered far above may not make every real one after it look old.
+        let tick_ns = (cfg.grid.tick_period * 1e9).round() as u64;
+        let lock = SessionLock::clocked(gap_ns, gap_ns / 2).with_seq_bound(tick_ns);
         let unwrap = Unwrap::new(angle_mask(cfg));
         let transport: Box<dyn Transport<NX, NU>> = match &cfg.ros2 {
             Some(spec) => {

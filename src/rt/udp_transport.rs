@@ -87,12 +87,12 @@ impl<const NX: usize, const NU: usize> Transport<NX, NU> for UdpTransport<NX> {
                             self.notes.opened(peer, replaced);
                         }
                         Admit::Reanchored => self.notes.reanchored(peer),
-                        refused @ (Admit::Stale | Admit::Ahead) => {
+                        refused @ (Admit::Stale | Admit::Ahead | Admit::Leap) => {
                             c.out_of_order.fetch_add(1, Ordering::Relaxed);
-                            if refused == Admit::Ahead {
-                                self.notes.ahead(peer);
-                            } else {
-                                self.notes.stale(peer);
+                            match refused {
+                                Admit::Ahead => self.notes.ahead(peer),
+                                Admit::Leap => self.notes.leap(peer),
+                                _ => self.notes.stale(peer),
                             }
                             budget -= 1;
                             continue;

@@ -14,6 +14,7 @@ mod redraw;
 mod refusals;
 mod restart;
 mod runs;
+mod seq_leap;
 mod sessions;
 mod stall;
 mod stamps;
