@@ -141,6 +141,16 @@ impl Notes {
         }
     }
 
+    /// A signed session given up: it echoed nothing of this run in twice
+    /// the sample age after its first input, then fell silent.
+    pub fn given_up(&mut self, peer: Peer) {
+        tracing::warn!(
+            "robot session {:#018x} from {} given up: it never echoed this run's daemon_session in twice safety.max_sample_age after its first input, then was silent for as long (a replay of a run's first states); no more inputs go to it",
+            peer.session,
+            peer.addr
+        );
+    }
+
     /// A state refused for the daemon run it names (this one's: `run`).
     pub fn unbound(&mut self, from: Peer, why: Unbound, run: u64) {
         let said = match why {

@@ -14,9 +14,12 @@
 //! already on their way echo 0 still), only states echoing this run's nonce
 //! count ([`Unbound::Unechoed`]). A replay of states recorded at the very
 //! start of a run can therefore at most open a session that falls silent
-//! `grace_ns` after its first input. Without a key any process may open a
-//! session of its own and read the nonce from the inputs it is then sent,
-//! so requiring the echo there would bind nothing.
+//! `grace_ns` after its first input; one that has echoed nothing by then
+//! is no robot following this run ([`RunBinding::unanswered`]), and the
+//! daemon gives it up once it is silent, instead of sending inputs to the
+//! replayer's address for as long as the run lasts. Without a key any
+//! process may open a session of its own and read the nonce from the inputs
+//! it is then sent, so requiring the echo there would bind nothing.
 
 use super::session::Peer;
 
@@ -37,6 +40,8 @@ pub struct RunBinding {
     signed: bool,
     /// The session sent inputs, and when its first one was sent.
     sent: Option<(Peer, u64)>,
+    /// A state of that session has echoed this run.
+    echoed: bool,
 }
 
 impl RunBinding {
@@ -48,6 +53,7 @@ impl RunBinding {
             grace_ns,
             signed,
             sent: None,
+            echoed: false,
         }
     }
 
@@ -60,12 +66,28 @@ impl RunBinding {
     pub fn sending(&mut self, peer: Peer, now_ns: u64) {
         if self.sent.is_none_or(|(p, _)| p != peer) {
             self.sent = Some((peer, now_ns));
+            self.echoed = false;
         }
     }
 
+    /// Whether, at `now_ns`, the session inputs go to has been sent them
+    /// for more than `grace_ns` on a signed link without one state of it
+    /// echoing this run: from then on its states echoing 0 no longer count,
+    /// so it is a replay of a run's first states, or no robot of this page.
+    pub fn unanswered(&self, now_ns: u64) -> bool {
+        self.signed
+            && !self.echoed
+            && self
+                .sent
+                .is_some_and(|(_, first)| now_ns > first + self.grace_ns)
+    }
+
     /// Decides on a state of `peer` echoing `echo` that arrived at `at_ns`.
-    pub fn check(&self, peer: Peer, echo: u64, at_ns: u64) -> Result<(), Unbound> {
+    pub fn check(&mut self, peer: Peer, echo: u64, at_ns: u64) -> Result<(), Unbound> {
         if echo == self.run {
+            if self.sent.is_some_and(|(p, _)| p == peer) {
+                self.echoed = true;
+            }
             return Ok(());
         }
         if echo != 0 {
@@ -106,6 +128,29 @@ mod tests {
         assert_eq!(r.check(b, 0, 300), Ok(()));
         r.sending(b, 300);
         assert_eq!(r.check(b, 0, 311), Err(Unbound::Unechoed));
+    }
+
+    #[test]
+    fn a_signed_session_that_never_echoes_the_run_is_unanswered_after_the_grace() {
+        let (a, b) = (peer(1, 11), peer(2, 22));
+        let mut r = RunBinding::new(0xd2, 10, true);
+        assert!(!r.unanswered(1_000), "no input sent");
+        r.sending(a, 200);
+        assert!(!r.unanswered(210), "within the grace");
+        assert!(r.unanswered(211));
+        // Another session: its own grace, and one echo answers for good.
+        r.sending(b, 300);
+        assert!(!r.unanswered(305));
+        assert_eq!(r.check(b, 0xd2, 305), Ok(()));
+        assert!(!r.unanswered(10_000));
+        // An echo from another session answers nothing for b's.
+        r.sending(a, 400);
+        assert_eq!(r.check(b, 0xd2, 401), Ok(()));
+        assert!(r.unanswered(411));
+        // Unsigned, a session is never unanswered: 0 always counts there.
+        let mut u = RunBinding::new(0xd2, 10, false);
+        u.sending(a, 200);
+        assert!(!u.unanswered(10_000));
     }
 
     #[test]

@@ -31,6 +31,10 @@
 //! half heard), so without the bound one datagram numbered 2^62 would be
 //! taken and every real one after it refused as stale.
 //!
+//! A session may be given up without another taking the link
+//! ([`SessionLock::give_up`]): the daemon does so with a signed session
+//! that never echoed its run (a replay of a run's first states).
+//!
 //! The daemon locks onto robots this way; `rhcd plant` onto daemons (a
 //! restarted daemon draws a new session and numbers from 1 again).
 
@@ -162,6 +166,27 @@ impl SessionLock {
         self.locked.map(|l| l.peer)
     }
 
+    /// Whether the locked session has been silent for more than the gap at
+    /// `now_ns` (since its newest datagram numbered above the ones before,
+    /// taken or not).
+    pub fn silent(&self, now_ns: u64) -> bool {
+        self.locked
+            .is_some_and(|l| now_ns.saturating_sub(l.heard_ns) > self.gap_ns)
+    }
+
+    /// Gives the locked session up, for good: the link is free, and the
+    /// session is never taken back.
+    pub fn give_up(&mut self) -> Option<Peer> {
+        let l = self.locked.take()?;
+        self.retire(l.peer.session);
+        Some(l.peer)
+    }
+
+    fn retire(&mut self, session: u64) {
+        self.retired[self.next] = session;
+        self.next = (self.next + 1) % RETIRED;
+    }
+
     /// Decides on a datagram of `peer` numbered `seq`, stamped `stamp` (both
     /// must grow within a session), that arrived at `now_ns`; records it
     /// when taken.
@@ -206,9 +231,9 @@ impl SessionLock {
                 if !silent || l.peer.session == peer.session {
                     return Admit::Foreign;
                 }
-                self.retired[self.next] = l.peer.session;
-                self.next = (self.next + 1) % RETIRED;
-                Some(l.peer)
+                let old = l.peer;
+                self.retire(old.session);
+                Some(old)
             }
             None => None,
         };

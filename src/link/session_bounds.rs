@@ -1,4 +1,4 @@
-//! The lock's bound on a session's numbers.
+//! The lock's bound on a session's numbers, and giving a session up.
 
 use super::{Admit, Peer, SEQ_FLOOR, SEQ_PER_TICK, SessionLock};
 
@@ -37,4 +37,18 @@ fn without_the_bound_any_growth_is_taken() {
     let mut s = SessionLock::clocked(100, 50);
     assert_eq!(s.admit(a, 1, 1_000, 0), Admit::Opened { replaced: None });
     assert_eq!(s.admit(a, 1 << 62, 1_001, 1), Admit::Fresh);
+}
+
+#[test]
+fn a_session_given_up_frees_the_link_and_is_never_taken_back() {
+    let (a, b) = (Peer::local(1, 11), Peer::local(2, 22));
+    let mut s = SessionLock::new(100);
+    assert_eq!(s.admit(a, 1, 1, 0), Admit::Opened { replaced: None });
+    assert!(!s.silent(100), "100 is no more than the gap");
+    assert!(s.silent(101));
+    assert_eq!(s.give_up(), Some(a));
+    assert_eq!((s.peer(), s.silent(200), s.give_up()), (None, false, None));
+    assert_eq!(s.admit(a, 2, 2, 31), Admit::Retired);
+    // No silence to wait for: the link is free at once.
+    assert_eq!(s.admit(b, 1, 1, 32), Admit::Opened { replaced: None });
 }

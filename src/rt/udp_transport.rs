@@ -129,7 +129,17 @@ impl<const NX: usize, const NU: usize> Transport<NX, NU> for UdpTransport<NX> {
     /// Sends `c` to the locked session; a STOP carries zeros.
     fn send(&mut self, c: &LinkCommand<NU>) {
         let Some(peer) = self.lock.peer() else { return };
-        self.run.sending(peer, crate::os::clock::now_ns());
+        let now = crate::os::clock::now_ns();
+        // A signed session that has echoed nothing of this run and fell
+        // silent is a replay of a run's first states: its inputs would go
+        // to the replayer for as long as the run lasts, and its silence
+        // alone does not free the link while no other robot comes.
+        if self.run.unanswered(now) && self.lock.silent(now) {
+            self.lock.give_up();
+            self.notes.given_up(peer);
+            return;
+        }
+        self.run.sending(peer, now);
         let mut buf = [0u8; MAX_DATAGRAM];
         let input = InputDatagram {
             daemon_session: self.run.run(),

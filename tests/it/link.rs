@@ -12,6 +12,7 @@ mod losses;
 mod minimal;
 mod redraw;
 mod refusals;
+mod replay_start;
 mod restart;
 mod runs;
 mod seq_leap;
