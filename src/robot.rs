@@ -11,7 +11,8 @@
 //! the timeout the last input carried (capped by its own `link.timeout`: a
 //! daemon cannot keep it pushing longer than its config allows), or on a
 //! STOP, its actuators are zero; and it refuses an input outside the
-//! model's bounds. It draws its own session id at start and follows one
+//! model's bounds, and one that answers a state it measured longer ago than
+//! that timeout (held on the way and released late). It draws its own session id at start and follows one
 //! daemon run per session: the first whose input names it, echoed in every
 //! state from then on. An input of any other run is refused, so inputs
 //! recorded from an earlier daemon are never applied; a restarted daemon
@@ -296,6 +297,15 @@ fn step<const NX: usize, const NU: usize>(
                 if absurd(input.u.as_slice()) {
                     s.rejected_datagrams += 1;
                     notes.refused(Refusal::Absurd);
+                    continue;
+                }
+                // It echoes the stamp of the state it answers, on our clock:
+                // an input held on the way is as stale as no input at all.
+                let limit = input.timeout_ns.min(own_timeout_ns);
+                let age = at.saturating_sub(input.stamp_ns);
+                if age > limit {
+                    s.late_inputs += 1;
+                    notes.late_input(age, limit);
                     continue;
                 }
                 let daemon = Peer {

@@ -9,7 +9,8 @@ as they arrive: for its session, of the daemon run that session follows (the
 first whose input names it, echoed in every state; a new session, following
 no run, is drawn after 1 s without inputs), signed when link.key_file is set. Like a real robot it zeroes its actuators on STOP and when no input has
 arrived for the smaller of the input's timeout and its own link.timeout, and
-refuses an input outside control.input_min/input_max.
+refuses an input outside control.input_min/input_max, and one answering a state
+it measured longer ago than that timeout (held on the way and released late).
 
     python mujoco_plant.py --config config/external.toml --duration 20 --record robot.csv
 """
@@ -120,7 +121,7 @@ def main():
     session, drawn_at = new_id(), time.monotonic_ns()
     daemon, newest_seq, answered, rtt_ns = None, None, None, 0
     command, command_at = None, None  # (timeout, stop, u), arrival ns
-    rejected = out_of_order = stop_ticks = timeout_ticks = 0
+    rejected = out_of_order = late = stop_ticks = timeout_ticks = 0
     rtts = []
     send(0, 0)
     while clock.running():
@@ -143,6 +144,9 @@ def main():
                 dsession, _, seq, answers, stamp, timeout, stop, u = fields
                 if not all(l <= v <= h for l, v, h in zip(lo, u, hi)):
                     rejected += 1
+                    continue
+                if at - stamp > min(timeout, own_timeout):
+                    late += 1  # it answers a state older than its timeout: held, or replayed
                     continue
                 if daemon is None:  # the run this session follows
                     daemon = dsession
@@ -176,7 +180,7 @@ def main():
     rtts.sort()
     print(
         f"mujoco robot: ticks={clock.n} rejected_datagrams={rejected} out_of_order={out_of_order} "
-        f"stop_ticks={stop_ticks} timeout_ticks={timeout_ticks} "
+        f"late_inputs={late} stop_ticks={stop_ticks} timeout_ticks={timeout_ticks} "
         f"rtt_p50_us={quantile_us(rtts, 0.5):.1f} rtt_p99_us={quantile_us(rtts, 0.99):.1f}",
         file=sys.stderr,
     )

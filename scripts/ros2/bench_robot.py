@@ -98,7 +98,9 @@ class UdpLink:
         self.sock.setblocking(False)
         self.session = int.from_bytes(os.urandom(8), "little") | 1
         self.seq, self.daemon, self.newest = 0, None, None
-        self.rejected = 0
+        self.rejected = self.late = 0
+        # An input answering a state older than this is refused (held on the way).
+        self.timeout = round(cfg.get("link", {}).get("timeout", 0.02) * 1e9)
         self.rtt_ns = 0  # the latest round trip, reported in every state
 
     def send(self, x, u):
@@ -131,6 +133,9 @@ class UdpLink:
                 if f[0] != b"RHCU" or f[1] != VERSION or (f[3], f[4], f[6]) != (N, M, MODEL) or f[8] != self.session:
                     self.rejected += 1
                     continue
+                if now - f[11] > min(f[12], self.timeout):
+                    self.late += 1  # it answers a state older than its timeout
+                    continue
                 if self.daemon is None:  # the daemon run this session follows, echoed
                     self.daemon = f[7]
                 if f[7] != self.daemon:  # another run's input
@@ -142,7 +147,7 @@ class UdpLink:
                 out.append(((f[13], f[14]), f[11], now, bool(f[2] & FLAG_STOP)))
 
     def counts(self):
-        return {"rejected_datagrams": self.rejected}
+        return {"rejected_datagrams": self.rejected, "late_inputs": self.late}
 
 
 def main():

@@ -58,6 +58,21 @@ impl Notes {
         );
     }
 
+    /// An input refused as late: it answers a state measured `age_ns` ago,
+    /// more than `limit_ns` (logged once).
+    pub fn late_input(&mut self, age_ns: u64, limit_ns: u64) {
+        let mask = 1 << (REFUSED_BITS + 5);
+        if self.0 & mask == 0 {
+            self.0 |= mask;
+            tracing::warn!(
+                target: "rhcd::robot",
+                "an input refused: it answers a state measured {:.3} s ago, more than its timeout of {:.3} s (held on the way, or replayed) (counted in late_inputs; logged once)",
+                age_ns as f64 / 1e9,
+                limit_ns as f64 / 1e9
+            );
+        }
+    }
+
     /// A state not sent because it is not finite (logged once).
     pub fn nonfinite_state(&mut self) {
         let mask = 1 << (REFUSED_BITS + 4);

@@ -19,6 +19,9 @@ pub struct RobotSummary {
     pub daemon_sessions: u64,
     /// Inputs not newer than the newest accepted.
     pub out_of_order: u64,
+    /// Inputs refused as late: they answer a state this robot measured
+    /// longer ago than their timeout (capped by its own `link.timeout`).
+    pub late_inputs: u64,
     /// States not sent because a number in them was not finite.
     pub nonfinite_states: u64,
     /// Ticks with zero input because of a STOP.
@@ -43,6 +46,7 @@ impl RobotSummary {
             daemon_sessions = self.daemon_sessions,
             robot_sessions = self.robot_sessions,
             out_of_order = self.out_of_order,
+            late_inputs = self.late_inputs,
             nonfinite_states = self.nonfinite_states,
             stop_ticks = self.stop_ticks,
             timeout_ticks = self.timeout_ticks,

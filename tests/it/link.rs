@@ -8,6 +8,7 @@
 mod far_start;
 mod hostile;
 mod key_file;
+mod late_inputs;
 mod losses;
 mod minimal;
 mod redraw;

@@ -97,7 +97,9 @@ fn rhcd_plant_caps_the_daemons_timeout_and_refuses_inputs_beyond_the_bounds() {
             robot_session,
             seq: n,
             answers: 0,
-            stamp_ns: 0,
+            // A state measured now on the robot's clock (this host's
+            // monotonic clock): the page's robots refuse a late one.
+            stamp_ns: clock::now_ns(),
             timeout_ns: u64::MAX,
             stop: false,
             u: u.into(),
@@ -151,7 +153,9 @@ fn rhcd_plant_without_bounds_refuses_an_absurd_input_and_never_sends_a_non_finit
             robot_session,
             seq: n,
             answers: 0,
-            stamp_ns: 0,
+            // A state measured now on the robot's clock (this host's
+            // monotonic clock): the page's robots refuse a late one.
+            stamp_ns: clock::now_ns(),
             timeout_ns: 20_000_000,
             stop: false,
             u: u.into(),

@@ -18,7 +18,7 @@ use std::net::UdpSocket;
 const KEY: &[u8] = b"a key of thirty-two bytes, kept.";
 
 /// The number after `name=` in `rhcd plant`'s summary line.
-fn counted(log: &str, name: &str) -> u64 {
+pub(super) fn counted(log: &str, name: &str) -> u64 {
     log.split(&format!("{name}="))
         .nth(1)
         .and_then(|s| s.split(|c: char| !c.is_ascii_digit()).next())
@@ -146,7 +146,9 @@ fn rhcd_plant_refuses_inputs_of_another_daemon_run_and_follows_a_new_run_only_wi
             robot_session,
             seq,
             answers: 0,
-            stamp_ns: 0,
+            // A state measured now on the robot's clock (this host's
+            // monotonic clock): the page's robots refuse a late one.
+            stamp_ns: clock::now_ns(),
             timeout_ns: 20_000_000,
             stop: false,
             u: [f, 0.0].into(),
@@ -243,7 +245,9 @@ fn the_pages_robot_never_applies_an_input_of_another_run_than_its_sessions() {
             robot_session: first.session,
             seq,
             answers: 0,
-            stamp_ns: 0,
+            // A state measured now on the robot's clock (this host's
+            // monotonic clock): the page's robots refuse a late one.
+            stamp_ns: clock::now_ns(),
             timeout_ns: 20_000_000,
             stop: false,
             u: u.into(),
