@@ -33,13 +33,13 @@ fn inputs(s: &UdpSocket) -> Vec<u64> {
 /// Sends a state a millisecond from `first` on, until `stop`, as session
 /// `session` numbering from `base`, none while the clock is before `quiet`
 /// (ns); returns the inputs it got, and how many of them came after `after`
-/// (ns, 0: not yet known) once it is set.
+/// (ns, 0: not yet known) once it is set. Its first input sets `heard` to 0.
 fn sender(
     port: u16,
     (session, base, first): (u64, u64, u64),
     stop: Arc<AtomicBool>,
     after: Arc<AtomicU64>,
-    quiet: Arc<AtomicU64>,
+    (quiet, heard): (Arc<AtomicU64>, Arc<AtomicU64>),
 ) -> std::thread::JoinHandle<(Vec<u64>, usize)> {
     std::thread::spawn(move || {
         let s = socket(port);
@@ -57,6 +57,9 @@ fn sender(
             }
             let _ = s.send(&state_v3((UNICYCLE, 2), session, base + n, now, &x, None));
             let new = inputs(&s);
+            if !new.is_empty() {
+                heard.store(0, Ordering::Relaxed);
+            }
             let a = after.load(Ordering::Relaxed);
             if a != 0 && now > a {
                 late += new.len();
@@ -87,21 +90,25 @@ fn a_robot_keeps_its_session_through_a_stall_of_the_daemon_beside_an_intruder() 
     let stop = Arc::new(AtomicBool::new(false));
     let resumed = Arc::new(AtomicU64::new(0));
     let quiet = Arc::new(AtomicU64::new(0));
+    // The intruder is quiet until the robot's first input: on a busy host
+    // the daemon was once slower to bind than the 0.3 s below, and took the
+    // intruder's state, the first it read, before the robot's.
+    let robot_heard = Arc::new(AtomicU64::new(u64::MAX));
     let robot = sender(
         port,
         (0xa11ce, 0, 1),
         stop.clone(),
         resumed.clone(),
-        quiet.clone(),
+        (quiet.clone(), robot_heard.clone()),
     );
     // The intruder: another port, numbers far higher, from 0.3 s on.
-    let never = Arc::new(AtomicU64::new(0));
+    let unused = Arc::new(AtomicU64::new(0));
     let intruder = sender(
         port,
         (0xb0b, 1_000_000, 300),
         stop.clone(),
         resumed.clone(),
-        never,
+        (robot_heard, unused),
     );
     std::thread::sleep(std::time::Duration::from_millis(1500));
     // The stall: two and a half times the 100 ms after which another
@@ -121,7 +128,11 @@ fn a_robot_keeps_its_session_through_a_stall_of_the_daemon_beside_an_intruder() 
     let (mine, mine_late) = robot.join().unwrap();
     let (theirs, _) = intruder.join().unwrap();
     let log = finish(d, 20.0);
-    assert!(theirs.is_empty(), "{} inputs to the intruder", theirs.len());
+    assert!(
+        theirs.is_empty(),
+        "{} inputs to the intruder: {log}",
+        theirs.len()
+    );
     assert!(mine.iter().all(|&s| s == 0xa11ce));
     // From 0.2 s after the stall to the end, 1.3 s of ticks: the robot's.
     assert!(
