@@ -31,6 +31,11 @@
 //! half heard), so without the bound one datagram numbered 2^62 would be
 //! taken and every real one after it refused as stale.
 //!
+//! A reader that was itself stopped says so ([`SessionLock::resumed`]):
+//! the locked session's silence is then timed from that moment at the
+//! earliest, so that a stall of this end never counts as its peer's
+//! silence, whatever did or did not reach the socket meanwhile.
+//!
 //! A session may be given up without another taking the link
 //! ([`SessionLock::give_up`]): the daemon does so with a signed session
 //! that never echoed its run (a replay of a run's first states).
@@ -126,6 +131,8 @@ pub struct SessionLock {
     ahead_ns: Option<u64>,
     /// The tick of [`SessionLock::with_seq_bound`], ns.
     seq_tick_ns: Option<u64>,
+    /// When this end last resumed reading after a gap of its own.
+    resumed_ns: u64,
 }
 
 impl SessionLock {
@@ -139,6 +146,7 @@ impl SessionLock {
             gap_ns,
             ahead_ns: None,
             seq_tick_ns: None,
+            resumed_ns: 0,
         }
     }
 
@@ -171,7 +179,14 @@ impl SessionLock {
     /// taken or not).
     pub fn silent(&self, now_ns: u64) -> bool {
         self.locked
-            .is_some_and(|l| now_ns.saturating_sub(l.heard_ns) > self.gap_ns)
+            .is_some_and(|l| now_ns.saturating_sub(l.heard_ns.max(self.resumed_ns)) > self.gap_ns)
+    }
+
+    /// This end reads again at `now_ns` after a gap in its reading (it was
+    /// stopped, or not scheduled): the locked session is silent only from
+    /// then on, not for the time this end did not read.
+    pub fn resumed(&mut self, now_ns: u64) {
+        self.resumed_ns = self.resumed_ns.max(now_ns);
     }
 
     /// Gives the locked session up, for good: the link is free, and the
@@ -226,7 +241,9 @@ impl SessionLock {
                 return Admit::Fresh;
             }
             Some(l) => {
-                let silent = now_ns.saturating_sub(l.heard_ns) > self.gap_ns;
+                // Timed from this end's resumption at the earliest.
+                let since = l.heard_ns.max(self.resumed_ns);
+                let silent = now_ns.saturating_sub(since) > self.gap_ns;
                 // The same id from elsewhere is a copy, never a new session.
                 if !silent || l.peer.session == peer.session {
                     return Admit::Foreign;

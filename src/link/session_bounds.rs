@@ -1,4 +1,5 @@
-//! The lock's bound on a session's numbers, and giving a session up.
+//! The lock's bound on a session's numbers, giving a session up, and a
+//! stall of the reader.
 
 use super::{Admit, Peer, SEQ_FLOOR, SEQ_PER_TICK, SessionLock};
 
@@ -51,4 +52,22 @@ fn a_session_given_up_frees_the_link_and_is_never_taken_back() {
     assert_eq!(s.admit(a, 2, 2, 31), Admit::Retired);
     // No silence to wait for: the link is free at once.
     assert_eq!(s.admit(b, 1, 1, 32), Admit::Opened { replaced: None });
+}
+
+#[test]
+fn a_stall_of_this_end_is_not_the_sessions_silence() {
+    let (a, b) = (Peer::local(1, 11), Peer::local(2, 22));
+    let mut s = SessionLock::new(10);
+    assert_eq!(s.admit(a, 1, 1, 100), Admit::Opened { replaced: None });
+    // This end stopped from 101 to 200; b's datagrams arrived meanwhile,
+    // a's did not. Read at 200, they find a silent only since then.
+    s.resumed(200);
+    assert_eq!(s.admit(b, 1, 150, 150), Admit::Foreign);
+    assert_eq!(s.admit(b, 2, 199, 199), Admit::Foreign);
+    assert!(!s.silent(210));
+    assert_eq!(s.admit(b, 3, 210, 210), Admit::Foreign, "10 is no gap");
+    // a speaks again: its session goes on.
+    assert_eq!(s.admit(a, 2, 205, 205), Admit::Fresh);
+    // Silent for the gap after that, it may be replaced.
+    assert_eq!(s.admit(b, 4, 216, 216), Admit::Opened { replaced: Some(a) });
 }

@@ -157,6 +157,8 @@ impl<const NX: usize, const NU: usize> Source<NX, NU> {
                     notes: Notes::default(),
                     timeout_ns: cfg.link.timeout_ns,
                     counters: counters.clone(),
+                    stalled_ns: gap_ns / 2,
+                    read_ns: 0,
                 })
             }
         };

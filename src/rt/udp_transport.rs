@@ -41,6 +41,11 @@ pub struct UdpTransport<const NX: usize> {
     pub timeout_ns: u64,
     /// Shared with the reporter.
     pub counters: Arc<LinkCounters>,
+    /// A gap between two reads longer than this is a stall of this thread
+    /// (the sample age, ns): the robot's silence counts from the next read.
+    pub stalled_ns: u64,
+    /// When the socket was last read, ns.
+    pub read_ns: u64,
 }
 
 impl<const NX: usize, const NU: usize> Transport<NX, NU> for UdpTransport<NX> {
@@ -50,6 +55,15 @@ impl<const NX: usize, const NU: usize> Transport<NX, NU> for UdpTransport<NX> {
 
     fn take(&mut self) -> Option<Accepted<NX>> {
         let mut buf = [0u8; MAX_DATAGRAM + 1];
+        // The thread reads at least once a tick; a longer gap is a stall of
+        // its own (SIGSTOP, a host that did not schedule it), during which
+        // the robot's states may not have been received: the stall is not
+        // its robot's silence.
+        let read = crate::os::clock::now_ns();
+        if self.read_ns != 0 && read.saturating_sub(self.read_ns) > self.stalled_ns {
+            self.lock.resumed(read);
+        }
+        self.read_ns = read;
         let c = &self.counters;
         // Refusals are skipped, a bounded number of datagrams at a time: a
         // flood must not keep this thread from its send.

@@ -145,3 +145,74 @@ fn a_robot_keeps_its_session_through_a_stall_of_the_daemon_beside_an_intruder() 
     );
     let _ = std::fs::remove_dir_all(dir);
 }
+
+#[test]
+fn a_robot_silent_through_a_stall_of_the_daemon_keeps_its_session_beside_an_intruder() {
+    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = scratch("stall-silent");
+    let port = free_port();
+    let config = external_config(
+        &dir,
+        port,
+        "\n[link]\n",
+        "\n[safety]\nmax_sample_age = 0.05\n\n[link]\n",
+    );
+    let d = daemon(&config, "4", &dir.join("daemon.csv"));
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    let (stop, resumed) = (
+        Arc::new(AtomicBool::new(false)),
+        Arc::new(AtomicU64::new(0)),
+    );
+    let (quiet, robot_heard) = (
+        Arc::new(AtomicU64::new(0)),
+        Arc::new(AtomicU64::new(u64::MAX)),
+    );
+    let robot = sender(
+        port,
+        (0xa11ce, 0, 1),
+        stop.clone(),
+        resumed.clone(),
+        (quiet.clone(), robot_heard.clone()),
+    );
+    let unused = Arc::new(AtomicU64::new(0));
+    let intruder = sender(
+        port,
+        (0xb0b, 1_000_000, 300),
+        stop.clone(),
+        resumed.clone(),
+        (robot_heard, unused),
+    );
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    // The robot sends nothing from just before the stall until 10 ms after
+    // it: the intruder's states, queued during the stall, arrived when the
+    // robot had been silent for up to 250 ms, more than the 100 ms after
+    // which another session may take the link. But the daemon could hear
+    // nobody while it was stopped: the robot's silence counts from when it
+    // reads again.
+    quiet.store(u64::MAX, Ordering::Relaxed);
+    signal(&d, libc::SIGSTOP);
+    std::thread::sleep(std::time::Duration::from_millis(250));
+    signal(&d, libc::SIGCONT);
+    quiet.store(clock::now_ns() + 10_000_000, Ordering::Relaxed);
+    resumed.store(clock::now_ns() + 200_000_000, Ordering::Relaxed);
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    stop.store(true, Ordering::Relaxed);
+    let (mine, mine_late) = robot.join().unwrap();
+    let (theirs, _) = intruder.join().unwrap();
+    let log = finish(d, 20.0);
+    assert!(
+        theirs.is_empty(),
+        "{} inputs to the intruder: {log}",
+        theirs.len()
+    );
+    assert!(mine.iter().all(|&s| s == 0xa11ce));
+    assert!(
+        mine_late > 1000,
+        "{mine_late} inputs after the stall: {log}"
+    );
+    assert!(
+        !log.contains("robot session 0x0000000000000b0b"),
+        "adopted: {log}"
+    );
+    let _ = std::fs::remove_dir_all(dir);
+}
