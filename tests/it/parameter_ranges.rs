@@ -79,10 +79,23 @@ fn a_simulation_whose_every_solve_fails_reports_it_with_the_reason() {
             && refused.contains("Q_uu is not positive definite at grid step 0"),
         "{refused}"
     );
-    // Regulated to the origin instead (not tried at load), the run goes on
-    // and every one of its solves fails.
+    // Regulated to the origin instead, it is refused at load just the same:
+    // the way from the start to the origin is tried like a waypoint.
     cfg.reference = Default::default();
-    let run = sim::run(&cfg, &SimOptions::default()).unwrap();
+    let refused = sim::run(&cfg, &SimOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        refused.contains("Q_uu is not positive definite at grid step 0"),
+        "{refused}"
+    );
+    // With the tryout skipped (as by a caller that tried the reference
+    // itself), the run goes on and every one of its solves fails.
+    let tried = SimOptions {
+        reference_tried: true,
+        ..SimOptions::default()
+    };
+    let run = sim::run(&cfg, &tried).unwrap();
     assert!(run.every_solve_failed());
     assert_eq!(run.stats.adoptions, 0);
     // Every interval of the 12 s run at h = 0.1 s asked for a plan.
