@@ -225,6 +225,8 @@ fn step<const NX: usize, const NU: usize>(
     let mut plant = parts.plant;
     let grid = cfg.grid;
     let period_ns = (grid.tick_period * 1e9).round() as u64;
+    // A robot of `plant.state_rate` sends a state only when one is due.
+    let clock = crate::plant::SampleClock::new(cfg.plant.state_rate, grid.tick_period);
     let epoch = now_ns();
     let end = opts.duration.map(|d| epoch + (d * 1e9) as u64);
     let mut s = RobotSummary::default();
@@ -370,11 +372,12 @@ fn step<const NX: usize, const NU: usize>(
         for m in n..due {
             plant.advance(grid.time(m), grid.tick_period, &u);
         }
+        let sampled = clock.due(n, due);
         n = due;
         s.ticks = n;
         let x = plant.measure();
         let run = daemons.peer().map_or(0, |p| p.session);
-        if !send(n, x, last_rtt_ns, run, &mut buf) {
+        if sampled && !send(n, x, last_rtt_ns, run, &mut buf) {
             s.nonfinite_states += 1;
             notes.nonfinite_state();
         }

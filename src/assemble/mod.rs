@@ -23,7 +23,7 @@ pub use models::{Builtin, Models, With, builtin_parts, builtin_plant};
 
 use crate::config::{Config, ConfigError};
 use crate::control::tryout::Tryout;
-use crate::control::{Angles, FallbackLaw, Lift, LoopConfig, Planner, Strategy};
+use crate::control::{Angles, FallbackLaw, Lift, LoopConfig, Planner, Strategy, VectorField};
 use crate::ocp::{DdpSettings, SolveError};
 use crate::plant::Plant;
 use crate::score::ClosedLoopCost;
@@ -229,7 +229,7 @@ pub fn with_plant<D: PlantDriver>(cfg: &Config, driver: D) -> Result<D::Output, 
 /// is due at t₁; `ideal` solves at t₀.
 fn loop_config<const NX: usize, const NU: usize>(
     cfg: &Config,
-    fallback: FallbackLaw<NX, NU>,
+    (fallback, model): (FallbackLaw<NX, NU>, VectorField<NX, NU>),
     lift: Lift<NX>,
     constraints: &constraints::Constraints<NX, NU>,
     angles: Angles,
@@ -246,6 +246,7 @@ fn loop_config<const NX: usize, const NU: usize>(
         },
         max_consecutive_misses: cfg.control.max_consecutive_misses,
         fallback,
+        model: Some(model),
         reference: cfg.reference,
         lift,
         bounds: constraints.input,

@@ -8,7 +8,7 @@ use super::blame::{defaults_hold, parameters_at_fault, plain};
 use super::constraints::{Constraints, check_waypoints};
 use super::{AssembleError, Parts, PlantParts, ddp_settings, invalid, loop_config};
 use crate::config::{Config, ModelKind, NamedSpec, NamedTerminal};
-use crate::control::{Angles, FallbackLaw, Lift, Optimizer};
+use crate::control::{Angles, FallbackLaw, Lift, Optimizer, VectorField};
 use crate::model::auto::{jacobians, seeded_jacobian};
 use crate::model::{Auto, Model, ModelSpec};
 use crate::ocp::terminal::{self, TerminalError};
@@ -159,9 +159,13 @@ pub fn parts<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const N
     let design = design(&m, ns, &Vector2::new(first[0], first[2]), &x_ref)?;
     let constraints = Constraints::holding(cfg, &u_ref)?.declared_by(cfg, &m);
     let angles = Angles(M::ANGLES);
+    let f: VectorField<NX, NU> = {
+        let m = m.clone();
+        Arc::new(move |x, u| m.f(x, u))
+    };
     let loop_config = loop_config(
         cfg,
-        design.fallback.clone(),
+        (design.fallback.clone(), f),
         lift.clone(),
         &constraints,
         angles,

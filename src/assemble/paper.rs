@@ -6,7 +6,7 @@
 use super::constraints::{Constraints, check_waypoints};
 use super::{AssembleError, Design, Parts, PlantParts, ddp_settings, design, loop_config};
 use crate::config::{Config, PlantKind};
-use crate::control::{Angles, FallbackLaw, LoopConfig, Optimizer};
+use crate::control::{Angles, FallbackLaw, LoopConfig, Optimizer, VectorField};
 use crate::model::{DoubleIntegrator, Model, Unicycle};
 use crate::ocp::{
     DdpSolver, LinearDiscretization, Problem, QuadraticCost, RiccatiSolver, Solution, SolveError,
@@ -84,9 +84,10 @@ fn lift(p: &Vector4<f64>) -> SVector<f64, 4> {
 pub fn paper_loop_config(cfg: &Config, design: &Design) -> LoopConfig<4, 2> {
     let k = design.lqr_gain;
     let fallback: FallbackLaw<4, 2> = Arc::new(move |x, r| -(k * (x - r)));
+    let f: VectorField<4, 2> = Arc::new(|x, u| DoubleIntegrator.f(x, u));
     loop_config(
         cfg,
-        fallback,
+        (fallback, f),
         Arc::new(lift),
         &Constraints::of(cfg),
         Angles::NONE,

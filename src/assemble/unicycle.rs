@@ -5,7 +5,7 @@
 use super::constraints::{Constraints, check_waypoints};
 use super::{AssembleError, Design, Parts, PlantParts, ddp_settings, design, loop_config};
 use crate::config::{Config, PlantKind};
-use crate::control::{Angles, FallbackLaw, Optimizer};
+use crate::control::{Angles, FallbackLaw, Optimizer, VectorField};
 use crate::model::{Model, ModelSpec, Unicycle, UnicycleParams};
 use crate::ocp::continuation::continued_factor;
 use crate::ocp::{Continuation, DdpSettings, DdpSolver, OutputCost, Problem, Rk4, TailPolicy};
@@ -167,9 +167,10 @@ pub fn parts(cfg: &Config) -> Result<Parts<5, 2>, AssembleError> {
     let (m, _) = robot(cfg);
     let design = design(cfg)?;
     let constraints = constraints(cfg)?;
+    let f: VectorField<5, 2> = Arc::new(move |x, u| Model::f(&m, x, u));
     let loop_config = loop_config(
         cfg,
-        terminal_law(m, &design),
+        (terminal_law(m, &design), f),
         Arc::new(lift),
         &constraints,
         Angles(<Unicycle as ModelSpec<5, 2, 4>>::ANGLES),

@@ -38,6 +38,9 @@ pub struct RawNamedPlant {
     pub initial_state: Vec<f64>,
     /// RK4 steps per tick.
     pub substeps: u32,
+    /// Samples a second (`state_rate`), if declared.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub state_rate: Option<f64>,
     /// The parameters written (the others are `[model]`'s).
     #[serde(flatten)]
     pub parameters: BTreeMap<String, f64>,
@@ -171,7 +174,11 @@ impl<'de> Deserialize<'de> for RawPlant {
         let (kind, mut table) = d.deserialize_map(Kinded(names::<PaperPlant>()))?;
         match kind {
             Some(Kind::Named(info)) => {
-                let parameters = parameters(info, &mut table, &["initial_state", "substeps"])?;
+                let parameters = parameters(
+                    info,
+                    &mut table,
+                    &["initial_state", "substeps", "state_rate"],
+                )?;
                 let initial_state = match table.remove("initial_state") {
                     Some(v) => value("initial_state", v)?,
                     None => return Err(de::Error::missing_field("initial_state")),
@@ -180,10 +187,15 @@ impl<'de> Deserialize<'de> for RawPlant {
                     Some(v) => value("substeps", v)?,
                     None => substeps(),
                 };
+                let state_rate = match table.remove("state_rate") {
+                    Some(v) => Some(value("state_rate", v)?),
+                    None => None,
+                };
                 Ok(Self::Named(RawNamedPlant {
                     info,
                     initial_state,
                     substeps,
+                    state_rate,
                     parameters,
                 }))
             }

@@ -56,6 +56,15 @@ pub const UNICYCLE_PARAMETER: (f64, f64) = (1e-6, 1e6);
 pub const MAX_ANGLE: f64 = 1_000.0;
 /// Longest `safety.*` time, s.
 pub const MAX_SAFETY_TIME: f64 = 10.0;
+
+/// `plant.state_rate` and `ros2.state_rate`, Hz: three periods of the
+/// slowest fit in [`MAX_SAFETY_TIME`]; the fastest is far above any tick.
+pub const STATE_RATE_HZ: (f64, f64) = (1.0, 100_000.0);
+
+/// A sample is stale once older than this many periods of the state rate:
+/// one late or lost state is a robot's jitter, three in a row a robot in
+/// trouble.
+pub const STALE_PERIODS: f64 = 3.0;
 /// Largest configuration file, bytes.
 pub const MAX_CONFIG_BYTES: u64 = 1 << 20;
 /// Longest `service.control_socket`, bytes (`sun_path` holds 108 with its NUL).

@@ -155,6 +155,10 @@ pub struct PlantSpec {
     /// ([`Config::ros2`], `plant.kind = "ros2"`); the fields above are then
     /// `[plant.robot]`'s: what `rhcd plant` and `simulate` simulate.
     pub external: bool,
+    /// States a second, as declared (`plant.state_rate`, or
+    /// `ros2.state_rate`): a simulated plant delivers a sample every
+    /// 1/rate s, `rhcd plant` sends at it. None: one a tick.
+    pub state_rate: Option<f64>,
 }
 
 /// The UDP link to an external plant (`docs/protocol.md`).

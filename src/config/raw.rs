@@ -100,12 +100,16 @@ pub enum PaperPlant {
         initial_state: Vec<f64>,
         #[serde(default = "substeps")]
         substeps: u32,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        state_rate: Option<f64>,
     },
     /// Eqs. 18-19.
     Unicycle {
         initial_state: Vec<f64>,
         #[serde(default = "substeps")]
         substeps: u32,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        state_rate: Option<f64>,
         theta0: f64,
         mass: f64,
         inertia: f64,
@@ -114,7 +118,11 @@ pub enum PaperPlant {
     /// A robot in another process, on the other end of `[link]`. `robot`
     /// (`[plant.robot]`) says what it is: the controller's model takes its
     /// parameters from it, and `rhcd plant` and `simulate` simulate it.
-    External { robot: Box<RawPlant> },
+    External {
+        robot: Box<RawPlant>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        state_rate: Option<f64>,
+    },
     /// A robot that is a ROS 2 participant, reached over `[ros2]`; `robot`
     /// as for `External`.
     Ros2 { robot: Box<RawPlant> },

@@ -17,8 +17,10 @@ pub struct RawService {
 #[serde(deny_unknown_fields, default)]
 pub struct RawSafety {
     /// Seconds; validation turns it into round(s / tick) ticks, and more
-    /// fast-loop ticks than that run without a new sample trip the safe state.
-    pub max_sample_age: f64,
+    /// fast-loop ticks than that run without a new sample trip the safe
+    /// state. Left out, validation chooses it from the state rate.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_sample_age: Option<f64>,
     /// Seconds the last finite input is held in the safe state before u = 0.
     pub hold: f64,
     /// Seconds of fresh samples needed to leave the safe state.
@@ -30,7 +32,7 @@ pub struct RawSafety {
 impl Default for RawSafety {
     fn default() -> Self {
         Self {
-            max_sample_age: safety::MAX_SAMPLE_AGE.value(),
+            max_sample_age: None,
             hold: safety::HOLD.value(),
             recovery: safety::RECOVERY.value(),
             max_state: safety::MAX_STATE.value(),

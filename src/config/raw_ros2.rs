@@ -57,6 +57,8 @@ pub struct RawRos2 {
     pub namespace: String,
     pub node_name: String,
     pub state_topic: String,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub state_rate: Option<f64>,
     pub state_type: Option<StateType>,
     pub state_joints: Option<Vec<String>>,
     pub state_reliability: Reliability,
@@ -87,6 +89,7 @@ impl Default for RawRos2 {
             namespace: k::NAMESPACE.value().into(),
             node_name: k::NODE_NAME.value().into(),
             state_topic: k::STATE_TOPIC.value().into(),
+            state_rate: None,
             state_type: None,
             state_joints: None,
             state_reliability: named(k::STATE_RELIABILITY.value()),

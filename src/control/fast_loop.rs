@@ -6,6 +6,7 @@
 
 use super::ladder::{self, Boundaries, Verdict};
 use super::law::{self, LoopConfig, LoopState, Mode};
+use super::predict::Predictor;
 use super::{Plan, Request, TripCause};
 use nalgebra::SVector;
 
@@ -91,6 +92,8 @@ pub struct FastLoop<const NX: usize, const NU: usize> {
     ticks_without_sample: u64,
     /// Set by a trip, cleared when a plan requested after it is adopted.
     awaiting_plan: bool,
+    /// The state the law corrects on: the last sample, carried to the tick.
+    predictor: Predictor<NX, NU>,
 }
 
 impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
@@ -98,7 +101,9 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
     pub fn new(loop_config: LoopConfig<NX, NU>) -> Self {
         let mut plan = Box::new(Plan::new(&loop_config.grid));
         plan.reference = loop_config.reference;
+        let predictor = Predictor::new(loop_config.model.clone());
         Self {
+            predictor,
             plan,
             loop_config,
             state: LoopState::initial(),
@@ -134,17 +139,25 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
     /// new one, or a non-finite one, trips the safe state), adopt a due plan, count
     /// a deadline miss at an interval boundary without its plan, and return
     /// the input, always finite and inside U, together with a plan buffer
-    /// that is no longer needed.
+    /// that is no longer needed. Without a new sample, the plan is adopted
+    /// and corrected on the last one carried to this tick by the model
+    /// ([`FastLoop::estimate`]); the checks judge the sample itself.
     pub fn tick_sampled(
         &mut self,
         tick: u64,
-        x: &SVector<f64, NX>,
+        sample: &SVector<f64, NX>,
         new_sample: bool,
     ) -> (SVector<f64, NU>, Option<Box<Plan<NX, NU>>>) {
         self.stats.cycles += 1;
         let before = self.state.mode;
-        self.check_sample(tick, x, new_sample);
-        if let Some((j, crossing)) = self.loop_config.state_bounds.and_then(|sb| sb.worst(x))
+        self.check_sample(tick, sample, new_sample);
+        let dt = self.loop_config.grid.tick_period;
+        let estimate = self.predictor.at(tick, sample, new_sample, dt);
+        let x = &estimate;
+        if let Some((j, crossing)) = self
+            .loop_config
+            .state_bounds
+            .and_then(|sb| sb.worst(sample))
             && crossing > self.stats.max_state_crossing
         {
             self.stats.max_state_crossing = crossing;
@@ -204,9 +217,10 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
             self.stats.fallbacks += 1;
         }
         if let Some(c) = &self.loop_config.constraints {
-            let crossing = c.crossing(x, &u);
+            let crossing = c.crossing(sample, &u);
             self.stats.max_constraint_crossing = self.stats.max_constraint_crossing.max(crossing);
         }
+        self.predictor.applied(&u);
         (u, retired)
     }
 
@@ -298,6 +312,13 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
         }
     }
 
+    /// The state at the latest tick the law corrected on: its sample when
+    /// new, else the last sample carried to the tick with the model and
+    /// the inputs applied since. What a request hands the optimizer.
+    pub fn estimate(&self) -> SVector<f64, NX> {
+        self.predictor.estimate()
+    }
+
     /// The loop's current state (what the optimizer needs for its prediction).
     pub fn state(&self) -> LoopState<NX> {
         self.state
@@ -321,6 +342,14 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
     /// fresh samples.
     pub fn stopped(&self) -> bool {
         self.awaiting_plan
+    }
+
+    /// Whether the sample of the latest tick is stale: more ticks than
+    /// [`super::SafetyConfig::stale_ticks`] (a few periods of the state
+    /// rate) have run since it was new. A tick between two samples of a
+    /// robot slower than the tick is not stale.
+    pub fn sample_is_stale(&self) -> bool {
+        self.ticks_without_sample > self.loop_config.safety.stale_ticks
     }
 
     /// The counters so far.

@@ -18,6 +18,12 @@ use std::sync::Arc;
 pub type FallbackLaw<const NX: usize, const NU: usize> =
     Arc<dyn Fn(&SVector<f64, NX>, &SVector<f64, NX>) -> SVector<f64, NU> + Send + Sync>;
 
+/// The nominal model's vector field f(x, u) in the controller's
+/// coordinates, which the fast loop integrates between two samples. Called
+/// on the fast thread: it must not allocate or block.
+pub type VectorField<const NX: usize, const NU: usize> =
+    Arc<dyn Fn(&SVector<f64, NX>, &SVector<f64, NU>) -> SVector<f64, NX> + Send + Sync>;
+
 /// Fixed parameters of the fast loop, known at start-up.
 #[derive(Clone)]
 pub struct LoopConfig<const NX: usize, const NU: usize> {
@@ -34,6 +40,10 @@ pub struct LoopConfig<const NX: usize, const NU: usize> {
     pub max_consecutive_misses: u32,
     /// The terminal law u = κ(x, r(t)).
     pub fallback: FallbackLaw<NX, NU>,
+    /// The nominal model's f: at a tick without a new sample the fast loop
+    /// corrects on the last sample propagated with it (None: on the last
+    /// sample as it is).
+    pub model: Option<VectorField<NX, NU>>,
     /// The reference until the first plan; from then on the terminal law
     /// regulates to the reference of the plan held (the one the optimizer
     /// planned for), so that it follows a moving reference and a reference

@@ -13,6 +13,10 @@ use std::fmt;
 pub struct SafetyConfig {
     /// More ticks than this run without a new sample trip the safe state.
     pub max_sample_age: u64,
+    /// More ticks than this run without a new sample make the sample at
+    /// hand stale (counted, and judged by the verdict): a few periods of
+    /// the plant's state rate, however many ticks that is.
+    pub stale_ticks: u64,
     /// In the safe state, the last finite input is held this many ticks, then
     /// the input is zero.
     pub hold_ticks: u64,
@@ -178,6 +182,7 @@ mod tests {
         assert_eq!(envelope, Envelope(0b11011));
         let cfg = SafetyConfig {
             max_sample_age: 1,
+            stale_ticks: 1,
             hold_ticks: 1,
             recovery_ticks: 1,
             max_state: 20.0,

@@ -44,3 +44,47 @@ pub trait Plant<const NX: usize, const NU: usize> {
         None
     }
 }
+
+/// When a plant of `rate` states a second (None: one a tick of
+/// `tick_period` s) has a state for the fast loop: at tick 0, and at each
+/// tick that starts a new period of the rate. The in-process plant, the
+/// simulator and `rhcd plant` share it, so that a declared rate means the
+/// same samples in all three.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SampleClock {
+    /// Periods of the rate per tick (None: every tick samples).
+    per_tick: Option<f64>,
+}
+
+impl SampleClock {
+    /// The clock of `rate` Hz at ticks of `tick_period` s.
+    pub fn new(rate: Option<f64>, tick_period: f64) -> Self {
+        Self {
+            per_tick: rate.map(|r| r * tick_period),
+        }
+    }
+
+    /// Whether a state is due at `to`, having been at `from` (before it):
+    /// a period of the rate started in (from, to].
+    pub fn due(&self, from: u64, to: u64) -> bool {
+        let period = |n: u64| self.per_tick.map(|p| (n as f64 * p + 1e-9).floor());
+        to == 0 || period(to) > period(from) || self.per_tick.is_none()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::SampleClock;
+
+    #[test]
+    fn a_fifty_hertz_clock_samples_every_twentieth_millisecond_tick() {
+        let clock = SampleClock::new(Some(50.0), 0.001);
+        let due: Vec<u64> = (1..=100).filter(|&n| clock.due(n - 1, n)).collect();
+        assert_eq!(due, [20, 40, 60, 80, 100]);
+        // A jump over several ticks (a late wake-up) samples once.
+        assert!(clock.due(15, 45) && !clock.due(41, 59));
+        assert!(clock.due(0, 0));
+        let every = SampleClock::new(None, 0.001);
+        assert!((1..50).all(|n| every.due(n - 1, n)));
+    }
+}

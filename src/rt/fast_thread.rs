@@ -126,9 +126,6 @@ impl<const NX: usize, const NU: usize> FastThread<NX, NU> {
             sleep_until(deadline, self.spin_ns);
             let wake = now_ns();
             let sample = *self.sensor.read();
-            if sample.tick < n {
-                extra.stale_samples += 1;
-            }
             while let Ok(plan) = self.plans.pop() {
                 if let Some(displaced) = self.fast.offer(plan) {
                     self.give_back(displaced);
@@ -139,7 +136,9 @@ impl<const NX: usize, const NU: usize> FastThread<NX, NU> {
             let new_sample = last_sample != Some(sample.seq);
             last_sample = Some(sample.seq);
             new_samples += u64::from(new_sample);
+            extra.new_samples = new_samples;
             let (u, retired) = self.fast.tick_sampled(n, &sample.x, new_sample);
+            extra.stale_samples += u64::from(self.fast.sample_is_stale());
             let u = self.actuator.apply(n, &u, self.fast.stopped(), &sample);
             if let Some(plan) = retired {
                 self.give_back(plan);
@@ -158,7 +157,9 @@ impl<const NX: usize, const NU: usize> FastThread<NX, NU> {
             if boundary {
                 last_interval = Some(interval);
                 self.reload_live(&grid);
-                if self.requests.push(self.fast.request(n, sample.x)).is_err() {
+                // The state now, carried from the last sample when it is older.
+                let x = self.fast.estimate();
+                if self.requests.push(self.fast.request(n, x)).is_err() {
                     extra.dropped_requests += 1;
                 }
             }

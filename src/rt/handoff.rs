@@ -43,8 +43,11 @@ pub struct Sample<const NX: usize> {
 pub struct ThreadStats {
     /// Periods skipped because the thread woke after the next deadline.
     pub missed_periods: u64,
-    /// Ticks whose newest sample was older than the tick (sensor dropout).
+    /// Ticks whose newest sample was stale: more than a few periods of the
+    /// state rate old ([`crate::control::FastLoop::sample_is_stale`]).
     pub stale_samples: u64,
+    /// Ticks that found a new sample.
+    pub new_samples: u64,
     /// Requests the optimizer had no room for.
     pub dropped_requests: u64,
 }

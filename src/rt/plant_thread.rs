@@ -6,7 +6,7 @@ use super::handoff::{OWN_MAX, Sample};
 use super::timing::Timing;
 use crate::config::{RealtimeSpec, Role};
 use crate::os::clock::{now_ns, sleep_until};
-use crate::plant::Plant;
+use crate::plant::{Plant, SampleClock};
 use nalgebra::SVector;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -48,6 +48,8 @@ pub struct PlantThread<const NX: usize, const NU: usize> {
     pub faults: LiveFaults,
     /// The tick last run, for the supervisor's liveness check.
     pub heartbeat: Arc<AtomicU64>,
+    /// Which ticks have a sample: every one, or those of `plant.state_rate`.
+    pub clock: SampleClock,
 }
 
 impl<const NX: usize, const NU: usize> PlantThread<NX, NU> {
@@ -68,7 +70,8 @@ impl<const NX: usize, const NU: usize> PlantThread<NX, NU> {
 
     /// Runs until `stop`: at each plant tick, integrates over the periods
     /// that have elapsed with the input last written by the fast loop held,
-    /// then publishes the sample (unless a dropout fault eats it). Faults
+    /// then publishes the sample when its clock has one due (unless a
+    /// dropout fault eats it). Faults
     /// reloaded while running arrive through `faults`.
     pub fn run(self, stop: &AtomicBool) {
         let Self {
@@ -78,6 +81,7 @@ impl<const NX: usize, const NU: usize> PlantThread<NX, NU> {
             timing,
             mut faults,
             heartbeat,
+            clock,
         } = self;
         let mut scratch = Vec::with_capacity(4 * OWN_MAX);
         sensor.write(sample(plant.as_ref(), 0, &mut scratch));
@@ -90,9 +94,10 @@ impl<const NX: usize, const NU: usize> PlantThread<NX, NU> {
             for m in n..due {
                 plant.advance(grid.time(m), grid.tick_period, &u);
             }
+            let sampled = clock.due(n, due);
             n = due;
             heartbeat.store(n, Ordering::Relaxed);
-            if !faults.current().drops_sample(grid.time(n)) {
+            if sampled && !faults.current().drops_sample(grid.time(n)) {
                 sensor.write(sample(plant.as_ref(), n, &mut scratch));
             }
         }

@@ -184,6 +184,14 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
             pred_error_max: f.pred_error_max,
             missed_periods: s.thread.missed_periods,
             stale_samples: s.thread.stale_samples,
+            state_rate_hz: {
+                let run = (f.cycles + s.thread.missed_periods) as f64 * self.grid.tick_period;
+                if run > 0.0 {
+                    s.thread.new_samples as f64 / run
+                } else {
+                    0.0
+                }
+            },
             dropped_reports: self.dropped_reports.load(Ordering::Relaxed),
             non_finite_inputs: s.non_finite,
             safety_trips: f.safety_trips + u64::from(thread_trip.is_some()),

@@ -34,21 +34,23 @@ fn level(s: &Summary, before: Option<&Summary>, stopped: bool) -> (u8, String) {
     let unconverged = since(|s| s.unconverged_plans);
     let stale = since(|s| s.stale_samples);
     let ticks = since(|s| s.cycles);
-    // The verdict's rule, on the interval: a few ticks without a new state
-    // are the robot's jitter, more than 1 % a link in trouble.
+    // The verdict's rule, on the interval: a sample is stale only once older
+    // than 3 periods of the state rate (the ticks between two states of a
+    // 50 Hz robot are not), and a few stale ones are the robot's jitter,
+    // more than 1 % a link in trouble.
     let stale_too_many = stale as f64 > MAX_STALE_FRACTION * ticks as f64;
     if misses > 0 || unconverged > 0 || stale_too_many {
         return (
             WARN,
             format!(
-                "{misses} deadline misses, {unconverged} unconverged plans, {stale} stale samples in {ticks} ticks since the last summary"
+                "{misses} deadline misses, {unconverged} unconverged plans, {stale} stale samples (older than 3 state periods) in {ticks} ticks since the last summary"
             ),
         );
     }
     (
         OK,
         format!(
-            "no deadline miss, unconverged plan, stale sample or trip since the last summary (the run so far: {})",
+            "no deadline miss, unconverged plan, trip or sample older than 3 state periods since the last summary (the run so far: {})",
             s.verdict()
         ),
     )

@@ -25,7 +25,7 @@ use crate::link::setup::{Unwrap, angle_mask, wire_reloadable};
 use crate::link::udp::UdpLink;
 use crate::os::Placement;
 use crate::os::clock;
-use crate::plant::Plant;
+use crate::plant::{Plant, SampleClock};
 use crate::ros2::node::Ros2Node;
 use nalgebra::SVector;
 use std::sync::Arc;
@@ -59,8 +59,9 @@ pub struct Outside {
 
 /// Where samples come from and inputs go.
 pub enum Source<const NX: usize, const NU: usize> {
-    /// The in-process plant, on the plant thread.
-    Plant(Box<dyn Plant<NX, NU> + Send>),
+    /// The in-process plant, on the plant thread, with the clock of the
+    /// samples it delivers (`plant.state_rate`).
+    Plant(Box<dyn Plant<NX, NU> + Send>, SampleClock),
     /// An external robot, over the link.
     Link {
         /// The link thread, not yet started.
@@ -86,7 +87,8 @@ impl<const NX: usize, const NU: usize> Source<NX, NU> {
         outside: Outside,
     ) -> Result<Option<Self>, RtError> {
         if !cfg.plant.external {
-            return Ok(Some(Source::Plant(plant)));
+            let clock = SampleClock::new(cfg.plant.state_rate, cfg.grid.tick_period);
+            return Ok(Some(Source::Plant(plant, clock)));
         }
         let counters = Arc::new(LinkCounters {
             ros2: cfg.ros2.is_some(),
@@ -182,7 +184,7 @@ impl<const NX: usize, const NU: usize> Source<NX, NU> {
     pub fn epoch_ns(&self, period_ns: u64) -> u64 {
         let earliest = clock::now_ns() + START_DELAY_NS;
         match self {
-            Source::Plant(_) => earliest,
+            Source::Plant(..) => earliest,
             Source::Link { phase_ns, .. } => {
                 earliest + (phase_ns + period_ns - earliest % period_ns) % period_ns
             }
@@ -193,7 +195,7 @@ impl<const NX: usize, const NU: usize> Source<NX, NU> {
     /// its thread starts, or the robot's first.
     pub fn first_state(&self) -> nalgebra::SVector<f64, NX> {
         match self {
-            Source::Plant(plant) => plant.measure(),
+            Source::Plant(plant, _) => plant.measure(),
             Source::Link { first, .. } => first.x,
         }
     }
@@ -201,7 +203,7 @@ impl<const NX: usize, const NU: usize> Source<NX, NU> {
     /// The link's counters, for the reporter (None: the in-process plant).
     pub fn link_counters(&self) -> Option<Arc<LinkCounters>> {
         match self {
-            Source::Plant(_) => None,
+            Source::Plant(..) => None,
             Source::Link { counters, .. } => Some(counters.clone()),
         }
     }
@@ -217,7 +219,7 @@ impl<const NX: usize, const NU: usize> Source<NX, NU> {
         rt: &RealtimeSpec,
     ) -> Wired<NX, NU> {
         match self {
-            Source::Plant(plant) => {
+            Source::Plant(plant, clock) => {
                 let (sensor_in, sensor) =
                     triple_buffer::triple_buffer(&first_sample(plant.as_ref()));
                 let (actuator_in, actuator_out) =
@@ -229,6 +231,7 @@ impl<const NX: usize, const NU: usize> Source<NX, NU> {
                     timing,
                     faults: LiveFaults::new(faults, 2),
                     heartbeat,
+                    clock,
                 };
                 Wired {
                     component: thread.component(rt),

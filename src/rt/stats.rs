@@ -77,8 +77,13 @@ pub struct Summary {
     pub fallbacks: u64,
     /// Periods the fast loop skipped because it woke too late.
     pub missed_periods: u64,
-    /// Ticks that found no new sample.
+    /// Ticks whose sample was stale: no new one for more than 3 periods of
+    /// the state rate (`plant.state_rate`, `ros2.state_rate`; one tick when
+    /// not declared).
     pub stale_samples: u64,
+    /// New samples per second of the ticks run and skipped: the state rate
+    /// as measured, what `plant.state_rate` (`ros2.state_rate`) declares.
+    pub state_rate_hz: f64,
     /// Fast-loop wake-up time minus its absolute deadline (what cyclictest
     /// measures), median, µs.
     pub loop_latency_p50_us: f64,

@@ -120,6 +120,7 @@ impl Summary {
             fallbacks = self.fallbacks,
             missed_periods = self.missed_periods,
             stale_samples = self.stale_samples,
+            state_rate_hz = self.state_rate_hz,
             loop_latency_p50_us = self.loop_latency_p50_us,
             loop_latency_p99_us = self.loop_latency_p99_us,
             loop_latency_p999_us = self.loop_latency_p999_us,
@@ -195,16 +196,16 @@ mod tests {
         assert!(in_process.contains(&"verdict".to_string()));
         assert!(in_process.contains(&"cycles".to_string()));
         assert!(!in_process.iter().any(|k| named.contains(&k.as_str())));
-        // 55 fields (counted by hand in docs/daemon.md's summary table) and
+        // 56 fields (counted by hand in docs/daemon.md's summary table) and
         // the verdict, less 11 in process: 2 of either link, 4 of UDP, 5 of ROS 2.
-        assert_eq!(fields.as_object().unwrap().len() + 1, 56);
-        assert_eq!(in_process.len(), 45);
+        assert_eq!(fields.as_object().unwrap().len() + 1, 57);
+        assert_eq!(in_process.len(), 46);
         assert!(all.contains(&"link_rtt_p99_us".to_string()));
         assert!(!all.contains(&"ros2_rejected".to_string()));
         let ros2 = keys(Link::Ros2);
         assert!(ros2.contains(&"link_losses".to_string()));
         assert!(ros2.contains(&"ros2_rejected".to_string()));
         assert!(!ros2.contains(&"rejected_datagrams".to_string()));
-        assert_eq!((all.len(), ros2.len()), (51, 52));
+        assert_eq!((all.len(), ros2.len()), (52, 53));
     }
 }

@@ -60,6 +60,7 @@ mod tests {
         let (verdict, _) = crossbeam_channel::bounded(0);
         let envelope = SafetyConfig {
             max_sample_age: 20,
+            stale_ticks: 3,
             hold_ticks: 0,
             recovery_ticks: 10,
             max_state,

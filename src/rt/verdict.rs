@@ -17,7 +17,10 @@
 //!   - skipped periods (`missed_periods`) above [`MAX_SKIP_FRACTION`] (1 %)
 //!     of the ticks: each holds the input one more tick than designed;
 //!   - stale samples above [`MAX_STALE_FRACTION`] (1 %) of the ticks: the
-//!     fast loop regulated on states older than a tick;
+//!     fast loop regulated on states older than 3 periods of the state rate
+//!     (`plant.state_rate`, `ros2.state_rate`; a tick when not declared). A
+//!     tick between two states of a robot slower than the tick is not
+//!     stale: the fast loop carries the last state to it with the model;
 //!   - the wake-up latency's 99th percentile above half a tick
 //!     ([`MAX_LATENCY_TICKS`]): one input in a hundred written late by a
 //!     sizeable part of its period, which the virtual-time design does not
@@ -129,7 +132,7 @@ fn degradations(s: &Summary) -> Vec<String> {
     }
     if above(s.stale_samples, s.cycles, MAX_STALE_FRACTION) {
         why.push(format!(
-            "stale samples {}/{} ticks (> 1 %)",
+            "stale samples {}/{} ticks (> 1 %, each older than 3 state periods)",
             s.stale_samples, s.cycles
         ));
     }

@@ -3,6 +3,7 @@
 use super::tracking::{Tracking, TrackingReport};
 use crate::assemble::Parts;
 use crate::control::{FastLoop, LoopStats, OptimizerError, Plan};
+use crate::plant::SampleClock;
 use crate::trace::{RowSink, column_names};
 use nalgebra::SVector;
 use std::collections::VecDeque;
@@ -27,11 +28,13 @@ pub struct Outcome<const NX: usize> {
     pub last_failure: Option<OptimizerError>,
 }
 
-/// Runs `parts` for `duration_ticks` ticks, one row per tick into `rows`;
-/// each plan is delivered at its start tick plus `plan_delay_ticks`.
+/// Runs `parts` for `duration_ticks` ticks, one row per tick into `rows`,
+/// the fast loop getting a new sample at the ticks `clock` has one (the
+/// last one held in between); each plan is delivered at its start tick
+/// plus `plan_delay_ticks`.
 pub fn simulate<const NX: usize, const NU: usize>(
     parts: Parts<NX, NU>,
-    duration_ticks: u64,
+    (duration_ticks, clock): (u64, SampleClock),
     plan_delay_ticks: u64,
     rows: &mut dyn RowSink,
 ) -> Outcome<NX> {
@@ -59,6 +62,7 @@ pub fn simulate<const NX: usize, const NU: usize>(
     let mut optimizer_failures = 0;
     let mut last_failure = None;
     let mut final_state = plant.measure();
+    let mut sample = final_state;
 
     // Solves the request of tick `n` and schedules its plan, or counts a failure.
     let mut solve =
@@ -77,17 +81,23 @@ pub fn simulate<const NX: usize, const NU: usize>(
     for n in 0..duration_ticks {
         let t = grid.time(n);
         let x = plant.measure();
+        let new_sample = clock.due(n.saturating_sub(1), n);
+        if new_sample {
+            sample = x;
+        }
         let boundary = n % grid.ticks_per_interval == 0;
         // Without prediction the plan is for this very interval: solved
-        // before the tick, taking no virtual time.
+        // before the tick, taking no virtual time, from the state the fast
+        // loop holds for it.
         if boundary && !predicts && n >= first_due_tick {
-            solve(n, x, &fast, &mut spare, &mut in_flight);
+            let held = if new_sample { sample } else { fast.estimate() };
+            solve(n, held, &fast, &mut spare, &mut in_flight);
         }
         while in_flight.front().is_some_and(|(due, _)| *due <= n) {
             let (_, plan) = in_flight.pop_front().expect("checked above");
             spare.extend(fast.offer(plan));
         }
-        let (u, retired) = fast.tick(n, &x);
+        let (u, retired) = fast.tick_sampled(n, &sample, new_sample);
         spare.extend(retired);
         if fast.stats().last_trip.is_some_and(|c| c.is_fatal()) {
             // As the daemon does: stop, with the run scored and recorded up
@@ -96,7 +106,7 @@ pub fn simulate<const NX: usize, const NU: usize>(
         }
         final_state = x;
         if boundary && predicts {
-            solve(n, x, &fast, &mut spare, &mut in_flight);
+            solve(n, fast.estimate(), &fast, &mut spare, &mut in_flight);
         }
         let r = fast.reference_point(n);
         cost += integrand(&x, &r, &u) * grid.tick_period;

@@ -28,6 +28,11 @@ pub struct SimOptions {
     /// The config's reference was tried already by the caller (or this run
     /// compares with one whose reference was): not tried again.
     pub reference_tried: bool,
+    /// Between two samples of `plant.state_rate`, correct on the last
+    /// sample as it is instead of carrying it to the tick with the model:
+    /// what the fast loop did before it predicted, kept to measure the
+    /// prediction against.
+    pub hold_samples: bool,
 }
 
 /// A finished simulation, whatever the controller's dimensions.
@@ -100,9 +105,18 @@ impl Driver for Simulation<'_> {
         if self.opts.zero_first_interval {
             parts.loop_config.first_due_tick = cfg.grid.ticks_per_interval;
         }
+        if self.opts.hold_samples {
+            parts.loop_config.model = None;
+        }
+        let clock = crate::plant::SampleClock::new(cfg.plant.state_rate, cfg.grid.tick_period);
         let names = parts.planner.state_names();
         let s = &cfg.simulation;
-        let run = driver::simulate(parts, s.duration_ticks, s.plan_delay_ticks, self.rows);
+        let run = driver::simulate(
+            parts,
+            (s.duration_ticks, clock),
+            s.plan_delay_ticks,
+            self.rows,
+        );
         SimReport {
             final_state: names
                 .into_iter()

@@ -130,8 +130,18 @@ fn watch_allocations(tick: u64) {
 fn the_fast_thread_never_allocates_or_frees_after_warm_up() {
     // 13 s: 1.5 s of warm-up, then at least 10,000 ticks watched while the
     // optimizer publishes a plan every 0.5 s (and NaN plans are rejected, so
-    // the rejection path is watched too).
-    let cfg = paper_plus("[faults]\nnan_rate = 0.3\nseed = 3");
+    // the rejection path is watched too). The plant delivers 50 samples a
+    // second: 19 ticks in 20 carry the last one with the model (the
+    // prediction's path), the 20th takes a new one.
+    let x0 = "initial_state = [6.0, 2.0, 5.0, -4.0]";
+    let text = std::fs::read_to_string(repo_file("config/paper.toml")).unwrap();
+    assert!(text.contains(x0));
+    let text = format!(
+        "{}\n[faults]\nnan_rate = 0.3\nseed = 3\n",
+        text.replacen(x0, &format!("{x0}\nstate_rate = 50.0"), 1)
+    );
+    let cfg = rhcd::config::Config::parse(&text, "paper 50 Hz", &Default::default()).unwrap();
+    assert_eq!(cfg.safety.max_sample_age, 60);
     let run = run_daemon(&cfg, 13.0, Some(watch_allocations));
     let (a0, f0) = (
         COUNTS_AT_WARM[0].load(Ordering::Relaxed),
@@ -157,6 +167,10 @@ fn the_fast_thread_never_allocates_or_frees_after_warm_up() {
         run.summary.solver_failures >= 1,
         "the NaN path was exercised"
     );
+    // The samples came at 50 Hz and none was stale.
+    let rate = run.summary.state_rate_hz;
+    assert_run!(run.summary, (45.0..=51.0).contains(&rate));
+    assert_run!(run.summary, run.summary.safety_trips == 0);
 }
 
 #[test]
@@ -213,8 +227,12 @@ fn sensor_dropout_is_counted_and_the_state_stays_bounded() {
     let cfg = paper_plus("[faults]\nsensor_dropout_rate = 0.5\nstop = 4.0");
     let run = run_daemon(&cfg, 6.0, None);
     let s = run.summary;
-    // About half the samples of the first 4 s are lost.
-    assert_run!(s, (1_000..3_000).contains(&s.stale_samples));
+    // About half the samples of the first 4 s are lost. A tick counts as
+    // stale once more than 3 ticks (3 periods of one state a tick) have run
+    // without a new sample: the last 4 samples lost, 1 in 16 of the 4 000
+    // ticks (250), or the last 3 (500) when the fast loop reads the plant a
+    // tick behind.
+    assert_run!(s, (100..1_000).contains(&s.stale_samples));
     assert_recovered(&run, 1.0);
 }
 

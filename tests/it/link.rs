@@ -11,6 +11,7 @@ mod key_file;
 mod late_inputs;
 mod losses;
 mod minimal;
+mod rate;
 mod redraw;
 mod refusals;
 mod replay_start;

@@ -42,6 +42,7 @@ mod ros2;
 mod run_assert;
 mod safety;
 mod said_once;
+mod sample_rate;
 mod second_signal;
 mod service;
 mod state_bounds;

@@ -4,7 +4,7 @@
 /// `[plant]` (and `[plant.robot]`, whose keys are a simulated plant's).
 pub mod plant {
     use super::super::{Absent::*, Key, Range::*, Structured};
-    use crate::config::limits::{MAX_SUBSTEPS, UNICYCLE_PARAMETER as P};
+    use crate::config::limits::{MAX_SUBSTEPS, STATE_RATE_HZ, UNICYCLE_PARAMETER as P};
 
     /// `plant.robot`.
     pub const ROBOT: Key<Structured> = Key {
@@ -26,6 +26,13 @@ pub mod plant {
         default: Is(1),
         range: Between(1.0, MAX_SUBSTEPS as f64, ""),
         doc: "RK4 steps per tick",
+    };
+    /// `plant.state_rate`.
+    pub const STATE_RATE: Key<f64> = Key {
+        name: "plant.state_rate",
+        default: Unset,
+        range: Between(STATE_RATE_HZ.0, STATE_RATE_HZ.1, " Hz"),
+        doc: "how many states a second the plant delivers: a simulated plant then gives the fast loop a sample every 1/rate s (it predicts in between), and for a robot over `[link]` (and `rhcd plant`) it is the rate the robot sends at. A sample is stale once older than 3 periods, and `safety.max_sample_age` follows it; left out, one state a tick is assumed and the summary's `state_rate_hz` says what arrived",
     };
     /// `plant.mass`.
     pub const MASS: Key<f64> = Key {

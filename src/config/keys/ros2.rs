@@ -4,7 +4,7 @@
 
 use super::{Absent::*, Key, Range::*};
 use crate::config::kinds::names;
-use crate::config::limits::{MAX_ROS2_DEPTH, MAX_ROS2_DOMAIN_ID};
+use crate::config::limits::{MAX_ROS2_DEPTH, MAX_ROS2_DOMAIN_ID, STATE_RATE_HZ};
 use crate::config::raw::{CommandType, Reliability, StateType};
 
 fn state_types() -> &'static [&'static str] {
@@ -44,6 +44,13 @@ pub const STATE_TOPIC: Key<&str> = Key {
     default: Is("odom"),
     range: Any,
     doc: "the topic the robot's state arrives on (a ROS 2 topic name, relative to the namespace unless it starts with `/`)",
+};
+/// `ros2.state_rate`.
+pub const STATE_RATE: Key<f64> = Key {
+    name: "ros2.state_rate",
+    default: Unset,
+    range: Between(STATE_RATE_HZ.0, STATE_RATE_HZ.1, " Hz"),
+    doc: "how many states a second the robot publishes (diff_drive_controller's odometry: 50): a state is stale once older than 3 periods, and `safety.max_sample_age` follows it; left out, one state a tick is assumed and the summary's `state_rate_hz` says what arrived",
 };
 /// `ros2.state_type`.
 pub const STATE_TYPE: Key<&str> = Key {

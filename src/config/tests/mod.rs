@@ -12,6 +12,7 @@ mod minimal;
 mod named;
 mod problem;
 mod ranges;
+mod rates;
 mod registered;
 mod ros2;
 mod samples;

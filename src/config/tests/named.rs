@@ -40,6 +40,7 @@ fn the_cartpole_file_validates_to_its_spec() {
             initial_state: Vector4::zeros(),
             substeps: 1,
             external: false,
+            state_rate: None,
         }
     );
     assert_eq!((cfg.grid.steps, cfg.grid.ticks_per_interval), (40, 20));
@@ -265,7 +266,7 @@ fn unknown_kinds_and_keys_are_refused_with_the_known_ones() {
         &[
             "plant",
             "unknown field `theta0`",
-            "`initial_state`, `substeps`, `cart_mass`",
+            "`initial_state`, `substeps`, `state_rate`, `cart_mass`",
         ],
     );
     refused(

@@ -142,6 +142,26 @@ fn context(key: &str) -> Table {
             set(&mut doc, k, Value::Float(MAX_TICK));
         }
     }
+    // A declared state rate bounds `safety.max_sample_age` from below (one
+    // period, checked on its own): each is probed with the other left out.
+    // The robot's rate is declared on `[plant]` (or `[ros2]`) alone.
+    if let Some(Value::Table(p)) = doc.get_mut("plant")
+        && let Some(Value::Table(robot)) = p.get_mut("robot")
+    {
+        robot.remove("state_rate");
+    }
+    let mut leave_out = |section: &str, leaf: &str| {
+        if let Some(Value::Table(t)) = doc.get_mut(section) {
+            t.remove(leaf);
+        }
+    };
+    if key.ends_with(".state_rate") {
+        leave_out("safety", "max_sample_age");
+    }
+    if key == "safety.max_sample_age" {
+        leave_out("plant", "state_rate");
+        leave_out("ros2", "state_rate");
+    }
     doc
 }
 

@@ -341,7 +341,7 @@ fn no_ros2_key_is_reloadable() {
         .map(|k| k.name())
         .filter(|n| n.starts_with("ros2."))
         .collect();
-    assert_eq!(keys.len(), 16);
+    assert_eq!(keys.len(), 17);
     for key in keys {
         assert!(!Reloadable::covers(key), "{key}");
     }

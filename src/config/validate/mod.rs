@@ -16,6 +16,7 @@ mod constraints;
 mod control;
 mod matrix;
 mod named;
+mod rate;
 mod ros2;
 mod ros2_names;
 mod runtime;
@@ -174,8 +175,14 @@ fn problem(raw: &RawConfig) -> Result<Problem, ConfigError> {
 
 /// Validates a whole raw config.
 pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
-    let problem = problem(raw)?;
+    let mut problem = problem(raw)?;
     let grid = grid(&raw.ocp, &raw.control)?;
+    problem.plant.state_rate = rate::declared(raw)?;
+    let rate = problem.plant.state_rate;
+    let ages = (
+        rate::max_sample_age(raw, rate, grid.tick_period)?,
+        rate::stale_ticks(rate, grid.tick_period),
+    );
     let s = &raw.simulation;
     let duration = keys::simulation::DURATION.check(s.duration)?;
     let duration_ticks = duration / grid.tick_period;
@@ -244,6 +251,7 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
         )?,
         safety: safety(
             &raw.safety,
+            ages,
             grid.tick_period,
             (&problem.initial_state, &problem.initial_units),
             problem.envelope,

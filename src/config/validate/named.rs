@@ -113,6 +113,8 @@ pub(super) fn plant(
         initial_state: Vector4::zeros(),
         substeps: p.substeps,
         external,
+        // Validation reads it for every kind of plant (`rate::declared`).
+        state_rate: None,
     };
     Ok((values, x0, spec))
 }

@@ -11,11 +11,13 @@ use crate::control::{ANGLE_UNIT, Envelope, SafetyConfig};
 /// every set point. Each time is given in seconds and becomes
 /// `round(seconds / control.tick)` ticks, to the nearest whole tick (halves
 /// away from zero); its range keeps `max_sample_age` and `recovery` at one
-/// tick or more. The envelope covers positions and speeds (`envelope`); an
+/// tick or more. `max_sample_age` (seconds) and the ticks after which a
+/// sample is stale come from the state rate ([`super::rate`]). The envelope covers positions and speeds (`envelope`); an
 /// angle of the initial state is bounded on its own
 /// ([`limits::MAX_ANGLE`]).
 pub(super) fn safety(
     r: &RawSafety,
+    (max_sample_age, stale_ticks): (f64, u64),
     tick: f64,
     (initial_state, units): (&[f64], &[&str]),
     envelope: Envelope,
@@ -24,8 +26,12 @@ pub(super) fn safety(
     let max_state = s::MAX_STATE.check(r.max_state)?;
     let ticks =
         |key: &keys::Key<f64>, v: f64| key.check_ticks(v, tick).map(|v| (v / tick).round() as u64);
+    let max_sample_age = ticks(&s::MAX_SAMPLE_AGE, max_sample_age)?;
     let cfg = SafetyConfig {
-        max_sample_age: ticks(&s::MAX_SAMPLE_AGE, r.max_sample_age)?,
+        max_sample_age,
+        // A sample old enough to trip the safe state is stale, whatever the
+        // rate says.
+        stale_ticks: stale_ticks.min(max_sample_age),
         hold_ticks: ticks(&s::HOLD, r.hold)?,
         recovery_ticks: ticks(&s::RECOVERY, r.recovery)?,
         max_state,

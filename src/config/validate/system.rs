@@ -22,7 +22,7 @@ fn spd_matrix<const N: usize>(
 /// it is external.
 pub(super) fn robot(p: &RawPlant) -> Result<(&'static str, &RawPlant, bool), ConfigError> {
     match p {
-        RawPlant::Paper(PaperPlant::External { robot } | PaperPlant::Ros2 { robot }) => {
+        RawPlant::Paper(PaperPlant::External { robot, .. } | PaperPlant::Ros2 { robot }) => {
             if let RawPlant::Paper(
                 inner @ (PaperPlant::External { .. } | PaperPlant::Ros2 { .. }),
             ) = &**robot
@@ -51,6 +51,7 @@ pub(super) fn plant(table: &str, p: &PaperPlant, external: bool) -> Result<Plant
         PaperPlant::DoubleIntegrator {
             initial_state,
             substeps,
+            ..
         } => (initial_state, *substeps, PlantKind::DoubleIntegrator),
         PaperPlant::Unicycle {
             initial_state,
@@ -59,6 +60,7 @@ pub(super) fn plant(table: &str, p: &PaperPlant, external: bool) -> Result<Plant
             mass,
             inertia,
             la,
+            ..
         } => (
             initial_state,
             *substeps,
@@ -80,6 +82,8 @@ pub(super) fn plant(table: &str, p: &PaperPlant, external: bool) -> Result<Plant
         initial_state: Vector4::from(x0),
         substeps,
         external,
+        // Validation reads it for every kind of plant (`rate::declared`).
+        state_rate: None,
     })
 }
 

@@ -4,6 +4,7 @@ use super::*;
 fn envelope(max_state: f64) -> SafetyConfig {
     SafetyConfig {
         max_sample_age: 1,
+        stale_ticks: 1,
         hold_ticks: 1,
         recovery_ticks: 1,
         max_state,

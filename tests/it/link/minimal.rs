@@ -37,6 +37,16 @@ pub(super) fn double_integrator_config(dir: &std::path::Path, port: u16, key: &s
 /// The page's robot for `seconds` against 127.0.0.1:`port` on a 5 ms tick,
 /// its stdout and stderr piped.
 pub(super) fn python_robot(port: u16, seconds: &str, key: Option<&Path>) -> Child {
+    python_robot_stepping(port, seconds, key, "0.005")
+}
+
+/// [`python_robot`] stepping (and sending a state) every `tick` seconds.
+pub(super) fn python_robot_stepping(
+    port: u16,
+    seconds: &str,
+    key: Option<&Path>,
+    tick: &str,
+) -> Child {
     let mut c = Command::new("python3");
     c.arg(repo_file("docs/minimal_robot.py"))
         .args([
@@ -45,7 +55,7 @@ pub(super) fn python_robot(port: u16, seconds: &str, key: Option<&Path>) -> Chil
             "--duration",
             seconds,
         ])
-        .args(["--tick", "0.005"]);
+        .args(["--tick", tick]);
     if let Some(key) = key {
         c.args(["--key-file", key.to_str().unwrap()]);
     }
