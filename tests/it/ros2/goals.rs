@@ -48,6 +48,7 @@ fn a_stream_of_goals_costs_no_trip_and_the_newest_wins() {
         x0: [-0.5, 0.2, 0.3],
         seconds: 6.5,
         goals,
+        publish_every: 1,
     });
     let opts = RunOptions {
         duration: Some(6.0),
@@ -92,6 +93,7 @@ fn a_goal_tried_by_a_slow_solver_does_not_stall_the_link() {
         x0: [-0.5, 0.2, 0.3],
         seconds: 10.5,
         goals: vec![(3.0, [0.0, -0.5])],
+        publish_every: 1,
     });
     let opts = RunOptions {
         duration: Some(10.0),

@@ -9,6 +9,7 @@
 
 mod flood;
 mod goals;
+mod rate;
 mod robot;
 
 use crate::alloc_counter;
@@ -54,6 +55,7 @@ fn a_kinematic_unicycle_over_ros2_reaches_its_goal_and_hears_diagnostics() {
         seconds: 6.5,
         // Sent while the robot heads for the first waypoint, (1, 1).
         goals: vec![(2.0, [0.0, -0.5])],
+        publish_every: 1,
     });
     let opts = RunOptions {
         duration: Some(6.0),

@@ -18,6 +18,9 @@ pub struct RobotSpec {
     pub seconds: f64,
     /// Goals (x, y) it sends on `goal_pose`, each at its time, s (in order).
     pub goals: Vec<(f64, [f64; 2])>,
+    /// It steps every ms and publishes its odometry every this many steps
+    /// (1: at 1 kHz; 20: at 50 Hz, as diff_drive_controller does).
+    pub publish_every: u32,
 }
 
 /// What the robot saw.
@@ -158,7 +161,9 @@ fn run(spec: RobotSpec) -> Seen {
         m.pose.pose.orientation.w = qw;
         m.twist.twist.linear.x = v;
         m.twist.twist.angular.z = w;
-        let _ = states.publish(m);
+        if k.is_multiple_of(spec.publish_every) {
+            let _ = states.publish(m);
+        }
         if let Some(wait) = deadline.checked_duration_since(Instant::now()) {
             std::thread::sleep(wait);
         }
