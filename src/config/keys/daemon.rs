@@ -190,7 +190,7 @@ pub mod safety {
     /// `safety.max_sample_age`.
     pub const MAX_SAMPLE_AGE: Key<f64> = Key {
         name: "safety.max_sample_age",
-        default: Chosen("0.01, or 3 periods of the state rate when longer"),
+        default: Chosen("0.01 or 3 periods of the state rate when longer"),
         range: Ticks(1.0, MAX),
         doc: "seconds, converted to n = round(s / `control.tick`) ticks (to the nearest whole tick: 10 at the default 1 ms tick, 2 at 5 ms): more than n fast-loop ticks run in a row without a new plant sample trip the safe state. Left out: 0.01 s, or 3 periods of `plant.state_rate` (`ros2.state_rate`) when that is longer (60 ms at 50 Hz); one shorter than a period of the declared rate is refused",
     };
