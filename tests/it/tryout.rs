@@ -98,13 +98,9 @@ fn a_set_point_reached_only_by_leaving_the_envelope_is_refused_in_every_form() {
     let _ = std::fs::remove_dir_all(d);
 }
 
-#[test]
-fn a_config_waypoint_reached_only_by_leaving_the_envelope_is_refused_at_load() {
-    let d = dir("tryout-load");
-    let config = d.join("soak.toml");
-    let far = "[[2.0, 0.0], [2000.0, 0.0], [0.0, 2.0], [0.0, 0.0]]";
-    std::fs::write(&config, soak_text(&d.join("ctl.sock"), Some(far))).unwrap();
-    let c_path = config.to_str().unwrap();
+/// `simulate` and a 1 s `run` of `c_path` both exit 78 at load, their
+/// stderr holding every one of `needles`.
+fn refused_at_load(c_path: &str, needles: &[&str]) {
     for args in [
         &["simulate", "--config", c_path][..],
         &["run", "--config", c_path, "--duration", "1"][..],
@@ -113,12 +109,27 @@ fn a_config_waypoint_reached_only_by_leaving_the_envelope_is_refused_at_load() {
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(78), "{args:?}: {stderr}");
         assert!(
-            stderr.contains("reference.waypoints[1]")
-                && stderr.contains("[2000.0, 0.0]")
-                && stderr.contains("the predicted closed loop"),
+            needles.iter().all(|n| stderr.contains(n)),
             "{args:?}: {stderr}"
         );
     }
+}
+
+#[test]
+fn a_config_waypoint_reached_only_by_leaving_the_envelope_is_refused_at_load() {
+    let d = dir("tryout-load");
+    let config = d.join("soak.toml");
+    let far = "[[2.0, 0.0], [2000.0, 0.0], [0.0, 2.0], [0.0, 0.0]]";
+    std::fs::write(&config, soak_text(&d.join("ctl.sock"), Some(far))).unwrap();
+    let c_path = config.to_str().unwrap();
+    refused_at_load(
+        c_path,
+        &[
+            "reference.waypoints[1]",
+            "[2000.0, 0.0]",
+            "the predicted closed loop",
+        ],
+    );
     // The shipped schedule passes.
     std::fs::write(&config, soak_text(&d.join("ctl.sock"), None)).unwrap();
     let out = rhcd(&["simulate", "--config", c_path, "--duration", "1"]);
@@ -150,20 +161,14 @@ fn a_far_start_regulated_to_the_origin_is_refused_at_load_naming_the_start() {
     assert!(!far.contains("dwell = ") && far.contains("[2000.0, 0.0, 0.0, 0.0]"));
     std::fs::write(&config, &far).unwrap();
     let c_path = config.to_str().unwrap();
-    for args in [
-        &["simulate", "--config", c_path][..],
-        &["run", "--config", c_path, "--duration", "1"][..],
-    ] {
-        let out = rhcd(args);
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(78), "{args:?}: {stderr}");
-        assert!(
-            stderr.contains("plant.initial_state = [2000.0, 0.0, 0.0, 0.0]: ")
-                && stderr.contains("regulated to the origin")
-                && stderr.contains("the predicted closed loop"),
-            "{args:?}: {stderr}"
-        );
-    }
+    refused_at_load(
+        c_path,
+        &[
+            "plant.initial_state = [2000.0, 0.0, 0.0, 0.0]: ",
+            "regulated to the origin",
+            "the predicted closed loop",
+        ],
+    );
     // An external robot's start is the one its [plant.robot] declares.
     let text = std::fs::read_to_string(repo_file("config/external.toml")).unwrap();
     let external = text

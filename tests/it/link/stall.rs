@@ -70,10 +70,21 @@ fn sender(
     })
 }
 
-#[test]
-fn a_robot_keeps_its_session_through_a_stall_of_the_daemon_beside_an_intruder() {
+/// When the robot sends nothing around the stall.
+enum Quiet {
+    /// Its states of the stall's first 5 ms are lost.
+    FirstFiveMs,
+    /// Nothing from just before the stall until 10 ms after it.
+    Through,
+}
+
+/// A robot and an intruder (another port, numbers far higher, from 0.3 s
+/// on) both send while the daemon is stopped for 250 ms and continued; the
+/// robot must keep its session: no input to the intruder, over 1000 to the
+/// robot from 0.2 s after the stall on (1.3 s of ticks), never adopted.
+fn stall_beside_an_intruder(name: &str, quiet_when: Quiet) {
     let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
-    let dir = scratch("stall");
+    let dir = scratch(name);
     let port = free_port();
     // Silence is twice the sample age: 100 ms here, so that the test's own
     // robot thread, on a busy machine, is not late by that much (at the
@@ -101,7 +112,6 @@ fn a_robot_keeps_its_session_through_a_stall_of_the_daemon_beside_an_intruder() 
         resumed.clone(),
         (quiet.clone(), robot_heard.clone()),
     );
-    // The intruder: another port, numbers far higher, from 0.3 s on.
     let unused = Arc::new(AtomicU64::new(0));
     let intruder = sender(
         port,
@@ -111,17 +121,19 @@ fn a_robot_keeps_its_session_through_a_stall_of_the_daemon_beside_an_intruder() 
         (robot_heard, unused),
     );
     std::thread::sleep(std::time::Duration::from_millis(1500));
-    // The stall: two and a half times the 100 ms after which another
-    // session may take the link. The robot's states of its first 5 ms are
-    // lost (well under those 100 ms), so that the intruder's are the first
-    // queued: timed by their reading, the first of them after the stall
-    // finds the robot silent for 250 ms (a daemon that timed them so, with a
-    // 100 ms stall and the default 20 ms, handed the intruder the session in
-    // 3 runs of 3 of this test; 1 of 3 without the lost 5 ms).
-    quiet.store(clock::now_ns() + 5_000_000, Ordering::Relaxed);
+    quiet.store(
+        match quiet_when {
+            Quiet::FirstFiveMs => clock::now_ns() + 5_000_000,
+            Quiet::Through => u64::MAX,
+        },
+        Ordering::Relaxed,
+    );
     signal(&d, libc::SIGSTOP);
     std::thread::sleep(std::time::Duration::from_millis(250));
     signal(&d, libc::SIGCONT);
+    if let Quiet::Through = quiet_when {
+        quiet.store(clock::now_ns() + 10_000_000, Ordering::Relaxed);
+    }
     resumed.store(clock::now_ns() + 200_000_000, Ordering::Relaxed);
     std::thread::sleep(std::time::Duration::from_millis(1500));
     stop.store(true, Ordering::Relaxed);
@@ -134,7 +146,6 @@ fn a_robot_keeps_its_session_through_a_stall_of_the_daemon_beside_an_intruder() 
         theirs.len()
     );
     assert!(mine.iter().all(|&s| s == 0xa11ce));
-    // From 0.2 s after the stall to the end, 1.3 s of ticks: the robot's.
     assert!(
         mine_late > 1000,
         "{mine_late} inputs after the stall: {log}"
@@ -147,72 +158,23 @@ fn a_robot_keeps_its_session_through_a_stall_of_the_daemon_beside_an_intruder() 
 }
 
 #[test]
+fn a_robot_keeps_its_session_through_a_stall_of_the_daemon_beside_an_intruder() {
+    // The stall is two and a half times the 100 ms after which another
+    // session may take the link. The robot's states of its first 5 ms are
+    // lost (well under those 100 ms), so that the intruder's are the first
+    // queued: timed by their reading, the first of them after the stall
+    // finds the robot silent for 250 ms (a daemon that timed them so, with a
+    // 100 ms stall and the default 20 ms, handed the intruder the session in
+    // 3 runs of 3 of this test; 1 of 3 without the lost 5 ms).
+    stall_beside_an_intruder("stall", Quiet::FirstFiveMs);
+}
+
+#[test]
 fn a_robot_silent_through_a_stall_of_the_daemon_keeps_its_session_beside_an_intruder() {
-    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
-    let dir = scratch("stall-silent");
-    let port = free_port();
-    let config = external_config(
-        &dir,
-        port,
-        "\n[link]\n",
-        "\n[safety]\nmax_sample_age = 0.05\n\n[link]\n",
-    );
-    let d = daemon(&config, "4", &dir.join("daemon.csv"));
-    std::thread::sleep(std::time::Duration::from_millis(300));
-    let (stop, resumed) = (
-        Arc::new(AtomicBool::new(false)),
-        Arc::new(AtomicU64::new(0)),
-    );
-    let (quiet, robot_heard) = (
-        Arc::new(AtomicU64::new(0)),
-        Arc::new(AtomicU64::new(u64::MAX)),
-    );
-    let robot = sender(
-        port,
-        (0xa11ce, 0, 1),
-        stop.clone(),
-        resumed.clone(),
-        (quiet.clone(), robot_heard.clone()),
-    );
-    let unused = Arc::new(AtomicU64::new(0));
-    let intruder = sender(
-        port,
-        (0xb0b, 1_000_000, 300),
-        stop.clone(),
-        resumed.clone(),
-        (robot_heard, unused),
-    );
-    std::thread::sleep(std::time::Duration::from_millis(1500));
-    // The robot sends nothing from just before the stall until 10 ms after
-    // it: the intruder's states, queued during the stall, arrived when the
+    // The intruder's states, queued during the stall, arrived when the
     // robot had been silent for up to 250 ms, more than the 100 ms after
     // which another session may take the link. But the daemon could hear
     // nobody while it was stopped: the robot's silence counts from when it
     // reads again.
-    quiet.store(u64::MAX, Ordering::Relaxed);
-    signal(&d, libc::SIGSTOP);
-    std::thread::sleep(std::time::Duration::from_millis(250));
-    signal(&d, libc::SIGCONT);
-    quiet.store(clock::now_ns() + 10_000_000, Ordering::Relaxed);
-    resumed.store(clock::now_ns() + 200_000_000, Ordering::Relaxed);
-    std::thread::sleep(std::time::Duration::from_millis(1500));
-    stop.store(true, Ordering::Relaxed);
-    let (mine, mine_late) = robot.join().unwrap();
-    let (theirs, _) = intruder.join().unwrap();
-    let log = finish(d, 20.0);
-    assert!(
-        theirs.is_empty(),
-        "{} inputs to the intruder: {log}",
-        theirs.len()
-    );
-    assert!(mine.iter().all(|&s| s == 0xa11ce));
-    assert!(
-        mine_late > 1000,
-        "{mine_late} inputs after the stall: {log}"
-    );
-    assert!(
-        !log.contains("robot session 0x0000000000000b0b"),
-        "adopted: {log}"
-    );
-    let _ = std::fs::remove_dir_all(dir);
+    stall_beside_an_intruder("stall-silent", Quiet::Through);
 }
