@@ -34,7 +34,7 @@ FLAG_STOP, FLAG_MAC = 1, 2 if key else 0
 def seal(body):
     return body + hmac.new(key, body, "sha256").digest()[:16] if key else body
 
-def decode(d):  # an input's (daemon_session, robot_session, seq, stop, u, timeout, stamp) or None
+def decode(d):  # an input's (daemon_session, robot_session, seq, stop, u, timeout, stamp, answers) or None
     body, mac = (d[:-16], d[-16:]) if key else (d, b"")
     if len(body) != HEAD.size + 48 + 8 * M:
         return None
@@ -43,11 +43,11 @@ def decode(d):  # an input's (daemon_session, robot_session, seq, stop, u, timeo
         return None
     if key and not hmac.compare_digest(mac, seal(body)[-16:]):
         return None
-    dsess, rsess, seq, _answers, stamp, timeout = struct.unpack_from("<6Q", body, 24)
+    dsess, rsess, seq, answers, stamp, timeout = struct.unpack_from("<6Q", body, 24)
     u = struct.unpack_from(f"<{M}d", body, 72)
     if not all(map(math.isfinite, u)):
         return None
-    return dsess, rsess, seq, bool(flags & FLAG_STOP), u, min(timeout, TIMEOUT), stamp
+    return dsess, rsess, seq, bool(flags & FLAG_STOP), u, min(timeout, TIMEOUT), stamp, answers
 
 host, port = a.daemon.rsplit(":", 1)
 sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
@@ -80,6 +80,8 @@ for k in range(1, int(a.duration * 1e9 / TICK) + 1):
         if i is None or i[1] != session:
             continue  # malformed, or for another robot
         now = time.monotonic_ns()
+        if i[7] > k or i[6] > now:
+            continue  # it answers a state we never sent: one forged in our name
         if now - i[6] > i[5]:
             continue  # it answers a state older than its timeout: held on the way, or replayed
         if daemon is None:  # the daemon run this session follows, echoed

@@ -301,6 +301,14 @@ fn step<const NX: usize, const NU: usize>(
                     notes.refused(Refusal::Absurd);
                     continue;
                 }
+                // An answer to a state we never sent (numbered beyond our
+                // newest, or stamped after now on our clock) answers a
+                // forged one: the daemon computed it from a stranger's x.
+                if input.answers > n || input.stamp_ns > at {
+                    s.rejected_datagrams += 1;
+                    notes.refused(Refusal::NotOurs);
+                    continue;
+                }
                 // It echoes the stamp of the state it answers, on our clock:
                 // an input held on the way is as stale as no input at all.
                 let limit = input.timeout_ns.min(own_timeout_ns);

@@ -20,6 +20,8 @@ pub enum Refusal<'a> {
     /// From a daemon run (the first) other than the one this robot session
     /// follows (the second).
     OtherDaemon(u64, u64),
+    /// An answer to a state this robot never sent (a forged one's).
+    NotOurs,
 }
 
 /// Which reasons have been logged, one bit each.
@@ -35,6 +37,7 @@ impl Notes {
             Refusal::OutOfBounds => 1 << (REFUSED_BITS + 1),
             Refusal::OtherDaemon(..) => 1 << (REFUSED_BITS + 2),
             Refusal::Absurd => 1 << (REFUSED_BITS + 3),
+            Refusal::NotOurs => 1 << (REFUSED_BITS + 6),
         };
         if self.0 & mask != 0 {
             return;
@@ -48,6 +51,7 @@ impl Notes {
                 "an input of magnitude above {:e} (no actuator's; set control.input_min/input_max for tighter bounds)",
                 crate::link::setup::MAX_INPUT
             ),
+            Refusal::NotOurs => "it answers a state this robot never sent (numbered beyond its newest, or stamped after now: a state forged in its name)".into(),
             Refusal::OtherDaemon(s, ours) => format!(
                 "from daemon run {s:#018x}, not {ours:#018x}, the one this robot session follows (an earlier run's input, replayed; a new daemon run is followed with a new session)"
             ),

@@ -3,7 +3,9 @@
 //! daemon of our own, laid out by hand from the page, that answers every
 //! state at once with a fresh input, then for half a second with inputs
 //! echoing the stamp of a state 0.4 s old (as a process on the path that
-//! holds them would deliver them), then fresh again.
+//! holds them would deliver them), then fresh again; and, in the same way,
+//! answers to states the robot never sent (what a state forged in its name
+//! on a link without a key brings back).
 
 use super::minimal::{double_integrator_config, python_robot};
 use super::runs::counted;
@@ -51,7 +53,10 @@ struct Seen {
 
 /// Our daemon on `s` for 2.5 s from the first state: u = (1, 0) fresh for
 /// 1 s, held inputs of [`HELD_U`] for 0.5 s, then u = (0, 1) fresh.
-fn serve(s: &UdpSocket) -> Seen {
+/// With `forged`, the held phase's inputs answer instead a state the robot
+/// never sent: numbered 60 above its newest, stamped 0.4 s after it (what
+/// the daemon sends back to a state forged in the robot's name).
+fn serve(s: &UdpSocket, forged: bool) -> Seen {
     let mut buf = [0u8; 256];
     let (mut seen, mut seq, mut first) = (
         Seen {
@@ -80,7 +85,11 @@ fn serve(s: &UdpSocket) -> Seen {
         stamps.push((now, state_seq, stamp));
         let t = now - *first.get_or_insert(now);
         seq += 1;
-        let d = if (1_000_000_000..1_500_000_000).contains(&t) {
+        let d = if forged && (1_000_000_000..1_500_000_000).contains(&t) {
+            seen.held += 1;
+            seen.phase = (if seen.phase.0 == 0 { now } else { seen.phase.0 }, now);
+            input(session, seq, state_seq + 60, stamp + HELD_NS, [HELD_U, 0.0])
+        } else if (1_000_000_000..1_500_000_000).contains(&t) {
             // The newest state at least 0.4 s old, and its stamp echoed.
             let &(_, old_seq, old_stamp) = stamps
                 .iter()
@@ -117,25 +126,38 @@ fn our_daemon(name: &str) -> (UdpSocket, std::path::PathBuf, String) {
 
 #[test]
 fn rhcd_plant_refuses_inputs_held_on_the_way_and_applies_fresh_ones() {
-    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
-    let (s, dir, config) = our_daemon("late-plant");
-    let record = dir.join("robot.csv");
-    let r = robot(std::path::Path::new(&config), "3", &record);
-    let seen = serve(&s);
-    let log = finish(r, 20.0);
     // Every held input refused as late, each counted (a fresh one delayed
     // past the 20 ms limit by a busy host would be counted too).
-    let late = counted(&log, "late_inputs");
+    plant_refuses(false, "late_inputs", "it answers a state measured");
+}
+
+#[test]
+fn rhcd_plant_refuses_answers_to_states_it_never_sent() {
+    plant_refuses(
+        true,
+        "rejected_datagrams",
+        "it answers a state this robot never sent",
+    );
+}
+
+/// `rhcd plant` against our daemon: every input of the held phase (held,
+/// or with `forged` an answer to a forged state) counted in `counter` and
+/// the first logged saying `why`, none applied, the fresh ones applied.
+fn plant_refuses(forged: bool, counter: &str, why: &str) {
+    let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let (s, dir, config) = our_daemon(if forged { "forged-plant" } else { "late-plant" });
+    let record = dir.join("robot.csv");
+    let r = robot(std::path::Path::new(&config), "3", &record);
+    let seen = serve(&s, forged);
+    let log = finish(r, 20.0);
+    let refused = counted(&log, counter);
     assert!(seen.held > 50, "{} held inputs sent", seen.held);
     assert!(
-        late >= seen.held,
-        "{late} late of {} held: {log}",
+        refused >= seen.held,
+        "{refused} {counter} of {} held: {log}",
         seen.held
     );
-    assert!(
-        log.contains("an input refused: it answers a state measured"),
-        "{log}"
-    );
+    assert!(log.contains(&format!("an input refused: {why}")), "{log}");
     let (header, rows) = csv(&record);
     let u1 = column(&header, "u1");
     let u2 = column(&header, "u2");
@@ -156,12 +178,28 @@ fn rhcd_plant_refuses_inputs_held_on_the_way_and_applies_fresh_ones() {
 
 #[test]
 fn the_pages_minimal_robot_refuses_inputs_held_on_the_way_and_applies_fresh_ones() {
+    minimal_refuses(false);
+}
+
+#[test]
+fn the_pages_minimal_robot_refuses_answers_to_states_it_never_sent() {
+    minimal_refuses(true);
+}
+
+/// docs/minimal_robot.py against our daemon: the held phase's inputs (held,
+/// or with `forged` answers to a forged state) never applied, the fresh
+/// ones applied.
+fn minimal_refuses(forged: bool) {
     let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
-    let (s, dir, _config) = our_daemon("late-minimal");
+    let (s, dir, _config) = our_daemon(if forged {
+        "forged-minimal"
+    } else {
+        "late-minimal"
+    });
     let port = s.local_addr().unwrap().port();
     let key = dir.join("link.key");
     let robot = python_robot(port, "3", Some(&key));
-    let seen = serve(&s);
+    let seen = serve(&s, forged);
     let out = robot.wait_with_output().unwrap();
     assert_eq!(
         out.status.code(),
