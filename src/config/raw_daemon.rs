@@ -48,8 +48,10 @@ pub struct RawLink {
     pub listen: String,
     /// Source addresses whose datagrams are accepted.
     pub allow: Vec<String>,
-    /// The robot-side input timeout sent with every input, seconds.
-    pub timeout: f64,
+    /// The robot-side input timeout sent with every input, seconds; left
+    /// out, it follows the state rate (`runtime::link`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub timeout: Option<f64>,
     /// The shared key's file, if datagrams are signed.
     pub key_file: Option<String>,
 }
@@ -59,7 +61,7 @@ impl Default for RawLink {
         Self {
             listen: link::LISTEN.value().into(),
             allow: link::ALLOW.value().iter().map(|a| a.to_string()).collect(),
-            timeout: link::TIMEOUT.value(),
+            timeout: None,
             key_file: None,
         }
     }

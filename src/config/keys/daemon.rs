@@ -239,9 +239,9 @@ pub mod link {
     /// `link.timeout`.
     pub const TIMEOUT: Key<f64> = Key {
         name: "link.timeout",
-        default: Is(0.02),
+        default: Chosen("0.02 or 3 periods of the state rate when longer"),
         range: Ticks(1.0, MAX_SAFETY_TIME),
-        doc: "s; sent with every input: the robot zeroes its actuators when no input has arrived for this long",
+        doc: "s; sent with every input: the robot zeroes its actuators when no input has arrived for this long, and refuses an input answering a state older than this. Left out: 0.02 s, or 3 periods of `plant.state_rate` when that is longer (60 ms at 50 Hz: an input answers a state up to a period old)",
     };
     /// `link.key_file`.
     pub const KEY_FILE: Key<&str> = Key {

@@ -63,6 +63,13 @@ fn a_link_robot_declares_its_rate_on_the_plant_and_a_ros2_robot_in_ros2() {
         (cfg.plant.state_rate, cfg.safety.max_sample_age),
         (Some(50.0), 60)
     );
+    // Its inputs answer states up to a period (20 ms) old: the input
+    // timeout left out is 3 periods too, 60 ms, not the 20 ms default a
+    // robot would refuse many of them by; as written, it stays.
+    assert_eq!(cfg.link.timeout_ns, 60_000_000);
+    let written = parse(&format!("{text}\n[link]\ntimeout = 0.03\n")).unwrap();
+    assert_eq!(written.link.timeout_ns, 30_000_000);
+    assert_eq!(external("", "").unwrap().link.timeout_ns, 20_000_000);
     refused(
         external("\nstate_rate = 50.0", ""),
         &[

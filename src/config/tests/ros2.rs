@@ -374,6 +374,10 @@ fn a_reload_sees_ros2_keys_as_written_and_defaults_as_no_change() {
         t.find("\n[reference]").unwrap(),
     );
     let without = file(&format!("{}{}", &t[..from], &t[to..]));
-    // external.toml's allow is its only [link] key off its default.
-    assert_eq!(without.changed_keys(&file(t)), ["link.allow"]);
+    // external.toml's allow is its only [link] key off its default, and
+    // its timeout is written (left out, one would follow the state rate).
+    assert_eq!(
+        without.changed_keys(&file(t)),
+        ["link.allow", "link.timeout"]
+    );
 }

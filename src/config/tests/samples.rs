@@ -43,6 +43,7 @@ const SAMPLES: &[(&str, &str)] = &[
     ("reference.waypoints", "[[1.0, 2.0], [3.0, 4.0]]"),
     ("reference.dwell", "2.0"),
     ("safety.max_sample_age", "0.05"),
+    ("link.timeout", "0.03"),
     ("service.control_socket", "\"/tmp/rhcd-test.sock\""),
     ("link.key_file", "\"/etc/rhcd/link.key\""),
     ("ros2.state_rate", "50.0"),

@@ -257,7 +257,11 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
             problem.envelope,
             &raw.reference,
         )?,
-        link: link(&raw.link.clone().unwrap_or_default(), grid.tick_period)?,
+        link: link(
+            &raw.link.clone().unwrap_or_default(),
+            grid.tick_period,
+            problem.plant.state_rate,
+        )?,
         ros2,
         log_level: log_level(&raw.report.log_level)?,
         control_socket: control_socket(raw.service.control_socket.as_deref())?,

@@ -79,7 +79,11 @@ pub(super) fn safety(
 }
 
 /// `[link]`: addresses parsed, the timeout at least one tick.
-pub(super) fn link(r: &RawLink, tick: f64) -> Result<LinkSpec, ConfigError> {
+/// `[link]`, its timeout left out: 0.02 s, or [`limits::STALE_PERIODS`]
+/// periods of the declared state `rate` when that is longer, since each
+/// input answers a state up to a period old and a robot refuses one older
+/// than the timeout (at 50 Hz the 20 ms default refused a quarter of them).
+pub(super) fn link(r: &RawLink, tick: f64, rate: Option<f64>) -> Result<LinkSpec, ConfigError> {
     let listen = r.listen.parse().map_err(|_| {
         invalid(
             "link.listen",
@@ -104,7 +108,14 @@ pub(super) fn link(r: &RawLink, tick: f64) -> Result<LinkSpec, ConfigError> {
             )
         })?);
     }
-    let timeout = keys::link::TIMEOUT.check_ticks(r.timeout, tick)?;
+    let timeout = r.timeout.unwrap_or_else(|| {
+        rate.map_or(DEFAULT_TIMEOUT, |r| {
+            DEFAULT_TIMEOUT
+                .max(limits::STALE_PERIODS / r)
+                .min(limits::MAX_SAFETY_TIME)
+        })
+    });
+    let timeout = keys::link::TIMEOUT.check_ticks(timeout, tick)?;
     if r.key_file.as_deref() == Some("") {
         return Err(invalid(
             "link.key_file",
@@ -119,6 +130,9 @@ pub(super) fn link(r: &RawLink, tick: f64) -> Result<LinkSpec, ConfigError> {
         key_file: r.key_file.as_ref().map(Into::into),
     })
 }
+
+/// `link.timeout` left out, without a declared rate (or with a fast one), s.
+const DEFAULT_TIMEOUT: f64 = 0.02;
 
 pub(super) fn realtime(r: &RawRealtime, tick: f64) -> Result<RealtimeSpec, ConfigError> {
     let spin_us = rt::SPIN_US.check_ticks(r.spin_us, tick)?;
