@@ -21,7 +21,6 @@
 
 use crate::assemble::{self, Models, PlantDriver, PlantParts};
 use crate::config::{Config, Role};
-use crate::csv::{CsvFile, Open};
 use crate::link::protocol::{InputDatagram, MAX_DATAGRAM, StateDatagram, Wire, new_session_id};
 use crate::link::session::{Admit, Peer, SessionLock};
 use crate::link::setup::{absurd, input_bounds, inside, wire};
@@ -31,10 +30,12 @@ use crate::rt::Durations;
 use nalgebra::SVector;
 
 mod notes;
+mod record;
 mod summary;
 use notes::{Notes, Refusal};
+use record::Record;
 use std::net::{Ipv4Addr, Ipv6Addr, SocketAddr, UdpSocket};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 pub use summary::RobotSummary;
 
@@ -144,50 +145,6 @@ impl PlantDriver for Robot<'_> {
             r.finish()?;
         }
         Ok(out)
-    }
-}
-
-/// The robot's CSV record: where it goes (for the error) and its writer.
-struct Record {
-    path: PathBuf,
-    csv: CsvFile,
-}
-
-impl Record {
-    /// Opened without waiting, as the daemon's record is: the robot keeps its
-    /// period, so a slow reader costs rows (the record stops), never ticks.
-    fn create<const NX: usize, const NU: usize>(
-        path: &Path,
-        parts: &PlantParts<NX, NU>,
-    ) -> Result<Self, RobotError> {
-        let mut names = vec!["t"];
-        names.extend(parts.state_names);
-        names.extend(parts.input_names);
-        names.extend(["input_age", "stop"]);
-        let csv = CsvFile::create_with_header(path, Open::NoWait, &names)
-            .map_err(|source| record_error(path, source))?;
-        Ok(Self {
-            path: path.to_owned(),
-            csv,
-        })
-    }
-
-    fn row(&mut self, t: f64, values: impl Iterator<Item = f64>, age: Option<f64>, stop: bool) {
-        let tail = [age.unwrap_or(f64::NAN), f64::from(u8::from(stop))];
-        self.csv.row(std::iter::once(t).chain(values).chain(tail));
-    }
-
-    fn finish(self) -> Result<(), RobotError> {
-        self.csv
-            .finish()
-            .map_err(|source| record_error(&self.path, source))
-    }
-}
-
-fn record_error(path: &Path, source: std::io::Error) -> RobotError {
-    RobotError::Record {
-        path: path.to_owned(),
-        source,
     }
 }
 
