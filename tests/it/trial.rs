@@ -79,8 +79,12 @@ fn a_set_point_the_optimizer_cannot_plan_for_is_refused_and_the_reference_stays(
     let r = c.send(r#"{"cmd":"setpoint","point":[5000.0,0.0]}"#);
     assert_eq!(r["ok"], false, "{r}");
     let e = r["error"].as_str().unwrap();
+    // Refused by the trial solve, or, where its cold solve got further in
+    // its time (a quieter machine), by the closed loop its plan predicts,
+    // which leaves the envelope: either way one line, and nothing changes.
+    let why = |e: &str| e.contains("trial solve") || e.contains("the predicted closed loop");
     assert!(
-        e.contains("trial solve") && e.contains("reference in force stays") && !e.contains('\n'),
+        why(e) && e.contains("reference in force stays") && !e.contains('\n'),
         "{e}"
     );
     // The same point among the waypoints of a reloaded file: the whole file refused.
@@ -89,10 +93,7 @@ fn a_set_point_the_optimizer_cannot_plan_for_is_refused_and_the_reference_stays(
     let r = c.send(r#"{"cmd":"reload"}"#);
     assert_eq!(r["ok"], false, "{r}");
     let e = r["error"].as_str().unwrap();
-    assert!(
-        e.starts_with("reload refused") && e.contains("trial solve"),
-        "{e}"
-    );
+    assert!(e.starts_with("reload refused") && why(e), "{e}");
     // A point within reach is accepted.
     let sent = c.now();
     let r = c.send(r#"{"cmd":"setpoint","point":[1.0,-1.0]}"#);
