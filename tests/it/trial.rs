@@ -98,6 +98,9 @@ fn a_set_point_the_optimizer_cannot_plan_for_is_refused_and_the_reference_stays(
     let sent = c.now();
     let r = c.send(r#"{"cmd":"setpoint","point":[1.0,-1.0]}"#);
     assert_eq!(r, serde_json::json!({"ok": true}));
+    // Accepted once its tryout is done (a cold solve and the closed loop
+    // it predicts, some 0.1 s here): the boundaries count from then.
+    let accepted = c.now();
     let status = wait_with_deadline(&mut child, 15.0).expect("ran its duration");
     let stderr = stderr_of(&mut child);
     assert_eq!(status.code(), Some(0), "{stderr}");
@@ -110,8 +113,8 @@ fn a_set_point_the_optimizer_cannot_plan_for_is_refused_and_the_reference_stays(
     // too close before it for a second solve (20 ms and three solve times,
     // docs/design.md, "A command between two requests"; the run's start
     // and so its boundaries fall anywhere in the test's own time).
-    let next = (sent / H).ceil() * H;
-    let due = if next - sent > SECOND_SOLVE_GUARD {
+    let next = (accepted / H).ceil() * H;
+    let due = if next - accepted > SECOND_SOLVE_GUARD {
         next
     } else {
         next + H
