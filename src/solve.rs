@@ -103,7 +103,10 @@ impl Driver for Once {
         let mut plan = Plan::new(&cfg.grid);
         let started = Instant::now();
         let report = planner.plan(&request, &mut plan, &|| false)?;
-        let solve_time_us = started.elapsed().as_secs_f64() * 1e6;
+        // To 0.1 µs, as the text output prints it: counted in tenths of a
+        // microsecond and divided once, so the JSON output carries no float
+        // noise such as 1823.4000000000001.
+        let solve_time_us = (started.elapsed().as_nanos() as f64 / 100.0).round() / 10.0;
         let measured = planner.evaluate(&plan);
         let states = planner.state_names();
         // The double integrator's state is the output point itself.

@@ -162,6 +162,15 @@ fn solve_prints_exactly_its_keys_and_writes_the_whole_plan() {
     ]);
     assert!(out.status.success(), "{out:?}");
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    // The time is given to 0.1 µs as in the text form, with no float noise
+    // (1823.4000000000001) in the JSON text.
+    let json = String::from_utf8(out.stdout.clone()).unwrap();
+    let time = json.split("\"solve_time_us\":").nth(1).unwrap();
+    let time = &time[..time.find([',', '}']).unwrap()];
+    assert!(
+        time.split('.').nth(1).is_none_or(|d| d.len() == 1),
+        "solve_time_us {time}"
+    );
     let mut keys: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
     keys.sort();
     assert_eq!(
