@@ -26,8 +26,11 @@ def fnv1a(s):  # the model id: FNV-1a 64 of model.kind
         h = ((h ^ b) * 0x100000001B3) % 2**64
     return h
 
-N, M, MODEL, TIMEOUT = 4, 2, fnv1a("double_integrator"), 20_000_000  # our own limit
 TICK = round(a.tick * 1e9)
+# Our own input timeout: 20 ms, or 3 of our periods when longer (the daemon's
+# link.timeout default for a robot of this rate), so a slow robot does not
+# refuse the daemon's inputs as late.
+N, M, MODEL, TIMEOUT = 4, 2, fnv1a("double_integrator"), max(20_000_000, 3 * TICK)
 HEAD = struct.Struct("<4sHHHHIQ")  # magic, version, flags, n, m, reserved, model
 FLAG_STOP, FLAG_MAC = 1, 2 if key else 0
 
