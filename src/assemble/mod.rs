@@ -121,41 +121,48 @@ fn tried<const NX: usize, const NU: usize>(
         legs = cfg.reference.waypoints().len().max(1),
         "the config's reference tried"
     );
+    // An external robot's `[plant.robot]` is what it says it is, its start
+    // included.
+    let table = if cfg.plant.external {
+        "plant.robot"
+    } else {
+        "plant"
+    };
+    // As written: a built-in plant's start is in output coordinates, which
+    // the controller's state may extend.
+    let written = match cfg.model {
+        crate::config::ModelKind::Named(_) => x0.as_slice().to_vec(),
+        _ => cfg.plant.initial_state.as_slice().to_vec(),
+    };
+    let key = format!("{table}.initial_state");
+    let value = written.iter().map(|v| format!("{v:?}")).collect::<Vec<_>>();
+    let value = format!("[{}]", value.join(", "));
     match verdict {
         Ok(()) => Ok(parts),
         Err(r) => Err(match r.waypoint {
+            // The first leg starts at the initial state, which may be what
+            // is at fault: the line names both.
             Some(i) => {
                 let p = cfg.reference.waypoints()[i];
+                let why = if i == 0 {
+                    format!("the way to it from {key} = {value}: {}", r.why)
+                } else {
+                    r.why
+                };
                 invalid(
                     &format!("reference.waypoints[{i}]"),
                     format!("[{:?}, {:?}]", p.x, p.y),
-                    r.why,
+                    why,
                 )
             }
-            None => {
-                // An external robot's `[plant.robot]` is what it says it
-                // is, its start included.
-                let table = if cfg.plant.external {
-                    "plant.robot"
-                } else {
-                    "plant"
-                };
-                // As written: a built-in plant's start is in output
-                // coordinates, which the controller's state may extend.
-                let written = match cfg.model {
-                    crate::config::ModelKind::Named(_) => x0.as_slice().to_vec(),
-                    _ => cfg.plant.initial_state.as_slice().to_vec(),
-                };
-                let x0: Vec<String> = written.iter().map(|v| format!("{v:?}")).collect();
-                invalid(
-                    &format!("{table}.initial_state"),
-                    format!("[{}]", x0.join(", ")),
-                    format!(
-                        "with no reference.waypoints the robot is regulated to the origin, and from this start {}",
-                        r.why
-                    ),
-                )
-            }
+            None => invalid(
+                &key,
+                value,
+                format!(
+                    "with no reference.waypoints the robot is regulated to the origin, and from this start {}",
+                    r.why
+                ),
+            ),
         }),
     }
 }

@@ -169,6 +169,22 @@ fn a_far_start_regulated_to_the_origin_is_refused_at_load_naming_the_start() {
             "the predicted closed loop",
         ],
     );
+    // With its waypoints kept, the first leg is refused: the line names the
+    // waypoint and the start it is reached from, since either may be wrong.
+    std::fs::write(
+        &config,
+        shipped.replace(
+            "initial_state = [0.0, 0.0, 0.0, 0.0]",
+            "initial_state = [2000.0, 0.0, 0.0, 0.0]",
+        ),
+    )
+    .unwrap();
+    refused_at_load(
+        c_path,
+        &[
+            "reference.waypoints[0] = [2.0, 0.0]: the way to it from plant.initial_state = [2000.0, 0.0, 0.0, 0.0]: ",
+        ],
+    );
     // An external robot's start is the one its [plant.robot] declares.
     let text = std::fs::read_to_string(repo_file("config/external.toml")).unwrap();
     let external = text
