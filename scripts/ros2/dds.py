@@ -21,8 +21,9 @@ from msgs import topic_name  # noqa: E402
 
 
 def domain_id(cfg):
-    """ros2.domain_id of the config, else ROS_DOMAIN_ID, else 0."""
-    return int(cfg.get("ros2", {}).get("domain_id", os.environ.get("ROS_DOMAIN_ID", 0)))
+    """ros2.domain_id of the config, else ROS_DOMAIN_ID, else 0 (an empty
+    ROS_DOMAIN_ID is unset, as rcl and rhcd take it)."""
+    return int(cfg.get("ros2", {}).get("domain_id", os.environ.get("ROS_DOMAIN_ID") or 0))
 
 
 class Node:

@@ -52,8 +52,10 @@ pub enum Reliability {
 #[serde(deny_unknown_fields, default)]
 #[allow(missing_docs)] // the fields are the keys of docs/configuration.md's table
 pub struct RawRos2 {
-    /// Signed, so that a negative one is refused by its range, naming it.
-    pub domain_id: i32,
+    /// Signed, so that a negative one is refused by its range, naming it;
+    /// left out, `ROS_DOMAIN_ID` decides at validation.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub domain_id: Option<i32>,
     pub namespace: String,
     pub node_name: String,
     pub state_topic: String,
@@ -85,7 +87,7 @@ fn named<T: DeserializeOwned>(name: &'static str) -> T {
 impl Default for RawRos2 {
     fn default() -> Self {
         Self {
-            domain_id: k::DOMAIN_ID.value(),
+            domain_id: None,
             namespace: k::NAMESPACE.value().into(),
             node_name: k::NODE_NAME.value().into(),
             state_topic: k::STATE_TOPIC.value().into(),

@@ -7,6 +7,7 @@ use super::super::ros2::{CommandMessage, Ros2Spec, StateMessage, TopicQos};
 use super::super::{Reloadable, catalogue, keys::ros2 as k, shipped};
 use super::*;
 
+mod domain;
 mod hostile;
 
 /// The text of the shipped config `name`.
@@ -77,7 +78,7 @@ fn every_key_left_out_takes_its_documented_default() {
     assert_eq!(spec(with_ros2("ros2_kinematic", None)), odometry_twist);
     assert_eq!(spec(with_ros2("ros2_kinematic", Some(""))), odometry_twist);
     // The declarations say the same.
-    assert_eq!(k::DOMAIN_ID.value(), 0);
+    // ros2.domain_id left out is ROS_DOMAIN_ID's, else 0 (ros2/domain.rs).
     assert_eq!(k::NAMESPACE.value(), "");
     assert_eq!(k::NODE_NAME.value(), odometry_twist.node_name);
     assert_eq!(k::STATE_TOPIC.value(), odometry_twist.state_topic);
@@ -358,7 +359,11 @@ fn a_reload_sees_ros2_keys_as_written_and_defaults_as_no_change() {
     let absent = loaded(None);
     let none = Vec::<String>::new();
     assert_eq!(absent.changed_keys(&loaded(Some(""))), none);
-    assert_eq!(absent.changed_keys(&loaded(Some("domain_id = 0"))), none);
+    // Written, even as 0, it is a change: left out, ROS_DOMAIN_ID decides.
+    assert_eq!(
+        absent.changed_keys(&loaded(Some("domain_id = 0"))),
+        ["ros2.domain_id"]
+    );
     assert_eq!(
         absent.changed_keys(&loaded(Some("domain_id = 3"))),
         ["ros2.domain_id"]

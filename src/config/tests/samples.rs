@@ -46,6 +46,7 @@ const SAMPLES: &[(&str, &str)] = &[
     ("link.timeout", "0.03"),
     ("service.control_socket", "\"/tmp/rhcd-test.sock\""),
     ("link.key_file", "\"/etc/rhcd/link.key\""),
+    ("ros2.domain_id", "7"),
     ("ros2.state_rate", "50.0"),
     ("ros2.state_type", "\"sensor_msgs/JointState\""),
     ("ros2.state_joints", "[\"cart\", \"pole\"]"),

@@ -17,7 +17,7 @@ mod control;
 mod matrix;
 mod named;
 mod rate;
-mod ros2;
+pub(super) mod ros2;
 mod ros2_names;
 mod runtime;
 mod system;

@@ -83,7 +83,47 @@ pub(super) fn ros2(raw: &RawConfig, model: &ModelKind) -> Result<Option<Ros2Spec
         ));
     }
     let default = RawRos2::default();
-    spec(raw.ros2.as_ref().unwrap_or(&default), &Carried::of(model)).map(Some)
+    let env = std::env::var_os(ROS_DOMAIN_ID);
+    spec(
+        raw.ros2.as_ref().unwrap_or(&default),
+        &Carried::of(model),
+        env.as_deref(),
+    )
+    .map(Some)
+}
+
+/// The environment variable every ROS 2 node takes its domain from.
+pub(in crate::config) const ROS_DOMAIN_ID: &str = "ROS_DOMAIN_ID";
+
+/// The domain: `ros2.domain_id` as written, else `env` (the value of
+/// `ROS_DOMAIN_ID`, passed in so that tests need not set the process's
+/// environment), else 0. As rcl does, an unset or empty variable means
+/// the default; anything else must be a whole number in the key's range,
+/// or rhcd would join a domain the robot's nodes are not on.
+pub(in crate::config) fn domain_id(
+    written: Option<i32>,
+    env: Option<&std::ffi::OsStr>,
+) -> Result<u16, ConfigError> {
+    if let Some(d) = written {
+        return Ok(k::DOMAIN_ID.check(d)? as u16);
+    }
+    let Some(text) = env.map(|v| v.to_string_lossy()) else {
+        return Ok(0);
+    };
+    if text.is_empty() {
+        return Ok(0);
+    }
+    match text.parse::<u16>() {
+        Ok(d) if i32::from(d) <= crate::config::limits::MAX_ROS2_DOMAIN_ID => Ok(d),
+        _ => Err(invalid(
+            ROS_DOMAIN_ID,
+            echo(format!("{text:?}")),
+            format!(
+                "must be a whole number between 0 and {} (taken from the environment because ros2.domain_id is not given; set it right, unset it, or give ros2.domain_id)",
+                crate::config::limits::MAX_ROS2_DOMAIN_ID
+            ),
+        )),
+    }
 }
 
 /// A reliability and a keep-last depth checked under `depth_key`.
@@ -98,10 +138,14 @@ fn qos(
     })
 }
 
-fn spec(r: &RawRos2, carried: &Carried) -> Result<Ros2Spec, ConfigError> {
+fn spec(
+    r: &RawRos2,
+    carried: &Carried,
+    env_domain: Option<&std::ffi::OsStr>,
+) -> Result<Ros2Spec, ConfigError> {
     let ns = namespace(&r.namespace)?;
     Ok(Ros2Spec {
-        domain_id: k::DOMAIN_ID.check(r.domain_id)? as u16,
+        domain_id: domain_id(r.domain_id, env_domain)?,
         node_name: node_name(&r.node_name)?,
         state_topic: topic(k::STATE_TOPIC.name, &r.state_topic, &ns)?,
         state: state(r, carried)?,

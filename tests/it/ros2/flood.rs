@@ -1,6 +1,7 @@
 //! Anyone who reaches the DDS ports can send packets RustDDS cannot read,
 //! and it logs a warning for each: the daemon writes at most 20 lines a
-//! second of another crate's, and counts the rest.
+//! second of another crate's, and counts the rest. The daemon finds those
+//! ports from `ROS_DOMAIN_ID`, as every ROS 2 node does.
 
 use crate::common::*;
 use crate::daemon::RT_LOCK;
@@ -12,20 +13,22 @@ use std::time::{Duration, Instant};
 #[test]
 fn a_flood_of_malformed_packets_to_the_dds_ports_leaves_the_log_small() {
     let _guard = RT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
-    let dir = std::env::temp_dir().join(format!("rhcd-dds-flood-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let config = dir.join("ros2.toml");
+    // config/ros2.toml leaves ros2.domain_id out: the domain is the
+    // environment's ROS_DOMAIN_ID, as any ROS 2 node's is.
     let text = std::fs::read_to_string(repo_file("config/ros2.toml")).unwrap();
-    assert!(text.contains("domain_id = 0 "));
-    std::fs::write(&config, text.replace("domain_id = 0 ", "domain_id = 45 ")).unwrap();
+    assert!(
+        !text.contains("\ndomain_id"),
+        "config/ros2.toml gives the domain"
+    );
     // It waits for a robot that never comes, 5 s at most.
-    let mut child = spawn_rhcd(&[
-        "run",
-        "--config",
-        config.to_str().unwrap(),
-        "--duration",
-        "5",
-    ]);
+    let mut child = rhcd_command()
+        .args(["run", "--config", "config/ros2.toml", "--duration", "5"])
+        .current_dir(repo_file(""))
+        .env("ROS_DOMAIN_ID", "45")
+        .stderr(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
     std::thread::sleep(Duration::from_millis(1000));
     // Domain 45's ports (7400 + 250 · 45): discovery multicast, then the
     // first participant's discovery and user unicast. Each packet is an
@@ -61,5 +64,28 @@ fn a_flood_of_malformed_packets_to_the_dds_ports_leaves_the_log_small() {
         stderr.contains("log lines of the crates logging through `log` (RustDDS) left out"),
         "the lines left out are counted: {stderr}"
     );
-    let _ = std::fs::remove_dir_all(dir);
+    assert!(stderr.contains("on domain 45,"), "{stderr}");
+}
+
+#[test]
+fn a_ros_domain_id_out_of_range_stops_the_daemon_with_one_line_naming_it() {
+    // No lock: it ends before it joins a domain.
+    let out = rhcd_command()
+        .args(["run", "--config", "config/ros2.toml", "--duration", "1"])
+        .current_dir(repo_file(""))
+        .env("ROS_DOMAIN_ID", "233")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(
+        out.status.code(),
+        Some(78),
+        "a config error (EX_CONFIG): {stderr}"
+    );
+    let line = stderr
+        .lines()
+        .find(|l| l.contains("ROS_DOMAIN_ID"))
+        .unwrap_or_else(|| panic!("no line names ROS_DOMAIN_ID: {stderr}"));
+    assert!(line.contains("ROS_DOMAIN_ID = \"233\""), "{line}");
+    assert!(line.contains("between 0 and 232"), "{line}");
 }
