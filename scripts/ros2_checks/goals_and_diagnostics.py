@@ -5,7 +5,8 @@
   `ctl setpoint` does, docs/protocol.md), the --record trace switches at the
   first tick run at or after a sampling boundary t_k = k·h, and the robot
   reaches it.
-- Goals in another frame, with NaN or inf, or outside `safety.max_state`, are
+- Goals in a frame with no transform to the configured one (nothing is
+  published on /tf here), with NaN or inf, or outside `safety.max_state`, are
   refused: each counted in `ros2_rejected`, the set point unchanged.
 - /diagnostics carries a DiagnosticArray with one status `rhcd: controller`,
   hardware_id `rhcd`, level OK in steady state, and the summary's keys.

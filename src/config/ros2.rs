@@ -91,8 +91,9 @@ pub struct Ros2Spec {
     /// `ros2.diagnostics_topic`: `diagnostic_msgs/DiagnosticArray` at each
     /// summary (None: "").
     pub diagnostics_topic: Option<String>,
-    /// `ros2.frame_id`: the frame states and goals must be in (Odometry's
-    /// and PoseStamped's `header.frame_id`); "" accepts any.
+    /// `ros2.frame_id`: the frame states must be in (Odometry's
+    /// `header.frame_id`) and goals are taken into (through `/tf` when a
+    /// PoseStamped's is another); "" accepts any, and goals as they are.
     pub frame_id: String,
     /// `ros2.child_frame_id`: Odometry's `child_frame_id` ("" accepts any);
     /// also the frame of a TwistStamped command.

@@ -53,8 +53,9 @@ pub struct Vector3 {
     pub z: f64,
 }
 
-/// `geometry_msgs/Quaternion`.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+/// `geometry_msgs/Quaternion`; its default is the .msg's, the identity
+/// (w = 1), not four zeros, which have no direction.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Quaternion {
     /// x.
     pub x: f64,
@@ -64,6 +65,17 @@ pub struct Quaternion {
     pub z: f64,
     /// w.
     pub w: f64,
+}
+
+impl Default for Quaternion {
+    fn default() -> Self {
+        Self {
+            x: 0.0,
+            y: 0.0,
+            z: 0.0,
+            w: 1.0,
+        }
+    }
 }
 
 /// `geometry_msgs/Pose`.
@@ -225,6 +237,33 @@ pub struct PoseStamped {
     pub pose: Pose,
 }
 
+/// `geometry_msgs/Transform`: where a child frame is in its parent.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Transform {
+    /// The child's origin in the parent frame.
+    pub translation: Vector3,
+    /// The child's axes in the parent frame.
+    pub rotation: Quaternion,
+}
+
+/// `geometry_msgs/TransformStamped`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct TransformStamped {
+    /// Stamp, and the parent frame.
+    pub header: Header,
+    /// The child frame.
+    pub child_frame_id: String,
+    /// The child in the parent.
+    pub transform: Transform,
+}
+
+/// `tf2_msgs/TFMessage`, what `/tf` and `/tf_static` carry.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct TFMessage {
+    /// The transforms.
+    pub transforms: Vec<TransformStamped>,
+}
+
 /// `diagnostic_msgs/KeyValue`.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct KeyValue {
@@ -288,4 +327,5 @@ typed!(
     Wrench = "geometry_msgs",
     PoseStamped = "geometry_msgs",
     DiagnosticArray = "diagnostic_msgs",
+    TFMessage = "tf2_msgs",
 );

@@ -1,17 +1,21 @@
 //! rhcd's ROS 2 node: one DDS participant on `ros2.domain_id` with the
 //! state subscription, the command publisher and, when configured, the goal
-//! subscription and the diagnostics publisher, each with its message type
-//! and QoS. Every call here is made from the ROS 2 link thread; RustDDS
-//! runs its own event-loop thread beside it.
+//! subscription (with `/tf` and `/tf_static`, [`Frames`]) and the
+//! diagnostics publisher, each with its message type and QoS. Every call
+//! here is made from the ROS 2 link thread; RustDDS runs its own
+//! event-loop thread beside it.
 
 use super::command::Command;
+use super::frames::Frames;
+use super::goal::{goal, goal_in};
 use super::msg::{
     DiagnosticArray, Float64MultiArray, JointState, Odometry, PoseStamped, Twist, TwistStamped,
     Typed, Wrench,
 };
-use super::state::{Rejected, StateReader, goal};
+use super::state::{Rejected, StateReader};
+use super::tf::{Pose2, TfRefused};
 use crate::config::ros2::{CommandMessage, Ros2Spec, StateMessage, TopicQos};
-use nalgebra::{SVector, Vector2};
+use nalgebra::SVector;
 use ros2_client::qos::{Durability, History, Reliability, WhenFull};
 use ros2_client::{
     Context, MessageTypeName, Node, NodeName, NodeOptions, Publisher, QosProfile, Subscription,
@@ -60,6 +64,8 @@ pub struct Ros2Node<const NX: usize> {
     state: StateSub,
     command: CommandPub,
     goals: Option<Subscription<PoseStamped>>,
+    /// `/tf` and `/tf_static`, heard when goals are taken.
+    frames: Option<Frames>,
     diagnostics: Option<Publisher<DiagnosticArray>>,
     node: Node,
     reader: StateReader<NX>,
@@ -195,6 +201,15 @@ impl<const NX: usize> Ros2Node<NX> {
             .map(|t| node.create_subscription(&t, None))
             .transpose()
             .map_err(|e| fail("the goal subscription")(&e))?;
+        let frames = goals
+            .as_ref()
+            .map(|_| Frames::open(&context, &mut node))
+            .transpose()
+            .map_err(|(what, why)| NodeError::Create {
+                domain,
+                what: what.into(),
+                why,
+            })?;
         let diagnostics = diagnostics_topic
             .map(|t| node.create_publisher(&t, None))
             .transpose()
@@ -218,6 +233,7 @@ impl<const NX: usize> Ros2Node<NX> {
             reader: StateReader::new(spec),
             command,
             goals,
+            frames,
             diagnostics,
             frame_id: spec.frame_id.clone(),
             child_frame_id: spec.child_frame_id.clone(),
@@ -258,12 +274,26 @@ impl<const NX: usize> Ros2Node<NX> {
         }
     }
 
-    /// Takes one waiting goal, if any: the set point it names, or why not.
-    pub fn take_goal(&mut self) -> Option<Result<Vector2<f64>, Option<Rejected>>> {
+    /// Takes the transforms arrived on `/tf` and `/tf_static`, if goals
+    /// are taken; `refused` hears each one not kept.
+    pub fn take_frames(&mut self, refused: impl FnMut(Option<&TfRefused>)) {
+        if let Some(f) = self.frames.as_mut() {
+            f.take(refused);
+        }
+    }
+
+    /// Takes one waiting goal, if any: its pose in the odometry's frame
+    /// (`ros2.frame_id`), or why not.
+    pub fn take_goal(&mut self) -> Option<Result<Pose2, Option<Rejected>>> {
+        let frames = &self.frames.as_ref()?.buffer;
         match self.goals.as_ref()?.take() {
             Ok(None) => None,
             Err(_) => Some(Err(None)),
-            Ok(Some((m, _))) => Some(goal(&m, &self.frame_id).map_err(Some)),
+            Ok(Some((m, _))) => Some(
+                goal(&m)
+                    .and_then(|g| goal_in(g, &m.header.frame_id, &self.frame_id, frames))
+                    .map_err(Some),
+            ),
         }
     }
 

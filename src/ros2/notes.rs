@@ -3,15 +3,22 @@
 //! flood at the tick rate. `ros2_rejected` counts every one.
 
 use super::state::Rejected;
+use super::tf::TfRefused;
+
+/// Goal frames without a transform logged each once; the ones after are
+/// counted only (a stream of goals in new frames writes no more lines).
+const UNLINKED_FRAMES_LOGGED: usize = 16;
 
 /// Which refusals have been logged.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct Ros2Notes {
     refused: u32,
     undecodable: bool,
     foreign: bool,
     stale: bool,
     goals: u32,
+    unlinked: Vec<String>,
+    transforms: u32,
 }
 
 /// A writer GUID as text.
@@ -90,8 +97,21 @@ impl Ros2Notes {
         );
     }
 
-    /// A goal refused before it reached the controls.
+    /// A goal refused before it reached the controls: one line per kind
+    /// of refusal, and for a frame with no transform, per frame.
     pub fn goal_refused(&mut self, why: Option<&Rejected>) {
+        if let Some(w @ Rejected::NoTransform { from, .. }) = why {
+            if self.unlinked.len() < UNLINKED_FRAMES_LOGGED && !self.unlinked.contains(from) {
+                self.unlinked.push(from.clone());
+                let more = if self.unlinked.len() == UNLINKED_FRAMES_LOGGED {
+                    "; no further frame is logged"
+                } else {
+                    ""
+                };
+                tracing::warn!("ros2: a goal refused: {w} ({COUNTED} per frame{more})");
+            }
+            return;
+        }
         let bit = why.map_or(1 << 31, Rejected::bit);
         if self.goals & bit == 0 {
             self.goals |= bit;
@@ -99,6 +119,23 @@ impl Ros2Notes {
                 Some(w) => tracing::warn!("ros2: a goal refused: {w} ({COUNTED})"),
                 None => tracing::warn!(
                     "ros2: a goal refused: it does not decode as geometry_msgs/PoseStamped ({COUNTED})"
+                ),
+            }
+        }
+    }
+
+    /// A transform of `/tf` or `/tf_static` not kept (None: a message that
+    /// does not decode as tf2_msgs/TFMessage).
+    pub fn transform_refused(&mut self, why: Option<&TfRefused>) {
+        let bit = why.map_or(1 << 31, TfRefused::bit);
+        if self.transforms & bit == 0 {
+            self.transforms |= bit;
+            match why {
+                Some(w) => tracing::warn!(
+                    "ros2: a transform on /tf or /tf_static refused: {w} (logged once)"
+                ),
+                None => tracing::warn!(
+                    "ros2: a message on /tf or /tf_static refused: it does not decode as tf2_msgs/TFMessage (logged once)"
                 ),
             }
         }

@@ -4,9 +4,9 @@
 //! frame, missing joints). Refusing here keeps the fast loop's sample
 //! finite whatever a publisher sends.
 
-use super::msg::{Header, JointState, Odometry, PoseStamped};
+use super::msg::{Header, JointState, Odometry};
 use crate::config::ros2::{Ros2Spec, StateMessage};
-use nalgebra::{SVector, Vector2};
+use nalgebra::SVector;
 
 /// Above this magnitude a number in a state is refused as absurd: nothing
 /// a robot measures is that large, and squares of it stay finite.
@@ -42,6 +42,17 @@ pub enum Rejected {
     /// A stamp before the clock's zero, or `nanosec` ≥ 10⁹.
     #[error("its header.stamp is not a valid time")]
     Stamp,
+    /// A goal in a frame no chain of `/tf` and `/tf_static` transforms
+    /// heard links to the odometry's.
+    #[error(
+        "no transform from its frame \"{from}\" to \"{to}\" (ros2.frame_id) has been heard on /tf or /tf_static"
+    )]
+    NoTransform {
+        /// The goal's `header.frame_id` (cut for the log).
+        from: String,
+        /// `ros2.frame_id`.
+        to: String,
+    },
 }
 
 impl Rejected {
@@ -54,11 +65,12 @@ impl Rejected {
             Rejected::MissingJoint(_) => 3,
             Rejected::ShortArrays => 4,
             Rejected::Stamp => 5,
+            Rejected::NoTransform { .. } => 6,
         }
     }
 }
 
-fn sane(v: f64) -> Result<f64, Rejected> {
+pub(super) fn sane(v: f64) -> Result<f64, Rejected> {
     if v.is_finite() && v.abs() <= MAX_MAGNITUDE {
         Ok(v)
     } else {
@@ -156,20 +168,11 @@ impl<const NX: usize> StateReader<NX> {
     }
 }
 
-/// The set point a goal names: (x, y) of its position, in `frame_id`.
-pub fn goal(m: &PoseStamped, frame_id: &str) -> Result<Vector2<f64>, Rejected> {
-    frame("frame_id", &m.header.frame_id, frame_id)?;
-    Ok(Vector2::new(
-        sane(m.pose.position.x)?,
-        sane(m.pose.position.y)?,
-    ))
-}
-
 #[cfg(test)]
 mod tests {
-    use super::{Rejected, StateReader, goal, yaw};
+    use super::{Rejected, StateReader, yaw};
     use crate::config::ros2::{CommandMessage, Ros2Spec, StateMessage, TopicQos};
-    use crate::ros2::msg::{Header, JointState, Odometry, PoseStamped};
+    use crate::ros2::msg::{Header, JointState, Odometry};
     use std::f64::consts::PI;
 
     fn spec(state: StateMessage) -> Ros2Spec {
@@ -319,17 +322,5 @@ mod tests {
             ..m
         };
         assert_eq!(r.joint_state(&nan).unwrap_err(), Rejected::Number);
-    }
-
-    #[test]
-    fn a_goal_is_its_position_in_the_configured_frame() {
-        let mut g = PoseStamped::default();
-        g.header.frame_id = "odom".into();
-        (g.pose.position.x, g.pose.position.y) = (1.5, -2.0);
-        assert_eq!(goal(&g, "odom").unwrap(), nalgebra::Vector2::new(1.5, -2.0));
-        assert!(goal(&g, "").is_ok(), "\"\" takes any frame");
-        assert!(matches!(goal(&g, "map"), Err(Rejected::Frame { .. })));
-        g.pose.position.y = f64::NAN;
-        assert_eq!(goal(&g, "odom").unwrap_err(), Rejected::Number);
     }
 }

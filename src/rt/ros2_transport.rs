@@ -96,8 +96,11 @@ impl<const NX: usize> Ros2Transport<NX> {
     }
 
     fn goals(&mut self) {
+        let notes = &mut self.notes;
+        self.node.take_frames(|why| notes.transform_refused(why));
         while let Some(goal) = self.node.take_goal() {
             match goal {
+                // The set point is (x, y); the heading is not used yet.
                 Ok(p) => self.goals.post(Point { x: p.x, y: p.y }),
                 Err(why) => {
                     self.counters.rejected.fetch_add(1, Ordering::Relaxed);

@@ -127,7 +127,7 @@ pub const FRAME_ID: Key<&str> = Key {
     name: "ros2.frame_id",
     default: Is("odom"),
     range: Any,
-    doc: "the frame states and goals must be in (their `header.frame_id`); `\"\"` accepts any",
+    doc: "the frame states must be in (their `header.frame_id`), and goals are taken into: a goal in another frame is taken through the transforms heard on `/tf` and `/tf_static` (docs/ros2.md); `\"\"` accepts any, goals as they are",
 };
 /// `ros2.child_frame_id`.
 pub const CHILD_FRAME_ID: Key<&str> = Key {
