@@ -11,7 +11,9 @@
 # both with no safety trip. During the unicycle's run an operator's probe
 # (scripts/ros2/probe.py) checks the /diagnostics statuses against the page;
 # last, a goal sent as RViz's "2D Goal Pose" does must become the set point of
-# a kinematic unicycle (config/ros2_kinematic.toml, scripts/ros2/bench_robot.py).
+# a kinematic unicycle (config/ros2_kinematic.toml, scripts/ros2/bench_robot.py),
+# and a goal in `map`, RViz's usual fixed frame, must be taken through the
+# robot's map -> odom transform on /tf_static and reached in odom.
 # Exits 1 when any fails.
 #
 #   scripts/ros2.sh [SECONDS]       (the unicycle's run, default 20; the cart-pole's is 5)
@@ -113,6 +115,42 @@ if max(abs(a - b) for a, b in zip(got, want)) > 1e-9:
     sys.exit("ros2.sh: the goal did not become the set point")
 if final["safety_trips"] != 0 and not robot_late:
     sys.exit("ros2.sh: a safety trip other than the robot's stale samples")
+PY
+else
+    failed=1
+fi
+wait "$probe" || failed=1
+echo "== a goal in map over ROS 2 (map -> odom on /tf_static, the goal taken into odom)"
+# The robot publishes map -> odom as a localizer does: odom's origin at (1, 0.5)
+# in map, turned by 0.3 rad. The goal (1.5, 0.2) in map is then, by hand,
+# R(-0.3)((1.5, 0.2) - (1, 0.5)) in odom:
+#   (0.5 cos 0.3 - 0.3 sin 0.3, -0.5 sin 0.3 - 0.3 cos 0.3) = (0.389012, -0.434361).
+# Sent 3 s in (three times, 0.2 s apart), once the transform has had time to come.
+"$venv/bin/python" scripts/ros2/probe.py --config "$configs/ros2_kinematic.toml" goal 1.5 0.2 \
+    --frame map --delay 3 &
+probe=$!
+mkdir -p "$out/goal_in_map"
+if run goal_in_map "$configs/ros2_kinematic.toml" 10 scripts/ros2/bench_robot.py --transport ros2 \
+    --tf-static map odom 1 0.5 0.3 --json "$out/goal_in_map/robot.json"; then
+    python3 - "$out/goal_in_map/daemon.log" "$out/goal_in_map/robot.json" <<'PY' || failed=1
+import json, math, sys
+final = [json.loads(l) for l in open(sys.argv[1]) if '"kind":"final"' in l][-1]
+robot = json.load(open(sys.argv[2]))
+c, s = math.cos(0.3), math.sin(0.3)
+want = (0.5 * c - 0.3 * s, -0.5 * s - 0.3 * c)  # the goal in odom, by hand (above)
+got = (final["r_x"], final["r_y"])
+x, y, th = robot["final_state"]
+la = 0.25  # kinematic_unicycle's default la (`rhcd models`): the regulated point
+point = (x + la * math.cos(th), y + la * math.sin(th))
+miss = math.hypot(point[0] - want[0], point[1] - want[1])
+print(f"goal (1.5, 0.2) in map: set point at the end ({got[0]:.6f}, {got[1]:.6f}) in odom, "
+      f"by hand ({want[0]:.6f}, {want[1]:.6f}); the robot's point ended at "
+      f"({point[0]:.4f}, {point[1]:.4f}), {miss:.4f} m from it; "
+      f"ros2_rejected={final.get('ros2_rejected')} safety_trips={final['safety_trips']}")
+if max(abs(a - b) for a, b in zip(got, want)) > 1e-9:
+    sys.exit("ros2.sh: the goal in map did not become its point in odom as the set point")
+if miss > 0.05:
+    sys.exit(f"ros2.sh: the robot ended {miss:.3f} m from the goal in odom, over 0.05 m")
 PY
 else
     failed=1

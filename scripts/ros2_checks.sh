@@ -16,7 +16,7 @@ venv="${RHCD_ROS2_VENV:-target/ros2-venv}"
 checks=("$@")
 if [ ${#checks[@]} -eq 0 ]; then
     checks=(wrong_model topic_names goals_and_diagnostics kill_and_return hostile hostile_twist
-        hostile_joints)
+        hostile_joints tf_flood)
 fi
 
 if [ ! -x "$venv/bin/python" ]; then

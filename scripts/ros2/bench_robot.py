@@ -13,6 +13,9 @@ now - that state's stamp.
   stamp_ns is the monotonic clock, echoed in every input.
 
 Both zero the velocities when no command has arrived for link.timeout (20 ms).
+With --tf-static PARENT CHILD X Y YAW (ros2 only) it first publishes that
+transform on /tf_static, as a localizer or static_transform_publisher does
+(tf2's QoS: reliable, transient local, keep last 1), and keeps it published.
 Writes a JSON summary (--json): samples, p50/p99/p99.9 in µs, and counts.
 
     python bench_robot.py --transport ros2 --config config/ros2_kinematic.toml --duration 12 --json out.json
@@ -48,13 +51,20 @@ MODEL = fnv1a("kinematic_unicycle")
 class Ros2Link:
     """Odometry out, TwistStamped in."""
 
-    def __init__(self, cfg):
+    def __init__(self, cfg, tf_static=None):
         import dds
         import msgs
 
         self.msgs = msgs
         self.keys = rc.ros2_keys(cfg)
         node = dds.Node(dds.domain_id(cfg), self.keys["namespace"])
+        if tf_static:
+            parent, child, x, y, yaw = tf_static
+            # Kept as a field: the writer (and its transient-local sample)
+            # lives as long as the robot.
+            self.tf_static = node.writer("/tf_static", msgs.TFMessage, msgs.TF_STATIC)
+            t = msgs.transform(parent, child, float(x), float(y), float(yaw), time.time_ns())
+            self.tf_static.write(msgs.TFMessage(transforms=[t]))
         self.states = node.writer(self.keys["state_topic"], msgs.Odometry, rc.state_qos(self.keys))
         self.commands = node.reader(self.keys["command_topic"], msgs.TwistStamped, rc.command_qos(self.keys))
         self.stamps = rc.Stamps()
@@ -157,6 +167,8 @@ def main():
     ap.add_argument("--duration", type=float, required=True)
     ap.add_argument("--json", help="the summary, as JSON")
     ap.add_argument("--record", help="CSV: t, x, y, theta, v, omega applied, input age")
+    ap.add_argument("--tf-static", nargs=5, metavar=("PARENT", "CHILD", "X", "Y", "YAW"),
+                    help="ros2: publish this transform on /tf_static first")
     args = ap.parse_args()
     cfg = load_config(args.config)
     if cfg.get("model", {}).get("kind") != "kinematic_unicycle":
@@ -168,7 +180,7 @@ def main():
     watchdog = rc.Watchdog(M, cfg.get("link", {}).get("timeout", 0.02))
 
     place(cfg.get("realtime", {}), "bench_robot.py")
-    link = Ros2Link(cfg) if args.transport == "ros2" else UdpLink(cfg)
+    link = Ros2Link(cfg, args.tf_static) if args.transport == "ros2" else UdpLink(cfg)
     rc.realtime_heap()
     clock = Clock(tick, args.duration)
     answered, rtts = set(), []

@@ -1,7 +1,7 @@
 """The ROS 2 messages rhcd speaks (docs/ros2.md), as Cyclone DDS IDL types.
 
 Written from the .msg definitions of ROS 2 Jazzy (builtin_interfaces,
-std_msgs, geometry_msgs, nav_msgs, sensor_msgs, diagnostic_msgs): each class
+std_msgs, geometry_msgs, nav_msgs, sensor_msgs, diagnostic_msgs, tf2_msgs): each class
 carries the DDS type name every ROS 2 DDS layer gives it
 (`nav_msgs::msg::dds_::Odometry_` for nav_msgs/Odometry), so a Cyclone
 participant built on these talks to any ROS 2 node without a ROS
@@ -144,6 +144,27 @@ class Wrench(IdlStruct, typename=_dds("geometry_msgs", "Wrench")):
     torque: Vector3 = field(default_factory=Vector3)
 
 
+@dataclass
+class Transform(IdlStruct, typename=_dds("geometry_msgs", "Transform")):
+    translation: Vector3 = field(default_factory=Vector3)
+    rotation: Quaternion = field(default_factory=Quaternion)
+
+
+@dataclass
+class TransformStamped(IdlStruct, typename=_dds("geometry_msgs", "TransformStamped")):
+    header: Header = field(default_factory=Header)
+    child_frame_id: str = ""
+    transform: Transform = field(default_factory=Transform)
+
+
+# tf2_msgs
+
+
+@dataclass
+class TFMessage(IdlStruct, typename=_dds("tf2_msgs", "TFMessage")):
+    transforms: sequence[TransformStamped] = field(default_factory=list)
+
+
 # nav_msgs, sensor_msgs
 
 
@@ -241,3 +262,24 @@ RELIABLE_LAST = Qos(
     Policy.Durability.Volatile,
     _XCDR1,
 )
+
+# /tf_static as tf2's StaticTransformBroadcaster publishes it: reliable,
+# transient local (a late subscriber is sent what was published before it
+# came), keep last 1.
+TF_STATIC = Qos(
+    Policy.Reliability.Reliable(max_blocking_time=duration(milliseconds=100)),
+    Policy.History.KeepLast(1),
+    Policy.Durability.TransientLocal,
+    _XCDR1,
+)
+
+
+def transform(parent, child, x, y, yaw, stamp_ns=0):
+    """A TransformStamped: child at (x, y) in parent, turned by yaw about z."""
+    t = TransformStamped(child_frame_id=child)
+    t.header.frame_id = parent
+    t.header.stamp = stamp_from_ns(stamp_ns)
+    t.transform.translation = Vector3(x=x, y=y, z=0.0)
+    t.transform.rotation = yaw_to_quaternion(yaw)
+    return t
+
