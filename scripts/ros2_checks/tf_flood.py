@@ -24,7 +24,7 @@ from common import main, note, require, wait_for
 from cyclonedds.core import Policy, Qos
 from cyclonedds.util import duration
 
-# The flood's 50 MB of frame names would be some 25 MB kept if every pair were.
+# The flood's 100 000 frame names of some 210 bytes: 21 MB kept if every pair were.
 MAX_GROWTH_MB = 8.0
 C, S = math.cos(0.3), math.sin(0.3)
 WANT = (0.5 * C - 0.3 * S, -0.5 * S - 0.3 * C)  # (1.5, 0.2) in map, in odom
