@@ -50,9 +50,9 @@ pub fn goal_in(
 #[cfg(test)]
 mod tests {
     use super::{goal, goal_in};
-    use crate::ros2::msg::PoseStamped;
+    use crate::ros2::msg::{PoseStamped, TransformStamped};
     use crate::ros2::state::Rejected;
-    use crate::ros2::tf::TfBuffer;
+    use crate::ros2::tf::{Pose2, TfBuffer};
 
     #[test]
     fn a_goal_is_its_pose_and_is_taken_as_is_in_the_configured_frame() {
@@ -77,6 +77,30 @@ mod tests {
         );
         g.pose.position.y = f64::NAN;
         assert_eq!(goal(&g).unwrap_err(), Rejected::Number);
+    }
+
+    #[test]
+    fn a_goal_in_map_is_taken_into_odom_with_its_heading() {
+        let mut frames = TfBuffer::new();
+        let mut t = TransformStamped::default();
+        t.header.frame_id = "map".into();
+        t.child_frame_id = "odom".into();
+        (t.transform.translation.x, t.transform.translation.y) = (1.0, 0.5);
+        (t.transform.rotation.z, t.transform.rotation.w) = (0.15f64.sin(), 0.15f64.cos());
+        frames.insert(&t).unwrap();
+        let g = Pose2 {
+            x: 1.5,
+            y: 0.2,
+            yaw: 0.5,
+        };
+        // R(−0.3)·((1.5, 0.2) − (1, 0.5)), by hand (tf_tests.rs), heading
+        // 0.5 − 0.3.
+        let p = goal_in(g, "map", "odom", &frames).unwrap();
+        assert!((p.x - 0.389_012_182_564_401_1).abs() < 1e-12, "{p:?}");
+        assert!((p.y + 0.434_361_050_068_351_6).abs() < 1e-12, "{p:?}");
+        assert!((p.yaw - 0.2).abs() < 1e-12, "{p:?}");
+        // The odometry's frame is not moved by it.
+        assert_eq!(goal_in(g, "odom", "odom", &frames).unwrap(), g);
     }
 
     #[test]
