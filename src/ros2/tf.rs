@@ -81,11 +81,15 @@ pub enum TfRefused {
     /// A frame name empty, longer than [`MAX_FRAME_BYTES`], or the same for
     /// parent and child.
     #[error(
-        "a frame name is empty, longer than 256 bytes, or both its header.frame_id and child_frame_id"
+        "a frame name is empty, longer than {} bytes, or both its header.frame_id and child_frame_id",
+        MAX_FRAME_BYTES
     )]
     Name,
     /// [`MAX_TRANSFORMS`] pairs are kept already.
-    #[error("256 pairs of frames are kept already: a new pair is refused, the kept ones stay")]
+    #[error(
+        "{} pairs of frames are kept already: a new pair is refused, the kept ones stay",
+        MAX_TRANSFORMS
+    )]
     Full,
 }
 

@@ -205,6 +205,10 @@ fn a_flood_of_new_frames_fills_the_buffer_and_no_more_and_the_kept_stay() {
     }
     assert_eq!(b.len(), MAX_TRANSFORMS);
     assert_eq!(full, 100_000 - (MAX_TRANSFORMS - 1));
+    assert_eq!(
+        TfRefused::Full.to_string(),
+        "256 pairs of frames are kept already: a new pair is refused, the kept ones stay"
+    );
     // The pair kept before is still there, and is still updated.
     b.insert(&tf("map", "odom", 2.0, 0.0, 0.0)).unwrap();
     assert!(near(b.lookup("map", "odom").unwrap(), (2.0, 0.0, 0.0)));
