@@ -20,7 +20,7 @@ fn reliabilities() -> &'static [&'static str] {
 /// `ros2.domain_id`.
 pub const DOMAIN_ID: Key<i32> = Key {
     name: "ros2.domain_id",
-    default: Chosen("`ROS_DOMAIN_ID`, else 0"),
+    default: Chosen("`ROS_DOMAIN_ID` (unset: 0)"),
     range: Between(0.0, MAX_ROS2_DOMAIN_ID as f64, ""),
     doc: "the DDS domain: rhcd and the robot must share it. Left out, the environment's `ROS_DOMAIN_ID` is taken, as every ROS 2 node takes it (unset or empty: 0; any other value that is not a whole number from 0 to 232 is refused, naming it)",
 };
