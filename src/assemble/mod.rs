@@ -13,6 +13,7 @@
 mod blame;
 pub mod constraints;
 mod design;
+mod estimator;
 mod models;
 pub mod named;
 pub mod paper;
@@ -23,7 +24,9 @@ pub use models::{Builtin, Models, With, builtin_parts, builtin_plant};
 
 use crate::config::{Config, ConfigError};
 use crate::control::tryout::Tryout;
-use crate::control::{Angles, FallbackLaw, Lift, LoopConfig, Planner, Strategy, VectorField};
+use crate::control::{
+    Angles, Estimator, FallbackLaw, Lift, LoopConfig, Planner, Strategy, VectorField,
+};
 use crate::ocp::{DdpSettings, SolveError};
 use crate::plant::Plant;
 use crate::score::ClosedLoopCost;
@@ -239,7 +242,7 @@ fn loop_config<const NX: usize, const NU: usize>(
     (fallback, model): (FallbackLaw<NX, NU>, VectorField<NX, NU>),
     lift: Lift<NX>,
     constraints: &constraints::Constraints<NX, NU>,
-    angles: Angles,
+    (angles, estimator): (Angles, Estimator<NX>),
 ) -> LoopConfig<NX, NU> {
     let strategy: Strategy = cfg.control.strategy;
     let grid = cfg.grid;
@@ -261,6 +264,7 @@ fn loop_config<const NX: usize, const NU: usize>(
         constraints: constraints.path.clone(),
         safety: cfg.safety,
         angles,
+        estimator,
     }
 }
 

@@ -6,7 +6,7 @@
 
 use super::blame::{defaults_hold, parameters_at_fault, plain};
 use super::constraints::{Constraints, check_waypoints};
-use super::{AssembleError, Parts, PlantParts, ddp_settings, invalid, loop_config};
+use super::{AssembleError, Parts, PlantParts, ddp_settings, estimator, invalid, loop_config};
 use crate::config::{Config, ModelKind, NamedSpec, NamedTerminal};
 use crate::control::{Angles, FallbackLaw, Lift, Optimizer, VectorField};
 use crate::model::auto::{jacobians, seeded_jacobian};
@@ -163,12 +163,18 @@ pub fn parts<M: ModelSpec<NX, NU, NY>, const NX: usize, const NU: usize, const N
         let m = m.clone();
         Arc::new(move |x, u| m.f(x, u))
     };
+    let slopes = {
+        let auto = Auto::new(m.clone());
+        (auto.f_x(&x_ref, &u_ref), auto.f_u(&x_ref, &u_ref))
+    };
+    let names = M::STATES.map(|v| v.name);
+    let estimator = estimator::estimator(cfg, &names, M::DISTURBED, slopes)?;
     let loop_config = loop_config(
         cfg,
         (design.fallback.clone(), f),
         lift.clone(),
         &constraints,
-        angles,
+        (angles, estimator),
     );
     let (step, steps) = (cfg.grid.grid_step, cfg.grid.steps);
     let (q, r): (SMatrix<f64, NY, NY>, SMatrix<f64, NU, NU>) = (fixed(&ns.q), fixed(&ns.r));

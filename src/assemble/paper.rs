@@ -4,7 +4,9 @@
 //! linearization (eq. 21).
 
 use super::constraints::{Constraints, check_waypoints};
-use super::{AssembleError, Design, Parts, PlantParts, ddp_settings, design, loop_config};
+use super::{
+    AssembleError, Design, Parts, PlantParts, ddp_settings, design, estimator, loop_config,
+};
 use crate::config::{Config, PlantKind};
 use crate::control::{Angles, FallbackLaw, LoopConfig, Optimizer, VectorField};
 use crate::model::{DoubleIntegrator, Model, Unicycle};
@@ -85,12 +87,15 @@ pub fn paper_loop_config(cfg: &Config, design: &Design) -> LoopConfig<4, 2> {
     let k = design.lqr_gain;
     let fallback: FallbackLaw<4, 2> = Arc::new(move |x, r| -(k * (x - r)));
     let f: VectorField<4, 2> = Arc::new(|x, u| DoubleIntegrator.f(x, u));
+    let rest = lift(&cfg.reference.at(0.0));
+    let a = DoubleIntegrator.f_x(&rest, &SVector::zeros());
+    let disturbed = <DoubleIntegrator as crate::model::ModelSpec<4, 2, 4>>::DISTURBED;
     loop_config(
         cfg,
         (fallback, f),
         Arc::new(lift),
         &Constraints::of(cfg),
-        Angles::NONE,
+        (Angles::NONE, estimator::unchecked(cfg, disturbed, a)),
     )
 }
 

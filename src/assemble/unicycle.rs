@@ -3,7 +3,9 @@
 //! and R on (F, τ), solved by DDP.
 
 use super::constraints::{Constraints, check_waypoints};
-use super::{AssembleError, Design, Parts, PlantParts, ddp_settings, design, loop_config};
+use super::{
+    AssembleError, Design, Parts, PlantParts, ddp_settings, design, estimator, loop_config,
+};
 use crate::config::{Config, PlantKind};
 use crate::control::{Angles, FallbackLaw, Optimizer, VectorField};
 use crate::model::{Model, ModelSpec, Unicycle, UnicycleParams};
@@ -168,12 +170,23 @@ pub fn parts(cfg: &Config) -> Result<Parts<5, 2>, AssembleError> {
     let design = design(cfg)?;
     let constraints = constraints(cfg)?;
     let f: VectorField<5, 2> = Arc::new(move |x, u| Model::f(&m, x, u));
+    let rest = lift(&cfg.reference.at(0.0));
+    let slopes = (
+        m.f_x(&rest, &Vector2::zeros()),
+        m.f_u(&rest, &Vector2::zeros()),
+    );
+    let estimator = estimator::estimator(
+        cfg,
+        &m.state_names(),
+        <Unicycle as ModelSpec<5, 2, 4>>::DISTURBED,
+        slopes,
+    )?;
     let loop_config = loop_config(
         cfg,
         (terminal_law(m, &design), f),
         Arc::new(lift),
         &constraints,
-        Angles(<Unicycle as ModelSpec<5, 2, 4>>::ANGLES),
+        (Angles(<Unicycle as ModelSpec<5, 2, 4>>::ANGLES), estimator),
     );
     let problem = problem(cfg, &design);
     let solver = solver(cfg, &design);

@@ -4,9 +4,10 @@
 //! [`super::keys`]; so the `kind` keys, and the list that holds them with the
 //! others, sit here, above both.
 
+use super::estimator::RawEstimator;
 use super::keys::{
-    Absent::*, Declared, Key, Range::*, control, default_cell, disturbance, faults, link, ocp,
-    plant, realtime, reference, report, ros2, safety, service, simulation,
+    Absent::*, Declared, Key, Range::*, control, default_cell, disturbance, estimator, faults,
+    link, ocp, plant, realtime, reference, report, ros2, safety, service, simulation,
 };
 use super::kinds;
 use super::raw::{RawDisturbance, RawModel, RawPlant, RawTerminal};
@@ -33,6 +34,13 @@ pub const DISTURBANCE_KIND: Key<&str> = Key {
     default: Kind(kinds::default_name::<RawDisturbance>),
     range: OneOf(kinds::names::<RawDisturbance>),
     doc: "acceleration g on the output point: none, the paper's (a·sin(t x1), a·sin(t x3)), constant, a sinusoid or random gusts (the paper's vanishes only at the origin: a set point elsewhere is held with an offset, 0.71 m after 20 s of config/unicycle.toml with its waypoint at (3, 1))",
+};
+/// `estimator.kind`.
+pub const ESTIMATOR_KIND: Key<&str> = Key {
+    name: "estimator.kind",
+    default: Kind(kinds::default_name::<RawEstimator>),
+    range: OneOf(kinds::names::<RawEstimator>),
+    doc: "what the fast loop estimates beyond its samples: nothing (each sample is the state, and only the model moves it), or a constant push d on the derivatives of the states the model declares disturbed, learnt from each sample's difference from its prediction; the predictions and the plans then cancel it, so that a set point is held without an offset (docs/design.md, offset-free control)",
 };
 /// `ocp.terminal.kind`.
 pub const TERMINAL_KIND: Key<&str> = Key {
@@ -83,6 +91,8 @@ const KEYS: &[&dyn Declared] = &[
     &disturbance::STD,
     &disturbance::HOLD,
     &disturbance::SEED,
+    &ESTIMATOR_KIND,
+    &estimator::TIME_CONSTANT,
     &ocp::HORIZON,
     &ocp::STEP,
     &ocp::Q,

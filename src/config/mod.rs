@@ -7,6 +7,7 @@ mod by_name;
 pub mod catalogue;
 mod constraints;
 pub mod defaults;
+mod estimator;
 mod file;
 pub mod keys;
 mod kinds;
@@ -25,6 +26,7 @@ mod time_hint;
 mod validate;
 
 pub use constraints::{Constraints, InputBoundsSpec, StateBoundsSpec};
+pub use estimator::{EstimatorSpec, RawEstimator};
 pub use file::LoadedFile;
 pub use reloadable::{Reloadable, ReloadableKey};
 pub use seat::Role;
@@ -292,6 +294,8 @@ pub struct Config {
     pub plant: PlantSpec,
     /// The disturbance g.
     pub disturbance: Disturbance,
+    /// What the fast loop estimates beyond its samples.
+    pub estimator: EstimatorSpec,
     /// The time grid: tick period, grid step, sampling period, horizon.
     pub grid: Grid,
     /// The OCP's weights.

@@ -22,6 +22,8 @@ pub struct RawConfig {
     pub plant: RawPlant,
     #[serde(default)]
     pub disturbance: RawDisturbance,
+    #[serde(default)]
+    pub estimator: super::estimator::RawEstimator,
     pub ocp: RawOcp,
     pub control: RawControl,
     #[serde(default)]

@@ -122,7 +122,7 @@ mod tests {
             .filter(|k| unit(*k).is_some())
             .map(|k| k.name())
             .collect();
-        // By the key table: 14 in seconds, 4 in ms, 1 in µs.
-        assert_eq!(timed.len(), 19, "{timed:?}");
+        // By the key table: 15 in seconds, 4 in ms, 1 in µs.
+        assert_eq!(timed.len(), 20, "{timed:?}");
     }
 }

@@ -4,6 +4,7 @@
 //! with its own and hands back, so dropping (freeing) happens wherever the
 //! caller chooses — in the daemon, off the fast thread.
 
+use super::estimator::{EstimatorStats, Observer};
 use super::ladder::{self, Boundaries, Verdict};
 use super::law::{self, LoopConfig, LoopState, Mode};
 use super::predict::Predictor;
@@ -69,6 +70,8 @@ pub struct LoopStats {
     /// and the input applied to it, in the constraint's unit (0 without
     /// constraints).
     pub max_constraint_crossing: f64,
+    /// The disturbance observer's figures (zero without one).
+    pub estimator: EstimatorStats,
 }
 
 /// The fast loop: holds the current plan and at most one pending plan.
@@ -101,7 +104,8 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
     pub fn new(loop_config: LoopConfig<NX, NU>) -> Self {
         let mut plan = Box::new(Plan::new(&loop_config.grid));
         plan.reference = loop_config.reference;
-        let predictor = Predictor::new(loop_config.model.clone());
+        let observer = Observer::of(&loop_config.estimator);
+        let predictor = Predictor::new(loop_config.model.clone(), observer);
         Self {
             predictor,
             plan,
@@ -152,7 +156,12 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
         let before = self.state.mode;
         self.check_sample(tick, sample, new_sample);
         let dt = self.loop_config.grid.tick_period;
-        let estimate = self.predictor.at(tick, sample, new_sample, dt);
+        // A robot held stopped does not apply the inputs: nothing to learn.
+        let learn = !self.awaiting_plan;
+        let estimate = self.predictor.at(tick, sample, (new_sample, learn), dt);
+        if new_sample && learn {
+            self.stats.estimator = self.predictor.observer_stats();
+        }
         let x = &estimate;
         if let Some((j, crossing)) = self
             .loop_config
@@ -319,6 +328,12 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
         self.predictor.estimate()
     }
 
+    /// E d̂: the disturbance estimate on the states' derivatives (zero
+    /// without an observer); each request carries it to the optimizer.
+    pub fn disturbance(&self) -> SVector<f64, NX> {
+        self.predictor.disturbance()
+    }
+
     /// The loop's current state (what the optimizer needs for its prediction).
     pub fn state(&self) -> LoopState<NX> {
         self.state
@@ -332,6 +347,7 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
             tick,
             x,
             state: self.state,
+            disturbance: self.predictor.disturbance(),
         }
     }
 

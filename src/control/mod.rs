@@ -8,6 +8,7 @@
 //! gives them ticks.
 
 pub mod angles;
+mod estimator;
 mod fast_loop;
 mod grid;
 pub mod ladder;
@@ -22,6 +23,7 @@ mod strategy;
 pub mod tryout;
 
 pub use angles::Angles;
+pub use estimator::{Estimator, EstimatorStats, ObserverDesign, holding_input};
 pub use fast_loop::{FastLoop, LoopStats};
 pub use grid::Grid;
 pub use law::{FallbackLaw, LoopConfig, LoopState, Mode, VectorField};

@@ -1,5 +1,6 @@
 //! The optimizer component: predict x(t_{k+1}), solve from it, sweep.
 
+use super::estimator;
 use super::law::{self, LoopConfig, Mode};
 use super::{Evaluation, OptimizerError, Plan, Planner, Reference, Request, Strategy};
 use crate::model::{Model, rk4_step};
@@ -104,11 +105,12 @@ where
             }
         };
         let mut x = req.x;
+        let push = req.disturbance;
         for tick in req.tick..self.plan_start(req) {
             let u = law::input(&self.loop_config, &mut state, plan, tick, &x);
             let grid = &self.loop_config.grid;
             x = rk4_step(
-                |_, x| self.model.f(x, &u),
+                |_, x| self.model.f(x, &u) + push,
                 grid.time(tick),
                 &x,
                 grid.tick_period,
@@ -139,40 +141,38 @@ where
         // to that branch ([`super::Angles`]).
         let x0 = self.loop_config.angles.nearest(&x0, &target);
         self.problem.retarget(&target);
-        let report = self
-            .solver
-            .solve(&self.problem, &(x0 - target), &mut out.solution, stop)?;
-        // A cold solve stopped by its deadline short of its KKT point may be
-        // far from any plan (one at a residual of 6.83e3 was adopted before
-        // the first plan was solved ahead of tick 0): not a plan. The fast
-        // loop's held plan goes on, and the next solve starts cold again,
-        // with a deadline of its own, rather than warm from this iterate.
-        if report.cold && !report.converged && stop() {
-            self.solver.forget();
-            return Err(OptimizerError::StoppedCold {
-                residual: report.kkt.map_or(f64::INFINITY, |k| k.max()),
-            });
+        // Against a push E d̂ the plan is solved for ũ = u − u_d, u_d the
+        // input that holds the set point against it: f(x, ũ + u_d) + E d̂
+        // is f(x, ũ) where the inputs enter the disturbed states linearly
+        // (the paper's models), so the OCP, its cost's equilibrium and its
+        // NE gains are the undisturbed ones in ũ, and U is shifted by −u_d.
+        let hold = estimator::holding_input(
+            &self.model.f_u(&target, &SVector::zeros()),
+            &req.disturbance,
+        );
+        let written = self.problem.bounds;
+        if let Some(b) = &mut self.problem.bounds {
+            b.lo -= hold;
+            b.hi -= hold;
         }
-        sweep(&self.problem, &out.solution, &mut out.gains).map_err(|cause| {
-            match report.converged {
-                true => OptimizerError::Solve(cause),
-                false => OptimizerError::NoGains {
-                    residual: report.kkt.map_or(f64::INFINITY, |k| k.max()),
-                    iterations: report.iterations,
-                    cause,
-                },
-            }
-        })?;
+        let solved = self.solve_and_sweep(x0 - target, out, stop);
+        self.problem.bounds = written;
+        let report = solved?;
         for x in out.solution.x.iter_mut() {
             *x += target;
         }
+        for u in out.solution.u.iter_mut() {
+            *u += hold;
+        }
         let sol = &out.solution;
+        let push = req.disturbance;
         for (i, t) in out.tangents.iter_mut().enumerate() {
             *t = [
-                self.model.f(&sol.x[i], &sol.u[i]),
-                self.model.f(&sol.x[i + 1], &sol.u[i]),
+                self.model.f(&sol.x[i], &sol.u[i]) + push,
+                self.model.f(&sol.x[i + 1], &sol.u[i]) + push,
             ];
         }
+        out.input_offset = hold;
         out.seq = seq;
         out.start_tick = start;
         out.requested_tick = req.tick;
@@ -256,8 +256,15 @@ where
         for x in sol.x.iter_mut() {
             *x -= plan.target;
         }
+        for u in sol.u.iter_mut() {
+            *u -= plan.input_offset;
+        }
         let mut problem = self.problem.clone();
         problem.retarget(&plan.target);
+        if let Some(b) = &mut problem.bounds {
+            b.lo -= plan.input_offset;
+            b.hi -= plan.input_offset;
+        }
         sol.fill_costates(&problem);
         Evaluation {
             cost: sol.cost(&problem),
@@ -265,6 +272,49 @@ where
             state_violation: sol.state_violation(&problem),
             constraint_violation: sol.constraint_violation(&problem),
         }
+    }
+}
+
+impl<M, D, C, S, const NX: usize, const NU: usize> Optimizer<M, D, C, S, NX, NU>
+where
+    M: Model<NX, NU>,
+    D: Discretization<NX, NU>,
+    C: Cost<NX, NU>,
+    S: Solver<D, C, NX, NU>,
+{
+    /// Solves from `x0` (relative to the set point) into `out` and sweeps
+    /// along the solution, all in the solver's coordinates.
+    fn solve_and_sweep(
+        &mut self,
+        x0: SVector<f64, NX>,
+        out: &mut Plan<NX, NU>,
+        stop: &dyn Fn() -> bool,
+    ) -> Result<SolveReport, OptimizerError> {
+        let report = self
+            .solver
+            .solve(&self.problem, &x0, &mut out.solution, stop)?;
+        // A cold solve stopped by its deadline short of its KKT point may be
+        // far from any plan (one at a residual of 6.83e3 was adopted before
+        // the first plan was solved ahead of tick 0): not a plan. The fast
+        // loop's held plan goes on, and the next solve starts cold again,
+        // with a deadline of its own, rather than warm from this iterate.
+        if report.cold && !report.converged && stop() {
+            self.solver.forget();
+            return Err(OptimizerError::StoppedCold {
+                residual: report.kkt.map_or(f64::INFINITY, |k| k.max()),
+            });
+        }
+        sweep(&self.problem, &out.solution, &mut out.gains).map_err(|cause| {
+            match report.converged {
+                true => OptimizerError::Solve(cause),
+                false => OptimizerError::NoGains {
+                    residual: report.kkt.map_or(f64::INFINITY, |k| k.max()),
+                    iterations: report.iterations,
+                    cause,
+                },
+            }
+        })?;
+        Ok(report)
     }
 }
 

@@ -37,6 +37,10 @@ pub struct Plan<const NX: usize, const NU: usize> {
     pub gains: Gains<NX, NU>,
     /// How the solve went: iterations, convergence, KKT residuals.
     pub report: SolveReport,
+    /// u_d: the input that holds the set point against the disturbance
+    /// estimate the plan was solved with (zero without one); u* includes
+    /// it, and the OCP weighs u* − u_d.
+    pub input_offset: SVector<f64, NU>,
     /// The model's slopes at both ends of each step, [f(x*ᵢ, u*ᵢ), f(x*ᵢ₊₁, u*ᵢ)],
     /// for interpolating x*(τ) between grid nodes.
     pub tangents: Vec<[SVector<f64, NX>; 2]>,
@@ -57,6 +61,7 @@ impl<const NX: usize, const NU: usize> Plan<NX, NU> {
             solution: Solution::zeros(steps, grid.grid_step),
             gains: Gains::zeros(steps),
             tangents: vec![[SVector::zeros(); 2]; steps],
+            input_offset: SVector::zeros(),
             report: SolveReport {
                 iterations: 0,
                 converged: false,
@@ -79,6 +84,7 @@ impl<const NX: usize, const NU: usize> Plan<NX, NU> {
         self.gains.copy_from(&other.gains);
         self.tangents.copy_from_slice(&other.tangents);
         self.report = other.report;
+        self.input_offset = other.input_offset;
     }
 
     /// x*(τ) at `frac` of grid step `i` (see [`correction::nominal_state`]).

@@ -21,6 +21,11 @@ pub struct Request<const NX: usize> {
     pub x: SVector<f64, NX>,
     /// The fast loop's state after its tick at t_k.
     pub state: LoopState<NX>,
+    /// E d̂: the fast loop's estimate of the push on the states'
+    /// derivatives (zero without an estimator), which the prediction and
+    /// the plan take into account. It travels in the request, by the ring
+    /// the request travels by, so no lock is shared for it.
+    pub disturbance: SVector<f64, NX>,
 }
 
 /// Why the optimizer produced no plan.

@@ -8,6 +8,7 @@
 //! with its age; one RK4 step of f per tick takes most of it away. Runs on
 //! the fast thread: f on stack-held static-size vectors, no allocation.
 
+use super::estimator::{EstimatorStats, Observer};
 use super::law::VectorField;
 use crate::model::rk4_step;
 use nalgebra::SVector;
@@ -22,16 +23,24 @@ pub(super) struct Predictor<const NX: usize, const NU: usize> {
     applied: SVector<f64, NU>,
     /// The tick of the estimate; None before the first sample.
     at: Option<u64>,
+    /// The tick of the last new sample.
+    sampled_at: Option<u64>,
+    /// The disturbance observer, when one is configured: its E d̂ is added
+    /// to f, and each new sample's innovation corrects it.
+    observer: Option<Observer<NX>>,
 }
 
 impl<const NX: usize, const NU: usize> Predictor<NX, NU> {
-    /// A predictor of `model` (None: none) with no sample yet.
-    pub(super) fn new(model: Option<VectorField<NX, NU>>) -> Self {
+    /// A predictor of `model` (None: none) with no sample yet, and the
+    /// disturbance observer `observer` (None: the model is taken as it is).
+    pub(super) fn new(model: Option<VectorField<NX, NU>>, observer: Option<Observer<NX>>) -> Self {
         Self {
             model,
             estimate: SVector::zeros(),
             applied: SVector::zeros(),
             at: None,
+            sampled_at: None,
+            observer,
         }
     }
 
@@ -40,18 +49,24 @@ impl<const NX: usize, const NU: usize> Predictor<NX, NU> {
     /// the tick before with the input applied there, over the ticks of
     /// `dt` seconds between. A prediction that is not finite gives way to
     /// the sample: the fast loop's checks judge the sample, not a model.
+    ///
+    /// With an observer, a new sample is predicted too, and the observer
+    /// takes the difference (unless `learn` is false: the robot may not be
+    /// applying the inputs, as when it is held stopped).
     pub(super) fn at(
         &mut self,
         tick: u64,
         x: &SVector<f64, NX>,
-        new_sample: bool,
+        (new_sample, learn): (bool, bool),
         dt: f64,
     ) -> SVector<f64, NX> {
+        let wanted = !new_sample || (learn && self.observer.is_some());
+        let push = self.disturbance();
         let predicted = match (&self.model, self.at) {
-            (Some(f), Some(at)) if !new_sample && tick > at => {
+            (Some(f), Some(at)) if wanted && tick > at => {
                 let u = self.applied;
                 let x = rk4_step(
-                    |_, x| f(x, &u),
+                    |_, x| f(x, &u) + push,
                     0.0,
                     &self.estimate,
                     dt * (tick - at) as f64,
@@ -60,9 +75,34 @@ impl<const NX: usize, const NU: usize> Predictor<NX, NU> {
             }
             _ => None,
         };
-        self.estimate = predicted.unwrap_or(*x);
+        if new_sample {
+            if let (Some(obs), Some(pred), Some(last), true) =
+                (&mut self.observer, predicted, self.sampled_at, learn)
+            {
+                obs.innovate(&(x - pred), dt * tick.saturating_sub(last) as f64);
+            }
+            self.sampled_at = Some(tick);
+            self.estimate = *x;
+        } else {
+            self.estimate = predicted.unwrap_or(*x);
+        }
         self.at = Some(tick);
         self.estimate
+    }
+
+    /// E d̂: the disturbance observer's estimate on the states'
+    /// derivatives (zero without an observer).
+    pub(super) fn disturbance(&self) -> SVector<f64, NX> {
+        self.observer
+            .as_ref()
+            .map_or(SVector::zeros(), Observer::estimate)
+    }
+
+    /// What the observer has learnt (nothing without one).
+    pub(super) fn observer_stats(&self) -> EstimatorStats {
+        self.observer
+            .as_ref()
+            .map_or(EstimatorStats::default(), Observer::stats)
     }
 
     /// Records the input applied at the latest tick, held until the next.

@@ -192,6 +192,7 @@ impl<const NX: usize, const NU: usize> Tryout<NX, NU> {
             tick: 0,
             x: *x0,
             state: LoopState::initial(),
+            disturbance: SVector::zeros(),
         };
         let end = Instant::now() + LEG_BUDGET;
         p.plan(&req, &mut self.plan, &|| Instant::now() >= end)

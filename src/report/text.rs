@@ -80,6 +80,14 @@ pub fn simulation_summary(cfg: &Config, run: &SimReport, unbounded: Option<&SimR
         s.pred_error_max,
         bh * bh
     );
+    let e = &s.estimator;
+    if e.innovations > 0 {
+        let _ = writeln!(
+            out,
+            "disturbance estimate: d = [{:.6}, {:.6}] (on the disturbed states' derivatives)  innovation RMS: {:.3e} over {} samples",
+            e.disturbance[0], e.disturbance[1], e.innovation_rms, e.innovations
+        );
+    }
     let _ = writeln!(
         out,
         "safety trips: {}  last cause: {}  safe ticks: {}",

@@ -76,6 +76,48 @@ fn warm_ddp_solve_and_sweep_on_the_unicycle_do_not_allocate() {
     assert_eq!(before, after, "(allocations, frees) around a warm DDP plan");
 }
 
+/// With the disturbance estimator on: the ticks that learn the push from
+/// each new sample, the request that carries it, and a warm plan solved
+/// against it (U shifted, u* offset) allocate nothing either.
+#[test]
+fn the_disturbance_estimators_ticks_and_plan_do_not_allocate() {
+    let text = std::fs::read_to_string(repo_file("config/unicycle-constrained.toml")).unwrap()
+        + "\n[estimator]\nkind = \"disturbance\"\n";
+    let overrides = rhcd::config::raw::Overrides::default();
+    let cfg = rhcd::config::Config::parse(&text, "pushed.toml", &overrides).unwrap();
+    let parts = unicycle::parts(&cfg).unwrap();
+    let m = unicycle::problem(&cfg, &design(&cfg).unwrap()).cost.model;
+    let mut x = m.from_output(&nalgebra::Vector4::new(6.0, 2.0, 5.0, -4.0), -1.1);
+    let mut opt = parts.planner;
+    let mut fast = FastLoop::new(parts.loop_config.clone());
+    let mut plan = Box::new(Plan::new(&cfg.grid));
+    let req = fast.request(0, x);
+    opt.plan(&req, &mut plan, &|| false).unwrap();
+    // Samples that speed up faster than the model says: a push to learn.
+    let mut tick = |n: u64, x: &mut SVector<f64, 5>| {
+        let (u, _) = fast.tick(n, x);
+        x[3] += 1e-4;
+        u
+    };
+    for n in 0..500 {
+        tick(n, &mut x);
+    }
+    let before = this_thread();
+    for n in 500..1000 {
+        assert!(tick(n, &mut x).iter().all(|v| v.is_finite()));
+    }
+    let req = fast.request(1000, x);
+    let report = opt.plan(&req, &mut plan, &|| false).unwrap();
+    let after = this_thread();
+    assert!(req.disturbance[3] > 0.05, "{}", req.disturbance);
+    assert!(report.iterations >= 1);
+    assert!(plan.input_offset[0] < 0.0, "{}", plan.input_offset);
+    assert_eq!(
+        before, after,
+        "(allocations, frees) around the ticks and a warm plan"
+    );
+}
+
 /// A warm plan of `cfg`'s cart-pole and the ticks of the interval after it
 /// allocate nothing: (allocations, frees) are the same before and after.
 fn cart_pole_warm_plan_and_ticks(cfg: &rhcd::config::Config) {

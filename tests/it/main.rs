@@ -26,6 +26,7 @@ mod new_model;
 mod nonlinear;
 mod notify;
 mod ocp_oracles;
+mod offset_free;
 mod outputs;
 mod paper_claims;
 mod parameter_ranges;

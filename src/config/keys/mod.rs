@@ -15,7 +15,7 @@ pub mod ros2;
 mod value;
 
 pub use daemon::{faults, link, realtime, report, safety, service};
-pub use problem::{control, disturbance, ocp, plant, reference, simulation};
+pub use problem::{control, disturbance, estimator, ocp, plant, reference, simulation};
 pub use range::Range;
 pub use value::{KeyType, Structured};
 

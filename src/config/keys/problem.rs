@@ -124,6 +124,19 @@ pub mod disturbance {
     };
 }
 
+/// `[estimator]`.
+pub mod estimator {
+    use super::super::{Absent::*, Key, Range::*};
+
+    /// `estimator.time_constant`.
+    pub const TIME_CONSTANT: Key<f64> = Key {
+        name: "estimator.time_constant",
+        default: For("disturbance", 0.2),
+        range: Between(1e-3, 1e3, " s"),
+        doc: "`disturbance`: τ in s, the time constant of the estimate's error, which decays as e^{−t/τ} (0.2 s: a push is learnt to 1 % in 1 s, two of the paper's sampling periods, while one sample at 1 kHz moves the estimate by 0.5 % of its error)",
+    };
+}
+
 /// `[ocp]`.
 pub mod ocp {
     use super::super::{Absent::*, Key, Range::*, Structured};

@@ -2,6 +2,7 @@
 //! declared key is written (with its default, or a sample value when it has
 //! none), and which keys each `kind` accepts is found by asking serde.
 
+use super::super::RawEstimator;
 use super::super::raw::{RawConfig, RawDisturbance, RawModel, RawPlant, RawTerminal};
 use super::super::{ConfigError, catalogue, keys, kinds, parse};
 use toml::{Table, Value};
@@ -54,11 +55,12 @@ const SAMPLES: &[(&str, &str)] = &[
 ];
 
 /// The tables whose keys depend on their `kind`, with the kinds' names.
-pub(super) fn kinded() -> [(&'static str, &'static [&'static str]); 4] {
+pub(super) fn kinded() -> [(&'static str, &'static [&'static str]); 5] {
     [
         ("model", kinds::names::<RawModel>()),
         ("plant", kinds::names::<RawPlant>()),
         ("disturbance", kinds::names::<RawDisturbance>()),
+        ("estimator", kinds::names::<RawEstimator>()),
         ("ocp.terminal", kinds::names::<RawTerminal>()),
     ]
 }

@@ -209,6 +209,7 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
         },
     )?;
     let disturbance = disturbance(&raw.disturbance)?;
+    let estimator = super::estimator::estimator(&raw.estimator)?;
     let ocp = if paper { ocp(&raw.ocp)? } else { unused_ocp() };
     let ros2 = ros2::ros2(raw, &problem.model)?;
     let faults = faults(&raw.faults)?;
@@ -228,6 +229,7 @@ pub fn validate(raw: &RawConfig) -> Result<Config, ConfigError> {
         constraints,
         plant: problem.plant,
         disturbance,
+        estimator,
         grid,
         ocp,
         control: ControlSpec {
