@@ -210,6 +210,9 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
             max_kkt_residual: f.max_kkt_residual,
             max_state_crossing: f.max_state_crossing,
             max_constraint_crossing: f.max_constraint_crossing,
+            disturbance_estimate_0: f.estimator.disturbance[0],
+            disturbance_estimate_1: f.estimator.disturbance[1],
+            innovation_rms: f.estimator.innovation_rms,
             r_x: s.set_point[0],
             r_y: s.set_point[1],
             ..self.link_summary(f)

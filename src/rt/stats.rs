@@ -131,6 +131,14 @@ pub struct Summary {
     /// The largest value g > 0 of a declared path constraint at a sample
     /// and its input (0 without constraints).
     pub max_constraint_crossing: f64,
+    /// The disturbance estimate d̂ on the first disturbed state's
+    /// derivative (0 without `[estimator]`).
+    pub disturbance_estimate_0: f64,
+    /// d̂ on the second disturbed state's derivative.
+    pub disturbance_estimate_1: f64,
+    /// The RMS of the innovations the estimator took, on the disturbed
+    /// states (0 without `[estimator]`).
+    pub innovation_rms: f64,
     // Tracking.
     /// The set point in force: what the fast loop regulated to at the latest
     /// tick recorded (the record's `r_x`), x.

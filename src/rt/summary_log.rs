@@ -140,6 +140,9 @@ impl Summary {
             max_kkt_residual = self.max_kkt_residual,
             max_state_crossing = self.max_state_crossing,
             max_constraint_crossing = self.max_constraint_crossing,
+            disturbance_estimate_0 = self.disturbance_estimate_0,
+            disturbance_estimate_1 = self.disturbance_estimate_1,
+            innovation_rms = self.innovation_rms,
             r_x = self.r_x,
             r_y = self.r_y,
             cost = self.cost,
@@ -196,16 +199,16 @@ mod tests {
         assert!(in_process.contains(&"verdict".to_string()));
         assert!(in_process.contains(&"cycles".to_string()));
         assert!(!in_process.iter().any(|k| named.contains(&k.as_str())));
-        // 56 fields (counted by hand in docs/daemon.md's summary table) and
+        // 59 fields (counted by hand in docs/daemon.md's summary table) and
         // the verdict, less 11 in process: 2 of either link, 4 of UDP, 5 of ROS 2.
-        assert_eq!(fields.as_object().unwrap().len() + 1, 57);
-        assert_eq!(in_process.len(), 46);
+        assert_eq!(fields.as_object().unwrap().len() + 1, 60);
+        assert_eq!(in_process.len(), 49);
         assert!(all.contains(&"link_rtt_p99_us".to_string()));
         assert!(!all.contains(&"ros2_rejected".to_string()));
         let ros2 = keys(Link::Ros2);
         assert!(ros2.contains(&"link_losses".to_string()));
         assert!(ros2.contains(&"ros2_rejected".to_string()));
         assert!(!ros2.contains(&"rejected_datagrams".to_string()));
-        assert_eq!((all.len(), ros2.len()), (52, 53));
+        assert_eq!((all.len(), ros2.len()), (55, 56));
     }
 }

@@ -95,3 +95,59 @@ fn an_estimator_time_constant_out_of_range_names_the_key() {
     .to_string();
     assert!(err.contains("estimator.time_constant = 0"), "{err}");
 }
+
+/// The daemon in wall-clock time, the plant in process: the same push is
+/// learnt and cancelled, and the summary shows the estimate.
+#[test]
+fn the_daemon_learns_and_cancels_a_constant_push_and_reports_the_estimate() {
+    let _guard = crate::daemon::RT_LOCK
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
+    let dir = std::env::temp_dir().join(format!("rhcd-offset-free-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let record = dir.join("run.csv");
+    let opts = rhcd::rt::RunOptions {
+        duration: Some(20.0),
+        record: Some(record.clone()),
+        ..Default::default()
+    };
+    let cfg = pushed("\n[estimator]\nkind = \"disturbance\"\n");
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let summary = rhcd::rt::run(&cfg, &opts, stop).unwrap();
+    let text = std::fs::read_to_string(&record).unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let last: Vec<f64> = lines
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let error = (last[col("x1")] - last[col("r_x")]).hypot(last[col("x3")] - last[col("r_y")]);
+    // 0.0014 m and 0.014 m measured in two runs here after 20 s (0.330 m
+    // without the estimator): the push is learnt in a fraction of a
+    // second, but the unicycle's heading settles slowly, and how far it
+    // has got by then varies with the missed periods of a loaded machine.
+    assert!(
+        error < 0.05,
+        "final error {error} m at t = {}, {} missed periods",
+        last[0],
+        summary.missed_periods
+    );
+    // As in the simulation: the push on (v', omega') at the final heading.
+    let (s, c) = last[col("theta")].sin_cos();
+    let expected = [c * 0.2 + s * 0.1, (-s * 0.2 + c * 0.1) / 0.25];
+    let got = [
+        summary.disturbance_estimate_0,
+        summary.disturbance_estimate_1,
+    ];
+    for k in 0..2 {
+        assert!(
+            (got[k] - expected[k]).abs() < 5e-3,
+            "{got:?} against {expected:?}"
+        );
+    }
+    assert!(summary.innovation_rms > 0.0 && summary.innovation_rms < 1e-3);
+}
