@@ -132,12 +132,13 @@ fn the_fast_thread_never_allocates_or_frees_after_warm_up() {
     // optimizer publishes a plan every 0.5 s (and NaN plans are rejected, so
     // the rejection path is watched too). The plant delivers 50 samples a
     // second: 19 ticks in 20 carry the last one with the model (the
-    // prediction's path), the 20th takes a new one.
+    // prediction's path), the 20th takes a new one, from which the
+    // disturbance estimator learns.
     let x0 = "initial_state = [6.0, 2.0, 5.0, -4.0]";
     let text = std::fs::read_to_string(repo_file("config/paper.toml")).unwrap();
     assert!(text.contains(x0));
     let text = format!(
-        "{}\n[faults]\nnan_rate = 0.3\nseed = 3\n",
+        "{}\n[faults]\nnan_rate = 0.3\nseed = 3\n[estimator]\nkind = \"disturbance\"\n",
         text.replacen(x0, &format!("{x0}\nstate_rate = 50.0"), 1)
     );
     let cfg = rhcd::config::Config::parse(&text, "paper 50 Hz", &Default::default()).unwrap();
@@ -171,6 +172,7 @@ fn the_fast_thread_never_allocates_or_frees_after_warm_up() {
     let rate = run.summary.state_rate_hz;
     assert_run!(run.summary, (45.0..=51.0).contains(&rate));
     assert_run!(run.summary, run.summary.safety_trips == 0);
+    assert_run!(run.summary, run.summary.innovation_rms > 0.0);
 }
 
 #[test]
