@@ -99,3 +99,46 @@ fn the_holding_input_cancels_what_the_inputs_reach() {
     assert_eq!(u1[0], 0.0);
     assert_eq!(holding_input(&b, &SVector::zeros()), Vector2::zeros());
 }
+
+/// The fast loop's predictor with samples every 20 ticks of 1 ms: each
+/// sample's innovation is taken over the 20 ms since the one before (the
+/// ticks between carried by the model with the estimate), so the error
+/// shrinks by e^{−0.02/τ} a sample; and a robot held stopped (`learn`
+/// false) teaches it nothing.
+#[test]
+fn the_predictor_learns_over_the_time_between_samples_and_not_when_told_not_to() {
+    use super::super::law::VectorField;
+    use super::super::predict::Predictor;
+    let m = DoubleIntegrator;
+    let f: VectorField<4, 2> = std::sync::Arc::new(move |x, u| m.f(x, u));
+    let design = ObserverDesign::new(&[1, 3], m.f_x(&Vector4::zeros(), &Vector2::zeros()), 0.1);
+    let push = Vector4::new(0.0, -0.3, 0.0, 0.05);
+    let run = |learn: bool| {
+        let mut p = Predictor::new(
+            Some(f.clone()),
+            Observer::of(&Estimator::Disturbance(design)),
+        );
+        let mut x = Vector4::new(0.5, 0.0, -1.0, 0.2);
+        let u = Vector2::new(0.1, -0.2);
+        for tick in 0..=2000u64 {
+            let new_sample = tick % 20 == 0;
+            p.at(tick, &x, (new_sample, learn), 1e-3);
+            p.applied(&u);
+            x = rk4_step(|_, x| m.f(x, &u) + push, 0.0, &x, 1e-3);
+        }
+        p
+    };
+    let held = run(false);
+    assert_eq!(held.disturbance(), Vector4::zeros());
+    assert_eq!(held.observer_stats().innovations, 0);
+    let learnt = run(true);
+    // 100 innovations (the first sample has none before it), each taking
+    // e^{−0.02/0.1} of the error away: e^{−20} of the push is left.
+    assert_eq!(learnt.observer_stats().innovations, 100);
+    let left = push - learnt.disturbance();
+    let expected = push * (-20.0f64).exp();
+    assert!(
+        (left - expected).amax() < 1e-12,
+        "{left} against {expected}"
+    );
+}
