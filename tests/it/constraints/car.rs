@@ -164,3 +164,38 @@ pub fn models() -> impl Models {
     models.register();
     models
 }
+
+/// A stored case of tests/data/peer_nmpc_car.json: its name, IPOPT's best
+/// cost and rhcd's config for it.
+pub struct Case {
+    /// The case's name.
+    pub name: String,
+    /// IPOPT's best cost over its 16 guesses.
+    pub best: f64,
+    /// The lane is active at IPOPT's best (the lateral limit is in all).
+    pub lane_active: bool,
+    /// rhcd's config of the case.
+    pub config: rhcd::config::Config,
+}
+
+/// The car's stored cases.
+pub fn cases() -> Vec<Case> {
+    let text =
+        std::fs::read_to_string(crate::common::repo_file("tests/data/peer_nmpc_car.json")).unwrap();
+    let data: serde_json::Value = serde_json::from_str(&text).unwrap();
+    data["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|case| {
+            let x0: [f64; 4] = serde_json::from_value(case["initial_state"].clone()).unwrap();
+            let r: [f64; 2] = serde_json::from_value(case["setpoint"].clone()).unwrap();
+            Case {
+                name: case["name"].as_str().unwrap().to_string(),
+                best: case["best_cost"].as_f64().unwrap(),
+                lane_active: case["active"]["lane"].as_bool().unwrap(),
+                config: config(x0, r),
+            }
+        })
+        .collect()
+}

@@ -8,6 +8,7 @@
 
 pub mod car;
 pub mod obstacle_base;
+mod table;
 
 use crate::common::repo_file;
 use obstacle_base::{ObstacleBase, models};
@@ -342,25 +343,22 @@ fn in_closed_loop_the_car_keeps_its_lane_and_its_lateral_limit() {
 /// The car's stored cases (tests/data/peer_nmpc_car.json: IPOPT from 16
 /// guesses each, all 16 at its best, the lateral limit active in all 8, the
 /// lane too in 5): a cold solve that converges is at IPOPT's best within
-/// 0.5 %, in its lane and within its lateral limit to the KKT tolerance.
-/// Measured, the three with the lateral limit alone active converge; the
-/// five with the lane active as well end unconverged after 600 iterations
-/// (four without NE gains: no plan), where IPOPT takes 18 to 22.
+/// 0.5 %, in its lane and within its lateral limit to the KKT tolerance; the
+/// three with the lateral limit alone active converge. Measured, the five
+/// with the lane active as well end unconverged after 600 iterations (four
+/// without NE gains: no plan), where IPOPT takes 8 to 34
+/// (docs/state-bounds.md says what was tried).
 #[test]
 fn cold_solves_of_a_car_that_converge_are_at_ipopts_best() {
     let models = car::models();
-    let text = std::fs::read_to_string(repo_file("tests/data/peer_nmpc_car.json")).unwrap();
-    let data: serde_json::Value = serde_json::from_str(&text).unwrap();
-    let cases = data["cases"].as_array().unwrap();
+    let cases = car::cases();
     assert!(cases.len() >= 8);
-    let mut converged = 0;
-    for case in cases {
-        let name = case["name"].as_str().unwrap();
-        let best = case["best_cost"].as_f64().unwrap();
-        let x0: [f64; 4] = serde_json::from_value(case["initial_state"].clone()).unwrap();
-        let r: [f64; 2] = serde_json::from_value(case["setpoint"].clone()).unwrap();
-        let Ok(s) = rhcd::solve::run_with(&models, &car::config(x0, r)) else {
+    let mut unconverged = Vec::new();
+    for case in &cases {
+        let (name, best) = (&case.name, case.best);
+        let Ok(s) = rhcd::solve::run_with(&models, &case.config) else {
             eprintln!("{name}: no plan");
+            unconverged.push((name.as_str(), case.lane_active));
             continue;
         };
         eprintln!(
@@ -371,8 +369,9 @@ fn cold_solves_of_a_car_that_converge_are_at_ipopts_best() {
             s.iterations,
             s.solve_time_us / 1e3,
         );
-        if s.converged {
-            converged += 1;
+        if !s.converged {
+            unconverged.push((name.as_str(), case.lane_active));
+        } else {
             assert!(
                 (s.cost - best).abs() <= 0.005 * best,
                 "{name}: {} against {best}",
@@ -384,5 +383,7 @@ fn cold_solves_of_a_car_that_converge_are_at_ipopts_best() {
             );
         }
     }
-    assert!(converged >= 3, "{converged} of {} converged", cases.len());
+    let lateral_alone = unconverged.iter().filter(|(_, lane)| !lane);
+    assert_eq!(lateral_alone.count(), 0, "unconverged: {unconverged:?}");
+    assert_eq!(cases.iter().filter(|c| !c.lane_active).count(), 3);
 }
