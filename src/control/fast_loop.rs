@@ -52,6 +52,9 @@ pub struct LoopStats {
     /// Times the safe state was left for the terminal law: the trips that
     /// recovered.
     pub recoveries: u64,
+    /// Ticks the latest safe state left lasted (from its trip to its
+    /// recovery), for the log's line on the recovery.
+    pub recovered_after_ticks: u64,
     /// Plans discarded because they were requested from a sample taken
     /// before the samples became fresh again.
     pub stale_plans: u64,
@@ -271,6 +274,7 @@ impl<const NX: usize, const NU: usize> FastLoop<NX, NU> {
             self.fresh_since = tick + 1 - self.fresh_streak;
             self.stats.safe_since = None;
             self.stats.recoveries += 1;
+            self.stats.recovered_after_ticks = tick - self.safe_since;
         }
     }
 

@@ -133,6 +133,7 @@ impl<const NX: usize, const NU: usize> FastThread<NX, NU> {
             }
             let adoptions = self.fast.stats().adoptions;
             let trips = self.fast.stats().safety_trips;
+            let recoveries = self.fast.stats().recoveries;
             let new_sample = last_sample != Some(sample.seq);
             last_sample = Some(sample.seq);
             new_samples += u64::from(new_sample);
@@ -163,9 +164,10 @@ impl<const NX: usize, const NU: usize> FastThread<NX, NU> {
                     extra.dropped_requests += 1;
                 }
             }
-            // The counters once an interval, and at once on a trip so that
-            // the reporter names its cause without delay.
-            if (boundary || tripped)
+            // The counters once an interval, and at once on a trip or its
+            // recovery so that the reporter tells them without delay.
+            let recovered = self.fast.stats().recoveries > recoveries;
+            if (boundary || tripped || recovered)
                 && self
                     .reports
                     .push(Report::Stats(*self.fast.stats(), extra))

@@ -37,6 +37,7 @@ mod supervisor;
 mod threads;
 mod timing;
 mod trial;
+mod trip_log;
 mod udp_transport;
 pub mod verdict;
 
@@ -314,7 +315,18 @@ fn run_parts<const NX: usize, const NU: usize>(
     let link = source.link_counters();
     let plant_side = source.wire(timing, inlets.plant, shared.plant_beat.clone(), &rt);
 
+    // An external robot's rate, not declared, is measured: its trips say
+    // what to declare.
+    let rate_key = match &link {
+        Some(c) if cfg.plant.state_rate.is_none() => Some(if c.ros2 {
+            "ros2.state_rate"
+        } else {
+            "plant.state_rate"
+        }),
+        _ => None,
+    };
     let reporter = reporter::Reporter {
+        trips: trip_log::TripLog::new(rate_key, 1.0 / grid.tick_period),
         reports: reports_rx,
         solves: solves_rx,
         record,

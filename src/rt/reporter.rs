@@ -22,6 +22,8 @@ const WARN_EVERY_NS: u64 = 1_000_000_000;
 
 /// Everything the reporter owns.
 pub struct Reporter<const NX: usize, const NU: usize> {
+    /// What is logged of the trips and their recoveries.
+    pub trips: super::trip_log::TripLog,
     /// Records of the fast loop.
     pub reports: rtrb::Consumer<Report<NX, NU>>,
     /// Records of the optimizer.
@@ -215,6 +217,7 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
             innovation_rms: f.estimator.innovation_rms,
             r_x: s.set_point[0],
             r_y: s.set_point[1],
+            rate_key: self.trips.rate_key(),
             ..self.link_summary(f)
         }
     }
@@ -257,18 +260,13 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
             match report {
                 Report::Tick(rec) => self.tick(s, &rec),
                 Report::Stats(fast, thread) => {
-                    if fast.safety_trips > s.fast.safety_trips
-                        && let Some(cause) = fast.last_trip
-                    {
-                        tracing::error!(
-                            cause = cause.name(),
-                            safety_trips = fast.safety_trips,
-                            "safety trip: {}",
-                            cause.explanation()
-                        );
-                    }
                     let now = now_ns();
-                    if fast.fallbacks > s.fast.fallbacks && now >= *last_warn + WARN_EVERY_NS {
+                    self.trips.stats(&fast, &thread, now);
+                    // A recovery hands over to the terminal law: its line
+                    // says so, and is not a fallback for want of a plan.
+                    let fallbacks = fast.fallbacks - s.fast.fallbacks;
+                    let recoveries = fast.recoveries - s.fast.recoveries;
+                    if fallbacks > recoveries && now >= *last_warn + WARN_EVERY_NS {
                         *last_warn = now;
                         tracing::warn!(
                             fallbacks = fast.fallbacks,
@@ -281,6 +279,7 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
                 }
             }
         }
+        self.trips.flush(now_ns(), false);
         for rec in self.solves.try_iter() {
             s.solve.record(rec.solve_ns);
             if !rec.ok {
@@ -336,6 +335,7 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
             }
         }
         self.drain(&mut s, &mut last_warn);
+        self.trips.flush(now_ns(), true);
         if let Some(w) = self.record.take()
             && let Err(e) = w.finish()
         {

@@ -172,6 +172,12 @@ pub struct Summary {
     /// Not a field itself: the verdict tells it.
     #[serde(skip)]
     pub recovered_trips: u64,
+    /// The key that declares an external robot's state rate
+    /// (`plant.state_rate`, `ros2.state_rate`) when it is not declared;
+    /// None when it is, or the plant runs in process. Not a field itself:
+    /// the verdict suggests it with the rate measured.
+    #[serde(skip)]
+    pub rate_key: Option<&'static str>,
     // Link.
     /// The link the run has, which decides the link fields it shows (not a
     /// field itself: the log and `ctl stats` leave out the fields of a link

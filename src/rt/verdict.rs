@@ -31,13 +31,19 @@
 //!     counted by `missed_periods`, judged above;
 //!   - a stale-sample or non-finite-input trip that still holds (the
 //!     plant is in the safe state as the summary is taken), or any that
-//!     recovered: the plant spent time in the safe state;
+//!     recovered: the plant spent time in the safe state. When an external
+//!     robot's stale samples degrade the run, or its stale-sample trips
+//!     recovered twice or more, and no rate is declared, the verdict adds
+//!     the rate measured and the key to declare it (`samples arrive at
+//!     50.0 Hz and no state rate is declared: set plant.state_rate = 50`);
 //!   - any unconverged plan adopted: the fast loop followed a plan short of
 //!     the KKT tolerance;
 //!   - any dropped report or record error: the summary's statistics or the
 //!     `--record` file miss ticks.
 
 use super::stats::Summary;
+use super::trip_log::declare_hint;
+use crate::control::TripCause;
 use std::fmt;
 
 /// Deadline misses tolerated, as a fraction of the intervals due.
@@ -165,6 +171,20 @@ fn degradations(s: &Summary) -> Vec<String> {
             )),
             None => why.push(format!("{recovered} safety {trips} recovered")),
         }
+    }
+    // States of a robot slower than the tick, its rate not declared, are
+    // stale between two, and trip the safe state at each gap that outlasts
+    // the sample age, then recover at the next state (a summary may fall in
+    // the safe state between two): a steady rate, unlike a sensor that died
+    // (its one trip holds).
+    let stale = above(s.stale_samples, s.cycles, MAX_STALE_FRACTION);
+    let repeating = recovered >= 2 && s.last_trip == Some(TripCause::StaleSample);
+    if let Some(key) = s
+        .rate_key
+        .filter(|_| repeating || (stale && holding.is_none()))
+        && let Some(hint) = declare_hint(key, s.state_rate_hz, 1e6 / s.tick_period_us)
+    {
+        why.push(hint);
     }
     if s.unconverged_plans > 0 {
         why.push(format!("{} unconverged plans adopted", s.unconverged_plans));

@@ -249,3 +249,60 @@ fn unconverged_plans_dropped_reports_and_record_errors_degrade() {
         "record errors",
     );
 }
+
+#[test]
+fn an_undeclared_slow_robot_is_told_which_rate_to_declare() {
+    // A 50 Hz robot over the link against the 1 ms tick, its rate not
+    // declared: every gap between two states outlasts the 10 ms sample age.
+    let slow = Summary {
+        safety_trips: 150,
+        recovered_trips: 150,
+        last_trip: Some(TripCause::StaleSample),
+        state_rate_hz: 49.9,
+        rate_key: Some("plant.state_rate"),
+        ..clean()
+    };
+    assert_eq!(
+        verdict(&slow).to_string(),
+        "degraded: 150 safety trips recovered (the last for stale_sample); samples arrive at 49.9 Hz and no state rate is declared: set plant.state_rate = 50"
+    );
+    // Declared (or in process): nothing to suggest.
+    let declared = Summary {
+        rate_key: None,
+        ..slow
+    };
+    assert_eq!(
+        verdict(&declared).to_string(),
+        "degraded: 150 safety trips recovered (the last for stale_sample)"
+    );
+    // A sensor that died: its trip holds, and its falling average is no rate.
+    let dead = Summary {
+        recovered_trips: 0,
+        safety_trips: 1,
+        safe_since_s: Some(2.0),
+        state_rate_hz: 20.0,
+        ..slow
+    };
+    assert!(
+        !verdict(&dead).to_string().contains("declare"),
+        "{}",
+        verdict(&dead)
+    );
+    // A 200 Hz ROS 2 robot: no trip, but stale between two states.
+    let ros2 = Summary {
+        safety_trips: 0,
+        recovered_trips: 0,
+        last_trip: None,
+        stale_samples: clean().cycles / 2,
+        state_rate_hz: 200.0,
+        rate_key: Some("ros2.state_rate"),
+        ..clean()
+    };
+    assert!(
+        verdict(&ros2).to_string().ends_with(
+            "; samples arrive at 200.0 Hz and no state rate is declared: set ros2.state_rate = 200"
+        ),
+        "{}",
+        verdict(&ros2)
+    );
+}
