@@ -26,8 +26,8 @@ pub enum Received<const NX: usize> {
 
 /// Datagrams from sources not allowed that one receive skips at most before
 /// it returns: a flood of them is drained without a wait between two, but
-/// the link thread still gets back to its sends.
-const SKIP_AT_MOST: u64 = 512;
+/// the link thread still gets back to its sends and its read budget.
+const SKIP_AT_MOST: u64 = 8;
 
 /// The receive buffer asked for, bytes: a flood fills it between two drains
 /// (the link thread sends for up to a quarter tick), and a full one drops

@@ -9,7 +9,7 @@ use super::component::{Component, Ended, Ends};
 use super::handoff::{LinkCommand, OWN_MAX, Sample};
 use super::timing::Timing;
 use crate::config::{RealtimeSpec, Role};
-use crate::os::clock::{now_ns, sleep_ns};
+use crate::os::clock::{now_ns, sleep_ns, sleep_until};
 use nalgebra::SVector;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -27,6 +27,17 @@ const LATE_POLL_NS: u64 = 20_000;
 const PHASE_STATES: usize = 32;
 /// At most this long is spent timing them, ns.
 const PHASE_WINDOW_NS: u64 = 200_000_000;
+/// The share of each tick, in percent, the link thread may spend reading
+/// between two sends; the rest of a flood waits in the kernel's buffer (or
+/// is dropped there once it is full). Unbounded, a flood at loopback speed
+/// kept it reading 95 % of its real-time core, the kernel's real-time
+/// throttling (`kernel.sched_rt_runtime_us`, 950 000 of every 1 000 000)
+/// then held every real-time thread of that core, the fast loop too, for up
+/// to the 50 ms left of the second. Three quarters leave the core's
+/// real-time threads (the fast loop and the link's sends beside) some 10 %
+/// below that, and read about 180 000 datagrams a second at the 4 µs each
+/// they cost on a quiet VM here.
+pub const READ_SHARE_PERCENT: u64 = 75;
 
 /// A state the transport accepted: of the session it is locked onto, newer
 /// than the one before, its angles unwrapped.
@@ -196,16 +207,32 @@ impl<T> LinkThread<T> {
         let mut n = 0u64;
         while !stop.load(Ordering::Relaxed) {
             let send_at = timing.fast_deadline(n) + send_delay_ns;
+            let budget_ns = timing.period_ns * READ_SHARE_PERCENT / 100;
+            let mut reading_ns = 0;
             loop {
-                let now = now_ns();
+                // What is waiting first, then a wait: a transport whose wait
+                // is edge-triggered (DDS) does not wake again for states a
+                // spent budget left behind.
+                let start = now_ns();
+                let mut now = start;
+                while reading_ns + (now - start) < budget_ns {
+                    let Some(d) = self.transport.take() else {
+                        break;
+                    };
+                    let since = d.at_ns.saturating_sub(timing.epoch_ns) + timing.period_ns / 2;
+                    sensor.write(sample(&d, since / timing.period_ns));
+                    now = now_ns();
+                }
+                now = now_ns();
+                reading_ns += now - start;
                 if now >= send_at {
                     break;
                 }
-                self.transport.wait(send_at - now);
-                while let Some(d) = self.transport.take() {
-                    let since = d.at_ns.saturating_sub(timing.epoch_ns) + timing.period_ns / 2;
-                    sensor.write(sample(&d, since / timing.period_ns));
+                if reading_ns >= budget_ns {
+                    sleep_until(send_at, 0);
+                    break;
                 }
+                self.transport.wait(send_at - now);
             }
             // Send as soon as the fast tick has written (it wakes some tens
             // of µs late, p99 a few hundred on a loaded VM): look every

@@ -16,8 +16,11 @@ use std::sync::Arc;
 use std::sync::atomic::Ordering;
 
 /// Refused datagrams one [`Transport::take`] skips before it gives up
-/// (the socket's own skipping of disallowed sources counts too).
-const REFUSALS_PER_TAKE: usize = 512;
+/// (the socket's own skipping of disallowed sources counts too): few, so
+/// that the link thread's read budget is looked at often under a flood
+/// (2 to 11 µs a datagram here; at 32 a take, the budget of half a tick
+/// was overrun to 61 % of the core).
+const REFUSALS_PER_TAKE: usize = 8;
 
 /// Everything the UDP link owns.
 pub struct UdpTransport<const NX: usize> {

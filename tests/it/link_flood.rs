@@ -55,8 +55,13 @@ fn a_flood_from_a_disallowed_address_loses_no_state() {
     // second, 150 times the robot's own. Unpaced, they sent 220 000 to
     // 240 000 a second on this 2-core VM, and in 2 of 3 quiet runs the
     // daemon's fast loop then woke up to 31-51 ms late and the kernel
-    // dropped 0.7 % of the flood (50 ms is the kernel's real-time
-    // throttling window: suspected, not shown); at 186 000 it passed.
+    // dropped 0.7 % of the flood: reading all of it took the link thread
+    // some 95 % of the fast core, and the kernel's real-time throttling
+    // then held the core's real-time threads for the rest of the second
+    // (docs/design.md). The link thread now reads for at most three
+    // quarters of each tick, some 180 000 a second at 4 µs each; a faster
+    // flood is dropped by the kernel, the robot's states with it, so the
+    // flood stays below that for its states to be counted.
     const PER_SENDER: f64 = 75_000.0;
     let flooders: Vec<_> = (0..2)
         .map(|_| {
@@ -77,7 +82,17 @@ fn a_flood_from_a_disallowed_address_loses_no_state() {
             })
         })
         .collect();
-    std::thread::sleep(Duration::from_secs(4));
+    // The link thread's share of its core over 3 s of the flood, from the
+    // kernel's own accounting (its run time in ns): its reading is capped at
+    // three quarters of each tick, so that the real-time threads of the fast
+    // core stay below the kernel's throttling (95 % of each second), which
+    // otherwise holds the fast loop for up to 50 ms.
+    std::thread::sleep(Duration::from_millis(500));
+    let pid = daemon.id();
+    let (t0, c0) = (Instant::now(), run_ns(pid, "rhcd-link"));
+    std::thread::sleep(Duration::from_secs(3));
+    let (t1, c1) = (Instant::now(), run_ns(pid, "rhcd-link"));
+    std::thread::sleep(Duration::from_millis(500));
     stop.store(true, Ordering::Relaxed);
     let (mut sent, mut seconds) = (0, 0.0f64);
     for f in flooders {
@@ -110,9 +125,29 @@ fn a_flood_from_a_disallowed_address_loses_no_state() {
         rejected <= sent && rejected >= sent - sent / 1000,
         "{rejected} of {sent}"
     );
+    let share = (c1 - c0) as f64 / (t1 - t0).as_nanos() as f64;
+    assert_run!(
+        s,
+        share < 0.85,
+        "the link thread ran {:.0} % of its core",
+        share * 100.0
+    );
     assert!(
         stderr.contains("127.0.0.2"),
         "the first one is logged: {stderr}"
     );
     let _ = std::fs::remove_dir_all(dir);
+}
+
+/// The time the thread `name` of process `pid` has run so far, ns (the
+/// first field of its /proc schedstat).
+fn run_ns(pid: u32, name: &str) -> u64 {
+    for task in std::fs::read_dir(format!("/proc/{pid}/task")).unwrap() {
+        let dir = task.unwrap().path();
+        if std::fs::read_to_string(dir.join("comm")).unwrap().trim() == name {
+            let stat = std::fs::read_to_string(dir.join("schedstat")).unwrap();
+            return stat.split(' ').next().unwrap().parse().unwrap();
+        }
+    }
+    panic!("no thread {name} in process {pid}");
 }
