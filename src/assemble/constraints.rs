@@ -142,6 +142,9 @@ pub fn check_waypoints<const NX: usize, const NU: usize>(
     let Some(why) = planner.refuses(&cfg.reference) else {
         return Ok(());
     };
+    if cfg.reference.trajectory().is_some() {
+        return Err(invalid("reference.trajectory", "(a row)", why));
+    }
     let points: Vec<[f64; 2]> = cfg
         .reference
         .waypoints()

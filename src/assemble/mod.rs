@@ -158,6 +158,14 @@ fn tried<const NX: usize, const NU: usize>(
                     why,
                 )
             }
+            None if cfg.reference.trajectory().is_some() => invalid(
+                "reference.trajectory",
+                "(its first row)",
+                format!(
+                    "the way to its first set point from {key} = {value}: {}",
+                    r.why
+                ),
+            ),
             None => invalid(
                 &key,
                 value,

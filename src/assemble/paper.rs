@@ -100,14 +100,18 @@ pub fn paper_loop_config(cfg: &Config, design: &Design) -> LoopConfig<4, 2> {
 }
 
 /// The paper's optimizer, replaying `loop_config` in its prediction: the
-/// exact Riccati recursion, or DDP when anything bounds the plans.
+/// exact Riccati recursion, or DDP when anything bounds the plans or the
+/// reference is a trajectory (the Riccati roll-out uᵢ = −Kᵢxᵢ has no
+/// feed-forward for a set point that moves within the horizon).
 pub fn optimizer(
     cfg: &Config,
     design: &Design,
     loop_config: LoopConfig<4, 2>,
 ) -> Result<PaperOptimizer, SolveError> {
     let problem = problem(cfg, design);
-    let solver = match problem.bounds.is_some() || problem.state_bounds.is_some() {
+    let iterative =
+        problem.bounds.is_some() || problem.state_bounds.is_some() || cfg.reference.previews();
+    let solver = match iterative {
         false => PaperSolver::Riccati(RiccatiSolver::new(&problem)?),
         true => {
             // Warm starts end with the terminal law (in the solver's coordinates).

@@ -116,6 +116,8 @@ const KEYS: &[&dyn Declared] = &[
     &simulation::PLAN_DELAY_TICKS,
     &reference::WAYPOINTS,
     &reference::DWELL,
+    &reference::TRAJECTORY,
+    &reference::LOOP,
     &realtime::PIN,
     &realtime::FAST_CORE,
     &realtime::PLANT_CORE,

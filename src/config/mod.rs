@@ -23,6 +23,7 @@ mod seat;
 pub mod shipped;
 mod suggest;
 mod time_hint;
+mod trajectory;
 mod validate;
 
 pub use constraints::{Constraints, InputBoundsSpec, StateBoundsSpec};
@@ -365,6 +366,9 @@ impl Config {
             let dir = path.parent().unwrap_or(Path::new(""));
             *key = dir.join(&*key);
         }
+        // So is a relative trajectory.
+        let dir = path.parent().unwrap_or(Path::new(""));
+        trajectory::attach(&mut cfg, &raw.reference, trajectory::Files::Dir(dir))?;
         Ok((cfg, LoadedFile::new(path, &raw)))
     }
 
@@ -374,9 +378,23 @@ impl Config {
         origin: &str,
         overrides: &raw::Overrides,
     ) -> Result<Self, ConfigError> {
+        Self::parse_beside(text, origin, overrides, &[])
+    }
+
+    /// [`Config::parse`], a trajectory named `files[i].0` read from the
+    /// text `files[i].1` (a shipped config's companions); any other
+    /// relative trajectory is from the working directory.
+    pub fn parse_beside(
+        text: &str,
+        origin: &str,
+        overrides: &raw::Overrides,
+        files: &[(&'static str, &'static str)],
+    ) -> Result<Self, ConfigError> {
         let mut raw = parse::parse(text, origin)?;
         overrides.apply(&mut raw)?;
-        validate::validate(&raw)
+        let mut cfg = validate::validate(&raw)?;
+        trajectory::attach(&mut cfg, &raw.reference, trajectory::Files::Shipped(files))?;
+        Ok(cfg)
     }
 }
 

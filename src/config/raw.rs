@@ -282,6 +282,11 @@ pub struct RawReference {
     pub waypoints: Option<Vec<Vec<f64>>>,
     /// Seconds at each.
     pub dwell: Option<f64>,
+    /// A CSV file of time-stamped set points.
+    pub trajectory: Option<String>,
+    /// The trajectory loops.
+    #[serde(rename = "loop", default)]
+    pub looped: bool,
 }
 
 /// `[realtime]`: thread placement and OS real-time features (`run` only).

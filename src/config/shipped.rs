@@ -15,10 +15,21 @@ pub struct Shipped {
     pub text: &'static str,
 }
 
+/// The other files of `config/` the shipped configurations name (a
+/// trajectory), by file name.
+pub const FILES: [(&str, &str); 1] = [(
+    "figure_eight.csv",
+    include_str!("../../config/figure_eight.csv"),
+)];
+
 /// Every shipped configuration, by name.
-pub const ALL: [Shipped; 12] = [
+pub const ALL: [Shipped; 13] = [
     shipped("cartpole", include_str!("../../config/cartpole.toml")),
     shipped("external", include_str!("../../config/external.toml")),
+    shipped(
+        "figure_eight",
+        include_str!("../../config/figure_eight.toml"),
+    ),
     shipped(
         "kinematic_unicycle",
         include_str!("../../config/kinematic_unicycle.toml"),
@@ -97,10 +108,11 @@ impl Shipped {
     /// Parses and validates the text, `overrides` applied; messages name it
     /// `embedded <name>.toml`.
     pub fn load(&self, overrides: &Overrides) -> Result<Config, ConfigError> {
-        Config::parse(
+        Config::parse_beside(
             self.text,
             &format!("embedded {}.toml", self.name),
             overrides,
+            &FILES,
         )
     }
 }

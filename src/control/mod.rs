@@ -20,6 +20,7 @@ mod predict;
 mod reference;
 mod safety;
 mod strategy;
+mod trajectory;
 pub mod tryout;
 
 pub use angles::Angles;
@@ -33,3 +34,4 @@ pub use planner::{Evaluation, OptimizerError, Planner, Request};
 pub use reference::{Lift, MAX_WAYPOINTS, Reference, TooManyWaypoints};
 pub use safety::{ANGLE_UNIT, Envelope, SETPOINT_MARGIN, SafetyConfig, TripCause};
 pub use strategy::{Strategy, UnknownStrategy};
+pub use trajectory::{MAX_TRAJECTORY_ROWS, Trajectory, TrajectoryError};

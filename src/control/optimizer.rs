@@ -155,6 +155,7 @@ where
             b.lo -= hold;
             b.hi -= hold;
         }
+        stage_reference(&mut self.problem, &self.loop_config, &self.reference, start);
         let solved = self.solve_and_sweep(x0 - target, out, stop);
         self.problem.bounds = written;
         let report = solved?;
@@ -226,9 +227,20 @@ where
     fn refuses(&self, reference: &Reference) -> Option<String> {
         // No waypoint: the origin is the set point.
         let origin = [nalgebra::Vector2::zeros()];
-        let points = match reference.waypoints() {
-            [] => &origin[..],
-            points => points,
+        // A trajectory: each of its rows.
+        let rows: Vec<nalgebra::Vector2<f64>> = reference
+            .trajectory()
+            .map(|t| {
+                t.rows()
+                    .iter()
+                    .map(|r| nalgebra::Vector2::new(r[1], r[2]))
+                    .collect()
+            })
+            .unwrap_or_default();
+        let points = match (reference.waypoints(), &rows[..]) {
+            (_, [_, ..]) => &rows[..],
+            ([], []) => &origin[..],
+            (points, []) => points,
         };
         points.iter().find_map(|p| {
             let x = (self.loop_config.lift)(&nalgebra::Vector4::new(p.x, 0.0, p.y, 0.0));
@@ -265,6 +277,12 @@ where
             b.lo -= plan.input_offset;
             b.hi -= plan.input_offset;
         }
+        stage_reference(
+            &mut problem,
+            &self.loop_config,
+            &plan.reference,
+            plan.start_tick,
+        );
         sol.fill_costates(&problem);
         Evaluation {
             cost: sol.cost(&problem),
@@ -273,6 +291,27 @@ where
             constraint_violation: sol.constraint_violation(&problem),
         }
     }
+}
+
+/// The per-stage reference of a plan starting at tick `start`: a trajectory's
+/// set point at each stage's time τᵢ = t_k + iΔ, lifted to its rest state,
+/// so the plan previews it. A waypoint schedule is held over the horizon at
+/// its value at t_k (a plan is solved for the waypoint in force at its start,
+/// and its closed-loop costs are the paper's).
+fn stage_reference<D, C, const NX: usize, const NU: usize>(
+    problem: &mut Problem<D, C, NX, NU>,
+    lc: &LoopConfig<NX, NU>,
+    reference: &Reference,
+    start: u64,
+) {
+    if !reference.previews() {
+        problem.reference.hold();
+        return;
+    }
+    let (t0, dt) = (lc.grid.time(start), lc.grid.grid_step);
+    problem
+        .reference
+        .moving(|i| (lc.lift)(&reference.at(t0 + i as f64 * dt)));
 }
 
 impl<M, D, C, S, const NX: usize, const NU: usize> Optimizer<M, D, C, S, NX, NU>

@@ -1,4 +1,5 @@
-//! The reference r(t) as data: set points visited in turn, each for a dwell.
+//! The reference r(t) as data: set points visited in turn, each for a dwell,
+//! or a trajectory ([`Trajectory`]) of time-stamped set points.
 //!
 //! It is a fixed-size `Copy` value, not a closure, so that a new one can
 //! travel inside a plan: the optimizer solves for the reference it holds, the
@@ -8,6 +9,7 @@
 //! plan solved for it, at an interval boundary, without a lock or an
 //! allocation on the fast thread.
 
+use super::trajectory::Trajectory;
 use nalgebra::{SVector, Vector2, Vector4};
 
 /// Most waypoints a reference holds.
@@ -20,13 +22,15 @@ pub type Lift<const NX: usize> =
     std::sync::Arc<dyn Fn(&Vector4<f64>) -> SVector<f64, NX> + Send + Sync>;
 
 /// Waypoints held `dwell` seconds each, cycling, from time `start`; none:
-/// the origin.
+/// the origin. Or a trajectory, its t counted from `start`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Reference {
     points: [Vector2<f64>; MAX_WAYPOINTS],
     len: usize,
     dwell: f64,
     start: f64,
+    trajectory: Option<Trajectory>,
+    chased: bool,
 }
 
 /// More waypoints than a reference holds.
@@ -41,6 +45,8 @@ impl Default for Reference {
             len: 0,
             dwell: 1.0,
             start: 0.0,
+            trajectory: None,
+            chased: false,
         }
     }
 }
@@ -66,6 +72,46 @@ impl Reference {
         Self::new(&[p], 1.0).expect("one waypoint fits")
     }
 
+    /// The trajectory `t`, from t = 0 (no waypoints).
+    pub fn following(t: Trajectory) -> Self {
+        Self {
+            trajectory: Some(t),
+            ..Self::default()
+        }
+    }
+
+    /// The trajectory it follows, if it is one.
+    pub fn trajectory(&self) -> Option<&Trajectory> {
+        self.trajectory.as_ref()
+    }
+
+    /// True when the set point moves between a plan's stages: a trajectory
+    /// is previewed over the horizon, stage by stage. A waypoint schedule
+    /// is not: each plan is solved for the waypoint at its start, and the
+    /// next waypoint is taken up by the plans that start in its dwell.
+    pub fn previews(&self) -> bool {
+        self.trajectory.is_some() && !self.chased
+    }
+
+    /// The same reference not previewed: each plan is solved for its value
+    /// at the plan's start, held over the horizon, as a set point moved
+    /// every sampling period would be. What preview is measured against.
+    pub fn chased(self) -> Self {
+        Self {
+            chased: true,
+            ..self
+        }
+    }
+
+    /// The first set point: the trajectory's first row, or the first
+    /// waypoint (None: no waypoint, the origin).
+    pub fn first_point(&self) -> Option<Vector2<f64>> {
+        match &self.trajectory {
+            Some(t) => Some(t.at(f64::NEG_INFINITY)),
+            None => self.waypoints().first().copied(),
+        }
+    }
+
     /// The same schedule with its first waypoint starting at `start` (s).
     pub fn starting_at(self, start: f64) -> Self {
         Self { start, ..self }
@@ -88,6 +134,10 @@ impl Reference {
 
     /// The set point (pₓ, 0, p_y, 0) at time `t` (before `start`: the first).
     pub fn at(&self, t: f64) -> Vector4<f64> {
+        if let Some(tr) = &self.trajectory {
+            let p = tr.at(t - self.start);
+            return Vector4::new(p[0], 0.0, p[1], 0.0);
+        }
         if self.len == 0 {
             return Vector4::zeros();
         }

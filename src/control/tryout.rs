@@ -122,6 +122,15 @@ impl<const NX: usize, const NU: usize> Tryout<NX, NU> {
         from: Option<&SVector<f64, NX>>,
         envelope: &SafetyConfig,
     ) -> Result<(), Refused> {
+        if reference.trajectory().is_some() {
+            // A trajectory is tried as its first leg: from the robot's state
+            // to its first row. The run's safety envelope watches the rest
+            // (each row was checked inside it at load).
+            return match from {
+                Some(x) => self.first_leg(reference, x, envelope),
+                None => Ok(()),
+            };
+        }
         let points = reference.waypoints();
         if points.is_empty() {
             // Regulation to the origin, the paper's: no set point was asked
@@ -170,9 +179,10 @@ impl<const NX: usize, const NU: usize> Tryout<NX, NU> {
         from: &SVector<f64, NX>,
         envelope: &SafetyConfig,
     ) -> Result<(), Refused> {
-        let (to, waypoint) = match reference.waypoints().first() {
-            Some(p) => (*p, Some(0)),
-            None => (Vector2::zeros(), None),
+        let (to, waypoint) = match (reference.trajectory(), reference.first_point()) {
+            (Some(_), Some(p)) => (p, None),
+            (None, Some(p)) => (p, Some(0)),
+            (_, None) => (Vector2::zeros(), None),
         };
         self.leg(from, to, envelope)
             .map_err(|why| Refused { waypoint, why })

@@ -77,7 +77,7 @@ impl<const NX: usize, const NU: usize> Solution<NX, NU> {
         for i in 0..self.steps() {
             let (x, u) = (&self.x[i], &self.u[i]);
             let (_, b) = problem.dynamics.jacobians(x, u);
-            let (_, mut l_u) = problem.cost.stage_grad(x, u);
+            let (_, mut l_u) = problem.stage_grad(i, x, u);
             if let Some(p) = self.stage_penalty(problem, i) {
                 l_u += p.u;
             }
@@ -103,7 +103,7 @@ impl<const NX: usize, const NU: usize> Solution<NX, NU> {
         for i in (0..n).rev() {
             let (x, u) = (&self.x[i], &self.u[i]);
             let (a, b) = problem.dynamics.jacobians(x, u);
-            let (mut l_x, mut l_u) = problem.cost.stage_grad(x, u);
+            let (mut l_x, mut l_u) = problem.stage_grad(i, x, u);
             if let Some(p) = self.stage_penalty(problem, i) {
                 (l_x, l_u) = (l_x + p.x, l_u + p.u);
             }

@@ -90,7 +90,7 @@ impl<const NX: usize, const NU: usize> Solution<NX, NU> {
         problem: &Problem<D, C, NX, NU>,
     ) -> SVector<f64, NX> {
         let n = self.steps();
-        let phi_x = problem.cost.terminal_grad(&self.x[n]);
+        let phi_x = problem.terminal_grad(&self.x[n]);
         self.stage_penalty(problem, n)
             .map_or(phi_x, |p| phi_x + p.x)
     }

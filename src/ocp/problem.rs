@@ -1,9 +1,10 @@
 //! Problem 1 of the paper on a grid of N steps.
 
 use super::path_constraints::{PathConstraints, StagePenalty};
-use super::{Cost, Discretization};
+use super::{Cost, Discretization, StageReference};
 use super::{Multipliers, StateBounds};
-use nalgebra::SVector;
+use crate::model::SecondOrder;
+use nalgebra::{SMatrix, SVector};
 use std::marker::PhantomData;
 
 /// The box U = {u : lo ≤ u ≤ hi} of admissible inputs.
@@ -48,6 +49,8 @@ pub struct Problem<D, C, const NX: usize, const NU: usize> {
     pub state_bounds: Option<StateBounds<NX>>,
     /// The path and terminal constraints, when the model declares any.
     pub constraints: Option<PathConstraints<NX, NU>>,
+    /// The set point's rest state per stage, when it moves over the horizon.
+    pub reference: StageReference<NX>,
     _dims: PhantomData<[(); NX]>,
 }
 
@@ -63,8 +66,62 @@ impl<D: Discretization<NX, NU>, C: Cost<NX, NU>, const NX: usize, const NU: usiz
             bounds: None,
             state_bounds: None,
             constraints: None,
+            reference: StageReference::new(steps),
             _dims: PhantomData,
         }
+    }
+
+    /// ℓᵢ(x, u): the stage cost relative to stage `i`'s reference.
+    pub fn stage_cost(&self, i: usize, x: &SVector<f64, NX>, u: &SVector<f64, NU>) -> f64 {
+        self.cost.stage(&self.reference.relative(i, x), u)
+    }
+
+    /// (ℓᵢₓ, ℓᵢ_u).
+    pub fn stage_grad(
+        &self,
+        i: usize,
+        x: &SVector<f64, NX>,
+        u: &SVector<f64, NU>,
+    ) -> (SVector<f64, NX>, SVector<f64, NU>) {
+        self.cost.stage_grad(&self.reference.relative(i, x), u)
+    }
+
+    /// ℓᵢ's second derivatives.
+    pub fn stage_hess(
+        &self,
+        i: usize,
+        x: &SVector<f64, NX>,
+        u: &SVector<f64, NU>,
+    ) -> SecondOrder<NX, NU> {
+        self.cost.stage_hess(&self.reference.relative(i, x), u)
+    }
+
+    /// (ℓᵢₓ, ℓᵢ_u, ℓᵢ's second derivatives) at once.
+    pub fn stage_derivatives(
+        &self,
+        i: usize,
+        x: &SVector<f64, NX>,
+        u: &SVector<f64, NU>,
+    ) -> (SVector<f64, NX>, SVector<f64, NU>, SecondOrder<NX, NU>) {
+        self.cost
+            .stage_derivatives(&self.reference.relative(i, x), u)
+    }
+
+    /// φ(x_N) relative to the last stage's reference.
+    pub fn terminal_cost(&self, x: &SVector<f64, NX>) -> f64 {
+        self.cost.terminal(&self.reference.relative(self.steps, x))
+    }
+
+    /// φₓ.
+    pub fn terminal_grad(&self, x: &SVector<f64, NX>) -> SVector<f64, NX> {
+        self.cost
+            .terminal_grad(&self.reference.relative(self.steps, x))
+    }
+
+    /// φₓₓ.
+    pub fn terminal_hess(&self, x: &SVector<f64, NX>) -> SMatrix<f64, NX, NX> {
+        self.cost
+            .terminal_hess(&self.reference.relative(self.steps, x))
     }
 
     /// The same problem in coordinates relative to the set point's state

@@ -59,7 +59,7 @@ impl<const NX: usize, const NU: usize> Solution<NX, NU> {
         self.lambda[n] = self.terminal_grad(problem);
         for i in (0..n).rev() {
             let (a, _) = problem.dynamics.jacobians(&self.x[i], &self.u[i]);
-            let (mut l_x, _) = problem.cost.stage_grad(&self.x[i], &self.u[i]);
+            let (mut l_x, _) = problem.stage_grad(i, &self.x[i], &self.u[i]);
             if let Some(p) = self.stage_penalty(problem, i) {
                 l_x += p.x;
             }
@@ -76,7 +76,7 @@ impl<const NX: usize, const NU: usize> Solution<NX, NU> {
         (0..self.steps())
             .map(|i| {
                 let (_, b) = problem.dynamics.jacobians(&self.x[i], &self.u[i]);
-                let (_, mut l_u) = problem.cost.stage_grad(&self.x[i], &self.u[i]);
+                let (_, mut l_u) = problem.stage_grad(i, &self.x[i], &self.u[i]);
                 if let Some(p) = self.stage_penalty(problem, i) {
                     l_u += p.u;
                 }
@@ -94,13 +94,13 @@ impl<const NX: usize, const NU: usize> Solution<NX, NU> {
     ) -> f64 {
         let n = self.steps();
         let stages: f64 = (0..n)
-            .map(|i| problem.cost.stage(&self.x[i], &self.u[i]))
+            .map(|i| problem.stage_cost(i, &self.x[i], &self.u[i]))
             .sum();
         let penalty: f64 = (0..=n)
             .filter_map(|i| self.stage_penalty(problem, i))
             .map(|psi| psi.value)
             .sum();
-        stages + problem.cost.terminal(&self.x[n]) + penalty
+        stages + problem.terminal_cost(&self.x[n]) + penalty
     }
 
     /// True when every stored number is finite.

@@ -72,7 +72,7 @@ where
     C: Cost<NX, NU>,
 {
     let n = sol.steps();
-    let mut s = problem.cost.terminal_hess(&sol.x[n]);
+    let mut s = problem.terminal_hess(&sol.x[n]);
     if let Some(psi) = sol.stage_penalty(problem, n) {
         s += psi.xx;
     }
@@ -80,7 +80,7 @@ where
     for i in (0..n).rev() {
         let (x, u) = (&sol.x[i], &sol.u[i]);
         let (a, b, curvature) = problem.dynamics.derivatives(x, u, &sol.lambda[i + 1]);
-        let stage = problem.cost.stage_hess(x, u);
+        let stage = problem.stage_hess(i, x, u);
         let mut h_xx = stage.xx + curvature.xx;
         let mut h_ux = stage.ux + curvature.ux;
         let mut h_uu = stage.uu + curvature.uu;

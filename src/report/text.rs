@@ -101,6 +101,13 @@ pub fn simulation_summary(cfg: &Config, run: &SimReport, unbounded: Option<&SimR
 /// The tracking lines: which columns are the regulated point, then one line
 /// per dwell end kept, `set point (2, 2): final error 0.012 m` for the last.
 fn tracking(out: &mut String, t: &TrackingReport) {
+    if t.error.ticks > 0 {
+        let _ = writeln!(
+            out,
+            "tracking error (regulated point vs r(t) at each tick): rms {:.6} m  max {:.6} m",
+            t.error.rms, t.error.max
+        );
+    }
     if t.ends.is_empty() {
         return;
     }

@@ -21,6 +21,9 @@ pub(super) fn tried<const NX: usize, const NU: usize>(
     };
     let state: Vec<String> = first.iter().map(|v| format!("{v:?}")).collect();
     let target = match cfg.reference.waypoints().first() {
+        _ if cfg.reference.trajectory().is_some() => {
+            "to the first row of reference.trajectory".to_string()
+        }
         Some(p) => format!("to reference.waypoints[0] = [{:?}, {:?}]", p.x, p.y),
         None => "to the origin (no reference.waypoints)".to_string(),
     };

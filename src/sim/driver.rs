@@ -22,7 +22,7 @@ pub struct Outcome<const NX: usize> {
     /// Solves or sweeps that failed: as in the daemon, no plan was published
     /// and the fast loop held its plan or fell back.
     pub optimizer_failures: u64,
-    /// The regulated point's error at the end of each dwell.
+    /// The regulated point's error at the end of each dwell, and over the run.
     pub tracking: TrackingReport,
     /// Why the last failed solve failed.
     pub last_failure: Option<OptimizerError>,
@@ -65,19 +65,23 @@ pub fn simulate<const NX: usize, const NU: usize>(
     let mut sample = final_state;
 
     // Solves the request of tick `n` and schedules its plan, or counts a failure.
-    let mut solve =
-        |n: u64, x, fast: &FastLoop<NX, NU>, spare: &mut Vec<_>, in_flight: &mut VecDeque<_>| {
-            let mut plan = spare.pop().unwrap_or_else(|| Box::new(Plan::new(&grid)));
-            let req = fast.request(n, x);
-            match planner.plan(&req, &mut plan, &|| false) {
-                Ok(_) => in_flight.push_back((planner.plan_start(&req) + plan_delay_ticks, plan)),
-                Err(e) => {
-                    spare.push(plan);
-                    optimizer_failures += 1;
-                    last_failure = Some(e);
-                }
+    let mut solve = |planner: &mut Box<dyn crate::control::Planner<NX, NU> + Send>,
+                     n: u64,
+                     x,
+                     fast: &FastLoop<NX, NU>,
+                     spare: &mut Vec<_>,
+                     in_flight: &mut VecDeque<_>| {
+        let mut plan = spare.pop().unwrap_or_else(|| Box::new(Plan::new(&grid)));
+        let req = fast.request(n, x);
+        match planner.plan(&req, &mut plan, &|| false) {
+            Ok(_) => in_flight.push_back((planner.plan_start(&req) + plan_delay_ticks, plan)),
+            Err(e) => {
+                spare.push(plan);
+                optimizer_failures += 1;
+                last_failure = Some(e);
             }
-        };
+        }
+    };
     for n in 0..duration_ticks {
         let t = grid.time(n);
         let x = plant.measure();
@@ -91,7 +95,7 @@ pub fn simulate<const NX: usize, const NU: usize>(
         // loop holds for it.
         if boundary && !predicts && n >= first_due_tick {
             let held = if new_sample { sample } else { fast.estimate() };
-            solve(n, held, &fast, &mut spare, &mut in_flight);
+            solve(&mut planner, n, held, &fast, &mut spare, &mut in_flight);
         }
         while in_flight.front().is_some_and(|(due, _)| *due <= n) {
             let (_, plan) = in_flight.pop_front().expect("checked above");
@@ -106,9 +110,18 @@ pub fn simulate<const NX: usize, const NU: usize>(
         }
         final_state = x;
         if boundary && predicts {
-            solve(n, fast.estimate(), &fast, &mut spare, &mut in_flight);
+            solve(
+                &mut planner,
+                n,
+                fast.estimate(),
+                &fast,
+                &mut spare,
+                &mut in_flight,
+            );
         }
         let r = fast.reference_point(n);
+        let p = planner.output_point(&x);
+        tracking.error((p[0] - r[0]).hypot(p[2] - r[2]));
         cost += integrand(&x, &r, &u) * grid.tick_period;
         row.clear();
         row.push(t);

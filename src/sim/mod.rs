@@ -16,7 +16,7 @@ use crate::assemble::{self, AssembleError, Driver, Models, Parts};
 use crate::config::{Config, ConfigError, ModelKind, limits};
 use crate::control::{LoopStats, OptimizerError, TripCause};
 use crate::trace::RowSink;
-pub use tracking::{DwellEnd, TrackingReport};
+pub use tracking::{DwellEnd, TrackingError, TrackingReport};
 
 /// How to run a simulation beyond what the config says.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

@@ -33,6 +33,8 @@ pub struct DwellEnd {
 /// What the run's rows said about tracking.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct TrackingReport {
+    /// The tracking error over the run's ticks, for every model.
+    pub error: TrackingError,
     /// The latest dwell ends, at most [`KEPT`], in time order; the last one
     /// is the run's final error.
     pub ends: Vec<DwellEnd>,
@@ -40,6 +42,32 @@ pub struct TrackingReport {
     pub earlier: u64,
     /// The largest error of the earlier dwell ends not kept.
     pub earlier_max_error: f64,
+}
+
+/// The tracking error: at each tick, the distance in the plane between the
+/// regulated point (the model's [`crate::model::Model::output_point`]:
+/// the double integrator's x1, x3, the unicycles' point ahead, a named
+/// model's point) and the reference in force at that same tick, r(t) (a
+/// waypoint's, or the trajectory's interpolated value).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TrackingError {
+    /// √(mean of the squared distance over the ticks), m.
+    pub rms: f64,
+    /// The largest distance, m.
+    pub max: f64,
+    /// Ticks measured.
+    pub ticks: u64,
+    sum_sq: f64,
+}
+
+impl TrackingError {
+    /// One tick's distance `e`.
+    pub fn observe(&mut self, e: f64) {
+        self.ticks += 1;
+        self.sum_sq += e * e;
+        self.max = self.max.max(e);
+        self.rms = (self.sum_sq / self.ticks as f64).sqrt();
+    }
 }
 
 /// Watches rows for the set point and the regulated point.
@@ -101,6 +129,11 @@ impl Tracking {
         self.kept.push_back(end);
     }
 
+    /// One tick's distance between the regulated point and r(t).
+    pub fn error(&mut self, e: f64) {
+        self.report.error.observe(e);
+    }
+
     /// The report, the run's last row closing the last dwell.
     pub fn finish(mut self) -> TrackingReport {
         if let Some(end) = self.current.take() {
@@ -135,6 +168,17 @@ mod tests {
     }
 
     #[test]
+    fn the_error_is_the_root_mean_square_and_the_largest_distance() {
+        let mut tr = Tracking::new(&["t"]);
+        for e in [3.0, 4.0, 0.0, 5.0] {
+            tr.error(e);
+        }
+        let r = tr.finish().error;
+        // √((9 + 16 + 0 + 25) / 4) = √12.5.
+        assert_eq!((r.rms, r.max, r.ticks), (12.5f64.sqrt(), 5.0, 4));
+    }
+
+    #[test]
     fn only_the_latest_dwells_are_kept() {
         let mut tr = Tracking::new(&["t", "x1", "x3", "r_x", "r_y"]);
         for i in 0..(KEPT + 3) {
@@ -148,7 +192,7 @@ mod tests {
     }
 
     #[test]
-    fn a_record_without_the_output_point_reports_nothing() {
+    fn a_record_without_the_output_point_reports_no_dwell() {
         let mut tr = Tracking::new(&["t", "x", "y", "r_x", "r_y"]);
         tr.observe(&[0.0, 1.0, 1.0, 0.0, 0.0]);
         assert_eq!(tr.finish(), TrackingReport::default());

@@ -207,3 +207,49 @@ fn a_warm_plan_around_an_obstacle_does_not_allocate() {
         "(allocations, frees) around a warm plan with constraints"
     );
 }
+
+/// With a trajectory (config/figure_eight.toml): a warm plan previewing it
+/// stage by stage, its handoff, and the fast ticks of the interval after it
+/// and of the terminal law past the plan's horizon (which reads r(t) from
+/// the plan's table each tick), allocate and free nothing.
+#[test]
+fn a_warm_plan_and_the_ticks_following_a_trajectory_do_not_allocate() {
+    use rhcd::model::KinematicUnicycle;
+    let cfg = load("config/figure_eight.toml");
+    assert!(cfg.reference.previews());
+    let parts = rhcd::assemble::named::parts::<KinematicUnicycle, 3, 2, 2>(&cfg).unwrap();
+    let mut opt = parts.planner;
+    let mut fast = FastLoop::new(parts.loop_config.clone());
+    let mut plans: Vec<_> = (0..3).map(|_| Box::new(Plan::new(&cfg.grid))).collect();
+    let x0 = nalgebra::SVector::<f64, 3>::from([-0.176777, -0.176777, std::f64::consts::FRAC_PI_4]);
+    let mut plan = plans.pop().unwrap();
+    opt.plan(&fast.request(0, x0), &mut plan, &|| false)
+        .unwrap();
+    plans.extend(fast.offer(plan));
+    for n in 0..=100 {
+        plans.extend(fast.tick(n, &x0).1);
+    }
+    let mut plan = plans.pop().unwrap();
+    let before = this_thread();
+    let report = opt
+        .plan(&fast.request(100, x0), &mut plan, &|| false)
+        .unwrap();
+    plans.extend(fast.offer(plan));
+    // The first plan's interval, the second's, then past its 2 s horizon.
+    for n in 101..2400 {
+        let (u, retired) = fast.tick(n, &x0);
+        plans.extend(retired);
+        assert!(u.iter().all(|v| v.is_finite()));
+    }
+    let after = this_thread();
+    assert!(report.iterations >= 1, "{report:?}");
+    assert_eq!(fast.stats().adoptions, 2, "both plans were adopted");
+    assert!(
+        fast.stats().fallbacks >= 1,
+        "the terminal law ran past the horizon"
+    );
+    assert_eq!(
+        before, after,
+        "(allocations, frees) around a warm plan and ticks on a trajectory"
+    );
+}

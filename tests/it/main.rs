@@ -48,6 +48,7 @@ mod second_signal;
 mod service;
 mod state_bounds;
 mod state_bounds_paper;
+mod trajectory;
 mod trial;
 mod tryout;
 mod unit_file;

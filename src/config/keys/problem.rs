@@ -315,4 +315,18 @@ pub mod reference {
         range: Positive(" of seconds"),
         doc: "seconds at each set point: required with two or more `reference.waypoints`, not needed with one (it is held for good); no upper bound, since a daemon may hold each set point for hours",
     };
+    /// `reference.trajectory`.
+    pub const TRAJECTORY: Key<&str> = Key {
+        name: "reference.trajectory",
+        default: Unset,
+        range: Any,
+        doc: "a CSV file of time-stamped set points, previewed over the horizon: a header `t` and the set point's coordinates by name (`p_x, p_y`, a named model's own), then one row per time (s from the start, increasing), at most 1000 rows; interpolated linearly, the last row held after its time (or `reference.loop`). A relative path is from the config file's directory; not with `reference.waypoints` ([configuration.md](configuration.md#trajectories))",
+    };
+    /// `reference.loop`.
+    pub const LOOP: Key<bool> = Key {
+        name: "reference.loop",
+        default: Is(false),
+        range: Any,
+        doc: "start `reference.trajectory` again from its first row after its last, every t_last − t_first seconds (so its last row should repeat its first)",
+    };
 }

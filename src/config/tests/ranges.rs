@@ -132,6 +132,12 @@ fn context(key: &str) -> Table {
             control.remove(k);
         }
     }
+    // A trajectory is the whole reference, not with the waypoints the
+    // others are probed with; its file is tested on its own.
+    if let Some(Value::Table(reference)) = doc.get_mut("reference") {
+        reference.remove("trajectory");
+        reference.remove("loop");
+    }
     if key == "control.tick" {
         for k in [
             "ocp.step",

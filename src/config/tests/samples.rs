@@ -43,6 +43,7 @@ const SAMPLES: &[(&str, &str)] = &[
     ("control.terminal_constraint_weight", "[10.0]"),
     ("reference.waypoints", "[[1.0, 2.0], [3.0, 4.0]]"),
     ("reference.dwell", "2.0"),
+    ("reference.trajectory", "\"figure_eight.csv\""),
     ("safety.max_sample_age", "0.05"),
     ("link.timeout", "0.03"),
     ("service.control_socket", "\"/tmp/rhcd-test.sock\""),

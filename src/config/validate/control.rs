@@ -66,6 +66,24 @@ pub(super) fn grid(o: &RawOcp, c: &RawControl) -> Result<Grid, ConfigError> {
 /// coordinate (`p_x, p_y`, or a named model's); a set point of one is
 /// stored as (p, 0).
 pub(super) fn reference(r: &RawReference, coordinates: &[&str]) -> Result<Reference, ConfigError> {
+    // A trajectory is read after validation, from the file's directory.
+    match (&r.trajectory, r.looped) {
+        (Some(path), _) if r.waypoints.is_some() || r.dwell.is_some() => {
+            return Err(invalid(
+                "reference.trajectory",
+                format!("{path:?}"),
+                "not with reference.waypoints or reference.dwell: the trajectory is the whole reference",
+            ));
+        }
+        (None, true) => {
+            return Err(invalid(
+                "reference.loop",
+                "true",
+                "needs reference.trajectory",
+            ));
+        }
+        _ => {}
+    }
     let raw = r.waypoints.clone().unwrap_or_default();
     let mut waypoints = Vec::with_capacity(raw.len());
     for (i, p) in raw.iter().enumerate() {

@@ -44,7 +44,7 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
     {
         let n = sol.steps();
         let mut v_x = sol.terminal_grad(p);
-        let mut v_xx = p.cost.terminal_hess(&sol.x[n]);
+        let mut v_xx = p.terminal_hess(&sol.x[n]);
         if let Some(psi) = sol.stage_penalty(p, n) {
             v_xx += psi.xx;
         }
@@ -74,14 +74,14 @@ impl<const NX: usize, const NU: usize> DdpSolver<NX, NU> {
                 }
                 (true, true) => {
                     let (a, b, curv) = p.dynamics.derivatives(x, u, &v_x);
-                    let q_uu = p.cost.stage_hess(x, u).uu + curv.uu + b.tr_mul(&(v_xx * b));
+                    let q_uu = p.stage_hess(i, x, u).uu + curv.uu + b.tr_mul(&(v_xx * b));
                     let definite = (q_uu + SMatrix::<f64, NU, NU>::identity() * mu)
                         .cholesky()
                         .is_some();
                     (a, b, if definite { curv } else { SecondOrder::zeros() })
                 }
             };
-            let (mut l_x, mut l_u, mut l2) = p.cost.stage_derivatives(x, u);
+            let (mut l_x, mut l_u, mut l2) = p.stage_derivatives(i, x, u);
             if let Some(psi) = sol.stage_penalty(p, i) {
                 (l_x, l_u) = (l_x + psi.x, l_u + psi.u);
                 l2.xx += psi.xx;
