@@ -30,7 +30,7 @@ pub use grid::Grid;
 pub use law::{FallbackLaw, LoopConfig, LoopState, Mode, VectorField};
 pub use optimizer::Optimizer;
 pub use plan::Plan;
-pub use planner::{Evaluation, OptimizerError, Planner, Request};
+pub use planner::{Evaluation, OptimizerError, OutputMap, Planner, Request};
 pub use reference::{Lift, MAX_WAYPOINTS, Reference, TooManyWaypoints};
 pub use safety::{ANGLE_UNIT, Envelope, SETPOINT_MARGIN, SafetyConfig, TripCause};
 pub use strategy::{Strategy, UnknownStrategy};

@@ -262,6 +262,11 @@ where
         self.model.output_point(x)
     }
 
+    fn output_map(&self) -> super::planner::OutputMap<NX> {
+        let model = self.model.clone();
+        Box::new(move |x| model.output_point(x))
+    }
+
     /// In the solver's coordinates, relative to the plan's set point.
     fn evaluate(&self, plan: &Plan<NX, NU>) -> Evaluation {
         let mut sol = plan.solution.clone();

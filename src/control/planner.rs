@@ -58,6 +58,10 @@ pub enum OptimizerError {
     },
 }
 
+/// The map from a state to the model's output point (pₓ, ṗₓ, p_y, ṗ_y).
+pub type OutputMap<const NX: usize> =
+    Box<dyn Fn(&SVector<f64, NX>) -> nalgebra::Vector4<f64> + Send>;
+
 /// Predicts, solves and sweeps: one plan per request.
 pub trait Planner<const NX: usize, const NU: usize> {
     /// x̂(t_{k+1}): the nominal model driven from x(t_k) over one sampling
@@ -121,6 +125,11 @@ pub trait Planner<const NX: usize, const NU: usize> {
 
     /// The output point (pₓ, ṗₓ, p_y, ṗ_y) of the model's state `x`.
     fn output_point(&self, x: &SVector<f64, NX>) -> nalgebra::Vector4<f64>;
+
+    /// [`Planner::output_point`] as a function of its own, for a thread
+    /// that measures the tracking error without the planner (the daemon's
+    /// reporter).
+    fn output_map(&self) -> OutputMap<NX>;
 
     /// Why no plan could come to rest at a waypoint of `reference` (its
     /// state beyond a hard state bound), or None when every one can.

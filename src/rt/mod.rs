@@ -331,6 +331,7 @@ fn run_parts<const NX: usize, const NU: usize>(
         solves: solves_rx,
         record,
         cost,
+        point: planner.output_map(),
         grid,
         summary_interval: cfg.summary_interval,
         first_due_tick,

@@ -32,6 +32,8 @@ pub struct Reporter<const NX: usize, const NU: usize> {
     pub record: Option<CsvFile>,
     /// The closed-loop cost's integrand.
     pub cost: ClosedLoopCost<NX, NU>,
+    /// The model's output point, for the tracking error.
+    pub point: crate::control::OutputMap<NX>,
     /// The time grid (tick period; h for Proposition 1's (b·h)²; ticks per
     /// interval for `intervals_due`).
     pub grid: Grid,
@@ -75,6 +77,7 @@ struct State {
     last_stage: f64,
     max_disturbance: f64,
     max_stage: f64,
+    tracking: crate::sim::TrackingError,
     record_errors: u64,
     /// The set point (x, y) of the latest tick recorded: what the fast loop
     /// regulated to, as the record's `r_x, r_y`.
@@ -119,6 +122,9 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
         }
         s.last_stage = if stage.is_finite() { stage } else { 0.0 };
         s.max_stage = s.max_stage.max(s.last_stage);
+        let p = (self.point)(&rec.x);
+        s.tracking
+            .observe((p[0] - rec.reference[0]).hypot(p[2] - rec.reference[2]));
         s.last_tick = Some(rec.tick);
         s.set_point = [rec.reference[0], rec.reference[2]];
         s.state.clear();
@@ -205,6 +211,8 @@ impl<const NX: usize, const NU: usize> Reporter<NX, NU> {
             cost: s.cost + s.last_stage * self.grid.tick_period,
             b_h_squared: (s.max_disturbance * self.grid.sampling_period).powi(2),
             max_stage_cost: s.max_stage,
+            tracking_error_rms: s.tracking.rms,
+            tracking_error_max: s.tracking.max,
             rss_kib: rss_kib().unwrap_or(0),
             rss_peak_kib: rss_peak_kib().unwrap_or(0),
             elapsed_s: (now_ns() - started) as f64 / 1e9,

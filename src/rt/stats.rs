@@ -151,6 +151,11 @@ pub struct Summary {
     pub b_h_squared: f64,
     /// The largest integrand ℓ(t, x, u) seen: bounded when tracking holds.
     pub max_stage_cost: f64,
+    /// The tracking error over the recorded ticks, RMS: the distance in the
+    /// plane between the regulated point and r(t) at the same tick, m.
+    pub tracking_error_rms: f64,
+    /// The tracking error's largest value, m.
+    pub tracking_error_max: f64,
     // Safety.
     /// Inputs applied that were not finite (must stay 0).
     pub non_finite_inputs: u64,

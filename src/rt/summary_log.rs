@@ -148,6 +148,8 @@ impl Summary {
             cost = self.cost,
             b_h_squared = self.b_h_squared,
             max_stage_cost = self.max_stage_cost,
+            tracking_error_rms = self.tracking_error_rms,
+            tracking_error_max = self.tracking_error_max,
             non_finite_inputs = self.non_finite_inputs,
             safety_trips = self.safety_trips,
             last_trip_cause = self.last_trip.map_or("none", TripCause::name),
@@ -199,16 +201,16 @@ mod tests {
         assert!(in_process.contains(&"verdict".to_string()));
         assert!(in_process.contains(&"cycles".to_string()));
         assert!(!in_process.iter().any(|k| named.contains(&k.as_str())));
-        // 59 fields (counted by hand in docs/daemon.md's summary table) and
+        // 61 fields (counted by hand in docs/daemon.md's summary table) and
         // the verdict, less 11 in process: 2 of either link, 4 of UDP, 5 of ROS 2.
-        assert_eq!(fields.as_object().unwrap().len() + 1, 60);
-        assert_eq!(in_process.len(), 49);
+        assert_eq!(fields.as_object().unwrap().len() + 1, 62);
+        assert_eq!(in_process.len(), 51);
         assert!(all.contains(&"link_rtt_p99_us".to_string()));
         assert!(!all.contains(&"ros2_rejected".to_string()));
         let ros2 = keys(Link::Ros2);
         assert!(ros2.contains(&"link_losses".to_string()));
         assert!(ros2.contains(&"ros2_rejected".to_string()));
         assert!(!ros2.contains(&"rejected_datagrams".to_string()));
-        assert_eq!((all.len(), ros2.len()), (55, 56));
+        assert_eq!((all.len(), ros2.len()), (57, 58));
     }
 }

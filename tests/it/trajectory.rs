@@ -236,3 +236,55 @@ fn a_trajectory_goes_with_no_waypoints() {
         "{e}"
     );
 }
+
+/// The daemon on the figure-eight: its summary's tracking error is the
+/// one its `--record` rows show (each recorded tick's point ahead against
+/// the r_x, r_y it regulated to), whatever the machine's load did to the
+/// run.
+#[test]
+fn the_daemons_summary_gives_the_tracking_error_its_record_shows() {
+    use rhcd::rt::{self, RunOptions};
+    use std::sync::{Arc, atomic::AtomicBool};
+    let dir = scratch("daemon");
+    let cfg = load("config/figure_eight.toml");
+    let opts = RunOptions {
+        duration: Some(3.0),
+        record: Some(dir.join("record.csv")),
+        ..Default::default()
+    };
+    let s = {
+        let _guard = crate::daemon::RT_LOCK
+            .lock()
+            .unwrap_or_else(|e| e.into_inner());
+        rt::run(&cfg, &opts, Arc::new(AtomicBool::new(false))).unwrap()
+    };
+    let text = std::fs::read_to_string(dir.join("record.csv")).unwrap();
+    let mut lines = text.lines();
+    let names: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| names.iter().position(|c| *c == n).unwrap();
+    let (x, y, th, rx, ry) = (col("x"), col("y"), col("theta"), col("r_x"), col("r_y"));
+    let e: Vec<f64> = lines
+        .map(|l| {
+            let r: Vec<f64> = l.split(',').map(|v| v.parse().unwrap()).collect();
+            (r[x] + LA * r[th].cos() - r[rx]).hypot(r[y] + LA * r[th].sin() - r[ry])
+        })
+        .collect();
+    assert!(e.len() > 1000, "{} rows", e.len());
+    let rms = (e.iter().map(|v| v * v).sum::<f64>() / e.len() as f64).sqrt();
+    let max = e.iter().copied().fold(0.0, f64::max);
+    eprintln!(
+        "daemon: rms {rms:.5} m, max {max:.5} m over {} ticks",
+        e.len()
+    );
+    assert!(
+        (s.tracking_error_rms - rms).abs() < 1e-9,
+        "{} vs {rms}",
+        s.tracking_error_rms
+    );
+    assert!(
+        (s.tracking_error_max - max).abs() < 1e-9,
+        "{} vs {max}",
+        s.tracking_error_max
+    );
+    assert!(rms > 0.0);
+}
