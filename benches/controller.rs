@@ -10,6 +10,8 @@ mod lq_qp;
 mod named;
 #[path = "support/nmpc_cases.rs"]
 mod nmpc_cases;
+#[path = "support/trajectory.rs"]
+mod trajectory;
 use nalgebra::SVector;
 use rhcd::assemble::{design, paper, unicycle};
 use rhcd::config::{Config, raw::Overrides};
@@ -261,6 +263,7 @@ criterion_group!(
     nonlinear,
     nmpc_cases,
     named::cartpole,
-    named::unicycle_derivatives
+    named::unicycle_derivatives,
+    trajectory::warm_step
 );
 criterion_main!(benches);
