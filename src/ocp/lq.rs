@@ -51,6 +51,14 @@ impl<D: LinearDiscretization<NX, NU>, const NX: usize, const NU: usize>
         out: &mut Solution<NX, NU>,
         _stop: &dyn Fn() -> bool,
     ) -> Result<SolveReport, SolveError> {
+        // Its roll-out has no feed-forward: a reference that moves within
+        // the horizon (a trajectory reloaded onto a run built for set
+        // points) would be solved as if held, so it is refused instead.
+        if problem.reference.is_moving() {
+            return Err(SolveError::Unsupported(
+                "a reference that moves within the horizon needs an iterative solver (DDP)",
+            ));
+        }
         out.dt = problem.dynamics.dt();
         out.x[0] = *x0;
         for i in 0..problem.steps {
@@ -67,5 +75,35 @@ impl<D: LinearDiscretization<NX, NU>, const NX: usize, const NU: usize>
             kkt: None,
             cold: false,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::DoubleIntegrator;
+    use crate::ocp::{TerminalCost, ZeroOrderHold};
+    use nalgebra::SMatrix;
+
+    #[test]
+    fn a_reference_moving_within_the_horizon_is_refused_not_solved_as_held() {
+        let (q, r) = (
+            SMatrix::<f64, 4, 4>::identity(),
+            SMatrix::<f64, 2, 2>::identity(),
+        );
+        let zoh = ZeroOrderHold::new(&DoubleIntegrator, &q, &r, 0.1);
+        let stage = zoh.cost;
+        let terminal = TerminalCost { p: q };
+        let mut p = Problem::new(zoh, QuadraticCost { stage, terminal }, 10);
+        let mut solver = RiccatiSolver::new(&p).unwrap();
+        let mut out = Solution::zeros(10, 0.1);
+        let x0 = SVector::from([1.0, 0.0, 0.0, 0.0]);
+        assert!(solver.solve(&p, &x0, &mut out, &|| false).is_ok());
+        p.reference
+            .moving(|i| SVector::from([0.1 * i as f64, 0.0, 0.0, 0.0]));
+        assert!(matches!(
+            solver.solve(&p, &x0, &mut out, &|| false),
+            Err(SolveError::Unsupported(why)) if why.contains("moves within the horizon")
+        ));
     }
 }

@@ -52,6 +52,8 @@ pub fn simulate<const NX: usize, const NU: usize>(
     );
     rows.header(&names);
     let mut tracking = Tracking::new(&names);
+    // A trajectory's set point moves every tick: it has no dwells to end.
+    let dwells = loop_config.reference.trajectory().is_none();
     let predicts = planner.strategy().predicts();
     let first_due_tick = loop_config.first_due_tick;
     let mut fast = FastLoop::new(loop_config);
@@ -132,7 +134,9 @@ pub fn simulate<const NX: usize, const NU: usize>(
         plant.write_own_input(&mut row);
         row.extend_from_slice(&[r[0], r[2]]);
         rows.push(&row);
-        tracking.observe(&row);
+        if dwells {
+            tracking.observe(&row);
+        }
     }
     if fast.stats().last_trip.is_none_or(|c| !c.is_fatal()) {
         final_state = plant.measure();

@@ -288,3 +288,19 @@ fn the_daemons_summary_gives_the_tracking_error_its_record_shows() {
     );
     assert!(rms > 0.0);
 }
+
+/// The paper's controller on a trajectory: solved (by DDP, its Riccati
+/// roll-out refusing a moving reference) with no failure, its tracking
+/// error measured at every tick, and no per-tick "dwell" lines.
+#[test]
+fn the_papers_controller_follows_a_trajectory_without_dwells() {
+    let csv = repo_file("config/figure_eight.csv");
+    let cfg = paper_plus(&format!(
+        "[reference]\ntrajectory = {:?}\nloop = true",
+        csv.display().to_string()
+    ));
+    let r = sim::run(&cfg, &SimOptions::default()).unwrap();
+    assert_eq!(r.optimizer_failures, 0, "{:?}", r.last_failure);
+    assert!(r.tracking.ends.is_empty(), "{:?}", r.tracking.ends.len());
+    assert_eq!(r.tracking.error.ticks, cfg.simulation.duration_ticks);
+}
