@@ -72,16 +72,18 @@ pub fn load(
 ) -> Result<Reference, ConfigError> {
     let file = dir.join(path);
     let shown = file.display().to_string();
-    let bytes = crate::os::read_regular(&file, MAX_TRAJECTORY_BYTES).map_err(|e| match e {
-        crate::os::BoundedReadError::Io(source) => ConfigError::Read {
-            path: shown.clone(),
-            source,
-        },
-        other => ConfigError::Invalid {
+    // Every refusal of the file itself names the key and the path as written
+    // beside the path it was looked for at (relative to the config's file).
+    let bytes = crate::os::read_regular(&file, MAX_TRAJECTORY_BYTES).map_err(|e| {
+        let why = match e {
+            crate::os::BoundedReadError::Io(source) => format!("cannot read it: {source}"),
+            other => other.to_string(),
+        };
+        ConfigError::Invalid {
             key: "reference.trajectory".into(),
             value: format!("{path:?}"),
-            reason: format!("{shown}: {other}"),
-        },
+            reason: format!("{shown}: {why}"),
+        }
     })?;
     let text = String::from_utf8(bytes).map_err(|_| at(&shown, 1, None, "not UTF-8 text"))?;
     from_text(&text, &shown, names, looped)

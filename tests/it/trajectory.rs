@@ -208,6 +208,21 @@ fn a_hostile_trajectory_file_is_refused_with_its_line_and_column() {
         e.starts_with("t.csv:1002: reference.trajectory: more than 1000 rows"),
         "{e}"
     );
+    // A file that is not there is refused naming the key, as written, and
+    // where it was looked for.
+    let dir = scratch("absent");
+    let text = std::fs::read_to_string(repo_file("config/figure_eight.toml"))
+        .unwrap()
+        .replace("\"figure_eight.csv\"", "\"nowhere.csv\"");
+    std::fs::write(dir.join("c.toml"), text).unwrap();
+    let e = Config::load(&dir.join("c.toml"), &Overrides::default())
+        .unwrap_err()
+        .to_string();
+    let want = format!(
+        "reference.trajectory = \"nowhere.csv\": {}/nowhere.csv: cannot read it: ",
+        dir.display()
+    );
+    assert!(e.starts_with(&want), "{e}\n  wanted {want}");
     // Columns in another order are the same trajectory.
     let cfg = with_csv("order", "p_y,t,p_x\n2,0,1\n4,2,3\n").unwrap();
     assert_eq!(
