@@ -7,7 +7,7 @@
 //! does not exist; the message says how to write the shipped one out.
 
 use super::print;
-use crate::config::shipped::{self, Shipped};
+use crate::config::shipped::{self, Shipped, UnknownName};
 use crate::config::{Config, ConfigError, LoadedFile, raw::Overrides};
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -115,7 +115,16 @@ pub(super) enum ConfigCommand {
 pub(super) fn config(command: &ConfigCommand) -> anyhow::Result<()> {
     match command {
         ConfigCommand::List => print(&list()),
-        ConfigCommand::Show { name } => print(shipped::get(name)?.text),
+        ConfigCommand::Show { name } => print(shown(name)?),
+    }
+}
+
+/// The text `rhcd config show NAME` prints: a shipped config, or a file one
+/// names (`figure_eight.csv`), so that a config written out runs beside it.
+fn shown(name: &str) -> Result<&'static str, UnknownName> {
+    match shipped::FILES.iter().find(|(file, _)| *file == name) {
+        Some((_, text)) => Ok(text),
+        None => Ok(shipped::get(name)?.text),
     }
 }
 
@@ -157,6 +166,18 @@ mod tests {
         let (_, file) = source.load_file(&Overrides::default()).unwrap();
         assert!(file.is_none());
         assert_eq!(source.to_string(), "embedded \"soak\"");
+    }
+
+    #[test]
+    fn a_file_a_shipped_config_names_is_shown_by_its_name() {
+        let csv = shown("figure_eight.csv").unwrap();
+        assert_eq!(csv, include_str!("../../config/figure_eight.csv"));
+        assert!(
+            shown("figure_eight")
+                .unwrap()
+                .contains("\"figure_eight.csv\"")
+        );
+        assert!(shown("figure_eight.tsv").is_err());
     }
 
     #[test]
