@@ -358,16 +358,14 @@ impl Config {
         let mut raw = parse::parse(&text, &path.display().to_string())?;
         overrides.apply(&mut raw)?;
         let mut cfg = validate::validate(&raw)?;
-        // A relative key file is the config's neighbour, wherever the
-        // daemon was started from.
+        // A relative key file or trajectory is the config's neighbour,
+        // wherever the daemon was started from.
+        let dir = path.parent().unwrap_or(Path::new(""));
         if let Some(key) = cfg.link.key_file.as_mut()
             && key.is_relative()
         {
-            let dir = path.parent().unwrap_or(Path::new(""));
             *key = dir.join(&*key);
         }
-        // So is a relative trajectory.
-        let dir = path.parent().unwrap_or(Path::new(""));
         trajectory::attach(&mut cfg, &raw.reference, trajectory::Files::Dir(dir))?;
         Ok((cfg, LoadedFile::new(path, &raw)))
     }

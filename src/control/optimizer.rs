@@ -2,6 +2,7 @@
 
 use super::estimator;
 use super::law::{self, LoopConfig, Mode};
+use super::trajectory::stage_reference;
 use super::{Evaluation, OptimizerError, Plan, Planner, Reference, Request, Strategy};
 use crate::model::{Model, rk4_step};
 use crate::ocp::{Cost, Discretization, Problem, SolveReport, Solver, sweep};
@@ -296,27 +297,6 @@ where
             constraint_violation: sol.constraint_violation(&problem),
         }
     }
-}
-
-/// The per-stage reference of a plan starting at tick `start`: a trajectory's
-/// set point at each stage's time τᵢ = t_k + iΔ, lifted to its rest state,
-/// so the plan previews it. A waypoint schedule is held over the horizon at
-/// its value at t_k (a plan is solved for the waypoint in force at its start,
-/// and its closed-loop costs are the paper's).
-fn stage_reference<D, C, const NX: usize, const NU: usize>(
-    problem: &mut Problem<D, C, NX, NU>,
-    lc: &LoopConfig<NX, NU>,
-    reference: &Reference,
-    start: u64,
-) {
-    if !reference.previews() {
-        problem.reference.hold();
-        return;
-    }
-    let (t0, dt) = (lc.grid.time(start), lc.grid.grid_step);
-    problem
-        .reference
-        .moving(|i| (lc.lift)(&reference.at(t0 + i as f64 * dt)));
 }
 
 impl<M, D, C, S, const NX: usize, const NU: usize> Optimizer<M, D, C, S, NX, NU>

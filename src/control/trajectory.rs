@@ -124,6 +124,27 @@ impl Trajectory {
     }
 }
 
+/// The per-stage reference of a plan starting at tick `start`: a trajectory's
+/// set point at each stage's time τᵢ = t_k + iΔ, lifted to its rest state,
+/// so the plan previews it. A waypoint schedule is held over the horizon at
+/// its value at t_k (a plan is solved for the waypoint in force at its start,
+/// and its closed-loop costs are the paper's).
+pub(super) fn stage_reference<D, C, const NX: usize, const NU: usize>(
+    problem: &mut crate::ocp::Problem<D, C, NX, NU>,
+    lc: &super::LoopConfig<NX, NU>,
+    reference: &super::Reference,
+    start: u64,
+) {
+    if !reference.previews() {
+        problem.reference.hold();
+        return;
+    }
+    let (t0, dt) = (lc.grid.time(start), lc.grid.grid_step);
+    problem
+        .reference
+        .moving(|i| (lc.lift)(&reference.at(t0 + i as f64 * dt)));
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
