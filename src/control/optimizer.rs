@@ -68,6 +68,41 @@ where
     pub fn problem(&self) -> &Problem<D, C, NX, NU> {
         &self.problem
     }
+
+    /// Solves from `x0` (relative to the set point) into `out` and sweeps
+    /// along the solution, all in the solver's coordinates.
+    fn solve_and_sweep(
+        &mut self,
+        x0: SVector<f64, NX>,
+        out: &mut Plan<NX, NU>,
+        stop: &dyn Fn() -> bool,
+    ) -> Result<SolveReport, OptimizerError> {
+        let report = self
+            .solver
+            .solve(&self.problem, &x0, &mut out.solution, stop)?;
+        // A cold solve stopped by its deadline short of its KKT point may be
+        // far from any plan (one at a residual of 6.83e3 was adopted before
+        // the first plan was solved ahead of tick 0): not a plan. The fast
+        // loop's held plan goes on, and the next solve starts cold again,
+        // with a deadline of its own, rather than warm from this iterate.
+        if report.cold && !report.converged && stop() {
+            self.solver.forget();
+            return Err(OptimizerError::StoppedCold {
+                residual: report.kkt.map_or(f64::INFINITY, |k| k.max()),
+            });
+        }
+        sweep(&self.problem, &out.solution, &mut out.gains).map_err(|cause| {
+            match report.converged {
+                true => OptimizerError::Solve(cause),
+                false => OptimizerError::NoGains {
+                    residual: report.kkt.map_or(f64::INFINITY, |k| k.max()),
+                    iterations: report.iterations,
+                    cause,
+                },
+            }
+        })?;
+        Ok(report)
+    }
 }
 
 impl<M, D, C, S, const NX: usize, const NU: usize> Planner<NX, NU> for Optimizer<M, D, C, S, NX, NU>
@@ -296,49 +331,6 @@ where
             state_violation: sol.state_violation(&problem),
             constraint_violation: sol.constraint_violation(&problem),
         }
-    }
-}
-
-impl<M, D, C, S, const NX: usize, const NU: usize> Optimizer<M, D, C, S, NX, NU>
-where
-    M: Model<NX, NU>,
-    D: Discretization<NX, NU>,
-    C: Cost<NX, NU>,
-    S: Solver<D, C, NX, NU>,
-{
-    /// Solves from `x0` (relative to the set point) into `out` and sweeps
-    /// along the solution, all in the solver's coordinates.
-    fn solve_and_sweep(
-        &mut self,
-        x0: SVector<f64, NX>,
-        out: &mut Plan<NX, NU>,
-        stop: &dyn Fn() -> bool,
-    ) -> Result<SolveReport, OptimizerError> {
-        let report = self
-            .solver
-            .solve(&self.problem, &x0, &mut out.solution, stop)?;
-        // A cold solve stopped by its deadline short of its KKT point may be
-        // far from any plan (one at a residual of 6.83e3 was adopted before
-        // the first plan was solved ahead of tick 0): not a plan. The fast
-        // loop's held plan goes on, and the next solve starts cold again,
-        // with a deadline of its own, rather than warm from this iterate.
-        if report.cold && !report.converged && stop() {
-            self.solver.forget();
-            return Err(OptimizerError::StoppedCold {
-                residual: report.kkt.map_or(f64::INFINITY, |k| k.max()),
-            });
-        }
-        sweep(&self.problem, &out.solution, &mut out.gains).map_err(|cause| {
-            match report.converged {
-                true => OptimizerError::Solve(cause),
-                false => OptimizerError::NoGains {
-                    residual: report.kkt.map_or(f64::INFINITY, |k| k.max()),
-                    iterations: report.iterations,
-                    cause,
-                },
-            }
-        })?;
-        Ok(report)
     }
 }
 
