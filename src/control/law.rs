@@ -69,8 +69,7 @@ pub struct LoopConfig<const NX: usize, const NU: usize> {
     /// way round, so that a sample a turn away from the plan (a pole read
     /// at 2π, a heading that counts turns) is the pose it is.
     pub angles: Angles,
-    /// What the fast loop estimates beyond the samples
-    /// ([`super::estimator`]).
+    /// What the fast loop estimates beyond the samples ([`super::Estimator`]).
     pub estimator: super::Estimator<NX>,
 }
 
