@@ -35,11 +35,15 @@ fn a_robot_whose_first_state_is_2_km_out_is_refused_before_any_input() {
     let out = finish(d, 1.0);
     assert!(started.elapsed().as_secs_f64() < 6.0, "{out}");
     assert_eq!(status.code(), Some(1), "{out}");
+    // Refused for its trial solve or, where the cold solve gets further in
+    // its time (a quiet machine against one beside stress-ng), for the
+    // closed loop it predicts: either is one line, and no input is sent.
+    let refused =
+        "is refused, no input was sent: from it to reference.waypoints[0] = [2.0, 0.0], the ";
     assert!(
         out.contains("the robot's first state [1999.")
-            && out.contains(
-                "is refused, no input was sent: from it to reference.waypoints[0] = [2.0, 0.0], the trial "
-            ),
+            && (out.contains(&format!("{refused}trial "))
+                || out.contains(&format!("{refused}predicted closed loop "))),
         "{out}"
     );
     finish(r, 10.0);
